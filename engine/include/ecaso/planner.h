@@ -1,0 +1,80 @@
+// One planning step: choose every active UAV's velocity for the next tau seconds.
+// The public surface is solver-free; Ipopt and Bonmin types live in src/*_internal.h adapters.
+#pragma once
+
+#include "ecaso/scenario.h"
+
+#include <memory>
+#include <vector>
+
+namespace ecaso {
+
+/// A UAV as the planner sees it: its estimated position, not the truth.
+struct PlanningUav {
+  Vec2 position = Vec2::Zero();  ///< estimate, m
+  Vec2 target = Vec2::Zero();    ///< m
+  double v_max = 0.0;            ///< m/s
+};
+
+/// A pair that can conflict this step, with the separation its means must keep at t + tau.
+struct PairConstraint {
+  int a = 0;  ///< index into StepProblem::uavs
+  int b = 0;
+  double required = 0.0;  ///< required |mu|, m: max(lambda, D_th), or D_th + margin
+  double lambda = 0.0;    ///< safety distance of the pair, m
+  double sigma = 0.0;     ///< relative per-axis sigma s, m
+  /// Unit separation normal, from b towards a: the current estimated direction, turned by the
+  /// roundabout rule. Linearised half-planes use it; polygons align their first face with it.
+  Vec2 normal = Vec2::UnitX();
+};
+
+/// mu = (p_a - p_b) + (v_a - v_b) tau must satisfy |mu| >= required for every pair;
+/// each UAV keeps |v| <= v_max and does not end farther from its target (Eqs. 5, 7).
+struct StepProblem {
+  double tau = 1.0;
+  std::vector<PlanningUav> uavs;
+  std::vector<PairConstraint> pairs;
+};
+
+enum class SolveStatus {
+  kOptimal,         ///< solved to the method's optimality (proven, for miqp)
+  kBudgetReached,   ///< budget hit; velocities are the best feasible incumbent
+  kFallback,        ///< the method failed or was infeasible; velocities come from the slack fallback
+  kFailed,          ///< even the fallback failed; velocities are zero (hover), always within (5) and (7)
+};
+const char* AsString(SolveStatus status);
+
+/// The solve's budget. Deterministic limits come from PlannerSettings; this is the clock guard.
+struct SolveBudget {
+  double wall_clock_seconds = 0.5;
+};
+
+struct StepSolution {
+  SolveStatus status = SolveStatus::kOptimal;
+  std::vector<Vec2> velocities;  ///< one per StepProblem::uavs, m/s
+  double objective = 0.0;        ///< sum |p + v tau - T|^2, m^2
+  double gap = 0.0;              ///< relative optimality gap of the returned incumbent (miqp)
+  int nodes = 0;
+  int iterations = 0;
+  bool wall_clock_hit = false;
+  bool budget_hit = false;
+};
+
+/// A per-step planner. Keeps a preallocated workspace between steps; not thread-safe per
+/// instance. Solves from different instances are serialised internally (Ipopt 3.11 with MUMPS
+/// crashes on concurrent solves in one process).
+class StepPlanner {
+ public:
+  virtual ~StepPlanner() = default;
+  virtual StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) = 0;
+};
+
+std::unique_ptr<StepPlanner> MakeStepPlanner(const PlannerSettings& settings);
+
+/// Objective of a candidate: sum over UAVs of |p + v tau - T|^2.
+double StepObjective(const StepProblem& problem, const std::vector<Vec2>& velocities);
+
+/// Largest violation of (5), (7) and the exact separation |mu| >= required; <= 0 means feasible.
+double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
+
+}  // namespace ecaso

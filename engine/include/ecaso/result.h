@@ -1,0 +1,114 @@
+// What a flown mission returns: status, metrics, per-UAV outcomes, trajectories and diagnostics.
+// Units are SI: metres, seconds, metres per second; solver times in milliseconds.
+#pragma once
+
+#include "ecaso/scenario.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ecaso {
+
+enum class MissionStatus { kCompleted, kMaxSteps, kDeadlock, kTimeout };
+const char* AsString(MissionStatus status);
+
+struct SolverStats {
+  PlannerMethod method = PlannerMethod::kMiqp;
+  int solves = 0;              ///< optimisation problems solved (steps with at least one UAV)
+  int failures = 0;            ///< solves that failed or were infeasible and fell back
+  int budget_hits = 0;         ///< solves stopped by the node or iteration budget
+  int wall_clock_hits = 0;     ///< solves stopped by the wall-clock guard (breaks reproducibility)
+  double max_gap = 0.0;        ///< largest relative optimality gap accepted (miqp), 0 when all proven
+  int nodes = 0;               ///< branch-and-bound nodes in total (miqp)
+  int iterations = 0;          ///< Ipopt iterations in total
+  double total_ms = 0.0;       ///< wall clock, not reproducible
+  double p50_ms = 0.0;
+  double max_ms = 0.0;
+};
+
+struct EstimationRmse {
+  double gps = 0.0;     ///< RMS of |fix - true|, m
+  double filter = 0.0;  ///< RMS of |estimate - true|, m
+};
+
+struct Metrics {
+  int collisions = 0;
+  double min_separation = 0.0;  ///< least true centre distance in continuous time, m (inf for one UAV)
+  double min_clearance = 0.0;   ///< least of centre distance minus r_k + r_l, m
+  double extra_distance = 0.0;  ///< sum of path length minus straight distance, m
+  double straight_distance = 0.0;
+  int chance_violations = 0;  ///< pair-steps where the planned separation fell short of the requirement
+  std::optional<double> safety_distance;  ///< lambda when equal for every pair
+  /// paper-l1 only: worst relative shortfall (1 - |mu| / lambda) over separation constraints.
+  std::optional<double> l1_worst_shortfall;
+  SolverStats solver;
+  EstimationRmse estimation_rmse;
+};
+
+struct UavOutcome {
+  std::string id;
+  bool arrived = false;
+  std::optional<double> arrival_time;  ///< s
+  double path_length = 0.0;
+  double straight_distance = 0.0;
+  double extra_distance = 0.0;
+  double final_error = 0.0;  ///< |true final position - target|, m
+};
+
+struct Trajectory {
+  std::string id;
+  std::vector<double> t;         ///< n + 1 times, s
+  std::vector<Vec2> true_pos;    ///< n + 1 true positions
+  std::vector<Vec2> gps;         ///< n fixes, taken at t[i]
+  std::vector<Vec2> estimate;    ///< n filter estimates after the fix at t[i]
+  std::vector<Vec2> velocity;    ///< n commands flown over [t[i], t[i+1]]
+};
+
+/// One pair-step whose separation constraint was in the problem.
+struct PairDiagnostic {
+  double t = 0.0;  ///< time the plan was made; distances are at t + tau
+  std::string a;
+  std::string b;
+  double lambda = 0.0;
+  double required = 0.0;  ///< max(lambda, D_th), or D_th + margin for fixed-margin
+  double sigma = 0.0;     ///< relative per-axis sigma s used
+  double planned_distance = 0.0;
+  double true_distance = 0.0;
+  /// Collision probability of the planned means under the correct Rice law.
+  double planned_probability = 0.0;
+  bool binding = false;  ///< planned distance within 1% of required
+};
+
+/// A collision: a pair-step whose continuous-time closest approach fell below r_k + r_l.
+struct CollisionEvent {
+  double t = 0.0;  ///< time of closest approach, s
+  std::string a;
+  std::string b;
+  Vec2 position = Vec2::Zero();  ///< midpoint of the pair at closest approach
+  double distance = 0.0;
+};
+
+struct ClosestApproach {
+  double t = 0.0;
+  std::string a;
+  std::string b;
+  Vec2 position_a = Vec2::Zero();
+  Vec2 position_b = Vec2::Zero();
+  double distance = 0.0;
+};
+
+struct MissionResult {
+  std::string name;
+  MissionStatus status = MissionStatus::kCompleted;
+  int steps = 0;
+  double mission_time = 0.0;
+  Metrics metrics;
+  std::vector<UavOutcome> uavs;
+  std::vector<Trajectory> trajectories;  ///< always filled; output settings decide what is serialised
+  std::vector<PairDiagnostic> diagnostics;  ///< filled when output.diagnostics
+  std::vector<CollisionEvent> collision_events;
+  std::optional<ClosestApproach> closest_approach;
+};
+
+}  // namespace ecaso

@@ -1,0 +1,90 @@
+// The mission a user hands over: UAVs, their noise and limits, and how to plan.
+// Units are SI throughout: metres, seconds, metres per second.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ecaso {
+
+using Vec2 = Eigen::Vector2d;
+
+struct UavSpec {
+  std::string id;
+  Vec2 start = Vec2::Zero();   ///< true start position, m
+  Vec2 target = Vec2::Zero();  ///< target position, m
+  double radius = 0.5;         ///< body radius r, m (> 0)
+  double sigma = 1.0;          ///< GPS standard deviation per axis, m (> 0)
+  double v_max = 5.0;          ///< speed limit, m/s (> 0)
+};
+
+/// Axis-aligned bounds of the operating area, m.
+struct Area {
+  Vec2 min = Vec2::Zero();
+  Vec2 max = Vec2::Zero();
+};
+
+enum class PlannerMethod { kMiqp, kNlp, kLinearized, kFixedMargin, kNone };
+enum class SeparationForm { kPolygon, kPaperL1 };
+/// Where the per-axis sigma of the chance constraint comes from.
+enum class UncertaintySource { kGps, kFilter };
+/// Which Marcum-Q order turns epsilon into the safety distance.
+/// kPaperQ2 exists only to reproduce the paper's under-estimate (errata section 1).
+enum class ChanceFormula { kCorrectQ1, kPaperQ2 };
+
+const char* AsString(PlannerMethod method);
+const char* AsString(SeparationForm form);
+const char* AsString(UncertaintySource source);
+const char* AsString(ChanceFormula formula);
+
+/// Settings of the per-step planner. Each field's default is the documented one.
+struct PlannerSettings {
+  PlannerMethod method = PlannerMethod::kMiqp;
+  SeparationForm separation = SeparationForm::kPolygon;  ///< miqp only
+  int faces = 8;                                         ///< polygon faces N, 3..64
+  UncertaintySource uncertainty = UncertaintySource::kGps;
+  ChanceFormula chance_formula = ChanceFormula::kCorrectQ1;
+  double margin = 1.0;  ///< fixed-margin baseline: required |mu| = D_th + margin, m (>= 0)
+  /// Wall-clock guard per step, s. Absent means tau / 2.
+  std::optional<double> step_time_limit;
+  /// Deterministic primary budgets: results depend on these, never on the clock
+  /// unless the wall-clock guard fires (then it is reported).
+  int max_iterations = 300;  ///< Ipopt iterations per solve
+  int node_limit = 2000;     ///< Bonmin branch-and-bound nodes per step
+  /// Anticlockwise "roundabout" rotation of the separation normal for closing pairs, degrees.
+  /// Breaks symmetric head-on stalls; 0 disables it.
+  double roundabout_deg = 20.0;
+};
+
+struct FilterSettings {
+  /// Process noise q: Q = q * G * G^T, (m/s^2)^2. 0 is the paper's choice.
+  double process_noise = 0.0;
+};
+
+struct OutputSettings {
+  bool trajectories = true;
+  bool diagnostics = false;
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  double epsilon = 0.01;  ///< allowed pairwise collision probability per step, (0, 1)
+  double tau = 1.0;       ///< time step, s
+  std::uint64_t seed = 1;
+  int max_steps = 2000;
+  double arrival_tolerance = 0.1;  ///< m
+  int stall_steps = 20;
+  std::optional<Area> area;
+  PlannerSettings planner;
+  FilterSettings filter;
+  OutputSettings output;
+  std::vector<UavSpec> uavs;
+
+  double StepTimeLimit() const { return planner.step_time_limit.value_or(tau / 2.0); }
+};
+
+}  // namespace ecaso
