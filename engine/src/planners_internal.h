@@ -16,6 +16,12 @@ std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings);
 /// Straight lines: each UAV flies at its best speed towards its target, no avoidance.
 std::unique_ptr<StepPlanner> MakeStraightLinePlanner();
 
+/// The shared fallback when a method fails or is infeasible: linearised half-planes with a
+/// penalised slack per pair (Ipopt). Status kFallback; if even that fails, zero velocities
+/// (hover, always within (5) and (7)) with status kFailed. Never NaN.
+StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
+                                    const SolveBudget& budget);
+
 /// The velocity that minimises a UAV's own objective under (5) and (7): towards the target,
 /// at most v_max, never overshooting. m/s.
 Vec2 GreedyVelocity(const PlanningUav& uav, double tau);

@@ -73,6 +73,7 @@ struct PairDiagnostic {
   double lambda = 0.0;
   double required = 0.0;  ///< max(lambda, D_th), or D_th + margin for fixed-margin
   double sigma = 0.0;     ///< relative per-axis sigma s used
+  double d_th = 0.0;      ///< r_a + r_b, m
   double planned_distance = 0.0;
   double true_distance = 0.0;
   /// Collision probability of the planned means under the correct Rice law.
