@@ -1,0 +1,44 @@
+// Per-UAV Kalman filter: the paper's constant-velocity model (Sec. V-A) with errata section 6.
+//
+// State S = [x, y, vx, vy] (m, m/s). The commanded velocity u is the known control input: the
+// simulator moves the true UAV by u * tau, so before each prediction the velocity half of the
+// state is set to u with zero variance, then S- = F S and P- = F P F^T + Q with
+//   F = [I  tau I; 0 I],  G = [tau^2/2 I; tau I],  Q = q G G^T,  H = [I 0],  R = sigma^2 I.
+// The first fix initialises the position with P0 = sigma^2 I (the fix's own variance; the
+// paper's sigma/2 mixes units). With q = 0 the position variance after n fixes is sigma^2 / n.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace ecaso {
+
+class KalmanFilter {
+ public:
+  using State = Eigen::Vector4d;
+  using Covariance = Eigen::Matrix4d;
+
+  KalmanFilter(double tau, double gps_sigma, double process_noise);
+
+  /// Starts from the first fix z (m).
+  void Initialize(const Eigen::Vector2d& first_fix);
+  /// Moves the estimate over one step flown at the commanded velocity (m/s).
+  void Predict(const Eigen::Vector2d& commanded_velocity);
+  /// Standard update: K = P- H^T (H P- H^T + R)^-1, x = x- + K (z - H x-), P = (I - K H) P-.
+  void Update(const Eigen::Vector2d& fix);
+
+  Eigen::Vector2d Position() const { return state_.head<2>(); }
+  const State& state() const { return state_; }
+  const Covariance& covariance() const { return covariance_; }
+  /// Per-axis position variance the filter predicts for t + tau (m^2): the larger axis of
+  /// P + Q's position block, as the plan's uncertainty under planner.uncertainty = "filter".
+  double PredictedPositionVariance() const;
+
+ private:
+  Eigen::Matrix4d transition_;      // F
+  Eigen::Matrix4d process_noise_;   // Q
+  Eigen::Matrix2d measurement_noise_;  // R
+  State state_ = State::Zero();
+  Covariance covariance_ = Covariance::Zero();
+};
+
+}  // namespace ecaso

@@ -1,0 +1,182 @@
+// Ipopt-backed planners (nlp, linearized, fixed-margin) and the shared slack fallback.
+#include "ipopt_step_nlp_internal.h"
+#include "planners_internal.h"
+#include "solver_lock.h"
+
+#include <IpIpoptApplication.hpp>
+
+#include <cmath>
+#include <mutex>
+
+namespace ecaso::internal {
+namespace {
+
+constexpr double kFeasibilityTolerance = 1e-6;
+// Linear cost per metre of separation shortfall in the fallback: large against any step's
+// objective (at most a few hundred m^2), so the fallback gives up distance before safety.
+constexpr double kSlackPenalty = 1e4;
+
+Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeApplication() {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  // Options go after Initialize(""), so an ipopt.opt in the working directory cannot override them.
+  app->Initialize("");
+  auto options = app->Options();
+  options->SetStringValue("sb", "yes");
+  options->SetIntegerValue("print_level", 0);
+  options->SetNumericValue("tol", 1e-8);
+  options->SetNumericValue("constr_viol_tol", 1e-8);
+  options->SetNumericValue("acceptable_tol", 1e-6);
+  options->SetNumericValue("acceptable_constr_viol_tol", 1e-8);
+  options->SetStringValue("linear_solver", "mumps");
+  return app;
+}
+
+bool AllFinite(const std::vector<double>& values) {
+  for (double v : values)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+struct IpoptRun {
+  Ipopt::SolverReturn status = Ipopt::INTERNAL_ERROR;
+  std::vector<Vec2> velocities;
+  int iterations = 0;
+  bool finite = false;
+};
+
+IpoptRun RunIpopt(Ipopt::IpoptApplication& app, StepNlp& nlp, const StepProblem& problem, SeparationRow row,
+                  double slack_penalty, const std::vector<Vec2>& start, int max_iterations,
+                  double wall_clock_seconds) {
+  IpoptRun run;
+  nlp.Configure(&problem, row, slack_penalty, start);
+  auto options = app.Options();
+  options->SetIntegerValue("max_iter", max_iterations);
+  options->SetNumericValue("max_cpu_time", std::max(wall_clock_seconds, 1e-3));
+  {
+    std::lock_guard<std::mutex> lock(SolverMutex());
+    app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&nlp));
+    auto statistics = app.Statistics();
+    if (IsValid(statistics)) run.iterations = statistics->IterationCount();
+  }
+  run.status = nlp.solver_status();
+  const std::vector<double>& x = nlp.solution();
+  run.finite = x.size() >= 2 * problem.uavs.size() && AllFinite(x);
+  if (run.finite) {
+    run.velocities.resize(problem.uavs.size());
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k) run.velocities[k] = Vec2(x[2 * k], x[2 * k + 1]);
+  }
+  return run;
+}
+
+std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
+  std::vector<Vec2> velocities(problem.uavs.size());
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+  return velocities;
+}
+
+// Interprets an Ipopt run: success or a budget stop with a feasible point is a solution.
+bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& out) {
+  if (!run.finite) return false;
+  const bool converged = run.status == Ipopt::SUCCESS || run.status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+  const bool iteration_budget = run.status == Ipopt::MAXITER_EXCEEDED;
+  const bool clock_budget = run.status == Ipopt::CPUTIME_EXCEEDED;
+  if (!(converged || iteration_budget || clock_budget)) return false;
+  if (MaxViolation(problem, run.velocities) > kFeasibilityTolerance) return false;
+  out.velocities = run.velocities;
+  out.iterations += run.iterations;
+  out.budget_hit = out.budget_hit || iteration_budget;
+  out.wall_clock_hit = out.wall_clock_hit || clock_budget;
+  out.status = converged ? SolveStatus::kOptimal : SolveStatus::kBudgetReached;
+  out.objective = StepObjective(problem, out.velocities);
+  return true;
+}
+
+class IpoptPlanner final : public StepPlanner {
+ public:
+  explicit IpoptPlanner(const PlannerSettings& settings)
+      : settings_(settings), app_(MakeApplication()), nlp_(new StepNlp()) {}
+
+  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+    StepSolution solution;
+    if (problem.pairs.empty()) {
+      solution.velocities = GreedyVelocities(problem);
+      solution.objective = StepObjective(problem, solution.velocities);
+      return solution;
+    }
+    // The convex half-plane problem first: it is the linearized method's answer, and a feasible
+    // start for the exact one (n . mu >= R implies |mu| >= R), which escapes head-on saddles.
+    const IpoptRun linear = RunIpopt(*app_, *nlp_, problem, SeparationRow::kHalfPlane, 0.0, GreedyVelocities(problem),
+                                     settings_.max_iterations, budget.wall_clock_seconds);
+    StepSolution linear_solution;
+    const bool linear_ok = AcceptRun(linear, problem, linear_solution);
+    if (settings_.method == PlannerMethod::kLinearized) {
+      if (linear_ok) return linear_solution;
+      return Fallback(problem, budget, linear.iterations);
+    }
+    const std::vector<Vec2> start = linear_ok ? linear_solution.velocities : GreedyVelocities(problem);
+    const IpoptRun exact = RunIpopt(*app_, *nlp_, problem, SeparationRow::kExact, 0.0, start,
+                                    settings_.max_iterations, budget.wall_clock_seconds);
+    solution.iterations = linear.iterations;
+    if (AcceptRun(exact, problem, solution)) {
+      // A local solver can stop at a worse point than its feasible start; keep the better one.
+      if (linear_ok && linear_solution.objective < solution.objective) {
+        solution.velocities = linear_solution.velocities;
+        solution.objective = linear_solution.objective;
+      }
+      return solution;
+    }
+    if (linear_ok) {
+      linear_solution.iterations += exact.iterations;
+      linear_solution.status = SolveStatus::kBudgetReached;
+      linear_solution.budget_hit = true;
+      return linear_solution;
+    }
+    return Fallback(problem, budget, linear.iterations + exact.iterations);
+  }
+
+ private:
+  StepSolution Fallback(const StepProblem& problem, const SolveBudget& budget, int iterations_so_far) {
+    StepSolution solution = SolveWithSlackFallback(problem, settings_, budget);
+    solution.iterations += iterations_so_far;
+    return solution;
+  }
+
+  PlannerSettings settings_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
+  Ipopt::SmartPtr<StepNlp> nlp_;
+};
+
+}  // namespace
+
+std::unique_ptr<StepPlanner> MakeIpoptPlanner(const PlannerSettings& settings) {
+  return std::make_unique<IpoptPlanner>(settings);
+}
+
+StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
+                                    const SolveBudget& budget) {
+  StepSolution solution;
+  solution.status = SolveStatus::kFallback;
+  static thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app = MakeApplication();
+  Ipopt::SmartPtr<StepNlp> nlp = new StepNlp();
+  const IpoptRun run = RunIpopt(*app, *nlp, problem, SeparationRow::kHalfPlane, kSlackPenalty,
+                                GreedyVelocities(problem), std::max(settings.max_iterations, 500),
+                                budget.wall_clock_seconds);
+  solution.iterations = run.iterations;
+  bool usable = run.finite;
+  if (usable) {
+    // The slack relaxes separation only; progress and speed must still hold.
+    StepProblem without_pairs{problem.tau, problem.uavs, {}};
+    usable = MaxViolation(without_pairs, run.velocities) <= kFeasibilityTolerance;
+  }
+  if (usable) {
+    solution.velocities = run.velocities;
+  } else {
+    solution.status = SolveStatus::kFailed;
+    solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
+  }
+  solution.wall_clock_hit = run.status == Ipopt::CPUTIME_EXCEEDED;
+  solution.objective = StepObjective(problem, solution.velocities);
+  return solution;
+}
+
+}  // namespace ecaso::internal

@@ -1,0 +1,188 @@
+#include "ipopt_step_nlp_internal.h"
+
+#include <algorithm>
+
+namespace ecaso::internal {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+namespace {
+constexpr double kInfinity = 2e19;  // Ipopt's default nlp_upper_bound_inf is 1e19
+}
+
+void StepNlp::Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
+                        const std::vector<Vec2>& start) {
+  problem_ = problem;
+  row_ = row;
+  slack_penalty_ = slack_penalty;
+  start_.assign(2 * problem->uavs.size() + slack_count(), 0.0);
+  for (std::size_t k = 0; k < start.size(); ++k) {
+    start_[2 * k] = start[k].x();
+    start_[2 * k + 1] = start[k].y();
+  }
+  status_ = Ipopt::INTERNAL_ERROR;
+}
+
+Vec2 StepNlp::Mu(const Number* x, const PairConstraint& pair) const {
+  return (problem_->uavs[pair.a].position - problem_->uavs[pair.b].position) +
+         (Velocity(x, pair.a) - Velocity(x, pair.b)) * problem_->tau;
+}
+
+bool StepNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) {
+  n = 2 * uav_count() + slack_count();
+  m = 2 * uav_count() + pair_count();
+  nnz_jac_g = 4 * uav_count() + 4 * pair_count() + slack_count();
+  nnz_h_lag = 2 * uav_count() + 2 * exact_pairs();
+  index_style = TNLP::C_STYLE;
+  return true;
+}
+
+bool StepNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) {
+  const int K = uav_count();
+  for (int k = 0; k < K; ++k) {
+    const double v_max = problem_->uavs[k].v_max;
+    x_l[2 * k] = x_l[2 * k + 1] = -v_max;
+    x_u[2 * k] = x_u[2 * k + 1] = v_max;
+    g_l[k] = -kInfinity;  // progress: 2 tau v.(p - T) + tau^2 |v|^2 <= 0
+    g_u[k] = 0.0;
+    g_l[K + k] = -kInfinity;  // speed: |v|^2 <= v_max^2
+    g_u[K + k] = v_max * v_max;
+  }
+  for (int j = 0; j < slack_count(); ++j) {
+    x_l[2 * K + j] = 0.0;
+    x_u[2 * K + j] = kInfinity;
+  }
+  for (int j = 0; j < pair_count(); ++j) {
+    const double required = problem_->pairs[j].required;
+    g_l[2 * K + j] = row_ == SeparationRow::kExact ? required * required : required;
+    g_u[2 * K + j] = kInfinity;
+  }
+  return true;
+}
+
+bool StepNlp::get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) {
+  for (Index i = 0; i < n; ++i) x[i] = start_[i];
+  return true;
+}
+
+bool StepNlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
+  const double tau = problem_->tau;
+  double total = 0.0;
+  for (int k = 0; k < uav_count(); ++k) {
+    const PlanningUav& u = problem_->uavs[k];
+    total += (u.position + Velocity(x, k) * tau - u.target).squaredNorm();
+  }
+  for (int j = 0; j < slack_count(); ++j) total += slack_penalty_ * x[2 * uav_count() + j];
+  obj_value = total;
+  return true;
+}
+
+bool StepNlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
+  const double tau = problem_->tau;
+  for (int k = 0; k < uav_count(); ++k) {
+    const PlanningUav& u = problem_->uavs[k];
+    const Vec2 gradient = 2.0 * tau * (u.position + Velocity(x, k) * tau - u.target);
+    grad_f[2 * k] = gradient.x();
+    grad_f[2 * k + 1] = gradient.y();
+  }
+  for (int j = 0; j < slack_count(); ++j) grad_f[2 * uav_count() + j] = slack_penalty_;
+  return true;
+}
+
+bool StepNlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
+  const int K = uav_count();
+  const double tau = problem_->tau;
+  for (int k = 0; k < K; ++k) {
+    const PlanningUav& u = problem_->uavs[k];
+    const Vec2 v = Velocity(x, k);
+    g[k] = 2.0 * tau * v.dot(u.position - u.target) + tau * tau * v.squaredNorm();
+    g[K + k] = v.squaredNorm();
+  }
+  for (int j = 0; j < pair_count(); ++j) {
+    const PairConstraint& pair = problem_->pairs[j];
+    const Vec2 mu = Mu(x, pair);
+    g[2 * K + j] = row_ == SeparationRow::kExact ? mu.squaredNorm() : pair.normal.dot(mu);
+    if (slack_count() > 0) g[2 * K + j] += x[2 * K + j];
+  }
+  return true;
+}
+
+bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow, Index* jCol, Number* values) {
+  const int K = uav_count();
+  const double tau = problem_->tau;
+  int e = 0;
+  if (values == nullptr) {
+    for (int k = 0; k < K; ++k)
+      for (int row : {k, K + k})
+        for (int axis = 0; axis < 2; ++axis) iRow[e] = row, jCol[e] = 2 * k + axis, ++e;
+    for (int j = 0; j < pair_count(); ++j) {
+      const PairConstraint& pair = problem_->pairs[j];
+      for (int uav : {pair.a, pair.b})
+        for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * K + j, jCol[e] = 2 * uav + axis, ++e;
+    }
+    for (int j = 0; j < slack_count(); ++j) iRow[e] = 2 * K + j, jCol[e] = 2 * K + j, ++e;
+    return true;
+  }
+  for (int k = 0; k < K; ++k) {
+    const PlanningUav& u = problem_->uavs[k];
+    const Vec2 v = Velocity(x, k);
+    const Vec2 progress = 2.0 * tau * (u.position - u.target) + 2.0 * tau * tau * v;
+    values[e++] = progress.x();
+    values[e++] = progress.y();
+    values[e++] = 2.0 * v.x();
+    values[e++] = 2.0 * v.y();
+  }
+  for (int j = 0; j < pair_count(); ++j) {
+    const PairConstraint& pair = problem_->pairs[j];
+    const Vec2 d = row_ == SeparationRow::kExact ? Vec2(2.0 * tau * Mu(x, pair)) : Vec2(tau * pair.normal);
+    values[e++] = d.x();
+    values[e++] = d.y();
+    values[e++] = -d.x();
+    values[e++] = -d.y();
+  }
+  for (int j = 0; j < slack_count(); ++j) values[e++] = 1.0;
+  return true;
+}
+
+bool StepNlp::eval_h(Index, const Number*, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
+                     Index* iRow, Index* jCol, Number* values) {
+  const int K = uav_count();
+  const double tau2 = problem_->tau * problem_->tau;
+  int e = 0;
+  if (values == nullptr) {
+    for (int i = 0; i < 2 * K; ++i) iRow[e] = i, jCol[e] = i, ++e;
+    for (int j = 0; j < exact_pairs(); ++j) {
+      const PairConstraint& pair = problem_->pairs[j];
+      const int high = std::max(pair.a, pair.b), low = std::min(pair.a, pair.b);
+      for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * high + axis, jCol[e] = 2 * low + axis, ++e;
+    }
+    return true;
+  }
+  for (int k = 0; k < K; ++k) {
+    const double diagonal = obj_factor * 2.0 * tau2 + lambda[k] * 2.0 * tau2 + lambda[K + k] * 2.0;
+    values[2 * k] = diagonal;
+    values[2 * k + 1] = diagonal;
+  }
+  e = 2 * K;
+  for (int j = 0; j < exact_pairs(); ++j) {
+    const PairConstraint& pair = problem_->pairs[j];
+    const double weight = lambda[2 * K + j] * 2.0 * tau2;
+    for (int axis = 0; axis < 2; ++axis) {
+      values[2 * pair.a + axis] += weight;
+      values[2 * pair.b + axis] += weight;
+    }
+    values[e++] = -weight;
+    values[e++] = -weight;
+  }
+  return true;
+}
+
+void StepNlp::finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*,
+                                Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                                Ipopt::IpoptCalculatedQuantities*) {
+  status_ = status;
+  solution_.assign(x, x + n);
+}
+
+}  // namespace ecaso::internal

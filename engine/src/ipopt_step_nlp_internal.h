@@ -1,0 +1,63 @@
+// Ipopt adapter for one planning step. Only this file and its .cpp see Ipopt's types.
+//
+// Variables: x = [v_0x, v_0y, ..., v_(K-1)y, s_0 ... s_(P-1)] (slacks only in slack mode), m/s, m.
+// Constraints, in order: K progress rows (Eq. 5), K speed rows (Eq. 7), P separation rows.
+// A separation row is either exact, |mu|^2 >= R^2 (non-convex), or a half-plane n . mu (+ s) >= R.
+#pragma once
+
+#include "ecaso/planner.h"
+
+#include <IpTNLP.hpp>
+
+#include <vector>
+
+namespace ecaso::internal {
+
+enum class SeparationRow { kExact, kHalfPlane };
+
+class StepNlp final : public Ipopt::TNLP {
+ public:
+  /// Re-targets the adapter at a new problem without reallocating when sizes allow.
+  /// slack_penalty > 0 adds one slack per pair (half-plane rows only), costing penalty * s.
+  void Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
+                 const std::vector<Vec2>& start);
+
+  const std::vector<double>& solution() const { return solution_; }
+  Ipopt::SolverReturn solver_status() const { return status_; }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override;
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
+                       Ipopt::Number* g_l, Ipopt::Number* g_u) override;
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
+                          Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda, Ipopt::Number* lambda) override;
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& obj_value) override;
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* grad_f) override;
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Number* g) override;
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index m, Ipopt::Index nele_jac,
+                  Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) override;
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number obj_factor, Ipopt::Index m,
+              const Ipopt::Number* lambda, bool new_lambda, Ipopt::Index nele_hess, Ipopt::Index* iRow,
+              Ipopt::Index* jCol, Ipopt::Number* values) override;
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index n, const Ipopt::Number* x,
+                         const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
+                         const Ipopt::Number* g, const Ipopt::Number* lambda, Ipopt::Number obj_value,
+                         const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities* ip_cq) override;
+
+ private:
+  int uav_count() const { return static_cast<int>(problem_->uavs.size()); }
+  int pair_count() const { return static_cast<int>(problem_->pairs.size()); }
+  int slack_count() const { return slack_penalty_ > 0.0 ? pair_count() : 0; }
+  int exact_pairs() const { return row_ == SeparationRow::kExact ? pair_count() : 0; }
+  Vec2 Velocity(const Ipopt::Number* x, int k) const { return {x[2 * k], x[2 * k + 1]}; }
+  Vec2 Mu(const Ipopt::Number* x, const PairConstraint& pair) const;
+
+  const StepProblem* problem_ = nullptr;
+  SeparationRow row_ = SeparationRow::kHalfPlane;
+  double slack_penalty_ = 0.0;
+  std::vector<double> start_;
+  std::vector<double> solution_;
+  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+};
+
+}  // namespace ecaso::internal

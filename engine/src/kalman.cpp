@@ -1,0 +1,52 @@
+#include "ecaso/kalman.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+
+namespace ecaso {
+
+KalmanFilter::KalmanFilter(double tau, double gps_sigma, double process_noise) {
+  transition_.setIdentity();
+  transition_(0, 2) = tau;
+  transition_(1, 3) = tau;
+  Eigen::Matrix<double, 4, 2> control;
+  control << tau * tau / 2.0, 0.0, 0.0, tau * tau / 2.0, tau, 0.0, 0.0, tau;
+  process_noise_ = process_noise * control * control.transpose();
+  measurement_noise_ = gps_sigma * gps_sigma * Eigen::Matrix2d::Identity();
+}
+
+void KalmanFilter::Initialize(const Eigen::Vector2d& first_fix) {
+  state_.setZero();
+  state_.head<2>() = first_fix;
+  covariance_.setZero();
+  covariance_.topLeftCorner<2, 2>() = measurement_noise_;
+}
+
+void KalmanFilter::Predict(const Eigen::Vector2d& commanded_velocity) {
+  // The command is known exactly, so it replaces the velocity estimate and its uncertainty.
+  state_.tail<2>() = commanded_velocity;
+  covariance_.bottomRows<2>().setZero();
+  covariance_.rightCols<2>().setZero();
+  state_ = transition_ * state_;
+  covariance_ = transition_ * covariance_ * transition_.transpose() + process_noise_;
+}
+
+void KalmanFilter::Update(const Eigen::Vector2d& fix) {
+  const Eigen::Vector2d innovation = fix - state_.head<2>();
+  const Eigen::Matrix2d innovation_covariance = covariance_.topLeftCorner<2, 2>() + measurement_noise_;
+  // P- H^T is the first two columns of P-.
+  const Eigen::Matrix<double, 4, 2> gain = covariance_.leftCols<2>() * innovation_covariance.inverse();
+  state_ += gain * innovation;
+  Eigen::Matrix4d identity_minus_kh = Eigen::Matrix4d::Identity();
+  identity_minus_kh.leftCols<2>() -= gain;
+  covariance_ = identity_minus_kh * covariance_;
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose());
+}
+
+double KalmanFilter::PredictedPositionVariance() const {
+  const Eigen::Matrix2d predicted = covariance_.topLeftCorner<2, 2>() + process_noise_.topLeftCorner<2, 2>();
+  return std::max(predicted(0, 0), predicted(1, 1));
+}
+
+}  // namespace ecaso

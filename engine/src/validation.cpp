@@ -1,0 +1,119 @@
+#include "ecaso/validation.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace ecaso {
+namespace {
+
+std::string Format(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+class Checker {
+ public:
+  explicit Checker(std::vector<FieldError>& errors) : errors_(errors) {}
+
+  void Fail(const std::string& path, const std::string& what) { errors_.push_back({path, path + " " + what}); }
+
+  // Returns false (and records why) unless value is finite.
+  bool Finite(const std::string& path, double value) {
+    if (std::isfinite(value)) return true;
+    Fail(path, "must be a finite number (got " + Format(value) + ")");
+    return false;
+  }
+  void Positive(const std::string& path, double value) {
+    if (Finite(path, value) && !(value > 0.0)) Fail(path, "must be > 0 (got " + Format(value) + ")");
+  }
+  void NonNegative(const std::string& path, double value) {
+    if (Finite(path, value) && value < 0.0) Fail(path, "must be >= 0 (got " + Format(value) + ")");
+  }
+  void IntRange(const std::string& path, long long value, long long low, long long high) {
+    if (value < low || value > high)
+      Fail(path, "must be between " + std::to_string(low) + " and " + std::to_string(high) + " (got " +
+                     std::to_string(value) + ")");
+  }
+  bool FinitePoint(const std::string& path, const Vec2& p) {
+    return Finite(path + "[0]", p.x()) & Finite(path + "[1]", p.y());
+  }
+
+ private:
+  std::vector<FieldError>& errors_;
+};
+
+bool Inside(const Area& area, const Vec2& p) {
+  return p.x() >= area.min.x() && p.x() <= area.max.x() && p.y() >= area.min.y() && p.y() <= area.max.y();
+}
+
+}  // namespace
+
+std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limits) {
+  std::vector<FieldError> errors;
+  Checker check(errors);
+
+  if (check.Finite("epsilon", s.epsilon) && !(s.epsilon > 0.0 && s.epsilon < 1.0))
+    check.Fail("epsilon", "must be in (0, 1) (got " + Format(s.epsilon) + ")");
+  check.Positive("tau", s.tau);
+  check.IntRange("max_steps", s.max_steps, 1, limits.max_steps);
+  check.NonNegative("arrival_tolerance", s.arrival_tolerance);
+  check.IntRange("stall_steps", s.stall_steps, 1, 1000000);
+
+  bool area_ok = false;
+  if (s.area) {
+    area_ok = check.FinitePoint("area.min", s.area->min) & check.FinitePoint("area.max", s.area->max);
+    if (area_ok && !(s.area->max.x() > s.area->min.x() && s.area->max.y() > s.area->min.y())) {
+      check.Fail("area.max", "must exceed area.min on both axes");
+      area_ok = false;
+    }
+  }
+
+  const PlannerSettings& p = s.planner;
+  check.IntRange("planner.faces", p.faces, 3, 64);
+  check.NonNegative("planner.margin", p.margin);
+  if (p.step_time_limit) check.Positive("planner.step_time_limit", *p.step_time_limit);
+  check.IntRange("planner.max_iterations", p.max_iterations, 1, 100000);
+  check.IntRange("planner.node_limit", p.node_limit, 1, 10000000);
+  if (check.Finite("planner.roundabout_deg", p.roundabout_deg) && (p.roundabout_deg < 0.0 || p.roundabout_deg >= 90.0))
+    check.Fail("planner.roundabout_deg", "must be in [0, 90) (got " + Format(p.roundabout_deg) + ")");
+  check.NonNegative("filter.process_noise", s.filter.process_noise);
+
+  if (s.uavs.empty()) check.Fail("uavs", "must list at least one UAV");
+  if (static_cast<long long>(s.uavs.size()) > limits.max_uavs)
+    check.Fail("uavs", "must list at most " + std::to_string(limits.max_uavs) + " UAVs (got " +
+                           std::to_string(s.uavs.size()) + ")");
+
+  std::set<std::string> ids;
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    const UavSpec& u = s.uavs[i];
+    const std::string at = "uavs[" + std::to_string(i) + "]";
+    if (u.id.empty()) check.Fail(at + ".id", "must be a non-empty string");
+    else if (!ids.insert(u.id).second) check.Fail(at + ".id", "must be unique (\"" + u.id + "\" repeats)");
+    const bool start_ok = check.FinitePoint(at + ".start", u.start);
+    const bool target_ok = check.FinitePoint(at + ".target", u.target);
+    check.Positive(at + ".radius", u.radius);
+    check.Positive(at + ".sigma", u.sigma);
+    check.Positive(at + ".v_max", u.v_max);
+    if (area_ok && start_ok && !Inside(*s.area, u.start)) check.Fail(at + ".start", "must lie inside area");
+    if (area_ok && target_ok && !Inside(*s.area, u.target)) check.Fail(at + ".target", "must lie inside area");
+    if (start_ok && target_ok && (u.start - u.target).norm() <= s.arrival_tolerance)
+      check.Fail(at + ".target", "must differ from start by more than arrival_tolerance");
+  }
+
+  // Bodies that already touch at t = 0 are a collision before any plan: reject them by name.
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.uavs.size(); ++j) {
+      const UavSpec& a = s.uavs[i];
+      const UavSpec& b = s.uavs[j];
+      if (!(a.radius > 0 && b.radius > 0) || !a.start.allFinite() || !b.start.allFinite()) continue;
+      if ((a.start - b.start).norm() < a.radius + b.radius)
+        check.Fail("uavs[" + std::to_string(j) + "].start",
+                   "overlaps uavs[" + std::to_string(i) + "] (\"" + a.id + "\"): starts closer than r_a + r_b");
+    }
+  }
+  return errors;
+}
+
+}  // namespace ecaso
