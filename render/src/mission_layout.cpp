@@ -1,0 +1,76 @@
+// The metres-to-pixels layout documented in ecaso/render/mission_layout.h.
+#include "ecaso/render/mission_layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ecaso::render {
+namespace {
+
+struct BoundsAccumulator {
+  Vec2 min = Vec2::Constant(std::numeric_limits<double>::infinity());
+  Vec2 max = Vec2::Constant(-std::numeric_limits<double>::infinity());
+  bool empty = true;
+
+  void Add(const Vec2& point) {
+    // A non-finite point would make the whole picture degenerate; it cannot be drawn anyway.
+    if (!point.allFinite()) return;
+    min = min.cwiseMin(point);
+    max = max.cwiseMax(point);
+    empty = false;
+  }
+};
+
+}  // namespace
+
+WorldBox ComputeWorldBox(const Scenario& scenario, const MissionResult& result) {
+  if (scenario.area && scenario.area->min.allFinite() && scenario.area->max.allFinite() &&
+      (scenario.area->max - scenario.area->min).minCoeff() > 0.0) {
+    return {scenario.area->min, scenario.area->max};
+  }
+  BoundsAccumulator bounds;
+  for (const UavSpec& uav : scenario.uavs) {
+    bounds.Add(uav.start);
+    bounds.Add(uav.target);
+  }
+  for (const Trajectory& trajectory : result.trajectories) {
+    for (const Vec2& point : trajectory.true_pos) bounds.Add(point);
+  }
+  if (bounds.empty) return {Vec2(-1.0, -1.0), Vec2(1.0, 1.0)};
+  const double larger_side = (bounds.max - bounds.min).maxCoeff();
+  const double padding = std::max(kBoundsPadding * larger_side, 1.0);
+  return {bounds.min - Vec2::Constant(padding), bounds.max + Vec2::Constant(padding)};
+}
+
+MissionLayout ComputeMissionLayout(const WorldBox& world, int width, int height) {
+  MissionLayout layout;
+  layout.width = width;
+  layout.height = height;
+  layout.scale = std::min(width, height) / kReferenceSide;
+  layout.world = world;
+
+  const double larger_side = (world.max - world.min).maxCoeff();
+  const Vec2 padding = Vec2::Constant(kViewPadding * larger_side);
+  layout.view = {world.min - padding, world.max + padding};
+
+  const double s = layout.scale;
+  const double available_width = std::max(1.0, width - (kMarginLeft + kMarginRight) * s);
+  const double available_height = std::max(1.0, height - (kMarginTop + kMarginBottom) * s);
+  const Vec2 view_size = layout.view.max - layout.view.min;
+  layout.pixels_per_metre = std::min(available_width / view_size.x(), available_height / view_size.y());
+  layout.plot_width = view_size.x() * layout.pixels_per_metre;
+  layout.plot_height = view_size.y() * layout.pixels_per_metre;
+  layout.plot_left = kMarginLeft * s + (available_width - layout.plot_width) / 2.0;
+  layout.plot_top = kMarginTop * s + (available_height - layout.plot_height) / 2.0;
+  return layout;
+}
+
+Vec2 WorldToPixel(const MissionLayout& layout, const Vec2& world) {
+  const double x = layout.plot_left + (world.x() - layout.view.min.x()) * layout.pixels_per_metre;
+  // World y grows upwards, pixel y downwards.
+  const double y = layout.plot_top + (layout.view.max.y() - world.y()) * layout.pixels_per_metre;
+  return {x, y};
+}
+
+}  // namespace ecaso::render

@@ -1,0 +1,70 @@
+// RenderMissionPng: one GL context and font atlas per thread, reused across renders.
+#include "ecaso/render/mission_png.h"
+
+#include "ecaso/render/mission_layout.h"
+#include "mission_canvas.h"
+#include "mission_gl_context.h"
+#include "mission_png_encode.h"
+#include "mission_scene.h"
+#include "mission_text.h"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace ecaso::render {
+namespace {
+
+// Members are destroyed in reverse order: the atlas's texture goes while its context lives.
+struct RenderWorkspace {
+  MissionGlContext gl;
+  FontAtlas fonts;
+  std::vector<std::uint8_t> pixels;
+};
+
+// Per thread, so concurrent renders share no GL or FreeType state; a failed creation leaves
+// the pointer empty and the next call tries again.
+thread_local std::unique_ptr<RenderWorkspace> this_thread_workspace;
+
+RenderWorkspace& WorkspaceForThisThread() {
+  if (!this_thread_workspace) {
+    this_thread_workspace = std::make_unique<RenderWorkspace>();
+  } else {
+    this_thread_workspace->gl.MakeCurrent();
+  }
+  return *this_thread_workspace;
+}
+
+std::string DescribeErrors(const std::vector<FieldError>& errors) {
+  std::string message = "invalid render options:";
+  for (const FieldError& error : errors) message += " " + error.message + ";";
+  message.pop_back();
+  return message;
+}
+
+}  // namespace
+
+std::vector<unsigned char> RenderMissionPng(const Scenario& scenario, const MissionResult& result,
+                                            const RenderOptions& options) {
+  const std::vector<FieldError> errors = ValidateRenderOptions(options);
+  if (!errors.empty()) throw std::invalid_argument(DescribeErrors(errors));
+
+  RenderWorkspace& workspace = WorkspaceForThisThread();
+  const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(scenario, result), options.width, options.height);
+  workspace.gl.BeginFrame(options.width, options.height);
+  {
+    Canvas canvas(workspace.fonts, options.width, options.height);
+    PaintMission(canvas, scenario, result, options, layout);
+    canvas.Flush();
+  }
+  workspace.gl.EndFrame(workspace.pixels);
+  workspace.gl.TrimTargets();
+  if (workspace.pixels.capacity() > static_cast<std::size_t>(2048) * 2048 * 4) {
+    std::vector<std::uint8_t> encoded_source = std::move(workspace.pixels);
+    workspace.pixels = {};
+    return EncodePngFromBottomUpRgba(encoded_source, options.width, options.height);
+  }
+  return EncodePngFromBottomUpRgba(workspace.pixels, options.width, options.height);
+}
+
+}  // namespace ecaso::render

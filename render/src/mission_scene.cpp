@@ -1,0 +1,572 @@
+// The picture's composition. Pen widths and font sizes are given at 1024 px and scale with
+// layout.scale, so every image size looks the same.
+#include "mission_scene.h"
+
+#include "mission_caption.h"
+#include "mission_theme.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+namespace ecaso::render {
+namespace {
+
+struct Pens {
+  double path_width, estimate_width, dash, dash_gap, gps_radius, start_radius, start_thickness, cross_arm,
+      cross_width, body_outline, arrow_length, arrow_half_width, arrow_spacing, grid_width, frame_width,
+      collision_thickness, collision_min_radius, closest_width, safety_width;
+  int title_px, subtitle_px, tick_px, label_px, legend_px, caption_px;
+};
+
+Pens PensFor(double s) {
+  // Floors keep thin strokes solid at small sizes: an opaque core pixel needs about 1.5 px.
+  const auto px = [s](double at_reference, double floor) { return std::max(at_reference * s, floor); };
+  const auto font = [s](double at_reference) { return static_cast<int>(std::lround(std::max(at_reference * s, 6.0))); };
+  Pens pens{};
+  pens.path_width = px(2.6, 1.5);
+  pens.estimate_width = px(1.4, 0.8);
+  pens.dash = px(7.0, 2.0);
+  pens.dash_gap = px(5.0, 1.5);
+  pens.gps_radius = px(2.1, 0.8);
+  pens.start_radius = px(6.5, 2.0);
+  pens.start_thickness = px(2.2, 1.0);
+  pens.cross_arm = px(7.0, 2.0);
+  pens.cross_width = px(2.4, 1.0);
+  pens.body_outline = px(1.2, 0.6);
+  pens.arrow_length = px(11.0, 3.0);
+  pens.arrow_half_width = px(5.0, 1.5);
+  pens.arrow_spacing = px(120.0, 20.0);
+  pens.grid_width = px(1.0, 0.5);
+  pens.frame_width = px(1.2, 0.6);
+  pens.collision_thickness = px(2.6, 1.0);
+  pens.collision_min_radius = px(11.0, 3.0);
+  pens.closest_width = px(1.6, 0.8);
+  pens.safety_width = px(1.5, 0.8);
+  pens.title_px = font(24);
+  pens.subtitle_px = font(15);
+  pens.tick_px = font(13);
+  pens.label_px = font(13);
+  pens.legend_px = font(14);
+  pens.caption_px = font(15);
+  return pens;
+}
+
+/// 1, 2 or 5 times a power of ten, at least `raw`.
+double NiceStep(double raw) {
+  if (!(raw > 0.0) || !std::isfinite(raw)) return 1.0;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  for (const double multiple : {1.0, 2.0, 5.0, 10.0}) {
+    if (multiple * magnitude >= raw * (1.0 - 1e-9)) return multiple * magnitude;
+  }
+  return 10.0 * magnitude;
+}
+
+/// Largest 1, 2 or 5 times a power of ten not above `limit`.
+double NiceLengthBelow(double limit) {
+  if (!(limit > 0.0) || !std::isfinite(limit)) return 1.0;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(limit)));
+  for (const double multiple : {5.0, 2.0, 1.0}) {
+    if (multiple * magnitude <= limit * (1.0 + 1e-9)) return multiple * magnitude;
+  }
+  return magnitude;
+}
+
+std::string TickLabel(double value, double step) {
+  const int decimals = step >= 1.0 ? 0 : static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+  return FormatFixed(value, decimals);
+}
+
+struct PixelRect {
+  double left, top, right, bottom;
+  bool Overlaps(const PixelRect& other) const {
+    return left < other.right && other.left < right && top < other.bottom && other.top < bottom;
+  }
+};
+
+struct UavView {
+  std::string id;
+  Rgba colour;
+  const UavSpec* spec = nullptr;
+  const Trajectory* trajectory = nullptr;
+  double radius = 0.5;  ///< m
+};
+
+class MissionPainter {
+ public:
+  MissionPainter(Canvas& canvas, const Scenario& scenario, const MissionResult& result, const RenderOptions& options,
+                 const MissionLayout& layout)
+      : canvas_(canvas),
+        scenario_(scenario),
+        result_(result),
+        options_(options),
+        layout_(layout),
+        theme_(ThemeFor(options.background)),
+        pens_(PensFor(layout.scale)) {
+    CollectUavs();
+  }
+
+  void Paint() {
+    canvas_.Rect(0, 0, layout_.width, layout_.height, theme_.background);
+    PaintArea();
+    if (options_.show_gps) PaintGpsFixes();
+    if (options_.show_estimates) PaintEstimates();
+    PaintPaths();
+    PaintMarkers();
+    if (options_.show_safety) PaintSafetyCircles();
+    PaintClosestApproach();
+    PaintCollisions();
+    PaintTitle();
+    PaintLegend();
+    PaintCaption();
+  }
+
+ private:
+  Vec2 Px(const Vec2& world) const { return WorldToPixel(layout_, world); }
+  double PlotRight() const { return layout_.plot_left + layout_.plot_width; }
+  double PlotBottom() const { return layout_.plot_top + layout_.plot_height; }
+  double S() const { return layout_.scale; }
+
+  void CollectUavs() {
+    std::unordered_map<std::string, const Trajectory*> by_id;
+    for (const Trajectory& trajectory : result_.trajectories) by_id.emplace(trajectory.id, &trajectory);
+    std::unordered_map<std::string, bool> listed;
+    for (const UavSpec& spec : scenario_.uavs) {
+      UavView view{spec.id, UavColour(uavs_.size(), options_.background), &spec, nullptr, spec.radius};
+      if (const auto found = by_id.find(spec.id); found != by_id.end()) view.trajectory = found->second;
+      listed[spec.id] = true;
+      uavs_.push_back(view);
+    }
+    // Trajectories of UAVs the scenario does not list are still drawn, after the listed ones.
+    for (const Trajectory& trajectory : result_.trajectories) {
+      if (listed.count(trajectory.id) != 0) continue;
+      listed[trajectory.id] = true;
+      uavs_.push_back({trajectory.id, UavColour(uavs_.size(), options_.background), nullptr, &trajectory, 0.5});
+    }
+    for (std::size_t k = 0; k < uavs_.size(); ++k) index_by_id_[uavs_[k].id] = k;
+  }
+
+  std::vector<Vec2> ToPixels(const std::vector<Vec2>& world_points) const {
+    std::vector<Vec2> pixels;
+    pixels.reserve(world_points.size());
+    for (const Vec2& point : world_points) {
+      if (point.allFinite()) pixels.push_back(Px(point));
+    }
+    return pixels;
+  }
+
+  void PaintArea() {
+    const Vec2 world_top_left = Px({layout_.world.min.x(), layout_.world.max.y()});
+    const Vec2 world_bottom_right = Px({layout_.world.max.x(), layout_.world.min.y()});
+    canvas_.Rect(world_top_left.x(), world_top_left.y(), world_bottom_right.x(), world_bottom_right.y(),
+                 theme_.area_fill);
+
+    const Vec2 view_size = layout_.view.max - layout_.view.min;
+    const double target_ticks = std::max(2.0, layout_.plot_width / (90.0 * S()));
+    const double step = NiceStep(view_size.maxCoeff() / target_ticks);
+    const double tick_length = 5.0 * S();
+    const double first_x = std::ceil(layout_.view.min.x() / step) * step;
+    const double first_y = std::ceil(layout_.view.min.y() / step) * step;
+    std::vector<double> xs, ys;
+    for (double x = first_x; x <= layout_.view.max.x() + 1e-9 * step && xs.size() < 200; x += step) xs.push_back(x);
+    for (double y = first_y; y <= layout_.view.max.y() + 1e-9 * step && ys.size() < 200; y += step) ys.push_back(y);
+
+    for (const double x : xs) {
+      const double px = Px({x, 0.0}).x();
+      canvas_.Segment({px, layout_.plot_top}, {px, PlotBottom()}, pens_.grid_width, theme_.grid);
+    }
+    for (const double y : ys) {
+      const double py = Px({0.0, y}).y();
+      canvas_.Segment({layout_.plot_left, py}, {PlotRight(), py}, pens_.grid_width, theme_.grid);
+    }
+    canvas_.RectOutline(world_top_left.x(), world_top_left.y(), world_bottom_right.x(), world_bottom_right.y(),
+                        pens_.frame_width * 1.3, theme_.area_outline);
+    canvas_.RectOutline(layout_.plot_left, layout_.plot_top, PlotRight(), PlotBottom(), pens_.frame_width,
+                        theme_.frame);
+
+    // The unit rides on the largest label of each axis.
+    const double label_gap = 4.0 * S();
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const double px = Px({xs[i], 0.0}).x();
+      canvas_.Segment({px, PlotBottom()}, {px, PlotBottom() + tick_length}, pens_.frame_width, theme_.frame);
+      const std::string label = TickLabel(xs[i], step) + (i + 1 == xs.size() ? " m" : "");
+      const double width = canvas_.TextWidth(TickLabel(xs[i], step), pens_.tick_px);
+      // Centre the number itself on the tick, so that the unit hangs to its right.
+      canvas_.Text(px - width / 2.0, PlotBottom() + tick_length + label_gap + canvas_.CapHeight(pens_.tick_px), label,
+                   pens_.tick_px, theme_.muted_text);
+    }
+    for (std::size_t i = 0; i < ys.size(); ++i) {
+      const double py = Px({0.0, ys[i]}).y();
+      canvas_.Segment({layout_.plot_left - tick_length, py}, {layout_.plot_left, py}, pens_.frame_width, theme_.frame);
+      const std::string label = TickLabel(ys[i], step) + (i + 1 == ys.size() ? " m" : "");
+      canvas_.Text(layout_.plot_left - tick_length - label_gap, py + canvas_.CapHeight(pens_.tick_px) / 2.0, label,
+                   pens_.tick_px, theme_.muted_text, TextAlign::kRight);
+    }
+  }
+
+  void PaintGpsFixes() {
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory == nullptr) continue;
+      const Rgba faint = WithAlpha(uav.colour, 0.38);
+      for (const Vec2& fix : uav.trajectory->gps) {
+        if (fix.allFinite()) canvas_.Disc(Px(fix), pens_.gps_radius, faint);
+      }
+    }
+  }
+
+  void PaintEstimates() {
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory == nullptr) continue;
+      canvas_.DashedPolyline(ToPixels(uav.trajectory->estimate), pens_.estimate_width, pens_.dash, pens_.dash_gap,
+                             WithAlpha(uav.colour, 0.9));
+    }
+  }
+
+  void PaintPaths() {
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory == nullptr) continue;
+      const std::vector<Vec2> path = ToPixels(uav.trajectory->true_pos);
+      canvas_.Polyline(path, pens_.path_width, uav.colour);
+      PaintArrows(path, uav.colour);
+    }
+  }
+
+  /// Arrowheads at regular arc length along the path, the first half a spacing in.
+  void PaintArrows(const std::vector<Vec2>& path, Rgba colour) {
+    double next_arrow = pens_.arrow_spacing / 2.0;
+    double travelled = 0.0;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      const Vec2 along = path[i] - path[i - 1];
+      const double length = along.norm();
+      if (!(length > 0.0)) continue;
+      while (next_arrow + pens_.arrow_length / 2.0 <= travelled + length) {
+        const double into = next_arrow - travelled + pens_.arrow_length / 2.0;
+        if (into >= 0.0) canvas_.Arrowhead(path[i - 1] + along * (into / length), along, pens_.arrow_length,
+                                           pens_.arrow_half_width, colour);
+        next_arrow += pens_.arrow_spacing;
+      }
+      travelled += length;
+    }
+  }
+
+  void PaintBody(const Vec2& world, const UavView& uav) {
+    const double radius = uav.radius * layout_.pixels_per_metre;
+    canvas_.Disc(Px(world), radius, WithAlpha(uav.colour, 0.25));
+    canvas_.Ring(Px(world), radius, pens_.body_outline, uav.colour);
+  }
+
+  void PaintMarkers() {
+    for (const UavView& uav : uavs_) {
+      std::optional<Vec2> start;
+      std::optional<Vec2> end;
+      if (uav.trajectory != nullptr && !uav.trajectory->true_pos.empty()) {
+        if (uav.trajectory->true_pos.front().allFinite()) start = uav.trajectory->true_pos.front();
+        if (uav.trajectory->true_pos.back().allFinite()) end = uav.trajectory->true_pos.back();
+      }
+      if (uav.spec != nullptr) start = uav.spec->start;
+      if (start) PaintBody(*start, uav);
+      if (end) PaintBody(*end, uav);
+      if (uav.spec != nullptr) canvas_.Cross(Px(uav.spec->target), pens_.cross_arm, pens_.cross_width, uav.colour);
+      if (start) canvas_.Ring(Px(*start), pens_.start_radius, pens_.start_thickness, uav.colour);
+    }
+  }
+
+  double RadiusOf(const std::string& id) const {
+    const auto found = index_by_id_.find(id);
+    return found == index_by_id_.end() ? 0.5 : uavs_[found->second].radius;
+  }
+
+  /// Puts a label beside an anchor, trying the four diagonal corners in turn so labels do not
+  /// cover each other; returns false when every place is taken.
+  bool PlaceLabel(const Vec2& anchor, double clearance, const std::string& text, Rgba colour) {
+    const double width = canvas_.TextWidth(text, pens_.label_px);
+    const double cap = canvas_.CapHeight(pens_.label_px);
+    const double pad = 3.0 * S();
+    const double box_width = width + 2.0 * pad;
+    const double box_height = cap + 2.0 * pad + 0.3 * cap;
+    const double d = clearance * 0.75;
+    const Vec2 corners[] = {{anchor.x() + d, anchor.y() - d - box_height},
+                            {anchor.x() - d - box_width, anchor.y() - d - box_height},
+                            {anchor.x() + d, anchor.y() + d},
+                            {anchor.x() - d - box_width, anchor.y() + d}};
+    for (const Vec2& corner : corners) {
+      const PixelRect box{corner.x(), corner.y(), corner.x() + box_width, corner.y() + box_height};
+      if (box.left < 0 || box.top < 0 || box.right > layout_.width || box.bottom > layout_.height) continue;
+      if (std::any_of(placed_labels_.begin(), placed_labels_.end(),
+                      [&](const PixelRect& other) { return other.Overlaps(box); })) {
+        continue;
+      }
+      placed_labels_.push_back(box);
+      canvas_.Rect(box.left, box.top, box.right, box.bottom, theme_.label_box);
+      canvas_.Text(box.left + pad, box.top + pad + cap, text, pens_.label_px, colour);
+      return true;
+    }
+    return false;
+  }
+
+  std::optional<double> LambdaAtClosestApproach(const ClosestApproach& closest) const {
+    if (result_.metrics.safety_distance) return result_.metrics.safety_distance;
+    // Diagnostics give distances at t + tau; take the pair's entry nearest the approach.
+    std::optional<double> lambda;
+    double best_gap = 0.0;
+    for (const PairDiagnostic& diagnostic : result_.diagnostics) {
+      const bool same_pair = (diagnostic.a == closest.a && diagnostic.b == closest.b) ||
+                             (diagnostic.a == closest.b && diagnostic.b == closest.a);
+      if (!same_pair) continue;
+      const double gap = std::abs(diagnostic.t + scenario_.tau - closest.t);
+      if (!lambda || gap < best_gap) {
+        lambda = diagnostic.lambda;
+        best_gap = gap;
+      }
+    }
+    return lambda;
+  }
+
+  void PaintSafetyCircles() {
+    if (!result_.closest_approach) return;
+    const ClosestApproach& closest = *result_.closest_approach;
+    const std::optional<double> lambda = LambdaAtClosestApproach(closest);
+    if (!lambda || !(*lambda > 0.0) || !std::isfinite(*lambda)) return;
+    const double radius = *lambda * layout_.pixels_per_metre;
+    for (const Vec2& centre : {closest.position_a, closest.position_b}) {
+      canvas_.DashedRing(Px(centre), radius, pens_.safety_width, 6.0 * S(), 4.0 * S(), theme_.safety);
+    }
+    safety_label_ = "λ = " + FormatFixed(*lambda, 2) + " m";
+    safety_anchor_ = Px(closest.position_a) + Vec2(0.0, -radius);
+  }
+
+  void PaintClosestApproach() {
+    if (!result_.closest_approach) return;
+    const ClosestApproach& closest = *result_.closest_approach;
+    if (!closest.position_a.allFinite() || !closest.position_b.allFinite()) return;
+    const Vec2 a = Px(closest.position_a);
+    const Vec2 b = Px(closest.position_b);
+    canvas_.Segment(a, b, pens_.closest_width, theme_.closest);
+    canvas_.Disc(a, pens_.closest_width * 1.6, theme_.closest);
+    canvas_.Disc(b, pens_.closest_width * 1.6, theme_.closest);
+    closest_label_ = "closest " + FormatFixed(closest.distance, 2) + " m  " + closest.a + "–" + closest.b +
+                     "  t = " + FormatFixed(closest.t, 1) + " s";
+    closest_anchor_ = (a + b) / 2.0;
+  }
+
+  void PaintCollisions() {
+    constexpr std::size_t kMaxCollisionLabels = 16;
+    std::vector<std::pair<Vec2, double>> rings;
+    for (const CollisionEvent& collision : result_.collision_events) {
+      if (!collision.position.allFinite()) continue;
+      const double reach = collision.distance / 2.0 + std::max(RadiusOf(collision.a), RadiusOf(collision.b));
+      const double radius =
+          std::max(pens_.collision_min_radius, reach * layout_.pixels_per_metre + 4.0 * S());
+      const Vec2 centre = Px(collision.position);
+      // A thin halo in the background colour keeps the red ring readable over paths.
+      canvas_.Ring(centre, radius, pens_.collision_thickness + 2.0 * S(), WithAlpha(theme_.background, 0.8));
+      canvas_.Ring(centre, radius, pens_.collision_thickness, theme_.collision);
+      rings.emplace_back(centre, radius);
+    }
+    // Labels last, above every stroke; collisions first because they matter most.
+    std::size_t labelled = 0;
+    for (std::size_t i = 0; i < rings.size() && labelled < kMaxCollisionLabels; ++i) {
+      const CollisionEvent& collision = result_.collision_events[i];
+      const std::string text = collision.a + "–" + collision.b + "  t = " + FormatFixed(collision.t, 1) + " s";
+      if (PlaceLabel(rings[i].first, rings[i].second, text, theme_.collision)) ++labelled;
+    }
+    if (!closest_label_.empty()) PlaceLabel(closest_anchor_, 6.0 * S(), closest_label_, theme_.closest);
+    if (!safety_label_.empty()) PlaceLabel(safety_anchor_, 4.0 * S(), safety_label_, theme_.safety);
+  }
+
+  void PaintTitle() {
+    const std::string& name = !scenario_.name.empty() ? scenario_.name : result_.name;
+    const double baseline = 38.0 * S();
+    const double width =
+        canvas_.Text(layout_.plot_left, baseline, name, pens_.title_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
+    const std::string subtitle = std::to_string(uavs_.size()) + (uavs_.size() == 1 ? " UAV" : " UAVs") +
+                                 "  ·  τ = " + FormatShort(scenario_.tau) + " s  ·  seed " +
+                                 std::to_string(scenario_.seed);
+    canvas_.Text(layout_.plot_left + width + 14.0 * S(), baseline, subtitle, pens_.subtitle_px, theme_.muted_text);
+  }
+
+  std::string FitText(const std::string& text, int pixel_size, double max_width) {
+    if (canvas_.TextWidth(text, pixel_size) <= max_width) return text;
+    std::u32string codepoints = DecodeUtf8(text);
+    // Grow the prefix until it no longer fits with the ellipsis; ids are short, so this is cheap.
+    std::string prefix;
+    for (const char32_t codepoint : codepoints) {
+      std::string candidate = prefix;
+      AppendUtf8(candidate, codepoint);
+      if (canvas_.TextWidth(candidate + "…", pixel_size) > max_width) break;
+      prefix = std::move(candidate);
+    }
+    return prefix + "…";
+  }
+
+  static void AppendUtf8(std::string& out, char32_t codepoint) {
+    if (codepoint < 0x80) {
+      out.push_back(static_cast<char>(codepoint));
+    } else if (codepoint < 0x800) {
+      out.push_back(static_cast<char>(0xC0 | (codepoint >> 6)));
+      out.push_back(static_cast<char>(0x80 | (codepoint & 0x3F)));
+    } else if (codepoint < 0x10000) {
+      out.push_back(static_cast<char>(0xE0 | (codepoint >> 12)));
+      out.push_back(static_cast<char>(0x80 | ((codepoint >> 6) & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (codepoint & 0x3F)));
+    } else {
+      out.push_back(static_cast<char>(0xF0 | (codepoint >> 18)));
+      out.push_back(static_cast<char>(0x80 | ((codepoint >> 12) & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | ((codepoint >> 6) & 0x3F)));
+      out.push_back(static_cast<char>(0x80 | (codepoint & 0x3F)));
+    }
+  }
+
+  void PaintLegend() {
+    const double left = PlotRight() + 20.0 * S();
+    const double right = layout_.width - 10.0 * S();
+    if (right - left < 10.0 * S()) return;
+    const double row = 22.0 * S();
+    const double swatch = 24.0 * S();
+    const double text_left = left + swatch + 8.0 * S();
+    const double cap = canvas_.CapHeight(pens_.legend_px);
+    double y = layout_.plot_top + cap;
+
+    canvas_.Text(left, y, "UAVs", pens_.legend_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
+    y += row;
+
+    // Below the UAVs: a key of the symbols, then the scale bar at the plot's bottom.
+    const int key_rows = 4 + (options_.show_estimates ? 1 : 0) + (options_.show_gps ? 1 : 0) +
+                         (options_.show_safety ? 1 : 0) + 1;
+    const double scale_bar_height = 40.0 * S();
+    const double uav_space = PlotBottom() - scale_bar_height - (key_rows + 1) * row - y;
+    const auto fitting_rows = static_cast<std::size_t>(std::max(0.0, std::floor(uav_space / row)));
+    const std::size_t shown =
+        uavs_.size() <= fitting_rows ? uavs_.size() : (fitting_rows > 0 ? fitting_rows - 1 : 0);
+    for (std::size_t k = 0; k < shown; ++k) {
+      const double mid = y - cap / 2.0;
+      canvas_.Segment({left, mid}, {left + swatch, mid}, pens_.path_width, uavs_[k].colour);
+      canvas_.Ring({left + swatch / 2.0, mid}, pens_.start_radius * 0.8, pens_.start_thickness, uavs_[k].colour);
+      canvas_.Text(text_left, y, FitText(uavs_[k].id, pens_.legend_px, right - text_left), pens_.legend_px,
+                   theme_.text);
+      y += row;
+    }
+    if (shown < uavs_.size()) {
+      canvas_.Text(text_left, y, "+" + std::to_string(uavs_.size() - shown) + " more", pens_.legend_px,
+                   theme_.muted_text);
+      y += row;
+    }
+
+    y += row * 0.6;
+    canvas_.Text(left, y, "Key", pens_.legend_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
+    y += row;
+    const Rgba key = theme_.muted_text;
+    const auto key_row = [&](const std::string& label, auto&& draw_symbol) {
+      draw_symbol(Vec2(left + swatch / 2.0, y - cap / 2.0));
+      canvas_.Text(text_left, y, label, pens_.legend_px, theme_.muted_text);
+      y += row;
+    };
+    key_row("start", [&](const Vec2& c) { canvas_.Ring(c, pens_.start_radius * 0.8, pens_.start_thickness, key); });
+    key_row("target", [&](const Vec2& c) { canvas_.Cross(c, pens_.cross_arm * 0.8, pens_.cross_width, key); });
+    key_row("true path", [&](const Vec2& c) {
+      canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.path_width, key);
+      canvas_.Arrowhead(c + Vec2(swatch / 2.0, 0), Vec2(1, 0), pens_.arrow_length * 0.8, pens_.arrow_half_width * 0.8,
+                        key);
+    });
+    if (options_.show_estimates) {
+      key_row("estimate", [&](const Vec2& c) {
+        canvas_.DashedPolyline({c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0)}, pens_.estimate_width * 1.3,
+                               pens_.dash, pens_.dash_gap, key);
+      });
+    }
+    if (options_.show_gps) {
+      key_row("GPS fix", [&](const Vec2& c) {
+        for (const double dx : {-0.35, 0.0, 0.35}) canvas_.Disc(c + Vec2(dx * swatch, 0), pens_.gps_radius, key);
+      });
+    }
+    key_row("collision", [&](const Vec2& c) {
+      canvas_.Ring(c, pens_.collision_min_radius * 0.6, pens_.collision_thickness * 0.8, theme_.collision);
+    });
+    key_row("closest", [&](const Vec2& c) {
+      canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width, theme_.closest);
+    });
+    if (options_.show_safety) {
+      key_row("λ circle", [&](const Vec2& c) {
+        canvas_.DashedRing(c, pens_.collision_min_radius * 0.7, pens_.safety_width, 3.0 * S(), 2.0 * S(), theme_.safety);
+      });
+    }
+    PaintScaleBar(left, right);
+  }
+
+  void PaintScaleBar(double left, double right) {
+    const double max_pixels = std::min(100.0 * S(), right - left);
+    const double metres = NiceLengthBelow(max_pixels / layout_.pixels_per_metre);
+    const double pixels = metres * layout_.pixels_per_metre;
+    const double bar_y = PlotBottom() - 4.0 * S();
+    const double tick = 5.0 * S();
+    canvas_.Segment({left, bar_y}, {left + pixels, bar_y}, pens_.frame_width * 2.0, theme_.text);
+    canvas_.Segment({left, bar_y - tick}, {left, bar_y + pens_.frame_width}, pens_.frame_width * 1.5, theme_.text);
+    canvas_.Segment({left + pixels, bar_y - tick}, {left + pixels, bar_y + pens_.frame_width}, pens_.frame_width * 1.5,
+                    theme_.text);
+    canvas_.Text(left + pixels / 2.0, bar_y - tick - 4.0 * S(), FormatShort(metres) + " m", pens_.legend_px,
+                 theme_.text, TextAlign::kCentre);
+  }
+
+  void PaintCaption() {
+    const std::vector<CaptionItem> items = BuildCaption(scenario_, result_);
+    const double left = 24.0 * S();
+    const double max_width = layout_.width - 2.0 * left;
+    const double separator_width = 22.0 * S();
+    const double line_height = 22.0 * S();
+    // Wrap greedily into lines, then draw them upwards from the image's bottom edge.
+    std::vector<std::vector<std::size_t>> lines(1);
+    double used = 0.0;
+    std::vector<double> widths;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      widths.push_back(canvas_.TextWidth(items[i].text, pens_.caption_px));
+      const double needed = (lines.back().empty() ? 0.0 : separator_width) + widths[i];
+      if (!lines.back().empty() && used + needed > max_width) {
+        lines.emplace_back();
+        used = 0.0;
+      }
+      used += (lines.back().empty() ? 0.0 : separator_width) + widths[i];
+      lines.back().push_back(i);
+    }
+    double baseline = layout_.height - 16.0 * S() - (lines.size() - 1) * line_height;
+    for (const std::vector<std::size_t>& line : lines) {
+      double x = left;
+      for (std::size_t n = 0; n < line.size(); ++n) {
+        const CaptionItem& item = items[line[n]];
+        if (n > 0) {
+          canvas_.Text(x + separator_width / 2.0, baseline, "·", pens_.caption_px, theme_.muted_text,
+                       TextAlign::kCentre);
+          x += separator_width;
+        }
+        canvas_.Text(x, baseline, item.text, pens_.caption_px, item.alert ? theme_.collision : theme_.text);
+        x += widths[line[n]];
+      }
+      baseline += line_height;
+    }
+  }
+
+  Canvas& canvas_;
+  const Scenario& scenario_;
+  const MissionResult& result_;
+  const RenderOptions& options_;
+  const MissionLayout& layout_;
+  const Theme& theme_;
+  const Pens pens_;
+  std::vector<UavView> uavs_;
+  std::unordered_map<std::string, std::size_t> index_by_id_;
+  std::vector<PixelRect> placed_labels_;
+  std::string closest_label_;
+  Vec2 closest_anchor_ = Vec2::Zero();
+  std::string safety_label_;
+  Vec2 safety_anchor_ = Vec2::Zero();
+};
+
+}  // namespace
+
+void PaintMission(Canvas& canvas, const Scenario& scenario, const MissionResult& result, const RenderOptions& options,
+                  const MissionLayout& layout) {
+  MissionPainter(canvas, scenario, result, options, layout).Paint();
+}
+
+}  // namespace ecaso::render

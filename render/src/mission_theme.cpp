@@ -1,0 +1,46 @@
+// The palette and the two themes.
+#include "mission_theme.h"
+
+#include <array>
+
+namespace ecaso::render {
+namespace {
+
+// Okabe & Ito (2008), "Color Universal Design": distinguishable under the common colour-vision
+// deficiencies.
+constexpr std::array<Rgba, 8> kOkabeIto = {{
+    {0, 114, 178, 255},    // blue
+    {230, 159, 0, 255},    // orange
+    {0, 158, 115, 255},    // bluish green
+    {204, 121, 167, 255},  // reddish purple
+    {86, 180, 233, 255},   // sky blue
+    {213, 94, 0, 255},     // vermillion
+    {240, 228, 66, 255},   // yellow
+    {0, 0, 0, 255},        // black
+}};
+constexpr Rgba kBlackOnDark = {224, 224, 224, 255};
+
+// The collision red is not in the palette, and far from vermillion in green, so that a marker
+// cannot be mistaken for a UAV.
+const Theme kLight = {
+    {255, 255, 255, 255}, {245, 247, 250, 255}, {222, 226, 232, 255}, {190, 195, 203, 255},
+    {150, 156, 166, 255}, {28, 30, 36, 255},    {96, 102, 112, 255},  {255, 255, 255, 215},
+    {228, 26, 28, 255},   {40, 40, 48, 255},    {90, 94, 104, 255},
+};
+const Theme kDark = {
+    {24, 26, 31, 255},    {33, 36, 43, 255},    {52, 57, 66, 255},   {78, 84, 95, 255},
+    {120, 127, 140, 255}, {228, 230, 235, 255}, {150, 156, 168, 255}, {24, 26, 31, 215},
+    {255, 64, 64, 255},   {235, 235, 240, 255}, {170, 175, 186, 255},
+};
+
+}  // namespace
+
+const Theme& ThemeFor(Background background) { return background == Background::kDark ? kDark : kLight; }
+
+Rgba UavColour(std::size_t index, Background background) {
+  const Rgba colour = kOkabeIto[index % kOkabeIto.size()];
+  if (background == Background::kDark && index % kOkabeIto.size() == kOkabeIto.size() - 1) return kBlackOnDark;
+  return colour;
+}
+
+}  // namespace ecaso::render

@@ -1,0 +1,33 @@
+// Colours: the UAV palette (Okabe-Ito) and the chrome of each background.
+#pragma once
+
+#include "mission_canvas.h"
+
+#include "ecaso/render/mission_png.h"
+
+#include <cstddef>
+
+namespace ecaso::render {
+
+struct Theme {
+  Rgba background;   ///< the image outside the plot
+  Rgba area_fill;    ///< the operating area
+  Rgba grid;
+  Rgba frame;        ///< the plot rectangle's border and ticks
+  Rgba area_outline;
+  Rgba text;
+  Rgba muted_text;
+  Rgba label_box;    ///< behind labels drawn over the paths
+  Rgba collision;
+  Rgba closest;
+  Rgba safety;
+};
+
+const Theme& ThemeFor(Background background);
+
+/// Okabe-Ito, in the order blue, orange, bluish green, reddish purple, sky blue, vermillion,
+/// yellow, black; black becomes light grey (224, 224, 224) on the dark background. UAV k gets
+/// entry k mod 8.
+Rgba UavColour(std::size_t index, Background background);
+
+}  // namespace ecaso::render
