@@ -13,9 +13,13 @@
 
 namespace ecaso::json {
 
+/// Output documents keep the documented key order, so they read like the spec.
+using Document = nlohmann::ordered_json;
+
 struct ScenarioParse {
   std::optional<Scenario> scenario;  ///< set only when `errors` is empty
   std::vector<FieldError> errors;    ///< every problem: unknown keys, wrong types, then Validate()
+  bool malformed_json = false;       ///< the text was not JSON at all (HTTP 400 rather than 422)
 };
 
 /// Reads a scenario document. Every key but "uavs" has a default; unknown keys are errors.
@@ -25,12 +29,15 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
 ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits = {});
 
 /// The result document (issue 2's schema). Honours scenario.output for trajectories/diagnostics.
-nlohmann::json ResultToJson(const MissionResult& result, const Scenario& scenario);
+Document ResultToJson(const MissionResult& result, const Scenario& scenario);
 
 /// Deterministic text of a document: same input, same bytes.
-std::string Dump(const nlohmann::json& document);
+std::string Dump(const Document& document);
 
 /// JSON numbers for non-finite doubles would be invalid; the codec writes null instead.
-nlohmann::json Number(double value);
+Document Number(double value);
+
+/// Scenario-level keys the result echoes: the effective planner settings, labelled.
+Document PlannerToJson(const Scenario& scenario);
 
 }  // namespace ecaso::json

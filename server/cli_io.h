@@ -1,0 +1,15 @@
+// File plumbing shared by the subcommands; "-" means stdin or stdout.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace ecaso::cli {
+
+/// The whole file, or stdin for "-"; nullopt (with `error` set) when it cannot be read.
+std::optional<std::string> ReadInput(const std::string& path, std::string& error);
+
+/// Writes bytes to a file, or stdout for "-". False (with `error` set) on failure.
+bool WriteOutput(const std::string& path, const std::string& bytes, std::string& error);
+
+}  // namespace ecaso::cli

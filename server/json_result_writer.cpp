@@ -1,0 +1,159 @@
+// MissionResult -> the result document of issue 2, keys in documented order.
+#include "json_codec.h"
+
+#include <cmath>
+
+namespace ecaso::json {
+namespace {
+
+Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
+
+Document Points(const std::vector<Vec2>& points) {
+  Document out = Document::array();
+  for (const Vec2& p : points) out.push_back(Point(p));
+  return out;
+}
+
+Document Optional(const std::optional<double>& value) { return value ? Number(*value) : Document(nullptr); }
+
+Document SolverJson(const SolverStats& s) {
+  Document out;
+  out["method"] = AsString(s.method);
+  out["solves"] = s.solves;
+  out["failures"] = s.failures;
+  out["budget_hits"] = s.budget_hits;
+  out["wall_clock_hits"] = s.wall_clock_hits;
+  out["max_gap"] = Number(s.max_gap);
+  out["nodes"] = s.nodes;
+  out["iterations"] = s.iterations;
+  out["total_ms"] = Number(s.total_ms);
+  out["p50_ms"] = Number(s.p50_ms);
+  out["max_ms"] = Number(s.max_ms);
+  return out;
+}
+
+Document MetricsJson(const Metrics& m) {
+  Document out;
+  out["collisions"] = m.collisions;
+  out["min_separation"] = Number(m.min_separation);
+  out["min_clearance"] = Number(m.min_clearance);
+  out["extra_distance"] = Number(m.extra_distance);
+  out["straight_distance"] = Number(m.straight_distance);
+  out["chance_violations"] = m.chance_violations;
+  out["safety_distance"] = Optional(m.safety_distance);
+  if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
+  out["solver"] = SolverJson(m.solver);
+  out["estimation_rmse"] = {{"gps", Number(m.estimation_rmse.gps)}, {"filter", Number(m.estimation_rmse.filter)}};
+  return out;
+}
+
+Document UavJson(const UavOutcome& u) {
+  Document out;
+  out["id"] = u.id;
+  out["arrived"] = u.arrived;
+  out["arrival_time"] = Optional(u.arrival_time);
+  out["path_length"] = Number(u.path_length);
+  out["straight_distance"] = Number(u.straight_distance);
+  out["extra_distance"] = Number(u.extra_distance);
+  out["final_error"] = Number(u.final_error);
+  return out;
+}
+
+Document TrajectoryJson(const Trajectory& t) {
+  Document out;
+  out["id"] = t.id;
+  Document times = Document::array();
+  for (double time : t.t) times.push_back(Number(time));
+  out["t"] = std::move(times);
+  out["true"] = Points(t.true_pos);
+  out["gps"] = Points(t.gps);
+  out["estimate"] = Points(t.estimate);
+  out["velocity"] = Points(t.velocity);
+  return out;
+}
+
+Document DiagnosticJson(const PairDiagnostic& d) {
+  Document out;
+  out["t"] = Number(d.t);
+  out["a"] = d.a;
+  out["b"] = d.b;
+  out["lambda"] = Number(d.lambda);
+  out["required"] = Number(d.required);
+  out["sigma"] = Number(d.sigma);
+  out["d_th"] = Number(d.d_th);
+  out["planned_distance"] = Number(d.planned_distance);
+  out["true_distance"] = Number(d.true_distance);
+  out["planned_probability"] = Number(d.planned_probability);
+  out["binding"] = d.binding;
+  return out;
+}
+
+}  // namespace
+
+Document Number(double value) { return std::isfinite(value) ? Document(value) : Document(nullptr); }
+
+Document PlannerToJson(const Scenario& s) {
+  const PlannerSettings& p = s.planner;
+  Document out;
+  out["method"] = AsString(p.method);
+  out["separation"] = AsString(p.separation);
+  out["faces"] = p.faces;
+  out["uncertainty"] = AsString(p.uncertainty);
+  out["chance_formula"] = AsString(p.chance_formula);
+  out["margin"] = Number(p.margin);
+  out["step_time_limit"] = Number(s.StepTimeLimit());
+  out["max_iterations"] = p.max_iterations;
+  out["node_limit"] = p.node_limit;
+  out["roundabout_deg"] = Number(p.roundabout_deg);
+  // The paper's printed forms are kept for reproduction only; say so wherever they are used.
+  Document variants = Document::array();
+  if (p.method == PlannerMethod::kMiqp && p.separation == SeparationForm::kPaperL1)
+    variants.push_back("paper-l1: the paper's L1 relaxation (19)-(29); does not guarantee the separation");
+  if (p.chance_formula == ChanceFormula::kPaperQ2)
+    variants.push_back("paper-q2: the paper's printed second-order Marcum Q; under-estimates the risk");
+  out["paper_variants"] = std::move(variants);
+  return out;
+}
+
+Document ResultToJson(const MissionResult& r, const Scenario& s) {
+  Document out;
+  out["name"] = r.name;
+  out["status"] = AsString(r.status);
+  out["steps"] = r.steps;
+  out["mission_time"] = Number(r.mission_time);
+  out["epsilon"] = Number(s.epsilon);
+  out["tau"] = Number(s.tau);
+  out["seed"] = s.seed;
+  out["planner"] = PlannerToJson(s);
+  out["metrics"] = MetricsJson(r.metrics);
+  Document uavs = Document::array();
+  for (const UavOutcome& u : r.uavs) uavs.push_back(UavJson(u));
+  out["uavs"] = std::move(uavs);
+  Document collisions = Document::array();
+  for (const CollisionEvent& c : r.collision_events)
+    collisions.push_back({{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position", Point(c.position)},
+                          {"distance", Number(c.distance)}});
+  out["collisions"] = std::move(collisions);
+  if (r.closest_approach) {
+    const ClosestApproach& c = *r.closest_approach;
+    out["closest_approach"] = {{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position_a", Point(c.position_a)},
+                               {"position_b", Point(c.position_b)}, {"distance", Number(c.distance)}};
+  } else {
+    out["closest_approach"] = nullptr;
+  }
+  if (s.output.trajectories) {
+    Document trajectories = Document::array();
+    for (const Trajectory& t : r.trajectories) trajectories.push_back(TrajectoryJson(t));
+    out["trajectories"] = std::move(trajectories);
+  }
+  if (s.output.diagnostics) {
+    Document diagnostics = Document::array();
+    for (const PairDiagnostic& d : r.diagnostics) diagnostics.push_back(DiagnosticJson(d));
+    out["diagnostics"] = std::move(diagnostics);
+  }
+  return out;
+}
+
+std::string Dump(const Document& document) { return document.dump(2) + "\n"; }
+
+}  // namespace ecaso::json

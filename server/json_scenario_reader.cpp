@@ -1,0 +1,236 @@
+// Scenario JSON -> Scenario, collecting every problem with its JSON path.
+#include "json_codec.h"
+
+#include <cmath>
+#include <set>
+#include <utility>
+
+namespace ecaso::json {
+namespace {
+
+using nlohmann::json;
+
+std::string TypeName(const json& value) {
+  if (value.is_number()) return "number";
+  return value.type_name();
+}
+
+class Reader {
+ public:
+  explicit Reader(std::vector<FieldError>& errors) : errors_(errors) {}
+
+  void Fail(const std::string& path, const std::string& what) {
+    errors_.push_back({path, path + " " + what});
+    failed_paths_.insert(path);
+  }
+  bool HasFailed(const std::string& path) const {
+    for (const std::string& failed : failed_paths_)
+      if (path == failed || path.rfind(failed + ".", 0) == 0 || path.rfind(failed + "[", 0) == 0) return true;
+    return false;
+  }
+
+  // Unknown keys are errors, so a typo never passes silently.
+  bool Object(const json& value, const std::string& path, std::initializer_list<const char*> allowed) {
+    if (!value.is_object()) {
+      Fail(path.empty() ? "(document)" : path, "must be a JSON object (got " + TypeName(value) + ")");
+      return false;
+    }
+    for (const auto& [key, unused] : value.items()) {
+      bool known = false;
+      for (const char* name : allowed) known = known || key == name;
+      if (!known) Fail(Join(path, key), "is not a known key");
+    }
+    return true;
+  }
+
+  static std::string Join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+  const json* Find(const json& object, const char* key) const {
+    auto it = object.find(key);
+    return it == object.end() ? nullptr : &*it;
+  }
+
+  void Number(const json& object, const char* key, const std::string& path, double& out) {
+    const json* value = Find(object, key);
+    if (!value) return;
+    if (!value->is_number()) return Fail(Join(path, key), "must be a number (got " + TypeName(*value) + ")");
+    out = value->get<double>();
+  }
+
+  void OptionalNumber(const json& object, const char* key, const std::string& path, std::optional<double>& out) {
+    const json* value = Find(object, key);
+    if (!value || value->is_null()) return;
+    double number = 0.0;
+    Number(object, key, path, number);
+    if (!HasFailed(Join(path, key))) out = number;
+  }
+
+  template <typename Int>
+  void Integer(const json& object, const char* key, const std::string& path, Int& out, double low, double high) {
+    const json* value = Find(object, key);
+    if (!value) return;
+    const std::string at = Join(path, key);
+    if (!value->is_number()) return Fail(at, "must be an integer (got " + TypeName(*value) + ")");
+    if (value->is_number_unsigned()) {
+      const auto number = value->get<std::uint64_t>();
+      if (static_cast<double>(number) > high) return Fail(at, "must be at most " + json(high).dump());
+      out = static_cast<Int>(number);
+      return;
+    }
+    const double number = value->get<double>();
+    if (!std::isfinite(number) || std::floor(number) != number)
+      return Fail(at, "must be an integer (got " + value->dump() + ")");
+    if (number < low || number > high)
+      return Fail(at, "must be between " + json(low).dump() + " and " + json(high).dump() + " (got " + value->dump() + ")");
+    out = static_cast<Int>(number);
+  }
+
+  void Bool(const json& object, const char* key, const std::string& path, bool& out) {
+    const json* value = Find(object, key);
+    if (!value) return;
+    if (!value->is_boolean()) return Fail(Join(path, key), "must be true or false (got " + TypeName(*value) + ")");
+    out = value->get<bool>();
+  }
+
+  void String(const json& object, const char* key, const std::string& path, std::string& out) {
+    const json* value = Find(object, key);
+    if (!value) return;
+    if (!value->is_string()) return Fail(Join(path, key), "must be a string (got " + TypeName(*value) + ")");
+    out = value->get<std::string>();
+  }
+
+  void Point(const json& object, const char* key, const std::string& path, Vec2& out, bool required) {
+    const json* value = Find(object, key);
+    const std::string at = Join(path, key);
+    if (!value) {
+      if (required) Fail(at, "is required");
+      return;
+    }
+    if (!value->is_array() || value->size() != 2 || !(*value)[0].is_number() || !(*value)[1].is_number())
+      return Fail(at, "must be an array of two numbers [x, y] in m");
+    out = Vec2((*value)[0].get<double>(), (*value)[1].get<double>());
+  }
+
+  template <typename Enum>
+  void Choice(const json& object, const char* key, const std::string& path, Enum& out,
+              std::initializer_list<std::pair<const char*, Enum>> choices) {
+    const json* value = Find(object, key);
+    if (!value) return;
+    std::string names;
+    for (const auto& [name, choice] : choices) {
+      if (value->is_string() && value->get<std::string>() == name) {
+        out = choice;
+        return;
+      }
+      names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
+    }
+    Fail(Join(path, key), "must be one of " + names + " (got " + value->dump() + ")");
+  }
+
+ private:
+  std::vector<FieldError>& errors_;
+  std::set<std::string> failed_paths_;
+};
+
+void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
+  if (!r.Object(value, "planner",
+                {"method", "separation", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
+                 "max_iterations", "node_limit", "roundabout_deg"}))
+    return;
+  r.Choice(value, "method", "planner", p.method,
+           {{"miqp", PlannerMethod::kMiqp}, {"nlp", PlannerMethod::kNlp}, {"linearized", PlannerMethod::kLinearized},
+            {"fixed-margin", PlannerMethod::kFixedMargin}, {"none", PlannerMethod::kNone}});
+  r.Choice(value, "separation", "planner", p.separation,
+           {{"polygon", SeparationForm::kPolygon}, {"paper-l1", SeparationForm::kPaperL1}});
+  r.Choice(value, "uncertainty", "planner", p.uncertainty,
+           {{"gps", UncertaintySource::kGps}, {"filter", UncertaintySource::kFilter}});
+  r.Choice(value, "chance_formula", "planner", p.chance_formula,
+           {{"marcum-q1", ChanceFormula::kCorrectQ1}, {"paper-q2", ChanceFormula::kPaperQ2}});
+  r.Integer(value, "faces", "planner", p.faces, -1e9, 1e9);
+  r.Number(value, "margin", "planner", p.margin);
+  r.OptionalNumber(value, "step_time_limit", "planner", p.step_time_limit);
+  r.Integer(value, "max_iterations", "planner", p.max_iterations, -1e9, 1e9);
+  r.Integer(value, "node_limit", "planner", p.node_limit, -1e9, 1e9);
+  r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
+}
+
+void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max"})) return;
+  if (!value.contains("id")) r.Fail(at + ".id", "is required");
+  r.String(value, "id", at, u.id);
+  r.Point(value, "start", at, u.start, true);
+  r.Point(value, "target", at, u.target, true);
+  r.Number(value, "radius", at, u.radius);
+  r.Number(value, "sigma", at, u.sigma);
+  r.Number(value, "v_max", at, u.v_max);
+}
+
+}  // namespace
+
+ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits) {
+  ScenarioParse out;
+  Reader r(out.errors);
+  Scenario s;
+  if (!r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
+                               "area", "planner", "filter", "output", "uavs"}))
+    return out;
+  r.String(document, "name", "", s.name);
+  r.Number(document, "epsilon", "", s.epsilon);
+  r.Number(document, "tau", "", s.tau);
+  r.Integer(document, "seed", "", s.seed, 0, 18446744073709551615.0);
+  r.Integer(document, "max_steps", "", s.max_steps, -1e9, 1e9);
+  r.Number(document, "arrival_tolerance", "", s.arrival_tolerance);
+  r.Integer(document, "stall_steps", "", s.stall_steps, -1e9, 1e9);
+  if (const auto it = document.find("area"); it != document.end() && !it->is_null()) {
+    if (r.Object(*it, "area", {"min", "max"})) {
+      Area area;
+      r.Point(*it, "min", "area", area.min, true);
+      r.Point(*it, "max", "area", area.max, true);
+      if (!r.HasFailed("area")) s.area = area;
+    }
+  }
+  if (const auto it = document.find("planner"); it != document.end()) ReadPlanner(r, *it, s.planner);
+  if (const auto it = document.find("filter"); it != document.end())
+    if (r.Object(*it, "filter", {"process_noise"})) r.Number(*it, "process_noise", "filter", s.filter.process_noise);
+  if (const auto it = document.find("output"); it != document.end()) {
+    if (r.Object(*it, "output", {"trajectories", "diagnostics"})) {
+      r.Bool(*it, "trajectories", "output", s.output.trajectories);
+      r.Bool(*it, "diagnostics", "output", s.output.diagnostics);
+    }
+  }
+  const auto uavs = document.find("uavs");
+  if (uavs == document.end()) {
+    r.Fail("uavs", "is required");
+  } else if (!uavs->is_array()) {
+    r.Fail("uavs", "must be an array of UAV objects (got " + TypeName(*uavs) + ")");
+  } else if (static_cast<long long>(uavs->size()) > limits.max_uavs) {
+    r.Fail("uavs", "must list at most " + std::to_string(limits.max_uavs) + " UAVs (got " +
+                       std::to_string(uavs->size()) + ")");
+  } else {
+    s.uavs.resize(uavs->size());
+    for (std::size_t i = 0; i < uavs->size(); ++i) ReadUav(r, (*uavs)[i], "uavs[" + std::to_string(i) + "]", s.uavs[i]);
+  }
+  // Semantic checks on what parsed; a field already reported for its type is not reported twice.
+  for (FieldError& error : Validate(s, limits))
+    if (!r.HasFailed(error.path)) out.errors.push_back(std::move(error));
+  if (out.errors.empty()) out.scenario = std::move(s);
+  return out;
+}
+
+ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits) {
+  json document;
+  try {
+    document = json::parse(text);
+  } catch (const json::parse_error& error) {
+    ScenarioParse out;
+    out.malformed_json = true;
+    std::string reason = error.what();
+    // Keep the parser's explanation, drop the library's exception tag.
+    if (const auto colon = reason.find("]: "); colon != std::string::npos) reason = reason.substr(colon + 3);
+    out.errors.push_back({"", "the body is not valid JSON: " + reason});
+    return out;
+  }
+  return ParseScenario(document, limits);
+}
+
+}  // namespace ecaso::json

@@ -1,0 +1,43 @@
+#include "mission_summary.h"
+
+#include <cstdio>
+#include <string>
+
+namespace ecaso::cli {
+namespace {
+
+std::string Fixed(double value, int digits = 2) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
+  return buffer;
+}
+
+}  // namespace
+
+void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResult& r) {
+  const Metrics& m = r.metrics;
+  std::string method = AsString(s.planner.method);
+  if (s.planner.method == PlannerMethod::kMiqp) method += std::string(" + ") + AsString(s.planner.separation);
+  if (s.planner.separation == SeparationForm::kPaperL1 && s.planner.method == PlannerMethod::kMiqp)
+    method += " (the paper's L1 form, unsafe)";
+  if (s.planner.chance_formula == ChanceFormula::kPaperQ2) method += ", the paper's Q2 formula";
+  out << "mission " << r.name << ": " << AsString(r.status) << " after " << r.steps << " steps ("
+      << Fixed(r.mission_time, 1) << " s)\n";
+  out << "  UAVs " << s.uavs.size() << ", epsilon " << s.epsilon << ", method " << method << ", uncertainty "
+      << AsString(s.planner.uncertainty) << "\n";
+  out << "  safety distance " << (m.safety_distance ? Fixed(*m.safety_distance, 3) + " m" : std::string("varies by pair"))
+      << ", min separation " << Fixed(m.min_separation, 3) << " m, min clearance " << Fixed(m.min_clearance, 3)
+      << " m\n";
+  out << "  collisions " << m.collisions << ", chance violations " << m.chance_violations << ", extra distance "
+      << Fixed(m.extra_distance) << " m of " << Fixed(m.straight_distance) << " m straight\n";
+  out << "  estimation RMSE: GPS " << Fixed(m.estimation_rmse.gps, 3) << " m, filter "
+      << Fixed(m.estimation_rmse.filter, 3) << " m\n";
+  out << "  solver: " << m.solver.solves << " solves, " << m.solver.failures << " fallbacks, "
+      << m.solver.budget_hits << " budget hits, p50 " << Fixed(m.solver.p50_ms, 3) << " ms, max "
+      << Fixed(m.solver.max_ms, 3) << " ms\n";
+  int arrived = 0;
+  for (const UavOutcome& u : r.uavs) arrived += u.arrived ? 1 : 0;
+  out << "  arrived " << arrived << "/" << r.uavs.size() << "\n";
+}
+
+}  // namespace ecaso::cli

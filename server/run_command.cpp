@@ -1,0 +1,92 @@
+// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH]
+#include "cli_io.h"
+#include "commands.h"
+#include "ecaso/mission.h"
+#include "ecaso/render/mission_png.h"
+#include "json_codec.h"
+#include "mission_summary.h"
+
+#include <iostream>
+#include <map>
+#include <memory>
+
+namespace ecaso::cli {
+namespace {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::string output_path;
+  std::string method;
+  std::optional<std::uint64_t> seed;
+  std::string png_path;
+};
+
+int Run(const RunOptions& options) {
+  std::string error;
+  const std::optional<std::string> text = ReadInput(options.scenario_path, error);
+  if (!text) {
+    std::cerr << "error: " << error << "\n";
+    return 2;
+  }
+  nlohmann::json document;
+  json::ScenarioParse parse;
+  try {
+    document = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::parse_error&) {
+    parse = json::ParseScenarioText(*text);
+  }
+  if (!parse.malformed_json) {
+    // Command-line overrides act on the document, so they pass the same checks as the file.
+    if (!options.method.empty() && document.is_object()) document["planner"]["method"] = options.method;
+    if (options.seed && document.is_object()) document["seed"] = *options.seed;
+    parse = json::ParseScenario(document);
+  }
+  if (!parse.scenario) {
+    for (const FieldError& e : parse.errors) std::cerr << "error: " << e.message << "\n";
+    return 2;
+  }
+  const Scenario& scenario = *parse.scenario;
+  const MissionResult result = RunMission(scenario);
+
+  const bool json_to_stdout = options.output_path.empty() || options.output_path == "-";
+  std::ostream& summary = json_to_stdout ? std::cerr : std::cout;
+  if (!WriteOutput(json_to_stdout ? "-" : options.output_path, json::Dump(json::ResultToJson(result, scenario)), error)) {
+    std::cerr << "error: " << error << "\n";
+    return 1;
+  }
+  PrintMissionSummary(summary, scenario, result);
+  if (!json_to_stdout) summary << "result: " << options.output_path << "\n";
+  if (!options.png_path.empty()) {
+    const std::vector<unsigned char> png = render::RenderMissionPng(scenario, result, render::RenderOptions{});
+    if (!WriteOutput(options.png_path, std::string(png.begin(), png.end()), error)) {
+      std::cerr << "error: " << error << "\n";
+      return 1;
+    }
+    summary << "picture: " << options.png_path << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterRunCommand(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "Fly one scenario in simulation and write the result JSON");
+  run->add_option("scenario", options->scenario_path, "Scenario JSON file, or - for stdin")->required();
+  run->add_option("-o,--output", options->output_path,
+                  "Result JSON file, or - for stdout (default: stdout, with the summary on stderr)");
+  run->add_option("--method", options->method, "Override planner.method")
+      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
+  run->add_option("--seed", options->seed, "Override the scenario's seed");
+  run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
+  run->callback([options, &exit_code] {
+    try {
+      exit_code = Run(*options);
+    } catch (const std::exception& e) {
+      std::cerr << "internal error: " << e.what() << "\n";
+      exit_code = 1;
+    }
+  });
+}
+
+}  // namespace ecaso::cli

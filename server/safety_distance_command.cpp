@@ -1,0 +1,67 @@
+// ecaso safety-distance --epsilon E --sigma S [--sigma-other S2] --d-th D [--json]
+#include "commands.h"
+#include "ecaso/chance.h"
+#include "json_codec.h"
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+namespace ecaso::cli {
+namespace {
+
+struct SafetyOptions {
+  double epsilon = 0.0;
+  double sigma = 0.0;
+  std::optional<double> sigma_other;
+  double d_th = 0.0;
+  bool as_json = false;
+  bool paper_q2 = false;
+};
+
+int Report(const SafetyOptions& o) {
+  const double other = o.sigma_other.value_or(o.sigma);
+  const auto bad = [](const char* field, const std::string& why) {
+    std::cerr << "error: " << field << " " << why << "\n";
+    return 2;
+  };
+  if (!std::isfinite(o.epsilon) || !(o.epsilon > 0.0 && o.epsilon < 1.0)) return bad("--epsilon", "must be in (0, 1)");
+  if (!std::isfinite(o.sigma) || !(o.sigma > 0.0)) return bad("--sigma", "must be > 0");
+  if (!std::isfinite(other) || !(other > 0.0)) return bad("--sigma-other", "must be > 0");
+  if (!std::isfinite(o.d_th) || !(o.d_th > 0.0)) return bad("--d-th", "must be > 0");
+  const ChanceFormula formula = o.paper_q2 ? ChanceFormula::kPaperQ2 : ChanceFormula::kCorrectQ1;
+  const SafetyDistance sd = ComputeSafetyDistance(o.epsilon, std::hypot(o.sigma, other), o.d_th, formula);
+  if (o.as_json) {
+    json::Document out;
+    out["lambda"] = json::Number(sd.lambda);
+    out["sigma_rel"] = json::Number(sd.sigma_rel);
+    out["p_at_zero"] = json::Number(sd.p_at_zero);
+    out["has_root"] = sd.has_root;
+    out["formula"] = AsString(formula);
+    std::cout << json::Dump(out);
+    return 0;
+  }
+  std::cout << "lambda = " << sd.lambda << " m  (sigma_rel " << sd.sigma_rel << " m, P(collision | means together) "
+            << sd.p_at_zero << (o.paper_q2 ? ", the paper's printed Q2 formula: under-estimates the risk" : "")
+            << ")\n";
+  if (!sd.has_root)
+    std::cout << "epsilon >= the risk with the means together: any separation meets it, so lambda is 0 and the "
+                 "planner keeps D_th\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<SafetyOptions>();
+  CLI::App* cmd = app.add_subcommand("safety-distance", "Safety distance lambda of Eq. (17), corrected (Fig. 3)");
+  cmd->add_option("--epsilon", o->epsilon, "Allowed collision probability, in (0, 1)")->required();
+  cmd->add_option("--sigma", o->sigma, "GPS sigma per axis of the first UAV, m")->required();
+  cmd->add_option("--sigma-other", o->sigma_other, "GPS sigma per axis of the second UAV, m (default: --sigma)");
+  cmd->add_option("--d-th", o->d_th, "Collision distance D_th = r_k + r_l, m")->required();
+  cmd->add_flag("--json", o->as_json, "Print JSON");
+  cmd->add_flag("--paper-q2", o->paper_q2, "Use the paper's printed second-order Marcum Q (for comparison only)");
+  cmd->callback([o, &exit_code] { exit_code = Report(*o); });
+}
+
+}  // namespace ecaso::cli
