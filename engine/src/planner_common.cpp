@@ -25,8 +25,11 @@ double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocit
     worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
     worst = std::max(worst, v.norm() - u.v_max);
   }
-  for (const PairConstraint& pair : problem.pairs)
+  for (const PairConstraint& pair : problem.pairs) {
     worst = std::max(worst, pair.required - internal::RelativeMean(problem, pair, velocities).norm());
+    if (problem.midpoint_checks)
+      worst = std::max(worst, pair.required - internal::RelativeMeanAt(problem, pair, velocities, 0.5).norm());
+  }
   return worst;
 }
 
@@ -52,8 +55,13 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
 }
 
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
+  return RelativeMeanAt(problem, pair, velocities, 1.0);
+}
+
+Vec2 RelativeMeanAt(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities,
+                    double fraction) {
   return (problem.uavs[pair.a].position - problem.uavs[pair.b].position) +
-         (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+         (velocities[pair.a] - velocities[pair.b]) * (fraction * problem.tau);
 }
 
 namespace {

@@ -28,6 +28,9 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
+/// mu(f) = (p_a - p_b) + (v_a - v_b) f tau: the pair's relative mean a fraction f into the step, m.
+Vec2 RelativeMeanAt(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities,
+                    double fraction);
 
 /// A disjunction "a_j . mu >= rhs for at least one j" that implies (or, for paper-l1, is
 /// meant to imply) |mu| >= required. Rows of `normals` are the a_j.

@@ -30,10 +30,17 @@ struct PairConstraint {
 
 /// mu = (p_a - p_b) + (v_a - v_b) tau must satisfy |mu| >= required for every pair;
 /// each UAV keeps |v| <= v_max and does not end farther from its target (Eqs. 5, 7).
+///
+/// With `midpoint_checks`, the means must also keep |mu(1/2)| >= required at t + tau/2, where
+/// mu(f) = (p_a - p_b) + (v_a - v_b) f tau. An end-of-step constraint alone lets two UAVs that
+/// close at up to (v_max_a + v_max_b) tau per step swap sides inside one step ("tunnel")
+/// with both endpoints safe. With the midpoint held too, each half-step chord of length at
+/// most L/2 stays at least sqrt(required^2 - (L/4)^2) from the other mean.
 struct StepProblem {
   double tau = 1.0;
   std::vector<PlanningUav> uavs;
   std::vector<PairConstraint> pairs;
+  bool midpoint_checks = true;
 };
 
 enum class SolveStatus {
