@@ -24,16 +24,16 @@ void StepNlp::Configure(const StepProblem* problem, SeparationRow row, double sl
   status_ = Ipopt::INTERNAL_ERROR;
 }
 
-Vec2 StepNlp::Mu(const Number* x, const PairConstraint& pair) const {
+Vec2 StepNlp::Mu(const Number* x, const PairConstraint& pair, double fraction) const {
   return (problem_->uavs[pair.a].position - problem_->uavs[pair.b].position) +
-         (Velocity(x, pair.a) - Velocity(x, pair.b)) * problem_->tau;
+         (Velocity(x, pair.a) - Velocity(x, pair.b)) * (fraction * problem_->tau);
 }
 
 bool StepNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) {
   n = 2 * uav_count() + slack_count();
-  m = 2 * uav_count() + pair_count();
-  nnz_jac_g = 4 * uav_count() + 4 * pair_count() + slack_count();
-  nnz_h_lag = 2 * uav_count() + 2 * exact_pairs();
+  m = 2 * uav_count() + separation_rows();
+  nnz_jac_g = 4 * uav_count() + 4 * separation_rows() + slack_count();
+  nnz_h_lag = 2 * uav_count() + 2 * exact_rows();
   index_style = TNLP::C_STYLE;
   return true;
 }
@@ -53,10 +53,10 @@ bool StepNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_
     x_l[2 * K + j] = 0.0;
     x_u[2 * K + j] = kInfinity;
   }
-  for (int j = 0; j < pair_count(); ++j) {
-    const double required = problem_->pairs[j].required;
-    g_l[2 * K + j] = row_ == SeparationRow::kExact ? required * required : required;
-    g_u[2 * K + j] = kInfinity;
+  for (int r = 0; r < separation_rows(); ++r) {
+    const double required = RowPair(r).required;
+    g_l[2 * K + r] = row_ == SeparationRow::kExact ? required * required : required;
+    g_u[2 * K + r] = kInfinity;
   }
   return true;
 }
@@ -99,11 +99,11 @@ bool StepNlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
     g[k] = 2.0 * tau * v.dot(u.position - u.target) + tau * tau * v.squaredNorm();
     g[K + k] = v.squaredNorm();
   }
-  for (int j = 0; j < pair_count(); ++j) {
-    const PairConstraint& pair = problem_->pairs[j];
-    const Vec2 mu = Mu(x, pair);
-    g[2 * K + j] = row_ == SeparationRow::kExact ? mu.squaredNorm() : pair.normal.dot(mu);
-    if (slack_count() > 0) g[2 * K + j] += x[2 * K + j];
+  for (int r = 0; r < separation_rows(); ++r) {
+    const PairConstraint& pair = RowPair(r);
+    const Vec2 mu = Mu(x, pair, RowFraction(r));
+    g[2 * K + r] = row_ == SeparationRow::kExact ? mu.squaredNorm() : pair.normal.dot(mu);
+    if (slack_count() > 0) g[2 * K + r] += x[2 * K + r];
   }
   return true;
 }
@@ -116,10 +116,10 @@ bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow
     for (int k = 0; k < K; ++k)
       for (int row : {k, K + k})
         for (int axis = 0; axis < 2; ++axis) iRow[e] = row, jCol[e] = 2 * k + axis, ++e;
-    for (int j = 0; j < pair_count(); ++j) {
-      const PairConstraint& pair = problem_->pairs[j];
+    for (int r = 0; r < separation_rows(); ++r) {
+      const PairConstraint& pair = RowPair(r);
       for (int uav : {pair.a, pair.b})
-        for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * K + j, jCol[e] = 2 * uav + axis, ++e;
+        for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * K + r, jCol[e] = 2 * uav + axis, ++e;
     }
     for (int j = 0; j < slack_count(); ++j) iRow[e] = 2 * K + j, jCol[e] = 2 * K + j, ++e;
     return true;
@@ -133,9 +133,11 @@ bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow
     values[e++] = 2.0 * v.x();
     values[e++] = 2.0 * v.y();
   }
-  for (int j = 0; j < pair_count(); ++j) {
-    const PairConstraint& pair = problem_->pairs[j];
-    const Vec2 d = row_ == SeparationRow::kExact ? Vec2(2.0 * tau * Mu(x, pair)) : Vec2(tau * pair.normal);
+  for (int r = 0; r < separation_rows(); ++r) {
+    const PairConstraint& pair = RowPair(r);
+    const double f_tau = RowFraction(r) * tau;
+    const Vec2 d = row_ == SeparationRow::kExact ? Vec2(2.0 * f_tau * Mu(x, pair, RowFraction(r)))
+                                                 : Vec2(f_tau * pair.normal);
     values[e++] = d.x();
     values[e++] = d.y();
     values[e++] = -d.x();
@@ -152,8 +154,8 @@ bool StepNlp::eval_h(Index, const Number*, bool, Number obj_factor, Index, const
   int e = 0;
   if (values == nullptr) {
     for (int i = 0; i < 2 * K; ++i) iRow[e] = i, jCol[e] = i, ++e;
-    for (int j = 0; j < exact_pairs(); ++j) {
-      const PairConstraint& pair = problem_->pairs[j];
+    for (int r = 0; r < exact_rows(); ++r) {
+      const PairConstraint& pair = RowPair(r);
       const int high = std::max(pair.a, pair.b), low = std::min(pair.a, pair.b);
       for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * high + axis, jCol[e] = 2 * low + axis, ++e;
     }
@@ -165,9 +167,10 @@ bool StepNlp::eval_h(Index, const Number*, bool, Number obj_factor, Index, const
     values[2 * k + 1] = diagonal;
   }
   e = 2 * K;
-  for (int j = 0; j < exact_pairs(); ++j) {
-    const PairConstraint& pair = problem_->pairs[j];
-    const double weight = lambda[2 * K + j] * 2.0 * tau2;
+  for (int r = 0; r < exact_rows(); ++r) {
+    const PairConstraint& pair = RowPair(r);
+    const double fraction = RowFraction(r);
+    const double weight = lambda[2 * K + r] * 2.0 * fraction * fraction * tau2;
     for (int axis = 0; axis < 2; ++axis) {
       values[2 * pair.a + axis] += weight;
       values[2 * pair.b + axis] += weight;

@@ -1,7 +1,8 @@
 // Ipopt adapter for one planning step. Only this file and its .cpp see Ipopt's types.
 //
 // Variables: x = [v_0x, v_0y, ..., v_(K-1)y, s_0 ... s_(P-1)] (slacks only in slack mode), m/s, m.
-// Constraints, in order: K progress rows (Eq. 5), K speed rows (Eq. 7), P separation rows.
+// Constraints, in order: K progress rows (Eq. 5), K speed rows (Eq. 7), P separation rows at
+// t + tau, then (with StepProblem::midpoint_checks, no slack) P more at t + tau/2.
 // A separation row is either exact, |mu|^2 >= R^2 (non-convex), or a half-plane n . mu (+ s) >= R.
 #pragma once
 
@@ -48,9 +49,14 @@ class StepNlp final : public Ipopt::TNLP {
   int uav_count() const { return static_cast<int>(problem_->uavs.size()); }
   int pair_count() const { return static_cast<int>(problem_->pairs.size()); }
   int slack_count() const { return slack_penalty_ > 0.0 ? pair_count() : 0; }
-  int exact_pairs() const { return row_ == SeparationRow::kExact ? pair_count() : 0; }
+  /// Separation rows: every pair at the step's end, then (with midpoint checks) at its middle.
+  int separation_rows() const { return with_midpoints() ? 2 * pair_count() : pair_count(); }
+  bool with_midpoints() const { return problem_->midpoint_checks && slack_count() == 0; }
+  int exact_rows() const { return row_ == SeparationRow::kExact ? separation_rows() : 0; }
+  const PairConstraint& RowPair(int row) const { return problem_->pairs[row % pair_count()]; }
+  double RowFraction(int row) const { return row < pair_count() ? 1.0 : 0.5; }
   Vec2 Velocity(const Ipopt::Number* x, int k) const { return {x[2 * k], x[2 * k + 1]}; }
-  Vec2 Mu(const Ipopt::Number* x, const PairConstraint& pair) const;
+  Vec2 Mu(const Ipopt::Number* x, const PairConstraint& pair, double fraction) const;
 
   const StepProblem* problem_ = nullptr;
   SeparationRow row_ = SeparationRow::kHalfPlane;

@@ -135,6 +135,9 @@ class MissionRun {
 
   void BuildProblem() {
     problem_.tau = s_.tau;
+    // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
+    // midpoint rows; the exact and disjunctive forms do (see StepProblem).
+    problem_.midpoint_checks = s_.planner.method != PlannerMethod::kLinearized;
     problem_.uavs.clear();
     problem_.pairs.clear();
     index_of_.clear();
