@@ -1,5 +1,5 @@
 // Caption text. Units are SI; the Greek letters match the paper's symbols.
-#include "mission_caption.h"
+#include "ecaso/render/mission_caption.h"
 
 #include <algorithm>
 #include <cmath>
@@ -61,14 +61,16 @@ std::vector<CaptionItem> BuildCaption(const Scenario& scenario, const MissionRes
       method += " (the paper's L1 separation)";
       paper_variant = true;
     } else {
-      method += " (" + std::to_string(planner.faces) + "-gon)";
+      method += " (polygon, " + std::to_string(planner.faces) + " faces)";
     }
   } else if (planner.method == PlannerMethod::kFixedMargin) {
     method += " (margin " + FormatShort(planner.margin) + " m)";
   }
   items.push_back({method, paper_variant});
   if (planner.chance_formula == ChanceFormula::kPaperQ2) {
-    items.push_back({std::string("chance: ") + AsString(planner.chance_formula) + " (the paper's Q2 formula)", true});
+    items.push_back({std::string("chance formula: ") + AsString(planner.chance_formula) +
+                         " (the paper's Q2, under-estimates risk)",
+                     true});
   }
   if (planner.uncertainty != UncertaintySource::kGps) {
     items.push_back({std::string("uncertainty: ") + AsString(planner.uncertainty)});

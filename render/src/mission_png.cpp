@@ -15,6 +15,8 @@
 namespace ecaso::render {
 namespace {
 
+constexpr std::size_t kKeepPixelBytes = std::size_t{2048} * 2048 * 4;
+
 // Members are destroyed in reverse order: the atlas's texture goes while its context lives.
 struct RenderWorkspace {
   MissionGlContext gl;
@@ -59,12 +61,10 @@ std::vector<unsigned char> RenderMissionPng(const Scenario& scenario, const Miss
   }
   workspace.gl.EndFrame(workspace.pixels);
   workspace.gl.TrimTargets();
-  if (workspace.pixels.capacity() > static_cast<std::size_t>(2048) * 2048 * 4) {
-    std::vector<std::uint8_t> encoded_source = std::move(workspace.pixels);
-    workspace.pixels = {};
-    return EncodePngFromBottomUpRgba(encoded_source, options.width, options.height);
-  }
-  return EncodePngFromBottomUpRgba(workspace.pixels, options.width, options.height);
+  std::vector<unsigned char> png = EncodePngFromBottomUpRgba(workspace.pixels, options.width, options.height);
+  // Like the GL targets, a huge read-back buffer is not kept for the next render.
+  if (workspace.pixels.size() > kKeepPixelBytes) workspace.pixels = {};
+  return png;
 }
 
 }  // namespace ecaso::render

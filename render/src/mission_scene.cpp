@@ -2,7 +2,7 @@
 // layout.scale, so every image size looks the same.
 #include "mission_scene.h"
 
-#include "mission_caption.h"
+#include "ecaso/render/mission_caption.h"
 #include "mission_theme.h"
 
 #include <algorithm>
@@ -511,8 +511,9 @@ class MissionPainter {
 
   void PaintCaption() {
     const std::vector<CaptionItem> items = BuildCaption(scenario_, result_);
-    const double left = 24.0 * S();
-    const double max_width = layout_.width - 2.0 * left;
+    // Under the plot, not the image: wide images centre the plot, and the caption follows it.
+    const double left = std::max(24.0 * S(), layout_.plot_left - 40.0 * S());
+    const double max_width = layout_.width - left - 24.0 * S();
     const double separator_width = 22.0 * S();
     const double line_height = 22.0 * S();
     // Wrap greedily into lines, then draw them upwards from the image's bottom edge.

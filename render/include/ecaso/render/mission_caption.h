@@ -1,4 +1,5 @@
-// The caption's facts as short phrases, in reading order.
+// The caption under the mission picture: its facts as short phrases, in reading order. Public so
+// that text front ends can print the same summary as the picture.
 #pragma once
 
 #include "ecaso/result.h"
