@@ -1,0 +1,84 @@
+// The one-shot CLI as a user runs it: exit codes, field-named errors, and reproducible bytes.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+
+Outcome Shell(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string Binary() { return ECASO_BINARY; }
+std::string Example(const std::string& name) { return std::string(ECASO_SOURCE_DIR) + "/examples/" + name; }
+
+std::string WithoutTimings(const std::string& text) {
+  auto document = nlohmann::ordered_json::parse(text);
+  for (const char* key : {"total_ms", "p50_ms", "max_ms"}) document["metrics"]["solver"].erase(key);
+  return document.dump();
+}
+
+TEST(Cli, RunWritesTheResultAndASummary) {
+  const std::string out = testing::TempDir() + "/cli_result.json";
+  const Outcome run = Shell(Binary() + " run " + Example("two-uav-head-on.json") + " --method linearized -o " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("completed"), std::string::npos);
+  std::ifstream file(out);
+  std::stringstream text;
+  text << file.rdbuf();
+  const auto result = nlohmann::json::parse(text.str());
+  EXPECT_EQ(result["status"], "completed");
+  EXPECT_EQ(result["metrics"]["collisions"], 0);
+  EXPECT_EQ(result["trajectories"].size(), 2u);
+}
+
+TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
+  const std::string command = Binary() + " run " + Example("paper-8uav.json") + " --method nlp --seed 7 -o - 2>/dev/null";
+  const Outcome first = Shell(command), second = Shell(command);
+  ASSERT_EQ(first.exit_code, 0);
+  EXPECT_EQ(WithoutTimings(first.output), WithoutTimings(second.output));
+  const Outcome other_seed = Shell(Binary() + " run " + Example("paper-8uav.json") + " --method nlp --seed 8 -o - 2>/dev/null");
+  EXPECT_NE(WithoutTimings(first.output), WithoutTimings(other_seed.output));
+}
+
+TEST(Cli, InvalidScenarioExitsTwoNamingTheField) {
+  const Outcome run = Shell("echo '{\"uavs\": [{\"id\": \"A\", \"start\": [0, 0], \"target\": [5, 0], \"sigma\": -1}]}' | " +
+                            Binary() + " run -");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("uavs[0].sigma must be > 0 (got -1)"), std::string::npos) << run.output;
+}
+
+TEST(Cli, MalformedJsonAndMissingFilesExitTwo) {
+  EXPECT_EQ(Shell("echo '{\"uavs\": [' | " + Binary() + " run -").exit_code, 2);
+  EXPECT_EQ(Shell(Binary() + " run /nonexistent/scenario.json").exit_code, 2);
+  EXPECT_EQ(Shell(Binary() + " run " + Example("paper-8uav.json") + " --method magic").exit_code, 2);
+}
+
+TEST(Cli, SafetyDistanceMatchesTheErrataValue) {
+  const Outcome run = Shell(Binary() + " safety-distance --epsilon 0.01 --sigma 1 --d-th 1 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto out = nlohmann::json::parse(run.output);
+  EXPECT_NEAR(out["lambda"].get<double>(), 3.7363, 1e-3);          // errata section 1, last row
+  EXPECT_NEAR(out["sigma_rel"].get<double>(), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(out["p_at_zero"].get<double>(), 1.0 - std::exp(-0.25), 1e-12);  // 1 - exp(-D^2 / (2 s^2))
+  EXPECT_EQ(Shell(Binary() + " safety-distance --epsilon 1 --sigma 1 --d-th 1").exit_code, 2);
+}
+
+}  // namespace
