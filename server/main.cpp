@@ -8,6 +8,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   ecaso::cli::RegisterRunCommand(app, exit_code);
   ecaso::cli::RegisterSafetyDistanceCommand(app, exit_code);
+  ecaso::cli::RegisterServeCommand(app, exit_code);
+  ecaso::cli::RegisterSweepCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

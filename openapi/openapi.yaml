@@ -1,0 +1,1244 @@
+openapi: 3.1.0
+info:
+  title: ECASO planning service
+  version: 0.1.0
+  summary: Chance-constrained collision avoidance for UAV fleets, flown in simulation.
+  description: |
+    POST a scenario (UAV starts, targets, radii, GPS sigma, epsilon, V_max) and get back the
+    flown trajectories and the paper's metrics. Each step the service takes a GPS fix per UAV,
+    filters it with a constant-velocity Kalman filter and plans every UAV's velocity so that each
+    pair's collision probability stays below epsilon.
+
+    Units are SI throughout: metres (m), seconds (s), metres per second (m/s). Solver timings are
+    milliseconds (ms) of wall time and are the only fields that differ between two runs of the
+    same scenario and seed.
+
+    Every error is an RFC 9457 problem document (`application/problem+json`) whose `errors`
+    array names every bad field, e.g. `uavs[3].sigma`.
+
+    Limits are the server's defaults and can be changed when it starts (`ecaso serve --help`):
+    at most 256 UAVs (`--max-uavs`), `max_steps` at most 20000 (`--max-steps`), request bodies
+    of at most 1 MiB (`--max-body`), 30 s of wall time per mission (`--timeout`) and 8 missions
+    admitted at once (`--queue`).
+  license:
+    name: MIT
+    identifier: MIT
+servers:
+  - url: http://127.0.0.1:8080
+    description: A local `ecaso serve` with its default host and port.
+# The service has no authentication: it binds to loopback by default, and a deployment that
+# exposes it puts it behind its own gateway.
+security: []
+tags:
+  - name: missions
+    description: Fly a whole mission in simulation.
+  - name: safety
+    description: The chance constraint's safety distance.
+  - name: operations
+    description: Health, metrics and this document.
+paths:
+  /v1/missions:
+    post:
+      tags: [missions]
+      operationId: flyMission
+      summary: Fly a scenario and return its result.
+      description: |
+        Runs the whole mission: GPS fix, Kalman filter, plan, true motion, step by step, until
+        every UAV has arrived (`completed`), `max_steps` is reached (`max_steps`), no UAV moves
+        for `stall_steps` steps (`deadlock`), or the mission's wall-time budget (server option
+        `--timeout`, default 30 s) runs out (`timeout`, still a 200 carrying what was flown).
+
+        The JSON result is byte-for-byte the document `ecaso run` writes for the same scenario
+        and seed, apart from `metrics.solver.total_ms`, `p50_ms` and `max_ms`.
+
+        With `Accept: image/png` the response is instead a PNG picture of the paths, rendered
+        offscreen; `?include=image` keeps the JSON and adds the same picture as
+        `image_png_base64`. The render query parameters shape the picture in both cases.
+
+        Missions wait in a bounded queue (server option `--queue`, default 8, counting missions
+        flying and waiting); when it is full the answer is 503 with `Retry-After`.
+      parameters:
+        - $ref: '#/components/parameters/Include'
+        - $ref: '#/components/parameters/Width'
+        - $ref: '#/components/parameters/Height'
+        - $ref: '#/components/parameters/ShowGps'
+        - $ref: '#/components/parameters/ShowEstimates'
+        - $ref: '#/components/parameters/ShowSafety'
+        - $ref: '#/components/parameters/Background'
+        - name: Accept
+          in: header
+          required: false
+          description: |
+            `application/json` (the default when absent) for the result document, `image/png` for
+            the picture. Among equal q-values an explicitly named type beats a wildcard, and JSON
+            beats PNG. An Accept that allows neither gets 406.
+          schema:
+            type: string
+            default: application/json
+          example: image/png
+      requestBody:
+        required: true
+        description: The scenario. Every key but `uavs` has a default; unknown keys are rejected.
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/Scenario'
+            examples:
+              paper8:
+                $ref: '#/components/examples/PaperScenario'
+              headOn:
+                $ref: '#/components/examples/HeadOnScenario'
+      responses:
+        '200':
+          description: The flown mission. `status` says how it ended; a `timeout` is still a 200.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/MissionResult'
+              examples:
+                headOn:
+                  $ref: '#/components/examples/HeadOnResult'
+            image/png:
+              schema:
+                type: string
+                contentMediaType: image/png
+                description: An 8-bit RGB PNG of the paths, `width` x `height` pixels.
+        '400':
+          $ref: '#/components/responses/MalformedJson'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '406':
+          $ref: '#/components/responses/NotAcceptable'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/InvalidScenario'
+        '503':
+          $ref: '#/components/responses/QueueFull'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /v1/safety-distance:
+    post:
+      tags: [safety]
+      operationId: computeSafetyDistance
+      summary: The safety distance lambda of a pair of UAVs.
+      description: |
+        lambda is the mean separation at which the pair's collision probability equals epsilon:
+        the root of 1 - Q_1(lambda / s, d_th / s) = epsilon, with s the per-axis sigma of the
+        relative position (Eq. 17, corrected, as in Fig. 3). When epsilon is at least
+        `p_at_zero`, the risk with both means at the same point, any separation meets it: then
+        `has_root` is false, lambda is 0 and the planner keeps d_th.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SafetyDistanceRequest'
+            examples:
+              paper:
+                summary: The paper's Fig. 3 point, sigma 1 m for both UAVs
+                value:
+                  epsilon: 0.01
+                  sigma: [1.0, 1.0]
+                  d_th: 1.0
+              oneSigma:
+                summary: One number means both UAVs have that sigma
+                value:
+                  epsilon: 0.05
+                  sigma: 0.5
+                  d_th: 1.0
+      responses:
+        '200':
+          description: lambda, the relative sigma and the risk with the means together.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SafetyDistance'
+              examples:
+                paper:
+                  value:
+                    lambda: 3.7362570177765697
+                    sigma_rel: 1.4142135623730951
+                    p_at_zero: 0.2211992169285951
+                    has_root: true
+        '400':
+          $ref: '#/components/responses/MalformedJson'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/InvalidSafetyRequest'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /v1/health:
+    get:
+      tags: [operations]
+      operationId: health
+      summary: Liveness; answered without waiting behind missions.
+      responses:
+        '200':
+          description: The service is up.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+              examples:
+                ok:
+                  value:
+                    status: ok
+                    version: 0.1.0
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /v1/openapi.yaml:
+    get:
+      tags: [operations]
+      operationId: openapi
+      summary: This document, as embedded in the binary at build time.
+      responses:
+        '200':
+          description: The OpenAPI 3.1 document of this service.
+          content:
+            application/yaml:
+              schema:
+                type: string
+                description: YAML text.
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /metrics:
+    get:
+      tags: [operations]
+      operationId: metrics
+      summary: Prometheus metrics, text exposition format 0.0.4.
+      description: |
+        - `ecaso_http_requests_total{route,method,status}`: requests answered. `route` is one of
+          this document's paths, or `unmatched`.
+        - `ecaso_http_request_duration_seconds{route}`: latency histogram, s.
+        - `ecaso_missions_total{status}`: missions flown, by result status.
+        - `ecaso_missions_rejected_total`: missions refused with 503.
+        - `ecaso_missions_queued`, `ecaso_missions_running`: the mission queue now.
+        - `ecaso_solver_seconds_total`, `ecaso_solver_solves_total`,
+          `ecaso_solver_failures_total`: per-step solver wall time, solves, and solves that fell
+          back.
+      responses:
+        '200':
+          description: Counters, gauges and histograms.
+          content:
+            text/plain:
+              schema:
+                type: string
+                description: Prometheus text exposition format, version 0.0.4.
+              example: |
+                # HELP ecaso_missions_total Missions flown, by result status.
+                # TYPE ecaso_missions_total counter
+                ecaso_missions_total{status="completed"} 12
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        default:
+          $ref: '#/components/responses/InternalError'
+components:
+  parameters:
+    Include:
+      name: include
+      in: query
+      required: false
+      description: '`image` adds `image_png_base64`, the PNG picture of the paths, to the JSON result.'
+      schema:
+        type: string
+        enum: [image]
+      example: image
+    Width:
+      name: width
+      in: query
+      required: false
+      description: Picture width, pixels, 16 to 4096. Default 1024.
+      schema:
+        type: integer
+        minimum: 16
+        maximum: 4096
+        default: 1024
+      example: 800
+    Height:
+      name: height
+      in: query
+      required: false
+      description: Picture height, pixels, 16 to 4096. Default 1024.
+      schema:
+        type: integer
+        minimum: 16
+        maximum: 4096
+        default: 1024
+      example: 800
+    ShowGps:
+      name: show_gps
+      in: query
+      required: false
+      description: Draw the GPS fixes as faint dots. Default true.
+      schema:
+        type: boolean
+        default: true
+      example: false
+    ShowEstimates:
+      name: show_estimates
+      in: query
+      required: false
+      description: Draw the filter estimates as a thin dashed line. Default true.
+      schema:
+        type: boolean
+        default: true
+      example: true
+    ShowSafety:
+      name: show_safety
+      in: query
+      required: false
+      description: Draw lambda circles around the pair at the mission's closest approach. Default false.
+      schema:
+        type: boolean
+        default: false
+      example: true
+    Background:
+      name: background
+      in: query
+      required: false
+      description: Picture background. Default light.
+      schema:
+        type: string
+        enum: [light, dark]
+        default: light
+      example: dark
+  headers:
+    RetryAfter:
+      description: Seconds until the queue is likely to have room, 1 to 120.
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 120
+    Allow:
+      description: The methods this path accepts.
+      schema:
+        type: string
+        examples: [POST, 'GET, HEAD']
+  responses:
+    MalformedJson:
+      description: The body is not JSON; `errors[0].path` is where the parser stopped.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            truncated:
+              value:
+                type: urn:ecaso:problem:malformed-request
+                title: Malformed request
+                status: 400
+                detail: the body is not valid JSON
+                errors:
+                  - path: uavs[0]
+                    message: "malformed JSON: parse error at line 1, column 31: syntax error while parsing object - unexpected end of input; expected '}'"
+    InvalidScenario:
+      description: |
+        Valid JSON that is not a valid scenario, or bad query parameters. Every problem is
+        listed, not only the first. Numbers too large for a double (e.g. 1e999) also land here.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            twoProblems:
+              value:
+                type: urn:ecaso:problem:invalid-input
+                title: Invalid input
+                status: 422
+                detail: the scenario is invalid; every problem is listed in errors
+                errors:
+                  - path: epsilon
+                    message: epsilon must be in (0, 1) (got 1)
+                  - path: uavs[3].sigma
+                    message: uavs[3].sigma must be > 0 (got -1)
+    InvalidSafetyRequest:
+      description: Valid JSON with a missing, unknown or out-of-range field; every problem is listed.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            epsilonOne:
+              value:
+                type: urn:ecaso:problem:invalid-input
+                title: Invalid input
+                status: 422
+                detail: the safety-distance request is invalid
+                errors:
+                  - path: epsilon
+                    message: epsilon must be in (0, 1) (got 1)
+    PayloadTooLarge:
+      description: The body is over the server's limit (`--max-body`, default 1 MiB = 1048576 bytes).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            tooBig:
+              value:
+                type: urn:ecaso:problem:payload-too-large
+                title: Payload too large
+                status: 413
+                detail: the request body is larger than the service accepts (--max-body 1048576 bytes)
+                errors:
+                  - path: ''
+                    message: the body is 2097152 bytes; the limit is 1048576
+    UnsupportedMediaType:
+      description: The body is not declared as JSON (`Content-Type` must be `application/json`).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            textPlain:
+              value:
+                type: urn:ecaso:problem:unsupported-media-type
+                title: Unsupported media type
+                status: 415
+                detail: the scenario must be sent as application/json
+                errors:
+                  - path: Content-Type
+                    message: Content-Type must be application/json (got "text/plain")
+    NotAcceptable:
+      description: The `Accept` header allows neither `application/json` nor `image/png`.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            html:
+              value:
+                type: urn:ecaso:problem:not-acceptable
+                title: Not acceptable
+                status: 406
+                detail: the mission result is available as application/json or image/png
+                errors:
+                  - path: Accept
+                    message: Accept must allow application/json or image/png (got "text/html")
+    NotFound:
+      description: No resource at this path.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            typo:
+              value:
+                type: urn:ecaso:problem:not-found
+                title: Not found
+                status: 404
+                detail: no resource at /v1/mission; see GET /v1/openapi.yaml
+                errors:
+                  - path: path
+                    message: no resource at /v1/mission
+    MethodNotAllowed:
+      description: Another method on this path (PUT, PATCH, DELETE, OPTIONS, or GET on a POST path); `Allow` lists the right ones.
+      headers:
+        Allow:
+          $ref: '#/components/headers/Allow'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            getMissions:
+              value:
+                type: urn:ecaso:problem:method-not-allowed
+                title: Method not allowed
+                status: 405
+                detail: 'GET is not allowed on /v1/missions; allowed: POST'
+                errors:
+                  - path: method
+                    message: 'method GET is not one of: POST'
+    QueueFull:
+      description: The mission queue is full (`--queue`, default 8 missions flying or waiting). Retry after `Retry-After` seconds.
+      headers:
+        Retry-After:
+          $ref: '#/components/headers/RetryAfter'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            busy:
+              value:
+                type: urn:ecaso:problem:queue-full
+                title: Service busy
+                status: 503
+                detail: the mission queue is full (8 missions admitted); retry after 4 s
+                errors: []
+    InternalError:
+      description: An unexpected failure (500). The body never carries internals; the reason goes to the server's log.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            internal:
+              value:
+                type: urn:ecaso:problem:internal-error
+                title: Internal error
+                status: 500
+                detail: the service failed to handle this request; the failure is logged
+                errors: []
+  schemas:
+    Point:
+      type: array
+      description: A position [x, y], m.
+      prefixItems:
+        - type: number
+        - type: number
+      minItems: 2
+      maxItems: 2
+      items: false
+      examples:
+        - [0, 100]
+    NullablePoint:
+      description: A position [x, y], m; a coordinate is null only if it was not finite.
+      type: array
+      prefixItems:
+        - type: [number, 'null']
+        - type: [number, 'null']
+      minItems: 2
+      maxItems: 2
+      items: false
+    Scenario:
+      type: object
+      description: A mission to fly. Every key but `uavs` has a default. Units are m, s and m/s.
+      additionalProperties: false
+      required: [uavs]
+      properties:
+        name:
+          type: string
+          description: Label echoed in the result. Default "scenario".
+          default: scenario
+          examples: [paper-8uav]
+        epsilon:
+          type: number
+          description: Allowed collision probability per pair and step, in (0, 1). Default 0.01.
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+          default: 0.01
+        tau:
+          type: number
+          description: Time step, s, > 0. Default 1.
+          exclusiveMinimum: 0
+          default: 1.0
+        seed:
+          type: integer
+          description: Seed of the mission's one RNG (GPS noise), 0 to 2^64 - 1. Same scenario and seed, same result. Default 1.
+          minimum: 0
+          maximum: 18446744073709551615
+          default: 1
+        max_steps:
+          type: integer
+          description: Steps before the mission ends with status `max_steps`, 1 to the server's `--max-steps` (default 20000). Default 2000.
+          minimum: 1
+          maximum: 20000
+          default: 2000
+        arrival_tolerance:
+          type: number
+          description: A UAV whose planned next position is within this of its target, by its estimate, arrives, m, >= 0. Start and target must differ by more. Default 0.1.
+          minimum: 0
+          default: 0.1
+        stall_steps:
+          type: integer
+          description: Steps without any UAV moving over 1 cm before the mission ends with status `deadlock`, 1 to 1000000. Default 20.
+          minimum: 1
+          maximum: 1000000
+          default: 20
+        area:
+          description: Optional operating area, m; when given, every start and target must lie inside it and max must exceed min on both axes. Default none.
+          oneOf:
+            - $ref: '#/components/schemas/Area'
+            - type: 'null'
+        planner:
+          $ref: '#/components/schemas/PlannerSettings'
+        filter:
+          type: object
+          description: Kalman filter settings.
+          additionalProperties: false
+          properties:
+            process_noise:
+              type: number
+              description: Process noise q, Q = q G G^T, (m/s^2)^2, >= 0. Default 0, as in the paper.
+              minimum: 0
+              default: 0
+        output:
+          type: object
+          description: What the result carries besides the metrics.
+          additionalProperties: false
+          properties:
+            trajectories:
+              type: boolean
+              description: Include per-UAV trajectories. Default true.
+              default: true
+            diagnostics:
+              type: boolean
+              description: Include per pair-step constraint diagnostics. Default false.
+              default: false
+        uavs:
+          type: array
+          description: The fleet, 1 to the server's `--max-uavs` (default 256) UAVs with unique ids and non-overlapping starts.
+          minItems: 1
+          maxItems: 256
+          items:
+            $ref: '#/components/schemas/Uav'
+    Area:
+      type: object
+      description: Axis-aligned bounds, m.
+      additionalProperties: false
+      required: [min, max]
+      properties:
+        min:
+          $ref: '#/components/schemas/Point'
+        max:
+          $ref: '#/components/schemas/Point'
+    PlannerSettings:
+      type: object
+      description: How each step is planned.
+      additionalProperties: false
+      properties:
+        method:
+          type: string
+          description: |
+            `miqp` (default): the paper's mixed-binary program, solved by Bonmin. `nlp`: exact
+            non-convex separation, Ipopt. `linearized`: convex half-planes, Ipopt, the scalable
+            one. `fixed-margin`: deterministic baseline keeping d_th + margin. `none`: straight
+            lines, no avoidance.
+          enum: [miqp, nlp, linearized, fixed-margin, none]
+          default: miqp
+        separation:
+          type: string
+          description: miqp only. `polygon` (default, safe) or `paper-l1`, the paper's L1 form kept for reproduction.
+          enum: [polygon, paper-l1]
+          default: polygon
+        faces:
+          type: integer
+          description: Faces of the separation polygon, 3 to 64. Default 8.
+          minimum: 3
+          maximum: 64
+          default: 8
+        uncertainty:
+          type: string
+          description: Where the chance constraint's sigma comes from. `gps` (default, the paper) or `filter` (the filter's predicted variance).
+          enum: [gps, filter]
+          default: gps
+        chance_formula:
+          type: string
+          description: '`marcum-q1` (default, correct) or `paper-q2`, the paper''s printed formula, which under-estimates the risk.'
+          enum: [marcum-q1, paper-q2]
+          default: marcum-q1
+        margin:
+          type: number
+          description: fixed-margin only, m, >= 0. Default 1.
+          minimum: 0
+          default: 1.0
+        step_time_limit:
+          type: [number, 'null']
+          description: Wall-clock guard per step, s, > 0. Default (absent or null) tau / 2.
+          exclusiveMinimum: 0
+        max_iterations:
+          type: integer
+          description: Ipopt iterations per solve, 1 to 100000. Default 300.
+          minimum: 1
+          maximum: 100000
+          default: 300
+        node_limit:
+          type: integer
+          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 2000.
+          minimum: 1
+          maximum: 10000000
+          default: 2000
+        roundabout_deg:
+          type: number
+          description: Anticlockwise turn of the separation normal for closing pairs, degrees, in [0, 90); breaks symmetric head-on stalls. Default 20.
+          minimum: 0
+          exclusiveMaximum: 90
+          default: 20
+    Uav:
+      type: object
+      additionalProperties: false
+      required: [id, start, target]
+      properties:
+        id:
+          type: string
+          description: Unique, non-empty.
+          minLength: 1
+          examples: [U1]
+        start:
+          $ref: '#/components/schemas/Point'
+        target:
+          $ref: '#/components/schemas/Point'
+        radius:
+          type: number
+          description: Body radius r, m, > 0. Default 0.5.
+          exclusiveMinimum: 0
+          default: 0.5
+        sigma:
+          type: number
+          description: GPS standard deviation per axis, m, > 0. Default 1.
+          exclusiveMinimum: 0
+          default: 1.0
+        v_max:
+          type: number
+          description: Speed limit, m/s, > 0. Default 5.
+          exclusiveMinimum: 0
+          default: 5.0
+    MissionResult:
+      type: object
+      description: The flown mission. Units m, s, m/s; solver times ms.
+      additionalProperties: false
+      required: [name, status, steps, mission_time, epsilon, tau, seed, planner, metrics, uavs, collisions, closest_approach]
+      properties:
+        name:
+          type: string
+        status:
+          type: string
+          description: How the mission ended.
+          enum: [completed, max_steps, deadlock, timeout]
+        steps:
+          type: integer
+          minimum: 0
+        mission_time:
+          type: number
+          description: Simulated time flown, s.
+          minimum: 0
+        epsilon:
+          type: number
+        tau:
+          type: number
+          description: s
+        seed:
+          type: integer
+          minimum: 0
+        planner:
+          $ref: '#/components/schemas/EffectivePlanner'
+        metrics:
+          $ref: '#/components/schemas/Metrics'
+        uavs:
+          type: array
+          items:
+            $ref: '#/components/schemas/UavOutcome'
+        collisions:
+          type: array
+          description: Each pair-step whose continuous-time closest approach fell below r_a + r_b, on true positions.
+          items:
+            $ref: '#/components/schemas/Collision'
+        closest_approach:
+          description: The mission's least true centre distance; null with one UAV.
+          oneOf:
+            - $ref: '#/components/schemas/ClosestApproach'
+            - type: 'null'
+        trajectories:
+          type: array
+          description: Present when `output.trajectories` is true.
+          items:
+            $ref: '#/components/schemas/Trajectory'
+        diagnostics:
+          type: array
+          description: Present when `output.diagnostics` is true.
+          items:
+            $ref: '#/components/schemas/PairDiagnostic'
+        image_png_base64:
+          type: string
+          description: Present with `?include=image`. The PNG picture of the paths.
+          contentEncoding: base64
+          contentMediaType: image/png
+    EffectivePlanner:
+      type: object
+      description: The planner settings the mission used, defaults filled in.
+      additionalProperties: false
+      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, roundabout_deg, paper_variants]
+      properties:
+        method:
+          type: string
+          enum: [miqp, nlp, linearized, fixed-margin, none]
+        separation:
+          type: string
+          enum: [polygon, paper-l1]
+        faces:
+          type: integer
+        uncertainty:
+          type: string
+          enum: [gps, filter]
+        chance_formula:
+          type: string
+          enum: [marcum-q1, paper-q2]
+        margin:
+          type: number
+          description: m
+        step_time_limit:
+          type: number
+          description: s
+        max_iterations:
+          type: integer
+        node_limit:
+          type: integer
+        roundabout_deg:
+          type: number
+          description: degrees
+        paper_variants:
+          type: array
+          description: A warning for each of the paper's printed (unsafe) forms in use.
+          items:
+            type: string
+    Metrics:
+      type: object
+      additionalProperties: false
+      required: [collisions, min_separation, min_clearance, extra_distance, straight_distance, chance_violations, safety_distance, solver, estimation_rmse]
+      properties:
+        collisions:
+          type: integer
+          minimum: 0
+        min_separation:
+          type: [number, 'null']
+          description: Least true centre distance in continuous time, m; null with one UAV.
+        min_clearance:
+          type: [number, 'null']
+          description: Least of centre distance minus r_a + r_b, m; null with one UAV.
+        extra_distance:
+          type: number
+          description: Sum over UAVs of path length minus straight distance, m.
+        straight_distance:
+          type: number
+          description: Sum of start-to-target distances, m.
+        chance_violations:
+          type: integer
+          minimum: 0
+          description: Pair-steps whose planned separation fell short of the requirement.
+        safety_distance:
+          type: [number, 'null']
+          description: lambda, m, when the same for every pair; otherwise null.
+        paper_l1_worst_shortfall:
+          type: number
+          description: paper-l1 only, worst 1 - |mu| / lambda.
+        solver:
+          $ref: '#/components/schemas/SolverStats'
+        estimation_rmse:
+          type: object
+          additionalProperties: false
+          required: [gps, filter]
+          properties:
+            gps:
+              type: number
+              description: RMS of |fix - true|, m.
+            filter:
+              type: number
+              description: RMS of |estimate - true|, m.
+    SolverStats:
+      type: object
+      additionalProperties: false
+      required: [method, solves, failures, budget_hits, wall_clock_hits, max_gap, nodes, iterations, total_ms, p50_ms, max_ms]
+      properties:
+        method:
+          type: string
+          enum: [miqp, nlp, linearized, fixed-margin, none]
+        solves:
+          type: integer
+          minimum: 0
+        failures:
+          type: integer
+          minimum: 0
+          description: Solves that failed or were infeasible and fell back.
+        budget_hits:
+          type: integer
+          minimum: 0
+        wall_clock_hits:
+          type: integer
+          minimum: 0
+        max_gap:
+          type: number
+          description: Largest relative optimality gap accepted (miqp).
+        nodes:
+          type: integer
+          minimum: 0
+        iterations:
+          type: integer
+          minimum: 0
+        total_ms:
+          type: number
+          description: Wall time in solves, ms; not reproducible.
+        p50_ms:
+          type: number
+          description: ms; not reproducible.
+        max_ms:
+          type: number
+          description: ms; not reproducible.
+    UavOutcome:
+      type: object
+      additionalProperties: false
+      required: [id, arrived, arrival_time, path_length, straight_distance, extra_distance, final_error]
+      properties:
+        id:
+          type: string
+        arrived:
+          type: boolean
+        arrival_time:
+          type: [number, 'null']
+          description: s; null if it never arrived.
+        path_length:
+          type: number
+          description: m
+        straight_distance:
+          type: number
+          description: m
+        extra_distance:
+          type: number
+          description: m
+        final_error:
+          type: number
+          description: '|true final position - target|, m'
+    Collision:
+      type: object
+      additionalProperties: false
+      required: [t, a, b, position, distance]
+      properties:
+        t:
+          type: number
+          description: Time of closest approach, s.
+        a:
+          type: string
+        b:
+          type: string
+        position:
+          $ref: '#/components/schemas/NullablePoint'
+        distance:
+          type: number
+          description: m
+    ClosestApproach:
+      type: object
+      additionalProperties: false
+      required: [t, a, b, position_a, position_b, distance]
+      properties:
+        t:
+          type: number
+          description: s
+        a:
+          type: string
+        b:
+          type: string
+        position_a:
+          $ref: '#/components/schemas/NullablePoint'
+        position_b:
+          $ref: '#/components/schemas/NullablePoint'
+        distance:
+          type: number
+          description: m
+    Trajectory:
+      type: object
+      description: '`t` and `true` have one entry more than `gps`, `estimate` and `velocity`.'
+      additionalProperties: false
+      required: [id, t, 'true', gps, estimate, velocity]
+      properties:
+        id:
+          type: string
+        t:
+          type: array
+          description: Times, s.
+          items:
+            type: number
+        'true':
+          type: array
+          description: True position at t[i], m.
+          items:
+            $ref: '#/components/schemas/NullablePoint'
+        gps:
+          type: array
+          description: GPS fix taken at t[i], m.
+          items:
+            $ref: '#/components/schemas/NullablePoint'
+        estimate:
+          type: array
+          description: Filter estimate after the fix at t[i], m.
+          items:
+            $ref: '#/components/schemas/NullablePoint'
+        velocity:
+          type: array
+          description: Command flown over [t[i], t[i+1]], m/s.
+          items:
+            $ref: '#/components/schemas/NullablePoint'
+    PairDiagnostic:
+      type: object
+      additionalProperties: false
+      required: [t, a, b, lambda, required, sigma, d_th, planned_distance, true_distance, planned_probability, binding]
+      properties:
+        t:
+          type: number
+          description: Time the plan was made, s; distances are at t + tau.
+        a:
+          type: string
+        b:
+          type: string
+        lambda:
+          type: number
+          description: m
+        required:
+          type: number
+          description: Required mean separation, m.
+        sigma:
+          type: number
+          description: Relative per-axis sigma s, m.
+        d_th:
+          type: number
+          description: r_a + r_b, m.
+        planned_distance:
+          type: number
+          description: m
+        true_distance:
+          type: number
+          description: m
+        planned_probability:
+          type: number
+          description: Collision probability of the planned means, correct Rice law.
+        binding:
+          type: boolean
+    SafetyDistanceRequest:
+      type: object
+      additionalProperties: false
+      required: [epsilon, sigma, d_th]
+      properties:
+        epsilon:
+          type: number
+          description: Allowed collision probability, in (0, 1).
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+          examples: [0.01]
+        sigma:
+          description: Per-axis GPS sigma of the two UAVs, m, each in (0, 1e6]; one number means both.
+          oneOf:
+            - type: number
+              exclusiveMinimum: 0
+              maximum: 1000000
+            - type: array
+              prefixItems:
+                - type: number
+                  exclusiveMinimum: 0
+                  maximum: 1000000
+                - type: number
+                  exclusiveMinimum: 0
+                  maximum: 1000000
+              minItems: 2
+              maxItems: 2
+              items: false
+          examples:
+            - [1.0, 1.0]
+        d_th:
+          type: number
+          description: Collision distance r_a + r_b, m, in (0, 1e6].
+          exclusiveMinimum: 0
+          maximum: 1000000
+          examples: [1.0]
+    SafetyDistance:
+      type: object
+      additionalProperties: false
+      required: [lambda, sigma_rel, p_at_zero, has_root]
+      properties:
+        lambda:
+          type: number
+          description: Mean separation at which the collision probability equals epsilon, m; 0 without a root.
+          minimum: 0
+        sigma_rel:
+          type: number
+          description: s = sqrt(sigma_a^2 + sigma_b^2), m.
+          exclusiveMinimum: 0
+        p_at_zero:
+          type: number
+          description: Collision probability with both means at the same point, 1 - exp(-d_th^2 / (2 s^2)).
+          minimum: 0
+          maximum: 1
+        has_root:
+          type: boolean
+          description: False when epsilon >= p_at_zero; then lambda is 0.
+    Health:
+      type: object
+      additionalProperties: false
+      required: [status, version]
+      properties:
+        status:
+          type: string
+          enum: [ok]
+        version:
+          type: string
+          description: The server's version.
+    FieldError:
+      type: object
+      additionalProperties: false
+      required: [path, message]
+      properties:
+        path:
+          type: string
+          description: The field in JSON spelling (`uavs[3].sigma`), a query parameter or header name, or empty for the whole body.
+        message:
+          type: string
+          description: A full sentence naming the field.
+    Problem:
+      type: object
+      description: RFC 9457 problem details.
+      additionalProperties: false
+      required: [type, title, status, detail, errors]
+      properties:
+        type:
+          type: string
+          format: uri
+          description: Identifies the kind of problem, e.g. urn:ecaso:problem:invalid-input.
+        title:
+          type: string
+        status:
+          type: integer
+          minimum: 400
+          maximum: 599
+        detail:
+          type: string
+        errors:
+          type: array
+          description: Every bad field; empty when the problem is not about the request's content.
+          items:
+            $ref: '#/components/schemas/FieldError'
+  examples:
+    PaperScenario:
+      summary: The paper's Fig. 2 layout, 8 UAVs crossing a 100 m square
+      value:
+        name: paper-8uav
+        epsilon: 0.01
+        tau: 1.0
+        seed: 1
+        max_steps: 2000
+        area:
+          min: [0, 0]
+          max: [100, 100]
+        planner:
+          method: miqp
+          separation: polygon
+          faces: 8
+        output:
+          trajectories: false
+        uavs:
+          - {id: U1, start: [0, 0], target: [100, 100], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U2, start: [100, 100], target: [0, 0], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U3, start: [100, 0], target: [0, 100], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U4, start: [0, 100], target: [100, 0], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U5, start: [0, 50], target: [100, 50], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U6, start: [100, 50], target: [0, 50], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U7, start: [50, 0], target: [50, 100], radius: 0.5, sigma: 1.0, v_max: 5.0}
+          - {id: U8, start: [50, 100], target: [50, 0], radius: 0.5, sigma: 1.0, v_max: 5.0}
+    HeadOnScenario:
+      summary: Two UAVs head-on, 20 m apart
+      value:
+        name: two-uav-head-on
+        seed: 7
+        planner:
+          method: linearized
+        output:
+          trajectories: false
+        uavs:
+          - {id: A, start: [0, 0], target: [20, 0]}
+          - {id: B, start: [20, 0], target: [0, 0]}
+    HeadOnResult:
+      summary: The head-on pair passing each other, from the HeadOnScenario example
+      value:
+        {
+          "name": "two-uav-head-on",
+          "status": "completed",
+          "steps": 5,
+          "mission_time": 5.0,
+          "epsilon": 0.01,
+          "tau": 1.0,
+          "seed": 7,
+          "planner": {
+            "method": "linearized",
+            "separation": "polygon",
+            "faces": 8,
+            "uncertainty": "gps",
+            "chance_formula": "marcum-q1",
+            "margin": 1.0,
+            "step_time_limit": 0.5,
+            "max_iterations": 300,
+            "node_limit": 2000,
+            "roundabout_deg": 20.0,
+            "paper_variants": []
+          },
+          "metrics": {
+            "collisions": 0,
+            "min_separation": 3.169700491049812,
+            "min_clearance": 2.169700491049812,
+            "extra_distance": 2.226199651780899,
+            "straight_distance": 40.0,
+            "chance_violations": 0,
+            "safety_distance": 3.7362570177765697,
+            "solver": {
+              "method": "linearized",
+              "solves": 5,
+              "failures": 0,
+              "budget_hits": 0,
+              "wall_clock_hits": 0,
+              "max_gap": 0.0,
+              "nodes": 0,
+              "iterations": 23,
+              "total_ms": 49.034027,
+              "p50_ms": 9.062063,
+              "max_ms": 24.291421
+            },
+            "estimation_rmse": {
+              "gps": 1.4414149736584159,
+              "filter": 1.0625197651820162
+            }
+          },
+          "uavs": [
+            {
+              "id": "A",
+              "arrived": true,
+              "arrival_time": 5.0,
+              "path_length": 21.26398263747645,
+              "straight_distance": 20.0,
+              "extra_distance": 1.263982637476449,
+              "final_error": 0.754803881646298
+            },
+            {
+              "id": "B",
+              "arrived": true,
+              "arrival_time": 5.0,
+              "path_length": 20.96221701430445,
+              "straight_distance": 20.0,
+              "extra_distance": 0.96221701430445,
+              "final_error": 0.7174819090678389
+            }
+          ],
+          "collisions": [],
+          "closest_approach": {
+            "t": 2.1670533195537547,
+            "a": "A",
+            "b": "B",
+            "position_a": [
+              10.378356346465415,
+              -1.6183492659280119
+            ],
+            "position_b": [
+              9.642589557051247,
+              1.4647738964767254
+            ],
+            "distance": 3.169700491049812
+          }
+        }

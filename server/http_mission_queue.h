@@ -1,0 +1,47 @@
+// The bounded queue in front of the mission workers. HTTP threads hand missions over and wait;
+// when `capacity` missions are already admitted (running or waiting) the next one is refused, so
+// the service answers 503 instead of piling up work it cannot finish within anyone's patience.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace ecaso::http {
+
+class MissionQueue {
+ public:
+  using Job = std::function<void()>;
+  /// Called with (queued, running) whenever either changes; must not call back into the queue.
+  using GaugeListener = std::function<void(int, int)>;
+
+  MissionQueue(int workers, int capacity, GaugeListener listener = {});
+  ~MissionQueue();
+  MissionQueue(const MissionQueue&) = delete;
+  MissionQueue& operator=(const MissionQueue&) = delete;
+
+  /// Admits the job unless `capacity` jobs are queued or running. The job must not throw.
+  bool TrySubmit(Job job);
+  /// Runs every admitted job to its end, then joins the workers. Later submissions are refused.
+  void Shutdown();
+
+  int capacity() const { return capacity_; }
+
+ private:
+  void WorkerLoop();
+  void NotifyGaugesLocked();
+
+  const int capacity_;
+  GaugeListener listener_;
+  std::mutex mutex_;
+  std::condition_variable work_available_;
+  std::deque<Job> jobs_;
+  int running_ = 0;
+  bool shutting_down_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace ecaso::http

@@ -1,0 +1,31 @@
+// RFC 9457 problem documents: every error the service returns is one of these, naming each bad
+// field in `errors`, so a client can fix all of them in one go.
+#pragma once
+
+#include "ecaso/validation.h"
+
+#include <httplib.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ecaso::http {
+
+inline constexpr const char* kProblemContentType = "application/problem+json";
+
+/// The problem `type` URI and `title` for a status code this service uses.
+struct ProblemKind {
+  const char* type;
+  const char* title;
+};
+ProblemKind ProblemKindFor(int status);
+
+/// The problem document's text: type, title, status, detail, errors.
+std::string ProblemJson(int status, std::string_view detail, const std::vector<FieldError>& errors);
+
+/// Sets status, body and content type of `response`.
+void WriteProblem(httplib::Response& response, int status, std::string_view detail,
+                  const std::vector<FieldError>& errors = {});
+
+}  // namespace ecaso::http

@@ -1,0 +1,135 @@
+// At least thirty bad requests, each answered with its documented 4xx naming the bad field,
+// and a server that is still healthy afterwards.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+
+import { baseUrl, checkResponse, loadSpec, post, readExample } from './helpers.mjs';
+
+const uav = (id, start, target, extra = {}) => ({ id, start, target, radius: 0.5, sigma: 1.0, v_max: 5.0, ...extra });
+const scenario = (extra = {}, uavs = [uav('A', [0, 0], [20, 0]), uav('B', [20, 0], [0, 0])]) =>
+  JSON.stringify({ name: 'bad', planner: { method: 'linearized' }, uavs, ...extra });
+const withUav = (fields) => scenario({}, [uav('A', [0, 0], [20, 0], fields)]);
+const fleet = (count) => Array.from({ length: count }, (_, i) => uav(`U${i}`, [i * 3, 0], [i * 3, 50]));
+
+// [name, path, body, status, expected error paths, options]
+const missionCases = [
+  ['malformed JSON', '{"uavs": [', 400, ['uavs']],
+  ['truncated mid-string', '{"name": "pap', 400, ['name']],
+  ['truncated after a key', '{"epsilon":', 400, ['epsilon']],
+  ['trailing garbage', '{"uavs": []} trailing', 400, ['']],
+  ['empty body', '', 400, ['']],
+  ['NaN literal', '{"epsilon": NaN, "uavs": []}', 400, ['epsilon']],
+  ['Infinity literal', '{"tau": Infinity, "uavs": []}', 400, ['tau']],
+  ['1e999 overflows a double', withUav({}).replace('"sigma":1', '"sigma":1e999'), 422, ['uavs[0].sigma']],
+  ['-1e999 in a position', '{"uavs": [{"id": "A", "start": [-1e999, 0], "target": [1, 1]}]}', 422, ['uavs[0].start[0]']],
+  ['epsilon as a string', scenario({ epsilon: '0.01' }), 422, ['epsilon']],
+  ['uavs not an array', JSON.stringify({ uavs: { id: 'A' } }), 422, ['uavs']],
+  ['epsilon 0', scenario({ epsilon: 0 }), 422, ['epsilon']],
+  ['epsilon 1', scenario({ epsilon: 1 }), 422, ['epsilon']],
+  ['zero sigma', withUav({ sigma: 0 }), 422, ['uavs[0].sigma']],
+  ['negative sigma', withUav({ sigma: -1 }), 422, ['uavs[0].sigma']],
+  ['zero radius', withUav({ radius: 0 }), 422, ['uavs[0].radius']],
+  ['negative radius', withUav({ radius: -0.5 }), 422, ['uavs[0].radius']],
+  ['zero v_max', withUav({ v_max: 0 }), 422, ['uavs[0].v_max']],
+  ['negative tau', scenario({ tau: -1 }), 422, ['tau']],
+  ['duplicate ids', scenario({}, [uav('A', [0, 0], [20, 0]), uav('A', [20, 0], [0, 0])]), 422, ['uavs[1].id']],
+  ['empty uavs', scenario({}, []), 422, ['uavs']],
+  ['missing uavs', JSON.stringify({ name: 'no fleet' }), 422, ['uavs']],
+  ['unknown top-level key', scenario({ epsilom: 0.01 }), 422, ['epsilom']],
+  ['unknown UAV key', withUav({ colour: 'red' }), 422, ['uavs[0].colour']],
+  ['unknown planner key', scenario({ planner: { method: 'miqp', speed: 3 } }), 422, ['planner.speed']],
+  ['unknown method', scenario({ planner: { method: 'magic' } }), 422, ['planner.method']],
+  ['too many UAVs', scenario({}, fleet(257)), 422, ['uavs']],
+  ['max_steps over the server limit', scenario({ max_steps: 20001 }), 422, ['max_steps']],
+  ['start equal to target', withUav({ target: [0, 0] }), 422, ['uavs[0].target']],
+  ['overlapping starts', scenario({}, [uav('A', [0, 0], [20, 0]), uav('B', [0.5, 0], [0, 20])]), 422, ['uavs[1].start']],
+  ['start outside the area', scenario({ area: { min: [0, 0], max: [10, 10] } }, [uav('A', [-5, 0], [5, 5])]), 422, ['uavs[0].start']],
+  ['start with three coordinates', withUav({ start: [0, 0, 0] }), 422, ['uavs[0].start']],
+  ['missing id', JSON.stringify({ uavs: [{ start: [0, 0], target: [5, 5] }] }), 422, ['uavs[0].id']],
+  ['two faces', scenario({ planner: { faces: 2 } }), 422, ['planner.faces']],
+  ['negative seed', scenario({ seed: -1 }), 422, ['seed']],
+  ['every problem at once', scenario({ epsilon: 2, tau: 0, bogus: true }, [uav('A', [0, 0], [0, 0], { sigma: -1 }), uav('A', [0, 0], [5, 5])]), 422,
+    ['epsilon', 'tau', 'bogus', 'uavs[0].sigma', 'uavs[0].target', 'uavs[1].id', 'uavs[1].start']],
+  ['a query parameter that is not one', readExample('two-uav-head-on.json'), 422, ['colour'], { query: '?colour=red' }],
+  ['include other than image', readExample('two-uav-head-on.json'), 422, ['include'], { query: '?include=video' }],
+  ['width over 4096', readExample('two-uav-head-on.json'), 422, ['width'], { query: '?width=5000' }],
+  ['height not a number', readExample('two-uav-head-on.json'), 422, ['height'], { query: '?height=tall' }],
+  ['background not light or dark', readExample('two-uav-head-on.json'), 422, ['background'], { query: '?background=pink' }],
+  ['wrong content type', readExample('two-uav-head-on.json'), 415, ['Content-Type'], { contentType: 'text/plain' }],
+  ['no content type', readExample('two-uav-head-on.json'), 415, ['Content-Type'], { contentType: null }],
+  ['form-encoded body', 'uavs=1', 415, ['Content-Type'], { contentType: 'application/x-www-form-urlencoded' }],
+  ['unacceptable Accept', readExample('two-uav-head-on.json'), 406, ['Accept'], { headers: { accept: 'text/html' } }],
+  ['body over 1 MiB', JSON.stringify({ name: 'x'.repeat(2 * 1024 * 1024), uavs: [] }), 413, ['']],
+];
+
+const safetyCases = [
+  ['epsilon 0', { epsilon: 0, sigma: 1, d_th: 1 }, 422, ['epsilon']],
+  ['epsilon 1', { epsilon: 1, sigma: 1, d_th: 1 }, 422, ['epsilon']],
+  ['zero sigma', { epsilon: 0.01, sigma: 0, d_th: 1 }, 422, ['sigma']],
+  ['negative second sigma', { epsilon: 0.01, sigma: [1, -1], d_th: 1 }, 422, ['sigma[1]']],
+  ['one-element sigma', { epsilon: 0.01, sigma: [1], d_th: 1 }, 422, ['sigma']],
+  ['sigma as a string', { epsilon: 0.01, sigma: '1', d_th: 1 }, 422, ['sigma']],
+  ['missing d_th', { epsilon: 0.01, sigma: 1 }, 422, ['d_th']],
+  ['negative d_th', { epsilon: 0.01, sigma: 1, d_th: -1 }, 422, ['d_th']],
+  ['unknown key', { epsilon: 0.01, sigma: 1, d_th: 1, formula: 'q2' }, 422, ['formula']],
+  ['not an object', [0.01, 1, 1], 422, ['']],
+  ['everything wrong', { epsilon: -1, sigma: [0, 0], d_th: 0 }, 422, ['epsilon', 'sigma[0]', 'sigma[1]', 'd_th']],
+];
+
+function errorPaths(problem) {
+  return problem.errors.map((e) => e.path);
+}
+
+test(`${missionCases.length + safetyCases.length} bad requests each get their documented 4xx naming the field`, async (t) => {
+  const spec = await loadSpec();
+  assert.ok(missionCases.length + safetyCases.length >= 30);
+  for (const [name, body, status, paths, options = {}] of missionCases) {
+    await t.test(`POST /v1/missions: ${name}`, async () => {
+      const response = await post(`/v1/missions${options.query ?? ''}`, body, options);
+      assert.equal(response.status, status, name);
+      const problem = await checkResponse(spec, '/v1/missions', 'post', response);
+      assert.equal(problem.status, status);
+      for (const expected of paths) {
+        assert.ok(errorPaths(problem).includes(expected), `${name}: ${expected} not in ${JSON.stringify(problem.errors)}`);
+      }
+      for (const error of problem.errors) {
+        assert.ok(error.message.length > 0);
+        assert.doesNotMatch(error.message, /json\.exception|std::|what\(\)/, 'no internals in messages');
+      }
+    });
+  }
+  for (const [name, value, status, paths] of safetyCases) {
+    await t.test(`POST /v1/safety-distance: ${name}`, async () => {
+      const response = await post('/v1/safety-distance', JSON.stringify(value));
+      assert.equal(response.status, status, name);
+      const problem = await checkResponse(spec, '/v1/safety-distance', 'post', response);
+      assert.deepEqual(errorPaths(problem).filter((p) => paths.includes(p)).sort(), [...paths].sort());
+    });
+  }
+  await t.test('POST /v1/safety-distance: NaN is malformed JSON', async () => {
+    const response = await post('/v1/safety-distance', '{"epsilon": NaN, "sigma": 1, "d_th": 1}');
+    assert.equal(response.status, 400);
+    const problem = await checkResponse(spec, '/v1/safety-distance', 'post', response);
+    assert.deepEqual(errorPaths(problem), ['epsilon']);
+  });
+  await t.test('POST /v1/safety-distance: wrong content type', async () => {
+    const response = await post('/v1/safety-distance', '{}', { contentType: 'text/csv' });
+    assert.equal(response.status, 415);
+    await checkResponse(spec, '/v1/safety-distance', 'post', response);
+  });
+  await t.test('POST /v1/safety-distance: body over 1 MiB', async () => {
+    const response = await post('/v1/safety-distance', ' '.repeat(1024 * 1024 + 1));
+    assert.equal(response.status, 413);
+    await checkResponse(spec, '/v1/safety-distance', 'post', response);
+  });
+});
+
+test('the server is healthy after every bad request', async () => {
+  const spec = await loadSpec();
+  const health = await fetch(`${baseUrl()}/v1/health`);
+  assert.equal((await checkResponse(spec, '/v1/health', 'get', health)).status, 'ok');
+  const result = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', readExample('two-uav-head-on.json')));
+  assert.equal(result.status, 'completed');
+  const metrics = await (await fetch(`${baseUrl()}/metrics`)).text();
+  assert.doesNotMatch(metrics, /status="500"/, 'no bad request produced a 500');
+});

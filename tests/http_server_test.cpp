@@ -1,0 +1,594 @@
+// The HTTP service in process: a real server on an ephemeral port, real sockets, httplib's client.
+#include "ecaso/chance.h"
+#include "ecaso/mission.h"
+#include "http_mission_queue.h"
+#include "http_requests.h"
+#include "http_service.h"
+#include "json_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <future>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+namespace ecaso::http {
+namespace {
+
+using Json = nlohmann::json;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+std::string Example(const std::string& name) { return ReadFile(std::string(ECASO_SOURCE_DIR) + "/examples/" + name); }
+
+// Serves on its own thread for the lifetime of the object; the destructor stops and joins even
+// when an assertion fails half-way, so no test leaves a server or thread behind.
+class RunningService {
+ public:
+  explicit RunningService(ServeConfig config) : service_(WithTestDefaults(std::move(config))) {
+    port_ = service_.Bind();
+    if (port_ > 0) thread_ = std::thread([this] { served_ = service_.Run(); });
+  }
+  ~RunningService() {
+    service_.Stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  int port() const { return port_; }
+  HttpService& service() { return service_; }
+  void StopAndJoin() {
+    service_.Stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  bool served() const { return served_; }
+
+  httplib::Client Client() const {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_read_timeout(120, 0);
+    client.set_connection_timeout(5, 0);
+    return client;
+  }
+
+ private:
+  static ServeConfig WithTestDefaults(ServeConfig config) {
+    config.port = 0;  // never a fixed port: tests run in parallel
+    config.access_log = false;
+    return config;
+  }
+  HttpService service_;
+  int port_ = -1;
+  std::thread thread_;
+  std::atomic<bool> served_{false};
+};
+
+// Parses a problem document and checks the RFC 9457 members every error must carry.
+Json ExpectProblem(const httplib::Result& result, int status) {
+  EXPECT_TRUE(result) << "no response";
+  if (!result) return Json();
+  EXPECT_EQ(result->status, status) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/problem+json");
+  const Json problem = Json::parse(result->body, nullptr, false);
+  EXPECT_TRUE(problem.is_object()) << result->body;
+  if (!problem.is_object()) return Json();
+  EXPECT_EQ(problem.value("status", 0), status);
+  EXPECT_TRUE(problem.contains("type") && problem["type"].is_string());
+  EXPECT_TRUE(problem.contains("title") && problem["title"].is_string());
+  EXPECT_TRUE(problem.contains("detail") && problem["detail"].is_string());
+  EXPECT_TRUE(problem.contains("errors") && problem["errors"].is_array());
+  return problem;
+}
+
+std::vector<std::string> ErrorPaths(const Json& problem) {
+  std::vector<std::string> paths;
+  if (problem.contains("errors"))
+    for (const auto& error : problem["errors"]) paths.push_back(error.value("path", ""));
+  return paths;
+}
+
+bool Contains(const std::vector<std::string>& haystack, const std::string& needle) {
+  return std::find(haystack.begin(), haystack.end(), needle) != haystack.end();
+}
+
+// The only fields that may differ between two runs of one scenario and seed.
+Json WithoutWallClock(Json result) {
+  for (const char* key : {"total_ms", "p50_ms", "max_ms"}) result["metrics"]["solver"].erase(key);
+  return result;
+}
+
+// Sixteen UAVs on a 40 m circle flying to their antipodes under miqp: seconds of solver work,
+// long enough to still be flying while a test probes the service.
+std::string SlowScenario() {
+  Json scenario = Json::parse(Example("circle-16.json"));
+  scenario["planner"]["method"] = "miqp";
+  scenario["max_steps"] = 20000;
+  return scenario.dump();
+}
+
+TEST(HttpServiceTest, BindsAnEphemeralPortAndAnswersHealth) {
+  RunningService running({});
+  ASSERT_GT(running.port(), 0);
+  auto client = running.Client();
+  const auto result = client.Get("/v1/health");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 200);
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/json");
+  const Json body = Json::parse(result->body);
+  EXPECT_EQ(body, (Json{{"status", "ok"}, {"version", ECASO_VERSION}}));
+}
+
+TEST(HttpServiceTest, TwoServicesGetDifferentPorts) {
+  RunningService first({});
+  RunningService second({});
+  ASSERT_GT(first.port(), 0);
+  ASSERT_GT(second.port(), 0);
+  EXPECT_NE(first.port(), second.port());
+}
+
+TEST(HttpServiceTest, MissionBodyIsTheCliDocumentApartFromWallClock) {
+  RunningService running({});
+  const std::string scenario_text = Example("two-uav-head-on.json");
+  auto client = running.Client();
+  const auto result = client.Post("/v1/missions", scenario_text, "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/json");
+
+  const auto parsed = json::ParseScenarioText(scenario_text);
+  ASSERT_TRUE(parsed.scenario);
+  const std::string direct = json::Dump(json::ResultToJson(RunMission(*parsed.scenario), *parsed.scenario));
+  EXPECT_EQ(WithoutWallClock(Json::parse(result->body)).dump(), WithoutWallClock(Json::parse(direct)).dump());
+  // Same layout too: only the three timing numbers may change the text.
+  const std::regex timing("\"(total_ms|p50_ms|max_ms)\": [0-9.eE+-]+");
+  EXPECT_EQ(std::regex_replace(result->body, timing, "\"$1\": 0"), std::regex_replace(direct, timing, "\"$1\": 0"));
+}
+
+TEST(HttpServiceTest, MatchesTheEcasoRunBinaryByteForByte) {
+  RunningService running({});
+  const std::string scenario_path = std::string(ECASO_SOURCE_DIR) + "/examples/two-uav-head-on.json";
+  const std::string output_path = ::testing::TempDir() + "http_server_test_run_output.json";
+  const std::string command = std::string("\"") + ECASO_BINARY + "\" run \"" + scenario_path + "\" -o \"" +
+                              output_path + "\" > /dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const std::string cli_text = ReadFile(output_path);
+  std::remove(output_path.c_str());
+
+  auto client = running.Client();
+  const auto result = client.Post("/v1/missions", ReadFile(scenario_path), "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200);
+  const std::regex timing("\"(total_ms|p50_ms|max_ms)\": [0-9.eE+-]+");
+  EXPECT_EQ(std::regex_replace(result->body, timing, "\"$1\": 0"), std::regex_replace(cli_text, timing, "\"$1\": 0"));
+}
+
+TEST(HttpServiceTest, EightConcurrentMissionsAllSucceedWithIdenticalResults) {
+  ServeConfig config;
+  config.mission_workers = 2;
+  config.queue_capacity = 8;
+  config.threads = 16;
+  RunningService running(config);
+  const std::string scenario_text = Example("paper-8uav.json");
+
+  constexpr int kClients = 8;
+  std::vector<std::future<std::pair<int, std::string>>> replies;
+  std::atomic<int> ready{0};
+  for (int i = 0; i < kClients; ++i) {
+    replies.push_back(std::async(std::launch::async, [&] {
+      auto client = running.Client();
+      ++ready;
+      while (ready < kClients) std::this_thread::yield();  // release all at once
+      const auto result = client.Post("/v1/missions", scenario_text, "application/json");
+      return result ? std::make_pair(result->status, result->body) : std::make_pair(0, std::string());
+    }));
+  }
+  std::string first;
+  for (auto& reply : replies) {
+    const auto [status, body] = reply.get();
+    ASSERT_EQ(status, 200) << body;
+    const std::string comparable = WithoutWallClock(Json::parse(body)).dump();
+    if (first.empty()) first = comparable;
+    // Concurrency must not change a seeded mission: every client gets the same flight.
+    EXPECT_EQ(comparable, first);
+  }
+  EXPECT_EQ(Json::parse(first)["status"], "completed");
+  auto client = running.Client();
+  const auto health = client.Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
+  ServeConfig config;
+  config.mission_workers = 1;
+  config.queue_capacity = 1;
+  config.mission_timeout_s = 3.0;
+  RunningService running(config);
+  const std::string slow = SlowScenario();
+
+  auto first = std::async(std::launch::async, [&] {
+    auto client = running.Client();
+    const auto result = client.Post("/v1/missions", slow, "application/json");
+    return result ? result->status : 0;
+  });
+  // Wait until the first mission is flying, as the service itself reports it.
+  auto probe = running.Client();
+  bool flying = false;
+  for (int i = 0; i < 200 && !flying; ++i) {
+    const auto metrics = probe.Get("/metrics");
+    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
+    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(flying);
+
+  const auto rejected = probe.Post("/v1/missions", slow, "application/json");
+  const Json problem = ExpectProblem(rejected, 503);
+  ASSERT_TRUE(rejected);
+  const std::string retry_after = rejected->get_header_value("Retry-After");
+  ASSERT_FALSE(retry_after.empty());
+  EXPECT_GE(std::stoi(retry_after), 1);
+  EXPECT_LE(std::stoi(retry_after), 120);
+
+  const auto health = probe.Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  EXPECT_EQ(first.get(), 200);
+  const auto metrics = probe.Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_NE(metrics->body.find("\necaso_missions_rejected_total 1\n"), std::string::npos) << metrics->body;
+}
+
+TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {
+  ServeConfig config;
+  config.mission_timeout_s = 0.3;
+  RunningService running(config);
+  auto client = running.Client();
+  const auto started = std::chrono::steady_clock::now();
+  const auto result = client.Post("/v1/missions", SlowScenario(), "application/json");
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const Json body = Json::parse(result->body);
+  EXPECT_EQ(body["status"], "timeout");
+  EXPECT_GT(body["steps"].get<int>(), 0);  // it carries what was flown
+  EXPECT_LT(elapsed_s, 10.0);
+}
+
+TEST(HttpServiceTest, GracefulStopFinishesTheMissionInFlight) {
+  ServeConfig config;
+  config.shutdown_grace_s = 0.2;
+  RunningService running(config);
+  auto in_flight = std::async(std::launch::async, [&] {
+    auto client = running.Client();
+    const auto result = client.Post("/v1/missions", SlowScenario(), "application/json");
+    return result ? std::make_pair(result->status, result->body) : std::make_pair(0, std::string());
+  });
+  auto probe = running.Client();
+  bool flying = false;
+  for (int i = 0; i < 200 && !flying; ++i) {
+    const auto metrics = probe.Get("/metrics");
+    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
+    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(flying);
+
+  const auto stop_started = std::chrono::steady_clock::now();
+  running.StopAndJoin();
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_started).count();
+  EXPECT_TRUE(running.served());
+  const auto [status, body] = in_flight.get();
+  ASSERT_EQ(status, 200) << "the request in flight must be answered";
+  EXPECT_EQ(Json::parse(body)["status"], "timeout");
+  EXPECT_LT(stop_s, 5.0);
+
+  // No longer accepting.
+  httplib::Client late("127.0.0.1", running.port());
+  late.set_connection_timeout(1, 0);
+  EXPECT_FALSE(late.Get("/v1/health"));
+}
+
+TEST(HttpServiceTest, StopBeforeRunReturnsAtOnce) {
+  HttpService service([] {
+    ServeConfig config;
+    config.port = 0;
+    return config;
+  }());
+  ASSERT_GT(service.Bind(), 0);
+  service.Stop();
+  EXPECT_TRUE(service.Run());
+}
+
+TEST(HttpServiceTest, SafetyDistanceMatchesClosedFormAndEngine) {
+  RunningService running({});
+  auto client = running.Client();
+  const auto result = client.Post("/v1/safety-distance", R"({"epsilon": 0.01, "sigma": [1.0, 1.0], "d_th": 1.0})",
+                                  "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200) << result->body;
+  const Json body = Json::parse(result->body);
+  const double sigma_rel = std::sqrt(2.0);
+  EXPECT_NEAR(body["sigma_rel"].get<double>(), sigma_rel, 1e-15);
+  // With the means together |z|^2 / s^2 is chi-square with 2 dof: P = 1 - exp(-D^2 / (2 s^2)).
+  EXPECT_NEAR(body["p_at_zero"].get<double>(), 1.0 - std::exp(-1.0 / (2.0 * 2.0)), 1e-12);
+  EXPECT_TRUE(body["has_root"].get<bool>());
+  const double lambda = body["lambda"].get<double>();
+  // At lambda the collision probability is epsilon, by the engine's own law.
+  EXPECT_NEAR(CollisionProbability(lambda, sigma_rel, 1.0), 0.01, 1e-9);
+
+  const auto single = client.Post("/v1/safety-distance", R"({"epsilon": 0.01, "sigma": 1.0, "d_th": 1.0})",
+                                  "application/json");
+  ASSERT_TRUE(single);
+  EXPECT_EQ(Json::parse(single->body), body) << "one sigma means both UAVs have it";
+
+  const auto no_root = client.Post("/v1/safety-distance", R"({"epsilon": 0.5, "sigma": 1.0, "d_th": 1.0})",
+                                   "application/json");
+  ASSERT_TRUE(no_root);
+  const Json no_root_body = Json::parse(no_root->body);
+  EXPECT_FALSE(no_root_body["has_root"].get<bool>());
+  EXPECT_EQ(no_root_body["lambda"].get<double>(), 0.0);
+}
+
+TEST(HttpServiceTest, ErrorsAreProblemDocumentsNamingEveryField) {
+  ServeConfig config;
+  config.max_body_bytes = 4096;
+  config.max_uavs = 4;
+  RunningService running(config);
+  auto client = running.Client();
+
+  const Json malformed = ExpectProblem(client.Post("/v1/missions", R"({"uavs": [)", "application/json"), 400);
+  EXPECT_EQ(ErrorPaths(malformed), std::vector<std::string>{"uavs"});
+
+  const Json overflow = ExpectProblem(
+      client.Post("/v1/missions", R"({"uavs": [{"id": "A", "start": [0, 0], "target": [1, 1], "sigma": 1e999}]})",
+                  "application/json"),
+      422);
+  EXPECT_EQ(ErrorPaths(overflow), std::vector<std::string>{"uavs[0].sigma"});
+
+  const Json invalid = ExpectProblem(client.Post("/v1/missions",
+                                                 R"({"epsilon": 1, "bogus": 3, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [10, 0], "sigma": -1},
+      {"id": "A", "start": [5, 0], "target": [5, 5], "radius": 0}]})",
+                                                 "application/json"),
+                                     422);
+  const auto paths = ErrorPaths(invalid);
+  for (const char* expected : {"epsilon", "bogus", "uavs[0].sigma", "uavs[1].id", "uavs[1].radius"})
+    EXPECT_TRUE(Contains(paths, expected)) << expected << " missing from " << invalid.dump();
+
+  Json too_many = Json::parse(Example("paper-8uav.json"));
+  EXPECT_TRUE(Contains(ErrorPaths(ExpectProblem(client.Post("/v1/missions", too_many.dump(), "application/json"), 422)),
+                       "uavs"));
+
+  const Json wrong_type = ExpectProblem(client.Post("/v1/missions", "{}", "text/plain"), 415);
+  EXPECT_EQ(ErrorPaths(wrong_type), std::vector<std::string>{"Content-Type"});
+
+  ExpectProblem(client.Post("/v1/missions", std::string(5000, ' '), "application/json"), 413);
+  ExpectProblem(client.Get("/v1/nothing-here"), 404);
+
+  const auto not_allowed = client.Get("/v1/missions");
+  ExpectProblem(not_allowed, 405);
+  ASSERT_TRUE(not_allowed);
+  EXPECT_EQ(not_allowed->get_header_value("Allow"), "POST");
+
+  const Json bad_query = ExpectProblem(
+      client.Post("/v1/missions?include=video&width=0&colour=red", Example("two-uav-head-on.json"), "application/json"),
+      422);
+  for (const char* expected : {"include", "width", "colour"})
+    EXPECT_TRUE(Contains(ErrorPaths(bad_query), expected)) << bad_query.dump();
+
+  const Json safety = ExpectProblem(
+      client.Post("/v1/safety-distance", R"({"epsilon": 0, "sigma": [1, -2], "extra": true})", "application/json"), 422);
+  for (const char* expected : {"epsilon", "sigma[1]", "d_th", "extra"})
+    EXPECT_TRUE(Contains(ErrorPaths(safety), expected)) << safety.dump();
+
+  const auto health = client.Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+TEST(HttpServiceTest, MetricsCountRequestsByRouteAndStatus) {
+  RunningService running({});
+  auto client = running.Client();
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client.Get("/v1/health"));
+  ASSERT_TRUE(client.Get("/nope"));
+  ASSERT_TRUE(client.Post("/v1/missions", Example("two-uav-head-on.json"), "application/json"));
+  const auto metrics = client.Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_EQ(metrics->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
+  const std::string& text = metrics->body;
+  EXPECT_NE(text.find("ecaso_http_requests_total{route=\"/v1/health\",method=\"GET\",status=\"200\"} 3\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("ecaso_http_requests_total{route=\"unmatched\",method=\"GET\",status=\"404\"} 1\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("ecaso_http_request_duration_seconds_count{route=\"/v1/health\"} 3\n"), std::string::npos);
+  EXPECT_NE(text.find("ecaso_http_request_duration_seconds_bucket{route=\"/v1/health\",le=\"+Inf\"} 3\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("ecaso_missions_total{status=\"completed\"} 1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("# TYPE ecaso_solver_seconds_total counter\n"), std::string::npos);
+  EXPECT_NE(text.find("\necaso_solver_failures_total "), std::string::npos);
+}
+
+TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
+  RunningService running({});
+  auto client = running.Client();
+  const httplib::Headers accept_png = {{"Accept", "image/png"}};
+  const auto png = client.Post("/v1/missions?width=320&height=200", accept_png, Example("two-uav-head-on.json"),
+                               "application/json");
+  ASSERT_TRUE(png);
+  ASSERT_EQ(png->status, 200) << png->body;
+  EXPECT_EQ(png->get_header_value("Content-Type"), "image/png");
+  ASSERT_GE(png->body.size(), 24u);
+  EXPECT_EQ(png->body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // IHDR: big-endian width then height at bytes 16..23.
+  const auto be32 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(png->body.data() + at);
+    return (b[0] << 24) | (b[1] << 16) | (b[2] << 8) | b[3];
+  };
+  EXPECT_EQ(be32(16), 320);
+  EXPECT_EQ(be32(20), 200);
+
+  const auto with_image = client.Post("/v1/missions?include=image&width=320&height=200",
+                                      Example("two-uav-head-on.json"), "application/json");
+  ASSERT_TRUE(with_image);
+  ASSERT_EQ(with_image->status, 200);
+  const Json body = Json::parse(with_image->body);
+  const std::vector<unsigned char> bytes(png->body.begin(), png->body.end());
+  EXPECT_EQ(body["image_png_base64"].get<std::string>(), Base64Encode(bytes)) << "same picture, same bytes";
+}
+
+TEST(HttpRequestsTest, Base64MatchesRfc4648Vectors) {
+  const auto encode = [](const std::string& text) {
+    return Base64Encode(std::vector<unsigned char>(text.begin(), text.end()));
+  };
+  EXPECT_EQ(encode(""), "");
+  EXPECT_EQ(encode("f"), "Zg==");
+  EXPECT_EQ(encode("fo"), "Zm8=");
+  EXPECT_EQ(encode("foo"), "Zm9v");
+  EXPECT_EQ(encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(Base64Encode({0xff, 0xfe, 0x00}), "//4A");
+}
+
+TEST(HttpRequestsTest, AcceptNegotiation) {
+  EXPECT_EQ(NegotiateMissionRepresentation(""), MissionRepresentation::kJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("*/*"), MissionRepresentation::kJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/png"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/*"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/png, */*;q=0.8"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/json, image/png"), MissionRepresentation::kJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0.5, image/png"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/png;q=0, */*"), MissionRepresentation::kJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kNotAcceptable);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0"), MissionRepresentation::kNotAcceptable);
+}
+
+TEST(HttpRequestsTest, JsonMediaTypes) {
+  EXPECT_TRUE(IsJsonMediaType("application/json"));
+  EXPECT_TRUE(IsJsonMediaType("Application/JSON; charset=utf-8"));
+  EXPECT_TRUE(IsJsonMediaType("application/vnd.ecaso+json"));
+  EXPECT_FALSE(IsJsonMediaType(""));
+  EXPECT_FALSE(IsJsonMediaType("text/plain"));
+  EXPECT_FALSE(IsJsonMediaType("application/jsonx"));
+  EXPECT_FALSE(IsJsonMediaType("application/+json"));
+}
+
+TEST(HttpRequestsTest, JsonBodyErrorsNameWhereTheyHappened) {
+  const JsonBody overflow = ParseJsonBody(R"({"uavs": [{"id": "A"}, {"id": "B", "start": [0, -1e999]}]})");
+  ASSERT_FALSE(overflow.document);
+  EXPECT_EQ(overflow.status, 422);
+  ASSERT_EQ(overflow.errors.size(), 1u);
+  EXPECT_EQ(overflow.errors[0].path, "uavs[1].start[1]");
+
+  const JsonBody truncated = ParseJsonBody(R"({"planner": {"method": )");
+  ASSERT_FALSE(truncated.document);
+  EXPECT_EQ(truncated.status, 400);
+  EXPECT_EQ(truncated.errors[0].path, "planner.method");
+  EXPECT_EQ(truncated.errors[0].message.find("[json.exception"), std::string::npos);
+
+  EXPECT_EQ(ParseJsonBody("NaN").status, 400);
+  EXPECT_EQ(ParseJsonBody("").status, 400);
+  EXPECT_TRUE(ParseJsonBody(R"({"a": [1, 2, {"b": null}]})").document);
+}
+
+TEST(HttpRequestsTest, SafetyDistanceRequestValidation) {
+  const auto ok = ParseSafetyDistanceRequest(Json::parse(R"({"epsilon": 0.01, "sigma": [1, 2], "d_th": 1})"));
+  ASSERT_TRUE(ok.request);
+  EXPECT_DOUBLE_EQ(ok.request->SigmaRel(), std::sqrt(5.0));
+
+  const auto bad = ParseSafetyDistanceRequest(Json::parse(R"({"epsilon": 1, "sigma": [1, 2, 3], "d_th": "1"})"));
+  EXPECT_FALSE(bad.request);
+  std::vector<std::string> paths;
+  for (const auto& e : bad.errors) paths.push_back(e.path);
+  EXPECT_EQ(paths, (std::vector<std::string>{"epsilon", "sigma", "d_th"}));
+
+  EXPECT_FALSE(ParseSafetyDistanceRequest(Json::parse("[]")).request);
+  EXPECT_FALSE(ParseSafetyDistanceRequest(Json::parse(R"({"epsilon": 0.1, "sigma": 2e6, "d_th": 1})")).request);
+}
+
+TEST(HttpRequestsTest, ExtremeSafetyInputsGiveFieldErrorsNotExceptions) {
+  for (const auto& [epsilon, sigma, d_th] : std::vector<std::tuple<double, double, double>>{
+           {1e-300, 1e-300, 1e6}, {0.999999, 1e6, 1e-300}, {1e-12, 1e-9, 1e6}, {0.5, 1e6, 1e6}}) {
+    SafetyDistanceRequest request{epsilon, sigma, sigma, d_th};
+    const SafetyDistanceAnswer answer = AnswerSafetyDistance(request);
+    if (answer.value) {
+      EXPECT_TRUE(std::isfinite(answer.value->lambda));
+      EXPECT_GE(answer.value->lambda, 0.0);
+    } else {
+      ASSERT_FALSE(answer.errors.empty());
+      EXPECT_EQ(answer.errors[0].path, "sigma");
+    }
+  }
+}
+
+TEST(HttpRequestsTest, MissionQueryParameters) {
+  const auto good = ParseMissionQuery({{"include", "image"}, {"width", "640"}, {"show_gps", "false"}, {"background", "dark"}});
+  EXPECT_TRUE(good.errors.empty());
+  EXPECT_TRUE(good.query.include_image);
+  EXPECT_EQ(good.query.render.width, 640);
+  EXPECT_FALSE(good.query.render.show_gps);
+  EXPECT_EQ(good.query.render.background, render::Background::kDark);
+
+  const auto bad = ParseMissionQuery({{"width", "-3"}, {"height", "99999"}, {"show_safety", "yes"}, {"w", "1"},
+                                      {"include", "image"}, {"include", "image"}});
+  std::vector<std::string> paths;
+  for (const auto& e : bad.errors) paths.push_back(e.path);
+  for (const char* expected : {"width", "height", "show_safety", "w", "include"})
+    EXPECT_TRUE(Contains(paths, expected)) << expected;
+}
+
+TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool release = false;
+  int started = 0;
+  std::atomic<int> finished{0};
+  MissionQueue queue(1, 2);
+  const auto blocking_job = [&] {
+    {
+      std::unique_lock lock(mutex);
+      ++started;
+      changed.notify_all();
+      changed.wait(lock, [&] { return release; });
+    }
+    ++finished;
+  };
+  ASSERT_TRUE(queue.TrySubmit(blocking_job));
+  ASSERT_TRUE(queue.TrySubmit(blocking_job));  // waits behind the first
+  EXPECT_FALSE(queue.TrySubmit(blocking_job)) << "capacity 2 counts running and waiting jobs";
+  {
+    std::unique_lock lock(mutex);
+    changed.wait(lock, [&] { return started == 1; });
+    release = true;
+  }
+  changed.notify_all();
+  queue.Shutdown();
+  EXPECT_EQ(finished.load(), 2);
+  EXPECT_FALSE(queue.TrySubmit(blocking_job)) << "no work after shutdown";
+}
+
+TEST(ServeConfigTest, DefaultsAreValidAndEachBadOptionIsNamed) {
+  EXPECT_TRUE(ValidateServeConfig(ServeConfig{}).empty());
+  ServeConfig bad;
+  bad.port = 70000;
+  bad.mission_timeout_s = 0.0;
+  bad.queue_capacity = 64;  // not below --threads 16
+  const auto errors = ValidateServeConfig(bad);
+  ASSERT_EQ(errors.size(), 3u);
+  EXPECT_NE(errors[0].find("--port"), std::string::npos);
+  EXPECT_NE(errors[1].find("--queue"), std::string::npos);
+  EXPECT_NE(errors[2].find("--timeout"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ecaso::http
