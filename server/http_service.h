@@ -6,10 +6,10 @@
 // in flight finish, and gives running missions `shutdown_grace_s` before they are cut short and
 // answered with status "timeout".
 //
-// Concurrency: httplib serves connections on `threads` threads. Missions run on a separate small
-// pool of `mission_workers` threads behind a bounded queue of `queue_capacity` missions; the
-// engine serialises each Ipopt/Bonmin solve behind one process-wide lock, because Ipopt 3.11 with
-// MUMPS crashes on concurrent solves. Health, metrics and the spec never wait behind missions.
+// Concurrency: httplib serves connections on `threads` threads. Missions run on a separate pool
+// of `mission_workers` threads (default 1) behind a bounded queue of `queue_capacity` missions;
+// the engine serialises each Ipopt/Bonmin solve behind one process-wide lock, because Ipopt 3.11
+// with MUMPS crashes on concurrent solves. Health, metrics and the spec never wait behind missions.
 #pragma once
 
 // Before httplib.h: it pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
@@ -34,7 +34,10 @@ struct ServeConfig {
   std::string host = "127.0.0.1";
   int port = 8080;                          ///< 0 binds any free port
   int threads = 16;                         ///< HTTP connection threads
-  int mission_workers = 2;                  ///< missions flown at once
+  /// Missions flown at once. 1 by default: every solve takes the engine's process-wide lock, and
+  /// time spent waiting for it counts against a step's wall-clock guard, so two missions in one
+  /// process would hit the guard more often than `ecaso run` does and stop being reproducible.
+  int mission_workers = 1;
   int queue_capacity = 8;                   ///< missions admitted at once (flying or waiting); more get 503
   int max_uavs = 256;                       ///< per scenario
   int max_steps = 20000;                    ///< upper bound on a scenario's max_steps

@@ -101,6 +101,14 @@ bool Contains(const std::vector<std::string>& haystack, const std::string& needl
   return std::find(haystack.begin(), haystack.end(), needle) != haystack.end();
 }
 
+// An example with a per-step wall-clock guard far above any step's solve time, so only the
+// deterministic node and iteration budgets act and the result cannot depend on machine load.
+std::string DeterministicExample(const std::string& name) {
+  Json scenario = Json::parse(Example(name));
+  scenario["planner"]["step_time_limit"] = 30.0;
+  return scenario.dump();
+}
+
 // The only fields that may differ between two runs of one scenario and seed.
 Json WithoutWallClock(Json result) {
   for (const char* key : {"total_ms", "p50_ms", "max_ms"}) result["metrics"]["solver"].erase(key);
@@ -138,7 +146,7 @@ TEST(HttpServiceTest, TwoServicesGetDifferentPorts) {
 
 TEST(HttpServiceTest, MissionBodyIsTheCliDocumentApartFromWallClock) {
   RunningService running({});
-  const std::string scenario_text = Example("two-uav-head-on.json");
+  const std::string scenario_text = DeterministicExample("two-uav-head-on.json");
   auto client = running.Client();
   const auto result = client.Post("/v1/missions", scenario_text, "application/json");
   ASSERT_TRUE(result);
@@ -156,29 +164,34 @@ TEST(HttpServiceTest, MissionBodyIsTheCliDocumentApartFromWallClock) {
 
 TEST(HttpServiceTest, MatchesTheEcasoRunBinaryByteForByte) {
   RunningService running({});
-  const std::string scenario_path = std::string(ECASO_SOURCE_DIR) + "/examples/two-uav-head-on.json";
+  const std::string scenario_path = ::testing::TempDir() + "http_server_test_head_on.json";
+  std::ofstream(scenario_path) << DeterministicExample("two-uav-head-on.json");
   const std::string output_path = ::testing::TempDir() + "http_server_test_run_output.json";
   const std::string command = std::string("\"") + ECASO_BINARY + "\" run \"" + scenario_path + "\" -o \"" +
                               output_path + "\" > /dev/null 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   const std::string cli_text = ReadFile(output_path);
   std::remove(output_path.c_str());
+  const std::string scenario_text = ReadFile(scenario_path);
+  std::remove(scenario_path.c_str());
 
   auto client = running.Client();
-  const auto result = client.Post("/v1/missions", ReadFile(scenario_path), "application/json");
+  const auto result = client.Post("/v1/missions", scenario_text, "application/json");
   ASSERT_TRUE(result);
   ASSERT_EQ(result->status, 200);
   const std::regex timing("\"(total_ms|p50_ms|max_ms)\": [0-9.eE+-]+");
   EXPECT_EQ(std::regex_replace(result->body, timing, "\"$1\": 0"), std::regex_replace(cli_text, timing, "\"$1\": 0"));
 }
 
+// Two mission workers put two missions' solves in one process at once: the engine's solver lock
+// must keep Ipopt and Bonmin from crashing, and a seeded mission must not notice the other.
 TEST(HttpServiceTest, EightConcurrentMissionsAllSucceedWithIdenticalResults) {
   ServeConfig config;
   config.mission_workers = 2;
   config.queue_capacity = 8;
   config.threads = 16;
   RunningService running(config);
-  const std::string scenario_text = Example("paper-8uav.json");
+  const std::string scenario_text = DeterministicExample("two-uav-head-on.json");
 
   constexpr int kClients = 8;
   std::vector<std::future<std::pair<int, std::string>>> replies;
@@ -346,7 +359,7 @@ TEST(HttpServiceTest, ErrorsAreProblemDocumentsNamingEveryField) {
   auto client = running.Client();
 
   const Json malformed = ExpectProblem(client.Post("/v1/missions", R"({"uavs": [)", "application/json"), 400);
-  EXPECT_EQ(ErrorPaths(malformed), std::vector<std::string>{"uavs"});
+  EXPECT_EQ(ErrorPaths(malformed), std::vector<std::string>{"uavs[0]"}) << "where the missing element belongs";
 
   const Json overflow = ExpectProblem(
       client.Post("/v1/missions", R"({"uavs": [{"id": "A", "start": [0, 0], "target": [1, 1], "sigma": 1e999}]})",

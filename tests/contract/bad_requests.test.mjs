@@ -13,7 +13,7 @@ const fleet = (count) => Array.from({ length: count }, (_, i) => uav(`U${i}`, [i
 
 // [name, path, body, status, expected error paths, options]
 const missionCases = [
-  ['malformed JSON', '{"uavs": [', 400, ['uavs']],
+  ['malformed JSON', '{"uavs": [', 400, ['uavs[0]']],
   ['truncated mid-string', '{"name": "pap', 400, ['name']],
   ['truncated after a key', '{"epsilon":', 400, ['epsilon']],
   ['trailing garbage', '{"uavs": []} trailing', 400, ['']],

@@ -4,7 +4,11 @@ import assert from 'node:assert/strict';
 
 import { baseUrl, checkResponse, loadSpec, post, readExample, startServer, waitFor } from './helpers.mjs';
 
-const headOn = readExample('two-uav-head-on.json');
+// A per-step wall-clock guard far above any solve, so only the deterministic budgets act and
+// two runs agree whatever the machine's load.
+const headOnScenario = JSON.parse(readExample('two-uav-head-on.json'));
+headOnScenario.planner = { ...(headOnScenario.planner ?? {}), step_time_limit: 30 };
+const headOn = JSON.stringify(headOnScenario);
 
 function withoutWallClock(result) {
   const copy = structuredClone(result);
