@@ -1,0 +1,198 @@
+// The paper's mixed-binary step planner, repaired (errata section 4): a convex MIQCP solved to
+// proven optimality by Bonmin, warm-started and bounded by the linearised solution.
+#include "bonmin_step_minlp_internal.h"
+#include "planners_internal.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace ecaso::internal {
+namespace {
+
+// Ipopt stops at about 1e-8; a point this close to the feasible set is accepted as feasible
+// (m for distances and speeds, m^2 for the progress row).
+constexpr double kFeasibilityTolerance = 1e-7;
+// Relative slack within which an answer counts as matching Bonmin's proven optimum, and the
+// cutoff tolerance Bonmin itself adds.
+constexpr double kProofTolerance = 1e-6;
+
+bool AllFinite(const std::vector<Vec2>& velocities) {
+  return std::all_of(velocities.begin(), velocities.end(), [](const Vec2& v) { return v.allFinite(); });
+}
+
+// Independent of the solver's own bookkeeping: (5), (7) and at least one face per pair.
+bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>& disjunctions,
+                      const std::vector<Vec2>& velocities) {
+  if (velocities.size() != problem.uavs.size() || !AllFinite(velocities)) return false;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const PlanningUav& uav = problem.uavs[k];
+    const Vec2& v = velocities[k];
+    if (v.norm() > uav.v_max + kFeasibilityTolerance) return false;
+    const double progress =
+        2.0 * problem.tau * v.dot(uav.position - uav.target) + problem.tau * problem.tau * v.squaredNorm();
+    if (progress > kFeasibilityTolerance) return false;
+  }
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+    const Vec2 mu = RelativeMean(problem, problem.pairs[i], velocities);
+    const Disjunction& disjunction = disjunctions[i];
+    const bool some_face_holds =
+        std::any_of(disjunction.normals.begin(), disjunction.normals.end(),
+                    [&](const Vec2& normal) { return normal.dot(mu) >= disjunction.rhs - kFeasibilityTolerance; });
+    if (!some_face_holds) return false;
+  }
+  return true;
+}
+
+double RelativeGap(double objective, double bound) {
+  if (!(bound <= objective)) return 0.0;
+  return (objective - bound) / std::max(std::abs(objective), 1e-9);
+}
+
+class MiqpPlanner final : public StepPlanner {
+ public:
+  MiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm)
+      : settings_(settings), algorithm_(algorithm) {
+    PlannerSettings linearized = settings;
+    linearized.method = PlannerMethod::kLinearized;
+    linearized_ = MakeIpoptPlanner(linearized);
+  }
+
+  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+    try {
+      return SolveOrThrow(problem, budget);
+    } catch (...) {
+      // Only allocation can throw here (SolveWithBonmin catches everything Bonmin throws).
+      return HoverOnFailure(problem);
+    }
+  }
+
+ private:
+  static StepSolution HoverOnFailure(const StepProblem& problem) {
+    StepSolution solution;
+    solution.status = SolveStatus::kFailed;
+    solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
+    solution.objective = StepObjective(problem, solution.velocities);
+    return solution;
+  }
+
+  StepSolution SolveOrThrow(const StepProblem& problem, const SolveBudget& budget) {
+    const auto started = std::chrono::steady_clock::now();
+    greedy_.resize(problem.uavs.size());
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k) greedy_[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+    if (problem.pairs.empty()) {
+      // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
+      StepSolution solution;
+      solution.status = SolveStatus::kOptimal;
+      solution.velocities = greedy_;
+      solution.objective = StepObjective(problem, solution.velocities);
+      return solution;
+    }
+    // Every constraint only removes points, so the unconstrained-by-pairs optimum bounds the
+    // program from below even when Bonmin has no bound to give.
+    const double greedy_bound = StepObjective(problem, greedy_);
+
+    disjunctions_.resize(problem.pairs.size());
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      disjunctions_[i] = settings_.separation == SeparationForm::kPaperL1
+                             ? PaperL1Disjunction(problem.pairs[i])
+                             : PolygonDisjunction(problem.pairs[i], settings_.faces);
+    }
+    miqcp_.Load(problem, disjunctions_);
+
+    // The linearised half-plane is face 0 of the polygon (and implies the L1 form), so its
+    // solution, when it has one, is a feasible incumbent.
+    const StepSolution warm = linearized_->Solve(problem, budget);
+    const bool have_incumbent = warm.status != SolveStatus::kFallback && warm.status != SolveStatus::kFailed &&
+                                SatisfiesProgram(problem, disjunctions_, warm.velocities);
+    double incumbent_objective = std::numeric_limits<double>::infinity();
+    if (have_incumbent) {
+      incumbent_ = warm.velocities;
+      incumbent_objective = StepObjective(problem, incumbent_);
+      miqcp_.SetStart(incumbent_);
+    } else {
+      miqcp_.SetStart(greedy_);
+    }
+
+    BonminRunSettings run;
+    run.algorithm = algorithm_;
+    run.node_limit = settings_.node_limit;
+    run.max_iterations = settings_.max_iterations;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    run.time_limit_seconds = budget.wall_clock_seconds - elapsed;
+    if (have_incumbent) run.cutoff = incumbent_objective;
+    const BonminResult result = SolveWithBonmin(miqcp_, run);
+
+    double candidate_objective = std::numeric_limits<double>::infinity();
+    bool have_candidate = false;
+    if (!result.x.empty()) {
+      miqcp_.ExtractVelocities(result.x.data(), candidate_);
+      have_candidate = SatisfiesProgram(problem, disjunctions_, candidate_);
+      if (have_candidate) candidate_objective = StepObjective(problem, candidate_);
+    }
+    const bool use_candidate = have_candidate && candidate_objective <= incumbent_objective;
+    const bool have_answer = have_candidate || have_incumbent;
+
+    // Bonmin's proof covers what it returned; the incumbent inherits it only if it is as good.
+    const double chosen_objective = use_candidate ? candidate_objective : incumbent_objective;
+    const bool proof_covers_answer =
+        result.outcome == BonminOutcome::kProvenOptimal &&
+        chosen_objective <= result.objective + kProofTolerance * std::max(1.0, std::abs(result.objective));
+    const bool tree_exhausted =
+        result.outcome == BonminOutcome::kProvenOptimal || (result.outcome == BonminOutcome::kNothingBelowCutoff && have_incumbent);
+    const bool stopped_by_limit = result.outcome == BonminOutcome::kLimitWithSolution ||
+                                  result.outcome == BonminOutcome::kLimitWithoutSolution;
+
+    if (!have_answer || !(tree_exhausted || stopped_by_limit)) {
+      StepSolution fallback = SolveWithSlackFallback(problem, settings_, budget);
+      fallback.nodes = result.nodes;
+      fallback.wall_clock_hit = fallback.wall_clock_hit || result.time_limit_hit || warm.wall_clock_hit;
+      fallback.budget_hit = fallback.budget_hit || stopped_by_limit;
+      return fallback;
+    }
+
+    StepSolution solution;
+    solution.velocities = use_candidate ? candidate_ : incumbent_;
+    solution.objective = StepObjective(problem, solution.velocities);
+    solution.nodes = result.nodes;
+    solution.iterations = warm.iterations + result.iterations;
+    solution.wall_clock_hit = result.time_limit_hit || warm.wall_clock_hit;
+    const bool proven = proof_covers_answer || (result.outcome == BonminOutcome::kNothingBelowCutoff && have_incumbent);
+    if (proven) {
+      solution.status = SolveStatus::kOptimal;
+      solution.gap = 0.0;
+    } else {
+      // A limit stopped the search, or Bonmin's optimum failed the exact feasibility check and
+      // the incumbent stands in for it: either way a feasible answer with a certified gap.
+      solution.status = SolveStatus::kBudgetReached;
+      solution.budget_hit = stopped_by_limit;
+      const bool bonmin_bound_valid = std::isfinite(result.bound) && result.bound <= solution.objective;
+      const double bound = bonmin_bound_valid ? std::max(result.bound, greedy_bound) : greedy_bound;
+      solution.gap = RelativeGap(solution.objective, bound);
+    }
+    return solution;
+  }
+
+  PlannerSettings settings_;
+  BonminAlgorithm algorithm_;
+  std::unique_ptr<StepPlanner> linearized_;
+  // Workspace kept between steps so a mission does not reallocate per step.
+  StepMiqcp miqcp_;
+  std::vector<Disjunction> disjunctions_;
+  std::vector<Vec2> greedy_;
+  std::vector<Vec2> incumbent_;
+  std::vector<Vec2> candidate_;
+};
+
+}  // namespace
+
+std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm) {
+  return std::make_unique<MiqpPlanner>(settings, algorithm);
+}
+
+std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings) {
+  return MakeMiqpPlanner(settings, BonminAlgorithm::kBranchAndBound);
+}
+
+}  // namespace ecaso::internal
