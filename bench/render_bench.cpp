@@ -32,7 +32,7 @@ PaperLikeMission MakePaperLikeMission() {
   std::normal_distribution<double> gps_noise(0.0, 1.0);
   for (int k = 0; k < 8; ++k) {
     ecaso::UavSpec uav;
-    uav.id = "U" + std::to_string(k + 1);
+    uav.id = std::string("U") + std::to_string(k + 1);
     uav.target = targets[k];
     uav.start = ecaso::Vec2(kSide, kSide) - targets[k];
     mission.scenario.uavs.push_back(uav);
@@ -57,8 +57,8 @@ PaperLikeMission MakePaperLikeMission() {
   }
   ecaso::ClosestApproach closest;
   closest.t = 20.0;
-  closest.a = "U1";
-  closest.b = "U2";
+  closest.a = mission.scenario.uavs[0].id;
+  closest.b = mission.scenario.uavs[1].id;
   closest.position_a = ecaso::Vec2(51.9, 51.9);
   closest.position_b = ecaso::Vec2(48.1, 48.1);
   closest.distance = (closest.position_a - closest.position_b).norm();

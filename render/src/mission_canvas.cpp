@@ -47,6 +47,20 @@ void Canvas::Extend(BatchKind kind, std::size_t count) {
   batches_.push_back({kind, size - count, count});
 }
 
+void Canvas::Clear(Rgba colour) {
+  solid_.clear();
+  text_.clear();
+  batches_.clear();
+  pending_clear_ = colour;
+}
+
+void Canvas::ApplyClear() {
+  if (!pending_clear_) return;
+  glClearColor(pending_clear_->r / 255.0f, pending_clear_->g / 255.0f, pending_clear_->b / 255.0f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  pending_clear_.reset();
+}
+
 void Canvas::Triangle(const Vec2& a, const Vec2& b, const Vec2& c, Rgba colour) {
   PushSolid(a, colour);
   PushSolid(b, colour);
@@ -214,6 +228,7 @@ void Canvas::Flush() {
   glEnable(GL_MULTISAMPLE);
   glEnable(GL_BLEND);
   glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  ApplyClear();
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_COLOR_ARRAY);
   for (const Batch& batch : batches_) {

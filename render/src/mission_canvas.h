@@ -7,6 +7,7 @@
 #include "ecaso/scenario.h"
 
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -31,6 +32,9 @@ class Canvas {
   Canvas(const Canvas&) = delete;
   Canvas& operator=(const Canvas&) = delete;
 
+  /// Fills the whole target with an opaque colour and drops everything submitted before it;
+  /// a clear is far cheaper than a full-screen blended rectangle.
+  void Clear(Rgba colour);
   void Triangle(const Vec2& a, const Vec2& b, const Vec2& c, Rgba colour);
   void Rect(double left, double top, double right, double bottom, Rgba colour);
   void RectOutline(double left, double top, double right, double bottom, double width, Rgba colour);
@@ -80,6 +84,7 @@ class Canvas {
   void PushSolid(const Vec2& point, Rgba colour);
   void PushText(float x, float y, float u, float v, Rgba colour);
   void Extend(BatchKind kind, std::size_t count);
+  void ApplyClear();
   static int SegmentsForRadius(double radius);
 
   FontAtlas& fonts_;
@@ -88,6 +93,7 @@ class Canvas {
   std::vector<SolidVertex> solid_;
   std::vector<TextVertex> text_;
   std::vector<Batch> batches_;
+  std::optional<Rgba> pending_clear_;
 };
 
 }  // namespace ecaso::render

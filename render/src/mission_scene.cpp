@@ -109,7 +109,7 @@ class MissionPainter {
   }
 
   void Paint() {
-    canvas_.Rect(0, 0, layout_.width, layout_.height, theme_.background);
+    canvas_.Clear(theme_.background);
     PaintArea();
     if (options_.show_gps) PaintGpsFixes();
     if (options_.show_estimates) PaintEstimates();
@@ -372,6 +372,11 @@ class MissionPainter {
       const std::string text = collision.a + "–" + collision.b + "  t = " + FormatFixed(collision.t, 1) + " s";
       if (PlaceLabel(rings[i].first, rings[i].second, text, theme_.collision)) ++labelled;
     }
+    if (labelled < rings.size() && !rings.empty()) {
+      // Crowded collisions (a head-on pile-up) still say how many there were.
+      const std::string more = std::string("+") + std::to_string(rings.size() - labelled) + " more collisions";
+      PlaceLabel(rings.front().first, rings.front().second * 3.0, more, theme_.collision);
+    }
     if (!closest_label_.empty()) PlaceLabel(closest_anchor_, 6.0 * S(), closest_label_, theme_.closest);
     if (!safety_label_.empty()) PlaceLabel(safety_anchor_, 4.0 * S(), safety_label_, theme_.safety);
   }
@@ -449,7 +454,7 @@ class MissionPainter {
       y += row;
     }
     if (shown < uavs_.size()) {
-      canvas_.Text(text_left, y, "+" + std::to_string(uavs_.size() - shown) + " more", pens_.legend_px,
+      canvas_.Text(text_left, y, std::string("+") + std::to_string(uavs_.size() - shown) + " more", pens_.legend_px,
                    theme_.muted_text);
       y += row;
     }
