@@ -1,0 +1,28 @@
+// What a sweep records of each mission: the result's metrics flattened into CSV cells.
+// Reproducible metrics go to runs.csv; wall-clock solver times, the only fields that differ
+// between two runs of the same seed, go to timings.csv so that runs.csv is byte-identical at
+// any --jobs.
+#pragma once
+
+#include "ecaso/result.h"
+
+#include <string>
+#include <vector>
+
+namespace ecaso::sweep {
+
+/// runs.csv metric columns, in order. All are numbers except "status".
+const std::vector<std::string>& RunMetricNames();
+/// timings.csv metric columns, in order, all in milliseconds.
+const std::vector<std::string>& TimingMetricNames();
+
+/// Cells for RunMetricNames(); an absent optional metric is an empty cell.
+/// Counting binding pair-steps needs result.diagnostics, so sweeps fly with diagnostics on.
+std::vector<std::string> RunMetricCells(const MissionResult& result);
+std::vector<std::string> TimingMetricCells(const MissionResult& result, double run_wall_ms);
+
+/// "%.12g": the same bytes for the same double on every run, and more digits than any metric
+/// carries. Non-finite values become empty cells.
+std::string FormatNumber(double value);
+
+}  // namespace ecaso::sweep
