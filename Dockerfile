@@ -21,10 +21,17 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DECASO_BUILD_BENCH=OFF \
  && cmake --build build -j2
 RUN ctest --test-dir build --output-on-failure
 # The Debian packages that own every shared library build/ecaso loads (ldd: direct and indirect).
-RUN build/ecaso --help >/dev/null \
+# Paths are tried as printed and resolved, with and without /usr (merged /usr; alternatives symlinks).
+RUN build/ecaso --help >/dev/null && mkdir -p examples \
  && for lib in $(ldd build/ecaso | awk '$2 == "=>" && $3 ~ /^\// { print $3 } $1 ~ /^\// { print $1 }'); do \
-      dpkg -S "*/${lib##*/}" || { echo "no package owns $lib" >&2; exit 1; }; \
-    done | sed 's/: .*//' | tr ',' '\n' | sed 's/:.*//; s/[[:space:]]//g' | grep -v -- '-dev$' \
+      owner=; \
+      for p in "$lib" "$(readlink -f "$lib")"; do \
+        for q in "$p" "${p#/usr}" "/usr$p"; do owner=$(dpkg -S "$q" 2>/dev/null) && break 2; done; \
+      done; \
+      [ -n "$owner" ] || { echo "no Debian package owns $lib" >&2; exit 1; }; \
+      echo "$owner" >>/tmp/owners; \
+    done \
+ && sed 's/: .*//' /tmp/owners | tr ',' '\n' | sed 's/:.*//; s/[[:space:]]//g' | grep -v -- '-dev$' \
       | sort -u >/runtime-packages \
  && echo "runtime packages:" $(cat /runtime-packages)
 
