@@ -444,6 +444,26 @@ TEST_F(MissionPngTest, UavColoursFollowThePaletteOrderOnDark) {
   EXPECT_TRUE(image.HasColourNear(WorldToPixel(layout, {50, 20}), 3, kBlue));
 }
 
+TEST_F(MissionPngTest, NinthUavGetsTheFirstHueShaded) {
+  LaneMission mission;
+  mission.scenario.area = Area{Vec2(0, 0), Vec2(100, 100)};
+  for (int k = 0; k < 9; ++k) {
+    const double lane = 10.0 * (k + 1);
+    mission.scenario.uavs.push_back(MakeUav(std::string("U") + std::to_string(k + 1), {10, lane}, {90, lane}));
+    mission.result.trajectories.push_back(StraightTrajectory(mission.scenario.uavs.back(), 16));
+  }
+  const RenderOptions options;
+  const DecodedImage image = Render(mission, options);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), options.width, options.height);
+  // 60% of Okabe-Ito blue (0, 114, 178), as documented for the second cycle on light.
+  const Rgb shaded_blue{0, 68, 107};
+  EXPECT_TRUE(image.HasColourNear(WorldToPixel(layout, {50, 90}), 3, shaded_blue));
+  EXPECT_FALSE(image.HasColourNear(WorldToPixel(layout, {50, 90}), 3, kBlue));
+  EXPECT_TRUE(image.HasColourNear(WorldToPixel(layout, {50, 10}), 3, kBlue));
+  EXPECT_FALSE(image.HasColourNear(WorldToPixel(layout, {50, 10}), 3, shaded_blue));
+}
+
 TEST_F(MissionPngTest, CollisionIsMarkedInRed) {
   const RenderOptions options;
   const LaneMission colliding = MakeCrossingMission(true);

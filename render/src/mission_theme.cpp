@@ -19,6 +19,8 @@ constexpr std::array<Rgba, 8> kOkabeIto = {{
     {0, 0, 0, 255},        // black
 }};
 constexpr Rgba kBlackOnDark = {224, 224, 224, 255};
+constexpr Rgba kShadedBlack = {128, 128, 128, 255};
+constexpr Rgba kShadedBlackOnDark = {150, 150, 150, 255};
 
 // The collision red is not in the palette, and far from vermillion in green, so that a marker
 // cannot be mistaken for a UAV.
@@ -38,8 +40,19 @@ const Theme kDark = {
 const Theme& ThemeFor(Background background) { return background == Background::kDark ? kDark : kLight; }
 
 Rgba UavColour(std::size_t index, Background background) {
-  const Rgba colour = kOkabeIto[index % kOkabeIto.size()];
-  if (background == Background::kDark && index % kOkabeIto.size() == kOkabeIto.size() - 1) return kBlackOnDark;
+  const std::size_t hue = index % kOkabeIto.size();
+  const bool shaded = (index / kOkabeIto.size()) % 2 == 1;
+  const bool black = hue == kOkabeIto.size() - 1;
+  const bool dark = background == Background::kDark;
+  Rgba colour = (dark && black) ? kBlackOnDark : kOkabeIto[hue];
+  if (!shaded) return colour;
+  if (black) return dark ? kShadedBlackOnDark : kShadedBlack;
+  const auto shade = [dark](std::uint8_t channel) {
+    return static_cast<std::uint8_t>(dark ? (channel + 255 + 1) / 2 : (channel * 6 + 5) / 10);
+  };
+  colour.r = shade(colour.r);
+  colour.g = shade(colour.g);
+  colour.b = shade(colour.b);
   return colour;
 }
 

@@ -26,8 +26,9 @@ struct Theme {
 const Theme& ThemeFor(Background background);
 
 /// Okabe-Ito, in the order blue, orange, bluish green, reddish purple, sky blue, vermillion,
-/// yellow, black; black becomes light grey (224, 224, 224) on the dark background. UAV k gets
-/// entry k mod 8.
+/// yellow, black; black becomes light grey (224, 224, 224) on the dark background. UAVs 8 to 15
+/// get the same hues shaded (60% on light, halfway to white on dark; black as mid grey), so
+/// that antipodal pairs in large scenarios differ; from 16 on the cycle repeats.
 Rgba UavColour(std::size_t index, Background background);
 
 }  // namespace ecaso::render
