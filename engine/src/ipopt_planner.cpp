@@ -4,6 +4,7 @@
 #include "solver_lock.h"
 
 #include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
 
 #include <cmath>
 #include <mutex>
