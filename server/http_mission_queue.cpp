@@ -52,10 +52,13 @@ void MissionQueue::WorkerLoop() {
       ++running_;
       NotifyGaugesLocked();
     }
-    job();
-    std::lock_guard lock(mutex_);
-    --running_;
-    NotifyGaugesLocked();
+    const Publish publish = job();
+    {
+      std::lock_guard lock(mutex_);
+      --running_;
+      NotifyGaugesLocked();
+    }
+    if (publish) publish();
   }
 }
 

@@ -14,7 +14,11 @@ namespace ecaso::http {
 
 class MissionQueue {
  public:
-  using Job = std::function<void()>;
+  /// Delivers a finished job's result to whoever waits for it.
+  using Publish = std::function<void()>;
+  /// Does the work and returns how to publish it. The queue frees the job's slot before it
+  /// publishes, so a client that has its answer can submit again at once without a spurious 503.
+  using Job = std::function<Publish()>;
   /// Called with (queued, running) whenever either changes; must not call back into the queue.
   using GaugeListener = std::function<void(int, int)>;
 
@@ -23,7 +27,8 @@ class MissionQueue {
   MissionQueue(const MissionQueue&) = delete;
   MissionQueue& operator=(const MissionQueue&) = delete;
 
-  /// Admits the job unless `capacity` jobs are queued or running. The job must not throw.
+  /// Admits the job unless `capacity` jobs are queued or running. Neither the job nor its
+  /// Publish may throw.
   bool TrySubmit(Job job);
   /// Runs every admitted job to its end, then joins the workers. Later submissions are refused.
   void Shutdown();

@@ -339,7 +339,8 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   std::future<MissionReply> reply_future = reply->get_future();
   const render::RenderOptions render_options = query.query.render;
 
-  const bool admitted = missions_->TrySubmit([this, scenario, reply, want_png, want_image, render_options] {
+  const bool admitted = missions_->TrySubmit([this, scenario, reply, want_png, want_image,
+                                              render_options]() -> MissionQueue::Publish {
     try {
       const auto started = Clock::now();
       MissionControl control;
@@ -363,9 +364,9 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
         }
         out.body = json::Dump(document);
       }
-      reply->set_value(std::move(out));
+      return [reply, out = std::move(out)]() mutable { reply->set_value(std::move(out)); };
     } catch (...) {
-      reply->set_exception(std::current_exception());
+      return [reply, error = std::current_exception()] { reply->set_exception(error); };
     }
   });
   if (!admitted) {

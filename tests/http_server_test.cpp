@@ -567,14 +567,14 @@ TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {
   int started = 0;
   std::atomic<int> finished{0};
   MissionQueue queue(1, 2);
-  const auto blocking_job = [&] {
+  const auto blocking_job = [&]() -> MissionQueue::Publish {
     {
       std::unique_lock lock(mutex);
       ++started;
       changed.notify_all();
       changed.wait(lock, [&] { return release; });
     }
-    ++finished;
+    return [&] { ++finished; };
   };
   ASSERT_TRUE(queue.TrySubmit(blocking_job));
   ASSERT_TRUE(queue.TrySubmit(blocking_job));  // waits behind the first
@@ -588,6 +588,18 @@ TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {
   queue.Shutdown();
   EXPECT_EQ(finished.load(), 2);
   EXPECT_FALSE(queue.TrySubmit(blocking_job)) << "no work after shutdown";
+}
+
+TEST(MissionQueueTest, SlotIsFreeBeforeTheResultIsPublished) {
+  MissionQueue queue(1, 1);
+  std::promise<bool> resubmitted;
+  auto outcome = resubmitted.get_future();
+  ASSERT_TRUE(queue.TrySubmit([&]() -> MissionQueue::Publish {
+    // A client woken by the publish step submits its next mission straight away.
+    return [&] { resubmitted.set_value(queue.TrySubmit([] { return MissionQueue::Publish(); })); };
+  }));
+  EXPECT_TRUE(outcome.get()) << "the finished job's slot must be free when its client hears back";
+  queue.Shutdown();
 }
 
 TEST(ServeConfigTest, DefaultsAreValidAndEachBadOptionIsNamed) {
