@@ -30,6 +30,10 @@ constexpr double kAtTargetDistance = 1e-9;  // m
 // Ipopt meets constraints only to about 1e-7 here, so each face is solved for this much more
 // than it asks: the answer then holds the true face, and the objective moves by about 1e-5.
 constexpr double kFaceBackoff = 1e-6;  // m
+// The progress row is divided by 2 |p - T| so that it reads in metres near its boundary, like
+// the distance it guards, and Ipopt's tolerance means the same thing for every UAV; below this
+// distance the divisor stops shrinking.
+constexpr double kProgressScaleFloor = 1e-3;  // m
 
 }  // namespace
 
@@ -38,7 +42,10 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
   uavs_.clear();
   pairs_.clear();
   faces_.clear();
-  for (const PlanningUav& uav : problem.uavs) uavs_.push_back({uav.position, uav.target, uav.v_max});
+  for (const PlanningUav& uav : problem.uavs) {
+    const double distance = (uav.position - uav.target).norm();
+    uavs_.push_back({uav.position, uav.target, uav.v_max, 1.0 / (2.0 * std::max(distance, kProgressScaleFloor))});
+  }
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
     const PairConstraint& pair = problem.pairs[i];
     const Disjunction& disjunction = disjunctions[i];
@@ -76,9 +83,27 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
     const Face& face = faces_[f];
     const Pair& pair = pairs_[face.pair];
     const Vec2 relative_position = uavs_[pair.a].position - uavs_[pair.b].position;
+    const double lowest_reach =
+        face.normal.dot(relative_position) + face.normal.norm() * (uavs_[pair.a].v_max + uavs_[pair.b].v_max) * tau_;
     constraint_lower_[FaceRow(f)] = face.rhs + kFaceBackoff - face.big_m - face.normal.dot(relative_position);
+    // A face no velocities within the speed limits can reach is fixed off: fewer binaries to
+    // branch on, same feasible set.
+    if (lowest_reach < face.rhs + kFaceBackoff) variable_upper_[BinaryColumn(f)] = 0.0;
   }
-  for (int p = 0; p < num_pairs(); ++p) constraint_lower_[CoverRow(p)] = 1.0;
+  for (int p = 0; p < num_pairs(); ++p) {
+    // Exactly one face is chosen; any feasible point can pick one of the faces it satisfies,
+    // and the equality gives a tighter relaxation than sum >= 1.
+    constraint_lower_[CoverRow(p)] = 1.0;
+    constraint_upper_[CoverRow(p)] = 1.0;
+    const Pair& pair = pairs_[p];
+    for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
+      if (faces_[f].big_m == 0.0) {
+        // This face holds for every velocity: the pair is decided before branching.
+        variable_lower_[BinaryColumn(f)] = 1.0;
+        break;
+      }
+    }
+  }
 
   start_.assign(n, 0.0);
   std::vector<Vec2> hover(uavs_.size(), Vec2::Zero());
@@ -93,12 +118,14 @@ void StepMiqcp::SetStart(const std::vector<Vec2>& velocities) {
   for (const Pair& pair : pairs_) {
     const Vec2 mu = (uavs_[pair.a].position - uavs_[pair.b].position) +
                     (velocities[pair.a] - velocities[pair.b]) * tau_;
-    int best = pair.first_face;
+    int best = -1;
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
-      start_[BinaryColumn(f)] = 0.0;
-      if (faces_[f].normal.dot(mu) > faces_[best].normal.dot(mu)) best = f;
+      start_[BinaryColumn(f)] = variable_lower_[BinaryColumn(f)];
+      if (variable_lower_[BinaryColumn(f)] == 1.0) best = -2;
+      const bool allowed = variable_upper_[BinaryColumn(f)] == 1.0;
+      if (best != -2 && allowed && (best < 0 || faces_[f].normal.dot(mu) > faces_[best].normal.dot(mu))) best = f;
     }
-    start_[BinaryColumn(best)] = 1.0;
+    if (best >= 0) start_[BinaryColumn(best)] = 1.0;
   }
 }
 
@@ -127,7 +154,8 @@ double StepMiqcp::Constraint(int row, const double* x) const {
     // 2 tau v.(p - T) + tau^2 |v|^2 equals |p + v tau - T|^2 - |p - T|^2 without the
     // cancellation of two large squares far from the target.
     const Vec2 v(x[2 * row], x[2 * row + 1]);
-    return 2.0 * tau_ * v.dot(uavs_[row].position - uavs_[row].target) + tau_ * tau_ * v.squaredNorm();
+    const Uav& uav = uavs_[row];
+    return uav.progress_scale * (2.0 * tau_ * v.dot(uav.position - uav.target) + tau_ * tau_ * v.squaredNorm());
   }
   if (row < 2 * k_count) {
     const int k = row - k_count;
@@ -163,8 +191,8 @@ int StepMiqcp::RowGradient(int row, const double* x, int* columns, double* value
     const double vx = x != nullptr ? x[2 * k] : 0.0;
     const double vy = x != nullptr ? x[2 * k + 1] : 0.0;
     const Vec2 miss = uavs_[k].position + Vec2(vx, vy) * tau_ - uavs_[k].target;
-    put(2 * k, 2.0 * tau_ * miss.x());
-    put(2 * k + 1, 2.0 * tau_ * miss.y());
+    put(2 * k, uavs_[k].progress_scale * 2.0 * tau_ * miss.x());
+    put(2 * k + 1, uavs_[k].progress_scale * 2.0 * tau_ * miss.y());
   } else if (row < 2 * k_count) {
     const int k = row - k_count;
     put(2 * k, x != nullptr ? 2.0 * x[2 * k] : 0.0);
@@ -211,7 +239,7 @@ void StepMiqcp::HessianValues(double objective_factor, const double* multipliers
   for (int k = 0; k < num_uavs(); ++k) {
     const double progress = multipliers != nullptr ? multipliers[ProgressRow(k)] : 0.0;
     const double speed = multipliers != nullptr ? multipliers[SpeedRow(k)] : 0.0;
-    const double diagonal = 2.0 * tau_squared * (objective_factor + progress) + 2.0 * speed;
+    const double diagonal = 2.0 * tau_squared * (objective_factor + uavs_[k].progress_scale * progress) + 2.0 * speed;
     values[2 * k] = diagonal;
     values[2 * k + 1] = diagonal;
   }
@@ -327,6 +355,8 @@ class StepTminlp final : public Bonmin::TMINLP {
   void finalize_solution(TMINLP::SolverReturn, Index, const Number*, Number) override {}
 
   const BranchingInfo* branchingInfo() const override { return nullptr; }
+  // No SOS1 sets over the faces: with binaries fixed by bounds they trip an assertion in
+  // OsiSimpleInteger::createBranch (Debian builds Osi with asserts on), which aborts.
   const SosInfo* sosConstraints() const override { return nullptr; }
 
  private:
@@ -367,6 +397,9 @@ void SetOptions(Bonmin::BonminSetup& setup, const BonminRunSettings& settings) {
   // Fixed seed: any random restart Bonmin might make is reproducible.
   options->SetIntegerValue("bonmin.random_generator_seed", 1);
   options->SetIntegerValue("max_iter", std::max(1, settings.max_iterations));
+  // MUMPS' default workspace (ten times its estimate) costs more in page faults than these
+  // tiny factorisations take; Ipopt grows it again if MUMPS ever asks.
+  options->SetIntegerValue("mumps_mem_percent", 5);
   options->SetStringValue("sb", "yes");
   options->SetIntegerValue("print_level", 0);
   for (const char* log_option : {"bonmin.bb_log_level", "bonmin.nlp_log_level", "bonmin.lp_log_level",
@@ -391,6 +424,9 @@ BonminResult RunLocked(const StepMiqcp& miqcp, const BonminRunSettings& settings
   setup.initialize(tminlp);
 
   Bonmin::Bab bab;
+  // Cbc checks its time limit against the wall clock, not CPU time, so the guard means the
+  // same on a loaded machine.
+  bab.model().setUseElapsedTime(true);
   bab(setup);
 
   result.nodes = bab.numNodes();

@@ -7,12 +7,14 @@
 //
 // Variables x: v_0x, v_0y, ..., v_{K-1}x, v_{K-1}y (m/s), then one binary per face of each
 // pair's disjunction, pair by pair. Rows g(x), in this order:
-//   progress, one per UAV (Eq. 5):  |p + v tau - T|^2 - |p - T|^2 <= 0            (m^2)
+//   progress, one per UAV (Eq. 5):  (|p + v tau - T|^2 - |p - T|^2) / (2 |p - T|) <= 0   (m)
 //   speed, one per UAV (Eq. 7):     |v|^2 <= v_max^2                               ((m/s)^2)
 //   face j of pair (a, b):          n_j . (v_a - v_b) tau - M_j b_j >= rhs' - M_j - n_j . (p_a - p_b)
 //                                   i.e. n_j . mu >= rhs' - M_j (1 - b_j)          (m)
 //                                   with rhs' = rhs + 1e-6 m, a back-off from Ipopt's tolerance
-//   cover, one per pair:            sum_j b_j >= 1
+//   cover, one per pair:            sum_j b_j = 1
+// Faces that no velocity within the speed limits reaches are fixed to b = 0; a face that every
+// such velocity satisfies is fixed to b = 1.
 // Objective: sum_k |p_k + v_k tau - T_k|^2 (m^2).
 #pragma once
 
@@ -73,6 +75,7 @@ class StepMiqcp {
     Vec2 position;
     Vec2 target;
     double v_max = 0.0;
+    double progress_scale = 1.0;  ///< 1 / (2 |p - T|), 1/m
   };
   struct Pair {
     int a = 0;

@@ -11,9 +11,9 @@
 namespace ecaso::internal {
 namespace {
 
-// Ipopt stops at about 1e-8; a point this close to the feasible set is accepted as feasible
-// (m for distances and speeds, m^2 for the progress row).
-constexpr double kFeasibilityTolerance = 1e-7;
+// Ipopt stops at about 1e-8 and faces are solved with a 1e-6 m back-off; a point this close
+// to the feasible set is accepted as feasible (m, or m/s for speeds).
+constexpr double kFeasibilityTolerance = 1e-6;
 // Relative slack within which an answer counts as matching Bonmin's proven optimum, and the
 // cutoff tolerance Bonmin itself adds.
 constexpr double kProofTolerance = 1e-6;
@@ -30,8 +30,8 @@ bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>
     const PlanningUav& uav = problem.uavs[k];
     const Vec2& v = velocities[k];
     if (v.norm() > uav.v_max + kFeasibilityTolerance) return false;
-    const double progress =
-        2.0 * problem.tau * v.dot(uav.position - uav.target) + problem.tau * problem.tau * v.squaredNorm();
+    // In distance form: near a target the squared form would hide a drift of 1e-4 m as 1e-8 m^2.
+    const double progress = (uav.position + v * problem.tau - uav.target).norm() - (uav.position - uav.target).norm();
     if (progress > kFeasibilityTolerance) return false;
   }
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) {

@@ -1,0 +1,662 @@
+// The miqp planner (Bonmin B-BB on the convex MIQCP of errata section 4) against independent
+// arithmetic: brute-force grids, Dykstra projections, closed forms and finite differences.
+#include "bonmin_step_minlp_internal.h"
+#include "planners_internal.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace ecaso {
+namespace {
+
+using internal::BonminAlgorithm;
+
+constexpr double kConstraintTolerance = 1e-6;
+constexpr double kObjectiveTolerance = 1e-3;
+
+PlanningUav Uav(Vec2 position, Vec2 target, double v_max) {
+  PlanningUav uav;
+  uav.position = position;
+  uav.target = target;
+  uav.v_max = v_max;
+  return uav;
+}
+
+PairConstraint Pair(const StepProblem& problem, int a, int b, double required) {
+  PairConstraint pair;
+  pair.a = a;
+  pair.b = b;
+  pair.required = required;
+  pair.lambda = required;
+  pair.sigma = 1.0;
+  pair.normal = (problem.uavs[a].position - problem.uavs[b].position).normalized();
+  return pair;
+}
+
+PlannerSettings MiqpSettings(SeparationForm form, int faces = 8) {
+  PlannerSettings settings;
+  settings.method = PlannerMethod::kMiqp;
+  settings.separation = form;
+  settings.faces = faces;
+  return settings;
+}
+
+SolveBudget GenerousBudget() {
+  SolveBudget budget;
+  budget.wall_clock_seconds = 60.0;
+  return budget;
+}
+
+// The separation faces written out again here, from angles, so the oracle shares no code with
+// the planner's disjunctions.
+struct Faces {
+  std::vector<Vec2> normals;
+  double rhs = 0.0;
+};
+
+Faces PolygonFaces(const PairConstraint& pair, int count) {
+  Faces faces;
+  faces.rhs = pair.required;
+  const double base = std::atan2(pair.normal.y(), pair.normal.x());
+  for (int j = 0; j < count; ++j) {
+    const double angle = base + 2.0 * std::numbers::pi * j / count;
+    faces.normals.emplace_back(std::cos(angle), std::sin(angle));
+  }
+  return faces;
+}
+
+Faces L1Faces(const PairConstraint& pair) {
+  return {{Vec2(1, 1), Vec2(1, -1), Vec2(-1, 1), Vec2(-1, -1)}, pair.required};
+}
+
+double Objective(const StepProblem& problem, const std::vector<Vec2>& v) {
+  double total = 0.0;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const Vec2 next = problem.uavs[k].position + v[k] * problem.tau;
+    total += (next - problem.uavs[k].target).squaredNorm();
+  }
+  return total;
+}
+
+Vec2 Mu(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& v) {
+  return problem.uavs[pair.a].position + v[pair.a] * problem.tau -
+         (problem.uavs[pair.b].position + v[pair.b] * problem.tau);
+}
+
+// Worst violation of (5) and (7), in the units of a distance: (5) as |next - T| - |p - T|.
+double WorstKinematicViolation(const StepProblem& problem, const std::vector<Vec2>& v) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const PlanningUav& uav = problem.uavs[k];
+    const Vec2 next = uav.position + v[k] * problem.tau;
+    worst = std::max(worst, (next - uav.target).norm() - (uav.position - uav.target).norm());
+    worst = std::max(worst, v[k].norm() - uav.v_max);
+  }
+  return worst;
+}
+
+bool SomeFaceHolds(const Faces& faces, const Vec2& mu, double slack) {
+  return std::any_of(faces.normals.begin(), faces.normals.end(),
+                     [&](const Vec2& n) { return n.dot(mu) >= faces.rhs - slack; });
+}
+
+// Two independent oracles for a one-pair, two-UAV problem, x = (v_a, v_b) in R^4.
+//
+// Grid: every point of a 4-D grid over the speed boxes that satisfies (5), (7) and some face
+// exactly. Its best value is an upper bound on the optimum, accurate to the grid step.
+//
+// Projection: the objective is tau^2 |x - x0|^2 with x0 the velocities that land on the
+// targets, so for one face the optimum is the Euclidean projection of x0 onto the intersection
+// of four discs (speed and progress of each UAV) and one half-space. Dykstra's algorithm
+// converges to that projection using only closed-form projections; the least value over the
+// faces is the optimum.
+constexpr int kGridCells = 40;
+
+double GridOptimum(const StepProblem& problem, const Faces& faces) {
+  const PairConstraint& pair = problem.pairs.at(0);
+  auto axis_values = [&](int k) {
+    const PlanningUav& uav = problem.uavs[k];
+    std::vector<double> values;
+    if ((uav.position - uav.target).norm() == 0.0) return std::vector<double>{0.0};  // can only hover
+    for (int i = 0; i <= kGridCells; ++i) values.push_back(uav.v_max * (2.0 * i / kGridCells - 1.0));
+    return values;
+  };
+  auto kinematic_ok = [&](int k, const Vec2& v) {
+    const PlanningUav& uav = problem.uavs[k];
+    return v.squaredNorm() <= uav.v_max * uav.v_max &&
+           (uav.position + v * problem.tau - uav.target).squaredNorm() <= (uav.position - uav.target).squaredNorm();
+  };
+  const std::vector<double> a_values = axis_values(0), b_values = axis_values(1);
+  double best = std::numeric_limits<double>::infinity();
+  for (double ax : a_values)
+    for (double ay : a_values) {
+      const Vec2 va(ax, ay);
+      if (!kinematic_ok(0, va)) continue;
+      for (double bx : b_values)
+        for (double by : b_values) {
+          const std::vector<Vec2> v{va, Vec2(bx, by)};
+          if (!kinematic_ok(1, v[1]) || !SomeFaceHolds(faces, Mu(problem, pair, v), 0.0)) continue;
+          best = std::min(best, Objective(problem, v));
+        }
+    }
+  return best;
+}
+
+Vec2 ProjectOntoDisc(const Vec2& point, const Vec2& center, double radius) {
+  const Vec2 offset = point - center;
+  const double distance = offset.norm();
+  return distance <= radius ? point : Vec2(center + offset * (radius / distance));
+}
+
+double ProjectionOptimum(const StepProblem& problem, const Faces& faces) {
+  const PairConstraint& pair = problem.pairs.at(0);
+  const double tau = problem.tau;
+  std::array<Vec2, 2> landing;
+  for (int k = 0; k < 2; ++k) landing[k] = (problem.uavs[k].target - problem.uavs[k].position) / tau;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec2& normal : faces.normals) {
+    // Half-space w . x >= c with w = tau (n, -n).
+    const double c = faces.rhs - normal.dot(problem.uavs[pair.a].position - problem.uavs[pair.b].position);
+    std::array<Vec2, 2> x = landing;
+    std::array<std::array<Vec2, 2>, 5> increment{};
+    for (auto& per_set : increment) per_set = {Vec2::Zero(), Vec2::Zero()};
+    for (int sweep = 0; sweep < 20000; ++sweep) {
+      for (int set = 0; set < 5; ++set) {
+        std::array<Vec2, 2> y{x[0] + increment[set][0], x[1] + increment[set][1]};
+        const std::array<Vec2, 2> shifted = y;
+        if (set < 4) {
+          const int k = set / 2;
+          const PlanningUav& uav = problem.uavs[k];
+          y[k] = set % 2 == 0 ? ProjectOntoDisc(y[k], Vec2::Zero(), uav.v_max)
+                              : ProjectOntoDisc(y[k], landing[k], landing[k].norm());
+        } else {
+          const double shortfall = c - tau * normal.dot(y[pair.a] - y[pair.b]);
+          if (shortfall > 0.0) {
+            const double scale = shortfall / (2.0 * tau * tau * normal.squaredNorm());
+            y[pair.a] += scale * tau * normal;
+            y[pair.b] -= scale * tau * normal;
+          }
+        }
+        for (int k = 0; k < 2; ++k) increment[set][k] = shifted[k] - y[k];
+        x = y;
+      }
+    }
+    const std::vector<Vec2> v{x[0], x[1]};
+    const bool feasible = WorstKinematicViolation(problem, v) <= 1e-7 && normal.dot(Mu(problem, pair, v)) >= faces.rhs - 1e-7;
+    if (feasible) best = std::min(best, Objective(problem, v));
+  }
+  return best;
+}
+
+void ExpectMatchesIndependentOptimum(const StepProblem& problem, const PlannerSettings& settings, const Faces& faces,
+                                     BonminAlgorithm algorithm = BonminAlgorithm::kBranchAndBound) {
+  auto planner = internal::MakeMiqpPlanner(settings, algorithm);
+  const StepSolution solution = planner->Solve(problem, GenerousBudget());
+  ASSERT_EQ(solution.status, SolveStatus::kOptimal) << AsString(solution.status);
+  ASSERT_EQ(solution.velocities.size(), problem.uavs.size());
+  EXPECT_LE(WorstKinematicViolation(problem, solution.velocities), kConstraintTolerance);
+  EXPECT_TRUE(SomeFaceHolds(faces, Mu(problem, problem.pairs[0], solution.velocities), kConstraintTolerance));
+  EXPECT_NEAR(solution.objective, Objective(problem, solution.velocities), 1e-9);
+  EXPECT_EQ(solution.gap, 0.0);
+
+  const double grid = GridOptimum(problem, faces);
+  const double projection = ProjectionOptimum(problem, faces);
+  ASSERT_TRUE(std::isfinite(grid));
+  ASSERT_TRUE(std::isfinite(projection));
+  // The oracles check each other: the grid can only be above the true optimum.
+  EXPECT_LE(projection, grid + 1e-9);
+  EXPECT_LE(solution.objective, grid + kObjectiveTolerance);
+  EXPECT_LE(solution.objective, projection + kObjectiveTolerance);
+  // The planner's point is feasible, so it cannot be far below the optimum either: that would
+  // mean a constraint was dropped.
+  EXPECT_GE(solution.objective, projection - kObjectiveTolerance);
+}
+
+// A moves along x to (10, 0); B sits on its own target right in A's way, so the grid is 2-D.
+StepProblem BlockedByStaticUav(double required) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs = {Uav({0, 0}, {10, 0}, 2.0), Uav({3, 0}, {3, 0}, 2.0)};
+  problem.pairs = {Pair(problem, 0, 1, required)};
+  return problem;
+}
+
+// A flies east, B north; their greedy next positions are 3.16 m apart, inside `required`.
+StepProblem CrossingUavs(double required) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs = {Uav({0, 0}, {10, 0}, 2.0), Uav({5, -3}, {5, 7}, 2.0)};
+  problem.pairs = {Pair(problem, 0, 1, required)};
+  return problem;
+}
+
+TEST(MiqpPlanner, PolygonMatchesIndependentOptimumWhenBlockedByStaticUav) {
+  const StepProblem problem = BlockedByStaticUav(2.0);
+  ExpectMatchesIndependentOptimum(problem, MiqpSettings(SeparationForm::kPolygon), PolygonFaces(problem.pairs[0], 8));
+}
+
+TEST(MiqpPlanner, PolygonMatchesIndependentOptimumWhenCrossing) {
+  const StepProblem problem = CrossingUavs(3.5);
+  ExpectMatchesIndependentOptimum(problem, MiqpSettings(SeparationForm::kPolygon), PolygonFaces(problem.pairs[0], 8));
+}
+
+TEST(MiqpPlanner, SquarePolygonMatchesIndependentOptimumWhenCrossing) {
+  const StepProblem problem = CrossingUavs(3.5);
+  ExpectMatchesIndependentOptimum(problem, MiqpSettings(SeparationForm::kPolygon, 4), PolygonFaces(problem.pairs[0], 4));
+}
+
+TEST(MiqpPlanner, PaperL1MatchesIndependentOptimumWhenCrossing) {
+  const StepProblem problem = CrossingUavs(3.5);
+  ExpectMatchesIndependentOptimum(problem, MiqpSettings(SeparationForm::kPaperL1), L1Faces(problem.pairs[0]));
+}
+
+TEST(MiqpPlanner, OuterApproximationAgreesWithIndependentOptimum) {
+  const StepProblem problem = CrossingUavs(3.5);
+  ExpectMatchesIndependentOptimum(problem, MiqpSettings(SeparationForm::kPolygon), PolygonFaces(problem.pairs[0], 8),
+                          BonminAlgorithm::kOuterApproximation);
+}
+
+TEST(MiqpPlanner, PolygonKeepsTheTrueDistance) {
+  for (const StepProblem& problem : {BlockedByStaticUav(2.0), CrossingUavs(3.5)}) {
+    auto planner = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon));
+    const StepSolution solution = planner->Solve(problem, GenerousBudget());
+    EXPECT_GE(Mu(problem, problem.pairs[0], solution.velocities).norm(),
+              problem.pairs[0].required - kConstraintTolerance);
+    EXPECT_LE(MaxViolation(problem, solution.velocities), kConstraintTolerance);
+  }
+}
+
+// A flies at B's position from the diagonal, so its objective is |mu|^2 itself. The least |mu|
+// allowed is then the closest point of each form to the origin: the L1 diamond's edge midpoint
+// at required / sqrt(2), the polygon's face midpoint at required.
+StepProblem FlyingAtStaticUav(double required) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs = {Uav({3, 3}, {0, 0}, 5.0), Uav({0, 0}, {0, 0}, 5.0)};
+  problem.pairs = {Pair(problem, 0, 1, required)};
+  return problem;
+}
+
+TEST(MiqpPlanner, PaperL1FallsShortOfTheRequiredDistance) {
+  const double required = 2.0;
+  const StepProblem problem = FlyingAtStaticUav(required);
+  auto planner = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPaperL1));
+  const StepSolution solution = planner->Solve(problem, GenerousBudget());
+  ASSERT_EQ(solution.status, SolveStatus::kOptimal);
+  const Vec2 mu = Mu(problem, problem.pairs[0], solution.velocities);
+  EXPECT_GE(std::abs(mu.x()) + std::abs(mu.y()), required - kConstraintTolerance);
+  EXPECT_NEAR(mu.norm(), required / std::sqrt(2.0), 1e-4);
+  EXPECT_LT(mu.norm(), required - 0.5);
+  EXPECT_NEAR(solution.objective, required * required / 2.0, 1e-4);
+}
+
+TEST(MiqpPlanner, PolygonHoldsTheRequiredDistanceWhereL1FallsShort) {
+  const double required = 2.0;
+  const StepProblem problem = FlyingAtStaticUav(required);
+  auto planner = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon));
+  const StepSolution solution = planner->Solve(problem, GenerousBudget());
+  ASSERT_EQ(solution.status, SolveStatus::kOptimal);
+  const Vec2 mu = Mu(problem, problem.pairs[0], solution.velocities);
+  EXPECT_GE(mu.norm(), required - kConstraintTolerance);
+  EXPECT_NEAR(mu.norm(), required, 1e-4);
+  EXPECT_NEAR(solution.objective, required * required, 1e-4);
+}
+
+// K UAVs on a circle, each bound for its antipode: every pair conflicts at the centre.
+StepProblem Circle(int count, double radius, double required) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  for (int k = 0; k < count; ++k) {
+    const double angle = 2.0 * std::numbers::pi * k / count + 0.1;
+    const Vec2 start = radius * Vec2(std::cos(angle), std::sin(angle));
+    problem.uavs.push_back(Uav(start, -start, 5.0));
+  }
+  for (int a = 0; a < count; ++a)
+    for (int b = a + 1; b < count; ++b) problem.pairs.push_back(Pair(problem, a, b, required));
+  return problem;
+}
+
+double GreedyLowerBound(const StepProblem& problem) {
+  // Each UAV alone, straight at its target as far as v_max allows: no pair constraint can do better.
+  double total = 0.0;
+  for (const PlanningUav& uav : problem.uavs) {
+    const double distance = (uav.target - uav.position).norm();
+    const double shortfall = std::max(0.0, distance - uav.v_max * problem.tau);
+    total += shortfall * shortfall;
+  }
+  return total;
+}
+
+void ExpectFeasibleWithConsistentGap(const StepProblem& problem, const StepSolution& solution) {
+  ASSERT_TRUE(solution.status == SolveStatus::kBudgetReached || solution.status == SolveStatus::kOptimal)
+      << AsString(solution.status);
+  ASSERT_TRUE(std::isfinite(solution.gap));
+  EXPECT_GE(solution.gap, 0.0);
+  if (solution.status == SolveStatus::kOptimal) {
+    EXPECT_EQ(solution.gap, 0.0);
+  }
+  EXPECT_LE(WorstKinematicViolation(problem, solution.velocities), kConstraintTolerance);
+  for (const PairConstraint& pair : problem.pairs)
+    EXPECT_GE(Mu(problem, pair, solution.velocities).norm(), pair.required - kConstraintTolerance);
+  // The bound behind the gap can never be below the pair-free optimum.
+  const double implied_bound = solution.objective * (1.0 - solution.gap);
+  EXPECT_GE(implied_bound, GreedyLowerBound(problem) - 1e-9);
+}
+
+TEST(MiqpPlanner, NodeLimitOfOneWithManyPairsReportsAConsistentGap) {
+  const StepProblem problem = Circle(5, 6.0, 3.7);
+  PlannerSettings tight = MiqpSettings(SeparationForm::kPolygon);
+  tight.node_limit = 1;
+  const StepSolution limited = internal::MakeMiqpPlanner(tight)->Solve(problem, GenerousBudget());
+  ExpectFeasibleWithConsistentGap(problem, limited);
+  EXPECT_EQ(limited.budget_hit, limited.status == SolveStatus::kBudgetReached);
+  EXPECT_FALSE(limited.wall_clock_hit);
+}
+
+TEST(MiqpPlanner, GapFromANodeLimitIsAValidCertificate) {
+  const StepProblem problem = Circle(3, 6.0, 3.7);
+  PlannerSettings tight = MiqpSettings(SeparationForm::kPolygon);
+  tight.node_limit = 1;
+  const StepSolution limited = internal::MakeMiqpPlanner(tight)->Solve(problem, GenerousBudget());
+  ExpectFeasibleWithConsistentGap(problem, limited);
+
+  PlannerSettings ample = MiqpSettings(SeparationForm::kPolygon);
+  ample.node_limit = 100000;
+  const StepSolution optimum = internal::MakeMiqpPlanner(ample)->Solve(problem, GenerousBudget());
+  ASSERT_EQ(optimum.status, SolveStatus::kOptimal) << AsString(optimum.status);
+  ExpectFeasibleWithConsistentGap(problem, optimum);
+  // The incumbent cannot beat the optimum, and the bound implied by the reported gap must not
+  // exceed it: that is what makes the gap a certificate.
+  EXPECT_GE(limited.objective, optimum.objective - 1e-6);
+  EXPECT_LE(limited.objective * (1.0 - limited.gap), optimum.objective + 1e-6);
+  // Outer approximation proves the same optimum.
+  const StepSolution outer =
+      internal::MakeMiqpPlanner(ample, BonminAlgorithm::kOuterApproximation)->Solve(problem, GenerousBudget());
+  ASSERT_EQ(outer.status, SolveStatus::kOptimal);
+  EXPECT_NEAR(outer.objective, optimum.objective, 1e-4);
+}
+
+TEST(MiqpPlanner, WallClockGuardStopsTheSearchWithAFeasibleIncumbent) {
+  const StepProblem problem = Circle(5, 6.0, 3.7);
+  PlannerSettings settings = MiqpSettings(SeparationForm::kPolygon);
+  settings.node_limit = 1000000;
+  SolveBudget instant;
+  instant.wall_clock_seconds = 0.02;
+  const StepSolution solution = internal::MakeMiqpPlanner(settings)->Solve(problem, instant);
+  ExpectFeasibleWithConsistentGap(problem, solution);
+  EXPECT_EQ(solution.status, SolveStatus::kBudgetReached);
+  EXPECT_TRUE(solution.wall_clock_hit);
+}
+
+TEST(MiqpPlanner, NeverWorseThanTheLinearisedIncumbent) {
+  const StepProblem problem = Circle(3, 5.0, 3.0);
+  PlannerSettings linearized;
+  linearized.method = PlannerMethod::kLinearized;
+  const StepSolution warm = internal::MakeIpoptPlanner(linearized)->Solve(problem, GenerousBudget());
+  const StepSolution miqp = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+  ASSERT_EQ(miqp.status, SolveStatus::kOptimal);
+  ASSERT_EQ(warm.status, SolveStatus::kOptimal) << AsString(warm.status);
+  EXPECT_LE(miqp.objective, Objective(problem, warm.velocities) + 1e-6);
+  for (const PairConstraint& pair : problem.pairs)
+    EXPECT_GE(Mu(problem, pair, miqp.velocities).norm(), pair.required - kConstraintTolerance);
+}
+
+TEST(MiqpPlanner, OverlappingPairWithTinySpeedFallsBackWithoutNaN) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs = {Uav({0, 0}, {10, 0}, 0.01), Uav({0.5, 0}, {-10, 0}, 0.01)};
+  problem.pairs = {Pair(problem, 0, 1, 3.7)};
+  const StepSolution solution =
+      internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+  EXPECT_TRUE(solution.status == SolveStatus::kFallback || solution.status == SolveStatus::kFailed)
+      << AsString(solution.status);
+  ASSERT_EQ(solution.velocities.size(), 2u);
+  for (const Vec2& v : solution.velocities) EXPECT_TRUE(v.allFinite());
+  EXPECT_TRUE(std::isfinite(solution.objective));
+  EXPECT_TRUE(std::isfinite(solution.gap));
+  EXPECT_LE(WorstKinematicViolation(problem, solution.velocities), kConstraintTolerance);
+}
+
+TEST(MiqpPlanner, WithoutPairsEachUavFliesItsGreedyVelocity) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs = {Uav({0, 0}, {3, 4}, 2.0), Uav({1, 1}, {1.5, 1}, 2.0)};
+  const StepSolution solution =
+      internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+  ASSERT_EQ(solution.status, SolveStatus::kOptimal);
+  EXPECT_NEAR(solution.velocities[0].x(), 1.2, 1e-12);  // 2 m/s along (3, 4) / 5
+  EXPECT_NEAR(solution.velocities[0].y(), 1.6, 1e-12);
+  EXPECT_NEAR(solution.velocities[1].x(), 0.5, 1e-12);  // reaches its target exactly
+  EXPECT_NEAR(solution.velocities[1].y(), 0.0, 1e-12);
+  EXPECT_NEAR(solution.objective, 9.0, 1e-9);           // (5 - 2)^2 + 0
+  EXPECT_EQ(solution.nodes, 0);
+}
+
+TEST(MiqpPlanner, SameProblemGivesBitIdenticalVelocities) {
+  const StepProblem problem = Circle(3, 5.0, 3.0);
+  auto planner = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon));
+  const StepSolution first = planner->Solve(problem, GenerousBudget());
+  const StepSolution again = planner->Solve(problem, GenerousBudget());
+  const StepSolution fresh =
+      internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    EXPECT_EQ(first.velocities[k], again.velocities[k]);
+    EXPECT_EQ(first.velocities[k], fresh.velocities[k]);
+  }
+  EXPECT_EQ(first.nodes, fresh.nodes);
+}
+
+// Option files in the working directory must not reach the solver: these would pick a
+// forbidden algorithm and starve Ipopt.
+TEST(MiqpPlanner, IgnoresOptionFilesInTheWorkingDirectory) {
+  const StepProblem problem = CrossingUavs(3.5);
+  const StepSolution reference =
+      internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+
+  const std::filesystem::path previous = std::filesystem::current_path();
+  const std::filesystem::path directory =
+      std::filesystem::temp_directory_path() / ("miqp_opt_files_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(directory);
+  std::ofstream(directory / "bonmin.opt") << "bonmin.algorithm B-QG\nbonmin.node_limit 0\nmax_iter 1\nprint_level 12\n";
+  std::ofstream(directory / "ipopt.opt") << "max_iter 1\nprint_level 12\n";
+  std::filesystem::current_path(directory);
+  testing::internal::CaptureStdout();
+  const StepSolution with_files =
+      internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon))->Solve(problem, GenerousBudget());
+  const std::string printed = testing::internal::GetCapturedStdout();
+  std::filesystem::current_path(previous);
+  std::filesystem::remove_all(directory);
+
+  EXPECT_EQ(with_files.status, reference.status);
+  EXPECT_EQ(with_files.velocities, reference.velocities);
+  EXPECT_EQ(printed, "") << "solver output leaked to stdout";
+}
+
+TEST(Disjunctions, PolygonFacesAreUnitNormalsStartingAtThePairNormal) {
+  PairConstraint pair;
+  pair.required = 3.7;
+  pair.normal = Vec2(0.6, 0.8);
+  const internal::Disjunction polygon = internal::PolygonDisjunction(pair, 8);
+  ASSERT_EQ(polygon.normals.size(), 8u);
+  EXPECT_EQ(polygon.rhs, 3.7);
+  EXPECT_NEAR((polygon.normals[0] - pair.normal).norm(), 0.0, 1e-15);
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_NEAR(polygon.normals[j].norm(), 1.0, 1e-15);
+    const Vec2& next = polygon.normals[(j + 1) % 8];
+    // Consecutive faces turn anticlockwise by 45 degrees: cross = sin 45, dot = cos 45.
+    EXPECT_NEAR(polygon.normals[j].x() * next.y() - polygon.normals[j].y() * next.x(), std::sqrt(0.5), 1e-14);
+    EXPECT_NEAR(polygon.normals[j].dot(next), std::sqrt(0.5), 1e-14);
+  }
+}
+
+TEST(Disjunctions, PaperL1IsTheFourSignPatterns) {
+  PairConstraint pair;
+  pair.required = 2.5;
+  const internal::Disjunction l1 = internal::PaperL1Disjunction(pair);
+  EXPECT_EQ(l1.rhs, 2.5);
+  ASSERT_EQ(l1.normals.size(), 4u);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coordinate(-5.0, 5.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Vec2 mu(coordinate(rng), coordinate(rng));
+    double best = -std::numeric_limits<double>::infinity();
+    for (const Vec2& n : l1.normals) best = std::max(best, n.dot(mu));
+    EXPECT_NEAR(best, std::abs(mu.x()) + std::abs(mu.y()), 1e-12);
+  }
+}
+
+class StepMiqcpDerivatives : public testing::Test {
+ protected:
+  void SetUp() override {
+    problem_ = CrossingUavs(3.5);
+    problem_.uavs.push_back(Uav({2, 4}, {-3, 1}, 3.0));
+    problem_.pairs.push_back(Pair(problem_, 2, 0, 3.0));
+    for (const PairConstraint& pair : problem_.pairs) disjunctions_.push_back(internal::PolygonDisjunction(pair, 6));
+    miqcp_.Load(problem_, disjunctions_);
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    x_.resize(miqcp_.num_variables());
+    for (int i = 0; i < miqcp_.num_variables(); ++i) x_[i] = miqcp_.IsBinary(i) ? 0.5 + 0.5 * unit(rng) : 2.0 * unit(rng);
+    multipliers_.resize(miqcp_.num_constraints());
+    for (double& y : multipliers_) y = unit(rng);
+  }
+
+  StepProblem problem_;
+  std::vector<internal::Disjunction> disjunctions_;
+  internal::StepMiqcp miqcp_;
+  std::vector<double> x_;
+  std::vector<double> multipliers_;
+};
+
+TEST_F(StepMiqcpDerivatives, GradientJacobianAndHessianMatchCentralDifferences) {
+  const int n = miqcp_.num_variables();
+  const int m = miqcp_.num_constraints();
+  const double h = 1e-6;
+  std::vector<double> gradient(n);
+  miqcp_.ObjectiveGradient(x_.data(), gradient.data());
+  std::vector<int> rows(miqcp_.num_jacobian_nonzeros()), columns(miqcp_.num_jacobian_nonzeros());
+  std::vector<double> values(miqcp_.num_jacobian_nonzeros());
+  miqcp_.JacobianStructure(rows.data(), columns.data());
+  miqcp_.JacobianValues(x_.data(), values.data());
+  std::vector<double> jacobian(static_cast<std::size_t>(n) * m, 0.0);
+  for (std::size_t e = 0; e < values.size(); ++e) jacobian[rows[e] * n + columns[e]] += values[e];
+
+  // Lagrangian gradient, for the Hessian by differences of gradients.
+  auto lagrangian_gradient = [&](const std::vector<double>& x) {
+    std::vector<double> g(n);
+    miqcp_.ObjectiveGradient(x.data(), g.data());
+    std::vector<double> v(miqcp_.num_jacobian_nonzeros());
+    miqcp_.JacobianValues(x.data(), v.data());
+    for (std::size_t e = 0; e < v.size(); ++e) g[columns[e]] += multipliers_[rows[e]] * v[e];
+    return g;
+  };
+  std::vector<int> h_rows(miqcp_.num_hessian_nonzeros()), h_columns(miqcp_.num_hessian_nonzeros());
+  std::vector<double> h_values(miqcp_.num_hessian_nonzeros());
+  miqcp_.HessianStructure(h_rows.data(), h_columns.data());
+  miqcp_.HessianValues(1.0, multipliers_.data(), h_values.data());
+  std::vector<double> hessian(static_cast<std::size_t>(n) * n, 0.0);
+  for (std::size_t e = 0; e < h_values.size(); ++e) {
+    EXPECT_GE(h_rows[e], h_columns[e]) << "lower triangle only";
+    hessian[h_rows[e] * n + h_columns[e]] += h_values[e];
+    if (h_rows[e] != h_columns[e]) hessian[h_columns[e] * n + h_rows[e]] += h_values[e];
+  }
+
+  std::vector<double> g(m);
+  miqcp_.Constraints(x_.data(), g.data());
+  for (int row = 0; row < m; ++row) EXPECT_EQ(miqcp_.Constraint(row, x_.data()), g[row]);
+
+  std::vector<double> g_plus(m), g_minus(m);
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> plus = x_, minus = x_;
+    plus[i] += h;
+    minus[i] -= h;
+    EXPECT_NEAR(gradient[i], (miqcp_.Objective(plus.data()) - miqcp_.Objective(minus.data())) / (2 * h), 1e-6);
+    miqcp_.Constraints(plus.data(), g_plus.data());
+    miqcp_.Constraints(minus.data(), g_minus.data());
+    for (int row = 0; row < m; ++row) {
+      EXPECT_NEAR(jacobian[row * n + i], (g_plus[row] - g_minus[row]) / (2 * h), 1e-6) << "row " << row << " col " << i;
+    }
+    const std::vector<double> lp = lagrangian_gradient(plus), lm = lagrangian_gradient(minus);
+    for (int j = 0; j < n; ++j)
+      EXPECT_NEAR(hessian[j * n + i], (lp[j] - lm[j]) / (2 * h), 1e-5) << "H(" << j << "," << i << ")";
+  }
+}
+
+TEST_F(StepMiqcpDerivatives, RowGradientsMatchTheJacobian) {
+  const int n = miqcp_.num_variables();
+  std::vector<int> columns(n);
+  std::vector<double> values(n);
+  std::vector<int> all_rows(miqcp_.num_jacobian_nonzeros()), all_columns(miqcp_.num_jacobian_nonzeros());
+  std::vector<double> all_values(miqcp_.num_jacobian_nonzeros());
+  miqcp_.JacobianStructure(all_rows.data(), all_columns.data());
+  miqcp_.JacobianValues(x_.data(), all_values.data());
+  std::size_t e = 0;
+  for (int row = 0; row < miqcp_.num_constraints(); ++row) {
+    const int count = miqcp_.RowGradient(row, x_.data(), columns.data(), values.data());
+    for (int c = 0; c < count; ++c, ++e) {
+      EXPECT_EQ(all_rows[e], row);
+      EXPECT_EQ(all_columns[e], columns[c]);
+      EXPECT_EQ(all_values[e], values[c]);
+    }
+  }
+  EXPECT_EQ(e, all_values.size());
+}
+
+// With b_j = 0 a face row must hold for every velocity within the speed limits (validity), and
+// hold with equality for the worst closing velocities (tightness). With b_j = 1 it must ask for
+// the pair's required distance, plus at most a micrometre of back-off.
+TEST_F(StepMiqcpDerivatives, BigMIsValidAndTight) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  std::uniform_real_distribution<double> fraction(0.0, 1.0);
+  const int velocity_count = 2 * miqcp_.num_uavs();
+  std::vector<double> x(miqcp_.num_variables(), 0.0);
+  auto face_row_value = [&](int face, const Vec2& v_a, const Vec2& v_b, const PairConstraint& pair, double b) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[2 * pair.a] = v_a.x();
+    x[2 * pair.a + 1] = v_a.y();
+    x[2 * pair.b] = v_b.x();
+    x[2 * pair.b + 1] = v_b.y();
+    x[velocity_count + face] = b;
+    return miqcp_.Constraint(velocity_count + face, x.data());
+  };
+  int face = 0;
+  for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
+    const PairConstraint& pair = problem_.pairs[p];
+    const double va = problem_.uavs[pair.a].v_max, vb = problem_.uavs[pair.b].v_max;
+    const Vec2 relative = problem_.uavs[pair.a].position - problem_.uavs[pair.b].position;
+    for (const Vec2& normal : disjunctions_[p].normals) {
+      const double lower = miqcp_.constraint_lower()[velocity_count + face];
+      for (int trial = 0; trial < 200; ++trial) {
+        const double ta = angle(rng), tb = angle(rng);
+        const Vec2 v_a = va * std::sqrt(fraction(rng)) * Vec2(std::cos(ta), std::sin(ta));
+        const Vec2 v_b = vb * std::sqrt(fraction(rng)) * Vec2(std::cos(tb), std::sin(tb));
+        EXPECT_GE(face_row_value(face, v_a, v_b, pair, 0.0), lower - 1e-12);
+        // With the face chosen, the row is n . mu >= required + 1e-6 in disguise: its slack is
+        // the true slack less the back-off.
+        const double row_slack = face_row_value(face, v_a, v_b, pair, 1.0) - lower;
+        const double true_slack = normal.dot(relative + (v_a - v_b) * problem_.tau) - pair.required;
+        EXPECT_NEAR(row_slack, true_slack - 1e-6, 1e-9);
+      }
+      if (miqcp_.FaceBigM(face) > 0.0) {
+        const Vec2 worst_a = -va * normal.normalized(), worst_b = vb * normal.normalized();
+        EXPECT_NEAR(face_row_value(face, worst_a, worst_b, pair, 0.0), lower, 1e-12);
+      }
+      ++face;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ecaso
