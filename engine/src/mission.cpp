@@ -243,7 +243,10 @@ class MissionRun {
       d.planned_distance = planned;
       d.true_distance = (next_a - next_b).norm();
       d.planned_probability = CollisionProbability(planned, pair.sigma, d.d_th);
-      d.binding = planned <= pair.required * (1.0 + kBindingFraction);
+      // Binding: planned within 1% above the requirement. A pair planned short of it (a fallback
+      // step) is a violation, not a binding constraint.
+      d.binding = planned >= pair.required * (1.0 - kViolationTolerance) &&
+                  planned <= pair.required * (1.0 + kBindingFraction);
       result_.diagnostics.push_back(std::move(d));
     }
   }

@@ -78,7 +78,7 @@ struct PairDiagnostic {
   double true_distance = 0.0;
   /// Collision probability of the planned means under the correct Rice law.
   double planned_probability = 0.0;
-  bool binding = false;  ///< planned distance within 1% of required
+  bool binding = false;  ///< planned distance in [required, 1.01 required]
 };
 
 /// A collision: a pair-step whose continuous-time closest approach fell below r_k + r_l.
