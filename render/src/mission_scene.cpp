@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace ecaso::render {
 namespace {
@@ -132,17 +133,16 @@ class MissionPainter {
   void CollectUavs() {
     std::unordered_map<std::string, const Trajectory*> by_id;
     for (const Trajectory& trajectory : result_.trajectories) by_id.emplace(trajectory.id, &trajectory);
-    std::unordered_map<std::string, bool> listed;
+    std::unordered_set<std::string> listed;
     for (const UavSpec& spec : scenario_.uavs) {
       UavView view{spec.id, UavColour(uavs_.size(), options_.background), &spec, nullptr, spec.radius};
       if (const auto found = by_id.find(spec.id); found != by_id.end()) view.trajectory = found->second;
-      listed[spec.id] = true;
+      listed.insert(spec.id);
       uavs_.push_back(view);
     }
     // Trajectories of UAVs the scenario does not list are still drawn, after the listed ones.
     for (const Trajectory& trajectory : result_.trajectories) {
-      if (listed.count(trajectory.id) != 0) continue;
-      listed[trajectory.id] = true;
+      if (!listed.insert(trajectory.id).second) continue;
       uavs_.push_back({trajectory.id, UavColour(uavs_.size(), options_.background), nullptr, &trajectory, 0.5});
     }
     for (std::size_t k = 0; k < uavs_.size(); ++k) index_by_id_[uavs_[k].id] = k;
