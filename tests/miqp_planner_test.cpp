@@ -267,6 +267,35 @@ TEST(MiqpPlanner, OuterApproximationAgreesWithIndependentOptimum) {
                           BonminAlgorithm::kOuterApproximation);
 }
 
+// Seeded random encounters, both forms: the planner is optimal exactly when the oracles find a
+// feasible point, and falls back otherwise.
+TEST(MiqpPlanner, RandomEncountersMatchTheIndependentOptimum) {
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> coordinate(-4.0, 4.0);
+  std::uniform_real_distribution<double> speed(0.5, 3.0);
+  std::uniform_real_distribution<double> distance(1.0, 4.0);
+  for (int trial = 0; trial < 12; ++trial) {
+    StepProblem problem;
+    problem.tau = 1.0;
+    for (int k = 0; k < 2; ++k) {
+      const Vec2 start(coordinate(rng), coordinate(rng));
+      problem.uavs.push_back(Uav(start, Vec2(coordinate(rng), coordinate(rng)) * 2.0, speed(rng)));
+    }
+    problem.pairs = {Pair(problem, 0, 1, distance(rng))};
+    const bool paper = trial % 3 == 2;
+    const PlannerSettings settings = MiqpSettings(paper ? SeparationForm::kPaperL1 : SeparationForm::kPolygon);
+    const Faces faces = paper ? L1Faces(problem.pairs[0]) : PolygonFaces(problem.pairs[0], 8);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const double projection = ProjectionOptimum(problem, faces);
+    if (!std::isfinite(projection)) {
+      const StepSolution solution = internal::MakeMiqpPlanner(settings)->Solve(problem, GenerousBudget());
+      EXPECT_TRUE(solution.status == SolveStatus::kFallback || solution.status == SolveStatus::kFailed);
+      continue;
+    }
+    ExpectMatchesIndependentOptimum(problem, settings, faces);
+  }
+}
+
 TEST(MiqpPlanner, PolygonKeepsTheTrueDistance) {
   for (const StepProblem& problem : {BlockedByStaticUav(2.0), CrossingUavs(3.5)}) {
     auto planner = internal::MakeMiqpPlanner(MiqpSettings(SeparationForm::kPolygon));
