@@ -394,6 +394,18 @@ void SetOptions(Bonmin::BonminSetup& setup, const BonminRunSettings& settings) {
   options->SetIntegerValue("bonmin.node_limit", std::max(1, settings.node_limit));
   options->SetNumericValue("bonmin.time_limit", std::max(1e-3, settings.time_limit_seconds));
   if (settings.cutoff) options->SetNumericValue("bonmin.cutoff", *settings.cutoff);
+  // The planner hands in a feasible incumbent as the cutoff, so primal heuristics only cost
+  // time; the feasibility pump alone ran 200 NLPs at the root of a 28-pair step, past any
+  // time limit, since Cbc checks the clock only between nodes.
+  for (const char* heuristic :
+       {"bonmin.heuristic_feasibility_pump", "bonmin.heuristic_dive_fractional", "bonmin.heuristic_dive_vectorLength",
+        "bonmin.heuristic_dive_MIP_fractional", "bonmin.heuristic_dive_MIP_vectorLength", "bonmin.heuristic_RINS",
+        "bonmin.heuristic_local_branching", "bonmin.fix_and_solve_heuristic", "bonmin.dummy_pump_heuristic",
+        "bonmin.pump_for_minlp"})
+    options->SetStringValue(heuristic, "no");
+  // One NLP per node: strong branching spends up to 2 x 20 NLPs per node, so the node limit
+  // would no longer track the work done, and it proved optimality no faster here.
+  options->SetStringValue("bonmin.variable_selection", "most-fractional");
   // Fixed seed: any random restart Bonmin might make is reproducible.
   options->SetIntegerValue("bonmin.random_generator_seed", 1);
   options->SetIntegerValue("max_iter", std::max(1, settings.max_iterations));
@@ -402,6 +414,17 @@ void SetOptions(Bonmin::BonminSetup& setup, const BonminRunSettings& settings) {
   options->SetIntegerValue("mumps_mem_percent", 5);
   options->SetStringValue("sb", "yes");
   options->SetIntegerValue("print_level", 0);
+  // The linearised incumbent already gives a feasible start; Bonmin's root heuristics (the
+  // feasibility pump above all) ignore the time limit and took tens of seconds per step.
+  for (const char* heuristic : {"bonmin.heuristic_feasibility_pump", "bonmin.pump_for_minlp",
+                                "bonmin.heuristic_dive_fractional", "bonmin.heuristic_dive_vectorLength",
+                                "bonmin.heuristic_dive_MIP_fractional", "bonmin.heuristic_dive_MIP_vectorLength",
+                                "bonmin.heuristic_RINS", "bonmin.heuristic_local_branching",
+                                "bonmin.fix_and_solve_heuristic"})
+    options->SetStringValue(heuristic, "no");
+  // Strong branching solves two NLPs per candidate at every node; with hundreds of face
+  // binaries it spent the whole step budget at the root. Most-fractional branching explores.
+  options->SetStringValue("bonmin.variable_selection", "most-fractional");
   for (const char* log_option : {"bonmin.bb_log_level", "bonmin.nlp_log_level", "bonmin.lp_log_level",
                                  "bonmin.milp_log_level", "bonmin.oa_log_level", "bonmin.oa_cuts_log_level",
                                  "bonmin.fp_log_level", "bonmin.nlp_log_at_root"})
