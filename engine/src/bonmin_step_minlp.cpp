@@ -414,17 +414,6 @@ void SetOptions(Bonmin::BonminSetup& setup, const BonminRunSettings& settings) {
   options->SetIntegerValue("mumps_mem_percent", 5);
   options->SetStringValue("sb", "yes");
   options->SetIntegerValue("print_level", 0);
-  // The linearised incumbent already gives a feasible start; Bonmin's root heuristics (the
-  // feasibility pump above all) ignore the time limit and took tens of seconds per step.
-  for (const char* heuristic : {"bonmin.heuristic_feasibility_pump", "bonmin.pump_for_minlp",
-                                "bonmin.heuristic_dive_fractional", "bonmin.heuristic_dive_vectorLength",
-                                "bonmin.heuristic_dive_MIP_fractional", "bonmin.heuristic_dive_MIP_vectorLength",
-                                "bonmin.heuristic_RINS", "bonmin.heuristic_local_branching",
-                                "bonmin.fix_and_solve_heuristic"})
-    options->SetStringValue(heuristic, "no");
-  // Strong branching solves two NLPs per candidate at every node; with hundreds of face
-  // binaries it spent the whole step budget at the root. Most-fractional branching explores.
-  options->SetStringValue("bonmin.variable_selection", "most-fractional");
   for (const char* log_option : {"bonmin.bb_log_level", "bonmin.nlp_log_level", "bonmin.lp_log_level",
                                  "bonmin.milp_log_level", "bonmin.oa_log_level", "bonmin.oa_cuts_log_level",
                                  "bonmin.fp_log_level", "bonmin.nlp_log_at_root"})
