@@ -668,10 +668,10 @@ components:
           default: 300
         node_limit:
           type: integer
-          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 2000.
+          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 50.
           minimum: 1
           maximum: 10000000
-          default: 2000
+          default: 50
         roundabout_deg:
           type: number
           description: Anticlockwise turn of the separation normal for closing pairs, degrees, in [0, 90); breaks symmetric head-on stalls. Default 20.
@@ -1176,7 +1176,7 @@ components:
             "margin": 1.0,
             "step_time_limit": 0.5,
             "max_iterations": 300,
-            "node_limit": 2000,
+            "node_limit": 50,
             "roundabout_deg": 20.0,
             "paper_variants": []
           },

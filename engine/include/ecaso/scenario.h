@@ -54,7 +54,7 @@ struct PlannerSettings {
   /// Deterministic primary budgets: results depend on these, never on the clock
   /// unless the wall-clock guard fires (then it is reported).
   int max_iterations = 300;  ///< Ipopt iterations per solve
-  int node_limit = 2000;     ///< Bonmin branch-and-bound nodes per step
+  int node_limit = 50;       ///< Bonmin branch-and-bound nodes per step
   /// Anticlockwise "roundabout" rotation of the separation normal for closing pairs, degrees.
   /// Breaks symmetric head-on stalls; 0 disables it.
   double roundabout_deg = 20.0;
