@@ -63,7 +63,8 @@ class MiqpPlanner final : public StepPlanner {
     try {
       return SolveOrThrow(problem, budget);
     } catch (...) {
-      // Only allocation can throw here (SolveWithBonmin catches everything Bonmin throws).
+      // SolveWithBonmin catches all Bonmin throws; what is left is allocation failure or a
+      // throwing Ipopt planner, and a step must still get velocities within (5) and (7).
       return HoverOnFailure(problem);
     }
   }
