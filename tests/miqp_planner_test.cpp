@@ -49,6 +49,8 @@ PlannerSettings MiqpSettings(SeparationForm form, int faces = 8) {
   settings.method = PlannerMethod::kMiqp;
   settings.separation = form;
   settings.faces = faces;
+  // These tests ask for the proven optimum, whatever the product's default step budget is.
+  settings.node_limit = 100000;
   return settings;
 }
 
@@ -400,8 +402,7 @@ TEST(MiqpPlanner, GapFromANodeLimitIsAValidCertificate) {
   const StepSolution limited = internal::MakeMiqpPlanner(tight)->Solve(problem, GenerousBudget());
   ExpectFeasibleWithConsistentGap(problem, limited);
 
-  PlannerSettings ample = MiqpSettings(SeparationForm::kPolygon);
-  ample.node_limit = 100000;
+  const PlannerSettings ample = MiqpSettings(SeparationForm::kPolygon);
   const StepSolution optimum = internal::MakeMiqpPlanner(ample)->Solve(problem, GenerousBudget());
   ASSERT_EQ(optimum.status, SolveStatus::kOptimal) << AsString(optimum.status);
   ExpectFeasibleWithConsistentGap(problem, optimum);
