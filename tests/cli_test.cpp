@@ -17,9 +17,11 @@ struct Outcome {
   std::string output;  // stdout and stderr together
 };
 
+// Runs a shell command; its stderr joins stdout unless the command redirects it itself.
 Outcome Shell(const std::string& command) {
   std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  const bool redirects_stderr = command.find("2>") != std::string::npos;
+  FILE* pipe = popen((redirects_stderr ? command : command + " 2>&1").c_str(), "r");
   std::array<char, 4096> buffer{};
   while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
   const int status = pclose(pipe);
@@ -49,13 +51,31 @@ TEST(Cli, RunWritesTheResultAndASummary) {
   EXPECT_EQ(result["trajectories"].size(), 2u);
 }
 
+std::string ReadFile(const std::string& path) {
+  std::ifstream file(path);
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
 TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
-  const std::string command = Binary() + " run " + Example("paper-8uav.json") + " --method nlp --seed 7 -o - 2>/dev/null";
-  const Outcome first = Shell(command), second = Shell(command);
-  ASSERT_EQ(first.exit_code, 0);
-  EXPECT_EQ(WithoutTimings(first.output), WithoutTimings(second.output));
-  const Outcome other_seed = Shell(Binary() + " run " + Example("paper-8uav.json") + " --method nlp --seed 8 -o - 2>/dev/null");
-  EXPECT_NE(WithoutTimings(first.output), WithoutTimings(other_seed.output));
+  const std::string dir = testing::TempDir();
+  auto run = [&](int seed, const std::string& out) {
+    return Shell(Binary() + " run " + Example("paper-8uav.json") + " --method nlp --seed " + std::to_string(seed) +
+                 " -o " + dir + out).exit_code;
+  };
+  ASSERT_EQ(run(7, "/seed7_a.json"), 0);
+  ASSERT_EQ(run(7, "/seed7_b.json"), 0);
+  ASSERT_EQ(run(8, "/seed8.json"), 0);
+  const std::string first = WithoutTimings(ReadFile(dir + "/seed7_a.json"));
+  EXPECT_EQ(first, WithoutTimings(ReadFile(dir + "/seed7_b.json")));
+  EXPECT_NE(first, WithoutTimings(ReadFile(dir + "/seed8.json")));
+}
+
+TEST(Cli, DashWritesTheJsonToStdoutAndTheSummaryToStderr) {
+  const Outcome run = Shell(Binary() + " run " + Example("two-uav-head-on.json") + " --method linearized -o - 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(run.output)["status"], "completed");
 }
 
 TEST(Cli, InvalidScenarioExitsTwoNamingTheField) {
