@@ -69,12 +69,6 @@ IpoptRun RunIpopt(Ipopt::IpoptApplication& app, StepNlp& nlp, const StepProblem&
   return run;
 }
 
-std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
-  std::vector<Vec2> velocities(problem.uavs.size());
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
-  return velocities;
-}
-
 // Interprets an Ipopt run: success or a budget stop with a feasible point is a solution.
 bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& out) {
   if (!run.finite) return false;
@@ -99,14 +93,15 @@ class IpoptPlanner final : public StepPlanner {
 
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     StepSolution solution;
+    const std::vector<Vec2> greedy = GreedyVelocities(problem);
     if (problem.pairs.empty()) {
-      solution.velocities = GreedyVelocities(problem);
+      solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
     // The convex half-plane problem first: it is the linearized method's answer, and a feasible
     // start for the exact one (n . mu >= R implies |mu| >= R), which escapes head-on saddles.
-    const IpoptRun linear = RunIpopt(*app_, *nlp_, problem, SeparationRow::kHalfPlane, 0.0, GreedyVelocities(problem),
+    const IpoptRun linear = RunIpopt(*app_, *nlp_, problem, SeparationRow::kHalfPlane, 0.0, greedy,
                                      settings_.max_iterations, budget.wall_clock_seconds);
     StepSolution linear_solution;
     const bool linear_ok = AcceptRun(linear, problem, linear_solution);
@@ -114,7 +109,7 @@ class IpoptPlanner final : public StepPlanner {
       if (linear_ok) return linear_solution;
       return Fallback(problem, budget, linear.iterations);
     }
-    const std::vector<Vec2> start = linear_ok ? linear_solution.velocities : GreedyVelocities(problem);
+    const std::vector<Vec2> start = linear_ok ? linear_solution.velocities : greedy;
     const IpoptRun exact = RunIpopt(*app_, *nlp_, problem, SeparationRow::kExact, 0.0, start,
                                     settings_.max_iterations, budget.wall_clock_seconds);
     solution.iterations = linear.iterations;

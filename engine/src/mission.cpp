@@ -147,6 +147,9 @@ class MissionRun {
       problem_.uavs.push_back({filters_[k].Position(), s_.uavs[k].target, s_.uavs[k].v_max});
     }
     const double roundabout = s_.planner.roundabout_deg * M_PI / 180.0;
+    // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them.
+    greedy_.resize(problem_.uavs.size());
+    for (std::size_t i = 0; i < problem_.uavs.size(); ++i) greedy_[i] = internal::GreedyVelocity(problem_.uavs[i], s_.tau);
     const int n = static_cast<int>(problem_.uavs.size());
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
@@ -163,8 +166,7 @@ class MissionRun {
         const Vec2 offset = problem_.uavs[a].position - problem_.uavs[b].position;
         // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
         if (offset.norm() > required + (ua.v_max + ub.v_max) * s_.tau) continue;
-        const Vec2 desired = internal::GreedyVelocity(problem_.uavs[a], s_.tau) -
-                             internal::GreedyVelocity(problem_.uavs[b], s_.tau);
+        const Vec2 desired = greedy_[a] - greedy_[b];
         problem_.pairs.push_back(
             {a, b, required, safety.lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
       }
@@ -310,6 +312,7 @@ class MissionRun {
   std::vector<double> sigma_;
   std::vector<int> index_of_;  // problem index -> scenario index
   std::vector<Vec2> velocities_;
+  std::vector<Vec2> greedy_;
   StepProblem problem_;
   std::vector<double> solve_ms_;
   double lambda_min_ = std::numeric_limits<double>::infinity();

@@ -54,6 +54,12 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
   return to_target * (speed / distance);
 }
 
+std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
+  std::vector<Vec2> velocities(problem.uavs.size());
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+  return velocities;
+}
+
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
   return RelativeMeanAt(problem, pair, velocities, 1.0);
 }
@@ -70,9 +76,7 @@ class StraightLinePlanner final : public StepPlanner {
  public:
   StepSolution Solve(const StepProblem& problem, const SolveBudget&) override {
     StepSolution solution;
-    solution.velocities.resize(problem.uavs.size());
-    for (std::size_t k = 0; k < problem.uavs.size(); ++k)
-      solution.velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+    solution.velocities = GreedyVelocities(problem);
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
   }

@@ -25,6 +25,8 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSet
 /// The velocity that minimises a UAV's own objective under (5) and (7): towards the target,
 /// at most v_max, never overshooting. m/s.
 Vec2 GreedyVelocity(const PlanningUav& uav, double tau);
+/// GreedyVelocity of every UAV of the problem, in order.
+std::vector<Vec2> GreedyVelocities(const StepProblem& problem);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
