@@ -678,6 +678,17 @@ components:
           minimum: 0
           exclusiveMaximum: 90
           default: 20
+        direction_correction:
+          type: string
+          description: >-
+            Under `uncertainty: filter` only: how the required distance allows for the separation
+            direction being taken from the same noisy estimate. `direction-free` (default) requires
+            D_th + s sqrt(2 ln(1/epsilon)), safe whatever the direction; `lean` adds only the lean's
+            first-order mean s^2 / |estimated offset| (less detour, not a guarantee: measured 1.1 to 1.4
+            times epsilon with pairs pressed together); `none` keeps lambda, as the paper does.
+            Ignored under `gps`.
+          enum: [direction-free, lean, none]
+          default: direction-free
     Uav:
       type: object
       additionalProperties: false
@@ -771,7 +782,7 @@ components:
       type: object
       description: The planner settings the mission used, defaults filled in.
       additionalProperties: false
-      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, roundabout_deg, paper_variants]
+      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, roundabout_deg, direction_correction, paper_variants]
       properties:
         method:
           type: string
@@ -800,6 +811,9 @@ components:
         roundabout_deg:
           type: number
           description: degrees
+        direction_correction:
+          type: string
+          enum: [lean, direction-free, none]
         paper_variants:
           type: array
           description: A warning for each of the paper's printed (unsafe) forms in use.
@@ -1178,6 +1192,7 @@ components:
             "max_iterations": 300,
             "node_limit": 50,
             "roundabout_deg": 20.0,
+            "direction_correction": "direction-free",
             "paper_variants": []
           },
           "metrics": {

@@ -105,6 +105,7 @@ Document PlannerToJson(const Scenario& s) {
   out["max_iterations"] = p.max_iterations;
   out["node_limit"] = p.node_limit;
   out["roundabout_deg"] = Number(p.roundabout_deg);
+  out["direction_correction"] = AsString(p.direction_correction);
   // The paper's printed forms are kept for reproduction only; say so wherever they are used.
   Document variants = Document::array();
   if (p.method == PlannerMethod::kMiqp && p.separation == SeparationForm::kPaperL1)

@@ -24,7 +24,11 @@ void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResu
   out << "mission " << r.name << ": " << AsString(r.status) << " after " << r.steps << " steps ("
       << Fixed(r.mission_time, 1) << " s)\n";
   out << "  UAVs " << s.uavs.size() << ", epsilon " << s.epsilon << ", method " << method << ", uncertainty "
-      << AsString(s.planner.uncertainty) << "\n";
+      << AsString(s.planner.uncertainty)
+      << (s.planner.uncertainty == UncertaintySource::kFilter
+              ? std::string(" (direction correction ") + AsString(s.planner.direction_correction) + ")"
+              : std::string())
+      << "\n";
   out << "  safety distance " << (m.safety_distance ? Fixed(*m.safety_distance, 3) + " m" : std::string("varies by pair"))
       << ", min separation " << Fixed(m.min_separation, 3) << " m, min clearance " << Fixed(m.min_clearance, 3)
       << " m\n";

@@ -143,7 +143,7 @@ void ParseGrid(const json& grid, ErrorList& errors, SweepSpec& spec) {
     if (index < 0 || index == kScenarioAxis || index == kVariantAxis) {
       errors.Add("grid." + key,
                  "unknown grid parameter; use epsilon, sigma, K, planner.method, planner.separation, "
-                 "planner.uncertainty, planner.chance_formula or variants (scenarios come from base)");
+                 "planner.uncertainty, planner.chance_formula, planner.direction_correction or variants (scenarios come from base)");
       continue;
     }
     if (!values.is_array() || values.empty()) {
@@ -626,6 +626,7 @@ std::vector<FieldError> ExpandSweep(const SweepSpec& spec, SweepPlan& plan) {
                         AsString(scenario.planner.separation),
                         AsString(scenario.planner.uncertainty),
                         AsString(scenario.planner.chance_formula),
+                        AsString(scenario.planner.direction_correction),
                         FormatNumber(scenario.epsilon)};
     plan.points.push_back(std::move(point));
   }

@@ -28,7 +28,7 @@ inline const std::vector<std::string>& GridParameterNames() {
                                                  "sigma",             "K",
                                                  "planner.method",    "planner.separation",
                                                  "planner.uncertainty", "planner.chance_formula",
-                                                 "epsilon"};
+                                                 "planner.direction_correction", "epsilon"};
   return names;
 }
 

@@ -1,16 +1,13 @@
-// Does the chance constraint keep its promise? Four pairs of UAVs fly 100 m side by side, each
-// pair pressed together by targets that cross, so nearly every pair-step is planned exactly at
-// its required separation (binding). Over those pair-steps, the frequency of a true distance
-// below D_th at t + tau must not exceed epsilon beyond its binomial interval with the corrected
-// Q_1, and the paper's Q_2 must show its under-estimate: a rate significantly above epsilon.
-//
-// This is the paper's setting, planner.uncertainty = gps: lambda from the GPS sigma while the
-// planner flies on the Kalman estimate. With uncertainty = filter the corrected formula is NOT
-// met in closed loop (about 0.13 at epsilon 0.1), because the separation direction comes from
-// the same noisy estimate and leans towards its error; docs/results.md shows it and the report
-// to the engine owner explains it. Pair-steps of one mission share a filter error, so the
-// binomial interval is narrower than the truth; the margins here (about 0.02 and 0.3 against
-// 0.1) are far wider than the per-mission cluster interval as well.
+// Does the chance constraint keep its promise? The calibration workload
+// (examples/calibration-64-pairs.json: 64 independent pairs flying side by side, pressed together
+// by targets that cross) plans nearly every pair-step exactly at its required separation
+// (binding). Over those pair-steps, the frequency of a true distance below D_th at t + tau must
+// not exceed epsilon beyond its binomial interval for the corrected Q_1 (under gps, and under
+// filter with the default direction-free requirement), and must exceed it significantly for the
+// paper's Q_2 and for lambda alone under filter, whose separation direction leans towards the
+// estimation error (docs/method.md). Pair-steps of one pair share a filter error, so the binomial
+// interval is narrower than the truth; the margins here (about 0.02 against 0.1 against 0.17 and
+// 0.3) are far wider than the cluster-robust interval as well.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -29,145 +26,27 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kEpsilon = 0.1;
-constexpr std::int64_t kMinimumBindingPairSteps = 2000;
+constexpr std::int64_t kMinimumBindingPairSteps = 2000;  // about 900 a mission
 
-constexpr const char* kSpec = R"({
+constexpr int kSeeds = 3;
+
+std::string Spec() {
+  return std::string(R"({
   "name": "calibration-test",
   "seed": 29,
-  "seeds": 40,
-  "base": {
-    "name": "calibration-4-parallel-pairs",
-    "tau": 1.0,
-    "max_steps": 18,
-    "stall_steps": 1000,
-    "planner": {
-      "method": "linearized",
-      "roundabout_deg": 0,
-      "uncertainty": "gps"
-    },
-    "uavs": [
-      {
-        "id": "A1",
-        "start": [
-          0,
-          -0.525
-        ],
-        "target": [
-          100,
-          3
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "A2",
-        "start": [
-          0,
-          0.525
-        ],
-        "target": [
-          100,
-          -3
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "B1",
-        "start": [
-          0,
-          29.475
-        ],
-        "target": [
-          100,
-          33
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "B2",
-        "start": [
-          0,
-          30.525
-        ],
-        "target": [
-          100,
-          27
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "C1",
-        "start": [
-          0,
-          59.475
-        ],
-        "target": [
-          100,
-          63
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "C2",
-        "start": [
-          0,
-          60.525
-        ],
-        "target": [
-          100,
-          57
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "D1",
-        "start": [
-          0,
-          89.475
-        ],
-        "target": [
-          100,
-          93
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      },
-      {
-        "id": "D2",
-        "start": [
-          0,
-          90.525
-        ],
-        "target": [
-          100,
-          87
-        ],
-        "radius": 0.5,
-        "sigma": 0.5,
-        "v_max": 5
-      }
-    ],
-    "epsilon": 0.1
-  },
+  "seeds": )") + std::to_string(kSeeds) + R"(,
+  "base": ")" + ECASO_SOURCE_DIR + R"(/examples/calibration-64-pairs.json",
+  "overrides": {"epsilon": 0.1},
   "grid": {
-    "planner.chance_formula": [
-      "marcum-q1",
-      "paper-q2"
+    "variants": [
+      {"label": "gps-q1", "planner.uncertainty": "gps", "planner.chance_formula": "marcum-q1"},
+      {"label": "gps-q2", "planner.uncertainty": "gps", "planner.chance_formula": "paper-q2"},
+      {"label": "filter-direction-free", "planner.uncertainty": "filter"},
+      {"label": "filter-uncorrected", "planner.uncertainty": "filter", "planner.direction_correction": "none"}
     ]
   }
 })";
+}
 
 struct Tally {
   std::int64_t binding = 0;
@@ -194,12 +73,12 @@ std::vector<std::string> Cells(const std::string& line) {
   return cells;
 }
 
-TEST(Calibration, CorrectedQ1HoldsEpsilonAndPaperQ2ExceedsIt) {
+TEST(Calibration, CorrectedFormsHoldEpsilonAndThePapersFormsExceedIt) {
   const fs::path work = fs::temp_directory_path() / ("ecaso_calibration_test_" + std::to_string(::getpid()));
   fs::remove_all(work);
   fs::create_directories(work);
   {
-    std::ofstream(work / "spec.json") << kSpec;
+    std::ofstream(work / "spec.json") << Spec();
   }
   const std::string command = std::string(ECASO_BINARY) + " sweep " + (work / "spec.json").string() + " --out " +
                               (work / "out").string() + " --jobs 2 > " + (work / "log.txt").string() + " 2>&1";
@@ -215,11 +94,11 @@ TEST(Calibration, CorrectedQ1HoldsEpsilonAndPaperQ2ExceedsIt) {
       if (header[i] == name) return static_cast<int>(i);
     return -1;
   };
-  const int formula = column("planner.chance_formula");
+  const int variant = column("variant");
   const int binding = column("binding_pair_steps");
   const int collisions = column("binding_collisions");
   const int epsilon = column("epsilon");
-  ASSERT_GE(formula, 0);
+  ASSERT_GE(variant, 0);
   ASSERT_GE(binding, 0);
   ASSERT_GE(collisions, 0);
   std::map<std::string, Tally> tallies;
@@ -228,28 +107,26 @@ TEST(Calibration, CorrectedQ1HoldsEpsilonAndPaperQ2ExceedsIt) {
     const auto cells = Cells(line);
     ASSERT_EQ(cells.size(), header.size());
     ASSERT_DOUBLE_EQ(std::stod(cells[static_cast<std::size_t>(epsilon)]), kEpsilon);
-    Tally& tally = tallies[cells[static_cast<std::size_t>(formula)]];
+    Tally& tally = tallies[cells[static_cast<std::size_t>(variant)]];
     tally.binding += std::stoll(cells[static_cast<std::size_t>(binding)]);
     tally.collisions += std::stoll(cells[static_cast<std::size_t>(collisions)]);
     ++rows;
   }
-  EXPECT_EQ(rows, 2 * 40);
-  ASSERT_EQ(tallies.size(), 2u);
-  const Tally& corrected = tallies.at("marcum-q1");
-  const Tally& paper = tallies.at("paper-q2");
-  ASSERT_GE(corrected.binding, kMinimumBindingPairSteps);
-  ASSERT_GE(paper.binding, kMinimumBindingPairSteps);
-
-  const auto corrected_interval = Wilson(corrected);
-  const auto paper_interval = Wilson(paper);
+  EXPECT_EQ(rows, 4 * kSeeds);
+  ASSERT_EQ(tallies.size(), 4u);
+  for (const auto& [label, tally] : tallies) ASSERT_GE(tally.binding, kMinimumBindingPairSteps) << label;
+  auto describe = [](const std::string& label, const Tally& t) {
+    return label + ": " + std::to_string(t.collisions) + " / " + std::to_string(t.binding) + " = " +
+           std::to_string(t.Rate());
+  };
   // The guarantee: the corrected formula's rate is not significantly above epsilon.
-  EXPECT_LE(corrected_interval.first, kEpsilon)
-      << "corrected Q_1: " << corrected.collisions << " / " << corrected.binding << " = " << corrected.Rate();
-  // The paper's formula under-estimates the risk: its rate is significantly above epsilon,
-  // so this test can tell the two formulas apart.
-  EXPECT_GT(paper_interval.first, kEpsilon)
-      << "paper Q_2: " << paper.collisions << " / " << paper.binding << " = " << paper.Rate();
-  EXPECT_GT(paper_interval.first, corrected_interval.second);
+  for (const char* label : {"gps-q1", "filter-direction-free"})
+    EXPECT_LE(Wilson(tallies.at(label)).first, kEpsilon) << describe(label, tallies.at(label));
+  // The paper's formula under-estimates the risk, and lambda alone under filter ignores the lean:
+  // both rates are significantly above epsilon, so this test can tell them from the corrected forms.
+  for (const char* label : {"gps-q2", "filter-uncorrected"})
+    EXPECT_GT(Wilson(tallies.at(label)).first, kEpsilon) << describe(label, tallies.at(label));
+  EXPECT_GT(Wilson(tallies.at("gps-q2")).first, Wilson(tallies.at("gps-q1")).second);
   fs::remove_all(work);
 }
 

@@ -93,11 +93,18 @@ constexpr const char* kSmallSpec = R"({
 
 const std::vector<std::string> kExpectedRunsHeader = {
     "run", "point", "replicate", "scenario", "variant", "sigma", "K", "planner.method", "planner.separation",
-    "planner.uncertainty", "planner.chance_formula", "epsilon", "seed", "status", "steps", "mission_time", "arrived",
+    "planner.uncertainty", "planner.chance_formula", "planner.direction_correction", "epsilon", "seed", "status", "steps", "mission_time", "arrived",
     "collisions", "min_separation", "min_clearance", "extra_distance", "straight_distance", "chance_violations",
     "safety_distance", "l1_worst_shortfall", "solves", "solver_failures", "budget_hits", "wall_clock_hits", "max_gap",
     "nodes", "iterations", "gps_rmse", "filter_rmse", "constrained_pair_steps", "binding_pair_steps",
     "binding_collisions"};
+
+std::size_t Column(const std::string& name) {
+  for (std::size_t i = 0; i < kExpectedRunsHeader.size(); ++i)
+    if (kExpectedRunsHeader[i] == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
 
 class SweepTest : public ::testing::Test {
  protected:
@@ -133,13 +140,13 @@ TEST_F(SweepTest, RunsCsvHasTheSchemaAndOneRowPerRun) {
     const auto cells = Cells(lines[i]);
     ASSERT_EQ(cells.size(), kExpectedRunsHeader.size()) << lines[i];
     EXPECT_EQ(cells[0], std::to_string(i - 1)) << "rows are sorted by run";
-    EXPECT_EQ(cells[6], "2") << "K = 2 keeps the first two UAVs";
-    EXPECT_EQ(cells[7], "linearized");
-    epsilons.insert(cells[11]);
-    seeds.insert(cells[12]);
-    EXPECT_NE(cells[13], "") << "status";
+    EXPECT_EQ(cells[Column("K")], "2") << "K = 2 keeps the first two UAVs";
+    EXPECT_EQ(cells[Column("planner.method")], "linearized");
+    epsilons.insert(cells[Column("epsilon")]);
+    seeds.insert(cells[Column("seed")]);
+    EXPECT_NE(cells[Column("status")], "") << "status";
     // The head-on pair must be constrained on some steps, or the sweep measured nothing.
-    EXPECT_GT(std::stoi(cells[34]), 0) << lines[i];
+    EXPECT_GT(std::stoi(cells[Column("constrained_pair_steps")]), 0) << lines[i];
   }
   EXPECT_EQ(epsilons, (std::set<std::string>{"0.1", "0.001"}));
   EXPECT_EQ(seeds.size(), 6u) << "each run derives its own seed from the spec seed and its grid index";
@@ -153,14 +160,14 @@ TEST_F(SweepTest, SummaryHasEveryMetricOfEveryPointWithItsSampleSize) {
   const std::vector<std::string> tail(header.end() - 6, header.end());
   EXPECT_EQ(tail, (std::vector<std::string>{"metric", "n", "mean", "sd", "ci95_low", "ci95_high"}));
   // Every runs.csv metric but the textual status, for each of the 2 grid points.
-  const std::size_t metrics = kExpectedRunsHeader.size() - 14;
+  const std::size_t metrics = kExpectedRunsHeader.size() - Column("steps");
   ASSERT_EQ(lines.size(), 1u + 2u * metrics);
   // Recompute one summary from runs.csv: steps at point 0.
   const auto runs = Lines(ReadFile(work_ / "jobs1" / "runs.csv"));
   std::vector<double> steps;
   for (std::size_t i = 1; i < runs.size(); ++i) {
     const auto cells = Cells(runs[i]);
-    if (cells[1] == "0") steps.push_back(std::stod(cells[14]));
+    if (cells[1] == "0") steps.push_back(std::stod(cells[Column("steps")]));
   }
   ASSERT_EQ(steps.size(), 3u);
   const double mean = (steps[0] + steps[1] + steps[2]) / 3.0;

@@ -27,6 +27,15 @@ const char* AsString(ChanceFormula formula) {
   return formula == ChanceFormula::kPaperQ2 ? "paper-q2" : "marcum-q1";
 }
 
+const char* AsString(DirectionCorrection correction) {
+  switch (correction) {
+    case DirectionCorrection::kLean: return "lean";
+    case DirectionCorrection::kDirectionFree: return "direction-free";
+    case DirectionCorrection::kNone: return "none";
+  }
+  return "unknown";
+}
+
 const char* AsString(MissionStatus status) {
   switch (status) {
     case MissionStatus::kCompleted: return "completed";

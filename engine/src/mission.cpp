@@ -2,6 +2,7 @@
 
 #include "closest_approach.h"
 #include "ecaso/chance.h"
+#include "ecaso/direction_lean.h"
 #include "ecaso/kalman.h"
 #include "ecaso/planner.h"
 #include "planners_internal.h"
@@ -150,6 +151,11 @@ class MissionRun {
     // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them.
     greedy_.resize(problem_.uavs.size());
     for (std::size_t i = 0; i < problem_.uavs.size(); ++i) greedy_[i] = internal::GreedyVelocity(problem_.uavs[i], s_.tau);
+    // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the
+    // calibration sweep measures that margin), so the paper's requirement is kept as it is.
+    const DirectionCorrection correction = s_.planner.uncertainty == UncertaintySource::kFilter
+                                               ? s_.planner.direction_correction
+                                               : DirectionCorrection::kNone;
     const int n = static_cast<int>(problem_.uavs.size());
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
@@ -161,9 +167,15 @@ class MissionRun {
         lambda_min_ = std::min(lambda_min_, safety.lambda);
         lambda_max_ = std::max(lambda_max_, safety.lambda);
         if (s_.planner.method == PlannerMethod::kNone) continue;
-        const double required = s_.planner.method == PlannerMethod::kFixedMargin ? d_th + s_.planner.margin
-                                                                                 : std::max(safety.lambda, d_th);
         const Vec2 offset = problem_.uavs[a].position - problem_.uavs[b].position;
+        double required = std::max(safety.lambda, d_th);
+        if (s_.planner.method == PlannerMethod::kFixedMargin) {
+          required = d_th + s_.planner.margin;
+        } else if (correction == DirectionCorrection::kLean) {
+          required = LeanCorrectedDistance(required, s_.epsilon, sigma_rel, d_th, offset.norm());
+        } else if (correction == DirectionCorrection::kDirectionFree) {
+          required = std::max(required, DirectionFreeDistance(s_.epsilon, sigma_rel, d_th));
+        }
         // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
         if (offset.norm() > required + (ua.v_max + ub.v_max) * s_.tau) continue;
         const Vec2 desired = greedy_[a] - greedy_[b];

@@ -47,6 +47,7 @@ const missionCases = [
   ['start with three coordinates', withUav({ start: [0, 0, 0] }), 422, ['uavs[0].start']],
   ['missing id', JSON.stringify({ uavs: [{ start: [0, 0], target: [5, 5] }] }), 422, ['uavs[0].id']],
   ['two faces', scenario({ planner: { faces: 2 } }), 422, ['planner.faces']],
+  ['unknown direction correction', scenario({ planner: { direction_correction: 'magic' } }), 422, ['planner.direction_correction']],
   ['negative seed', scenario({ seed: -1 }), 422, ['seed']],
   ['every problem at once', scenario({ epsilon: 2, tau: 0, bogus: true }, [uav('A', [0, 0], [0, 0], { sigma: -1 }), uav('A', [0, 0], [5, 5])]), 422,
     ['epsilon', 'tau', 'bogus', 'uavs[0].sigma', 'uavs[0].target', 'uavs[1].id', 'uavs[1].start']],

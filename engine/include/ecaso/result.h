@@ -71,7 +71,7 @@ struct PairDiagnostic {
   std::string a;
   std::string b;
   double lambda = 0.0;
-  double required = 0.0;  ///< max(lambda, D_th), or D_th + margin for fixed-margin
+  double required = 0.0;  ///< max(lambda, D_th) (+ the direction correction under filter), or D_th + margin
   double sigma = 0.0;     ///< relative per-axis sigma s used
   double d_th = 0.0;      ///< r_a + r_b, m
   double planned_distance = 0.0;

@@ -36,10 +36,17 @@ enum class UncertaintySource { kGps, kFilter };
 /// kPaperQ2 exists only to reproduce the paper's under-estimate (errata section 1).
 enum class ChanceFormula { kCorrectQ1, kPaperQ2 };
 
+/// kDirectionFree requires D_th + s sqrt(2 ln(1/eps)) (at least lambda): safe whatever the
+/// direction, so the guarantee holds in closed loop. kLean adds only the lean's first-order mean,
+/// s^2 / |estimated offset| (capped at the direction-free distance): less detour, but measured
+/// 1.1 to 1.4 times eps when pairs start pressed together. kNone keeps lambda, as the paper does.
+enum class DirectionCorrection { kLean, kDirectionFree, kNone };
+
 const char* AsString(PlannerMethod method);
 const char* AsString(SeparationForm form);
 const char* AsString(UncertaintySource source);
 const char* AsString(ChanceFormula formula);
+const char* AsString(DirectionCorrection correction);
 
 /// Settings of the per-step planner. Each field's default is the documented one.
 struct PlannerSettings {
@@ -58,6 +65,10 @@ struct PlannerSettings {
   /// Anticlockwise "roundabout" rotation of the separation normal for closing pairs, degrees.
   /// Breaks symmetric head-on stalls; 0 disables it.
   double roundabout_deg = 20.0;
+  /// Under uncertainty = filter, how the required distance allows for the separation direction
+  /// being taken from the same noisy estimate (docs/method.md, "Direction lean"). No effect under
+  /// gps, whose sigma exceeds the filter's error by far more than the lean.
+  DirectionCorrection direction_correction = DirectionCorrection::kDirectionFree;
 };
 
 struct FilterSettings {
