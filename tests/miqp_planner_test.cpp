@@ -688,5 +688,94 @@ TEST_F(StepMiqcpDerivatives, BigMIsValidAndTight) {
   }
 }
 
+// The midpoint rows follow the end rows, one per face, with the same binary: the same checks at
+// t + tau/2, where the relative mean is (p_a - p_b) + (v_a - v_b) tau / 2.
+TEST_F(StepMiqcpDerivatives, MidpointBigMIsValidAndTight) {
+  ASSERT_TRUE(problem_.midpoint_checks);
+  ASSERT_EQ(miqcp_.num_constraints(), 2 * miqcp_.num_uavs() + 2 * miqcp_.num_faces() + miqcp_.num_pairs());
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  std::uniform_real_distribution<double> fraction(0.0, 1.0);
+  const int velocity_count = 2 * miqcp_.num_uavs();
+  std::vector<double> x(miqcp_.num_variables(), 0.0);
+  auto row_value = [&](int face, const Vec2& v_a, const Vec2& v_b, const PairConstraint& pair, double b) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[2 * pair.a] = v_a.x();
+    x[2 * pair.a + 1] = v_a.y();
+    x[2 * pair.b] = v_b.x();
+    x[2 * pair.b + 1] = v_b.y();
+    x[velocity_count + face] = b;
+    return miqcp_.Constraint(velocity_count + miqcp_.num_faces() + face, x.data());
+  };
+  int face = 0;
+  for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
+    const PairConstraint& pair = problem_.pairs[p];
+    const double va = problem_.uavs[pair.a].v_max, vb = problem_.uavs[pair.b].v_max;
+    const Vec2 relative = problem_.uavs[pair.a].position - problem_.uavs[pair.b].position;
+    for (const Vec2& normal : disjunctions_[p].normals) {
+      const double lower = miqcp_.constraint_lower()[velocity_count + miqcp_.num_faces() + face];
+      for (int trial = 0; trial < 200; ++trial) {
+        const double ta = angle(rng), tb = angle(rng);
+        const Vec2 v_a = va * std::sqrt(fraction(rng)) * Vec2(std::cos(ta), std::sin(ta));
+        const Vec2 v_b = vb * std::sqrt(fraction(rng)) * Vec2(std::cos(tb), std::sin(tb));
+        EXPECT_GE(row_value(face, v_a, v_b, pair, 0.0), lower - 1e-12);
+        const double row_slack = row_value(face, v_a, v_b, pair, 1.0) - lower;
+        const double true_slack = normal.dot(relative + (v_a - v_b) * problem_.tau / 2.0) - pair.required;
+        EXPECT_NEAR(row_slack, true_slack - 1e-6, 1e-9);
+      }
+      if (miqcp_.FaceBigMMidpoint(face) > 0.0) {
+        const Vec2 worst_a = -va * normal.normalized(), worst_b = vb * normal.normalized();
+        EXPECT_NEAR(row_value(face, worst_a, worst_b, pair, 0.0), lower, 1e-12);
+      }
+      ++face;
+    }
+  }
+}
+
+// A head-on pair whose straight-line step ends safely on the far side: the end-of-step
+// disjunction alone is met by flying straight through each other. With midpoint checks the
+// chosen face must hold at t + tau/2 as well, and the planned means keep clear all step long.
+StepProblem TunnellingPair(bool midpoint_checks) {
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.midpoint_checks = midpoint_checks;
+  problem.uavs = {Uav({0, 0}, {20, 0}, 5.0), Uav({3.5, 0}, {-16.5, 0}, 5.0)};
+  problem.pairs = {Pair(problem, 0, 1, 3.0)};
+  return problem;
+}
+
+double PlannedClosestApproach(const StepProblem& problem, const std::vector<Vec2>& v) {
+  double closest = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 1000; ++i) {
+    const double t = problem.tau * i / 1000.0;
+    closest = std::min(closest, ((problem.uavs[0].position + v[0] * t) - (problem.uavs[1].position + v[1] * t)).norm());
+  }
+  return closest;
+}
+
+TEST(MiqpPlanner, MidpointRowsStopAHeadOnPairFromSwappingSidesInsideAStep) {
+  const PlannerSettings settings = MiqpSettings(SeparationForm::kPolygon);
+  const StepProblem end_only = TunnellingPair(false);
+  const StepSolution through = internal::MakeMiqpPlanner(settings)->Solve(end_only, GenerousBudget());
+  ASSERT_EQ(through.velocities.size(), 2u);
+  // Without the rows the optimum is the straight line: the relative mean passes through zero.
+  EXPECT_LT(PlannedClosestApproach(end_only, through.velocities), 0.1);
+
+  const StepProblem checked = TunnellingPair(true);
+  const StepSolution around = internal::MakeMiqpPlanner(settings)->Solve(checked, GenerousBudget());
+  ASSERT_EQ(around.status, SolveStatus::kOptimal) << AsString(around.status);
+  const Faces faces = PolygonFaces(checked.pairs[0], 8);
+  const Vec2 mid = checked.uavs[0].position - checked.uavs[1].position + (around.velocities[0] - around.velocities[1]) * 0.5;
+  const Vec2 end = Mu(checked, checked.pairs[0], around.velocities);
+  bool one_face_holds_at_both = false;
+  for (const Vec2& n : faces.normals)
+    one_face_holds_at_both = one_face_holds_at_both || (n.dot(mid) >= faces.rhs - kConstraintTolerance &&
+                                                        n.dot(end) >= faces.rhs - kConstraintTolerance);
+  EXPECT_TRUE(one_face_holds_at_both);
+  // Start, midpoint and end at >= required, chords of at most (5 + 5) / 2 m: the means stay at
+  // least sqrt(3^2 - 2.5^2) = 1.66 m apart, clear of D_th = 1 m.
+  EXPECT_GE(PlannedClosestApproach(checked, around.velocities), std::sqrt(9.0 - 6.25) - 1e-3);
+}
+
 }  // namespace
 }  // namespace ecaso

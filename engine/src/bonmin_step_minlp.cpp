@@ -39,6 +39,7 @@ constexpr double kProgressScaleFloor = 1e-3;  // m
 
 void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>& disjunctions) {
   tau_ = problem.tau;
+  midpoints_ = problem.midpoint_checks;
   uavs_.clear();
   pairs_.clear();
   faces_.clear();
@@ -58,7 +59,11 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
       // needs none.
       const double big_m = std::max(
           0.0, disjunction.rhs + kFaceBackoff - normal.dot(relative_position) + normal.norm() * closing_reach);
-      faces_.push_back({static_cast<int>(i), normal, disjunction.rhs, big_m});
+      const double big_m_midpoint =
+          midpoints_ ? std::max(0.0, disjunction.rhs + kFaceBackoff - normal.dot(relative_position) +
+                                         normal.norm() * closing_reach / 2.0)
+                     : 0.0;
+      faces_.push_back({static_cast<int>(i), normal, disjunction.rhs, big_m, big_m_midpoint});
     }
   }
 
@@ -89,6 +94,13 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
     // A face no velocities within the speed limits can reach is fixed off: fewer binaries to
     // branch on, same feasible set.
     if (lowest_reach < face.rhs + kFaceBackoff) variable_upper_[BinaryColumn(f)] = 0.0;
+    if (midpoints_) {
+      constraint_lower_[MidpointFaceRow(f)] =
+          face.rhs + kFaceBackoff - face.big_m_midpoint - face.normal.dot(relative_position);
+      const double lowest_reach_midpoint = face.normal.dot(relative_position) +
+                                           face.normal.norm() * (uavs_[pair.a].v_max + uavs_[pair.b].v_max) * tau_ / 2.0;
+      if (lowest_reach_midpoint < face.rhs + kFaceBackoff) variable_upper_[BinaryColumn(f)] = 0.0;
+    }
   }
   for (int p = 0; p < num_pairs(); ++p) {
     // Exactly one face is chosen; any feasible point can pick one of the faces it satisfies,
@@ -97,7 +109,7 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
     constraint_upper_[CoverRow(p)] = 1.0;
     const Pair& pair = pairs_[p];
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
-      if (faces_[f].big_m == 0.0) {
+      if (faces_[f].big_m == 0.0 && faces_[f].big_m_midpoint == 0.0) {
         // This face holds for every velocity: the pair is decided before branching.
         variable_lower_[BinaryColumn(f)] = 1.0;
         break;
@@ -116,14 +128,21 @@ void StepMiqcp::SetStart(const std::vector<Vec2>& velocities) {
       start_[2 * k + axis] = std::clamp(velocities[k][axis], variable_lower_[2 * k + axis], variable_upper_[2 * k + axis]);
   }
   for (const Pair& pair : pairs_) {
-    const Vec2 mu = (uavs_[pair.a].position - uavs_[pair.b].position) +
-                    (velocities[pair.a] - velocities[pair.b]) * tau_;
+    const Vec2 relative_position = uavs_[pair.a].position - uavs_[pair.b].position;
+    const Vec2 relative_step = (velocities[pair.a] - velocities[pair.b]) * tau_;
+    const Vec2 mu = relative_position + relative_step;
+    const Vec2 mu_midpoint = relative_position + 0.5 * relative_step;
+    // How well a face holds: at the end, and with midpoint rows at the midpoint too.
+    auto margin = [&](int f) {
+      const double end = faces_[f].normal.dot(mu);
+      return midpoints_ ? std::min(end, faces_[f].normal.dot(mu_midpoint)) : end;
+    };
     int best = -1;
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
       start_[BinaryColumn(f)] = variable_lower_[BinaryColumn(f)];
       if (variable_lower_[BinaryColumn(f)] == 1.0) best = -2;
       const bool allowed = variable_upper_[BinaryColumn(f)] == 1.0;
-      if (best != -2 && allowed && (best < 0 || faces_[f].normal.dot(mu) > faces_[best].normal.dot(mu))) best = f;
+      if (best != -2 && allowed && (best < 0 || margin(f) > margin(best))) best = f;
     }
     if (best >= 0) start_[BinaryColumn(best)] = 1.0;
   }
@@ -161,14 +180,17 @@ double StepMiqcp::Constraint(int row, const double* x) const {
     const int k = row - k_count;
     return x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
   }
-  if (row < 2 * k_count + num_faces()) {
-    const int f = row - 2 * k_count;
+  if (row < 2 * k_count + num_face_rows()) {
+    const bool midpoint = row >= 2 * k_count + num_faces();
+    const int f = row - 2 * k_count - (midpoint ? num_faces() : 0);
     const Face& face = faces_[f];
     const Pair& pair = pairs_[face.pair];
     const Vec2 relative_velocity(x[2 * pair.a] - x[2 * pair.b], x[2 * pair.a + 1] - x[2 * pair.b + 1]);
-    return tau_ * face.normal.dot(relative_velocity) - face.big_m * x[BinaryColumn(f)];
+    const double fraction = midpoint ? 0.5 : 1.0;
+    const double big_m = midpoint ? face.big_m_midpoint : face.big_m;
+    return fraction * tau_ * face.normal.dot(relative_velocity) - big_m * x[BinaryColumn(f)];
   }
-  const Pair& pair = pairs_[row - 2 * k_count - num_faces()];
+  const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
   double sum = 0.0;
   for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) sum += x[BinaryColumn(f)];
   return sum;
@@ -197,17 +219,19 @@ int StepMiqcp::RowGradient(int row, const double* x, int* columns, double* value
     const int k = row - k_count;
     put(2 * k, x != nullptr ? 2.0 * x[2 * k] : 0.0);
     put(2 * k + 1, x != nullptr ? 2.0 * x[2 * k + 1] : 0.0);
-  } else if (row < 2 * k_count + num_faces()) {
-    const int f = row - 2 * k_count;
+  } else if (row < 2 * k_count + num_face_rows()) {
+    const bool midpoint = row >= 2 * k_count + num_faces();
+    const int f = row - 2 * k_count - (midpoint ? num_faces() : 0);
     const Face& face = faces_[f];
     const Pair& pair = pairs_[face.pair];
-    put(2 * pair.a, tau_ * face.normal.x());
-    put(2 * pair.a + 1, tau_ * face.normal.y());
-    put(2 * pair.b, -tau_ * face.normal.x());
-    put(2 * pair.b + 1, -tau_ * face.normal.y());
-    put(BinaryColumn(f), -face.big_m);
+    const double step = (midpoint ? 0.5 : 1.0) * tau_;
+    put(2 * pair.a, step * face.normal.x());
+    put(2 * pair.a + 1, step * face.normal.y());
+    put(2 * pair.b, -step * face.normal.x());
+    put(2 * pair.b + 1, -step * face.normal.y());
+    put(BinaryColumn(f), midpoint ? -face.big_m_midpoint : -face.big_m);
   } else {
-    const Pair& pair = pairs_[row - 2 * k_count - num_faces()];
+    const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) put(BinaryColumn(f), 1.0);
   }
   return count;

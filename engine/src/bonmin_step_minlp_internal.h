@@ -12,7 +12,11 @@
 //   face j of pair (a, b):          n_j . (v_a - v_b) tau - M_j b_j >= rhs' - M_j - n_j . (p_a - p_b)
 //                                   i.e. n_j . mu >= rhs' - M_j (1 - b_j)          (m)
 //                                   with rhs' = rhs + 1e-6 m, a back-off from Ipopt's tolerance
+//   midpoint face j (with StepProblem::midpoint_checks):
+//                                   n_j . mu(1/2) >= rhs' - M'_j (1 - b_j), the same binary (m)
 //   cover, one per pair:            sum_j b_j = 1
+// The chosen face's half-plane then holds at t + tau/2 and t + tau, so by convexity over the
+// whole second half-step, and the pair cannot swap sides inside a step unseen (see StepProblem).
 // Faces that no velocity within the speed limits reaches are fixed to b = 0; a face that every
 // such velocity satisfies is fixed to b = 1.
 // Objective: sum_k |p_k + v_k tau - T_k|^2 (m^2).
@@ -39,14 +43,17 @@ class StepMiqcp {
   int num_pairs() const { return static_cast<int>(pairs_.size()); }
   int num_faces() const { return static_cast<int>(faces_.size()); }
   int num_variables() const { return 2 * num_uavs() + num_faces(); }
-  int num_constraints() const { return 2 * num_uavs() + num_faces() + num_pairs(); }
-  int num_jacobian_nonzeros() const { return 4 * num_uavs() + 6 * num_faces(); }
+  int num_face_rows() const { return midpoints_ ? 2 * num_faces() : num_faces(); }
+  int num_constraints() const { return 2 * num_uavs() + num_face_rows() + num_pairs(); }
+  int num_jacobian_nonzeros() const { return 4 * num_uavs() + 5 * num_face_rows() + num_faces(); }
   int num_hessian_nonzeros() const { return 2 * num_uavs(); }
 
   bool IsBinary(int variable) const { return variable >= 2 * num_uavs(); }
   bool IsLinearConstraint(int row) const { return row >= 2 * num_uavs(); }
   /// Big-M of a face, m: the least M that keeps the row valid for every |v| <= v_max when b = 0.
   double FaceBigM(int face) const { return faces_[face].big_m; }
+  /// The same for the face's row at t + tau/2 (0 without midpoint rows).
+  double FaceBigMMidpoint(int face) const { return faces_[face].big_m_midpoint; }
 
   const std::vector<double>& variable_lower() const { return variable_lower_; }
   const std::vector<double>& variable_upper() const { return variable_upper_; }
@@ -88,15 +95,18 @@ class StepMiqcp {
     Vec2 normal;
     double rhs = 0.0;
     double big_m = 0.0;
+    double big_m_midpoint = 0.0;  ///< the same least M for the row at t + tau/2
   };
 
   int ProgressRow(int uav) const { return uav; }
   int SpeedRow(int uav) const { return num_uavs() + uav; }
   int FaceRow(int face) const { return 2 * num_uavs() + face; }
-  int CoverRow(int pair) const { return 2 * num_uavs() + num_faces() + pair; }
+  int MidpointFaceRow(int face) const { return 2 * num_uavs() + num_faces() + face; }
+  int CoverRow(int pair) const { return 2 * num_uavs() + num_face_rows() + pair; }
   int BinaryColumn(int face) const { return 2 * num_uavs() + face; }
 
   double tau_ = 1.0;
+  bool midpoints_ = false;
   std::vector<Uav> uavs_;
   std::vector<Pair> pairs_;
   std::vector<Face> faces_;

@@ -22,7 +22,8 @@ bool AllFinite(const std::vector<Vec2>& velocities) {
   return std::all_of(velocities.begin(), velocities.end(), [](const Vec2& v) { return v.allFinite(); });
 }
 
-// Independent of the solver's own bookkeeping: (5), (7) and at least one face per pair.
+// Independent of the solver's own bookkeeping: (5), (7) and at least one face per pair, held at
+// the end of the step and, with midpoint checks, at its middle too.
 bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>& disjunctions,
                       const std::vector<Vec2>& velocities) {
   if (velocities.size() != problem.uavs.size() || !AllFinite(velocities)) return false;
@@ -36,10 +37,13 @@ bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>
   }
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
     const Vec2 mu = RelativeMean(problem, problem.pairs[i], velocities);
+    const Vec2 mu_midpoint = RelativeMeanAt(problem, problem.pairs[i], velocities, 0.5);
     const Disjunction& disjunction = disjunctions[i];
     const bool some_face_holds =
-        std::any_of(disjunction.normals.begin(), disjunction.normals.end(),
-                    [&](const Vec2& normal) { return normal.dot(mu) >= disjunction.rhs - kFeasibilityTolerance; });
+        std::any_of(disjunction.normals.begin(), disjunction.normals.end(), [&](const Vec2& normal) {
+          const double lowest = disjunction.rhs - kFeasibilityTolerance;
+          return normal.dot(mu) >= lowest && (!problem.midpoint_checks || normal.dot(mu_midpoint) >= lowest);
+        });
     if (!some_face_holds) return false;
   }
   return true;
