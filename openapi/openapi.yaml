@@ -658,7 +658,11 @@ components:
           default: 1.0
         step_time_limit:
           type: [number, 'null']
-          description: Wall-clock guard per step, s, > 0. Default (absent or null) tau / 2.
+          description: >-
+            Wall-clock guard per step, s, > 0. Default (absent or null) 10 tau, a safety net that the
+            deterministic budgets keep from firing. Set it (e.g. tau / 2) for real-time use: a step it
+            stops depends on the machine's speed, so results then stop being reproducible; each such
+            step is counted in metrics.solver.wall_clock_hits.
           exclusiveMinimum: 0
         max_iterations:
           type: integer
@@ -672,6 +676,12 @@ components:
           minimum: 1
           maximum: 10000000
           default: 50
+        tree_iteration_limit:
+          type: integer
+          description: miqp only, Ipopt iterations per step summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the step's work.
+          minimum: 1
+          maximum: 100000000
+          default: 150
         roundabout_deg:
           type: number
           description: Anticlockwise turn of the separation normal for closing pairs, degrees, in [0, 90); breaks symmetric head-on stalls. Default 20.
@@ -782,7 +792,7 @@ components:
       type: object
       description: The planner settings the mission used, defaults filled in.
       additionalProperties: false
-      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, roundabout_deg, direction_correction, paper_variants]
+      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, tree_iteration_limit, roundabout_deg, direction_correction, paper_variants]
       properties:
         method:
           type: string
@@ -805,6 +815,8 @@ components:
           type: number
           description: s
         max_iterations:
+          type: integer
+        tree_iteration_limit:
           type: integer
         node_limit:
           type: integer
@@ -1188,9 +1200,10 @@ components:
             "uncertainty": "gps",
             "chance_formula": "marcum-q1",
             "margin": 1.0,
-            "step_time_limit": 0.5,
+            "step_time_limit": 10.0,
             "max_iterations": 300,
             "node_limit": 50,
+            "tree_iteration_limit": 150,
             "roundabout_deg": 20.0,
             "direction_correction": "direction-free",
             "paper_variants": []

@@ -104,6 +104,7 @@ Document PlannerToJson(const Scenario& s) {
   out["step_time_limit"] = Number(s.StepTimeLimit());
   out["max_iterations"] = p.max_iterations;
   out["node_limit"] = p.node_limit;
+  out["tree_iteration_limit"] = p.tree_iteration_limit;
   out["roundabout_deg"] = Number(p.roundabout_deg);
   out["direction_correction"] = AsString(p.direction_correction);
   // The paper's printed forms are kept for reproduction only; say so wherever they are used.

@@ -135,7 +135,7 @@ class Reader {
 void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
                 {"method", "separation", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
-                 "max_iterations", "node_limit", "roundabout_deg", "direction_correction"}))
+                 "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction"}))
     return;
   r.Choice(value, "method", "planner", p.method,
            {{"miqp", PlannerMethod::kMiqp}, {"nlp", PlannerMethod::kNlp}, {"linearized", PlannerMethod::kLinearized},
@@ -151,6 +151,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.OptionalNumber(value, "step_time_limit", "planner", p.step_time_limit);
   r.Integer(value, "max_iterations", "planner", p.max_iterations, -1e9, 1e9);
   r.Integer(value, "node_limit", "planner", p.node_limit, -1e9, 1e9);
+  r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, -1e9, 1e9);
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
   r.Choice(value, "direction_correction", "planner", p.direction_correction,
            {{"lean", DirectionCorrection::kLean},

@@ -51,6 +51,7 @@ PlannerSettings MiqpSettings(SeparationForm form, int faces = 8) {
   settings.faces = faces;
   // These tests ask for the proven optimum, whatever the product's default step budget is.
   settings.node_limit = 100000;
+  settings.tree_iteration_limit = 100000000;
   return settings;
 }
 
@@ -415,6 +416,29 @@ TEST(MiqpPlanner, GapFromANodeLimitIsAValidCertificate) {
       internal::MakeMiqpPlanner(ample, BonminAlgorithm::kOuterApproximation)->Solve(problem, GenerousBudget());
   ASSERT_EQ(outer.status, SolveStatus::kOptimal);
   EXPECT_NEAR(outer.objective, optimum.objective, 1e-4);
+}
+
+TEST(MiqpPlanner, TreeIterationLimitStopsTheSearchReproduciblyWithAConsistentGap) {
+  const StepProblem problem = Circle(5, 6.0, 3.7);
+  PlannerSettings limited = MiqpSettings(SeparationForm::kPolygon);
+  limited.tree_iteration_limit = 40;
+  const StepSolution first = internal::MakeMiqpPlanner(limited)->Solve(problem, GenerousBudget());
+  const StepSolution second = internal::MakeMiqpPlanner(limited)->Solve(problem, GenerousBudget());
+  ExpectFeasibleWithConsistentGap(problem, first);
+  EXPECT_EQ(first.status, SolveStatus::kBudgetReached);
+  EXPECT_TRUE(first.budget_hit);
+  EXPECT_FALSE(first.wall_clock_hit) << "an iteration budget is not the clock";
+  // The budget counts work, not time, so the same problem gives the same answer.
+  EXPECT_EQ(first.nodes, second.nodes);
+  ASSERT_EQ(first.velocities.size(), second.velocities.size());
+  for (std::size_t k = 0; k < first.velocities.size(); ++k) EXPECT_EQ(first.velocities[k], second.velocities[k]);
+  // The same search given more iterations explores a superset of the tree: never worse.
+  PlannerSettings more = limited;
+  more.tree_iteration_limit = 400;
+  const StepSolution longer = internal::MakeMiqpPlanner(more)->Solve(problem, GenerousBudget());
+  ExpectFeasibleWithConsistentGap(problem, longer);
+  EXPECT_GT(longer.nodes, first.nodes);
+  EXPECT_LE(longer.objective, first.objective + 1e-9);
 }
 
 TEST(MiqpPlanner, WallClockGuardStopsTheSearchWithAFeasibleIncumbent) {

@@ -94,7 +94,8 @@ TEST(ScenarioParse, DefaultsFillEveryKeyButUavs) {
   EXPECT_EQ(parse.scenario->epsilon, 0.01);
   EXPECT_EQ(parse.scenario->planner.method, ecaso::PlannerMethod::kMiqp);
   EXPECT_EQ(parse.scenario->planner.faces, 8);
-  EXPECT_EQ(parse.scenario->StepTimeLimit(), 0.5);
+  EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0);  // 10 tau, tau = 1 s
+  EXPECT_EQ(parse.scenario->planner.tree_iteration_limit, 150);
   EXPECT_EQ(parse.scenario->uavs[0].sigma, 1.0);
 }
 

@@ -416,6 +416,9 @@ void SetOptions(Bonmin::BonminSetup& setup, const BonminRunSettings& settings) {
   options->SetStringValue("bonmin.algorithm",
                           settings.algorithm == BonminAlgorithm::kOuterApproximation ? "B-OA" : "B-BB");
   options->SetIntegerValue("bonmin.node_limit", std::max(1, settings.node_limit));
+  // Cumulative over the tree, so it tracks the work a step does (an iteration's cost grows with
+  // the step's size, a node's count alone does not) and, unlike the clock, is reproducible.
+  if (settings.iteration_limit > 0) options->SetIntegerValue("bonmin.iteration_limit", settings.iteration_limit);
   options->SetNumericValue("bonmin.time_limit", std::max(1e-3, settings.time_limit_seconds));
   if (settings.cutoff) options->SetNumericValue("bonmin.cutoff", *settings.cutoff);
   // The planner hands in a feasible incumbent as the cutoff, so primal heuristics only cost
@@ -501,7 +504,8 @@ BonminResult RunLocked(const StepMiqcp& miqcp, const BonminRunSettings& settings
   }
   const bool stopped_by_limit =
       result.outcome == BonminOutcome::kLimitWithSolution || result.outcome == BonminOutcome::kLimitWithoutSolution;
-  result.time_limit_hit = stopped_by_limit && result.nodes < settings.node_limit;
+  const bool iterations_spent = settings.iteration_limit > 0 && result.iterations >= settings.iteration_limit;
+  result.time_limit_hit = stopped_by_limit && result.nodes < settings.node_limit && !iterations_spent;
   return result;
 }
 

@@ -125,6 +125,7 @@ enum class BonminAlgorithm { kBranchAndBound, kOuterApproximation };
 struct BonminRunSettings {
   BonminAlgorithm algorithm = BonminAlgorithm::kBranchAndBound;
   int node_limit = 2000;             ///< deterministic primary budget
+  int iteration_limit = 0;           ///< deterministic: Ipopt iterations over the tree; 0 = none
   double time_limit_seconds = 0.5;   ///< guard; Bonmin measures it as process CPU time
   int max_iterations = 300;          ///< Ipopt iterations per node
   /// Objective of a known feasible point: nodes that cannot beat it are pruned.

@@ -123,6 +123,7 @@ class MiqpPlanner final : public StepPlanner {
     BonminRunSettings run;
     run.algorithm = algorithm_;
     run.node_limit = settings_.node_limit;
+    run.iteration_limit = settings_.tree_iteration_limit;
     run.max_iterations = settings_.max_iterations;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     run.time_limit_seconds = budget.wall_clock_seconds - elapsed;

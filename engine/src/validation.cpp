@@ -76,6 +76,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   if (p.step_time_limit) check.Positive("planner.step_time_limit", *p.step_time_limit);
   check.IntRange("planner.max_iterations", p.max_iterations, 1, 100000);
   check.IntRange("planner.node_limit", p.node_limit, 1, 10000000);
+  check.IntRange("planner.tree_iteration_limit", p.tree_iteration_limit, 1, 100000000);
   if (check.Finite("planner.roundabout_deg", p.roundabout_deg) && (p.roundabout_deg < 0.0 || p.roundabout_deg >= 90.0))
     check.Fail("planner.roundabout_deg", "must be in [0, 90) (got " + Format(p.roundabout_deg) + ")");
   check.NonNegative("filter.process_noise", s.filter.process_noise);

@@ -56,12 +56,15 @@ struct PlannerSettings {
   UncertaintySource uncertainty = UncertaintySource::kGps;
   ChanceFormula chance_formula = ChanceFormula::kCorrectQ1;
   double margin = 1.0;  ///< fixed-margin baseline: required |mu| = D_th + margin, m (>= 0)
-  /// Wall-clock guard per step, s. Absent means tau / 2.
+  /// Wall-clock guard per step, s: a safety net, absent means 10 tau. Set it (e.g. tau / 2) for
+  /// real-time use; a step it stops depends on the machine's speed, so results then stop being
+  /// reproducible, and each such step is counted in metrics.solver.wall_clock_hits.
   std::optional<double> step_time_limit;
   /// Deterministic primary budgets: results depend on these, never on the clock
   /// unless the wall-clock guard fires (then it is reported).
-  int max_iterations = 300;  ///< Ipopt iterations per solve
-  int node_limit = 50;       ///< Bonmin branch-and-bound nodes per step
+  int max_iterations = 300;        ///< Ipopt iterations per solve
+  int node_limit = 50;             ///< Bonmin branch-and-bound nodes per step
+  int tree_iteration_limit = 150;  ///< Ipopt iterations per step, summed over Bonmin's tree
   /// Anticlockwise "roundabout" rotation of the separation normal for closing pairs, degrees.
   /// Breaks symmetric head-on stalls; 0 disables it.
   double roundabout_deg = 20.0;
@@ -95,7 +98,7 @@ struct Scenario {
   OutputSettings output;
   std::vector<UavSpec> uavs;
 
-  double StepTimeLimit() const { return planner.step_time_limit.value_or(tau / 2.0); }
+  double StepTimeLimit() const { return planner.step_time_limit.value_or(10.0 * tau); }
 };
 
 }  // namespace ecaso
