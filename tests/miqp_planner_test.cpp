@@ -669,59 +669,17 @@ TEST_F(StepMiqcpDerivatives, RowGradientsMatchTheJacobian) {
 
 // With b_j = 0 a face row must hold for every velocity within the speed limits (validity), and
 // hold with equality for the worst closing velocities (tightness). With b_j = 1 it must ask for
-// the pair's required distance, plus at most a micrometre of back-off.
-TEST_F(StepMiqcpDerivatives, BigMIsValidAndTight) {
-  std::mt19937 rng(3);
+// the pair's required distance, plus at most a micrometre of back-off. The end-of-step rows come
+// first, one per face; the midpoint rows follow with the same binaries and half the step.
+void ExpectFaceRowsValidAndTight(const StepProblem& problem, const std::vector<internal::Disjunction>& disjunctions,
+                                 const internal::StepMiqcp& miqcp, bool midpoint, unsigned seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
   std::uniform_real_distribution<double> fraction(0.0, 1.0);
-  const int velocity_count = 2 * miqcp_.num_uavs();
-  std::vector<double> x(miqcp_.num_variables(), 0.0);
-  auto face_row_value = [&](int face, const Vec2& v_a, const Vec2& v_b, const PairConstraint& pair, double b) {
-    std::fill(x.begin(), x.end(), 0.0);
-    x[2 * pair.a] = v_a.x();
-    x[2 * pair.a + 1] = v_a.y();
-    x[2 * pair.b] = v_b.x();
-    x[2 * pair.b + 1] = v_b.y();
-    x[velocity_count + face] = b;
-    return miqcp_.Constraint(velocity_count + face, x.data());
-  };
-  int face = 0;
-  for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
-    const PairConstraint& pair = problem_.pairs[p];
-    const double va = problem_.uavs[pair.a].v_max, vb = problem_.uavs[pair.b].v_max;
-    const Vec2 relative = problem_.uavs[pair.a].position - problem_.uavs[pair.b].position;
-    for (const Vec2& normal : disjunctions_[p].normals) {
-      const double lower = miqcp_.constraint_lower()[velocity_count + face];
-      for (int trial = 0; trial < 200; ++trial) {
-        const double ta = angle(rng), tb = angle(rng);
-        const Vec2 v_a = va * std::sqrt(fraction(rng)) * Vec2(std::cos(ta), std::sin(ta));
-        const Vec2 v_b = vb * std::sqrt(fraction(rng)) * Vec2(std::cos(tb), std::sin(tb));
-        EXPECT_GE(face_row_value(face, v_a, v_b, pair, 0.0), lower - 1e-12);
-        // With the face chosen, the row is n . mu >= required + 1e-6 in disguise: its slack is
-        // the true slack less the back-off.
-        const double row_slack = face_row_value(face, v_a, v_b, pair, 1.0) - lower;
-        const double true_slack = normal.dot(relative + (v_a - v_b) * problem_.tau) - pair.required;
-        EXPECT_NEAR(row_slack, true_slack - 1e-6, 1e-9);
-      }
-      if (miqcp_.FaceBigM(face) > 0.0) {
-        const Vec2 worst_a = -va * normal.normalized(), worst_b = vb * normal.normalized();
-        EXPECT_NEAR(face_row_value(face, worst_a, worst_b, pair, 0.0), lower, 1e-12);
-      }
-      ++face;
-    }
-  }
-}
-
-// The midpoint rows follow the end rows, one per face, with the same binary: the same checks at
-// t + tau/2, where the relative mean is (p_a - p_b) + (v_a - v_b) tau / 2.
-TEST_F(StepMiqcpDerivatives, MidpointBigMIsValidAndTight) {
-  ASSERT_TRUE(problem_.midpoint_checks);
-  ASSERT_EQ(miqcp_.num_constraints(), 2 * miqcp_.num_uavs() + 2 * miqcp_.num_faces() + miqcp_.num_pairs());
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
-  std::uniform_real_distribution<double> fraction(0.0, 1.0);
-  const int velocity_count = 2 * miqcp_.num_uavs();
-  std::vector<double> x(miqcp_.num_variables(), 0.0);
+  const int velocity_count = 2 * miqcp.num_uavs();
+  const int first_row = velocity_count + (midpoint ? miqcp.num_faces() : 0);
+  const double step = (midpoint ? 0.5 : 1.0) * problem.tau;
+  std::vector<double> x(miqcp.num_variables(), 0.0);
   auto row_value = [&](int face, const Vec2& v_a, const Vec2& v_b, const PairConstraint& pair, double b) {
     std::fill(x.begin(), x.end(), 0.0);
     x[2 * pair.a] = v_a.x();
@@ -729,31 +687,44 @@ TEST_F(StepMiqcpDerivatives, MidpointBigMIsValidAndTight) {
     x[2 * pair.b] = v_b.x();
     x[2 * pair.b + 1] = v_b.y();
     x[velocity_count + face] = b;
-    return miqcp_.Constraint(velocity_count + miqcp_.num_faces() + face, x.data());
+    return miqcp.Constraint(first_row + face, x.data());
   };
   int face = 0;
-  for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
-    const PairConstraint& pair = problem_.pairs[p];
-    const double va = problem_.uavs[pair.a].v_max, vb = problem_.uavs[pair.b].v_max;
-    const Vec2 relative = problem_.uavs[pair.a].position - problem_.uavs[pair.b].position;
-    for (const Vec2& normal : disjunctions_[p].normals) {
-      const double lower = miqcp_.constraint_lower()[velocity_count + miqcp_.num_faces() + face];
+  for (std::size_t p = 0; p < problem.pairs.size(); ++p) {
+    const PairConstraint& pair = problem.pairs[p];
+    const double va = problem.uavs[pair.a].v_max, vb = problem.uavs[pair.b].v_max;
+    const Vec2 relative = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    for (const Vec2& normal : disjunctions[p].normals) {
+      const double lower = miqcp.constraint_lower()[first_row + face];
       for (int trial = 0; trial < 200; ++trial) {
         const double ta = angle(rng), tb = angle(rng);
         const Vec2 v_a = va * std::sqrt(fraction(rng)) * Vec2(std::cos(ta), std::sin(ta));
         const Vec2 v_b = vb * std::sqrt(fraction(rng)) * Vec2(std::cos(tb), std::sin(tb));
         EXPECT_GE(row_value(face, v_a, v_b, pair, 0.0), lower - 1e-12);
+        // With the face chosen, the row is n . mu >= required + 1e-6 in disguise: its slack is
+        // the true slack less the back-off.
         const double row_slack = row_value(face, v_a, v_b, pair, 1.0) - lower;
-        const double true_slack = normal.dot(relative + (v_a - v_b) * problem_.tau / 2.0) - pair.required;
+        const double true_slack = normal.dot(relative + (v_a - v_b) * step) - pair.required;
         EXPECT_NEAR(row_slack, true_slack - 1e-6, 1e-9);
       }
-      if (miqcp_.FaceBigMMidpoint(face) > 0.0) {
+      const double big_m = midpoint ? miqcp.FaceBigMMidpoint(face) : miqcp.FaceBigM(face);
+      if (big_m > 0.0) {
         const Vec2 worst_a = -va * normal.normalized(), worst_b = vb * normal.normalized();
         EXPECT_NEAR(row_value(face, worst_a, worst_b, pair, 0.0), lower, 1e-12);
       }
       ++face;
     }
   }
+}
+
+TEST_F(StepMiqcpDerivatives, BigMIsValidAndTight) {
+  ExpectFaceRowsValidAndTight(problem_, disjunctions_, miqcp_, false, 3);
+}
+
+TEST_F(StepMiqcpDerivatives, MidpointBigMIsValidAndTight) {
+  ASSERT_TRUE(problem_.midpoint_checks);
+  ASSERT_EQ(miqcp_.num_constraints(), 2 * miqcp_.num_uavs() + 2 * miqcp_.num_faces() + miqcp_.num_pairs());
+  ExpectFaceRowsValidAndTight(problem_, disjunctions_, miqcp_, true, 4);
 }
 
 // A head-on pair whose straight-line step ends safely on the far side: the end-of-step
