@@ -192,7 +192,6 @@ void DrawScatter(const SweepPlan& plan, const PlotSpec& plot, const std::vector<
     panel.y_label = plot.y_label.empty() ? plot.y : plot.y_label;
     panel.x_log = plot.x_log;
     panel.y_log = plot.y_log;
-    panel.legend = render::LegendPlacement::kTopRight;
     table += "**" + panel.title + "**: mean [95% CI]\n\n| " + (plot.series.empty() ? "" : plot.series) + " | n | " +
              panel.x_label + " | " + panel.y_label + " |\n|---|---|---|---|\n";
     for (std::size_t i = 0; i < series_values.size(); ++i) {

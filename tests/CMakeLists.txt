@@ -4,7 +4,7 @@ file(GLOB ECASO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_tes
 foreach(source ${ECASO_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/render/src)
   target_link_libraries(${name} PRIVATE ecaso_edge GTest::gtest_main PkgConfig::LIBPNG)
   target_compile_definitions(${name} PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              ECASO_BINARY="$<TARGET_FILE:ecaso>")

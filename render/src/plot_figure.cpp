@@ -1,6 +1,7 @@
 // PLplot drawing of render/plot.h figures. PLplot keeps global state per stream, so each figure
 // gets its own stream object and is finished before the next one starts.
 #include "ecaso/render/plot.h"
+#include "legend_placement.h"
 
 #include <plplot/plstream.h>
 
@@ -157,7 +158,7 @@ void DrawSeries(plstream& pls, const PlotPanel& panel, const PlotSeries& series,
   }
 }
 
-void DrawLegend(plstream& pls, const PlotPanel& panel) {
+void DrawLegend(plstream& pls, const PlotPanel& panel, LegendPlacement placement) {
   std::vector<PLINT> options, text_colors, line_colors, line_styles, symbol_colors, symbol_numbers, box_colors,
       box_patterns;
   std::vector<PLFLT> line_widths, symbol_scales, box_scales, box_line_widths;
@@ -202,7 +203,8 @@ void DrawLegend(plstream& pls, const PlotPanel& panel) {
   }
   if (texts.empty()) return;
   PLINT position = PL_POSITION_INSIDE | PL_POSITION_VIEWPORT;
-  switch (panel.legend) {
+  switch (placement) {
+    case LegendPlacement::kAuto:
     case LegendPlacement::kTopLeft: position |= PL_POSITION_TOP | PL_POSITION_LEFT; break;
     case LegendPlacement::kTopRight: position |= PL_POSITION_TOP | PL_POSITION_RIGHT; break;
     case LegendPlacement::kBottomLeft: position |= PL_POSITION_BOTTOM | PL_POSITION_LEFT; break;
@@ -217,6 +219,60 @@ void DrawLegend(plstream& pls, const PlotPanel& panel) {
              symbol_numbers.data(), symbols.data());
 }
 
+// Everything a legend could hide, in axis coordinates: markers, error-bar ends, and points along
+// each line and reference line.
+std::vector<std::pair<double, double>> DrawnPoints(const PlotPanel& panel) {
+  std::vector<std::pair<double, double>> points;
+  constexpr int kSamplesPerSegment = 12;
+  auto add_segment = [&](double x0, double y0, double x1, double y1) {
+    for (int i = 0; i <= kSamplesPerSegment; ++i) {
+      const double f = static_cast<double>(i) / kSamplesPerSegment;
+      points.emplace_back(x0 + f * (x1 - x0), y0 + f * (y1 - y0));
+    }
+  };
+  for (const auto& series : panel.series) {
+    std::optional<std::pair<double, double>> previous;
+    for (std::size_t i = 0; i < series.x.size() && i < series.y.size(); ++i) {
+      const auto x = ToAxis(series.x[i], panel.x_log);
+      const auto y = ToAxis(series.y[i], panel.y_log);
+      if (!x || !y) continue;
+      points.emplace_back(*x, *y);
+      for (const auto* bound : {&series.y_low, &series.y_high})
+        if (bound->size() == series.y.size())
+          if (auto end = ToAxis((*bound)[i], panel.y_log)) add_segment(*x, *y, *x, *end);
+      if (series.draw_line && previous) add_segment(previous->first, previous->second, *x, *y);
+      previous = std::make_pair(*x, *y);
+    }
+  }
+  for (const auto& reference : panel.references) {
+    const auto x0 = ToAxis(reference.x0, panel.x_log), y0 = ToAxis(reference.y0, panel.y_log);
+    const auto x1 = ToAxis(reference.x1, panel.x_log), y1 = ToAxis(reference.y1, panel.y_log);
+    if (x0 && y0 && x1 && y1) add_segment(*x0, *y0, *x1, *y1);
+  }
+  return points;
+}
+
+int LegendEntries(const PlotPanel& panel) {
+  int entries = 0;
+  for (const auto& series : panel.series) entries += series.label.empty() ? 0 : 1;
+  for (const auto& reference : panel.references) entries += reference.label.empty() ? 0 : 1;
+  return entries;
+}
+
+// In characters, not bytes: labels carry UTF-8 (sigma, subscripts).
+std::size_t LongestLegendLabel(const PlotPanel& panel) {
+  auto characters = [](const std::string& text) {
+    return static_cast<std::size_t>(
+        std::count_if(text.begin(), text.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  };
+  std::size_t longest = 0;
+  for (const auto& series : panel.series) longest = std::max(longest, characters(series.label));
+  for (const auto& reference : panel.references) longest = std::max(longest, characters(reference.label));
+  return longest;
+}
+
+constexpr double kViewportLeft = 0.15, kViewportRight = 0.96, kViewportBottom = 0.15, kViewportTop = 0.91;
+
 void DrawPanel(plstream& pls, const PlotPanel& panel) {
   Range x_data, y_data;
   AddSeriesToRanges(panel, x_data, y_data);
@@ -225,10 +281,48 @@ void DrawPanel(plstream& pls, const PlotPanel& panel) {
     if (auto x = ToAxis(reference.x1, panel.x_log)) x_data.Add(*x);
   }
   const auto [x_min, x_max] = AxisLimits(panel.x_range, x_data, panel.x_log);
-  const auto [y_min, y_max] = AxisLimits(panel.y_range, y_data, panel.y_log);
+  auto [y_min, y_max] = AxisLimits(panel.y_range, y_data, panel.y_log);
 
   pls.adv(0);
-  pls.vpor(0.15, 0.96, 0.15, 0.91);
+  pls.vpor(kViewportLeft, kViewportRight, kViewportBottom, kViewportTop);
+
+  LegendPlacement placement = panel.legend;
+  if (placement == LegendPlacement::kAuto && LegendEntries(panel) > 0) {
+    // The legend's size in fractions of the axes, from the character height PLplot will use:
+    // legend() is called with text scale 0.75 and 1.9 character heights per entry.
+    PLFLT default_mm = 0.0, character_mm = 0.0;
+    pls.gchr(default_mm, character_mm);
+    PLFLT page_left = 0.0, page_right = 0.0, page_bottom = 0.0, page_top = 0.0;
+    pls.gspa(page_left, page_right, page_bottom, page_top);
+    const double axes_height_mm = (kViewportTop - kViewportBottom) * (page_top - page_bottom);
+    const double axes_width_mm = (kViewportRight - kViewportLeft) * (page_right - page_left);
+    const double entry_mm = 1.9 * 0.75 * character_mm;
+    const double box_height = std::min(0.95, (LegendEntries(panel) * entry_mm + 2.0 * character_mm) / axes_height_mm);
+    const double box_width = std::min(
+        0.95, (4.0 * character_mm + 0.75 * 0.6 * character_mm * LongestLegendLabel(panel)) / axes_width_mm);
+    std::vector<std::pair<double, double>> points = DrawnPoints(panel);
+    for (auto& [x, y] : points) {
+      x = (x - x_min) / (x_max - x_min);
+      y = (y - y_min) / (y_max - y_min);
+    }
+    const internal::LegendChoice choice = internal::LeastCrowdedCorner(points, box_width, box_height);
+    placement = choice.corner;
+    const double room = 1.0 - box_height - 0.03;
+    if (choice.covered > 0 && !panel.y_range && y_max > y_min && room > 0.2) {
+      // Every corner hides data: raise the top so that the data end below a top-corner legend,
+      // on the side where the legend hid less.
+      double data_top = 0.0;
+      for (const auto& point : points) data_top = std::max(data_top, point.second);
+      y_max = y_min + (y_max - y_min) * data_top / room;
+      int covered_left = 0, covered_right = 0;
+      for (const auto& [x, y] : points) {
+        if (y < 1.0 - box_height) continue;
+        covered_left += x <= box_width ? 1 : 0;
+        covered_right += x >= 1.0 - box_width ? 1 : 0;
+      }
+      placement = covered_right < covered_left ? LegendPlacement::kTopRight : LegendPlacement::kTopLeft;
+    }
+  }
   pls.wind(x_min, x_max, y_min, y_max);
   const std::string x_options = panel.x_log ? "bcnstl" : "bcnst";
   const std::string y_options = panel.y_log ? "bcnstvl" : "bcnstv";
@@ -256,7 +350,7 @@ void DrawPanel(plstream& pls, const PlotPanel& panel) {
   pls.width(1.0);
   pls.box(x_options.c_str(), 0.0, 0, y_options.c_str(), 0.0, 0);
   pls.lab(panel.x_label.c_str(), panel.y_label.c_str(), panel.title.c_str());
-  DrawLegend(pls, panel);
+  DrawLegend(pls, panel, placement);
 }
 
 }  // namespace

@@ -31,7 +31,9 @@ struct ReferenceLine {
   int line_style = 2;
 };
 
-enum class LegendPlacement { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
+/// kAuto puts the legend in the corner where it hides the least data, and raises an auto-fitted
+/// y axis to make room above the data when every corner would hide some.
+enum class LegendPlacement { kAuto, kTopLeft, kTopRight, kBottomLeft, kBottomRight };
 
 struct PlotPanel {
   std::string title;
@@ -45,7 +47,7 @@ struct PlotPanel {
   std::optional<std::pair<double, double>> y_range;
   std::vector<PlotSeries> series;
   std::vector<ReferenceLine> references;
-  LegendPlacement legend = LegendPlacement::kTopLeft;
+  LegendPlacement legend = LegendPlacement::kAuto;
 };
 
 struct Figure {
