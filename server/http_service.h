@@ -34,9 +34,9 @@ struct ServeConfig {
   std::string host = "127.0.0.1";
   int port = 8080;                          ///< 0 binds any free port
   int threads = 16;                         ///< HTTP connection threads
-  /// Missions flown at once. 1 by default: every solve takes the engine's process-wide lock, and
-  /// time spent waiting for it counts against a step's wall-clock guard, so two missions in one
-  /// process would hit the guard more often than `ecaso run` does and stop being reproducible.
+  /// Missions flown at once. 1 by default: every solve takes the engine's process-wide lock, so a
+  /// second worker in the same process adds no throughput, and the time it waits for the lock
+  /// counts against its steps' wall-clock guard.
   int mission_workers = 1;
   int queue_capacity = 8;                   ///< missions admitted at once (flying or waiting); more get 503
   int max_uavs = 256;                       ///< per scenario
