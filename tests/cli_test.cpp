@@ -72,6 +72,23 @@ TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
   EXPECT_NE(first, WithoutTimings(ReadFile(dir + "/seed8.json")));
 }
 
+// The demo as shipped: the paper scenario with every default, miqp included, flown twice at the
+// same time so each run competes for the CPU. Its budgets count work, not time, so load must
+// not change a byte of the result (the wall-clock guard that once made this fail is a safety net).
+TEST(Cli, ThePaperScenarioWithItsDefaultsIsReproducibleUnderLoad) {
+  const std::string dir = testing::TempDir();
+  const std::string run = Binary() + " run " + Example("paper-8uav.json") + " -o ";
+  const Outcome both = Shell("( " + run + dir + "/paper_a.json >/dev/null & " + run + dir +
+                             "/paper_b.json >/dev/null; wait )");
+  ASSERT_EQ(both.exit_code, 0) << both.output;
+  const std::string first = WithoutTimings(ReadFile(dir + "/paper_a.json"));
+  EXPECT_EQ(first, WithoutTimings(ReadFile(dir + "/paper_b.json")));
+  const auto result = nlohmann::json::parse(first);
+  EXPECT_EQ(result["planner"]["method"], "miqp");
+  EXPECT_EQ(result["metrics"]["solver"]["wall_clock_hits"], 0);
+  EXPECT_GT(result["metrics"]["solver"]["budget_hits"], 0) << "the scenario must exercise the budget";
+}
+
 TEST(Cli, DashWritesTheJsonToStdoutAndTheSummaryToStderr) {
   const Outcome run = Shell(Binary() + " run " + Example("two-uav-head-on.json") + " --method linearized -o - 2>/dev/null");
   ASSERT_EQ(run.exit_code, 0);
