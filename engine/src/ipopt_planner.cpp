@@ -93,7 +93,8 @@ class IpoptPlanner final : public StepPlanner {
 
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     StepSolution solution;
-    const std::vector<Vec2> greedy = GreedyVelocities(problem);
+    GreedyVelocities(problem, greedy_);
+    const std::vector<Vec2>& greedy = greedy_;
     if (problem.pairs.empty()) {
       solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
@@ -140,6 +141,7 @@ class IpoptPlanner final : public StepPlanner {
   PlannerSettings settings_;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
   Ipopt::SmartPtr<StepNlp> nlp_;
+  std::vector<Vec2> greedy_;  // workspace, kept between steps
 };
 
 }  // namespace

@@ -84,8 +84,7 @@ class MiqpPlanner final : public StepPlanner {
 
   StepSolution SolveOrThrow(const StepProblem& problem, const SolveBudget& budget) {
     const auto started = std::chrono::steady_clock::now();
-    greedy_.resize(problem.uavs.size());
-    for (std::size_t k = 0; k < problem.uavs.size(); ++k) greedy_[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+    GreedyVelocities(problem, greedy_);
     if (problem.pairs.empty()) {
       // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
       StepSolution solution;

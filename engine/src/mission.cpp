@@ -149,8 +149,7 @@ class MissionRun {
     }
     const double roundabout = s_.planner.roundabout_deg * M_PI / 180.0;
     // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them.
-    greedy_.resize(problem_.uavs.size());
-    for (std::size_t i = 0; i < problem_.uavs.size(); ++i) greedy_[i] = internal::GreedyVelocity(problem_.uavs[i], s_.tau);
+    internal::GreedyVelocities(problem_, greedy_);
     // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the
     // calibration sweep measures that margin), so the paper's requirement is kept as it is.
     const DirectionCorrection correction = s_.planner.uncertainty == UncertaintySource::kFilter

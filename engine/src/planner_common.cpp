@@ -54,9 +54,14 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
   return to_target * (speed / distance);
 }
 
-std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
-  std::vector<Vec2> velocities(problem.uavs.size());
+void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities) {
+  velocities.resize(problem.uavs.size());
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+}
+
+std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
+  std::vector<Vec2> velocities;
+  GreedyVelocities(problem, velocities);
   return velocities;
 }
 

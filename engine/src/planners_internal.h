@@ -27,6 +27,8 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSet
 Vec2 GreedyVelocity(const PlanningUav& uav, double tau);
 /// GreedyVelocity of every UAV of the problem, in order.
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem);
+/// The same into a caller's workspace, which keeps its capacity from step to step.
+void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
