@@ -54,16 +54,15 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
     const Vec2 relative_position = uavs_[pair.a].position - uavs_[pair.b].position;
     const double closing_reach = (uavs_[pair.a].v_max + uavs_[pair.b].v_max) * tau_;
     for (const Vec2& normal : disjunction.normals) {
-      // With |v| <= v_max, n . mu >= n . (p_a - p_b) - |n| (v_max,a + v_max,b) tau, so this M
-      // makes the row vacuous at b = 0 and is the tightest such M; a face that always holds
-      // needs none.
-      const double big_m = std::max(
-          0.0, disjunction.rhs + kFaceBackoff - normal.dot(relative_position) + normal.norm() * closing_reach);
-      const double big_m_midpoint =
-          midpoints_ ? std::max(0.0, disjunction.rhs + kFaceBackoff - normal.dot(relative_position) +
-                                         normal.norm() * closing_reach / 2.0)
-                     : 0.0;
-      faces_.push_back({static_cast<int>(i), normal, disjunction.rhs, big_m, big_m_midpoint});
+      // With |v| <= v_max, n . mu(f) >= n . (p_a - p_b) - |n| (v_max,a + v_max,b) f tau, so this M
+      // makes the row at step fraction f vacuous at b = 0 and is the tightest such M; a face that
+      // always holds needs none.
+      auto least_big_m = [&](double fraction) {
+        return std::max(0.0, disjunction.rhs + kFaceBackoff - normal.dot(relative_position) +
+                                 normal.norm() * closing_reach * fraction);
+      };
+      faces_.push_back({static_cast<int>(i), normal, disjunction.rhs, least_big_m(1.0),
+                        midpoints_ ? least_big_m(0.5) : 0.0});
     }
   }
 
@@ -167,6 +166,12 @@ void StepMiqcp::ObjectiveGradient(const double* x, double* gradient) const {
   std::fill(gradient + 2 * num_uavs(), gradient + num_variables(), 0.0);
 }
 
+StepMiqcp::FaceRowTerms StepMiqcp::DecodeFaceRow(int row) const {
+  const bool midpoint = row >= MidpointFaceRow(0);
+  const int face = row - (midpoint ? MidpointFaceRow(0) : FaceRow(0));
+  return {face, (midpoint ? 0.5 : 1.0) * tau_, midpoint ? faces_[face].big_m_midpoint : faces_[face].big_m};
+}
+
 double StepMiqcp::Constraint(int row, const double* x) const {
   const int k_count = num_uavs();
   if (row < k_count) {
@@ -181,14 +186,11 @@ double StepMiqcp::Constraint(int row, const double* x) const {
     return x[2 * k] * x[2 * k] + x[2 * k + 1] * x[2 * k + 1];
   }
   if (row < 2 * k_count + num_face_rows()) {
-    const bool midpoint = row >= 2 * k_count + num_faces();
-    const int f = row - 2 * k_count - (midpoint ? num_faces() : 0);
-    const Face& face = faces_[f];
+    const FaceRowTerms face_row = DecodeFaceRow(row);
+    const Face& face = faces_[face_row.face];
     const Pair& pair = pairs_[face.pair];
     const Vec2 relative_velocity(x[2 * pair.a] - x[2 * pair.b], x[2 * pair.a + 1] - x[2 * pair.b + 1]);
-    const double fraction = midpoint ? 0.5 : 1.0;
-    const double big_m = midpoint ? face.big_m_midpoint : face.big_m;
-    return fraction * tau_ * face.normal.dot(relative_velocity) - big_m * x[BinaryColumn(f)];
+    return face_row.step * face.normal.dot(relative_velocity) - face_row.big_m * x[BinaryColumn(face_row.face)];
   }
   const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
   double sum = 0.0;
@@ -220,16 +222,14 @@ int StepMiqcp::RowGradient(int row, const double* x, int* columns, double* value
     put(2 * k, x != nullptr ? 2.0 * x[2 * k] : 0.0);
     put(2 * k + 1, x != nullptr ? 2.0 * x[2 * k + 1] : 0.0);
   } else if (row < 2 * k_count + num_face_rows()) {
-    const bool midpoint = row >= 2 * k_count + num_faces();
-    const int f = row - 2 * k_count - (midpoint ? num_faces() : 0);
-    const Face& face = faces_[f];
+    const FaceRowTerms face_row = DecodeFaceRow(row);
+    const Face& face = faces_[face_row.face];
     const Pair& pair = pairs_[face.pair];
-    const double step = (midpoint ? 0.5 : 1.0) * tau_;
-    put(2 * pair.a, step * face.normal.x());
-    put(2 * pair.a + 1, step * face.normal.y());
-    put(2 * pair.b, -step * face.normal.x());
-    put(2 * pair.b + 1, -step * face.normal.y());
-    put(BinaryColumn(f), midpoint ? -face.big_m_midpoint : -face.big_m);
+    put(2 * pair.a, face_row.step * face.normal.x());
+    put(2 * pair.a + 1, face_row.step * face.normal.y());
+    put(2 * pair.b, -face_row.step * face.normal.x());
+    put(2 * pair.b + 1, -face_row.step * face.normal.y());
+    put(BinaryColumn(face_row.face), -face_row.big_m);
   } else {
     const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) put(BinaryColumn(f), 1.0);

@@ -100,6 +100,15 @@ class StepMiqcp {
 
   int ProgressRow(int uav) const { return uav; }
   int SpeedRow(int uav) const { return num_uavs() + uav; }
+  /// A face row's face, the part of the step it looks at (s) and its Big-M.
+  struct FaceRowTerms {
+    int face = 0;
+    double step = 0.0;
+    double big_m = 0.0;
+  };
+  /// row must be a face or midpoint face row.
+  FaceRowTerms DecodeFaceRow(int row) const;
+
   int FaceRow(int face) const { return 2 * num_uavs() + face; }
   int MidpointFaceRow(int face) const { return 2 * num_uavs() + num_faces() + face; }
   int CoverRow(int pair) const { return 2 * num_uavs() + num_face_rows() + pair; }
