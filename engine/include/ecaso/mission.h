@@ -1,12 +1,19 @@
-// Fly a whole mission in simulation: GPS fix, Kalman filter, plan, true motion, step by step.
+// Fly a whole mission in simulation: the world (truth, GPS noise, true motion, metrics) drives
+// the Controller (filters, chance constraint, planner) step by step.
 #pragma once
 
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 
 #include <functional>
+#include <optional>
+#include <vector>
 
 namespace ecaso {
+
+/// Sees each step's fixes before the controller does: one entry per scenario UAV, in order,
+/// empty for a UAV that has arrived. `ecaso run --record-fixes` logs them.
+using FixObserver = std::function<void(int step, const std::vector<std::optional<Vec2>>& fixes)>;
 
 struct MissionControl {
   /// Wall-clock budget for the whole mission, s; <= 0 means none. When it runs out the mission
@@ -14,6 +21,8 @@ struct MissionControl {
   double wall_time_limit = 0.0;
   /// Polled between steps; returning true stops the mission with status kTimeout.
   std::function<bool()> should_stop;
+  /// Optional; called once per step with the fixes the world drew.
+  FixObserver observe_fixes;
 };
 
 /// Requires a scenario that Validate() accepts. Never throws for a valid scenario: solver

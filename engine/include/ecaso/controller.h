@@ -1,0 +1,120 @@
+// The ground controller of the paper's loop: per-UAV Kalman filters, the chance constraint and
+// the step planner. Each step it takes this step's GPS fixes and returns every active UAV's
+// commanded velocity for the next tau. It knows nothing of the truth: the simulator (world)
+// and a live session drive the same Controller. Units are SI: m, s, m/s.
+#pragma once
+
+#include "ecaso/chance.h"
+#include "ecaso/kalman.h"
+#include "ecaso/planner.h"
+#include "ecaso/scenario.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ecaso {
+
+/// What the controller needs from a scenario; the rest (starts, seed, step limits) is the world's.
+struct ControllerSettings {
+  double epsilon = 0.01;           ///< allowed pairwise collision probability per step, (0, 1)
+  double tau = 1.0;                ///< step, s
+  double arrival_tolerance = 0.1;  ///< m: a UAV whose planned end is this close to its target has arrived
+  PlannerSettings planner;
+  FilterSettings filter;
+
+  double StepTimeLimit() const { return planner.step_time_limit.value_or(10.0 * tau); }
+};
+
+/// The settings of a scenario that Validate() accepts.
+ControllerSettings ControllerSettingsOf(const Scenario& scenario);
+
+/// One active UAV's answer for a step, in slot order.
+struct UavCommand {
+  int slot = 0;                         ///< index into Controller::uavs()
+  Vec2 velocity = Vec2::Zero();         ///< commanded over [t, t + tau], m/s; always finite
+  Vec2 estimate = Vec2::Zero();         ///< filter position after this step's fix (if any), m
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< filter position covariance, m^2
+  bool had_fix = false;                 ///< false: predicted without an update
+  bool arrived = false;                 ///< the planned end is within arrival_tolerance of the target
+};
+
+/// A pair whose separation constraint was in this step's problem.
+struct ConflictPair {
+  int a = 0;  ///< index into StepReport::commands
+  int b = 0;
+  double lambda = 0.0;            ///< safety distance, m
+  double required = 0.0;          ///< required planned separation at t + tau, m
+  double sigma = 0.0;             ///< relative per-axis sigma, m
+  double planned_distance = 0.0;  ///< |mu| of the commanded velocities at t + tau, m
+};
+
+struct StepReport {
+  int step = 0;  ///< 0 for the first step
+  std::vector<UavCommand> commands;  ///< one per UAV active at the start of the step
+  std::vector<ConflictPair> pairs;
+  /// The planner's answer (velocities are also in commands). Meaningful when commands is non-empty.
+  StepSolution solution;
+  double solve_ms = 0.0;  ///< wall clock of the solve, not reproducible
+  /// Least and greatest lambda over every active pair this step (also culled ones); +inf and
+  /// -inf when fewer than two UAVs are active.
+  double lambda_min = 0.0;
+  double lambda_max = 0.0;
+};
+
+/// Per-UAV state the controller keeps.
+struct ControlledUav {
+  UavSpec spec;               ///< start is ignored: the first fix initialises the filter
+  KalmanFilter filter;
+  bool initialized = false;   ///< a first fix has been taken
+  bool active = true;         ///< false once arrived (until a new target)
+  Vec2 last_velocity = Vec2::Zero();
+};
+
+/// Not thread-safe per instance; solves of different instances are serialised by the planners.
+class Controller {
+ public:
+  /// Requires settings and UAV specs that Validate() accepts (the start fields are not used).
+  Controller(const ControllerSettings& settings, const std::vector<UavSpec>& uavs);
+
+  /// One step. `fixes` holds one entry per slot (uavs().size()); an empty entry means no fix
+  /// this step: the filter predicts without an update. Entries of inactive UAVs are ignored.
+  /// Requires a fix for every active UAV that is not yet initialised (see NeedsFix).
+  const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes);
+
+  /// Adds a UAV (a new slot at the end); its first fix initialises its filter.
+  void Join(const UavSpec& spec);
+  /// Removes a slot; later slots move down by one.
+  void Leave(int slot);
+  /// Changes a target. An arrived UAV becomes active again, its filter restarted by its next fix.
+  void Retarget(int slot, const Vec2& target);
+
+  int FindSlot(const std::string& id) const;  ///< -1 when absent
+  bool NeedsFix(int slot) const { return uavs_[slot].active && !uavs_[slot].initialized; }
+  const std::vector<ControlledUav>& uavs() const { return uavs_; }
+  const ControllerSettings& settings() const { return settings_; }
+  int steps_taken() const { return steps_taken_; }
+  bool AllArrived() const;
+
+ private:
+  void Filter(const std::vector<std::optional<Vec2>>& fixes);
+  void BuildProblem();
+  void Command(const StepSolution& solution);
+
+  ControllerSettings settings_;
+  SafetyDistanceCache cache_;
+  std::unique_ptr<StepPlanner> planner_;
+  std::vector<ControlledUav> uavs_;
+  std::vector<double> sigma_;   // per slot, the plan's per-axis sigma this step, m
+  std::vector<int> slot_of_;    // problem index -> slot
+  std::vector<Vec2> greedy_;
+  std::vector<Vec2> velocities_;
+  StepProblem problem_;
+  StepReport report_;
+  int steps_taken_ = 0;
+};
+
+}  // namespace ecaso

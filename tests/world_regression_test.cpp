@@ -1,0 +1,70 @@
+// The controller/world split is a refactor: `ecaso run` must give the bytes it gave before it
+// (tests/fixtures/*.result.json, recorded from the pre-split mission loop), apart from the
+// wall-clock fields metrics.solver.total_ms, p50_ms and max_ms, which the fixtures hold as 0.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+std::string Source(const std::string& relative) { return std::string(ECASO_SOURCE_DIR) + "/" + relative; }
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::stringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+// The result text with the three timing values replaced by 0, line by line, nothing else touched.
+std::string ZeroTimings(const std::string& text) {
+  static const std::regex timing(R"re(^( *"(total_ms|p50_ms|max_ms)": )[^,]*(,?)$)re");
+  std::istringstream in(text);
+  std::string out, line;
+  while (std::getline(in, line)) out += std::regex_replace(line, timing, "$010$3") + "\n";
+  return out;
+}
+
+std::string RunToText(const std::string& scenario, const std::string& extra) {
+  const std::string out = testing::TempDir() + "/world_regression.json";
+  const std::string command = std::string(ECASO_BINARY) + " run " + scenario + " " + extra + " -o " + out + " >/dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+  return ReadFile(out);
+}
+
+void ExpectSameBytes(const std::string& scenario, const std::string& extra, const std::string& fixture) {
+  const std::string expected = ReadFile(Source("tests/fixtures/" + fixture));
+  ASSERT_FALSE(expected.empty()) << fixture;
+  const std::string actual = ZeroTimings(RunToText(scenario, extra));
+  EXPECT_TRUE(actual == expected) << fixture << " differs from the pre-split output";
+}
+
+TEST(WorldRegression, TwoUavHeadOnMiqp) {
+  ExpectSameBytes(Source("examples/two-uav-head-on.json"), "", "two-uav-head-on.miqp.result.json");
+}
+
+TEST(WorldRegression, HeadOnFilterUncertaintyWithDiagnostics) {
+  ExpectSameBytes(Source("tests/fixtures/head-on-filter-diagnostics.scenario.json"), "",
+                  "head-on-filter-diagnostics.miqp.result.json");
+}
+
+TEST(WorldRegression, PaperEightUavLinearized) {
+  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method linearized", "paper-8uav.linearized.result.json");
+}
+
+TEST(WorldRegression, PaperEightUavMiqp) {
+  ExpectSameBytes(Source("examples/paper-8uav.json"), "", "paper-8uav.miqp.result.json");
+}
+
+TEST(WorldRegression, CircleSixteenLinearized) {
+  ExpectSameBytes(Source("examples/circle-16.json"), "--method linearized", "circle-16.linearized.result.json");
+}
+
+}  // namespace
