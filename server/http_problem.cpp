@@ -14,7 +14,9 @@ ProblemKind ProblemKindFor(int status) {
     case 413: return {"urn:ecaso:problem:payload-too-large", "Payload too large"};
     case 414: return {"urn:ecaso:problem:uri-too-long", "URI too long"};
     case 415: return {"urn:ecaso:problem:unsupported-media-type", "Unsupported media type"};
+    case 409: return {"urn:ecaso:problem:conflict", "Conflict"};
     case 422: return {"urn:ecaso:problem:invalid-input", "Invalid input"};
+    case 429: return {"urn:ecaso:problem:too-many-sessions", "Too many sessions"};
     case 503: return {"urn:ecaso:problem:queue-full", "Service busy"};
     default: break;
   }

@@ -42,6 +42,7 @@ std::string RouteLabel(const std::string& path) {
   for (const auto& route : kRoutes) {
     if (path == route.path) return route.path;
   }
+  if (const char* label = SessionRouteLabel(path)) return label;
   return "unmatched";
 }
 
@@ -117,6 +118,10 @@ std::vector<std::string> ValidateServeConfig(const ServeConfig& config) {
         "--shutdown-grace must be >= 0 seconds (got " + std::to_string(config.shutdown_grace_s) + ")");
   check(config.keep_alive_timeout_s >= 1 && config.keep_alive_timeout_s <= 60,
         "--keep-alive must be in [1, 60] seconds (got " + std::to_string(config.keep_alive_timeout_s) + ")");
+  check(config.max_sessions >= 1 && config.max_sessions <= 100000,
+        "--max-sessions must be in [1, 100000] (got " + std::to_string(config.max_sessions) + ")");
+  check(std::isfinite(config.session_ttl_s) && config.session_ttl_s > 0.0,
+        "--session-ttl must be > 0 seconds (got " + std::to_string(config.session_ttl_s) + ")");
   return errors;
 }
 
@@ -129,6 +134,10 @@ HttpService::HttpService(ServeConfig config) : config_(std::move(config)) {
   server_.set_keep_alive_timeout(config_.keep_alive_timeout_s);
   // httplib's default of 5 requests per connection would make clients reconnect constantly.
   server_.set_keep_alive_max_count(1000);
+  // Steps run on connection threads: leave room for the queued missions and for health checks.
+  sessions_ = std::make_unique<HttpSessions>(SessionLimits{
+      config_.max_sessions, config_.session_ttl_s, config_.max_uavs,
+      std::max(1, config_.threads - config_.queue_capacity - 2)});
   InstallRoutes();
 }
 
@@ -208,8 +217,9 @@ void HttpService::InstallRoutes() {
   server_.Get("/v1/openapi.yaml", [](const httplib::Request&, httplib::Response& response) {
     response.set_content(OpenApiYaml(), "application/yaml");
   });
+  sessions_->Install(server_);
   server_.Get("/metrics", [this](const httplib::Request&, httplib::Response& response) {
-    response.set_content(metrics_.Exposition(), "text/plain; version=0.0.4; charset=utf-8");
+    response.set_content(metrics_.Exposition() + sessions_->MetricsExposition(), "text/plain; version=0.0.4; charset=utf-8");
   });
 
   // Every other method on a known path is a 405 naming the allowed ones.

@@ -15,6 +15,7 @@
 // Before httplib.h: it pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
 #include "ecaso/scenario.h"
 #include "http_mission_queue.h"
+#include "http_sessions.h"
 #include "prometheus_metrics.h"
 
 #include <httplib.h>
@@ -46,6 +47,8 @@ struct ServeConfig {
   double shutdown_grace_s = 3.0;            ///< after SIGTERM, time missions get before they are cut short
   int keep_alive_timeout_s = 2;             ///< idle keep-alive connections close after this
   bool access_log = true;                   ///< one line per request on stderr
+  int max_sessions = 64;                    ///< live control sessions open at once; more get 429
+  double session_ttl_s = 300.0;             ///< a session without a request this long is deleted
 };
 
 /// Every problem with a config, each naming its option ("--port must be in [0, 65535] (got -1)").
@@ -81,6 +84,7 @@ class HttpService {
   httplib::Server server_;
   ServiceMetrics metrics_;
   std::unique_ptr<MissionQueue> missions_;
+  std::unique_ptr<HttpSessions> sessions_;
   int port_ = -1;
 
   std::atomic<bool> run_entered_{false};

@@ -105,6 +105,14 @@ void RegisterServeCommand(CLI::App& app, int& exit_code) {
   serve->add_option("--keep-alive", config->keep_alive_timeout_s, "Idle keep-alive connections close after this, s")
       ->check(CLI::Range(1, 60))
       ->capture_default_str();
+  serve->add_option("--max-sessions", config->max_sessions,
+                    "Live control sessions open at once; beyond it POST /v1/sessions gets 429")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  serve->add_option("--session-ttl", config->session_ttl_s,
+                    "A session without a request for this long is deleted, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   serve->add_flag("!--no-access-log", config->access_log, "Do not log one line per request on stderr");
   serve->callback([config, &exit_code] { exit_code = Serve(*config); });
 }

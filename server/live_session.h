@@ -1,0 +1,96 @@
+// A live control session: the fleet's Controller behind JSON requests. One code path for the
+// HTTP session API (POST /v1/sessions/{id}/steps) and `ecaso replay`; no sockets here.
+//
+// Documents (field by field in openapi/openapi.yaml, SessionCreate, StepRequest, StepAnswer,
+// SessionPatch, SessionState):
+//   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "planner"?, "filter"?,
+//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"? (ignored)}]}
+//   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
+//   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...]}
+// Units are SI: m, s, m/s.
+#pragma once
+
+#include "ecaso/controller.h"
+#include "ecaso/validation.h"
+#include "json_codec.h"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ecaso::live {
+
+/// Largest coordinate a fix or target may have, m: far beyond any operating area.
+inline constexpr double kMaxCoordinateMetres = 1e7;
+/// Largest radius, sigma or speed a session UAV may have (m, m, m/s).
+inline constexpr double kMaxUavQuantity = 1e6;
+
+struct SessionSpec {
+  std::string name = "session";
+  ControllerSettings settings;
+  std::vector<UavSpec> uavs;
+};
+
+struct SessionSpecParse {
+  std::optional<SessionSpec> spec;  ///< set only when `errors` is empty
+  std::vector<FieldError> errors;   ///< every problem, each naming its field
+};
+
+/// Reads a create document. The settings go through the scenario reader's own checks.
+SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs);
+
+/// The create document of a spec: reading it back gives the same spec, bit for bit.
+json::Document SessionSpecToJson(const SessionSpec& spec);
+
+/// The session spec of a scenario (its starts are dropped).
+SessionSpec SessionSpecOf(const Scenario& scenario);
+
+enum class StepOutcome {
+  kAnswered,    ///< a new step was planned
+  kReplayed,    ///< the last step resent with the same body: the same answer again
+  kOutOfOrder,  ///< any other step number (HTTP 409)
+  kInvalid,     ///< the body has bad fields (HTTP 422)
+};
+const char* AsString(StepOutcome outcome);
+
+struct StepAnswer {
+  StepOutcome outcome = StepOutcome::kAnswered;
+  json::Document document;          ///< kAnswered, kReplayed: the step's answer
+  std::vector<FieldError> errors;   ///< kOutOfOrder, kInvalid
+  int next_step = 0;                ///< the step number the session expects next
+};
+
+struct PatchAnswer {
+  std::vector<FieldError> errors;  ///< empty: applied; otherwise nothing changed
+};
+
+/// Not thread-safe: the HTTP store serialises the requests of one session.
+class Session {
+ public:
+  Session(std::string id, const SessionSpec& spec, int max_uavs);
+
+  StepAnswer Step(const nlohmann::json& body);
+  /// All or nothing: every field is checked before anything changes.
+  PatchAnswer Patch(const nlohmann::json& body);
+  /// id, settings, next step and every UAV's state.
+  json::Document State() const;
+
+  const std::string& id() const { return id_; }
+  int next_step() const { return controller_.steps_taken(); }
+  int uav_count() const { return static_cast<int>(controller_.uavs().size()); }
+
+ private:
+  json::Document Answer(const StepReport& report) const;
+
+  std::string id_;
+  std::string name_;
+  int max_uavs_;
+  Controller controller_;
+  std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
+  std::optional<nlohmann::json> last_body_;
+  json::Document last_answer_;
+};
+
+}  // namespace ecaso::live
