@@ -7,6 +7,7 @@
 namespace ecaso::cli {
 
 void RegisterRunCommand(CLI::App& app, int& exit_code);             // ecaso run
+void RegisterReplayCommand(CLI::App& app, int& exit_code);          // ecaso replay
 void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code);  // ecaso safety-distance
 void RegisterServeCommand(CLI::App& app, int& exit_code);           // ecaso serve
 void RegisterSweepCommand(CLI::App& app, int& exit_code);           // ecaso sweep

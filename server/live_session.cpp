@@ -195,6 +195,27 @@ SessionSpec SessionSpecOf(const Scenario& scenario) {
   return spec;
 }
 
+std::string JsonLine(const json::Document& document) {
+  return document.dump(-1, ' ', false, json::Document::error_handler_t::replace) + "\n";
+}
+
+json::Document FixLogHeader(const SessionSpec& spec) {
+  json::Document out;
+  out["ecaso_fix_log"] = kFixLogVersion;
+  out["session"] = SessionSpecToJson(spec);
+  return out;
+}
+
+json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes) {
+  json::Document out;
+  out["step"] = step;
+  json::Document list = json::Document::array();
+  for (std::size_t k = 0; k < uavs.size() && k < fixes.size(); ++k)
+    if (fixes[k]) list.push_back({{"id", uavs[k].id}, {"position", Point(*fixes[k])}});
+  out["fixes"] = std::move(list);
+  return out;
+}
+
 Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
     : id_(std::move(id)), name_(spec.name), max_uavs_(max_uavs), controller_(spec.settings, spec.uavs) {}
 

@@ -47,6 +47,16 @@ json::Document SessionSpecToJson(const SessionSpec& spec);
 /// The session spec of a scenario (its starts are dropped).
 SessionSpec SessionSpecOf(const Scenario& scenario);
 
+/// A fix log (`ecaso run --record-fixes`, read by `ecaso replay`) is JSON lines: this header,
+/// {"ecaso_fix_log": 1, "session": <create document>}, then one step request body per line
+/// (or {"patch": <patch document>}).
+inline constexpr int kFixLogVersion = 1;
+json::Document FixLogHeader(const SessionSpec& spec);
+/// A document as one line of JSON lines: compact, newline-terminated.
+std::string JsonLine(const json::Document& document);
+/// The step request body of one step; UAVs without a fix (empty entries) are left out.
+json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes);
+
 enum class StepOutcome {
   kAnswered,    ///< a new step was planned
   kReplayed,    ///< the last step resent with the same body: the same answer again

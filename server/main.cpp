@@ -7,6 +7,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", ECASO_VERSION);
   int exit_code = 0;
   ecaso::cli::RegisterRunCommand(app, exit_code);
+  ecaso::cli::RegisterReplayCommand(app, exit_code);
   ecaso::cli::RegisterSafetyDistanceCommand(app, exit_code);
   ecaso::cli::RegisterServeCommand(app, exit_code);
   ecaso::cli::RegisterSweepCommand(app, exit_code);

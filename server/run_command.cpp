@@ -1,11 +1,13 @@
-// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH]
+// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH] [--record-fixes LOG.jsonl]
 #include "cli_io.h"
 #include "commands.h"
 #include "ecaso/mission.h"
 #include "ecaso/render/mission_png.h"
 #include "json_codec.h"
+#include "live_session.h"
 #include "mission_summary.h"
 
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -19,6 +21,7 @@ struct RunOptions {
   std::string method;
   std::optional<std::uint64_t> seed;
   std::string png_path;
+  std::string record_fixes_path;
 };
 
 int Run(const RunOptions& options) {
@@ -46,7 +49,27 @@ int Run(const RunOptions& options) {
     return 2;
   }
   const Scenario& scenario = *parse.scenario;
-  const MissionResult result = RunMission(scenario);
+  MissionControl control;
+  std::ofstream fix_log;
+  if (!options.record_fixes_path.empty()) {
+    fix_log.open(options.record_fixes_path, std::ios::binary | std::ios::trunc);
+    if (!fix_log) {
+      std::cerr << "error: cannot write " << options.record_fixes_path << "\n";
+      return 1;
+    }
+    fix_log << live::JsonLine(live::FixLogHeader(live::SessionSpecOf(scenario)));
+    control.observe_fixes = [&](int step, const std::vector<std::optional<Vec2>>& fixes) {
+      fix_log << live::JsonLine(live::FixLogStep(step, scenario.uavs, fixes));
+    };
+  }
+  const MissionResult result = RunMission(scenario, control);
+  if (fix_log.is_open()) {
+    fix_log.close();
+    if (!fix_log) {
+      std::cerr << "error: cannot write " << options.record_fixes_path << "\n";
+      return 1;
+    }
+  }
 
   const bool json_to_stdout = options.output_path.empty() || options.output_path == "-";
   std::ostream& summary = json_to_stdout ? std::cerr : std::cout;
@@ -79,6 +102,8 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
   run->add_option("--seed", options->seed, "Override the scenario's seed");
   run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
+  run->add_option("--record-fixes", options->record_fixes_path,
+                  "Also write the GPS fixes the simulation drew as a fix log (JSON lines) for ecaso replay");
   run->callback([options, &exit_code] {
     try {
       exit_code = Run(*options);

@@ -1,0 +1,266 @@
+// Live control: the session logic (missing fixes, join/leave/retarget, step order) and the closed
+// loop. A simulated mission's fixes, recorded with `ecaso run --record-fixes`, replayed through
+// `ecaso replay` and through the HTTP session API, must give the simulation's velocities and
+// estimates exactly: the world and a session drive the same Controller.
+#include "http_service.h"
+#include "live_session.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace ecaso {
+namespace {
+
+using Json = nlohmann::json;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+std::vector<Json> ReadJsonLines(const std::string& path) {
+  std::vector<Json> out;
+  std::istringstream lines(ReadFile(path));
+  std::string line;
+  while (std::getline(lines, line))
+    if (!line.empty()) out.push_back(Json::parse(line));
+  return out;
+}
+
+int Shell(const std::string& command) {
+  const int status = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+live::Session MakeSession(const std::string& document) {
+  const live::SessionSpecParse parsed = live::ParseSessionSpec(Json::parse(document), 64);
+  EXPECT_TRUE(parsed.spec) << (parsed.errors.empty() ? "" : parsed.errors[0].message);
+  return live::Session("test", *parsed.spec, 64);
+}
+
+Json Fix(const std::string& id, double x, double y) { return {{"id", id}, {"position", {x, y}}}; }
+
+// ---- the session logic, against closed forms ----
+
+TEST(LiveSession, AMissingFixIsPredictedAndItsVarianceGrowsByTheProcessNoise) {
+  const double q = 0.5, tau = 2.0, sigma = 1.5;
+  live::Session session = MakeSession(R"({"tau": 2.0, "planner": {"method": "none"}, "filter": {"process_noise": 0.5},
+      "uavs": [{"id": "A", "target": [1000, 0], "sigma": 1.5, "v_max": 3.0}]})");
+  const live::StepAnswer first = session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0)}}});
+  ASSERT_EQ(first.outcome, live::StepOutcome::kAnswered);
+  const Json& a0 = first.document["uavs"][0];
+  EXPECT_DOUBLE_EQ(a0["covariance"][0][0].get<double>(), sigma * sigma);  // P0 = sigma^2 I
+  // Straight at the far target: v = v_max along +x.
+  EXPECT_DOUBLE_EQ(a0["velocity"][0].get<double>(), 3.0);
+  const live::StepAnswer second = session.Step({{"step", 1}, {"fixes", Json::array()}});
+  ASSERT_EQ(second.outcome, live::StepOutcome::kAnswered);
+  const Json& a1 = second.document["uavs"][0];
+  EXPECT_FALSE(a1["fix"].get<bool>());
+  // Predicted only: x moves by v tau, and the position variance grows by q tau^4 / 4 (Q = q G G^T).
+  EXPECT_DOUBLE_EQ(a1["estimate"][0].get<double>(), 3.0 * tau);
+  EXPECT_NEAR(a1["covariance"][0][0].get<double>(), sigma * sigma + q * std::pow(tau, 4) / 4.0, 1e-12);
+  EXPECT_NEAR(a1["covariance"][1][1].get<double>(), sigma * sigma + q * std::pow(tau, 4) / 4.0, 1e-12);
+  // With the fix back, the scalar Kalman update: P = P- R / (P- + R).
+  const live::StepAnswer third = session.Step({{"step", 2}, {"fixes", {Fix("A", 12.0, 0.0)}}});
+  const double predicted = sigma * sigma + 2.0 * q * std::pow(tau, 4) / 4.0;
+  EXPECT_NEAR(third.document["uavs"][0]["covariance"][0][0].get<double>(),
+              predicted * sigma * sigma / (predicted + sigma * sigma), 1e-9);
+}
+
+TEST(LiveSession, StepsMustComeInOrderAndAnIdenticalResendGetsTheSameAnswer) {
+  live::Session session = MakeSession(R"({"planner": {"method": "none"}, "uavs": [{"id": "A", "target": [50, 0]}]})");
+  const Json step0 = {{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0)}}};
+  const live::StepAnswer answered = session.Step(step0);
+  ASSERT_EQ(answered.outcome, live::StepOutcome::kAnswered);
+  const live::StepAnswer again = session.Step(step0);
+  EXPECT_EQ(again.outcome, live::StepOutcome::kReplayed);
+  EXPECT_EQ(again.document, answered.document);
+  EXPECT_EQ(session.next_step(), 1);
+  // Step 0 with another body, step 2 and step 5 are all out of order.
+  EXPECT_EQ(session.Step({{"step", 0}, {"fixes", {Fix("A", 1.0, 0.0)}}}).outcome, live::StepOutcome::kOutOfOrder);
+  EXPECT_EQ(session.Step({{"step", 2}, {"fixes", Json::array()}}).outcome, live::StepOutcome::kOutOfOrder);
+  EXPECT_EQ(session.next_step(), 1);
+}
+
+TEST(LiveSession, BadFixesAreNamedAndNothingIsApplied) {
+  live::Session session = MakeSession(R"({"planner": {"method": "none"},
+      "uavs": [{"id": "A", "target": [50, 0]}, {"id": "B", "target": [0, 50]}]})");
+  const live::StepAnswer bad = session.Step(
+      {{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0), Fix("Z", 1.0, 1.0), Fix("A", 2.0, 2.0), {{"id", "B"}, {"position", {1}}}}}});
+  ASSERT_EQ(bad.outcome, live::StepOutcome::kInvalid);
+  std::vector<std::string> paths;
+  for (const FieldError& e : bad.errors) paths.push_back(e.path);
+  EXPECT_EQ(paths, (std::vector<std::string>{"fixes[1].id", "fixes[2].id", "fixes[3].position"}));
+  EXPECT_EQ(session.next_step(), 0);
+  // B has no estimate yet: its first fix is required.
+  const live::StepAnswer missing = session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0)}}});
+  ASSERT_EQ(missing.outcome, live::StepOutcome::kInvalid);
+  ASSERT_EQ(missing.errors.size(), 1u);
+  EXPECT_EQ(missing.errors[0].path, "fixes");
+  EXPECT_NE(missing.errors[0].message.find("\"B\""), std::string::npos);
+}
+
+TEST(LiveSession, UavsJoinLeaveAndChangeTargets) {
+  live::Session session = MakeSession(R"({"planner": {"method": "none"},
+      "uavs": [{"id": "A", "target": [100, 0], "v_max": 2.0}, {"id": "B", "target": [0, 100]}]})");
+  ASSERT_EQ(session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0), Fix("B", 0.0, 10.0)}}}).outcome,
+            live::StepOutcome::kAnswered);
+  // Atomic: one bad field and nothing changes.
+  const live::PatchAnswer bad = session.Patch(Json::parse(R"({"leave": ["B", "Q"], "join": [{"id": "A", "target": [1, 1]}]})"));
+  ASSERT_EQ(bad.errors.size(), 2u);
+  EXPECT_EQ(bad.errors[0].path, "leave[1]");
+  EXPECT_EQ(bad.errors[1].path, "join[0].id");
+  EXPECT_EQ(session.uav_count(), 2);
+
+  ASSERT_TRUE(session.Patch(Json::parse(R"({"leave": ["B"], "join": [{"id": "C", "target": [-50, 0]}],
+      "targets": [{"id": "A", "target": [2, 0]}]})")).errors.empty());
+  EXPECT_EQ(session.State()["uavs"][1]["state"], "awaiting_first_fix");
+  const live::StepAnswer step = session.Step({{"step", 1}, {"fixes", {Fix("A", 0.0, 0.0), Fix("C", 0.0, 0.0)}}});
+  ASSERT_EQ(step.outcome, live::StepOutcome::kAnswered);
+  ASSERT_EQ(step.document["uavs"].size(), 2u);
+  EXPECT_EQ(step.document["uavs"][0]["id"], "A");
+  EXPECT_EQ(step.document["uavs"][1]["id"], "C");
+  // A's new target is 2 m away after flying 2 m along +x (estimate: the fusion of the predicted
+  // (2, 0), variance 1, and the fix (0, 0), variance 1, is (1, 0)): it reaches it in one step.
+  EXPECT_DOUBLE_EQ(step.document["uavs"][0]["estimate"][0].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(step.document["uavs"][0]["velocity"][0].get<double>(), 1.0);
+  EXPECT_TRUE(step.document["uavs"][0]["arrived"].get<bool>());
+  // C flies towards (-50, 0) at its default 5 m/s.
+  EXPECT_DOUBLE_EQ(step.document["uavs"][1]["velocity"][0].get<double>(), -5.0);
+}
+
+TEST(LiveSession, TheCreateDocumentNamesEveryBadField) {
+  const live::SessionSpecParse parsed = live::ParseSessionSpec(
+      Json::parse(R"({"epsilon": 2, "seed": 4, "planner": {"method": "fast"},
+                      "uavs": [{"id": "A", "target": [0, "x"], "sigma": -1}, {"id": "A", "target": [1, 1]}, {"target": [1, 1]}]})"),
+      64);
+  ASSERT_FALSE(parsed.spec);
+  std::set<std::string> paths;
+  for (const FieldError& e : parsed.errors) paths.insert(e.path);
+  for (const char* path : {"seed", "epsilon", "planner.method", "uavs[0].target", "uavs[0].sigma", "uavs[1].id", "uavs[2].id"})
+    EXPECT_TRUE(paths.count(path)) << path;
+}
+
+// ---- the closed loop ----
+
+struct Recording {
+  Json result;
+  std::vector<Json> log;  // header, then one step body per line
+};
+
+Recording Record(const std::string& scenario, const std::string& extra, const std::string& tag) {
+  const std::string dir = testing::TempDir();
+  const std::string result = dir + "/live_" + tag + ".json", log = dir + "/live_" + tag + ".jsonl";
+  EXPECT_EQ(Shell(std::string(ECASO_BINARY) + " run " + scenario + " " + extra + " -o " + result + " --record-fixes " + log), 0);
+  return {Json::parse(ReadFile(result)), ReadJsonLines(log)};
+}
+
+// Every command the simulation flew must be in the answers, bit for bit, and nothing else.
+void ExpectSameAsSimulation(const Json& result, const std::vector<Json>& answers) {
+  std::map<std::string, const Json*> paths;
+  std::size_t commands = 0;
+  for (const Json& t : result["trajectories"]) {
+    paths[t["id"]] = &t;
+    commands += t["velocity"].size();
+  }
+  ASSERT_EQ(answers.size(), result["steps"].get<std::size_t>());
+  std::size_t seen = 0;
+  for (const Json& answer : answers) {
+    const std::size_t step = answer["step"].get<std::size_t>();
+    for (const Json& uav : answer["uavs"]) {
+      const Json& path = *paths.at(uav["id"]);
+      ASSERT_LT(step, path["velocity"].size());
+      EXPECT_EQ(uav["velocity"][0].get<double>(), path["velocity"][step][0].get<double>()) << uav["id"] << " step " << step;
+      EXPECT_EQ(uav["velocity"][1].get<double>(), path["velocity"][step][1].get<double>()) << uav["id"] << " step " << step;
+      EXPECT_EQ(uav["estimate"][0].get<double>(), path["estimate"][step][0].get<double>()) << uav["id"] << " step " << step;
+      EXPECT_EQ(uav["estimate"][1].get<double>(), path["estimate"][step][1].get<double>()) << uav["id"] << " step " << step;
+      // The simulation marks arrival at the end of the step whose command reaches the target.
+      EXPECT_EQ(uav["arrived"].get<bool>(), step + 1 == path["velocity"].size() && step + 1 < result["steps"].get<std::size_t>() + 1 &&
+                                                 result["status"] == "completed")
+          << uav["id"] << " step " << step;
+      ++seen;
+    }
+  }
+  EXPECT_EQ(seen, commands);
+}
+
+std::vector<Json> Replay(const std::string& log_path, const std::string& tag) {
+  const std::string out = testing::TempDir() + "/live_" + tag + ".answers.jsonl";
+  EXPECT_EQ(Shell(std::string(ECASO_BINARY) + " replay " + log_path + " -o " + out), 0);
+  return ReadJsonLines(out);
+}
+
+const char* const kClosedLoopCases[][3] = {
+    {"examples/paper-8uav.json", "--method linearized", "paper_linearized"},
+    {"tests/fixtures/head-on-filter-diagnostics.scenario.json", "", "head_on_filter_miqp"},
+};
+
+TEST(ClosedLoop, ReplayGivesTheSimulatedVelocitiesAndEstimates) {
+  for (const auto& c : kClosedLoopCases) {
+    SCOPED_TRACE(c[2]);
+    const Recording recording = Record(std::string(ECASO_SOURCE_DIR) + "/" + c[0], c[1], c[2]);
+    ASSERT_EQ(recording.result["status"], "completed");
+    ExpectSameAsSimulation(recording.result, Replay(testing::TempDir() + "/live_" + c[2] + ".jsonl", c[2]));
+  }
+}
+
+TEST(ClosedLoop, TheHttpSessionGivesTheSimulatedVelocitiesAndEstimates) {
+  http::ServeConfig config;
+  config.port = 0;
+  config.access_log = false;
+  http::HttpService service(config);
+  const int port = service.Bind();
+  ASSERT_GT(port, 0);
+  std::thread server([&] { service.Run(); });
+  struct Stopper {
+    http::HttpService& service;
+    std::thread& thread;
+    ~Stopper() {
+      service.Stop();
+      if (thread.joinable()) thread.join();
+    }
+  } stopper{service, server};
+
+  httplib::Client client("127.0.0.1", port);
+  client.set_read_timeout(120, 0);
+  for (const auto& c : kClosedLoopCases) {
+    SCOPED_TRACE(c[2]);
+    const Recording recording = Record(std::string(ECASO_SOURCE_DIR) + "/" + c[0], c[1], std::string(c[2]) + "_http");
+    ASSERT_GE(recording.log.size(), 2u);
+    const auto created = client.Post("/v1/sessions", recording.log[0]["session"].dump(), "application/json");
+    ASSERT_TRUE(created);
+    ASSERT_EQ(created->status, 201) << created->body;
+    const std::string location = created->get_header_value("Location");
+    ASSERT_EQ(location, "/v1/sessions/" + Json::parse(created->body)["id"].get<std::string>());
+    std::vector<Json> answers;
+    std::string last_body;
+    for (std::size_t i = 1; i < recording.log.size(); ++i) {
+      const auto stepped = client.Post(location + "/steps", recording.log[i].dump(), "application/json");
+      ASSERT_TRUE(stepped);
+      ASSERT_EQ(stepped->status, 200) << stepped->body;
+      answers.push_back(Json::parse(stepped->body));
+      last_body = stepped->body;
+    }
+    ExpectSameAsSimulation(recording.result, answers);
+    // A retry of the last step gets the same bytes; the session then ends.
+    const auto resent = client.Post(location + "/steps", recording.log.back().dump(), "application/json");
+    ASSERT_TRUE(resent);
+    EXPECT_EQ(resent->status, 200);
+    EXPECT_EQ(resent->body, last_body);
+    const auto deleted = client.Delete(location);
+    ASSERT_TRUE(deleted);
+    EXPECT_EQ(deleted->status, 204);
+    const auto gone = client.Get(location);
+    ASSERT_TRUE(gone);
+    EXPECT_EQ(gone->status, 404);
+  }
+}
+
+}  // namespace
+}  // namespace ecaso
