@@ -34,6 +34,8 @@ tags:
     description: Fly a whole mission in simulation.
   - name: safety
     description: The chance constraint's safety distance.
+  - name: sessions
+    description: Live control, step by step. GPS fixes in, velocity commands out.
   - name: operations
     description: Health, metrics and this document.
 paths:
@@ -236,6 +238,11 @@ paths:
         - `ecaso_solver_seconds_total`, `ecaso_solver_solves_total`,
           `ecaso_solver_failures_total`: per-step solver wall time, solves, and solves that fell
           back.
+        - `ecaso_sessions_active`, `ecaso_sessions_created_total`,
+          `ecaso_sessions_ended_total{reason="deleted"|"expired"}`, `ecaso_sessions_rejected_total`:
+          live control sessions.
+        - `ecaso_session_steps_total{outcome="answered"|"replayed"|"out_of_order"|"invalid"|"busy"}`:
+          session step requests.
       responses:
         '200':
           description: Counters, gauges and histograms.
@@ -254,8 +261,225 @@ paths:
           $ref: '#/components/responses/MethodNotAllowed'
         default:
           $ref: '#/components/responses/InternalError'
+  /v1/sessions:
+    post:
+      tags: [sessions]
+      operationId: createSession
+      summary: Open a live control session for a fleet.
+      description: |
+        A ground controller's loop, step by step: every tau the client sends each UAV's GPS fix
+        and gets back each UAV's commanded velocity. The body is the fleet (the scenario's UAV
+        specs without true starts: each UAV's first fix initialises its Kalman filter) and the
+        scenario's epsilon, tau, arrival tolerance, planner and filter settings, with the
+        scenario's defaults (planner `miqp`, process noise 0).
+
+        Sessions live in the server's memory only: a restart loses them, and requests for them
+        then get 404. A session without a request for the server's idle TTL (`--session-ttl`,
+        default 300 s) is deleted. At most `--max-sessions` (default 64) are open at once;
+        beyond that the answer is 429 with `Retry-After`, the seconds until the least recently
+        used session expires.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SessionCreate'
+            examples:
+              headOn:
+                value:
+                  tau: 1.0
+                  planner:
+                    method: linearized
+                  uavs:
+                    - id: A
+                      target: [60, 0]
+                    - id: B
+                      target: [0, 0]
+      responses:
+        '201':
+          description: The session, ready for step 0.
+          headers:
+            Location:
+              description: The session's path, /v1/sessions/{id}.
+              schema:
+                type: string
+                examples: [/v1/sessions/6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a]
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SessionState'
+        '400':
+          $ref: '#/components/responses/MalformedJson'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/InvalidSessionRequest'
+        '429':
+          $ref: '#/components/responses/TooManySessions'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /v1/sessions/{id}:
+    get:
+      tags: [sessions]
+      operationId: getSession
+      parameters:
+        - $ref: '#/components/parameters/SessionId'
+      summary: The session's settings, next step and every UAV's filter state.
+      responses:
+        '200':
+          description: The session now.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SessionState'
+        '404':
+          $ref: '#/components/responses/SessionNotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        default:
+          $ref: '#/components/responses/InternalError'
+    patch:
+      tags: [sessions]
+      operationId: patchSession
+      parameters:
+        - $ref: '#/components/parameters/SessionId'
+      summary: UAVs join or leave; targets change.
+      description: |
+        All or nothing: every field is checked first and a 422 changes nothing. `leave` goes
+        first, so a joining UAV may reuse the id of one leaving in the same patch. A joining UAV
+        waits for its first fix (state `awaiting_first_fix`), which the next step must include.
+        A new target for an arrived UAV makes it fly again; its filter restarts from its next
+        fix, which the next step must then include.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SessionPatch'
+            examples:
+              swap:
+                value:
+                  leave: [B]
+                  join:
+                    - id: C
+                      target: [30, 30]
+                  targets:
+                    - id: A
+                      target: [0, 60]
+      responses:
+        '200':
+          description: The session after the patch.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SessionState'
+        '400':
+          $ref: '#/components/responses/MalformedJson'
+        '404':
+          $ref: '#/components/responses/SessionNotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/InvalidSessionRequest'
+        default:
+          $ref: '#/components/responses/InternalError'
+    delete:
+      tags: [sessions]
+      operationId: deleteSession
+      parameters:
+        - $ref: '#/components/parameters/SessionId'
+      summary: End the session.
+      responses:
+        '204':
+          description: Deleted; its id now gets 404.
+        '404':
+          $ref: '#/components/responses/SessionNotFound'
+        default:
+          $ref: '#/components/responses/InternalError'
+  /v1/sessions/{id}/steps:
+    post:
+      tags: [sessions]
+      operationId: stepSession
+      parameters:
+        - $ref: '#/components/parameters/SessionId'
+      summary: This step's GPS fixes in, every active UAV's commanded velocity out.
+      description: |
+        `step` must be the next number (0 first). Resending the last step with the same body
+        gets the same answer again, so a retry is safe; any other number gets 409.
+
+        Each fix updates its UAV's filter. A UAV without a fix this step is predicted without an
+        update (`fix: false`): its estimate moves by its last command and its position variance
+        grows by the process noise, q tau^4 / 4 per axis (with q = 0, the paper's model, the UAV
+        is taken to fly its command exactly and the variance stays). Fixes of arrived UAVs are
+        accepted and not used.
+
+        The answer lists every UAV active at the start of the step: its velocity for the next
+        tau, its estimate and position covariance after the fix, and whether that command
+        brings it within `arrival_tolerance` of its target (it then leaves the plan). It also
+        lists the pairs whose separation constraint was in the problem, and the solver's status.
+        Velocities and estimates are bit for bit those of `ecaso run` for the same fixes.
+
+        Steps run on the HTTP connection threads, not in the mission queue, so they never wait
+        for batch missions to finish; they wait only for the engine's solver lock, which a batch
+        mission holds for one step's solve at a time. When too many steps are in flight at once
+        the answer is 503 with `Retry-After` and the step is not applied.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/StepRequest'
+            examples:
+              first:
+                value:
+                  step: 0
+                  fixes:
+                    - id: A
+                      position: [0.3, -0.2]
+                    - id: B
+                      position: [59.1, 0.4]
+      responses:
+        '200':
+          description: The step's commands.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StepAnswer'
+        '400':
+          $ref: '#/components/responses/MalformedJson'
+        '404':
+          $ref: '#/components/responses/SessionNotFound'
+        '405':
+          $ref: '#/components/responses/MethodNotAllowed'
+        '409':
+          $ref: '#/components/responses/StepOutOfOrder'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '415':
+          $ref: '#/components/responses/UnsupportedMediaType'
+        '422':
+          $ref: '#/components/responses/InvalidSessionRequest'
+        '503':
+          $ref: '#/components/responses/StepsBusy'
+        default:
+          $ref: '#/components/responses/InternalError'
 components:
   parameters:
+    SessionId:
+      name: id
+      in: path
+      required: true
+      description: The id from POST /v1/sessions (its `Location`).
+      schema:
+        type: string
+        minLength: 1
+      example: 6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a
     Include:
       name: include
       in: query
@@ -325,6 +549,11 @@ components:
         default: light
       example: dark
   headers:
+    SessionRetryAfter:
+      description: Seconds before a retry is worth it, >= 1.
+      schema:
+        type: integer
+        minimum: 1
     RetryAfter:
       description: Seconds until the queue is likely to have room, 1 to 120.
       schema:
@@ -502,6 +731,92 @@ components:
                 title: Internal error
                 status: 500
                 detail: the service failed to handle this request; the failure is logged
+                errors: []
+    InvalidSessionRequest:
+      description: A session, step or patch document with bad fields; every problem is listed and nothing was applied.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            badFixes:
+              value:
+                type: urn:ecaso:problem:invalid-input
+                title: Invalid input
+                status: 422
+                detail: the step is invalid; every problem is listed in errors
+                errors:
+                  - path: fixes[1].id
+                    message: fixes[1].id names no UAV of this session (got "Z")
+                  - path: fixes[2].id
+                    message: 'fixes[2].id repeats fixes[0] ("A"): one fix per UAV and step'
+    SessionNotFound:
+      description: No such session. It was deleted, expired after the idle TTL, or the service restarted (sessions are kept in memory only).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            expired:
+              value:
+                type: urn:ecaso:problem:not-found
+                title: Not found
+                status: 404
+                detail: 'no session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a": it was deleted, it expired after 300 s without a request, or the service restarted (sessions are kept in memory only); create a new one with POST /v1/sessions'
+                errors:
+                  - path: id
+                    message: session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a" does not exist
+    StepOutOfOrder:
+      description: The step number is not the next one (nor an identical resend of the last one).
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            skipped:
+              value:
+                type: urn:ecaso:problem:conflict
+                title: Conflict
+                status: 409
+                detail: 'the step is out of order: the session expects step 1'
+                errors:
+                  - path: step
+                    message: step must be the next step, 1 (got 2)
+    TooManySessions:
+      description: The server has `--max-sessions` sessions open. `Retry-After` is the seconds until the least recently used one expires.
+      headers:
+        Retry-After:
+          $ref: '#/components/headers/SessionRetryAfter'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            full:
+              value:
+                type: urn:ecaso:problem:too-many-sessions
+                title: Too many sessions
+                status: 429
+                detail: the service has 64 sessions open (--max-sessions); delete one or retry after 212 s
+                errors:
+                  - path: ''
+                    message: at most 64 sessions may be open at once
+    StepsBusy:
+      description: Too many session steps are being planned at once; the step was not applied. Retry after `Retry-After` seconds.
+      headers:
+        Retry-After:
+          $ref: '#/components/headers/SessionRetryAfter'
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            busy:
+              value:
+                type: urn:ecaso:problem:queue-full
+                title: Service busy
+                status: 503
+                detail: 6 session steps are being planned already; retry this step (it was not applied) after 1 s
                 errors: []
   schemas:
     Point:
@@ -1143,6 +1458,323 @@ components:
           description: Every bad field; empty when the problem is not about the request's content.
           items:
             $ref: '#/components/schemas/FieldError'
+    SessionPoint:
+      type: array
+      description: A position [x, y], m, each coordinate at most 1e7 in magnitude.
+      prefixItems:
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
+      minItems: 2
+      maxItems: 2
+      items: false
+      examples:
+        - [12.5, -3.0]
+    PositionCovariance:
+      type: array
+      description: The filter's position covariance [[var_x, cov_xy], [cov_xy, var_y]], m^2.
+      minItems: 2
+      maxItems: 2
+      items:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items:
+          type: number
+    SessionUav:
+      type: object
+      description: A UAV of a session. No true start is needed; the first fix initialises its filter.
+      additionalProperties: false
+      required: [id, target]
+      properties:
+        id:
+          type: string
+          description: Unique in the session, non-empty.
+          minLength: 1
+          examples: [U1]
+        start:
+          description: Accepted so a scenario's UAV list can be sent as it is; not used.
+          $ref: '#/components/schemas/SessionPoint'
+        target:
+          $ref: '#/components/schemas/SessionPoint'
+        radius:
+          type: number
+          description: Body radius r, m, in (0, 1e6]. Default 0.5.
+          exclusiveMinimum: 0
+          maximum: 1000000
+          default: 0.5
+        sigma:
+          type: number
+          description: GPS standard deviation per axis, m, in (0, 1e6]. Default 1.
+          exclusiveMinimum: 0
+          maximum: 1000000
+          default: 1.0
+        v_max:
+          type: number
+          description: Speed limit, m/s, in (0, 1e6]. Default 5.
+          exclusiveMinimum: 0
+          maximum: 1000000
+          default: 5.0
+    SessionCreate:
+      type: object
+      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default.
+      additionalProperties: false
+      required: [uavs]
+      properties:
+        name:
+          type: string
+          description: Label. Default "scenario".
+          default: scenario
+        epsilon:
+          type: number
+          description: Allowed collision probability per pair and step, in (0, 1). Default 0.01.
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+          default: 0.01
+        tau:
+          type: number
+          description: Step, s, > 0. Default 1.
+          exclusiveMinimum: 0
+          default: 1.0
+        arrival_tolerance:
+          type: number
+          description: A UAV whose planned end of step is this close to its target has arrived, m, >= 0. Default 0.1.
+          minimum: 0
+          default: 0.1
+        planner:
+          $ref: '#/components/schemas/PlannerSettings'
+        filter:
+          $ref: '#/components/schemas/SessionFilter'
+        uavs:
+          type: array
+          description: 1 to the server's `--max-uavs` (default 256) UAVs.
+          minItems: 1
+          maxItems: 256
+          items:
+            $ref: '#/components/schemas/SessionUav'
+    SessionFilter:
+      type: object
+      additionalProperties: false
+      properties:
+        process_noise:
+          type: number
+          description: Process noise q, (m/s^2)^2, >= 0; Q = q G G^T. Default 0 (the paper's).
+          minimum: 0
+          default: 0.0
+    SessionUavState:
+      type: object
+      additionalProperties: false
+      required: [id, target, radius, sigma, v_max, state, estimate, covariance, last_velocity]
+      properties:
+        id:
+          type: string
+        target:
+          $ref: '#/components/schemas/Point'
+        radius:
+          type: number
+        sigma:
+          type: number
+        v_max:
+          type: number
+        state:
+          type: string
+          description: '`awaiting_first_fix` (the next step must include its fix), `flying`, or `arrived` (out of the plan until a new target).'
+          enum: [awaiting_first_fix, flying, arrived]
+        estimate:
+          description: The filter's position, m; null before the first fix.
+          oneOf:
+            - $ref: '#/components/schemas/Point'
+            - type: 'null'
+        covariance:
+          description: The filter's position covariance, m^2; null before the first fix.
+          oneOf:
+            - $ref: '#/components/schemas/PositionCovariance'
+            - type: 'null'
+        last_velocity:
+          description: The last commanded velocity, m/s ([0, 0] before the first step).
+          $ref: '#/components/schemas/Point'
+    SessionState:
+      type: object
+      additionalProperties: false
+      required: [id, name, next_step, epsilon, tau, arrival_tolerance, planner, filter, uavs, all_arrived, idle_ttl_s]
+      properties:
+        id:
+          type: string
+          description: The session's id, as in its path.
+        name:
+          type: string
+        next_step:
+          type: integer
+          description: The step number the session expects next.
+          minimum: 0
+        epsilon:
+          type: number
+        tau:
+          type: number
+          description: s.
+        arrival_tolerance:
+          type: number
+          description: m.
+        planner:
+          $ref: '#/components/schemas/PlannerSettings'
+        filter:
+          $ref: '#/components/schemas/SessionFilter'
+        uavs:
+          type: array
+          items:
+            $ref: '#/components/schemas/SessionUavState'
+        all_arrived:
+          type: boolean
+        idle_ttl_s:
+          type: number
+          description: The session is deleted after this long without a request, s.
+    Fix:
+      type: object
+      description: One UAV's GPS fix.
+      additionalProperties: false
+      required: [id, position]
+      properties:
+        id:
+          type: string
+        position:
+          $ref: '#/components/schemas/SessionPoint'
+    StepRequest:
+      type: object
+      additionalProperties: false
+      required: [step, fixes]
+      properties:
+        step:
+          type: integer
+          description: The next step number, 0 first.
+          minimum: 0
+        fixes:
+          type: array
+          description: At most one fix per UAV; a UAV left out is predicted without an update, except one awaiting its first fix.
+          items:
+            $ref: '#/components/schemas/Fix'
+    UavCommand:
+      type: object
+      additionalProperties: false
+      required: [id, velocity, estimate, covariance, fix, arrived]
+      properties:
+        id:
+          type: string
+        velocity:
+          description: Commanded velocity over the next tau, m/s; always finite, within v_max.
+          $ref: '#/components/schemas/Point'
+        estimate:
+          description: The filter's position after this step's fix (or prediction), m.
+          $ref: '#/components/schemas/Point'
+        covariance:
+          $ref: '#/components/schemas/PositionCovariance'
+        fix:
+          type: boolean
+          description: False when the UAV had no fix this step and was predicted without an update.
+        arrived:
+          type: boolean
+          description: This command ends the step within arrival_tolerance of the target; the UAV then leaves the plan.
+    ConflictPair:
+      type: object
+      description: A pair whose separation constraint was in this step's problem.
+      additionalProperties: false
+      required: [a, b, lambda, required, sigma, planned_distance]
+      properties:
+        a:
+          type: string
+        b:
+          type: string
+        lambda:
+          type: number
+          description: Safety distance, m.
+        required:
+          type: number
+          description: Required planned separation at t + tau, m.
+        sigma:
+          type: number
+          description: Per-axis sigma of the relative position, m.
+        planned_distance:
+          type: number
+          description: Separation of the planned means at t + tau, m.
+    StepSolver:
+      type: object
+      additionalProperties: false
+      required: [method, status, objective, gap, nodes, iterations, budget_hit, wall_clock_hit, solve_ms]
+      properties:
+        method:
+          type: string
+          enum: [miqp, nlp, linearized, fixed-margin, none]
+        status:
+          type: string
+          description: '`idle` when no UAV was active.'
+          enum: [optimal, budget_reached, fallback, failed, idle]
+        objective:
+          type: number
+          description: Sum over UAVs of |p + v tau - T|^2, m^2.
+        gap:
+          type: number
+        nodes:
+          type: integer
+        iterations:
+          type: integer
+        budget_hit:
+          type: boolean
+        wall_clock_hit:
+          type: boolean
+        solve_ms:
+          type: number
+          description: Wall time of the solve, ms; the answer's only field that is not reproducible.
+    StepAnswer:
+      type: object
+      additionalProperties: false
+      required: [step, t, uavs, pairs, solver, all_arrived]
+      properties:
+        step:
+          type: integer
+          minimum: 0
+        t:
+          type: number
+          description: step * tau, s.
+        uavs:
+          type: array
+          description: Every UAV active at the start of the step, in the session's order.
+          items:
+            $ref: '#/components/schemas/UavCommand'
+        pairs:
+          type: array
+          items:
+            $ref: '#/components/schemas/ConflictPair'
+        solver:
+          $ref: '#/components/schemas/StepSolver'
+        all_arrived:
+          type: boolean
+    SessionPatch:
+      type: object
+      additionalProperties: false
+      minProperties: 1
+      properties:
+        join:
+          type: array
+          items:
+            $ref: '#/components/schemas/SessionUav'
+        leave:
+          type: array
+          description: Ids of UAVs that leave the session.
+          items:
+            type: string
+        targets:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [id, target]
+            properties:
+              id:
+                type: string
+              target:
+                $ref: '#/components/schemas/SessionPoint'
   examples:
     PaperScenario:
       summary: The paper's Fig. 2 layout, 8 UAVs crossing a 100 m square

@@ -1,0 +1,243 @@
+// The live control session API: every endpoint and every error, from real servers, against the spec.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+
+import { baseUrl, checkResponse, loadSpec, startServer } from './helpers.mjs';
+
+const json = 'application/json';
+
+function request(base, method, urlPath, body, contentType = json) {
+  const headers = body === undefined ? {} : { 'content-type': contentType };
+  return fetch(base + urlPath, { method, headers, body: body === undefined ? undefined : typeof body === 'string' ? body : JSON.stringify(body) });
+}
+
+const twoUavs = { planner: { method: 'linearized' }, uavs: [{ id: 'A', target: [60, 0] }, { id: 'B', target: [0, 0] }] };
+const fixes0 = { step: 0, fixes: [{ id: 'A', position: [0, 0] }, { id: 'B', position: [60, 0] }] };
+
+async function create(spec, base, body = twoUavs) {
+  const response = await request(base, 'POST', '/v1/sessions', body);
+  const state = await checkResponse(spec, '/v1/sessions', 'post', response);
+  assert.equal(response.status, 201, JSON.stringify(state));
+  assert.equal(response.headers.get('location'), `/v1/sessions/${state.id}`);
+  return state;
+}
+
+function errorPaths(problem) {
+  return problem.errors.map((e) => e.path);
+}
+
+async function expectProblem(spec, apiPath, method, response, status, paths = undefined) {
+  assert.equal(response.status, status);
+  const problem = await checkResponse(spec, apiPath, method, response);
+  assert.equal(problem.status, status);
+  if (paths) assert.deepEqual(errorPaths(problem), paths, JSON.stringify(problem.errors));
+  return problem;
+}
+
+test('a session: create, step, retry, patch, get, delete', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const state = await create(spec, base);
+  assert.equal(state.next_step, 0);
+  assert.deepEqual(state.uavs.map((u) => u.state), ['awaiting_first_fix', 'awaiting_first_fix']);
+  const at = `/v1/sessions/${state.id}`;
+
+  const first = await request(base, 'POST', `${at}/steps`, fixes0);
+  const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', first);
+  assert.equal(first.status, 200);
+  assert.equal(answer.step, 0);
+  assert.deepEqual(answer.uavs.map((u) => u.id), ['A', 'B']);
+  for (const u of answer.uavs) {
+    assert.ok(Math.hypot(...u.velocity) <= 5 + 1e-9, 'within v_max');
+    assert.deepEqual(u.covariance, [[1, 0], [0, 1]], 'P0 = sigma^2 I');
+  }
+  // 60 m apart: farther than lambda plus both reaches, so no pair is in the problem.
+  assert.deepEqual(answer.pairs, []);
+
+  // An identical resend gets the same answer; other step numbers get 409.
+  const again = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0));
+  assert.deepEqual(again, answer);
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { ...fixes0, fixes: [{ id: 'A', position: [1, 0] }] }), 409, ['step']);
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 3, fixes: [] }), 409, ['step']);
+
+  // B misses its fix: predicted only.
+  const second = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 1, fixes: [{ id: 'A', position: [5, 0] }] }));
+  const b = second.uavs.find((u) => u.id === 'B');
+  assert.equal(b.fix, false);
+  assert.deepEqual(b.estimate, [60 + answer.uavs[1].velocity[0], answer.uavs[1].velocity[1]]);
+
+  const patched = await request(base, 'PATCH', at, { join: [{ id: 'C', target: [30, 30] }], targets: [{ id: 'A', target: [0, 60] }] });
+  const after = await checkResponse(spec, '/v1/sessions/{id}', 'patch', patched);
+  assert.equal(patched.status, 200);
+  assert.deepEqual(after.uavs.map((u) => [u.id, u.state]), [['A', 'flying'], ['B', 'flying'], ['C', 'awaiting_first_fix']]);
+  assert.deepEqual(after.uavs[0].target, [0, 60]);
+  // C has no estimate yet, so the next step must carry its fix.
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 2, fixes: [] }), 422, ['fixes']);
+
+  const got = await request(base, 'GET', at);
+  const now = await checkResponse(spec, '/v1/sessions/{id}', 'get', got);
+  assert.equal(now.next_step, 2);
+  assert.equal(now.uavs.length, 3);
+
+  const deleted = await request(base, 'DELETE', at);
+  assert.equal(deleted.status, 204);
+  const gone = await expectProblem(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at), 404, ['id']);
+  assert.match(gone.detail, /restarted/);
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0), 404, ['id']);
+  await expectProblem(spec, '/v1/sessions/{id}', 'delete', await request(base, 'DELETE', at), 404, ['id']);
+});
+
+test('bad fixes: every bad field is named, and nothing is applied', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const { id } = await create(spec, base);
+  const steps = `/v1/sessions/${id}/steps`;
+  const cases = [
+    ['unknown UAV', { step: 0, fixes: [{ id: 'A', position: [0, 0] }, { id: 'B', position: [1, 0] }, { id: 'Z', position: [0, 0] }] }, ['fixes[2].id']],
+    ['duplicate id', { step: 0, fixes: [{ id: 'A', position: [0, 0] }, { id: 'B', position: [1, 0] }, { id: 'A', position: [2, 0] }] }, ['fixes[2].id']],
+    ['bad position', { step: 0, fixes: [{ id: 'A', position: [0] }, { id: 'B', position: [1e9, 0] }] }, ['fixes[0].position', 'fixes[1].position']],
+    ['missing keys', { fixes: [{ id: 'A' }, { position: [1, 1] }, 'B'], extra: 1 }, ['extra', 'step', 'fixes[0].position', 'fixes[1].id', 'fixes[2]', 'fixes']],
+    // Both UAVs still await their first fix, so an empty fixes list is named too.
+    ['negative step', { step: -1, fixes: [] }, ['step', 'fixes', 'fixes']],
+    ['fixes not an array', { step: 0, fixes: {} }, ['fixes']],
+  ];
+  for (const [name, body, paths] of cases) {
+    const problem = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', steps, body), 422);
+    assert.deepEqual(errorPaths(problem).sort(), [...paths].sort(), `${name}: ${JSON.stringify(problem.errors)}`);
+  }
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', steps, '{"step": 0,'), 400);
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', steps, JSON.stringify(fixes0), 'text/plain'), 415);
+  // None of them counted as a step.
+  const state = await checkResponse(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', `/v1/sessions/${id}`));
+  assert.equal(state.next_step, 0);
+  assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+});
+
+test('bad creates and bad patches name every field', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const badCreate = await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', {
+    epsilon: 1, seed: 3, planner: { method: 'fastest' },
+    uavs: [{ id: 'A', target: [0, 0], sigma: -1 }, { id: 'A', target: [1, 1] }, { target: 'here' }],
+  }), 422);
+  assert.deepEqual(errorPaths(badCreate).sort(),
+    ['seed', 'epsilon', 'planner.method', 'uavs[0].sigma', 'uavs[1].id', 'uavs[2].id', 'uavs[2].target'].sort());
+  await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', { uavs: [] }), 422, ['uavs']);
+
+  const { id } = await create(spec, base);
+  const at = `/v1/sessions/${id}`;
+  const badPatch = await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, {
+    leave: ['Q', 'B', 'B'], join: [{ id: 'A', target: [1, 1] }, { id: 'D' }], targets: [{ id: 'B', target: [0, 0] }, { id: 'A', target: [0, 'x'] }],
+  }), 422);
+  assert.deepEqual(errorPaths(badPatch).sort(),
+    ['leave[0]', 'leave[2]', 'join[0].id', 'join[1].target', 'targets[0].id', 'targets[1].target'].sort());
+  await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, {}), 422, ['(document)']);
+  await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, { rename: 'x' }), 422,
+    ['rename', '(document)']);
+  const state = await checkResponse(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at));
+  assert.deepEqual(state.uavs.map((u) => u.id), ['A', 'B'], 'a rejected patch changes nothing');
+  assert.equal((await request(base, 'DELETE', at)).status, 204);
+});
+
+test('unknown sessions and wrong methods', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  await expectProblem(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', '/v1/sessions/no-such-session'), 404, ['id']);
+  await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', '/v1/sessions/nope', { leave: [] }), 404, ['id']);
+  const getList = await request(base, 'GET', '/v1/sessions');
+  assert.equal(getList.headers.get('allow'), 'POST');
+  await expectProblem(spec, '/v1/sessions', 'post', getList, 405, ['method']);
+  const getSteps = await request(base, 'GET', '/v1/sessions/x/steps');
+  assert.equal(getSteps.headers.get('allow'), 'POST');
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', getSteps, 405);
+  const postSession = await request(base, 'POST', '/v1/sessions/x', {});
+  assert.equal(postSession.headers.get('allow'), 'GET, PATCH, DELETE');
+  await expectProblem(spec, '/v1/sessions/{id}', 'get', postSession, 405);
+});
+
+test('an idle session expires after --session-ttl and then gets 404', async () => {
+  const spec = await loadSpec();
+  const server = await startServer(['--session-ttl', '1']);
+  try {
+    const { id } = await create(spec, server.url);
+    await new Promise((r) => setTimeout(r, 1500));
+    const problem = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+      await request(server.url, 'POST', `/v1/sessions/${id}/steps`, fixes0), 404, ['id']);
+    assert.match(problem.detail, /expired after 1 s/);
+    const metrics = await (await fetch(`${server.url}/metrics`)).text();
+    assert.match(metrics, /^ecaso_sessions_ended_total\{reason="expired"\} 1$/m);
+    assert.match(metrics, /^ecaso_sessions_active 0$/m);
+  } finally {
+    await server.stop();
+  }
+});
+
+test('past --max-sessions a create gets 429 with Retry-After; a delete frees the slot', async () => {
+  const spec = await loadSpec();
+  const server = await startServer(['--max-sessions', '2', '--session-ttl', '60']);
+  try {
+    const first = await create(spec, server.url);
+    await create(spec, server.url);
+    const refused = await request(server.url, 'POST', '/v1/sessions', twoUavs);
+    await expectProblem(spec, '/v1/sessions', 'post', refused, 429);
+    const retry = Number(refused.headers.get('retry-after'));
+    assert.ok(retry >= 1 && retry <= 60, `Retry-After ${retry} is within the TTL`);
+    assert.equal((await request(server.url, 'DELETE', `/v1/sessions/${first.id}`)).status, 204);
+    await create(spec, server.url);
+    const metrics = await (await fetch(`${server.url}/metrics`)).text();
+    assert.match(metrics, /^ecaso_sessions_rejected_total 1$/m);
+    assert.match(metrics, /^ecaso_sessions_created_total 3$/m);
+    assert.match(metrics, /^ecaso_sessions_active 2$/m);
+  } finally {
+    await server.stop();
+  }
+});
+
+test('past the concurrent-step limit a step gets 503 with Retry-After and is not applied', async () => {
+  const spec = await loadSpec();
+  // 4 threads and a 1-mission queue leave one step slot (threads - queue - 2).
+  const server = await startServer(['--threads', '4', '--queue', '1']);
+  try {
+    // 8 UAVs 3 m apart in a row, each bound for the far side: 28 close pairs make a miqp step
+    // take hundreds of milliseconds.
+    const ids = [...Array(8).keys()].map((i) => `U${i}`);
+    const fleet = { planner: { method: 'miqp' }, uavs: ids.map((id, i) => ({ id, target: [21 - 3 * i, 40] })) };
+    const step0 = { step: 0, fixes: ids.map((id, i) => ({ id, position: [3 * i, 0] })) };
+    const sessions = [];
+    for (let i = 0; i < 4; i++) sessions.push((await create(spec, server.url, fleet)).id);
+    // Four such steps sent at once, each taking far longer than the others take to arrive.
+    const responses = await Promise.all(sessions.map((id) => request(server.url, 'POST', `/v1/sessions/${id}/steps`, step0)));
+    const statuses = responses.map((r) => r.status);
+    assert.ok(statuses.includes(200), `statuses ${statuses}`);
+    assert.ok(statuses.includes(503), `statuses ${statuses}`);
+    for (const [i, response] of responses.entries()) {
+      if (response.status === 200) {
+        await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', response);
+        continue;
+      }
+      await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', response, 503);
+      // Not applied: the same step 0 is answered afterwards.
+      const retried = await request(server.url, 'POST', `/v1/sessions/${sessions[i]}/steps`, step0);
+      const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', retried);
+      assert.equal(answer.step, 0);
+    }
+    const metrics = await (await fetch(`${server.url}/metrics`)).text();
+    assert.match(metrics, /^ecaso_session_steps_total\{outcome="busy"\} [1-9]/m);
+  } finally {
+    await server.stop();
+  }
+});
+
+test('session counters are exposed', async () => {
+  const metrics = await (await fetch(`${baseUrl()}/metrics`)).text();
+  for (const name of ['ecaso_sessions_active', 'ecaso_sessions_created_total', 'ecaso_sessions_rejected_total']) {
+    assert.match(metrics, new RegExp(`^# TYPE ${name} (gauge|counter)$`, 'm'));
+  }
+  assert.match(metrics, /^ecaso_session_steps_total\{outcome="answered"\} [1-9]/m);
+  assert.match(metrics, /^ecaso_session_steps_total\{outcome="out_of_order"\} [1-9]/m);
+  assert.match(metrics, /^ecaso_http_requests_total\{route="\/v1\/sessions\/\{id\}\/steps",method="POST",status="200"\} [1-9]/m);
+});
