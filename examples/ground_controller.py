@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""An external simulator flying a fleet through a live `ecaso serve` session.
+
+Standard library only:
+    examples/ground_controller.py [--url http://127.0.0.1:8080] [--seed 7] [SCENARIO.json]
+
+The script keeps its own world: the true positions (starting at the scenario's starts), its
+own GPS noise (Gaussian, the scenario's sigma per axis, from its own seeded RNG) and its own
+integration of each commanded velocity over tau. Each step it sends every flying UAV's fix to
+POST /v1/sessions/{id}/steps and flies the velocities it gets back. A UAV the service reports
+as arrived lands and leaves the airspace.
+
+Collisions are counted by the script itself in continuous time: over each step every pair of
+flying UAVs moves in straight lines, so the closest approach has a closed form.
+
+Exit status: 0 when every UAV arrived with 0 collisions, 3 otherwise, 2 when the service
+rejects a request (its problem document's field errors are printed), 1 when it cannot be
+reached.
+"""
+import argparse
+import json
+import math
+import os
+import random
+import sys
+import time
+import urllib.error
+import urllib.request
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SESSION_KEYS = ("name", "epsilon", "tau", "arrival_tolerance", "planner", "filter")
+UAV_KEYS = ("id", "target", "radius", "sigma", "v_max")
+
+
+class Rejected(Exception):
+    def __init__(self, status, problem):
+        super().__init__(f"{status}: {problem.get('detail', '')}")
+        self.problem = problem
+
+
+def call(base, method, path, document=None, timeout_s=120.0, attempts=20):
+    """One request; 503 and lost connections are retried (a step resend is safe)."""
+    data = None if document is None else json.dumps(document).encode("utf-8")
+    for attempt in range(attempts):
+        request = urllib.request.Request(base + path, data=data, method=method,
+                                         headers={"Content-Type": "application/json"})
+        try:
+            with urllib.request.urlopen(request, timeout=timeout_s) as response:
+                body = response.read()
+                return response.status, dict(response.headers), (json.loads(body) if body else None)
+        except urllib.error.HTTPError as error:
+            body = error.read()
+            problem = json.loads(body) if body else {}
+            if error.code == 503 and attempt + 1 < attempts:
+                time.sleep(float(error.headers.get("Retry-After", "1")))
+                continue
+            raise Rejected(error.code, problem) from None
+        except (urllib.error.URLError, ConnectionError, TimeoutError):
+            if attempt + 1 == attempts:
+                raise
+            time.sleep(0.5)
+    raise RuntimeError("unreachable")
+
+
+def closest_approach(pa, va, pb, vb, tau):
+    """Least distance over [0, tau] of two points moving in straight lines, m."""
+    px, py = pa[0] - pb[0], pa[1] - pb[1]
+    vx, vy = va[0] - vb[0], va[1] - vb[1]
+    speed2 = vx * vx + vy * vy
+    t = 0.0 if speed2 == 0.0 else min(max(-(px * vx + py * vy) / speed2, 0.0), tau)
+    return math.hypot(px + vx * t, py + vy * t)
+
+
+def fly(base, scenario, seed, max_steps):
+    tau = scenario.get("tau", 1.0)
+    uavs = {u["id"]: u for u in scenario["uavs"]}
+    session = {k: scenario[k] for k in SESSION_KEYS if k in scenario}
+    session["uavs"] = [{k: u[k] for k in UAV_KEYS if k in u} for u in scenario["uavs"]]
+    status, headers, state = call(base, "POST", "/v1/sessions", session)
+    location = headers["Location"]
+    rng = random.Random(seed)
+    truth = {i: list(u["start"]) for i, u in uavs.items()}
+    flying = set(uavs)
+    arrived = set()
+    collisions = 0
+    min_separation = math.inf
+    steps = 0
+    try:
+        for step in range(max_steps):
+            if not flying:
+                break
+            fixes = []
+            for i in sorted(flying, key=list(uavs).index):
+                sigma = uavs[i].get("sigma", 1.0)
+                fixes.append({"id": i, "position": [truth[i][0] + rng.gauss(0.0, sigma),
+                                                    truth[i][1] + rng.gauss(0.0, sigma)]})
+            _, _, answer = call(base, "POST", location + "/steps", {"step": step, "fixes": fixes})
+            steps = step + 1
+            velocity = {}
+            for command in answer["uavs"]:
+                v = command["velocity"]
+                v_max = uavs[command["id"]].get("v_max", 5.0)
+                if math.hypot(*v) > v_max * (1 + 1e-6):  # the solvers' feasibility tolerance
+                    raise SystemExit(f"step {step}: {command['id']} was commanded {v}, faster than {v_max} m/s")
+                velocity[command["id"]] = v
+            movers = sorted(flying, key=list(uavs).index)
+            for k, a in enumerate(movers):
+                for b in movers[k + 1:]:
+                    d = closest_approach(truth[a], velocity.get(a, (0.0, 0.0)), truth[b], velocity.get(b, (0.0, 0.0)), tau)
+                    min_separation = min(min_separation, d)
+                    if d < uavs[a].get("radius", 0.5) + uavs[b].get("radius", 0.5):
+                        collisions += 1
+                        print(f"  collision: {a} and {b} at step {step}, {d:.3f} m apart")
+            for i in movers:
+                v = velocity.get(i, (0.0, 0.0))
+                truth[i][0] += v[0] * tau
+                truth[i][1] += v[1] * tau
+            for command in answer["uavs"]:
+                if command["arrived"]:
+                    flying.discard(command["id"])
+                    arrived.add(command["id"])
+    finally:
+        try:
+            call(base, "DELETE", location, attempts=2)
+        except Exception:
+            pass
+    final_error = max(math.dist(truth[i], uavs[i]["target"]) for i in uavs)
+    return {"steps": steps, "arrived": len(arrived), "uavs": len(uavs), "collisions": collisions,
+            "min_separation": min_separation, "final_error": final_error}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--url", default="http://127.0.0.1:8080", help="base URL of ecaso serve")
+    parser.add_argument("--seed", type=int, default=7, help="seed of this script's own GPS noise")
+    parser.add_argument("--method", help="override the scenario's planner.method")
+    parser.add_argument("--max-steps", type=int, default=300)
+    parser.add_argument("scenario", nargs="?", default=os.path.join(HERE, "paper-8uav.json"))
+    args = parser.parse_args()
+    with open(args.scenario, encoding="utf-8") as f:
+        scenario = json.load(f)
+    if args.method:
+        scenario.setdefault("planner", {})["method"] = args.method
+    try:
+        outcome = fly(args.url.rstrip("/"), scenario, args.seed, args.max_steps)
+    except Rejected as rejected:
+        print(f"error: the service answered {rejected}", file=sys.stderr)
+        for e in rejected.problem.get("errors", []):
+            print(f"  {e.get('path')}: {e.get('message')}", file=sys.stderr)
+        return 2
+    except (urllib.error.URLError, ConnectionError, TimeoutError) as error:
+        print(f"error: cannot reach {args.url}: {error}", file=sys.stderr)
+        return 1
+    name = scenario.get("name", "scenario")
+    print(f"{name}: {outcome['arrived']}/{outcome['uavs']} arrived after {outcome['steps']} steps")
+    print(f"  collisions          {outcome['collisions']}")
+    print(f"  min separation      {outcome['min_separation']:.3f} m (true, continuous time)")
+    print(f"  worst final error   {outcome['final_error']:.3f} m (true position to target)")
+    ok = outcome["arrived"] == outcome["uavs"] and outcome["collisions"] == 0
+    return 0 if ok else 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())
