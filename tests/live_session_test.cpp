@@ -210,6 +210,20 @@ TEST(ClosedLoop, ReplayGivesTheSimulatedVelocitiesAndEstimates) {
   }
 }
 
+TEST(ClosedLoop, ReplayNamesTheLineOfABadStep) {
+  const std::string log = testing::TempDir() + "/live_bad.jsonl";
+  {
+    std::ofstream out(log);
+    out << R"({"ecaso_fix_log": 1, "session": {"planner": {"method": "none"}, "uavs": [{"id": "A", "target": [9, 0]}]}})" << "\n"
+        << R"({"step": 0, "fixes": [{"id": "A", "position": [0, 0]}]})" << "\n"
+        << R"({"step": 2, "fixes": []})" << "\n";
+  }
+  const std::string err = testing::TempDir() + "/live_bad.err";
+  const int status = std::system((std::string(ECASO_BINARY) + " replay " + log + " -o /dev/null 2>" + err).c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2);
+  EXPECT_NE(ReadFile(err).find(log + ":3: step must be the next step, 1 (got 2)"), std::string::npos) << ReadFile(err);
+}
+
 TEST(ClosedLoop, TheHttpSessionGivesTheSimulatedVelocitiesAndEstimates) {
   http::ServeConfig config;
   config.port = 0;
