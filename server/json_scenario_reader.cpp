@@ -139,7 +139,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
     return;
   r.Choice(value, "method", "planner", p.method,
            {{"miqp", PlannerMethod::kMiqp}, {"nlp", PlannerMethod::kNlp}, {"linearized", PlannerMethod::kLinearized},
-            {"fixed-margin", PlannerMethod::kFixedMargin}, {"none", PlannerMethod::kNone}});
+            {"fixed-margin", PlannerMethod::kFixedMargin}, {"none", PlannerMethod::kNone}, {"qp", PlannerMethod::kQp}});
   r.Choice(value, "separation", "planner", p.separation,
            {{"polygon", SeparationForm::kPolygon}, {"paper-l1", SeparationForm::kPaperL1}});
   r.Choice(value, "uncertainty", "planner", p.uncertainty,

@@ -76,7 +76,7 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
   run->add_option("-o,--output", options->output_path,
                   "Result JSON file, or - for stdout (default: stdout, with the summary on stderr)");
   run->add_option("--method", options->method, "Override planner.method")
-      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
+      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "qp", "fixed-margin", "none"}));
   run->add_option("--seed", options->seed, "Override the scenario's seed");
   run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
   run->callback([options, &exit_code] {

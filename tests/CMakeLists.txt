@@ -11,3 +11,5 @@ foreach(source ${ECASO_TEST_SOURCES})
   add_dependencies(${name} ecaso)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
+# The QP solver test checks the dual active-set solver against Ipopt directly.
+target_link_libraries(qp_solver_test PRIVATE PkgConfig::IPOPT)

@@ -9,6 +9,7 @@ const char* AsString(PlannerMethod method) {
     case PlannerMethod::kMiqp: return "miqp";
     case PlannerMethod::kNlp: return "nlp";
     case PlannerMethod::kLinearized: return "linearized";
+    case PlannerMethod::kQp: return "qp";
     case PlannerMethod::kFixedMargin: return "fixed-margin";
     case PlannerMethod::kNone: return "none";
   }

@@ -43,16 +43,18 @@ struct IpoptRun {
   std::vector<Vec2> velocities;
   int iterations = 0;
   bool finite = false;
+  bool clock_stop = false;  ///< stopped by the step's clock (CPU-time option or wall-clock deadline)
 };
 
 IpoptRun RunIpopt(Ipopt::IpoptApplication& app, StepNlp& nlp, const StepProblem& problem, SeparationRow row,
                   double slack_penalty, const std::vector<Vec2>& start, int max_iterations,
-                  double wall_clock_seconds) {
+                  SteadyClock::time_point deadline) {
   IpoptRun run;
   nlp.Configure(&problem, row, slack_penalty, start);
+  nlp.SetDeadline(deadline);
   auto options = app.Options();
   options->SetIntegerValue("max_iter", max_iterations);
-  options->SetNumericValue("max_cpu_time", std::max(wall_clock_seconds, 1e-3));
+  options->SetNumericValue("max_cpu_time", std::max(SecondsUntil(deadline), 1e-3));
   {
     std::lock_guard<std::mutex> lock(SolverMutex());
     app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(&nlp));
@@ -60,6 +62,7 @@ IpoptRun RunIpopt(Ipopt::IpoptApplication& app, StepNlp& nlp, const StepProblem&
     if (IsValid(statistics)) run.iterations = statistics->IterationCount();
   }
   run.status = nlp.solver_status();
+  run.clock_stop = run.status == Ipopt::CPUTIME_EXCEEDED || (run.status == Ipopt::USER_REQUESTED_STOP && nlp.deadline_hit());
   const std::vector<double>& x = nlp.solution();
   run.finite = x.size() >= 2 * problem.uavs.size() && AllFinite(x);
   if (run.finite) {
@@ -74,7 +77,7 @@ bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& ou
   if (!run.finite) return false;
   const bool converged = run.status == Ipopt::SUCCESS || run.status == Ipopt::STOP_AT_ACCEPTABLE_POINT;
   const bool iteration_budget = run.status == Ipopt::MAXITER_EXCEEDED;
-  const bool clock_budget = run.status == Ipopt::CPUTIME_EXCEEDED;
+  const bool clock_budget = run.clock_stop;
   if (!(converged || iteration_budget || clock_budget)) return false;
   if (MaxViolation(problem, run.velocities) > kFeasibilityTolerance) return false;
   out.velocities = run.velocities;
@@ -92,6 +95,7 @@ class IpoptPlanner final : public StepPlanner {
       : settings_(settings), app_(MakeApplication()), nlp_(new StepNlp()) {}
 
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+    const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
     GreedyVelocities(problem, greedy_);
     const std::vector<Vec2>& greedy = greedy_;
@@ -103,16 +107,21 @@ class IpoptPlanner final : public StepPlanner {
     // The convex half-plane problem first: it is the linearized method's answer, and a feasible
     // start for the exact one (n . mu >= R implies |mu| >= R), which escapes head-on saddles.
     const IpoptRun linear = RunIpopt(*app_, *nlp_, problem, SeparationRow::kHalfPlane, 0.0, greedy,
-                                     settings_.max_iterations, budget.wall_clock_seconds);
+                                     settings_.max_iterations, deadline);
     StepSolution linear_solution;
     const bool linear_ok = AcceptRun(linear, problem, linear_solution);
     if (settings_.method == PlannerMethod::kLinearized) {
       if (linear_ok) return linear_solution;
-      return Fallback(problem, budget, linear.iterations);
+      return Fallback(problem, deadline, linear.iterations, linear.clock_stop);
+    }
+    if (linear_ok && SecondsUntil(deadline) <= 0.0) {
+      linear_solution.status = SolveStatus::kBudgetReached;
+      linear_solution.wall_clock_hit = true;
+      return linear_solution;
     }
     const std::vector<Vec2> start = linear_ok ? linear_solution.velocities : greedy;
     const IpoptRun exact = RunIpopt(*app_, *nlp_, problem, SeparationRow::kExact, 0.0, start,
-                                    settings_.max_iterations, budget.wall_clock_seconds);
+                                    settings_.max_iterations, deadline);
     solution.iterations = linear.iterations;
     if (AcceptRun(exact, problem, solution)) {
       // A local solver can stop at a worse point than its feasible start; keep the better one.
@@ -126,15 +135,18 @@ class IpoptPlanner final : public StepPlanner {
       linear_solution.iterations += exact.iterations;
       linear_solution.status = SolveStatus::kBudgetReached;
       linear_solution.budget_hit = true;
+      linear_solution.wall_clock_hit = linear_solution.wall_clock_hit || exact.clock_stop;
       return linear_solution;
     }
-    return Fallback(problem, budget, linear.iterations + exact.iterations);
+    return Fallback(problem, deadline, linear.iterations + exact.iterations, linear.clock_stop || exact.clock_stop);
   }
 
  private:
-  StepSolution Fallback(const StepProblem& problem, const SolveBudget& budget, int iterations_so_far) {
-    StepSolution solution = SolveWithSlackFallback(problem, settings_, budget);
+  StepSolution Fallback(const StepProblem& problem, SteadyClock::time_point deadline, int iterations_so_far,
+                        bool clock_stopped) {
+    StepSolution solution = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
     solution.iterations += iterations_so_far;
+    solution.wall_clock_hit = solution.wall_clock_hit || clock_stopped;
     return solution;
   }
 
@@ -152,13 +164,14 @@ std::unique_ptr<StepPlanner> MakeIpoptPlanner(const PlannerSettings& settings) {
 
 StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
                                     const SolveBudget& budget) {
+  if (budget.wall_clock_seconds <= 0.0) return HoverSolution(problem, SolveStatus::kFallback, true);
+  const SteadyClock::time_point deadline = DeadlineFrom(budget);
   StepSolution solution;
   solution.status = SolveStatus::kFallback;
   static thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app = MakeApplication();
   Ipopt::SmartPtr<StepNlp> nlp = new StepNlp();
   const IpoptRun run = RunIpopt(*app, *nlp, problem, SeparationRow::kHalfPlane, kSlackPenalty,
-                                GreedyVelocities(problem), std::max(settings.max_iterations, 500),
-                                budget.wall_clock_seconds);
+                                GreedyVelocities(problem), std::max(settings.max_iterations, 500), deadline);
   solution.iterations = run.iterations;
   bool usable = run.finite;
   if (usable) {
@@ -172,7 +185,7 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSet
     solution.status = SolveStatus::kFailed;
     solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
   }
-  solution.wall_clock_hit = run.status == Ipopt::CPUTIME_EXCEEDED;
+  solution.wall_clock_hit = run.clock_stop;
   solution.objective = StepObjective(problem, solution.velocities);
   return solution;
 }

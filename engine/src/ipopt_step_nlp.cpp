@@ -22,6 +22,8 @@ void StepNlp::Configure(const StepProblem* problem, SeparationRow row, double sl
     start_[2 * k + 1] = start[k].y();
   }
   status_ = Ipopt::INTERNAL_ERROR;
+  deadline_ = std::chrono::steady_clock::time_point::max();
+  deadline_hit_ = false;
 }
 
 Vec2 StepNlp::Mu(const Number* x, const PairConstraint& pair, double fraction) const {
@@ -179,6 +181,14 @@ bool StepNlp::eval_h(Index, const Number*, bool, Number obj_factor, Index, const
     values[e++] = -weight;
   }
   return true;
+}
+
+bool StepNlp::intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number,
+                                    Number, Number, Index, const Ipopt::IpoptData*,
+                                    Ipopt::IpoptCalculatedQuantities*) {
+  if (std::chrono::steady_clock::now() < deadline_) return true;
+  deadline_hit_ = true;
+  return false;
 }
 
 void StepNlp::finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*, const Number*,

@@ -10,6 +10,7 @@
 
 #include <IpTNLP.hpp>
 
+#include <chrono>
 #include <vector>
 
 namespace ecaso::internal {
@@ -22,6 +23,11 @@ class StepNlp final : public Ipopt::TNLP {
   /// slack_penalty > 0 adds one slack per pair (half-plane rows only), costing penalty * s.
   void Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
                  const std::vector<Vec2>& start);
+
+  /// Ipopt stops (USER_REQUESTED_STOP) at the first iteration that ends past this instant:
+  /// its own max_cpu_time measures CPU time, which under load runs slower than the wall clock.
+  void SetDeadline(std::chrono::steady_clock::time_point deadline) { deadline_ = deadline; }
+  bool deadline_hit() const { return deadline_hit_; }
 
   const std::vector<double>& solution() const { return solution_; }
   Ipopt::SolverReturn solver_status() const { return status_; }
@@ -44,6 +50,11 @@ class StepNlp final : public Ipopt::TNLP {
                          const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
                          const Ipopt::Number* g, const Ipopt::Number* lambda, Ipopt::Number obj_value,
                          const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities* ip_cq) override;
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,
+                             Ipopt::Number regularization_size, Ipopt::Number alpha_du, Ipopt::Number alpha_pr,
+                             Ipopt::Index ls_trials, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override;
 
  private:
   int uav_count() const { return static_cast<int>(problem_->uavs.size()); }
@@ -64,6 +75,8 @@ class StepNlp final : public Ipopt::TNLP {
   std::vector<double> start_;
   std::vector<double> solution_;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+  std::chrono::steady_clock::time_point deadline_ = std::chrono::steady_clock::time_point::max();
+  bool deadline_hit_ = false;
 };
 
 }  // namespace ecaso::internal

@@ -83,7 +83,7 @@ class MiqpPlanner final : public StepPlanner {
   }
 
   StepSolution SolveOrThrow(const StepProblem& problem, const SolveBudget& budget) {
-    const auto started = std::chrono::steady_clock::now();
+    const SteadyClock::time_point deadline = DeadlineFrom(budget);
     GreedyVelocities(problem, greedy_);
     if (problem.pairs.empty()) {
       // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
@@ -107,7 +107,7 @@ class MiqpPlanner final : public StepPlanner {
 
     // The linearised half-plane is face 0 of the polygon (and implies the L1 form), so its
     // solution, when it has one, is a feasible incumbent.
-    const StepSolution warm = linearized_->Solve(problem, budget);
+    const StepSolution warm = linearized_->Solve(problem, SolveBudget{SecondsUntil(deadline)});
     const bool have_incumbent = warm.status != SolveStatus::kFallback && warm.status != SolveStatus::kFailed &&
                                 SatisfiesProgram(problem, disjunctions_, warm.velocities);
     double incumbent_objective = std::numeric_limits<double>::infinity();
@@ -124,8 +124,15 @@ class MiqpPlanner final : public StepPlanner {
     run.node_limit = settings_.node_limit;
     run.iteration_limit = settings_.tree_iteration_limit;
     run.max_iterations = settings_.max_iterations;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    run.time_limit_seconds = budget.wall_clock_seconds - elapsed;
+    run.time_limit_seconds = SecondsUntil(deadline);
+    if (run.time_limit_seconds <= 0.0) {
+      if (!have_incumbent) return HoverSolution(problem, SolveStatus::kFallback, true);
+      StepSolution solution = warm;
+      solution.status = SolveStatus::kBudgetReached;
+      solution.wall_clock_hit = true;
+      solution.gap = RelativeGap(incumbent_objective, greedy_bound);
+      return solution;
+    }
     if (have_incumbent) run.cutoff = incumbent_objective;
     const BonminResult result = SolveWithBonmin(miqcp_, run);
 
@@ -150,7 +157,7 @@ class MiqpPlanner final : public StepPlanner {
                                   result.outcome == BonminOutcome::kLimitWithoutSolution;
 
     if (!have_answer || !(tree_exhausted || stopped_by_limit)) {
-      StepSolution fallback = SolveWithSlackFallback(problem, settings_, budget);
+      StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
       fallback.nodes = result.nodes;
       fallback.wall_clock_hit = fallback.wall_clock_hit || result.time_limit_hit || warm.wall_clock_hit;
       fallback.budget_hit = fallback.budget_hit || stopped_by_limit;

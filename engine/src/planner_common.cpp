@@ -1,6 +1,7 @@
 #include "planners_internal.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace ecaso {
@@ -34,17 +35,45 @@ double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocit
 }
 
 std::unique_ptr<StepPlanner> MakeStepPlanner(const PlannerSettings& settings) {
-  switch (settings.method) {
-    case PlannerMethod::kMiqp: return internal::MakeMiqpPlanner(settings);
-    case PlannerMethod::kNone: return internal::MakeStraightLinePlanner();
-    case PlannerMethod::kNlp:
-    case PlannerMethod::kLinearized:
-    case PlannerMethod::kFixedMargin: return internal::MakeIpoptPlanner(settings);
-  }
-  return internal::MakeStraightLinePlanner();
+  if (settings.method == PlannerMethod::kNone) return internal::MakeStraightLinePlanner();
+  return internal::MakeDecomposingPlanner(internal::MakeClusterPlanner(settings));
 }
 
 namespace internal {
+
+std::unique_ptr<StepPlanner> MakeClusterPlanner(const PlannerSettings& settings) {
+  switch (settings.method) {
+    case PlannerMethod::kMiqp: return MakeMiqpPlanner(settings);
+    case PlannerMethod::kNone: return MakeStraightLinePlanner();
+    case PlannerMethod::kQp: return MakeQpPlanner(settings);
+    case PlannerMethod::kNlp:
+    case PlannerMethod::kLinearized:
+    case PlannerMethod::kFixedMargin: return MakeIpoptPlanner(settings);
+  }
+  return MakeStraightLinePlanner();
+}
+
+SteadyClock::time_point DeadlineFrom(const SolveBudget& budget) {
+  const double seconds = std::clamp(budget.wall_clock_seconds, -1.0, 1e6);
+  return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
+}
+
+double SecondsUntil(SteadyClock::time_point deadline) {
+  return std::chrono::duration<double>(deadline - SteadyClock::now()).count();
+}
+
+StepSolution HoverSolution(const StepProblem& problem, SolveStatus status, bool wall_clock_hit) {
+  StepSolution solution;
+  solution.status = status;
+  solution.wall_clock_hit = wall_clock_hit;
+  solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
+  solution.objective = StepObjective(problem, solution.velocities);
+  return solution;
+}
+
+SolveStatus WorseStatus(SolveStatus a, SolveStatus b) {
+  return static_cast<int>(a) >= static_cast<int>(b) ? a : b;
+}
 
 Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
   const Vec2 to_target = uav.target - uav.position;

@@ -3,24 +3,49 @@
 
 #include "ecaso/planner.h"
 
+#include <chrono>
 #include <memory>
 #include <vector>
 
 namespace ecaso::internal {
+
+using SteadyClock = std::chrono::steady_clock;
+
+/// The instant a budget that starts now runs out.
+SteadyClock::time_point DeadlineFrom(const SolveBudget& budget);
+/// Seconds left until `deadline` (negative once it has passed).
+double SecondsUntil(SteadyClock::time_point deadline);
+
+// Cluster planners: each solves the problem it is given as one program, within
+// budget.wall_clock_seconds counted from its own entry. MakeStepPlanner wraps them in the
+// decomposition (MakeDecomposingPlanner), which hands each cluster the time that is left.
 
 /// Ipopt-backed planners: kNlp (exact |mu|^2 >= R^2, started from the linearised solution),
 /// kLinearized (half-planes n . mu >= R) and kFixedMargin (exact, R = D_th + margin).
 std::unique_ptr<StepPlanner> MakeIpoptPlanner(const PlannerSettings& settings);
 /// Bonmin B-BB mixed-binary planner (polygon or paper-l1 disjunctions).
 std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings);
+/// kQp: inscribed-polygon half-plane QP by the dual active-set solver, then sequential convex
+/// re-linearisation (docs/method.md, "qp").
+std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings);
 /// Straight lines: each UAV flies at its best speed towards its target, no avoidance.
 std::unique_ptr<StepPlanner> MakeStraightLinePlanner();
+/// The method's cluster planner without the decomposition: one joint program per step.
+std::unique_ptr<StepPlanner> MakeClusterPlanner(const PlannerSettings& settings);
+/// Splits each step into its conflict clusters and solves them one by one with `cluster_planner`
+/// (see StepDecomposition); isolated UAVs take GreedyVelocity. The budget bounds the whole call.
+std::unique_ptr<StepPlanner> MakeDecomposingPlanner(std::unique_ptr<StepPlanner> cluster_planner);
 
 /// The shared fallback when a method fails or is infeasible: linearised half-planes with a
 /// penalised slack per pair (Ipopt). Status kFallback; if even that fails, zero velocities
-/// (hover, always within (5) and (7)) with status kFailed. Never NaN.
+/// (hover, always within (5) and (7)) with status kFailed. Never NaN. With no time left it
+/// hovers at once (kFallback, wall_clock_hit).
 StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
                                     const SolveBudget& budget);
+/// Every UAV hovers: v = 0 satisfies (5) and (7) always. The answer when the clock has run out.
+StepSolution HoverSolution(const StepProblem& problem, SolveStatus status, bool wall_clock_hit);
+/// The worse of two statuses, in the order kOptimal < kBudgetReached < kFallback < kFailed.
+SolveStatus WorseStatus(SolveStatus a, SolveStatus b);
 
 /// The velocity that minimises a UAV's own objective under (5) and (7): towards the target,
 /// at most v_max, never overshooting. m/s.

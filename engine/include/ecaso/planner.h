@@ -46,12 +46,18 @@ struct StepProblem {
 enum class SolveStatus {
   kOptimal,         ///< solved to the method's optimality (proven, for miqp)
   kBudgetReached,   ///< budget hit; velocities are the best feasible incumbent
-  kFallback,        ///< the method failed or was infeasible; velocities come from the slack fallback
+  /// the method failed or was infeasible, or the step's clock ran out first: velocities come from
+  /// the slack fallback, or are zero (hover) for a cluster the clock left no time for
+  kFallback,
   kFailed,          ///< even the fallback failed; velocities are zero (hover), always within (5) and (7)
 };
 const char* AsString(SolveStatus status);
 
 /// The solve's budget. Deterministic limits come from PlannerSettings; this is the clock guard.
+/// It bounds the whole Solve call, wall clock from entry: every cluster, every solver run and
+/// the fallback share it. Once it has passed, the clusters not yet solved hover (kFallback,
+/// wall_clock_hit). A solver run in progress stops at its next iteration (Ipopt, the QP) or,
+/// for Bonmin (which checks its own CPU-time limit between nodes), at its next node.
 struct SolveBudget {
   double wall_clock_seconds = 0.5;
 };
@@ -60,9 +66,11 @@ struct StepSolution {
   SolveStatus status = SolveStatus::kOptimal;
   std::vector<Vec2> velocities;  ///< one per StepProblem::uavs, m/s
   double objective = 0.0;        ///< sum |p + v tau - T|^2, m^2
-  double gap = 0.0;              ///< relative optimality gap of the returned incumbent (miqp)
-  int nodes = 0;
-  int iterations = 0;
+  double gap = 0.0;              ///< largest relative gap over the clusters (miqp); bounds the step's
+  int nodes = 0;       ///< summed over the step's clusters
+  int iterations = 0;  ///< summed over the step's clusters and solver runs
+  int clusters = 0;         ///< connected components of the pair graph (each solved on its own)
+  int largest_cluster = 0;  ///< UAVs in the largest one
   bool wall_clock_hit = false;
   bool budget_hit = false;
 };

@@ -28,7 +28,7 @@ struct Area {
   Vec2 max = Vec2::Zero();
 };
 
-enum class PlannerMethod { kMiqp, kNlp, kLinearized, kFixedMargin, kNone };
+enum class PlannerMethod { kMiqp, kNlp, kLinearized, kFixedMargin, kNone, kQp };
 enum class SeparationForm { kPolygon, kPaperL1 };
 /// Where the per-axis sigma of the chance constraint comes from.
 enum class UncertaintySource { kGps, kFilter };

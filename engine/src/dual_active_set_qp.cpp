@@ -1,0 +1,180 @@
+#include "dual_active_set_qp.h"
+
+#include <cmath>
+#include <limits>
+
+namespace ecaso::internal {
+namespace {
+
+// |projection of the new row's normal on the null space of the active ones|^2 below this means
+// the row is linearly dependent on them: only the dual moves (Goldfarb-Idnani's "step in dual
+// space"). Normals have norms between 1 and sqrt(2) here.
+constexpr double kDependentNormSquared = 1e-14;
+
+}  // namespace
+
+const char* AsString(QpStatus status) {
+  switch (status) {
+    case QpStatus::kOptimal: return "optimal";
+    case QpStatus::kInfeasible: return "infeasible";
+    case QpStatus::kIterationLimit: return "iteration-limit";
+    case QpStatus::kDeadline: return "deadline";
+    case QpStatus::kNumerical: return "numerical";
+  }
+  return "unknown";
+}
+
+// d = J^T a, using a's few nonzeros.
+void DualActiveSetQp::ComputeD(const QpRow& row, int n) {
+  auto J = j_storage_.topLeftCorner(n, n);
+  auto d = d_.head(n);
+  d.setZero();
+  for (int t = 0; t < row.count; ++t) d += row.value[t] * J.row(row.column[t]).transpose();
+}
+
+// The active set gains the row whose d = J^T a is in d_: rotate d's null-space part into
+// column iq of J (Givens on the columns with a nonzero entry only, so sparse rows stay cheap),
+// then R's new column is d(0..iq).
+bool DualActiveSetQp::AddToFactorization(int n) {
+  const int iq = static_cast<int>(active_.size());
+  auto J = j_storage_.topLeftCorner(n, n);
+  auto d = d_.head(n);
+  if (d[iq] == 0.0) {
+    for (int j = iq + 1; j < n; ++j) {
+      if (d[j] != 0.0) {
+        J.col(iq).swap(J.col(j));
+        std::swap(d[iq], d[j]);
+        break;
+      }
+    }
+  }
+  for (int j = iq + 1; j < n; ++j) {
+    if (d[j] == 0.0) continue;
+    const double h = std::hypot(d[iq], d[j]);
+    const double c = d[iq] / h, s = d[j] / h;
+    for (int k = 0; k < n; ++k) {
+      const double a = J(k, iq), b = J(k, j);
+      J(k, iq) = c * a + s * b;
+      J(k, j) = -s * a + c * b;
+    }
+    d[iq] = h;
+    d[j] = 0.0;
+  }
+  auto R = r_storage_.topLeftCorner(n, n);
+  R.col(iq).head(iq + 1) = d.head(iq + 1);
+  if (std::abs(d[iq]) <= std::numeric_limits<double>::epsilon() * r_norm_) return false;
+  r_norm_ = std::max(r_norm_, std::abs(d[iq]));
+  return true;
+}
+
+// Removes the active row at `position`: its column leaves R, and Givens rotations on rows
+// (applied to the same columns of J) make R upper triangular again.
+void DualActiveSetQp::DropFromFactorization(int position, int n) {
+  const int iq = static_cast<int>(active_.size());
+  auto J = j_storage_.topLeftCorner(n, n);
+  auto R = r_storage_.topLeftCorner(n, n);
+  in_active_[active_[position]] = 0;
+  for (int i = position; i + 1 < iq; ++i) {
+    R.col(i).head(iq) = R.col(i + 1).head(iq);
+    active_[i] = active_[i + 1];
+    multipliers_[i] = multipliers_[i + 1];
+  }
+  active_.pop_back();
+  multipliers_.pop_back();
+  const int remaining = iq - 1;
+  for (int j = position; j < remaining; ++j) {
+    const double h = std::hypot(R(j, j), R(j + 1, j));
+    if (h == 0.0) continue;
+    const double c = R(j, j) / h, s = R(j + 1, j) / h;
+    for (int k = j; k < remaining; ++k) {
+      const double a = R(j, k), b = R(j + 1, k);
+      R(j, k) = c * a + s * b;
+      R(j + 1, k) = -s * a + c * b;
+    }
+    for (int k = 0; k < n; ++k) {
+      const double a = J(k, j), b = J(k, j + 1);
+      J(k, j) = c * a + s * b;
+      J(k, j + 1) = -s * a + c * b;
+    }
+  }
+}
+
+QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,
+                                Clock::time_point deadline, Eigen::VectorXd& x) {
+  const int n = static_cast<int>(u.size());
+  const int m = static_cast<int>(rows.size());
+  if (j_storage_.rows() < n) {
+    j_storage_.resize(n, n);
+    r_storage_.resize(n, n);
+    d_.resize(n);
+    z_.resize(n);
+    r_.resize(n);
+  }
+  j_storage_.topLeftCorner(n, n).setIdentity();
+  active_.clear();
+  multipliers_.clear();
+  in_active_.assign(static_cast<std::size_t>(m), 0);
+  r_norm_ = 1.0;
+  iterations_ = 0;
+  x = u;
+  if (n == 0) return QpStatus::kOptimal;
+  auto J = j_storage_.topLeftCorner(n, n);
+  auto d = d_.head(n);
+  auto z = z_.head(n);
+
+  for (;;) {
+    // The most violated inactive row; none means x is optimal (the dual has stayed feasible).
+    int ip = -1;
+    double violation = -kFeasibilityTolerance;
+    for (int i = 0; i < m; ++i) {
+      if (in_active_[i]) continue;
+      const double s = rows[i].Dot(x) - rows[i].rhs;
+      if (s < violation) violation = s, ip = i;
+    }
+    if (ip < 0) return QpStatus::kOptimal;
+    const QpRow& row = rows[ip];
+    double slack = violation;  // a . x - b of the row being added, < 0
+    double added_multiplier = 0.0;
+    for (;;) {
+      if (++iterations_ > max_iterations) return QpStatus::kIterationLimit;
+      if (Clock::now() >= deadline) return QpStatus::kDeadline;
+      const int iq = static_cast<int>(active_.size());
+      ComputeD(row, n);
+      // Primal direction z = J2 d2 (null-space part), dual direction r = R^-1 d1.
+      double d2_squared = 0.0;
+      z.setZero();
+      for (int j = iq; j < n; ++j) {
+        if (d[j] == 0.0) continue;
+        d2_squared += d[j] * d[j];
+        z += d[j] * J.col(j);
+      }
+      auto r = r_.head(iq);
+      if (iq > 0) r = r_storage_.topLeftCorner(iq, iq).triangularView<Eigen::Upper>().solve(d.head(iq));
+      double partial = std::numeric_limits<double>::infinity();
+      int drop = -1;
+      for (int k = 0; k < iq; ++k) {
+        if (r[k] > 0.0 && multipliers_[k] / r[k] < partial) partial = multipliers_[k] / r[k], drop = k;
+      }
+      const double full = d2_squared > kDependentNormSquared ? -slack / d2_squared
+                                                             : std::numeric_limits<double>::infinity();
+      const double t = std::min(partial, full);
+      if (!std::isfinite(t)) return QpStatus::kInfeasible;
+      for (int k = 0; k < iq; ++k) multipliers_[k] -= t * r[k];
+      added_multiplier += t;
+      if (std::isfinite(full)) {
+        x += t * z;
+        slack += t * d2_squared;
+      }
+      if (full <= partial) {
+        if (!AddToFactorization(n)) return QpStatus::kNumerical;
+        active_.push_back(ip);
+        multipliers_.push_back(added_multiplier);
+        in_active_[ip] = 1;
+        break;
+      }
+      DropFromFactorization(drop, n);
+    }
+  }
+}
+
+}  // namespace ecaso::internal

@@ -1,0 +1,83 @@
+// A dense Goldfarb-Idnani dual active-set solver for the projection QP
+//
+//   minimise 1/2 |x - u|^2   subject to   a_i . x >= b_i,  i = 0 .. m-1,
+//
+// x, u in R^n. The step planner's convex form is exactly this once the speed and progress discs
+// are inscribed polygons (the objective sum |p + v tau - T|^2 is 2 tau^2 times 1/2 |v - g|^2 up
+// to a constant). The method is exact for strictly convex QPs: it starts at the unconstrained
+// minimum u, adds one violated row at a time and keeps the dual feasible, so it ends optimal or
+// proves the rows infeasible. Each row has at most five nonzeros (two UAVs, two axes, a slack), which
+// the violation scan and J^T a use; J (n x n) and R (active x active) are dense and are kept,
+// with their capacity, between solves: a solve allocates nothing once the sizes have been seen.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <chrono>
+#include <vector>
+
+namespace ecaso::internal {
+
+/// One row a . x >= rhs with up to five nonzeros (two UAVs' two axes and a slack); columns
+/// must be distinct.
+struct QpRow {
+  static constexpr int kCapacity = 5;
+  int count = 0;
+  std::array<int, kCapacity> column{};
+  std::array<double, kCapacity> value{};
+  double rhs = 0.0;
+
+  void Add(int col, double val) {
+    column[count] = col;
+    value[count] = val;
+    ++count;
+  }
+  double Dot(const Eigen::VectorXd& x) const {
+    double total = 0.0;
+    for (int t = 0; t < count; ++t) total += value[t] * x[column[t]];
+    return total;
+  }
+};
+
+enum class QpStatus {
+  kOptimal,         ///< x is optimal within the tolerances below
+  kInfeasible,      ///< the rows have no common point (a dual ray was found)
+  kIterationLimit,  ///< the iteration budget ran out; x is not feasible
+  kDeadline,        ///< the wall-clock deadline passed; x is not feasible
+  kNumerical,       ///< a row was numerically dependent on the active ones at a full step
+};
+const char* AsString(QpStatus status);
+
+class DualActiveSetQp {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  /// Row violations below this count as satisfied, in the rows' own units.
+  static constexpr double kFeasibilityTolerance = 1e-10;
+
+  /// Solves from scratch. x is resized to u.size(). At most max_iterations active-set changes.
+  QpStatus Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,
+                 Clock::time_point deadline, Eigen::VectorXd& x);
+
+  /// After kOptimal: the active rows and their multipliers (>= 0), x = u + sum_i lambda_i a_i.
+  const std::vector<int>& active() const { return active_; }
+  const std::vector<double>& multipliers() const { return multipliers_; }
+  int iterations() const { return iterations_; }
+
+ private:
+  void ComputeD(const QpRow& row, int n);
+  bool AddToFactorization(int n);
+  void DropFromFactorization(int position, int n);
+
+  Eigen::MatrixXd j_storage_;  // J = L^-T Q, n x n (L = I here)
+  Eigen::MatrixXd r_storage_;  // upper triangular, active x active
+  Eigen::VectorXd d_, z_, r_, slack_;
+  std::vector<int> active_;
+  std::vector<double> multipliers_;
+  std::vector<char> in_active_;
+  double r_norm_ = 1.0;
+  int iterations_ = 0;
+};
+
+}  // namespace ecaso::internal

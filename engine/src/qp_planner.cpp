@@ -1,0 +1,335 @@
+// The "qp" method: the convex half-plane form as an exact QP, then sequential convex
+// re-linearisation towards the least detour at the same separation (docs/method.md, "qp").
+//
+// In v (m/s), with g = (T - p) / tau, the objective sum |p + v tau - T|^2 is
+// 2 tau^2 sum 1/2 |v - g|^2: a projection of g onto the feasible set. The speed disc |v| <= v_max
+// and the progress disc |v - g| <= |g| (Eq. 5) become regular polygons inscribed in them, so
+// every point the QP returns satisfies (5) and (7) exactly. A vertex of the speed polygon lies
+// on the ray towards the target and the progress polygon has vertices at v = 0 and v = 2 g, so
+// the greedy velocity and hover stay feasible. Separation rows (scaled by 1/tau, m/s):
+//   end of step:  n . (v_a - v_b) >= (R - n . d) / tau             (n . mu(1) >= R)
+//   midpoint:     m . (v_a - v_b) >= 2 (R - m . d) / tau           (m . mu(1/2) >= R)
+// with d = p_a - p_b. The first solve uses the pair's (roundabout-turned) normal for both; each
+// later solve re-linearises at the last answer, n = mu(1)/|mu(1)|, m = mu(1/2)/|mu(1/2)|. The
+// last answer satisfies the new rows (n . mu = |mu| >= R), so the objective never rises, and
+// since |mu| >= n . mu every iterate keeps the exact |mu| >= R at both instants.
+#include "dual_active_set_qp.h"
+#include "planners_internal.h"
+#include "step_decomposition.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecaso::internal {
+namespace {
+
+// Faces of the inscribed polygons: speed is lost by at most 1 - cos(pi/64) = 0.12 % off a vertex.
+// 32 faces detoured more (circle-16: 150 m against 121 m with 64, measured).
+constexpr int kSpeedFaces = 64;
+constexpr int kProgressFaces = 64;  // even, so that v = 2 g is a vertex opposite v = 0
+// Separation is asked with this much to spare, so the exact check below passes cleanly, m.
+constexpr double kSeparationBackoff = 1e-9;
+// Re-linearisations after the first solve; they stop earlier once the objective improves by less
+// than kScpRelativeStall of itself.
+constexpr int kMaxScpIterations = 10;
+constexpr double kScpRelativeStall = 1e-4;
+// Accepting an answer: the same exact check, and tolerance, as the Ipopt planners.
+constexpr double kFeasibilityTolerance = 1e-6;
+// A UAV this close to its target has a progress disc of radius ~0: it hovers (v = 0 is its
+// only admissible velocity), m.
+constexpr double kAtTarget = 1e-9;
+// Slack fallback: cost per m/s of a separation row's shortfall (the Ipopt fallback's 1e4 per m,
+// in this scaling), plus 1/2 s^2 that keeps the QP strictly convex.
+constexpr double kSlackCostPerTau = 5e3;
+
+class QpPlanner final : public StepPlanner {
+ public:
+  explicit QpPlanner(const PlannerSettings& settings) : settings_(settings) {}
+
+  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+    const SteadyClock::time_point deadline = DeadlineFrom(budget);
+    StepSolution solution;
+    GreedyVelocities(problem, solution.velocities);
+    if (problem.pairs.empty()) {
+      solution.objective = StepObjective(problem, solution.velocities);
+      return solution;
+    }
+    ResetNormals(problem);
+    working_.assign(problem.pairs.size(), 0);
+    QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
+    if (status != QpStatus::kOptimal || !Accept(problem, current_)) {
+      if (status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
+      return SlackFallback(problem, deadline, solution.iterations);
+    }
+    solution.velocities = current_;
+    solution.objective = StepObjective(problem, solution.velocities);
+    solution.status = SolveStatus::kOptimal;
+    for (int iteration = 0; iteration < kMaxScpIterations; ++iteration) {
+      Relinearise(problem, solution.velocities);
+      status = ConvexSolve(problem, false, deadline, solution.iterations);
+      if (status == QpStatus::kDeadline) {
+        solution.status = SolveStatus::kBudgetReached;
+        solution.wall_clock_hit = true;
+        break;
+      }
+      if (status != QpStatus::kOptimal || !Accept(problem, current_)) break;
+      const double objective = StepObjective(problem, current_);
+      if (!(objective < solution.objective)) break;
+      const double improvement = solution.objective - objective;
+      solution.velocities = current_;
+      solution.objective = objective;
+      if (improvement <= kScpRelativeStall * objective) break;
+    }
+    return solution;
+  }
+
+ private:
+  void ResetNormals(const StepProblem& problem) {
+    end_normals_.clear();
+    for (const PairConstraint& pair : problem.pairs) end_normals_.push_back(pair.normal);
+    mid_normals_ = end_normals_;
+  }
+
+  // The convex program for the current normals, by constraint generation: only pairs whose
+  // rows the current velocities violate enter ("working" pairs, which then stay); the working
+  // pairs split the cluster into smaller components, each solved exactly on its own, and the
+  // rest keep their greedy velocities. When no pair is violated the answer solves the relaxed
+  // program and satisfies every row, so it is the optimum of the whole (convexity).
+  QpStatus ConvexSolve(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
+                       int& iterations) {
+    GreedyVelocities(problem, current_);
+    touched_.assign(problem.uavs.size(), 0);
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      if (!working_[i]) continue;
+      touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
+    }
+    AddViolatedPairs(problem);
+    for (;;) {
+      working_problem_.tau = problem.tau;
+      working_problem_.midpoint_checks = problem.midpoint_checks;
+      working_problem_.uavs = problem.uavs;
+      working_problem_.pairs.clear();
+      working_index_.clear();
+      for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+        if (!working_[i]) continue;
+        working_problem_.pairs.push_back(problem.pairs[i]);
+        working_index_.push_back(static_cast<int>(i));
+      }
+      decomposition_.Build(working_problem_);
+      for (int c = 0; c < decomposition_.cluster_count(); ++c) {
+        if (std::none_of(decomposition_.ClusterUavsBegin(c), decomposition_.ClusterUavsEnd(c),
+                         [&](int k) { return touched_[k] != 0; }))
+          continue;
+        decomposition_.Extract(working_problem_, c, component_);
+        component_end_.clear();
+        component_mid_.clear();
+        for (const int* it = decomposition_.ClusterPairsBegin(c); it != decomposition_.ClusterPairsEnd(c); ++it) {
+          component_end_.push_back(end_normals_[working_index_[*it]]);
+          component_mid_.push_back(mid_normals_[working_index_[*it]]);
+        }
+        const QpStatus status = SolveComponent(component_, with_slacks, deadline, iterations);
+        if (status != QpStatus::kOptimal) return status;
+        decomposition_.Scatter(c, component_velocities_, current_);
+      }
+      std::fill(touched_.begin(), touched_.end(), 0);
+      if (!AddViolatedPairs(problem)) return QpStatus::kOptimal;
+    }
+  }
+
+  // Marks the pairs whose rows current_ violates as working, and their UAVs as touched.
+  bool AddViolatedPairs(const StepProblem& problem) {
+    bool added = false;
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      if (working_[i]) continue;
+      const PairConstraint& pair = problem.pairs[i];
+      const double end = end_normals_[i].dot(RelativeMean(problem, pair, current_));
+      const double mid = problem.midpoint_checks ? mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5))
+                                                 : pair.required;
+      if (end >= pair.required && mid >= pair.required) continue;
+      working_[i] = 1;
+      touched_[pair.a] = touched_[pair.b] = 1;
+      added = true;
+    }
+    return added;
+  }
+
+  // One component as one QP: its UAVs' polygons and its working pairs' rows.
+  QpStatus SolveComponent(const StepProblem& component, bool with_slacks, SteadyClock::time_point deadline,
+                          int& iterations) {
+    SetUp(component);
+    return SolveRows(component, with_slacks, deadline, iterations);
+  }
+
+  // Columns of the free UAVs, the unconstrained optimum g, and the rows of (5) and (7).
+  void SetUp(const StepProblem& problem) {
+    const int uav_count = static_cast<int>(problem.uavs.size());
+    column_.assign(uav_count, -1);
+    int columns = 0;
+    for (int k = 0; k < uav_count; ++k) {
+      const PlanningUav& uav = problem.uavs[k];
+      if ((uav.target - uav.position).norm() > kAtTarget) column_[k] = 2 * columns++;
+    }
+    velocity_columns_ = 2 * columns;
+    goal_.resize(velocity_columns_);
+    uav_rows_.clear();
+    for (int k = 0; k < uav_count; ++k) {
+      if (column_[k] < 0) continue;
+      const PlanningUav& uav = problem.uavs[k];
+      const Vec2 g = (uav.target - uav.position) / problem.tau;
+      goal_.segment<2>(column_[k]) = g;
+      const double heading = std::atan2(g.y(), g.x());
+      const double reach = g.norm();
+      const double speed_apothem = uav.v_max * std::cos(M_PI / kSpeedFaces);
+      for (int j = 0; j < kSpeedFaces; ++j) {
+        const double angle = heading + M_PI * (2 * j + 1) / kSpeedFaces;
+        const Vec2 normal(std::cos(angle), std::sin(angle));
+        // A face that the whole progress disc satisfies cannot bind.
+        if (normal.dot(g) + reach <= speed_apothem) continue;
+        AddUavRow(column_[k], -normal, -speed_apothem);
+      }
+      const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
+      for (int j = 0; j < kProgressFaces; ++j) {
+        const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;
+        const Vec2 normal(std::cos(angle), std::sin(angle));
+        // A face whose line misses the speed disc cannot bind.
+        if (progress_apothem + normal.dot(g) >= uav.v_max) continue;
+        AddUavRow(column_[k], -normal, -progress_apothem - normal.dot(g));
+      }
+    }
+  }
+
+  void AddUavRow(int column, const Vec2& a, double rhs) {
+    QpRow row;
+    row.Add(column, a.x());
+    row.Add(column + 1, a.y());
+    row.rhs = rhs;
+    uav_rows_.push_back(row);
+  }
+
+  // n . (v_a - v_b) (+ s) >= scale (R + backoff - n . d) / tau, dropping hovering UAVs' terms.
+  bool PairRow(const StepProblem& problem, const PairConstraint& pair, const Vec2& normal, double scale,
+               int slack_column, QpRow& row) const {
+    row = QpRow();
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    row.rhs = scale * (pair.required + kSeparationBackoff - normal.dot(d)) / problem.tau;
+    if (column_[pair.a] >= 0) row.Add(column_[pair.a], normal.x()), row.Add(column_[pair.a] + 1, normal.y());
+    if (column_[pair.b] >= 0) row.Add(column_[pair.b], -normal.x()), row.Add(column_[pair.b] + 1, -normal.y());
+    if (slack_column >= 0) row.Add(slack_column, 1.0);
+    return row.count > 0;
+  }
+
+  // Solves the component's rows for component_end_ / component_mid_; with slacks, one slack per
+  // pair covers both of its rows. The answer goes to component_velocities_.
+  QpStatus SolveRows(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
+                     int& iterations) {
+    const int pair_count = static_cast<int>(problem.pairs.size());
+    const int columns = velocity_columns_ + (with_slacks ? pair_count : 0);
+    rows_ = uav_rows_;
+    QpRow row;
+    for (int i = 0; i < pair_count; ++i) {
+      const PairConstraint& pair = problem.pairs[i];
+      const int slack = with_slacks ? velocity_columns_ + i : -1;
+      const Vec2& end_normal = component_end_[i];
+      const Vec2& mid_normal = component_mid_[i];
+      if (problem.midpoint_checks && end_normal == mid_normal) {
+        // One row: mu(1/2) and mu(1) differ only in the scale of the shortfall.
+        const double shortfall = pair.required + kSeparationBackoff -
+                                 end_normal.dot(problem.uavs[pair.a].position - problem.uavs[pair.b].position);
+        if (PairRow(problem, pair, end_normal, shortfall > 0.0 ? 2.0 : 1.0, slack, row)) rows_.push_back(row);
+        continue;
+      }
+      if (PairRow(problem, pair, end_normal, 1.0, slack, row)) rows_.push_back(row);
+      if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, 2.0, slack, row)) rows_.push_back(row);
+    }
+    unconstrained_.resize(columns);
+    unconstrained_.head(velocity_columns_) = goal_;
+    if (with_slacks) {
+      unconstrained_.tail(pair_count).setConstant(-kSlackCostPerTau / problem.tau);
+      for (int i = 0; i < pair_count; ++i) {
+        QpRow nonnegative;
+        nonnegative.Add(velocity_columns_ + i, 1.0);
+        rows_.push_back(nonnegative);
+      }
+    }
+    // Deterministic budget: far above the active-set changes a solve needs (about one per
+    // binding row), so only a cycling solve would reach it.
+    const int budget = 50 * (static_cast<int>(rows_.size()) + columns) + 100;
+    const QpStatus status = qp_.Solve(unconstrained_, rows_, budget, deadline, x_);
+    iterations += qp_.iterations();
+    component_velocities_.assign(problem.uavs.size(), Vec2::Zero());
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+      if (column_[k] >= 0) component_velocities_[k] = x_.segment<2>(column_[k]);
+    return status;
+  }
+
+  void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      const Vec2 end = RelativeMean(problem, problem.pairs[i], velocities);
+      const Vec2 mid = RelativeMeanAt(problem, problem.pairs[i], velocities, 0.5);
+      if (end.norm() > 0.0) end_normals_[i] = end / end.norm();
+      if (mid.norm() > 0.0) mid_normals_[i] = mid / mid.norm();
+    }
+  }
+
+  static bool Accept(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+    return MaxViolation(problem, velocities) <= kFeasibilityTolerance;
+  }
+
+  StepSolution HoverWithWork(const StepProblem& problem, int iterations) {
+    StepSolution solution = HoverSolution(problem, SolveStatus::kFallback, true);
+    solution.iterations = iterations;
+    return solution;
+  }
+
+  // The rows with a penalised slack per pair: always feasible (hover and large slacks), and
+  // still within (5) and (7) exactly. Separation may fall short; the step says kFallback.
+  StepSolution SlackFallback(const StepProblem& problem, SteadyClock::time_point deadline, int iterations) {
+    ResetNormals(problem);
+    working_.assign(problem.pairs.size(), 0);
+    const QpStatus status = ConvexSolve(problem, true, deadline, iterations);
+    if (status == QpStatus::kDeadline) return HoverWithWork(problem, iterations);
+    StepProblem without_pairs{problem.tau, problem.uavs, {}, false};
+    if (status != QpStatus::kOptimal || MaxViolation(without_pairs, current_) > kFeasibilityTolerance) {
+      StepSolution failed = HoverSolution(problem, SolveStatus::kFailed, false);
+      failed.iterations = iterations;
+      return failed;
+    }
+    StepSolution solution;
+    solution.status = SolveStatus::kFallback;
+    solution.velocities = current_;
+    solution.objective = StepObjective(problem, solution.velocities);
+    solution.iterations = iterations;
+    return solution;
+  }
+
+  PlannerSettings settings_;
+  // Workspace kept between steps and clusters.
+  DualActiveSetQp qp_;
+  StepDecomposition decomposition_;
+  StepProblem working_problem_;
+  StepProblem component_;
+  std::vector<int> working_index_;
+  std::vector<char> working_;
+  std::vector<char> touched_;
+  std::vector<int> column_;  // component UAV -> first of its two columns, -1 when it hovers
+  int velocity_columns_ = 0;
+  Eigen::VectorXd goal_;
+  Eigen::VectorXd unconstrained_;
+  Eigen::VectorXd x_;
+  std::vector<QpRow> uav_rows_;
+  std::vector<QpRow> rows_;
+  std::vector<Vec2> end_normals_;  // per pair of the cluster
+  std::vector<Vec2> mid_normals_;
+  std::vector<Vec2> component_end_;  // per pair of the component being solved
+  std::vector<Vec2> component_mid_;
+  std::vector<Vec2> component_velocities_;
+  std::vector<Vec2> current_;
+};
+
+}  // namespace
+
+std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings) {
+  return std::make_unique<QpPlanner>(settings);
+}
+
+}  // namespace ecaso::internal

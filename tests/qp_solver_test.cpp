@@ -1,0 +1,244 @@
+// The dual active-set QP solver against Ipopt and against an independent KKT check, on seeded
+// random projection QPs min 1/2 |x - u|^2 s.t. a_i . x >= b_i with the planner's sparsity
+// (two or four nonzeros a row), and on nearly parallel rows like fine polygons'.
+#include "dual_active_set_qp.h"
+
+#include <Eigen/Dense>
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using ecaso::internal::DualActiveSetQp;
+using ecaso::internal::QpRow;
+using ecaso::internal::QpStatus;
+
+struct RandomQp {
+  Eigen::VectorXd u;
+  std::vector<QpRow> rows;
+};
+
+// Rows through a random interior point x0 (so the QP is feasible), with u outside most of them.
+RandomQp MakeRandomQp(std::mt19937_64& rng, int n, int m) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_int_distribution<int> column(0, n - 1);
+  std::uniform_real_distribution<double> margin(0.0, 1.0);
+  RandomQp qp;
+  qp.u = Eigen::VectorXd::NullaryExpr(n, [&] { return 3.0 * normal(rng); });
+  const Eigen::VectorXd x0 = Eigen::VectorXd::NullaryExpr(n, [&] { return normal(rng); });
+  for (int i = 0; i < m; ++i) {
+    QpRow row;
+    const int terms = (i % 2 == 0 || n < 4) ? 2 : 4;
+    std::vector<int> used;
+    while (static_cast<int>(used.size()) < std::min(terms, n)) {
+      const int c = column(rng);
+      if (std::find(used.begin(), used.end(), c) == used.end()) used.push_back(c);
+    }
+    for (int c : used) row.Add(c, normal(rng));
+    Eigen::VectorXd x0_copy = x0;
+    row.rhs = row.Dot(x0_copy) - margin(rng);
+    qp.rows.push_back(row);
+  }
+  return qp;
+}
+
+double Objective(const Eigen::VectorXd& x, const Eigen::VectorXd& u) { return 0.5 * (x - u).squaredNorm(); }
+
+// The same QP through Ipopt, as an independent second solver.
+class ProjectionNlp final : public Ipopt::TNLP {
+ public:
+  explicit ProjectionNlp(const RandomQp& qp) : qp_(qp) {}
+  Eigen::VectorXd x;
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = static_cast<Ipopt::Index>(qp_.u.size());
+    m = static_cast<Ipopt::Index>(qp_.rows.size());
+    nnz_jac = 0;
+    for (const QpRow& row : qp_.rows) nnz_jac += row.count;
+    nnz_h = n;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
+                       Ipopt::Number* gu) override {
+    for (int i = 0; i < n; ++i) xl[i] = -1e20, xu[i] = 1e20;
+    for (int i = 0; i < m; ++i) gl[i] = qp_.rows[i].rhs, gu[i] = 1e20;
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x0, bool, Ipopt::Number*, Ipopt::Number*,
+                          Ipopt::Index, bool, Ipopt::Number*) override {
+    for (int i = 0; i < n; ++i) x0[i] = 0.0;
+    return true;
+  }
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* xv, bool, Ipopt::Number& f) override {
+    f = 0.0;
+    for (int i = 0; i < n; ++i) f += 0.5 * (xv[i] - qp_.u[i]) * (xv[i] - qp_.u[i]);
+    return true;
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* xv, bool, Ipopt::Number* g) override {
+    for (int i = 0; i < n; ++i) g[i] = xv[i] - qp_.u[i];
+    return true;
+  }
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* xv, bool, Ipopt::Index m, Ipopt::Number* g) override {
+    const Eigen::VectorXd xx = Eigen::Map<const Eigen::VectorXd>(xv, n);
+    for (int i = 0; i < m; ++i) g[i] = qp_.rows[i].Dot(xx);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* rows,
+                  Ipopt::Index* cols, Ipopt::Number* values) override {
+    int e = 0;
+    for (int i = 0; i < static_cast<int>(qp_.rows.size()); ++i)
+      for (int t = 0; t < qp_.rows[i].count; ++t) {
+        if (values == nullptr) {
+          rows[e] = i, cols[e] = qp_.rows[i].column[t];
+        } else {
+          values[e] = qp_.rows[i].value[t];
+        }
+        ++e;
+      }
+    return true;
+  }
+  bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number factor, Ipopt::Index, const Ipopt::Number*,
+              bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+    for (int i = 0; i < n; ++i) {
+      if (values == nullptr) {
+        rows[i] = cols[i] = i;
+      } else {
+        values[i] = factor;
+      }
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* xv, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                         Ipopt::Number, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x = Eigen::Map<const Eigen::VectorXd>(xv, n);
+  }
+
+ private:
+  const RandomQp& qp_;
+};
+
+Eigen::VectorXd SolveWithIpopt(const RandomQp& qp) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Initialize("");
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetNumericValue("tol", 1e-10);
+  Ipopt::SmartPtr<ProjectionNlp> nlp = new ProjectionNlp(qp);
+  EXPECT_EQ(app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp))), Ipopt::Solve_Succeeded);
+  return nlp->x;
+}
+
+// KKT from x alone: take the rows that hold with equality, find multipliers by least squares
+// on x - u = sum lambda_i a_i, and check they are nonnegative and reproduce x - u.
+void ExpectKkt(const RandomQp& qp, const Eigen::VectorXd& x) {
+  const int n = static_cast<int>(x.size());
+  std::vector<int> tight;
+  for (int i = 0; i < static_cast<int>(qp.rows.size()); ++i) {
+    const double slack = qp.rows[i].Dot(x) - qp.rows[i].rhs;
+    ASSERT_GE(slack, -1e-8) << "row " << i << " violated";
+    if (slack < 1e-7) tight.push_back(i);
+  }
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, static_cast<int>(tight.size()));
+  for (int j = 0; j < static_cast<int>(tight.size()); ++j) {
+    const QpRow& row = qp.rows[tight[j]];
+    for (int t = 0; t < row.count; ++t) a(row.column[t], j) += row.value[t];
+  }
+  const Eigen::VectorXd gradient = x - qp.u;
+  if (tight.empty()) {
+    EXPECT_LT(gradient.norm(), 1e-8);
+    return;
+  }
+  const Eigen::VectorXd lambda = a.completeOrthogonalDecomposition().solve(gradient);
+  EXPECT_LT((a * lambda - gradient).norm(), 1e-6 * std::max(1.0, gradient.norm()));
+  EXPECT_GE(lambda.minCoeff(), -1e-6);
+}
+
+TEST(DualActiveSetQp, MatchesIpoptAndKktOnSeededRandomProblems) {
+  std::mt19937_64 rng(20261216);
+  DualActiveSetQp solver;
+  int binding_total = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 2 + trial % 12;
+    const int m = 1 + (trial * 7) % (4 * n);
+    const RandomQp qp = MakeRandomQp(rng, n, m);
+    Eigen::VectorXd x;
+    ASSERT_EQ(solver.Solve(qp.u, qp.rows, 100000, std::chrono::steady_clock::time_point::max(), x),
+              QpStatus::kOptimal)
+        << "trial " << trial;
+    ExpectKkt(qp, x);
+    const Eigen::VectorXd reference = SolveWithIpopt(qp);
+    EXPECT_NEAR(Objective(x, qp.u), Objective(reference, qp.u), 1e-6 * std::max(1.0, Objective(reference, qp.u)))
+        << "trial " << trial;
+    EXPECT_LT((x - reference).norm(), 1e-4) << "trial " << trial;
+    binding_total += static_cast<int>(solver.active().size());
+  }
+  // The set exercises the active-set machinery, not only unconstrained minima.
+  EXPECT_GT(binding_total, 60);
+}
+
+// Fine inscribed polygons have nearly parallel faces; the solver must neither cycle nor call
+// them dependent. Projection of points onto a regular 128-gon: the answer is known in closed form.
+TEST(DualActiveSetQp, ProjectsOntoFinePolygonsExactly) {
+  DualActiveSetQp solver;
+  const int faces = 128;
+  const double apothem = std::cos(M_PI / faces);
+  std::vector<QpRow> rows;
+  for (int j = 0; j < faces; ++j) {
+    const double angle = M_PI * (2 * j + 1) / faces;
+    QpRow row;
+    row.Add(0, -std::cos(angle));
+    row.Add(1, -std::sin(angle));
+    row.rhs = -apothem;
+    rows.push_back(row);
+  }
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double theta = angle(rng);
+    const Eigen::Vector2d u = 3.0 * Eigen::Vector2d(std::cos(theta), std::sin(theta));
+    Eigen::VectorXd x;
+    ASSERT_EQ(solver.Solve(u, rows, 10000, std::chrono::steady_clock::time_point::max(), x), QpStatus::kOptimal);
+    // Closed form: the nearest point of the polygon to a far point lies on the face whose
+    // normal is nearest in angle, or on a vertex.
+    double best = INFINITY;
+    for (int j = 0; j < faces; ++j) {
+      const Eigen::Vector2d p(std::cos(2 * M_PI * j / faces), std::sin(2 * M_PI * j / faces));
+      const Eigen::Vector2d q(std::cos(2 * M_PI * (j + 1) / faces), std::sin(2 * M_PI * (j + 1) / faces));
+      const double t = std::clamp((u - p).dot(q - p) / (q - p).squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (u - (p + t * (q - p))).norm());
+    }
+    EXPECT_NEAR((x - u).norm(), best, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(DualActiveSetQp, ReportsInfeasibleRows) {
+  DualActiveSetQp solver;
+  std::vector<QpRow> rows(2);
+  rows[0].Add(0, 1.0);
+  rows[0].rhs = 1.0;  // x0 >= 1
+  rows[1].Add(0, -1.0);
+  rows[1].Add(1, 0.0);
+  rows[1].rhs = 0.0;  // x0 <= 0
+  Eigen::VectorXd x;
+  EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.5, 0.0), rows, 1000, std::chrono::steady_clock::time_point::max(), x),
+            QpStatus::kInfeasible);
+}
+
+TEST(DualActiveSetQp, StopsAtAPassedDeadline) {
+  DualActiveSetQp solver;
+  std::vector<QpRow> rows(1);
+  rows[0].Add(0, 1.0);
+  rows[0].rhs = 1.0;
+  Eigen::VectorXd x;
+  EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.0, 0.0), rows, 1000, std::chrono::steady_clock::now(), x),
+            QpStatus::kDeadline);
+}
+
+}  // namespace
