@@ -48,7 +48,10 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleCase{"two-uav-head-on.json", PlannerMethod::kNlp},
                       ExampleCase{"two-uav-head-on.json", PlannerMethod::kLinearized},
                       ExampleCase{"circle-16.json", PlannerMethod::kMiqp}, ExampleCase{"circle-16.json", PlannerMethod::kNlp},
-                      ExampleCase{"circle-16.json", PlannerMethod::kLinearized}),
+                      ExampleCase{"circle-16.json", PlannerMethod::kLinearized},
+                      ExampleCase{"paper-8uav.json", PlannerMethod::kQp},
+                      ExampleCase{"two-uav-head-on.json", PlannerMethod::kQp},
+                      ExampleCase{"circle-16.json", PlannerMethod::kQp}),
     [](const auto& info) {
       std::string name = std::string(info.param.file).substr(0, std::string(info.param.file).find('.')) + "_" +
                          ecaso::AsString(info.param.method);

@@ -58,9 +58,9 @@ class MiqpPlanner final : public StepPlanner {
  public:
   MiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm)
       : settings_(settings), algorithm_(algorithm) {
-    PlannerSettings linearized = settings;
-    linearized.method = PlannerMethod::kLinearized;
-    linearized_ = MakeIpoptPlanner(linearized);
+    // The half-plane QP takes well under a millisecond where Ipopt took several, so even a tight
+    // clock leaves Bonmin an incumbent; inscribed polygons keep it within (5) and (7).
+    linearized_ = MakeHalfPlaneQpPlanner(settings);
   }
 
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {

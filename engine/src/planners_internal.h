@@ -28,6 +28,9 @@ std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings);
 /// kQp: inscribed-polygon half-plane QP by the dual active-set solver, then sequential convex
 /// re-linearisation (docs/method.md, "qp").
 std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings);
+/// The same QP on the pairs' own normals only (no re-linearisation): n . mu >= R at t + tau and
+/// t + tau/2 on each pair's given normal, i.e. face 0 of its polygon. miqp's warm start.
+std::unique_ptr<StepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings);
 /// Straight lines: each UAV flies at its best speed towards its target, no avoidance.
 std::unique_ptr<StepPlanner> MakeStraightLinePlanner();
 /// The method's cluster planner without the decomposition: one joint program per step.

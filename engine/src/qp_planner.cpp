@@ -44,7 +44,7 @@ constexpr double kSlackCostPerTau = 5e3;
 
 class QpPlanner final : public StepPlanner {
  public:
-  explicit QpPlanner(const PlannerSettings& settings) : settings_(settings) {}
+  QpPlanner(const PlannerSettings& settings, bool relinearise) : settings_(settings), relinearise_(relinearise) {}
 
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
@@ -64,7 +64,7 @@ class QpPlanner final : public StepPlanner {
     solution.velocities = current_;
     solution.objective = StepObjective(problem, solution.velocities);
     solution.status = SolveStatus::kOptimal;
-    for (int iteration = 0; iteration < kMaxScpIterations; ++iteration) {
+    for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
       Relinearise(problem, solution.velocities);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
       if (status == QpStatus::kDeadline) {
@@ -303,6 +303,7 @@ class QpPlanner final : public StepPlanner {
   }
 
   PlannerSettings settings_;
+  bool relinearise_ = true;
   // Workspace kept between steps and clusters.
   DualActiveSetQp qp_;
   StepDecomposition decomposition_;
@@ -329,7 +330,11 @@ class QpPlanner final : public StepPlanner {
 }  // namespace
 
 std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings) {
-  return std::make_unique<QpPlanner>(settings);
+  return std::make_unique<QpPlanner>(settings, true);
+}
+
+std::unique_ptr<StepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings) {
+  return std::make_unique<QpPlanner>(settings, false);
 }
 
 }  // namespace ecaso::internal
