@@ -626,9 +626,11 @@ components:
           description: |
             `miqp` (default): the paper's mixed-binary program, solved by Bonmin. `nlp`: exact
             non-convex separation, Ipopt. `linearized`: convex half-planes, Ipopt, the scalable
-            one. `fixed-margin`: deterministic baseline keeping d_th + margin. `none`: straight
-            lines, no avoidance.
-          enum: [miqp, nlp, linearized, fixed-margin, none]
+            one. `qp`: the convex half-planes as an exact QP on inscribed polygons (dual
+            active-set solver), then sequential re-linearisation towards the exact separation,
+            with midpoint rows; the fast, short-detour one. `fixed-margin`: deterministic baseline
+            keeping d_th + margin. `none`: straight lines, no avoidance.
+          enum: [miqp, nlp, linearized, qp, fixed-margin, none]
           default: miqp
         separation:
           type: string
@@ -659,8 +661,9 @@ components:
         step_time_limit:
           type: [number, 'null']
           description: >-
-            Wall-clock guard per step, s, > 0. Default (absent or null) 10 tau, a safety net that the
-            deterministic budgets keep from firing. Set it (e.g. tau / 2) for real-time use: a step it
+            Wall-clock guard per step, s, > 0: it bounds the whole step (every conflict cluster, every
+            solver run and the fallback); clusters left when it passes hover. Default (absent or null)
+            10 tau, a safety net that the deterministic budgets keep from firing. Set it (e.g. tau / 2) for real-time use: a step it
             stops depends on the machine's speed, so results then stop being reproducible; each such
             step is counted in metrics.solver.wall_clock_hits.
           exclusiveMinimum: 0
@@ -672,13 +675,13 @@ components:
           default: 300
         node_limit:
           type: integer
-          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 50.
+          description: Bonmin branch-and-bound nodes per conflict cluster of a step, 1 to 10000000. Default 50.
           minimum: 1
           maximum: 10000000
           default: 50
         tree_iteration_limit:
           type: integer
-          description: miqp only, Ipopt iterations per step summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the step's work.
+          description: miqp only, Ipopt iterations per conflict cluster of a step, summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the cluster's work.
           minimum: 1
           maximum: 100000000
           default: 150
@@ -796,7 +799,7 @@ components:
       properties:
         method:
           type: string
-          enum: [miqp, nlp, linearized, fixed-margin, none]
+          enum: [miqp, nlp, linearized, qp, fixed-margin, none]
         separation:
           type: string
           enum: [polygon, paper-l1]
@@ -881,7 +884,7 @@ components:
       properties:
         method:
           type: string
-          enum: [miqp, nlp, linearized, fixed-margin, none]
+          enum: [miqp, nlp, linearized, qp, fixed-margin, none]
         solves:
           type: integer
           minimum: 0
