@@ -1,13 +1,14 @@
 // Per-step planner cost on random-K fleets (issue 9's definition, fleet_steps.h), on step
 // problems recorded while flying the fleet with the qp method: each benchmark iteration solves
 // one recorded step, round robin, and the counters give the p50 and max of the step's wall time
-// over the recorded steps, with the clusters they split into.
+// over the recorded steps (and the p50 of this thread's CPU time), with the clusters they split into.
 #include "fleet_steps.h"
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <map>
 
 namespace {
@@ -29,6 +30,14 @@ const std::vector<ecaso::StepProblem>& RecordedSteps(int uav_count) {
   return cache[uav_count] = ecaso::bench::FlownSteps(ecaso::bench::RandomFleet(uav_count, 1), flying, steps, stride);
 }
 
+// This thread's CPU time, ms: on a shared machine it tracks the planner's own work where the
+// wall clock also counts other processes' time slices.
+double ThreadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return 1e3 * static_cast<double>(now.tv_sec) + 1e-6 * static_cast<double>(now.tv_nsec);
+}
+
 double Percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   const std::size_t index = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
@@ -44,13 +53,15 @@ void RandomFleetStep(benchmark::State& state, PlannerMethod method) {
   ecaso::PlannerSettings settings;
   settings.method = method;
   auto planner = ecaso::MakeStepPlanner(settings);
-  std::vector<double> ms;
+  std::vector<double> ms, cpu_ms;
   std::size_t next = 0;
   int clusters = 0, largest = 0, fallbacks = 0;
   for (auto _ : state) {
     const ecaso::StepProblem& problem = problems[next++ % problems.size()];
     const auto began = std::chrono::steady_clock::now();
+    const double cpu_began = ThreadCpuMs();
     const ecaso::StepSolution solution = planner->Solve(problem, ecaso::SolveBudget{60.0});
+    cpu_ms.push_back(ThreadCpuMs() - cpu_began);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - began).count());
     benchmark::DoNotOptimize(solution.objective);
     clusters = std::max(clusters, solution.clusters);
@@ -58,6 +69,7 @@ void RandomFleetStep(benchmark::State& state, PlannerMethod method) {
     fallbacks += solution.status == ecaso::SolveStatus::kFallback || solution.status == ecaso::SolveStatus::kFailed;
   }
   state.counters["p50_ms"] = Percentile(ms, 0.5);
+  state.counters["p50_cpu_ms"] = Percentile(cpu_ms, 0.5);
   state.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
   state.counters["steps"] = static_cast<double>(problems.size());
   state.counters["max_clusters"] = clusters;

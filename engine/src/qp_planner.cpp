@@ -29,6 +29,9 @@ constexpr int kSpeedFaces = 64;
 constexpr int kProgressFaces = 64;  // even, so that v = 2 g is a vertex opposite v = 0
 // Separation is asked with this much to spare, so the exact check below passes cleanly, m.
 constexpr double kSeparationBackoff = 1e-9;
+// A pair this close to exactly R apart (typically where last step's row left it) counts as on
+// the circle: its chord is kept in the half-plane of its own direction, m.
+constexpr double kOnTheCircle = 1e-2;
 // Re-linearisations after the first solve; they stop earlier once the objective improves by less
 // than kScpRelativeStall of itself.
 constexpr int kMaxScpIterations = 10;
@@ -84,9 +87,35 @@ class QpPlanner final : public StepPlanner {
   }
 
  private:
+  // The midpoint rows keep a step's chord at least sqrt(R^2 - (L/4)^2) from the other mean, L the
+  // closing distance (v_max,a + v_max,b) tau: at least R/2 while L <= 2 sqrt(3) R (so, with
+  // lambda >= D_th, the bodies stay apart). A smaller R (tiny sigma) gets no such bound, and a pair
+  // that is R apart (up to kOnTheCircle, the estimate's drift) keeps its whole chord in one
+  // half-plane instead; it costs detour, so it is used only there.
+  static bool KeepsChordInHalfPlane(const StepProblem& problem, const PairConstraint& pair, double separation) {
+    const double closing = (problem.uavs[pair.a].v_max + problem.uavs[pair.b].v_max) * problem.tau;
+    return closing > 2.0 * std::sqrt(3.0) * pair.required && separation >= pair.required - kOnTheCircle;
+  }
+
+  // The pairs' own (roundabout-turned) normals; for qp, each turned back towards d just as far as
+  // needed for n . d >= R when the pair is R apart, so the whole chord of the step stays in the
+  // half-plane (see Relinearise). miqp's warm start keeps the pair's normal: it is face 0.
   void ResetNormals(const StepProblem& problem) {
     end_normals_.clear();
-    for (const PairConstraint& pair : problem.pairs) end_normals_.push_back(pair.normal);
+    for (const PairConstraint& pair : problem.pairs) {
+      Vec2 normal = pair.normal;
+      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+      const double separation = d.norm();
+      const double needed = pair.required + kSeparationBackoff;
+      if (relinearise_ && KeepsChordInHalfPlane(problem, pair, separation) && normal.dot(d) < needed) {
+        const double arc = std::acos(std::min(1.0, needed / separation));
+        const double base = std::atan2(d.y(), d.x());
+        const double turned = std::remainder(std::atan2(normal.y(), normal.x()) - base, 2.0 * M_PI);
+        const double angle = base + std::clamp(turned, -arc, arc);
+        normal = Vec2(std::cos(angle), std::sin(angle));
+      }
+      end_normals_.push_back(normal);
+    }
     mid_normals_ = end_normals_;
   }
 
@@ -262,10 +291,30 @@ class QpPlanner final : public StepPlanner {
     return status;
   }
 
+  // New normals at the last answer, each still satisfied by it (so the objective cannot rise):
+  // separate end and midpoint normals, mu(1)/|mu(1)| and mu(1/2)/|mu(1/2)|. A pair under the
+  // chord rule (KeepsChordInHalfPlane) keeps its whole chord from mu(0) = d to mu(1) in one
+  // half-plane instead: the normal nearest to mu(1)'s direction within the arc n . d >= R, so the
+  // means cannot pass closer than R (less the drift) anywhere inside the step, however fast.
   void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
-      const Vec2 end = RelativeMean(problem, problem.pairs[i], velocities);
-      const Vec2 mid = RelativeMeanAt(problem, problem.pairs[i], velocities, 0.5);
+      const PairConstraint& pair = problem.pairs[i];
+      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+      const Vec2 end = RelativeMean(problem, pair, velocities);
+      const Vec2 mid = RelativeMeanAt(problem, pair, velocities, 0.5);
+      const double separation = d.norm();
+      if (KeepsChordInHalfPlane(problem, pair, separation)) {
+        const double arc = std::acos(std::min(1.0, (pair.required + kSeparationBackoff) / separation));
+        const double base = std::atan2(d.y(), d.x());
+        const double wanted = std::remainder(std::atan2(end.y(), end.x()) - base, 2.0 * M_PI);
+        const double angle = base + std::clamp(wanted, -arc, arc);
+        const Vec2 normal(std::cos(angle), std::sin(angle));
+        if (normal.dot(end) >= pair.required) {
+          end_normals_[i] = mid_normals_[i] = normal;
+          continue;
+        }
+        if (end_normals_[i] == mid_normals_[i] && end_normals_[i].dot(d) >= pair.required - kOnTheCircle) continue;
+      }
       if (end.norm() > 0.0) end_normals_[i] = end / end.norm();
       if (mid.norm() > 0.0) mid_normals_[i] = mid / mid.norm();
     }
