@@ -31,6 +31,10 @@ ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits&
 /// The result document (issue 2's schema). Honours scenario.output for trajectories/diagnostics.
 Document ResultToJson(const MissionResult& result, const Scenario& scenario);
 
+/// The scenario document ParseScenario() reads back to an equal Scenario (every setting
+/// written out, doubles at round-trip precision). Used by `ecaso scenario`.
+Document ScenarioToJson(const Scenario& scenario);
+
 /// Deterministic text of a document: same input, same bytes.
 std::string Dump(const Document& document);
 

@@ -1,5 +1,8 @@
 #include "ecaso/validation.h"
 
+#include "ecaso/spatial_grid.h"
+
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -104,11 +107,25 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   }
 
   // Bodies that already touch at t = 0 are a collision before any plan: reject them by name.
+  // Candidates come from a uniform grid (a fleet of 10,000 would be 5e7 distances otherwise),
+  // sorted like the double loop over i < j, so the messages keep that order.
+  std::vector<Vec2> starts;
+  std::vector<std::size_t> index_of;
+  double largest_radius = 0.0;
   for (std::size_t i = 0; i < s.uavs.size(); ++i) {
-    for (std::size_t j = i + 1; j < s.uavs.size(); ++j) {
+    const UavSpec& u = s.uavs[i];
+    if (!(u.radius > 0) || !std::isfinite(u.radius) || !u.start.allFinite()) continue;
+    starts.push_back(u.start);
+    index_of.push_back(i);
+    largest_radius = std::max(largest_radius, u.radius);
+  }
+  if (starts.size() >= 2) {
+    // The margin keeps the candidate set a superset when a distance rounds at the boundary.
+    for (const IndexPair& pair : PairsWithin(starts, 2.0 * largest_radius * (1.0 + 1e-9))) {
+      const std::size_t i = index_of[static_cast<std::size_t>(pair.first)];
+      const std::size_t j = index_of[static_cast<std::size_t>(pair.second)];
       const UavSpec& a = s.uavs[i];
       const UavSpec& b = s.uavs[j];
-      if (!(a.radius > 0 && b.radius > 0) || !a.start.allFinite() || !b.start.allFinite()) continue;
       if ((a.start - b.start).norm() < a.radius + b.radius)
         check.Fail("uavs[" + std::to_string(j) + "].start",
                    "overlaps uavs[" + std::to_string(i) + "] (\"" + a.id + "\"): starts closer than r_a + r_b");

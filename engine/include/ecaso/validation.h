@@ -16,7 +16,7 @@ struct FieldError {
 
 /// Hard limits that an embedding service may tighten.
 struct ValidationLimits {
-  int max_uavs = 1024;
+  int max_uavs = 100000;  ///< the engine scales to 10,000 (issue 9); the HTTP service sets its own
   int max_steps = 100000;
 };
 

@@ -1,0 +1,48 @@
+// Generated fleets for tests, benchmarks and sweeps: random-K and circle-K (issue 9).
+// Pure functions: the same options give the same scenario, bit for bit, on every run.
+// Units are SI: m, s, m/s.
+#pragma once
+
+#include "ecaso/scenario.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace ecaso {
+
+enum class GeneratedLayout {
+  /// Starts and targets uniform in a square of side 20 sqrt(K) m (constant density: 400 m^2 a
+  /// UAV); starts >= 3 m apart, targets >= 3 m apart, each |target - start| >= side / 3.
+  kRandom,
+  /// K UAVs evenly spaced on a circle of radius 5 K / (2 pi) + 20 m, each bound for its antipode.
+  kCircle,
+};
+const char* AsString(GeneratedLayout layout);
+
+struct GeneratorSettings {
+  GeneratedLayout layout = GeneratedLayout::kRandom;
+  int uavs = 8;            ///< K, 1..kMaxGeneratedUavs
+  std::uint64_t seed = 1;  ///< random layout and the mission's GPS noise (Scenario::seed)
+  double sigma = 1.0;      ///< every UAV's GPS sigma, m (> 0)
+  PlannerMethod method = PlannerMethod::kMiqp;
+};
+
+inline constexpr int kMaxGeneratedUavs = 100000;
+inline constexpr double kGeneratedSpacing = 3.0;  ///< least start-start and target-target distance, m
+
+/// Side of the random-K square, m.
+double RandomSquareSide(int uavs);
+/// Radius of the circle-K ring, m.
+double CircleRadius(int uavs);
+
+struct GeneratedScenario {
+  std::optional<Scenario> scenario;  ///< set when `error` is empty
+  std::string error;                 ///< names the setting, e.g. "uavs must be between 1 and 100000 (got 0)"
+};
+
+/// Random-K uses rejection sampling on a uniform grid, O(K) expected at this density.
+/// The scenario keeps every other default (epsilon 0.01, tau 1 s, radius 0.5 m, v_max 5 m/s).
+GeneratedScenario GenerateScenario(const GeneratorSettings& settings);
+
+}  // namespace ecaso

@@ -1,0 +1,169 @@
+#include "ecaso/scenario_generator.h"
+
+#include "ecaso/spatial_grid.h"
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace ecaso {
+namespace {
+
+// Each point is redrawn at most this often. At 400 m^2 a UAV the 3 m exclusion discs cover under
+// 2 % of the square and the side / 3 rule rejects at most ~70 % of draws, so this never binds
+// unless the code is wrong; it turns a bug into an error instead of a hang.
+constexpr int kMaxDraws = 100000;
+
+// A uniform double in [0, 1) from the top 53 bits: the same on every standard library, unlike
+// std::uniform_real_distribution, whose algorithm is implementation-defined.
+double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+std::string Id(int index, int count) {
+  const int width = static_cast<int>(std::to_string(count).size());
+  std::string digits = std::to_string(index + 1);
+  return "U" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(digits.size()))), '0') + digits;
+}
+
+// Incremental rejection sampling: accepted points live in a grid of cells of twice the spacing
+// (about 3.6 UAVs a cell at this density, so the grid stays small), and a draw checks only the
+// 3 x 3 cells around it.
+class SpacedSampler {
+ public:
+  SpacedSampler(int count, double side) {
+    accepted_.reserve(static_cast<std::size_t>(count));
+    cells_x_ = static_cast<std::int64_t>(std::ceil(side / kCell)) + 1;
+    cells_.assign(static_cast<std::size_t>(cells_x_ * cells_x_), {});
+  }
+
+  bool FarFromAccepted(const Vec2& p) const {
+    const std::int64_t cx = Cell(p.x()), cy = Cell(p.y());
+    for (std::int64_t x = std::max<std::int64_t>(0, cx - 1); x <= std::min(cells_x_ - 1, cx + 1); ++x)
+      for (std::int64_t y = std::max<std::int64_t>(0, cy - 1); y <= std::min(cells_x_ - 1, cy + 1); ++y)
+        for (int j : cells_[static_cast<std::size_t>(x * cells_x_ + y)])
+          if ((accepted_[static_cast<std::size_t>(j)] - p).norm() < kGeneratedSpacing) return false;
+    return true;
+  }
+
+  void Accept(const Vec2& p) {
+    cells_[static_cast<std::size_t>(Cell(p.x()) * cells_x_ + Cell(p.y()))].push_back(static_cast<int>(accepted_.size()));
+    accepted_.push_back(p);
+  }
+
+  const std::vector<Vec2>& Accepted() const { return accepted_; }
+
+ private:
+  static constexpr double kCell = 2.0 * kGeneratedSpacing;
+
+  std::int64_t Cell(double coordinate) const {
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(coordinate / kCell), 0, cells_x_ - 1);
+  }
+
+  std::int64_t cells_x_ = 1;
+  std::vector<std::vector<int>> cells_;
+  std::vector<Vec2> accepted_;
+};
+
+Scenario Base(const GeneratorSettings& settings, const std::string& name) {
+  Scenario s;
+  s.name = name;
+  s.seed = settings.seed;
+  s.planner.method = settings.method;
+  s.uavs.resize(static_cast<std::size_t>(settings.uavs));
+  for (int k = 0; k < settings.uavs; ++k) {
+    UavSpec& u = s.uavs[static_cast<std::size_t>(k)];
+    u.id = Id(k, settings.uavs);
+    u.sigma = settings.sigma;
+  }
+  return s;
+}
+
+std::optional<Scenario> Random(const GeneratorSettings& settings) {
+  const int count = settings.uavs;
+  const double side = RandomSquareSide(count);
+  Scenario s = Base(settings, "random-" + std::to_string(count) + "-seed-" + std::to_string(settings.seed));
+  s.area = Area{Vec2::Zero(), Vec2(side, side)};
+  std::mt19937_64 rng(settings.seed);
+  auto draw = [&] {
+    const double x = side * Uniform01(rng);
+    return Vec2(x, side * Uniform01(rng));
+  };
+  SpacedSampler starts(count, side), targets(count, side);
+  for (int k = 0; k < count; ++k) {
+    int draws = 0;
+    Vec2 p = draw();
+    while (!starts.FarFromAccepted(p)) {
+      if (++draws > kMaxDraws) return std::nullopt;
+      p = draw();
+    }
+    starts.Accept(p);
+  }
+  for (int k = 0; k < count; ++k) {
+    const Vec2& start = starts.Accepted()[static_cast<std::size_t>(k)];
+    int draws = 0;
+    Vec2 p = draw();
+    while ((p - start).norm() < side / 3.0 || !targets.FarFromAccepted(p)) {
+      if (++draws > kMaxDraws) return std::nullopt;
+      p = draw();
+    }
+    targets.Accept(p);
+  }
+  for (int k = 0; k < count; ++k) {
+    s.uavs[static_cast<std::size_t>(k)].start = starts.Accepted()[static_cast<std::size_t>(k)];
+    s.uavs[static_cast<std::size_t>(k)].target = targets.Accepted()[static_cast<std::size_t>(k)];
+  }
+  return s;
+}
+
+Scenario Circle(const GeneratorSettings& settings) {
+  const int count = settings.uavs;
+  const double radius = CircleRadius(count);
+  Scenario s = Base(settings, "circle-" + std::to_string(count));
+  s.area = Area{Vec2(-radius, -radius), Vec2(radius, radius)};
+  for (int k = 0; k < count; ++k) {
+    const double angle = 2.0 * M_PI * k / count;
+    UavSpec& u = s.uavs[static_cast<std::size_t>(k)];
+    u.start = radius * Vec2(std::cos(angle), std::sin(angle));
+    u.target = -u.start;
+  }
+  return s;
+}
+
+}  // namespace
+
+const char* AsString(GeneratedLayout layout) {
+  switch (layout) {
+    case GeneratedLayout::kRandom:
+      return "random";
+    case GeneratedLayout::kCircle:
+      return "circle";
+  }
+  return "unknown";
+}
+
+double RandomSquareSide(int uavs) { return 20.0 * std::sqrt(static_cast<double>(uavs)); }
+
+double CircleRadius(int uavs) { return 5.0 * uavs / (2.0 * M_PI) + 20.0; }
+
+GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
+  GeneratedScenario out;
+  if (settings.uavs < 1 || settings.uavs > kMaxGeneratedUavs) {
+    out.error = "uavs must be between 1 and " + std::to_string(kMaxGeneratedUavs) + " (got " +
+                std::to_string(settings.uavs) + ")";
+    return out;
+  }
+  if (!(std::isfinite(settings.sigma) && settings.sigma > 0.0)) {
+    std::ostringstream text;
+    text << "sigma must be a finite number > 0 (got " << settings.sigma << ")";
+    out.error = text.str();
+    return out;
+  }
+  if (settings.layout == GeneratedLayout::kCircle) {
+    out.scenario = Circle(settings);
+    return out;
+  }
+  out.scenario = Random(settings);
+  if (!out.scenario) out.error = "random layout: no admissible point after " + std::to_string(kMaxDraws) + " draws";
+  return out;
+}
+
+}  // namespace ecaso

@@ -1,0 +1,57 @@
+// Scenario -> the scenario document, keys in the README's order, every setting explicit.
+#include "json_codec.h"
+
+namespace ecaso::json {
+namespace {
+
+Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
+
+Document PlannerJson(const PlannerSettings& p) {
+  Document out;
+  out["method"] = AsString(p.method);
+  out["separation"] = AsString(p.separation);
+  out["faces"] = p.faces;
+  out["uncertainty"] = AsString(p.uncertainty);
+  out["chance_formula"] = AsString(p.chance_formula);
+  out["margin"] = Number(p.margin);
+  // Absent means "10 tau"; writing the resolved value would pin it if the user then changes tau.
+  if (p.step_time_limit) out["step_time_limit"] = Number(*p.step_time_limit);
+  out["max_iterations"] = p.max_iterations;
+  out["node_limit"] = p.node_limit;
+  out["tree_iteration_limit"] = p.tree_iteration_limit;
+  out["roundabout_deg"] = Number(p.roundabout_deg);
+  out["direction_correction"] = AsString(p.direction_correction);
+  return out;
+}
+
+}  // namespace
+
+Document ScenarioToJson(const Scenario& s) {
+  Document out;
+  out["name"] = s.name;
+  out["epsilon"] = Number(s.epsilon);
+  out["tau"] = Number(s.tau);
+  out["seed"] = s.seed;
+  out["max_steps"] = s.max_steps;
+  out["arrival_tolerance"] = Number(s.arrival_tolerance);
+  out["stall_steps"] = s.stall_steps;
+  if (s.area) out["area"] = {{"min", Point(s.area->min)}, {"max", Point(s.area->max)}};
+  out["planner"] = PlannerJson(s.planner);
+  out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
+  out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
+  Document uavs = Document::array();
+  for (const UavSpec& u : s.uavs) {
+    Document uav;
+    uav["id"] = u.id;
+    uav["start"] = Point(u.start);
+    uav["target"] = Point(u.target);
+    uav["radius"] = Number(u.radius);
+    uav["sigma"] = Number(u.sigma);
+    uav["v_max"] = Number(u.v_max);
+    uavs.push_back(std::move(uav));
+  }
+  out["uavs"] = std::move(uavs);
+  return out;
+}
+
+}  // namespace ecaso::json

@@ -1,0 +1,86 @@
+// ecaso scenario random --uavs K [--seed S] | circle --uavs K: a generated fleet, as scenario JSON.
+#include "cli_io.h"
+#include "commands.h"
+#include "ecaso/scenario_generator.h"
+#include "json_codec.h"
+
+#include <iostream>
+#include <memory>
+
+namespace ecaso::cli {
+namespace {
+
+struct ScenarioOptions {
+  int uavs = 0;
+  std::uint64_t seed = 1;
+  double sigma = 1.0;
+  std::string method = "miqp";
+  std::string output_path = "-";
+};
+
+PlannerMethod MethodNamed(const std::string& name) {
+  for (PlannerMethod m : {PlannerMethod::kMiqp, PlannerMethod::kNlp, PlannerMethod::kLinearized,
+                          PlannerMethod::kFixedMargin, PlannerMethod::kNone})
+    if (name == AsString(m)) return m;
+  return PlannerMethod::kMiqp;  // unreachable: CLI11 admits only the names above
+}
+
+int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
+  GeneratorSettings settings;
+  settings.layout = layout;
+  settings.uavs = o.uavs;
+  settings.seed = o.seed;
+  settings.sigma = o.sigma;
+  settings.method = MethodNamed(o.method);
+  const GeneratedScenario generated = GenerateScenario(settings);
+  if (!generated.scenario) {
+    // The generator names its settings as the options do, without the dashes.
+    std::cerr << "error: --" << generated.error << "\n";
+    return 2;
+  }
+  std::string error;
+  if (!WriteOutput(o.output_path, json::Dump(json::ScenarioToJson(*generated.scenario)), error)) {
+    std::cerr << "error: " << error << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+// CLI11 would wrap "-3" into a huge unsigned seed; reject it by name instead.
+const CLI::Validator kUnsigned(
+    [](std::string& text) { return text.empty() || text[0] == '-' ? std::string("must be an integer >= 0") : std::string(); },
+    "UINT");
+
+void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
+  cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(CLI::Range(1, kMaxGeneratedUavs));
+  cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--method", o.method, "planner.method of the scenario (default miqp)")
+      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
+  cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
+}
+
+}  // namespace
+
+void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
+  CLI::App* scenario = app.add_subcommand("scenario", "Write a generated fleet scenario (random-K, circle-K) as JSON");
+  scenario->require_subcommand(1);
+
+  auto random_options = std::make_shared<ScenarioOptions>();
+  CLI::App* random = scenario->add_subcommand(
+      "random", "K UAVs, starts and targets uniform in a square of side 20 sqrt(K) m, >= 3 m apart, "
+                "|target - start| >= side / 3");
+  AddCommonOptions(random, *random_options);
+  random->add_option("--seed", random_options->seed, "Seeds the layout and the scenario's GPS noise (default 1)")
+      ->check(kUnsigned);
+  random->callback([random_options, &exit_code] { exit_code = Generate(GeneratedLayout::kRandom, *random_options); });
+
+  auto circle_options = std::make_shared<ScenarioOptions>();
+  CLI::App* circle = scenario->add_subcommand(
+      "circle", "K UAVs on a circle of radius 5 K / (2 pi) + 20 m, each flying to its antipode");
+  AddCommonOptions(circle, *circle_options);
+  circle->add_option("--seed", circle_options->seed, "The scenario's GPS noise seed (default 1)")
+      ->check(kUnsigned);
+  circle->callback([circle_options, &exit_code] { exit_code = Generate(GeneratedLayout::kCircle, *circle_options); });
+}
+
+}  // namespace ecaso::cli

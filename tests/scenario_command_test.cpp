@@ -1,0 +1,95 @@
+// `ecaso scenario` as a user runs it: byte-identical output per seed, a document the reader
+// takes back unchanged, and bad options that exit 2 naming the option.
+#include "ecaso/scenario_generator.h"
+#include "json_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Outcome {
+  int exit_code;
+  std::string out;
+};
+
+Outcome Shell(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string Ecaso(const std::string& arguments) { return std::string(ECASO_BINARY) + " " + arguments; }
+
+TEST(ScenarioCommand, SameSeedSameBytesOtherSeedOtherBytes) {
+  const Outcome a = Shell(Ecaso("scenario random --uavs 40 --seed 5"));
+  const Outcome b = Shell(Ecaso("scenario random --uavs 40 --seed 5"));
+  const Outcome c = Shell(Ecaso("scenario random --uavs 40 --seed 6"));
+  ASSERT_EQ(a.exit_code, 0);
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+}
+
+TEST(ScenarioCommand, OutputRoundTripsThroughTheReader) {
+  for (const std::string arguments : {"scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001",
+                                      "scenario circle --uavs 16 --method nlp"}) {
+    const Outcome run = Shell(Ecaso(arguments));
+    ASSERT_EQ(run.exit_code, 0) << arguments;
+    const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(run.out);
+    ASSERT_TRUE(parse.scenario) << parse.errors.front().message;
+    // Written again, the parsed scenario gives the same bytes: nothing was lost or rounded.
+    EXPECT_EQ(ecaso::json::Dump(ecaso::json::ScenarioToJson(*parse.scenario)), run.out);
+  }
+  const Outcome random = Shell(Ecaso("scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001"));
+  const ecaso::Scenario parsed = *ecaso::json::ParseScenarioText(random.out).scenario;
+  ecaso::GeneratorSettings settings;
+  settings.uavs = 60;
+  settings.seed = 11;
+  settings.sigma = 0.001;
+  settings.method = ecaso::PlannerMethod::kLinearized;
+  const ecaso::Scenario generated = *ecaso::GenerateScenario(settings).scenario;
+  ASSERT_EQ(parsed.uavs.size(), generated.uavs.size());
+  for (std::size_t i = 0; i < parsed.uavs.size(); ++i) {
+    EXPECT_EQ(parsed.uavs[i].start, generated.uavs[i].start);  // exact: doubles at round-trip precision
+    EXPECT_EQ(parsed.uavs[i].target, generated.uavs[i].target);
+    EXPECT_EQ(parsed.uavs[i].sigma, 0.001);
+  }
+  EXPECT_EQ(parsed.planner.method, ecaso::PlannerMethod::kLinearized);
+  EXPECT_EQ(parsed.seed, 11u);
+}
+
+TEST(ScenarioCommand, BadOptionsExitTwoNamingTheOption) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"scenario random --uavs 0", "--uavs"},
+      {"scenario random --uavs 100001", "--uavs"},
+      {"scenario random --uavs many", "--uavs"},
+      {"scenario random", "--uavs"},
+      {"scenario circle --uavs 8 --sigma -1", "--sigma"},
+      {"scenario circle --uavs 8 --sigma nan", "--sigma"},
+      {"scenario random --uavs 8 --method fastest", "--method"},
+      {"scenario random --uavs 8 --seed -3", "--seed"},
+      {"scenario square --uavs 8", "square"},
+  };
+  for (const auto& [arguments, option] : cases) {
+    const Outcome run = Shell(Ecaso(arguments) + " 2>&1");
+    EXPECT_EQ(run.exit_code, 2) << arguments << ": " << run.out;
+    EXPECT_NE(run.out.find(option), std::string::npos) << arguments << ": " << run.out;
+  }
+}
+
+TEST(ScenarioCommand, AGeneratedFleetFliesThroughRun) {
+  const Outcome run = Shell(Ecaso("scenario circle --uavs 4 --method linearized") + " | " + Ecaso("run - 2>/dev/null"));
+  ASSERT_EQ(run.exit_code, 0);
+  const auto result = nlohmann::json::parse(run.out);
+  EXPECT_EQ(result["status"], "completed");
+  EXPECT_EQ(result["uavs"].size(), 4u);
+}
+
+}  // namespace

@@ -1,0 +1,165 @@
+// Generated fleets: every constraint of random-K and circle-K checked by brute force, and the
+// same settings giving the same scenario.
+#include "ecaso/scenario_generator.h"
+#include "ecaso/validation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace {
+
+using ecaso::GeneratedLayout;
+using ecaso::GeneratorSettings;
+using ecaso::Scenario;
+using ecaso::Vec2;
+
+Scenario Make(GeneratedLayout layout, int uavs, std::uint64_t seed = 1) {
+  GeneratorSettings settings;
+  settings.layout = layout;
+  settings.uavs = uavs;
+  settings.seed = seed;
+  const ecaso::GeneratedScenario generated = ecaso::GenerateScenario(settings);
+  EXPECT_TRUE(generated.scenario) << generated.error;
+  return *generated.scenario;
+}
+
+void ExpectIssueDefaults(const Scenario& s) {
+  EXPECT_EQ(s.epsilon, 0.01);
+  EXPECT_EQ(s.tau, 1.0);
+  for (const auto& u : s.uavs) {
+    ASSERT_EQ(u.sigma, 1.0);
+    ASSERT_EQ(u.radius, 0.5);
+    ASSERT_EQ(u.v_max, 5.0);
+  }
+  EXPECT_TRUE(ecaso::Validate(s).empty()) << ecaso::Validate(s).front().message;
+}
+
+double LeastPairDistance(const std::vector<Vec2>& points) {
+  double least = INFINITY;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t j = i + 1; j < points.size(); ++j) least = std::min(least, (points[i] - points[j]).norm());
+  return least;
+}
+
+class RandomLayout : public ::testing::TestWithParam<std::pair<int, std::uint64_t>> {};
+
+TEST_P(RandomLayout, MeetsEveryConstraintByBruteForce) {
+  const auto [k, seed] = GetParam();
+  const Scenario s = Make(GeneratedLayout::kRandom, k, seed);
+  ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
+  ExpectIssueDefaults(s);
+  const double side = 20.0 * std::sqrt(static_cast<double>(k));
+  std::vector<Vec2> starts, targets;
+  std::set<std::string> ids;
+  for (const auto& u : s.uavs) {
+    for (const Vec2& p : {u.start, u.target}) {
+      ASSERT_GE(p.minCoeff(), 0.0);
+      ASSERT_LE(p.maxCoeff(), side);
+    }
+    ASSERT_GE((u.target - u.start).norm(), side / 3.0) << u.id;
+    starts.push_back(u.start);
+    targets.push_back(u.target);
+    ids.insert(u.id);
+  }
+  EXPECT_EQ(static_cast<int>(ids.size()), k);
+  if (k > 1) {
+    EXPECT_GE(LeastPairDistance(starts), 3.0);
+    EXPECT_GE(LeastPairDistance(targets), 3.0);
+  }
+  ASSERT_TRUE(s.area);
+  EXPECT_EQ(s.area->max, Vec2(side, side));
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeded, RandomLayout,
+                         ::testing::Values(std::pair{1, 1ULL}, std::pair{2, 7ULL}, std::pair{8, 1ULL}, std::pair{8, 2ULL},
+                                           std::pair{64, 3ULL}, std::pair{256, 4ULL}, std::pair{1000, 5ULL},
+                                           std::pair{10000, 6ULL}));
+
+// Rejection keeps the law close to uniform at this density: the mean and variance of each
+// coordinate over 4,000 starts and targets match U(0, side) within 4 standard errors.
+TEST(RandomLayoutLaw, CoordinatesAreUniformOverTheSquare) {
+  const int k = 4000;
+  const Scenario s = Make(GeneratedLayout::kRandom, k, 9);
+  const double side = 20.0 * std::sqrt(static_cast<double>(k));
+  for (int which = 0; which < 2; ++which) {
+    for (int axis = 0; axis < 2; ++axis) {
+      double sum = 0.0, sum2 = 0.0;
+      for (const auto& u : s.uavs) {
+        const double x = (which == 0 ? u.start : u.target)[axis] / side;
+        sum += x;
+        sum2 += x * x;
+      }
+      const double mean = sum / k, variance = sum2 / k - mean * mean;
+      EXPECT_NEAR(mean, 0.5, 4.0 * std::sqrt(1.0 / 12.0 / k));
+      EXPECT_NEAR(variance, 1.0 / 12.0, 4.0 * std::sqrt(1.0 / 180.0 / k));  // Var of (x - 1/2)^2 is 1/180
+    }
+  }
+}
+
+TEST(RandomLayoutLaw, SameSeedSameScenarioOtherSeedOtherScenario) {
+  const Scenario a = Make(GeneratedLayout::kRandom, 200, 42);
+  const Scenario b = Make(GeneratedLayout::kRandom, 200, 42);
+  const Scenario c = Make(GeneratedLayout::kRandom, 200, 43);
+  int differing = 0;
+  for (std::size_t i = 0; i < a.uavs.size(); ++i) {
+    ASSERT_EQ(a.uavs[i].start, b.uavs[i].start);
+    ASSERT_EQ(a.uavs[i].target, b.uavs[i].target);
+    differing += a.uavs[i].start != c.uavs[i].start;
+  }
+  EXPECT_EQ(differing, 200);
+  EXPECT_EQ(a.seed, 42u);
+  EXPECT_EQ(a.name, "random-200-seed-42");
+}
+
+class CircleLayout : public ::testing::TestWithParam<int> {};
+
+TEST_P(CircleLayout, EvenlySpacedOnTheRingBoundForTheAntipode) {
+  const int k = GetParam();
+  const Scenario s = Make(GeneratedLayout::kCircle, k);
+  ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
+  ExpectIssueDefaults(s);
+  const double radius = 5.0 * k / (2.0 * M_PI) + 20.0;
+  for (int i = 0; i < k; ++i) {
+    const auto& u = s.uavs[static_cast<std::size_t>(i)];
+    ASSERT_NEAR(u.start.norm(), radius, 1e-9 * radius);
+    ASSERT_EQ(u.target, Vec2(-u.start));
+    // Neighbours on the ring are a chord 2 R sin(pi / K) apart.
+    const auto& next = s.uavs[static_cast<std::size_t>((i + 1) % k)];
+    if (k > 1) ASSERT_NEAR((next.start - u.start).norm(), 2.0 * radius * std::sin(M_PI / k), 1e-9 * radius);
+  }
+  EXPECT_EQ(s.name, "circle-" + std::to_string(k));
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, CircleLayout, ::testing::Values(1, 2, 16, 64, 256));
+
+TEST(Generator, BadSettingsNameTheSetting) {
+  GeneratorSettings settings;
+  settings.uavs = 0;
+  auto out = ecaso::GenerateScenario(settings);
+  EXPECT_FALSE(out.scenario);
+  EXPECT_EQ(out.error.rfind("uavs ", 0), 0u) << out.error;
+  settings.uavs = ecaso::kMaxGeneratedUavs + 1;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("uavs ", 0), 0u);
+  settings.uavs = 4;
+  for (double sigma : {0.0, -1.0, NAN, INFINITY}) {
+    settings.sigma = sigma;
+    out = ecaso::GenerateScenario(settings);
+    EXPECT_FALSE(out.scenario);
+    EXPECT_EQ(out.error.rfind("sigma ", 0), 0u) << out.error;
+  }
+}
+
+TEST(Generator, SigmaAndMethodReachEveryUav) {
+  GeneratorSettings settings;
+  settings.uavs = 30;
+  settings.sigma = 0.001;
+  settings.method = ecaso::PlannerMethod::kLinearized;
+  const auto out = ecaso::GenerateScenario(settings);
+  ASSERT_TRUE(out.scenario);
+  EXPECT_EQ(out.scenario->planner.method, ecaso::PlannerMethod::kLinearized);
+  for (const auto& u : out.scenario->uavs) EXPECT_EQ(u.sigma, 0.001);
+}
+
+}  // namespace
