@@ -1,5 +1,6 @@
 #include "sweep_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -11,7 +12,8 @@ const std::vector<std::string>& RunMetricNames() {
       "min_separation",   "min_clearance",  "extra_distance",    "straight_distance", "chance_violations",
       "safety_distance",  "l1_worst_shortfall", "solves",        "solver_failures", "budget_hits",
       "wall_clock_hits",  "max_gap",        "nodes",             "iterations",      "gps_rmse",
-      "filter_rmse",      "constrained_pair_steps", "binding_pair_steps", "binding_collisions"};
+      "filter_rmse",      "constrained_pair_steps", "binding_pair_steps", "binding_collisions",
+      "completed",        "all_arrived",    "time_lower_bound",  "time_ratio",      "extra_percent"};
   return names;
 }
 
@@ -36,9 +38,16 @@ constexpr double kMetTolerance = 1e-6;
 std::string Optional(const std::optional<double>& value) { return value ? FormatNumber(*value) : ""; }
 std::string Integer(long long value) { return std::to_string(value); }
 
+double TimeLowerBound(const Scenario& scenario) {
+  double steps = 0.0;
+  for (const UavSpec& u : scenario.uavs)
+    steps = std::max(steps, std::ceil((u.target - u.start).norm() / (u.v_max * scenario.tau) - 1e-9));
+  return steps * scenario.tau;
+}
+
 }  // namespace
 
-std::vector<std::string> RunMetricCells(const MissionResult& result) {
+std::vector<std::string> RunMetricCells(const MissionResult& result, const Scenario& scenario) {
   const Metrics& metrics = result.metrics;
   long long arrived = 0;
   for (const auto& uav : result.uavs) arrived += uav.arrived ? 1 : 0;
@@ -54,6 +63,7 @@ std::vector<std::string> RunMetricCells(const MissionResult& result) {
     ++binding;
     if (pair.true_distance < pair.d_th) ++binding_collisions;
   }
+  const double lower_bound = TimeLowerBound(scenario);
   return {AsString(result.status),
           Integer(result.steps),
           FormatNumber(result.mission_time),
@@ -77,7 +87,12 @@ std::vector<std::string> RunMetricCells(const MissionResult& result) {
           FormatNumber(metrics.estimation_rmse.filter),
           Integer(static_cast<long long>(result.diagnostics.size())),
           Integer(binding),
-          Integer(binding_collisions)};
+          Integer(binding_collisions),
+          Integer(result.status == MissionStatus::kCompleted),
+          Integer(arrived == static_cast<long long>(result.uavs.size())),
+          FormatNumber(lower_bound),
+          lower_bound > 0.0 ? FormatNumber(result.mission_time / lower_bound) : "",
+          metrics.straight_distance > 0.0 ? FormatNumber(100.0 * metrics.extra_distance / metrics.straight_distance) : ""};
 }
 
 std::vector<std::string> TimingMetricCells(const MissionResult& result, double run_wall_ms) {

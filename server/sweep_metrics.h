@@ -5,6 +5,7 @@
 #pragma once
 
 #include "ecaso/result.h"
+#include "ecaso/scenario.h"
 
 #include <string>
 #include <vector>
@@ -18,7 +19,10 @@ const std::vector<std::string>& TimingMetricNames();
 
 /// Cells for RunMetricNames(); an absent optional metric is an empty cell.
 /// Counting binding pair-steps needs result.diagnostics, so sweeps fly with diagnostics on.
-std::vector<std::string> RunMetricCells(const MissionResult& result);
+/// The fleet columns (issue 9) compare with the scenario: time_lower_bound is
+/// max_k |T_k - S_k| / v_max,k rounded up to whole steps, s; time_ratio is mission_time over it;
+/// extra_percent is 100 extra_distance / straight_distance; completed and all_arrived are 0 or 1.
+std::vector<std::string> RunMetricCells(const MissionResult& result, const Scenario& scenario);
 std::vector<std::string> TimingMetricCells(const MissionResult& result, double run_wall_ms);
 
 /// "%.12g": the same bytes for the same double on every run, and more digits than any metric

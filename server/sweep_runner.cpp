@@ -57,8 +57,7 @@ std::vector<std::string> KeyCells(const SweepPlan& plan, const Run& run) {
 //   ERR <tab> run <tab> message
 std::string ExecuteRun(const SweepPlan& plan, const Run& run) {
   try {
-    Scenario scenario = plan.points[static_cast<std::size_t>(run.point)].scenario;
-    scenario.seed = run.seed;
+    const Scenario scenario = RunScenario(plan.points[static_cast<std::size_t>(run.point)], run.seed);
     MissionControl control;
     control.wall_time_limit = plan.spec.run_time_limit;
     const Clock::time_point began = Clock::now();
@@ -66,7 +65,7 @@ std::string ExecuteRun(const SweepPlan& plan, const Run& run) {
     const double wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - began).count();
     std::vector<std::string> row = KeyCells(plan, run);
     std::vector<std::string> timing = row;
-    const auto metrics = RunMetricCells(result);
+    const auto metrics = RunMetricCells(result, scenario);
     const auto timings = TimingMetricCells(result, wall_ms);
     row.insert(row.end(), metrics.begin(), metrics.end());
     timing.insert(timing.end(), timings.begin(), timings.end());

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace ecaso::sweep {
 namespace {
@@ -67,6 +68,67 @@ std::optional<json> ReadJsonFile(const std::filesystem::path& path, std::string&
   }
 }
 
+// {"generate": {"layout": "random" | "circle", "uavs": K or [K, ...]}, ...scenario keys}: one base
+// per K, labelled "<layout>-<K>"; the other keys patch the generated scenario (e.g. max_steps).
+std::vector<BaseScenario> GeneratedBases(const json& entry, const std::string& origin, const json* overrides,
+                                         ErrorList& errors) {
+  std::vector<BaseScenario> bases;
+  const json& generate = entry["generate"];
+  const std::string at = origin + ".generate";
+  if (!generate.is_object()) {
+    errors.Add(at, "must be an object {\"layout\": \"random\" or \"circle\", \"uavs\": K or [K, ...]}");
+    return bases;
+  }
+  for (const auto& [key, unused] : generate.items())
+    if (key != "layout" && key != "uavs") errors.Add(at + "." + key, "unknown key; use layout and uavs");
+  for (const char* key : {"uavs", "name"})
+    if (entry.contains(key)) errors.Add(origin + "." + key, "does not apply to a generated base (sizes go in generate.uavs)");
+  GeneratorSettings settings;
+  const auto layout = generate.find("layout");
+  if (layout != generate.end() && *layout == "random") {
+    settings.layout = GeneratedLayout::kRandom;
+  } else if (layout != generate.end() && *layout == "circle") {
+    settings.layout = GeneratedLayout::kCircle;
+  } else {
+    errors.Add(at + ".layout", "must be \"random\" or \"circle\" (got " +
+                                   (layout == generate.end() ? std::string("nothing") : Describe(*layout)) + ")");
+    return bases;
+  }
+  std::vector<json> sizes;
+  if (const auto uavs = generate.find("uavs"); uavs == generate.end()) {
+    errors.Add(at + ".uavs", "is required: K or a list of K");
+  } else if (uavs->is_array() && !uavs->empty()) {
+    sizes = uavs->get<std::vector<json>>();
+  } else {
+    sizes.push_back(*uavs);
+  }
+  json patch = entry;
+  patch.erase("generate");
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    const std::string size_at = at + ".uavs" + (sizes.size() > 1 || generate["uavs"].is_array() ? "[" + std::to_string(i) + "]" : "");
+    if (!sizes[i].is_number_integer() || sizes[i].get<long long>() < 1 || sizes[i].get<long long>() > kMaxGeneratedUavs) {
+      errors.Add(size_at, "must be an integer from 1 to " + std::to_string(kMaxGeneratedUavs) + " (got " + Describe(sizes[i]) + ")");
+      continue;
+    }
+    settings.uavs = sizes[i].get<int>();
+    const GeneratedScenario generated = GenerateScenario(settings);
+    if (!generated.scenario) {
+      errors.Add(size_at, generated.error);
+      continue;
+    }
+    BaseScenario base;
+    base.origin = origin;
+    base.label = std::string(AsString(settings.layout)) + "-" + std::to_string(settings.uavs);
+    base.document = ::ecaso::json::ScenarioToJson(*generated.scenario);
+    base.document["name"] = base.label;
+    base.document.merge_patch(patch);
+    if (overrides) base.document.merge_patch(*overrides);
+    base.generator = settings;
+    bases.push_back(std::move(base));
+  }
+  return bases;
+}
+
 void ParseBases(const json& value, const std::filesystem::path& spec_dir, const json* overrides, ErrorList& errors,
                 std::vector<BaseScenario>& bases) {
   std::vector<std::pair<json, std::string>> entries;
@@ -77,7 +139,22 @@ void ParseBases(const json& value, const std::filesystem::path& spec_dir, const 
     entries.emplace_back(value, "base");
   }
   std::set<std::string> labels;
+  auto add_base = [&](BaseScenario base) {
+    if (!IsPlainLabel(base.label)) {
+      errors.Add(base.origin + ".name", "must be 1 to 80 characters without commas, quotes, tabs or newlines");
+      return;
+    }
+    if (!labels.insert(base.label).second) {
+      errors.Add(base.origin + ".name", "'" + base.label + "' names two base scenarios; names must be unique");
+      return;
+    }
+    bases.push_back(std::move(base));
+  };
   for (auto& [entry, origin] : entries) {
+    if (entry.is_object() && entry.contains("generate")) {
+      for (BaseScenario& base : GeneratedBases(entry, origin, overrides, errors)) add_base(std::move(base));
+      continue;
+    }
     BaseScenario base;
     base.origin = origin;
     std::string fallback_label;
@@ -105,15 +182,7 @@ void ParseBases(const json& value, const std::filesystem::path& spec_dir, const 
     if (overrides) base.document.merge_patch(*overrides);
     const auto name = base.document.find("name");
     base.label = name != base.document.end() && name->is_string() ? name->get<std::string>() : fallback_label;
-    if (!IsPlainLabel(base.label)) {
-      errors.Add(origin + ".name", "must be 1 to 80 characters without commas, quotes, tabs or newlines");
-      continue;
-    }
-    if (!labels.insert(base.label).second) {
-      errors.Add(origin + ".name", "'" + base.label + "' names two base scenarios; names must be unique");
-      continue;
-    }
-    bases.push_back(std::move(base));
+    add_base(std::move(base));
   }
 }
 
@@ -452,6 +521,23 @@ std::uint64_t DeriveRunSeed(std::uint64_t spec_seed, int point, int replicate) {
   return mixed & ((std::uint64_t{1} << 53) - 1);
 }
 
+Scenario RunScenario(const GridPoint& point, std::uint64_t seed) {
+  Scenario scenario = point.scenario;
+  scenario.seed = seed;
+  if (!point.generator || point.generator->layout != GeneratedLayout::kRandom) return scenario;
+  GeneratorSettings settings = *point.generator;
+  settings.seed = seed;
+  const GeneratedScenario layout = GenerateScenario(settings);
+  if (!layout.scenario || layout.scenario->uavs.size() != scenario.uavs.size())
+    throw std::runtime_error("generated layout failed: " + layout.error);
+  // Only the positions change: radius, sigma and v_max keep the grid point's values.
+  for (std::size_t k = 0; k < scenario.uavs.size(); ++k) {
+    scenario.uavs[k].start = layout.scenario->uavs[k].start;
+    scenario.uavs[k].target = layout.scenario->uavs[k].target;
+  }
+  return scenario;
+}
+
 std::pair<int, int> ShardRange(int run_count, int index, int count) {
   const auto begin = static_cast<int>(static_cast<long long>(run_count) * (index - 1) / count);
   const auto end = static_cast<int>(static_cast<long long>(run_count) * index / count);
@@ -572,6 +658,12 @@ std::vector<FieldError> ExpandSweep(const SweepSpec& spec, SweepPlan& plan) {
     return std::move(errors.Errors());
   }
 
+  const bool generated = std::any_of(spec.bases.begin(), spec.bases.end(), [](const BaseScenario& b) { return b.generator; });
+  if (generated && !spec.axes[static_cast<std::size_t>(ParameterIndex("K"))].empty()) {
+    errors.Add("grid.K", "does not apply to generated bases; list their sizes in generate.uavs");
+    return std::move(errors.Errors());
+  }
+
   std::vector<std::size_t> digits(names.size(), 0);
   for (std::size_t p = 0; p < point_count; ++p) {
     std::size_t rest = p;
@@ -617,6 +709,7 @@ std::vector<FieldError> ExpandSweep(const SweepSpec& spec, SweepPlan& plan) {
     GridPoint point;
     point.index = static_cast<int>(p);
     point.scenario = std::move(*parsed.scenario);
+    point.generator = base.generator;
     const Scenario& scenario = point.scenario;
     point.parameters = {base.label,
                         spec.variants.empty() ? "" : spec.variants[digits[kVariantAxis]].label,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ecaso/scenario.h"
+#include "ecaso/scenario_generator.h"
 #include "ecaso/validation.h"
 
 #include <nlohmann/json.hpp>
@@ -59,6 +60,10 @@ struct BaseScenario {
   std::string label;  ///< the scenario's "name"
   nlohmann::json document;
   std::string origin;  ///< the spec field it came from, for error messages
+  /// Set for a generated base ({"generate": {"layout": "random", "uavs": [...]}}): each run
+  /// draws its own layout with the run's seed, so replicates fly different fleets. `document`
+  /// holds the layout of the spec seed, for validation.
+  std::optional<GeneratorSettings> generator;
 };
 
 /// The safety-distance kind: lambda over an epsilon grid for several sigmas.
@@ -99,7 +104,12 @@ struct GridPoint {
   int index = 0;
   std::vector<std::string> parameters;  ///< effective values, indexed like GridParameterNames()
   Scenario scenario;
+  std::optional<GeneratorSettings> generator;  ///< from a generated base
 };
+
+/// The scenario a run flies: the point's, with the run's seed and, for a generated base, the
+/// layout drawn with that seed (`ecaso scenario random --uavs K --seed S` gives the same fleet).
+Scenario RunScenario(const GridPoint& point, std::uint64_t seed);
 
 struct Run {
   int run = 0;  ///< global index: replicate * points + point, so contiguous shards mix all points
