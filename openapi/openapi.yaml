@@ -44,8 +44,8 @@ paths:
       summary: Fly a scenario and return its result.
       description: |
         Runs the whole mission: GPS fix, Kalman filter, plan, true motion, step by step, until
-        every UAV has arrived (`completed`), `max_steps` is reached (`max_steps`), no UAV moves
-        for `stall_steps` steps (`deadlock`), or the mission's wall-time budget (server option
+        every UAV has arrived (`completed`), `max_steps` is reached (`max_steps`), no UAV makes
+        progress towards its target for `stall_steps` steps (`deadlock`), or the mission's wall-time budget (server option
         `--timeout`, default 30 s) runs out (`timeout`, still a 200 carrying what was flown).
 
         The JSON result is byte-for-byte the document `ecaso run` writes for the same scenario
@@ -565,10 +565,14 @@ components:
           default: 0.1
         stall_steps:
           type: integer
-          description: Steps without any UAV moving over 1 cm before the mission ends with status `deadlock`, 1 to 1000000. Default 20.
+          description: Steps in which no UAV arrived and none got closer to its target (by its estimate) than its last mark by more than max(0.5 m, 3 sigma of the estimate), before the mission ends with status `deadlock`, 1 to 1000000. Default 20.
           minimum: 1
           maximum: 1000000
           default: 20
+        arrival_priority:
+          type: boolean
+          description: When two targets lie closer than the pair's required separation plus 1 m, the lower-indexed UAV lands first and the other holds at that distance from its target until it has; false lets both hover short of their targets (a jam the stall detector ends). Default true.
+          default: true
         area:
           description: Optional operating area, m; when given, every start and target must lie inside it and max must exceed min on both axes. Default none.
           oneOf:

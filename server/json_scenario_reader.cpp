@@ -176,7 +176,7 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   ScenarioParse out;
   Reader r(out.errors);
   Scenario s;
-  if (!r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
+  if (!r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps", "arrival_priority",
                                "area", "planner", "filter", "output", "uavs"}))
     return out;
   r.String(document, "name", "", s.name);
@@ -186,6 +186,7 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   r.Integer(document, "max_steps", "", s.max_steps, -1e9, 1e9);
   r.Number(document, "arrival_tolerance", "", s.arrival_tolerance);
   r.Integer(document, "stall_steps", "", s.stall_steps, -1e9, 1e9);
+  r.Bool(document, "arrival_priority", "", s.arrival_priority);
   if (const auto it = document.find("area"); it != document.end() && !it->is_null()) {
     if (r.Object(*it, "area", {"min", "max"})) {
       Area area;

@@ -35,6 +35,7 @@ Document ScenarioToJson(const Scenario& s) {
   out["max_steps"] = s.max_steps;
   out["arrival_tolerance"] = Number(s.arrival_tolerance);
   out["stall_steps"] = s.stall_steps;
+  out["arrival_priority"] = s.arrival_priority;
   if (s.area) out["area"] = {{"min", Point(s.area->min)}, {"max", Point(s.area->max)}};
   out["planner"] = PlannerJson(s.planner);
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};

@@ -143,8 +143,10 @@ TEST(ClosestApproach, AgreesWithBruteForceOnRandomSegments) {
   }
 }
 
+// Without the landing order (arrival_priority false) a shared pad jams; with it both land
+// (tests/fleet_test.cpp).
 TEST(Mission, UavsSharingATargetEndInDeadlockOrMaxStepsNeverColliding) {
-  auto parse = ecaso::json::ParseScenarioText(R"({"planner": {"method": "linearized"}, "max_steps": 200,
+  auto parse = ecaso::json::ParseScenarioText(R"({"planner": {"method": "linearized"}, "max_steps": 200, "arrival_priority": false,
     "uavs": [{"id": "A", "start": [0, 0], "target": [20, 0]}, {"id": "B", "start": [40, 0], "target": [20, 0]}]})");
   ASSERT_TRUE(parse.scenario);
   const ecaso::MissionResult result = ecaso::RunMission(*parse.scenario);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace ecaso {
 namespace {
@@ -23,6 +24,7 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.epsilon = scenario.epsilon;
   settings.tau = scenario.tau;
   settings.arrival_tolerance = scenario.arrival_tolerance;
+  settings.arrival_priority = scenario.arrival_priority;
   settings.planner = scenario.planner;
   settings.filter = scenario.filter;
   return settings;
@@ -114,6 +116,126 @@ void Controller::Filter(const std::vector<std::optional<Vec2>>& fixes) {
   }
 }
 
+double Controller::RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda,
+                                      double* sigma_rel_out) {
+  const PlannerSettings& planner = settings_.planner;
+  const UavSpec& ua = uavs_[slot_a].spec;
+  const UavSpec& ub = uavs_[slot_b].spec;
+  const double d_th = ua.radius + ub.radius;
+  const double sigma_rel = std::hypot(sigma_[slot_a], sigma_[slot_b]);
+  const SafetyDistance& safety = cache_.Get(settings_.epsilon, sigma_rel, d_th);
+  if (lambda) *lambda = safety.lambda;
+  if (sigma_rel_out) *sigma_rel_out = sigma_rel;
+  // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the
+  // calibration sweep measures that margin), so the paper's requirement is kept as it is.
+  const DirectionCorrection correction =
+      planner.uncertainty == UncertaintySource::kFilter ? planner.direction_correction : DirectionCorrection::kNone;
+  double required = std::max(safety.lambda, d_th);
+  if (planner.method == PlannerMethod::kFixedMargin) {
+    required = d_th + planner.margin;
+  } else if (correction == DirectionCorrection::kLean) {
+    required = LeanCorrectedDistance(required, settings_.epsilon, sigma_rel, d_th, estimated_distance);
+  } else if (correction == DirectionCorrection::kDirectionFree) {
+    required = std::max(required, DirectionFreeDistance(settings_.epsilon, sigma_rel, d_th));
+  }
+  return required;
+}
+
+// lambda over every active pair, for the safety_distance metric, without visiting K^2 pairs:
+// lambda depends only on the two sigmas and radii, so the pairs of distinct (sigma, radius)
+// classes give the same least and greatest value.
+void Controller::LambdaRange() {
+  report_.lambda_min = std::numeric_limits<double>::infinity();
+  report_.lambda_max = -std::numeric_limits<double>::infinity();
+  classes_.clear();
+  for (const UavCommand& command : report_.commands) ++classes_[{sigma_[command.slot], uavs_[command.slot].spec.radius}];
+  for (auto first = classes_.begin(); first != classes_.end(); ++first) {
+    for (auto second = first; second != classes_.end(); ++second) {
+      if (first == second && first->second < 2) continue;
+      const double sigma_rel = std::hypot(first->first.first, second->first.first);
+      const double lambda = cache_.Get(settings_.epsilon, sigma_rel, first->first.second + second->first.second).lambda;
+      report_.lambda_min = std::min(report_.lambda_min, lambda);
+      report_.lambda_max = std::max(report_.lambda_max, lambda);
+    }
+  }
+}
+
+// Landing pads closer than the required separation cannot both be occupied, so arrival has a
+// deterministic priority: the lower slot lands first, and a UAV whose target lies within
+// `required + kHoldMargin` of an active higher-priority UAV's target flies instead to a hold
+// point at that distance from every such target, until they have landed (docs/method.md).
+void Controller::AssignPlanTargets() {
+  const int n = static_cast<int>(problem_.uavs.size());
+  targets_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) targets_[static_cast<std::size_t>(i)] = uavs_[slot_of_[i]].spec.target;
+  if (n < 2 || !settings_.arrival_priority || settings_.planner.method == PlannerMethod::kNone) return;
+  double reach = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int slot = slot_of_[i];
+    reach = std::max(reach, RequiredBound(slot));
+  }
+  const double hold_radius = reach + kHoldMargin;
+  // Hold points lie within 2 hold_radius of the UAV's own target, so every pad they must clear
+  // lies within 3 hold_radius of it: one cell of this grid.
+  grid_.Build(targets_, 3.0 * hold_radius);
+  for (int b = 0; b < n; ++b) {
+    const Vec2 target = targets_[static_cast<std::size_t>(b)];
+    // Higher-priority (lower index) active targets near b's, each with its hold distance. The
+    // ray candidates below are at most hold_radius from a pad within hold_radius of b's target.
+    blockers_.clear();
+    grid_.ForEachNear(target, [&](int a) {
+      if (a >= b) return;
+      const Vec2& pad = targets_[static_cast<std::size_t>(a)];
+      const double hold = RequiredSeparation(slot_of_[a], slot_of_[b], (pad - target).norm()) + kHoldMargin;
+      blockers_.push_back({a, hold});
+    });
+    std::sort(blockers_.begin(), blockers_.end(), [](const Blocker& x, const Blocker& y) { return x.index < y.index; });
+    auto clear_of_all = [&](const Vec2& point) {
+      for (const Blocker& blocker : blockers_)
+        if ((point - targets_[static_cast<std::size_t>(blocker.index)]).norm() < blocker.hold * (1.0 - 1e-12)) return false;
+      return true;
+    };
+    if (clear_of_all(target)) continue;
+    // Candidates: straight out from each blocking pad through b's own, then a ring around it.
+    std::optional<Vec2> hold_point;
+    double best = std::numeric_limits<double>::infinity();
+    auto consider = [&](const Vec2& point) {
+      const double distance = (point - target).norm();
+      if (distance < best && clear_of_all(point)) {
+        best = distance;
+        hold_point = point;
+      }
+    };
+    for (const Blocker& blocker : blockers_) {
+      const Vec2& pad = targets_[static_cast<std::size_t>(blocker.index)];
+      const Vec2 away = target - pad;
+      const Vec2 direction = away.norm() > 1e-9 ? Vec2(away.normalized()) : Vec2::UnitX();
+      consider(pad + direction * (blocker.hold * (1.0 + 1e-9)));
+    }
+    if (!hold_point) {
+      for (int ring = 1; ring <= 4 && !hold_point; ++ring)
+        for (int k = 0; k < 16; ++k) {
+          const double angle = 2.0 * M_PI * k / 16.0;
+          consider(target + 0.5 * ring * hold_radius * Vec2(std::cos(angle), std::sin(angle)));
+        }
+    }
+    // No clear point nearby is possible only in a crowd of pads; waiting where it is stays admissible.
+    targets_[static_cast<std::size_t>(b)] = hold_point.value_or(problem_.uavs[static_cast<std::size_t>(b)].position);
+  }
+  for (int i = 0; i < n; ++i) problem_.uavs[static_cast<std::size_t>(i)].target = targets_[static_cast<std::size_t>(i)];
+}
+
+// An upper bound of RequiredSeparation over every partner of `slot`: the direction-free distance
+// bounds lambda (the Rayleigh tail bounds the Rice law), and the fixed-margin requirement is exact.
+double Controller::RequiredBound(int slot) const {
+  const double d_th = uavs_[slot].spec.radius + largest_radius_;
+  const double sigma_rel = std::hypot(sigma_[slot], largest_sigma_);
+  const double bound = settings_.planner.method == PlannerMethod::kFixedMargin
+                           ? d_th + settings_.planner.margin
+                           : std::max(d_th, DirectionFreeDistance(settings_.epsilon, sigma_rel, d_th));
+  return bound * (1.0 + 1e-9) + 1e-9;
+}
+
 void Controller::BuildProblem() {
   const PlannerSettings& planner = settings_.planner;
   problem_.tau = settings_.tau;
@@ -123,47 +245,45 @@ void Controller::BuildProblem() {
   problem_.uavs.clear();
   problem_.pairs.clear();
   slot_of_.clear();
+  positions_.clear();
+  largest_radius_ = 0.0;
+  largest_sigma_ = 0.0;
+  double fastest = 0.0;
   for (const UavCommand& command : report_.commands) {
     slot_of_.push_back(command.slot);
     const UavSpec& spec = uavs_[command.slot].spec;
     problem_.uavs.push_back({command.estimate, spec.target, spec.v_max});
+    positions_.push_back(command.estimate);
+    largest_radius_ = std::max(largest_radius_, spec.radius);
+    largest_sigma_ = std::max(largest_sigma_, sigma_[command.slot]);
+    fastest = std::max(fastest, spec.v_max);
   }
-  report_.lambda_min = std::numeric_limits<double>::infinity();
-  report_.lambda_max = -std::numeric_limits<double>::infinity();
+  LambdaRange();
+  if (planner.method == PlannerMethod::kNone) return;
+  AssignPlanTargets();
   const double roundabout = planner.roundabout_deg * M_PI / 180.0;
   // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them.
   internal::GreedyVelocities(problem_, greedy_);
-  // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the
-  // calibration sweep measures that margin), so the paper's requirement is kept as it is.
-  const DirectionCorrection correction =
-      planner.uncertainty == UncertaintySource::kFilter ? planner.direction_correction : DirectionCorrection::kNone;
-  const double epsilon = settings_.epsilon;
   const int n = static_cast<int>(problem_.uavs.size());
-  for (int a = 0; a < n; ++a) {
-    for (int b = a + 1; b < n; ++b) {
-      const UavSpec& ua = uavs_[slot_of_[a]].spec;
-      const UavSpec& ub = uavs_[slot_of_[b]].spec;
-      const double d_th = ua.radius + ub.radius;
-      const double sigma_rel = std::hypot(sigma_[slot_of_[a]], sigma_[slot_of_[b]]);
-      const SafetyDistance& safety = cache_.Get(epsilon, sigma_rel, d_th);
-      report_.lambda_min = std::min(report_.lambda_min, safety.lambda);
-      report_.lambda_max = std::max(report_.lambda_max, safety.lambda);
-      if (planner.method == PlannerMethod::kNone) continue;
-      const Vec2 offset = problem_.uavs[a].position - problem_.uavs[b].position;
-      double required = std::max(safety.lambda, d_th);
-      if (planner.method == PlannerMethod::kFixedMargin) {
-        required = d_th + planner.margin;
-      } else if (correction == DirectionCorrection::kLean) {
-        required = LeanCorrectedDistance(required, epsilon, sigma_rel, d_th, offset.norm());
-      } else if (correction == DirectionCorrection::kDirectionFree) {
-        required = std::max(required, DirectionFreeDistance(epsilon, sigma_rel, d_th));
-      }
-      // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
-      if (offset.norm() > required + (ua.v_max + ub.v_max) * settings_.tau) continue;
-      const Vec2 desired = greedy_[a] - greedy_[b];
-      problem_.pairs.push_back(
-          {a, b, required, safety.lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
-    }
+  if (n < 2) return;
+  // Candidates from a uniform grid at the largest possible cull distance; the exact cull below
+  // then keeps the same pairs, in the same (a, b) order, as the double loop did.
+  double cull = 0.0;
+  for (int a = 0; a < n; ++a) cull = std::max(cull, RequiredBound(slot_of_[a]));
+  cull += 2.0 * fastest * settings_.tau * (1.0 + 1e-9);
+  grid_.Build(positions_, cull);
+  grid_.PairsWithin(cull, candidates_);
+  for (const IndexPair& candidate : candidates_) {
+    const int a = candidate.first, b = candidate.second;
+    const UavSpec& ua = uavs_[slot_of_[a]].spec;
+    const UavSpec& ub = uavs_[slot_of_[b]].spec;
+    const Vec2 offset = problem_.uavs[a].position - problem_.uavs[b].position;
+    double lambda = 0.0, sigma_rel = 0.0;
+    const double required = RequiredSeparation(slot_of_[a], slot_of_[b], offset.norm(), &lambda, &sigma_rel);
+    // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
+    if (offset.norm() > required + (ua.v_max + ub.v_max) * settings_.tau) continue;
+    const Vec2 desired = greedy_[a] - greedy_[b];
+    problem_.pairs.push_back({a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
   }
 }
 
@@ -186,7 +306,8 @@ void Controller::Command(const StepSolution& solution) {
     uav.last_velocity = velocities_[i];
     const PlanningUav& planned = problem_.uavs[i];
     const Vec2 step = velocities_[i] * settings_.tau;
-    if ((planned.position + step - planned.target).norm() <= settings_.arrival_tolerance) {
+    // The UAV's own target, not a hold point it was sent to (AssignPlanTargets).
+    if ((planned.position + step - uav.spec.target).norm() <= settings_.arrival_tolerance) {
       uav.active = false;
       command.arrived = true;
     }

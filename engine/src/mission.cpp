@@ -3,6 +3,7 @@
 #include "closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
+#include "ecaso/spatial_grid.h"
 
 #include <algorithm>
 #include <chrono>
@@ -16,7 +17,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kStallDistance = 0.01;  // m: below this a step does not count as movement
+// A step makes progress when a UAV arrives, or gets closer to its target (by its estimate) than
+// its last mark by more than max(kStallProgress, kStallSigmas x the estimate's sigma). Motion
+// alone does not count: GPS noise moves a jammed UAV by centimetres every step.
+constexpr double kStallProgress = 0.5;  // m
+constexpr double kStallSigmas = 3.0;
 constexpr double kBindingFraction = 0.01;
 constexpr double kViolationTolerance = 1e-6;
 
@@ -39,6 +44,7 @@ class MissionRun {
     truth_.reserve(count);
     for (const UavSpec& u : s_.uavs) truth_.push_back(u.start);
     fixes_.assign(count, std::nullopt);
+    progress_mark_.assign(count, std::numeric_limits<double>::infinity());
     result_.name = s_.name;
     result_.uavs.resize(count);
     result_.trajectories.resize(count);
@@ -69,9 +75,9 @@ class MissionRun {
         result_.status = MissionStatus::kTimeout;
         break;
       }
-      const double moved = Step(step, observe_fixes);
+      const bool progressed = Step(step, observe_fixes);
       result_.steps = step + 1;
-      stalled_steps = moved > kStallDistance ? 0 : stalled_steps + 1;
+      stalled_steps = progressed ? 0 : stalled_steps + 1;
       if (stalled_steps >= s_.stall_steps) {
         result_.status = MissionStatus::kDeadlock;
         break;
@@ -90,8 +96,8 @@ class MissionRun {
     return std::chrono::duration<double>(Clock::now() - began).count() >= control_.wall_time_limit;
   }
 
-  // One step at t = step * tau: fix, control, fly. Returns the largest distance flown, m.
-  double Step(int step, const FixObserver& observe_fixes) {
+  // One step at t = step * tau: fix, control, fly. Returns whether the fleet made progress.
+  bool Step(int step, const FixObserver& observe_fixes) {
     const double t = step * s_.tau;
     DrawFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
@@ -102,7 +108,23 @@ class MissionRun {
     lambda_max_ = std::max(lambda_max_, report.lambda_max);
     RecordPairs(t, report);
     CountCollisions(t, report);
-    return Move(t, report);
+    Move(t, report);
+    return Progressed(report);
+  }
+
+  bool Progressed(const StepReport& report) {
+    bool progressed = false;
+    for (const UavCommand& command : report.commands) {
+      const int k = command.slot;
+      const double distance = (command.estimate - s_.uavs[k].target).norm();
+      const double sigma = std::sqrt(std::max(command.covariance(0, 0), command.covariance(1, 1)));
+      const double threshold = std::max(kStallProgress, kStallSigmas * sigma);
+      if (command.arrived || distance < progress_mark_[k] - threshold) {
+        progress_mark_[k] = distance;
+        progressed = true;
+      }
+    }
+    return progressed;
   }
 
   // The RNG draws x then y for each active UAV in scenario order, as the results depend on it.
@@ -142,13 +164,11 @@ class MissionRun {
     solve_ms_.push_back(ms);
   }
 
-  double Move(double t, const StepReport& report) {
-    double moved = 0.0;
+  void Move(double t, const StepReport& report) {
     for (const UavCommand& command : report.commands) {
       const int k = command.slot;
       const Vec2 step = command.velocity * s_.tau;
       truth_[k] += step;
-      moved = std::max(moved, step.norm());
       UavOutcome& outcome = result_.uavs[k];
       outcome.path_length += step.norm();
       Trajectory& path = result_.trajectories[k];
@@ -160,7 +180,6 @@ class MissionRun {
         outcome.arrival_time = t + s_.tau;
       }
     }
-    return moved;
   }
 
   void RecordPairs(double t, const StepReport& report) {
@@ -198,31 +217,85 @@ class MissionRun {
     }
   }
 
-  // Every pair flying this step, culled or not, on TRUE positions in continuous time.
+  // Every pair flying this step, culled or not, on TRUE positions in continuous time. A pair
+  // whose start offset exceeds R cannot come closer than R - reach over the step, so a uniform
+  // grid at radius R finds every pair that can collide or lower min_separation or
+  // min_clearance; R grows until that holds (the first steps, when nothing is close yet).
   void CountCollisions(double t, const StepReport& report) {
     Metrics& metrics = result_.metrics;
     const int n = static_cast<int>(report.commands.size());
-    for (int a = 0; a < n; ++a) {
-      for (int b = a + 1; b < n; ++b) {
-        const UavCommand& ca = report.commands[a];
-        const UavCommand& cb = report.commands[b];
-        const int ka = ca.slot, kb = cb.slot;
-        const internal::Approach approach =
-            internal::ClosestApproachOverStep(truth_[ka], ca.velocity, truth_[kb], cb.velocity, s_.tau);
-        const double d_th = s_.uavs[ka].radius + s_.uavs[kb].radius;
-        const Vec2 at_a = truth_[ka] + ca.velocity * approach.time;
-        const Vec2 at_b = truth_[kb] + cb.velocity * approach.time;
-        if (approach.distance < metrics.min_separation) {
-          metrics.min_separation = approach.distance;
-          result_.closest_approach = ClosestApproach{t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, at_a, at_b,
-                                                     approach.distance};
-        }
-        metrics.min_clearance = std::min(metrics.min_clearance, approach.distance - d_th);
-        if (approach.distance < d_th) {
-          ++metrics.collisions;
-          result_.collision_events.push_back(
-              {t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, 0.5 * (at_a + at_b), approach.distance});
-        }
+    if (n < 2) return;
+    positions_.clear();
+    double fastest = 0.0, largest_d_th = 0.0, smallest_d_th = std::numeric_limits<double>::infinity();
+    Vec2 low = truth_[report.commands[0].slot], high = low;
+    for (const UavCommand& command : report.commands) {
+      const Vec2& p = truth_[command.slot];
+      positions_.push_back(p);
+      low = low.cwiseMin(p);
+      high = high.cwiseMax(p);
+      fastest = std::max(fastest, command.velocity.norm());
+      largest_d_th = std::max(largest_d_th, 2.0 * s_.uavs[command.slot].radius);
+      smallest_d_th = std::min(smallest_d_th, 2.0 * s_.uavs[command.slot].radius);
+    }
+    // Upper bounds of both radii sums, the relative reach over the step, and the fleet's extent.
+    const double reach = 2.0 * fastest * s_.tau * (1.0 + 1e-9) + 1e-9;
+    const double extent = (high - low).norm();
+    auto enough = [&](double radius, double separation, double clearance) {
+      const double floor = radius - reach;
+      return floor >= largest_d_th && floor >= separation && floor >= clearance + largest_d_th;
+    };
+    double radius = std::max(largest_d_th, std::isfinite(metrics.min_separation)
+                                               ? metrics.min_separation + (largest_d_th - smallest_d_th)
+                                               : 4.0 * largest_d_th) +
+                    reach;
+    while (true) {
+      if (radius > extent) {
+        all_pairs_.clear();
+        for (int a = 0; a < n; ++a)
+          for (int b = a + 1; b < n; ++b) all_pairs_.emplace_back(a, b);
+        ScanPairs(t, report, all_pairs_);
+        return;
+      }
+      world_grid_.Build(positions_, radius);
+      world_grid_.PairsWithin(radius, candidates_);
+      // Dry run on the candidates: would every pair outside the radius have been irrelevant?
+      double separation = metrics.min_separation, clearance = metrics.min_clearance;
+      for (const IndexPair& pair : candidates_) {
+        const UavCommand& ca = report.commands[pair.first];
+        const UavCommand& cb = report.commands[pair.second];
+        const double distance =
+            internal::ClosestApproachOverStep(truth_[ca.slot], ca.velocity, truth_[cb.slot], cb.velocity, s_.tau).distance;
+        separation = std::min(separation, distance);
+        clearance = std::min(clearance, distance - s_.uavs[ca.slot].radius - s_.uavs[cb.slot].radius);
+      }
+      if (enough(radius, separation, clearance)) break;
+      radius *= 2.0;
+    }
+    ScanPairs(t, report, candidates_);
+  }
+
+  // The double loop's body over `pairs`, sorted by (a, b) as the double loop visited them.
+  void ScanPairs(double t, const StepReport& report, const std::vector<IndexPair>& pairs) {
+    Metrics& metrics = result_.metrics;
+    for (const IndexPair& pair : pairs) {
+      const UavCommand& ca = report.commands[pair.first];
+      const UavCommand& cb = report.commands[pair.second];
+      const int ka = ca.slot, kb = cb.slot;
+      const internal::Approach approach =
+          internal::ClosestApproachOverStep(truth_[ka], ca.velocity, truth_[kb], cb.velocity, s_.tau);
+      const double d_th = s_.uavs[ka].radius + s_.uavs[kb].radius;
+      const Vec2 at_a = truth_[ka] + ca.velocity * approach.time;
+      const Vec2 at_b = truth_[kb] + cb.velocity * approach.time;
+      if (approach.distance < metrics.min_separation) {
+        metrics.min_separation = approach.distance;
+        result_.closest_approach =
+            ClosestApproach{t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, at_a, at_b, approach.distance};
+      }
+      metrics.min_clearance = std::min(metrics.min_clearance, approach.distance - d_th);
+      if (approach.distance < d_th) {
+        ++metrics.collisions;
+        result_.collision_events.push_back(
+            {t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, 0.5 * (at_a + at_b), approach.distance});
       }
     }
   }
@@ -254,6 +327,11 @@ class MissionRun {
   std::vector<Vec2> truth_;
   std::vector<std::optional<Vec2>> fixes_;  // per UAV, this step's draw; empty once arrived
   std::vector<double> solve_ms_;
+  std::vector<double> progress_mark_;  // per UAV, estimated distance to target at its last progress, m
+  // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.
+  std::vector<Vec2> positions_;
+  UniformGrid world_grid_;
+  std::vector<IndexPair> candidates_, all_pairs_;
   double lambda_min_ = std::numeric_limits<double>::infinity();
   double lambda_max_ = -std::numeric_limits<double>::infinity();
   double gps_error2_ = 0.0, filter_error2_ = 0.0;

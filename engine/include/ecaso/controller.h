@@ -8,9 +8,11 @@
 #include "ecaso/kalman.h"
 #include "ecaso/planner.h"
 #include "ecaso/scenario.h"
+#include "ecaso/spatial_grid.h"
 
 #include <Eigen/Core>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +25,7 @@ struct ControllerSettings {
   double epsilon = 0.01;           ///< allowed pairwise collision probability per step, (0, 1)
   double tau = 1.0;                ///< step, s
   double arrival_tolerance = 0.1;  ///< m: a UAV whose planned end is this close to its target has arrived
+  bool arrival_priority = true;    ///< see Scenario::arrival_priority
   PlannerSettings planner;
   FilterSettings filter;
 
@@ -102,7 +105,22 @@ class Controller {
  private:
   void Filter(const std::vector<std::optional<Vec2>>& fixes);
   void BuildProblem();
+  void LambdaRange();
+  void AssignPlanTargets();
+  /// Required planned separation of a pair, m; also its lambda and relative sigma when asked.
+  double RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda = nullptr,
+                            double* sigma_rel = nullptr);
+  double RequiredBound(int slot) const;
   void Command(const StepSolution& solution);
+
+  /// Added to the required separation around a higher-priority UAV's target: a UAV that
+  /// hovers short of its own pad (by up to ~0.4 m, measured) still leaves the other room, m.
+  static constexpr double kHoldMargin = 1.0;
+
+  struct Blocker {
+    int index = 0;      // problem index of the higher-priority UAV
+    double hold = 0.0;  // distance to keep from its target, m
+  };
 
   ControllerSettings settings_;
   SafetyDistanceCache cache_;
@@ -114,6 +132,16 @@ class Controller {
   std::vector<Vec2> velocities_;
   StepProblem problem_;
   StepReport report_;
+  // Workspaces reused every step: the grid over estimates (or targets), its candidate pairs,
+  // the plan's targets, and the (sigma, radius) classes of the lambda range.
+  UniformGrid grid_;
+  std::vector<Vec2> positions_;
+  std::vector<IndexPair> candidates_;
+  std::vector<Vec2> targets_;
+  std::vector<Blocker> blockers_;
+  std::map<std::pair<double, double>, int> classes_;
+  double largest_radius_ = 0.0;  // m, over this step's active UAVs
+  double largest_sigma_ = 0.0;   // m
   int steps_taken_ = 0;
 };
 

@@ -91,7 +91,13 @@ struct Scenario {
   std::uint64_t seed = 1;
   int max_steps = 2000;
   double arrival_tolerance = 0.1;  ///< m
+  /// `deadlock` after this many steps in which no UAV got closer to its target (by its estimate)
+  /// than its last mark by more than max(0.5 m, 3 sigma of its estimate), and none arrived.
   int stall_steps = 20;
+  /// Pads closer than the required separation: the lower-indexed UAV lands first and the other
+  /// holds clear of its pad meanwhile (docs/method.md, "Landing order"). False is the old
+  /// behaviour, in which both hover short of their pads until the stall detector fires.
+  bool arrival_priority = true;
   std::optional<Area> area;
   PlannerSettings planner;
   FilterSettings filter;
