@@ -104,7 +104,8 @@ TEST(StallDetector, SlowSteadyProgressIsNotAStall) {
 
 // Pair building on a uniform grid keeps exactly the pairs of the double loop, in its order:
 // every (a, b) with |estimate_a - estimate_b| <= required + (v_a + v_b) tau, where required is
-// max(lambda, D_th) from the closed-form safety distance (gps uncertainty).
+// max(lambda, D_th) from the closed-form safety distance (gps uncertainty), and at the first
+// fix the direction-free D_th + s sqrt(2 ln(1/eps)) (no margin over the estimate's error yet).
 TEST(PairBuilding, GridCandidatesMatchTheDoubleLoopOnARandomFleet) {
   const Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 200, 3, PlannerMethod::kLinearized);
   ecaso::Controller controller(ecaso::ControllerSettingsOf(s), s.uavs);
@@ -121,13 +122,15 @@ TEST(PairBuilding, GridCandidatesMatchTheDoubleLoopOnARandomFleet) {
     const ecaso::StepReport& report = controller.Step(fixes);
     std::vector<std::pair<int, int>> expected, actual;
     const int n = static_cast<int>(report.commands.size());
+    const double required =
+        step == 0 ? 1.0 + std::sqrt(2.0) * std::sqrt(2.0 * std::log(1.0 / s.epsilon)) : std::max(lambda, 1.0);
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b)
-        if ((report.commands[a].estimate - report.commands[b].estimate).norm() <= std::max(lambda, 1.0) + 10.0)
+        if ((report.commands[a].estimate - report.commands[b].estimate).norm() <= required + 10.0)
           expected.emplace_back(a, b);
     for (const auto& pair : report.pairs) {
       actual.emplace_back(pair.a, pair.b);
-      EXPECT_NEAR(pair.required, lambda, 1e-9);
+      ASSERT_NEAR(pair.required, required, 1e-9) << "step " << step;
     }
     EXPECT_EQ(actual, expected) << "step " << step;
     checked += static_cast<int>(expected.size());
@@ -175,6 +178,52 @@ TEST(CollisionCounting, FarApartPairStillGivesItsClosestApproach) {
   const ecaso::MissionResult result = ecaso::RunMission(s);
   EXPECT_NEAR(result.metrics.min_separation, 500.0, 1.0);
   ASSERT_TRUE(result.closest_approach);
+}
+
+}  // namespace
+
+namespace {
+
+// random-256 (issue 9): collisions in the first 2 s between UAVs that start a few metres apart.
+// Root cause, mission layer: under gps uncertainty the first estimate IS one GPS fix, so lambda
+// had no margin over the estimate's error and the direction lean was uncorrected; pairs pressed
+// together in step 0 began step 1 inside the required distance. Seed 14 collided at t = 0.95 s
+// (0.996 m, U028 and U097); with the direction-free requirement while an estimate rests on one
+// fix, it does not.
+TEST(RandomFleetRegression, Random256Seed14FirstStepsWithoutCollision) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 256, 14, PlannerMethod::kLinearized);
+  s.max_steps = 3;
+  s.output.trajectories = false;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_GT(result.metrics.min_clearance, 0.0);
+}
+
+// The second root cause of the random-256 collisions lies in the planner (fleet-solver's
+// branch): a pair that starts a step near or inside its required distance is resolved by a
+// lateral slide at up to 2 v_max, and the separation is held only at t + tau (linearized), so
+// the relative path crosses the other UAV mid-step. Seed 10, step 1: U039 and U194 start 3.75 m
+// apart by estimate (2.78 m true), slide past at 6.8 m/s, and pass 0.84 m apart at t = 1.39 s.
+// EXPECTED TO FAIL until the planner holds the separation inside the step (midpoint rows).
+TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionNeedsPlannerFix) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 256, 10, PlannerMethod::kLinearized);
+  s.max_steps = 3;
+  s.output.trajectories = false;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.metrics.collisions, 0);
+}
+
+// Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
+// half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
+// 1, 1 and 5 collisions). EXPECTED TO FAIL until fleet-solver's midpoint rows for linearized.
+TEST(RandomFleetRegression, Random64TinySigmaNoTunnellingNeedsPlannerFix) {
+  for (std::uint64_t seed : {1, 3}) {
+    Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 64, seed, PlannerMethod::kLinearized, 0.001);
+    s.output.trajectories = false;
+    const ecaso::MissionResult result = ecaso::RunMission(s);
+    EXPECT_EQ(result.status, MissionStatus::kCompleted) << "seed " << seed;
+    EXPECT_EQ(result.metrics.collisions, 0) << "seed " << seed;
+  }
 }
 
 }  // namespace

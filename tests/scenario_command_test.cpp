@@ -75,7 +75,7 @@ TEST(ScenarioCommand, BadOptionsExitTwoNamingTheOption) {
       {"scenario circle --uavs 8 --sigma nan", "--sigma"},
       {"scenario random --uavs 8 --method fastest", "--method"},
       {"scenario random --uavs 8 --seed -3", "--seed"},
-      {"scenario square --uavs 8", "square"},
+      {"scenario square --uavs 8", "subcommand"},
   };
   for (const auto& [arguments, option] : cases) {
     const Outcome run = Shell(Ecaso(arguments) + " 2>&1");

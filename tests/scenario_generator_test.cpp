@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <set>
 
 namespace {
@@ -77,25 +78,47 @@ INSTANTIATE_TEST_SUITE_P(Seeded, RandomLayout,
                                            std::pair{64, 3ULL}, std::pair{256, 4ULL}, std::pair{1000, 5ULL},
                                            std::pair{10000, 6ULL}));
 
-// Rejection keeps the law close to uniform at this density: the mean and variance of each
-// coordinate over 4,000 starts and targets match U(0, side) within 4 standard errors.
-TEST(RandomLayoutLaw, CoordinatesAreUniformOverTheSquare) {
+// Mean and variance of one coordinate, in units of the side.
+std::pair<double, double> Moments(const std::vector<double>& xs) {
+  double sum = 0.0, sum2 = 0.0;
+  for (double x : xs) {
+    sum += x;
+    sum2 += x * x;
+  }
+  const double mean = sum / xs.size();
+  return {mean, sum2 / xs.size() - mean * mean};
+}
+
+// Rejection keeps the starts close to uniform at this density: the mean and variance of each
+// coordinate over 4,000 starts match U(0, side) within 4 standard errors. The targets are
+// uniform CONDITIONED on |T - S| >= side / 3, which pushes them outwards: their variance is
+// checked against a separate Monte Carlo of that definition (no spacing rule, other RNG).
+TEST(RandomLayoutLaw, StartsAreUniformAndTargetsFollowTheDistanceRule) {
   const int k = 4000;
   const Scenario s = Make(GeneratedLayout::kRandom, k, 9);
   const double side = 20.0 * std::sqrt(static_cast<double>(k));
-  for (int which = 0; which < 2; ++which) {
-    for (int axis = 0; axis < 2; ++axis) {
-      double sum = 0.0, sum2 = 0.0;
-      for (const auto& u : s.uavs) {
-        const double x = (which == 0 ? u.start : u.target)[axis] / side;
-        sum += x;
-        sum2 += x * x;
-      }
-      const double mean = sum / k, variance = sum2 / k - mean * mean;
-      EXPECT_NEAR(mean, 0.5, 4.0 * std::sqrt(1.0 / 12.0 / k));
-      EXPECT_NEAR(variance, 1.0 / 12.0, 4.0 * std::sqrt(1.0 / 180.0 / k));  // Var of (x - 1/2)^2 is 1/180
-    }
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> reference;
+  while (reference.size() < 200000) {
+    const Vec2 start(u(rng), u(rng)), target(u(rng), u(rng));
+    if ((target - start).norm() >= 1.0 / 3.0) reference.push_back(target.x());
   }
+  const auto [reference_mean, reference_variance] = Moments(reference);
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<double> starts, targets;
+    for (const auto& uav : s.uavs) {
+      starts.push_back(uav.start[axis] / side);
+      targets.push_back(uav.target[axis] / side);
+    }
+    const auto [start_mean, start_variance] = Moments(starts);
+    EXPECT_NEAR(start_mean, 0.5, 4.0 * std::sqrt(1.0 / 12.0 / k));
+    EXPECT_NEAR(start_variance, 1.0 / 12.0, 4.0 * std::sqrt(1.0 / 180.0 / k));  // Var of (x - 1/2)^2 is 1/180
+    const auto [target_mean, target_variance] = Moments(targets);
+    EXPECT_NEAR(target_mean, reference_mean, 4.0 * std::sqrt(reference_variance / k));
+    EXPECT_NEAR(target_variance, reference_variance, 4.0 * std::sqrt(1.0 / 180.0 / k));
+  }
+  EXPECT_GT(reference_variance, 1.0 / 12.0 + 0.003);  // the rule is visible: not plain uniform
 }
 
 TEST(RandomLayoutLaw, SameSeedSameScenarioOtherSeedOtherScenario) {
@@ -143,7 +166,7 @@ TEST(Generator, BadSettingsNameTheSetting) {
   settings.uavs = ecaso::kMaxGeneratedUavs + 1;
   EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("uavs ", 0), 0u);
   settings.uavs = 4;
-  for (double sigma : {0.0, -1.0, NAN, INFINITY}) {
+  for (double sigma : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
     settings.sigma = sigma;
     out = ecaso::GenerateScenario(settings);
     EXPECT_FALSE(out.scenario);

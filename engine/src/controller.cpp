@@ -40,11 +40,13 @@ void Controller::Join(const UavSpec& spec) {
   uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, settings_.filter.process_noise), false, true,
                    Vec2::Zero()});
   sigma_.push_back(0.0);
+  single_fix_.push_back(true);
 }
 
 void Controller::Leave(int slot) {
   uavs_.erase(uavs_.begin() + slot);
   sigma_.erase(sigma_.begin() + slot);
+  single_fix_.erase(single_fix_.begin() + slot);
 }
 
 void Controller::Retarget(int slot, const Vec2& target) {
@@ -102,6 +104,9 @@ void Controller::Filter(const std::vector<std::optional<Vec2>>& fixes) {
     sigma_[k] = settings_.planner.uncertainty == UncertaintySource::kFilter
                     ? std::sqrt(uav.filter.PredictedPositionVariance())
                     : uav.spec.sigma;
+    // An estimate that rests on one fix is as uncertain as the GPS itself (P0 = sigma^2).
+    const Eigen::Matrix2d position = uav.filter.covariance().topLeftCorner<2, 2>();
+    single_fix_[k] = position.diagonal().maxCoeff() >= uav.spec.sigma * uav.spec.sigma * (1.0 - 1e-9);
   }
   report_.commands.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
@@ -127,9 +132,15 @@ double Controller::RequiredSeparation(int slot_a, int slot_b, double estimated_d
   if (lambda) *lambda = safety.lambda;
   if (sigma_rel_out) *sigma_rel_out = sigma_rel;
   // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the
-  // calibration sweep measures that margin), so the paper's requirement is kept as it is.
-  const DirectionCorrection correction =
-      planner.uncertainty == UncertaintySource::kFilter ? planner.direction_correction : DirectionCorrection::kNone;
+  // calibration sweep measures that margin), so the paper's requirement is kept as it is,
+  // except while either estimate rests on its first fix: its error then IS the GPS error, there
+  // is no margin, and the lean is uncorrected. Pairs pressed together by that first step started
+  // the next one inside the required distance and collided mid-step (random-256, issue 9).
+  DirectionCorrection correction = DirectionCorrection::kNone;
+  if (planner.uncertainty == UncertaintySource::kFilter)
+    correction = planner.direction_correction;
+  else if (single_fix_[slot_a] || single_fix_[slot_b])
+    correction = DirectionCorrection::kDirectionFree;
   double required = std::max(safety.lambda, d_th);
   if (planner.method == PlannerMethod::kFixedMargin) {
     required = d_th + planner.margin;
