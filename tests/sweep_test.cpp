@@ -97,7 +97,7 @@ const std::vector<std::string> kExpectedRunsHeader = {
     "collisions", "min_separation", "min_clearance", "extra_distance", "straight_distance", "chance_violations",
     "safety_distance", "l1_worst_shortfall", "solves", "solver_failures", "budget_hits", "wall_clock_hits", "max_gap",
     "nodes", "iterations", "gps_rmse", "filter_rmse", "constrained_pair_steps", "binding_pair_steps",
-    "binding_collisions"};
+    "binding_collisions", "completed", "all_arrived", "time_lower_bound", "time_ratio", "extra_percent"};
 
 std::size_t Column(const std::string& name) {
   for (std::size_t i = 0; i < kExpectedRunsHeader.size(); ++i)
