@@ -72,6 +72,18 @@ INSTANTIATE_TEST_SUITE_P(Gaps, CloseLandingPads,
                          ::testing::Combine(::testing::Values(0.0, 1.5, 3.0, 3.6),
                                             ::testing::Values(PlannerMethod::kLinearized, PlannerMethod::kNlp)));
 
+// Three pads within the required distance of each other on random-64 (the fleet-quick.json seed
+// 8452801434837984): U06 lands first, U07 and U62 hold. With the hold points straight out from
+// the pads, U07 held on U06's approach, 8 m out; constraint (5) forbids U06 any step away from
+// its pad, so it could not get round and the mission ended `deadlock` with 61 of 64 landed.
+TEST(LandingOrder, HoldersStayOffTheApproachOfTheUavTheyWaitFor) {
+  const Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 64, 8452801434837984ULL, PlannerMethod::kLinearized);
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
+  for (const auto& uav : result.uavs) EXPECT_TRUE(uav.arrived) << uav.id;
+  EXPECT_EQ(result.metrics.collisions, 0);
+}
+
 // Without the landing order the same pair hovers short of both pads. The stall detector must
 // see that jam through the noise and end the mission as a deadlock, long before max_steps; the
 // old detector (no UAV moved over 1 cm) never fired, because GPS noise moves a hovering UAV more.

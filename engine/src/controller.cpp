@@ -207,14 +207,33 @@ void Controller::AssignPlanTargets() {
       return true;
     };
     if (clear_of_all(target)) continue;
+    // Preferably also off each blocking UAV's straight approach to its pad: constraint (5) lets
+    // no UAV step farther from its target, so a holder on that line can block it for good.
+    auto off_approaches = [&](const Vec2& point) {
+      for (const Blocker& blocker : blockers_) {
+        const Vec2& pad = targets_[static_cast<std::size_t>(blocker.index)];
+        const Vec2& from = problem_.uavs[static_cast<std::size_t>(blocker.index)].position;
+        const Vec2 segment = pad - from;
+        const double length2 = segment.squaredNorm();
+        const double along = length2 > 0.0 ? std::clamp((point - from).dot(segment) / length2, 0.0, 1.0) : 0.0;
+        if ((point - (from + along * segment)).norm() < blocker.hold) return false;
+      }
+      return true;
+    };
     // Candidates: straight out from each blocking pad through b's own, then a ring around it.
-    std::optional<Vec2> hold_point;
-    double best = std::numeric_limits<double>::infinity();
+    std::optional<Vec2> hold_point, hold_point_on_approach;
+    double best = std::numeric_limits<double>::infinity(), best_on_approach = best;
     auto consider = [&](const Vec2& point) {
       const double distance = (point - target).norm();
-      if (distance < best && clear_of_all(point)) {
-        best = distance;
-        hold_point = point;
+      if (!clear_of_all(point)) return;
+      if (off_approaches(point)) {
+        if (distance < best) {
+          best = distance;
+          hold_point = point;
+        }
+      } else if (distance < best_on_approach) {
+        best_on_approach = distance;
+        hold_point_on_approach = point;
       }
     };
     for (const Blocker& blocker : blockers_) {
@@ -223,14 +242,13 @@ void Controller::AssignPlanTargets() {
       const Vec2 direction = away.norm() > 1e-9 ? Vec2(away.normalized()) : Vec2::UnitX();
       consider(pad + direction * (blocker.hold * (1.0 + 1e-9)));
     }
-    if (!hold_point) {
-      for (int ring = 1; ring <= 4 && !hold_point; ++ring)
-        for (int k = 0; k < 16; ++k) {
-          const double angle = 2.0 * M_PI * k / 16.0;
-          consider(target + 0.5 * ring * hold_radius * Vec2(std::cos(angle), std::sin(angle)));
-        }
-    }
+    for (int ring = 1; ring <= 4 && !hold_point; ++ring)
+      for (int k = 0; k < 16; ++k) {
+        const double angle = 2.0 * M_PI * k / 16.0;
+        consider(target + 0.5 * ring * hold_radius * Vec2(std::cos(angle), std::sin(angle)));
+      }
     // No clear point nearby is possible only in a crowd of pads; waiting where it is stays admissible.
+    if (!hold_point) hold_point = hold_point_on_approach;
     targets_[static_cast<std::size_t>(b)] = hold_point.value_or(problem_.uavs[static_cast<std::size_t>(b)].position);
   }
   for (int i = 0; i < n; ++i) problem_.uavs[static_cast<std::size_t>(i)].target = targets_[static_cast<std::size_t>(i)];
