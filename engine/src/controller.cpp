@@ -139,8 +139,8 @@ double Controller::RequiredSeparation(int slot_a, int slot_b, double estimated_d
   DirectionCorrection correction = DirectionCorrection::kNone;
   if (planner.uncertainty == UncertaintySource::kFilter)
     correction = planner.direction_correction;
-  else if (single_fix_[slot_a] || single_fix_[slot_b])
-    correction = DirectionCorrection::kDirectionFree;
+  else if (planner.chance_formula == ChanceFormula::kCorrectQ1 && (single_fix_[slot_a] || single_fix_[slot_b]))
+    correction = DirectionCorrection::kDirectionFree;  // paper-q2 reproduces the printed method as it was
   double required = std::max(safety.lambda, d_th);
   if (planner.method == PlannerMethod::kFixedMargin) {
     required = d_th + planner.margin;
