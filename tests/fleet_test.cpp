@@ -211,28 +211,44 @@ TEST(RandomFleetRegression, Random256Seed14FirstStepsWithoutCollision) {
   EXPECT_GT(result.metrics.min_clearance, 0.0);
 }
 
+// A generated fleet flown by a method named in JSON: `qp` (fleet-solver's half-plane QP with
+// in-step rows) is not in this branch, so the tests that need it fail here, by name, until the
+// merge brings it.
+std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const std::string& method, double sigma) {
+  auto document = ecaso::json::ScenarioToJson(
+      Generated(ecaso::GeneratedLayout::kRandom, uavs, seed, PlannerMethod::kLinearized, sigma));
+  document["planner"]["method"] = method;
+  document["output"]["trajectories"] = false;
+  auto parse = ecaso::json::ParseScenario(nlohmann::json::parse(document.dump()));
+  if (!parse.scenario) ADD_FAILURE() << "planner.method " << method << " is not in this build (fleet-solver's branch): "
+                                     << parse.errors.front().message;
+  return parse.scenario;
+}
+
 // The second root cause of the random-256 collisions lies in the planner (fleet-solver's
 // branch): a pair that starts a step near or inside its required distance is resolved by a
 // lateral slide at up to 2 v_max, and the separation is held only at t + tau (linearized), so
 // the relative path crosses the other UAV mid-step. Seed 10, step 1: U039 and U194 start 3.75 m
 // apart by estimate (2.78 m true), slide past at 6.8 m/s, and pass 0.84 m apart at t = 1.39 s.
-// EXPECTED TO FAIL until the planner holds the separation inside the step (midpoint rows).
-TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionNeedsPlannerFix) {
-  Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 256, 10, PlannerMethod::kLinearized);
-  s.max_steps = 3;
-  s.output.trajectories = false;
-  const ecaso::MissionResult result = ecaso::RunMission(s);
-  EXPECT_EQ(result.metrics.collisions, 0);
+// `linearized` keeps that behaviour (1 collision here); the planner meant to hold the step,
+// `qp`, must not collide. EXPECTED TO FAIL before the merge with
+// fleet-solver's branch (no `qp` here).
+TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
+  std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
+  ASSERT_TRUE(s);
+  s->max_steps = 3;
+  EXPECT_EQ(ecaso::RunMission(*s).metrics.collisions, 0);
 }
 
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
 // half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
-// 1, 1 and 5 collisions). EXPECTED TO FAIL until fleet-solver's midpoint rows for linearized.
-TEST(RandomFleetRegression, Random64TinySigmaNoTunnellingNeedsPlannerFix) {
+// 1, 1 and 5 collisions here). `qp` must fly them without one. EXPECTED TO FAIL before the merge
+// with fleet-solver's branch (no `qp` here).
+TEST(RandomFleetRegression, Random64TinySigmaNoTunnellingUnderQp) {
   for (std::uint64_t seed : {1, 3}) {
-    Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 64, seed, PlannerMethod::kLinearized, 0.001);
-    s.output.trajectories = false;
-    const ecaso::MissionResult result = ecaso::RunMission(s);
+    std::optional<Scenario> s = GeneratedForMethod(64, seed, "qp", 0.001);
+    ASSERT_TRUE(s);
+    const ecaso::MissionResult result = ecaso::RunMission(*s);
     EXPECT_EQ(result.status, MissionStatus::kCompleted) << "seed " << seed;
     EXPECT_EQ(result.metrics.collisions, 0) << "seed " << seed;
   }
