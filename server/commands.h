@@ -11,5 +11,6 @@ void RegisterReplayCommand(CLI::App& app, int& exit_code);          // ecaso rep
 void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code);  // ecaso safety-distance
 void RegisterServeCommand(CLI::App& app, int& exit_code);           // ecaso serve
 void RegisterSweepCommand(CLI::App& app, int& exit_code);           // ecaso sweep
+void RegisterScenarioCommand(CLI::App& app, int& exit_code);        // ecaso scenario
 
 }  // namespace ecaso::cli

@@ -1,0 +1,257 @@
+// Fleet-scale mission behaviour (issue 9): landing order for pads closer than the required
+// separation, a stall detector that sees a jam through GPS noise, grid-based pair building and
+// collision counting that agree with brute force, and the generated-fleet regressions.
+#include "closest_approach.h"
+#include "ecaso/chance.h"
+#include "ecaso/controller.h"
+#include "ecaso/mission.h"
+#include "ecaso/scenario_generator.h"
+#include "json_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using ecaso::MissionStatus;
+using ecaso::PlannerMethod;
+using ecaso::Scenario;
+using ecaso::Vec2;
+
+Scenario Parse(const std::string& text) {
+  auto parse = ecaso::json::ParseScenarioText(text);
+  EXPECT_TRUE(parse.scenario) << (parse.errors.empty() ? "" : parse.errors[0].message);
+  return *parse.scenario;
+}
+
+Scenario Generated(ecaso::GeneratedLayout layout, int uavs, std::uint64_t seed, PlannerMethod method, double sigma = 1.0) {
+  ecaso::GeneratorSettings settings;
+  settings.layout = layout;
+  settings.uavs = uavs;
+  settings.seed = seed;
+  settings.method = method;
+  settings.sigma = sigma;
+  return *ecaso::GenerateScenario(settings).scenario;
+}
+
+// Two UAVs that arrive together at pads `gap` m apart, under `method`.
+Scenario PadsApart(double gap, PlannerMethod method) {
+  Scenario s = Parse(R"({"max_steps": 300, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [30, 0]},
+      {"id": "B", "start": [0, 10], "target": [30, 0]}]})");
+  s.uavs[1].target = Vec2(30.0, gap);
+  s.uavs[1].start = Vec2(0.0, gap + 10.0);
+  s.planner.method = method;
+  return s;
+}
+
+class CloseLandingPads : public ::testing::TestWithParam<std::tuple<double, PlannerMethod>> {};
+
+// The jam of issue 9: pads 3 m apart (the generator allows it) against a required 3.74 m. With
+// the landing order the first UAV lands and leaves, then the second lands on its own pad.
+TEST_P(CloseLandingPads, EveryUavLandsOnItsOwnPadWithoutCollision) {
+  const auto [gap, method] = GetParam();
+  const Scenario s = PadsApart(gap, method);
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
+  for (const auto& uav : result.uavs) {
+    EXPECT_TRUE(uav.arrived) << uav.id;
+    EXPECT_LT(uav.final_error, 1.0) << uav.id;  // true distance to its own pad: tolerance plus filter error
+  }
+  EXPECT_EQ(result.metrics.collisions, 0);
+  // The lower index has priority: A lands no later than B.
+  ASSERT_TRUE(result.uavs[0].arrival_time && result.uavs[1].arrival_time);
+  EXPECT_LE(*result.uavs[0].arrival_time, *result.uavs[1].arrival_time);
+  // Holding costs at most a few steps over the straight flight (30 m at 5 m/s: 6 steps).
+  EXPECT_LE(result.steps, 6 + 10);
+}
+
+INSTANTIATE_TEST_SUITE_P(Gaps, CloseLandingPads,
+                         ::testing::Combine(::testing::Values(0.0, 1.5, 3.0, 3.6),
+                                            ::testing::Values(PlannerMethod::kLinearized, PlannerMethod::kNlp)));
+
+// Three pads within the required distance of each other on random-64 (the fleet-quick.json seed
+// 8452801434837984): U06 lands first, U07 and U62 hold. With the hold points straight out from
+// the pads, U07 held on U06's approach, 8 m out; constraint (5) forbids U06 any step away from
+// its pad, so it could not get round and the mission ended `deadlock` with 61 of 64 landed.
+TEST(LandingOrder, HoldersStayOffTheApproachOfTheUavTheyWaitFor) {
+  const Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 64, 8452801434837984ULL, PlannerMethod::kLinearized);
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
+  for (const auto& uav : result.uavs) EXPECT_TRUE(uav.arrived) << uav.id;
+  EXPECT_EQ(result.metrics.collisions, 0);
+}
+
+// Without the landing order the same pair hovers short of both pads. The stall detector must
+// see that jam through the noise and end the mission as a deadlock, long before max_steps; the
+// old detector (no UAV moved over 1 cm) never fired, because GPS noise moves a hovering UAV more.
+TEST(StallDetector, SeesAJamThroughGpsNoise) {
+  Scenario s = PadsApart(3.0, PlannerMethod::kLinearized);
+  s.arrival_priority = false;
+  s.max_steps = 400;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kDeadlock) << ecaso::AsString(result.status) << " after " << result.steps;
+  EXPECT_LT(result.steps, 100);
+  EXPECT_FALSE(result.uavs[0].arrived && result.uavs[1].arrived);
+  // The jam was real and noisy: in the last stall_steps steps some UAV moved more than 1 cm in a step.
+  double largest_move = 0.0;
+  for (const auto& path : result.trajectories) {
+    const std::size_t n = path.true_pos.size();
+    for (std::size_t i = n - static_cast<std::size_t>(s.stall_steps); i < n; ++i)
+      largest_move = std::max(largest_move, (path.true_pos[i] - path.true_pos[i - 1]).norm());
+  }
+  EXPECT_GT(largest_move, 0.01);
+}
+
+// A fleet that keeps making progress is never called stalled, even when it is slow: 0.2 m a step.
+TEST(StallDetector, SlowSteadyProgressIsNotAStall) {
+  Scenario s = Parse(R"({"max_steps": 400, "planner": {"method": "linearized"},
+      "uavs": [{"id": "A", "start": [0, 0], "target": [40, 0], "v_max": 0.2, "sigma": 0.05}]})");
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status);
+  EXPECT_GE(result.steps, 200);
+}
+
+// Pair building on a uniform grid keeps exactly the pairs of the double loop, in its order:
+// every (a, b) with |estimate_a - estimate_b| <= required + (v_a + v_b) tau, where required is
+// max(lambda, D_th) from the closed-form safety distance (gps uncertainty), and at the first
+// fix the direction-free D_th + s sqrt(2 ln(1/eps)) (no margin over the estimate's error yet).
+TEST(PairBuilding, GridCandidatesMatchTheDoubleLoopOnARandomFleet) {
+  const Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 200, 3, PlannerMethod::kLinearized);
+  ecaso::Controller controller(ecaso::ControllerSettingsOf(s), s.uavs);
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> truth;
+  for (const auto& u : s.uavs) truth.push_back(u.start);
+  const double lambda = ecaso::ComputeSafetyDistance(s.epsilon, std::sqrt(2.0), 1.0).lambda;
+  int checked = 0;
+  for (int step = 0; step < 6; ++step) {
+    std::vector<std::optional<Vec2>> fixes(truth.size());
+    for (std::size_t k = 0; k < truth.size(); ++k)
+      if (controller.uavs()[k].active) fixes[k] = truth[k] + Vec2(noise(rng), noise(rng));
+    const ecaso::StepReport& report = controller.Step(fixes);
+    std::vector<std::pair<int, int>> expected, actual;
+    const int n = static_cast<int>(report.commands.size());
+    const double required =
+        step == 0 ? 1.0 + std::sqrt(2.0) * std::sqrt(2.0 * std::log(1.0 / s.epsilon)) : std::max(lambda, 1.0);
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        if ((report.commands[a].estimate - report.commands[b].estimate).norm() <= required + 10.0)
+          expected.emplace_back(a, b);
+    for (const auto& pair : report.pairs) {
+      actual.emplace_back(pair.a, pair.b);
+      ASSERT_NEAR(pair.required, required, 1e-9) << "step " << step;
+    }
+    EXPECT_EQ(actual, expected) << "step " << step;
+    checked += static_cast<int>(expected.size());
+    for (const auto& command : report.commands) truth[command.slot] += command.velocity * s.tau;
+  }
+  EXPECT_GT(checked, 50);  // the fleet is dense enough to test something
+}
+
+// Collision counting on a grid against a brute-force recount from the flown trajectories: every
+// pair, every step, closest approach of the linear true motion.
+TEST(CollisionCounting, GridCountMatchesABruteForceRecountOfTheTrajectories) {
+  for (PlannerMethod method : {PlannerMethod::kNone, PlannerMethod::kLinearized}) {
+    Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 60, 5, method);
+    const ecaso::MissionResult result = ecaso::RunMission(s);
+    int collisions = 0;
+    double least = INFINITY, least_clearance = INFINITY;
+    const std::size_t k_count = s.uavs.size();
+    for (int step = 0; step < result.steps; ++step) {
+      for (std::size_t a = 0; a < k_count; ++a) {
+        const auto& pa = result.trajectories[a];
+        if (static_cast<int>(pa.velocity.size()) <= step) continue;  // arrived earlier
+        for (std::size_t b = a + 1; b < k_count; ++b) {
+          const auto& pb = result.trajectories[b];
+          if (static_cast<int>(pb.velocity.size()) <= step) continue;
+          const double distance = ecaso::internal::ClosestApproachOverStep(pa.true_pos[step], pa.velocity[step],
+                                                                            pb.true_pos[step], pb.velocity[step], s.tau)
+                                      .distance;
+          least = std::min(least, distance);
+          least_clearance = std::min(least_clearance, distance - 1.0);
+          collisions += distance < 1.0;
+        }
+      }
+    }
+    EXPECT_EQ(result.metrics.collisions, collisions) << ecaso::AsString(method);
+    EXPECT_EQ(result.metrics.min_separation, least) << ecaso::AsString(method);
+    EXPECT_EQ(result.metrics.min_clearance, least_clearance) << ecaso::AsString(method);
+    if (method == PlannerMethod::kNone) EXPECT_GT(collisions, 0);  // the recount had something to find
+  }
+}
+
+// Two UAVs far apart: the grid must widen until it finds the one pair, whatever its distance.
+TEST(CollisionCounting, FarApartPairStillGivesItsClosestApproach) {
+  const Scenario s = Parse(R"({"planner": {"method": "linearized"}, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [100, 0]}, {"id": "B", "start": [0, 500], "target": [100, 500]}]})");
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_NEAR(result.metrics.min_separation, 500.0, 1.0);
+  ASSERT_TRUE(result.closest_approach);
+}
+
+}  // namespace
+
+namespace {
+
+// random-256 (issue 9): collisions in the first 2 s between UAVs that start a few metres apart.
+// Root cause, mission layer: under gps uncertainty the first estimate IS one GPS fix, so lambda
+// had no margin over the estimate's error and the direction lean was uncorrected; pairs pressed
+// together in step 0 began step 1 inside the required distance. Seed 14 collided at t = 0.95 s
+// (0.996 m, U028 and U097); with the direction-free requirement while an estimate rests on one
+// fix, it does not.
+TEST(RandomFleetRegression, Random256Seed14FirstStepsWithoutCollision) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 256, 14, PlannerMethod::kLinearized);
+  s.max_steps = 3;
+  s.output.trajectories = false;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_GT(result.metrics.min_clearance, 0.0);
+}
+
+// A generated fleet flown by a method named in JSON: `qp` (fleet-solver's half-plane QP with
+// in-step rows) is not in this branch, so the tests that need it fail here, by name, until the
+// merge brings it.
+std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const std::string& method, double sigma) {
+  auto document = ecaso::json::ScenarioToJson(
+      Generated(ecaso::GeneratedLayout::kRandom, uavs, seed, PlannerMethod::kLinearized, sigma));
+  document["planner"]["method"] = method;
+  document["output"]["trajectories"] = false;
+  auto parse = ecaso::json::ParseScenario(nlohmann::json::parse(document.dump()));
+  if (!parse.scenario) ADD_FAILURE() << "planner.method " << method << " is not in this build (fleet-solver's branch): "
+                                     << parse.errors.front().message;
+  return parse.scenario;
+}
+
+// The second root cause of the random-256 collisions lies in the planner (fleet-solver's
+// branch): a pair that starts a step near or inside its required distance is resolved by a
+// lateral slide at up to 2 v_max, and the separation is held only at t + tau (linearized), so
+// the relative path crosses the other UAV mid-step. Seed 10, step 1: U039 and U194 start 3.75 m
+// apart by estimate (2.78 m true), slide past at 6.8 m/s, and pass 0.84 m apart at t = 1.39 s.
+// `linearized` keeps that behaviour (1 collision here); the planner meant to hold the step,
+// `qp`, must not collide. EXPECTED TO FAIL before the merge with
+// fleet-solver's branch (no `qp` here).
+TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
+  std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
+  ASSERT_TRUE(s);
+  s->max_steps = 3;
+  EXPECT_EQ(ecaso::RunMission(*s).metrics.collisions, 0);
+}
+
+// Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
+// half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
+// 1, 1 and 5 collisions here). `qp` must fly them without one. EXPECTED TO FAIL before the merge
+// with fleet-solver's branch (no `qp` here).
+TEST(RandomFleetRegression, Random64TinySigmaNoTunnellingUnderQp) {
+  for (std::uint64_t seed : {1, 3}) {
+    std::optional<Scenario> s = GeneratedForMethod(64, seed, "qp", 0.001);
+    ASSERT_TRUE(s);
+    const ecaso::MissionResult result = ecaso::RunMission(*s);
+    EXPECT_EQ(result.status, MissionStatus::kCompleted) << "seed " << seed;
+    EXPECT_EQ(result.metrics.collisions, 0) << "seed " << seed;
+  }
+}
+
+}  // namespace
