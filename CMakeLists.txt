@@ -28,9 +28,42 @@ find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
+# AddressSanitizer + UndefinedBehaviorSanitizer over everything (scripts/test builds build-asan with
+# it). UB is fatal (no recovery); leaks in third-party code are suppressed by name in
+# tests/sanitizers/lsan.supp, which ctest passes through LSAN_OPTIONS.
+option(ECASO_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# The default per-step wall-clock guard (10 tau) is multiplied by this in a sanitizer build, where
+# code runs several times slower, so that the guard stays a safety net there too and results stay
+# reproducible. An explicit planner.step_time_limit is never scaled. 1 in a normal build.
+set(ECASO_STEP_GUARD_SCALE "" CACHE STRING "Multiplier of the default step guard (default: 20 with ECASO_SANITIZE, else 1)")
+if(ECASO_STEP_GUARD_SCALE STREQUAL "")
+  if(ECASO_SANITIZE)
+    set(ECASO_STEP_GUARD_SCALE_VALUE 20)
+  else()
+    set(ECASO_STEP_GUARD_SCALE_VALUE 1)
+  endif()
+else()
+  set(ECASO_STEP_GUARD_SCALE_VALUE ${ECASO_STEP_GUARD_SCALE})
+endif()
+if(ECASO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer harnesses in fuzz/ (clang only). Everything is built with coverage instrumentation.
+option(ECASO_FUZZ "Build the libFuzzer harnesses (clang, implies -fsanitize=fuzzer-no-link)" OFF)
+if(ECASO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ECASO_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(engine)
 add_subdirectory(render)
 add_subdirectory(server)
+if(ECASO_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(ECASO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

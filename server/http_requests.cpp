@@ -1,5 +1,7 @@
 #include "http_requests.h"
 
+#include "json_bounded.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -10,9 +12,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-std::string Got(const Json& value) {
-  return value.dump(-1, ' ', false, Json::error_handler_t::replace);
-}
+std::string Got(const Json& value) { return json::Excerpt(value); }
 
 // Reads a finite number at `path` within [low, high] (exclusive bounds where flagged).
 std::optional<double> ReadBoundedNumber(const Json& value, const std::string& path, double low, bool low_open,
@@ -36,62 +36,6 @@ std::optional<double> ReadBoundedNumber(const Json& value, const std::string& pa
   }
   return x;
 }
-
-// Strips nlohmann's "[json.exception.parse_error.101] " prefix: the client needs the position and
-// the reason, not the library's error numbering.
-std::string ParserMessage(const char* what) {
-  std::string message(what);
-  if (!message.empty() && message.front() == '[') {
-    const auto end = message.find("] ");
-    if (end != std::string::npos) message.erase(0, end + 2);
-  }
-  return message;
-}
-
-// Tracks where in the document the parser is, so an error can name its field.
-class PathTracker {
- public:
-  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start: frames_.push_back({false, 0, {}}); break;
-      case Json::parse_event_t::array_start: frames_.push_back({true, 0, {}}); break;
-      case Json::parse_event_t::key:
-        if (!frames_.empty() && parsed.is_string()) frames_.back().key = parsed.get<std::string>();
-        break;
-      case Json::parse_event_t::value: CountElement(); break;
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        if (!frames_.empty()) frames_.pop_back();
-        CountElement();
-        break;
-    }
-    return true;
-  }
-
-  std::string Path() const {
-    std::string path;
-    for (const auto& frame : frames_) {
-      if (frame.is_array) {
-        path += "[" + std::to_string(frame.index) + "]";
-      } else if (!frame.key.empty()) {
-        if (!path.empty()) path += '.';
-        path += frame.key;
-      }
-    }
-    return path;
-  }
-
- private:
-  struct Frame {
-    bool is_array;
-    std::size_t index;
-    std::string key;
-  };
-  void CountElement() {
-    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
-  }
-  std::vector<Frame> frames_;
-};
 
 struct MediaRange {
   std::string type;  // lower case, no parameters, e.g. "image/png", "image/*", "*/*"
@@ -342,20 +286,10 @@ std::string Base64Encode(const std::vector<unsigned char>& bytes) {
 
 JsonBody ParseJsonBody(const std::string& text) {
   JsonBody out;
-  PathTracker tracker;
-  try {
-    out.document = Json::parse(text, std::ref(tracker));
-    return out;
-  } catch (const Json::out_of_range& error) {
-    // Only number overflow reaches here: the grammar was fine, the value is not a double.
-    const std::string path = tracker.Path();
-    out.status = 422;
-    out.errors.push_back({path, (path.empty() ? std::string("the value") : path) +
-                                    " is not a finite number: " + ParserMessage(error.what())});
-  } catch (const Json::exception& error) {
-    out.status = 400;
-    out.errors.push_back({tracker.Path(), "malformed JSON: " + ParserMessage(error.what())});
-  }
+  json::JsonParse parsed = json::ParseJsonBounded(text);
+  out.document = std::move(parsed.document);
+  if (!out.document) out.status = parsed.failure == json::JsonFailure::kMalformed ? 400 : 422;
+  out.errors = std::move(parsed.errors);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include "http_requests.h"
 #include "json_codec.h"
 #include "openapi_spec.h"
+#include "result_size.h"
 
 #include <algorithm>
 #include <cmath>
@@ -110,6 +111,8 @@ std::vector<std::string> ValidateServeConfig(const ServeConfig& config) {
             std::to_string(config.queue_capacity) + " >= " + std::to_string(config.threads) + ")");
   check(config.max_uavs >= 1, "--max-uavs must be >= 1 (got " + std::to_string(config.max_uavs) + ")");
   check(config.max_steps >= 1, "--max-steps must be >= 1 (got " + std::to_string(config.max_steps) + ")");
+  check(config.max_response_bytes >= 1024,
+        "--max-response must be >= 1024 bytes (got " + std::to_string(config.max_response_bytes) + ")");
   check(config.max_body_bytes >= 64, "--max-body must be >= 64 bytes (got " + std::to_string(config.max_body_bytes) + ")");
   check(std::isfinite(config.mission_timeout_s) && config.mission_timeout_s > 0.0,
         "--timeout must be > 0 seconds (got " + std::to_string(config.mission_timeout_s) + ")");
@@ -325,6 +328,16 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   }
   MissionQueryParse query = ParseMissionQuery(request.params);
   json::ScenarioParse parsed = json::ParseScenario(*body.document, ValidationLimits{config_.max_uavs, config_.max_steps});
+  if (parsed.scenario && query.errors.empty()) {
+    // Refused up front: the response could be far larger than the 1 MiB request (issue 12).
+    Scenario sized = *parsed.scenario;
+    const bool png_only = representation == MissionRepresentation::kPng;
+    if (png_only) sized.output = OutputSettings{false, false};
+    const bool image = png_only || query.query.include_image;
+    const auto pixels = image ? static_cast<std::uint64_t>(query.query.render.width) * query.query.render.height : 0;
+    parsed.errors = json::CheckResultSize(sized, config_.max_response_bytes, "--max-response", pixels);
+    if (!parsed.errors.empty()) parsed.scenario.reset();
+  }
   if (!parsed.scenario || !query.errors.empty()) {
     std::vector<FieldError> errors = std::move(query.errors);
     errors.insert(errors.end(), parsed.errors.begin(), parsed.errors.end());

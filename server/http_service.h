@@ -14,17 +14,21 @@
 
 // Before httplib.h: it pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
 #include "ecaso/scenario.h"
+#include "http_in_process.h"
 #include "http_mission_queue.h"
 #include "prometheus_metrics.h"
+#include "result_size.h"
 
 #include <httplib.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ecaso::http {
@@ -42,6 +46,9 @@ struct ServeConfig {
   int max_uavs = 256;                       ///< per scenario
   int max_steps = 20000;                    ///< upper bound on a scenario's max_steps
   std::size_t max_body_bytes = 1u << 20;    ///< request body limit; larger bodies get 413
+  /// Worst-case result size a mission may have (steps x UAVs x output options, json::EstimateResultSize);
+  /// larger scenarios get 422 before they fly.
+  std::uint64_t max_response_bytes = json::kDefaultMaxResponseBytes;
   double mission_timeout_s = 30.0;          ///< wall time per mission once it starts flying
   double shutdown_grace_s = 3.0;            ///< after SIGTERM, time missions get before they are cut short
   int keep_alive_timeout_s = 2;             ///< idle keep-alive connections close after this
@@ -66,6 +73,10 @@ class HttpService {
   /// Run() was never entered. Idempotent; safe from any thread except a signal handler.
   void Stop();
 
+  /// Parses and routes one raw HTTP request in-process, without a socket (fuzzing, tests); the
+  /// response bytes. Safe while the service is not running or alongside it.
+  std::string ProcessRawRequest(std::string_view raw) { return server_.ProcessRaw(raw); }
+
   const ServeConfig& config() const { return config_; }
   int port() const { return port_; }
 
@@ -78,7 +89,7 @@ class HttpService {
   void LogRequest(const httplib::Request& request, const httplib::Response& response);
 
   ServeConfig config_;
-  httplib::Server server_;
+  InProcessServer server_;
   ServiceMetrics metrics_;
   std::unique_ptr<MissionQueue> missions_;
   int port_ = -1;

@@ -1,7 +1,10 @@
 // Scenario JSON -> Scenario, collecting every problem with its JSON path.
 #include "json_codec.h"
+#include "json_bounded.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <set>
 #include <utility>
 
@@ -9,6 +12,10 @@ namespace ecaso::json {
 namespace {
 
 using nlohmann::json;
+
+// The reader's bounds for int fields, inside int's range; Validate() then applies each field's own.
+constexpr long long kIntFieldMin = -1000000000;
+constexpr std::uint64_t kIntFieldMax = 1000000000;
 
 std::string TypeName(const json& value) {
   if (value.is_number()) return "number";
@@ -38,7 +45,7 @@ class Reader {
     for (const auto& [key, unused] : value.items()) {
       bool known = false;
       for (const char* name : allowed) known = known || key == name;
-      if (!known) Fail(Join(path, key), "is not a known key");
+      if (!known) Fail(Join(path, Excerpt(std::string_view(key))), "is not a known key");
     }
     return true;
   }
@@ -65,23 +72,38 @@ class Reader {
     if (!HasFailed(Join(path, key))) out = number;
   }
 
+  // Integers are read exactly: a literal beyond the field's range (2^64 for seed) is a named
+  // error, never a wrap. Integral floats such as 1e3 are accepted, as JSON does not tell them apart.
   template <typename Int>
-  void Integer(const json& object, const char* key, const std::string& path, Int& out, double low, double high) {
+  void Integer(const json& object, const char* key, const std::string& path, Int& out, long long low,
+               std::uint64_t high) {
     const json* value = Find(object, key);
     if (!value) return;
     const std::string at = Join(path, key);
     if (!value->is_number()) return Fail(at, "must be an integer (got " + TypeName(*value) + ")");
+    const auto out_of_range = [&] {
+      Fail(at, "must be an integer between " + std::to_string(low) + " and " + std::to_string(high) + " (got " +
+                   Excerpt(*value) + ")");
+    };
     if (value->is_number_unsigned()) {
       const auto number = value->get<std::uint64_t>();
-      if (static_cast<double>(number) > high) return Fail(at, "must be at most " + json(high).dump());
+      if (number > high || (low > 0 && number < static_cast<std::uint64_t>(low))) return out_of_range();
+      out = static_cast<Int>(number);
+      return;
+    }
+    if (value->is_number_integer()) {
+      const auto number = value->get<std::int64_t>();
+      if (number < low || (number >= 0 && static_cast<std::uint64_t>(number) > high)) return out_of_range();
       out = static_cast<Int>(number);
       return;
     }
     const double number = value->get<double>();
     if (!std::isfinite(number) || std::floor(number) != number)
-      return Fail(at, "must be an integer (got " + value->dump() + ")");
-    if (number < low || number > high)
-      return Fail(at, "must be between " + json(low).dump() + " and " + json(high).dump() + " (got " + value->dump() + ")");
+      return Fail(at, "must be an integer (got " + Excerpt(*value) + ")");
+    // 2^64 itself rounds to the same double as 2^64 - 1, so compare against 2^64 strictly.
+    constexpr double kTwoTo64 = 18446744073709551616.0;
+    if (number < static_cast<double>(low) || number >= kTwoTo64 || number > static_cast<double>(high))
+      return out_of_range();
     out = static_cast<Int>(number);
   }
 
@@ -124,7 +146,7 @@ class Reader {
       }
       names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
     }
-    Fail(Join(path, key), "must be one of " + names + " (got " + value->dump() + ")");
+    Fail(Join(path, key), "must be one of " + names + " (got " + Excerpt(*value) + ")");
   }
 
  private:
@@ -146,12 +168,12 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
            {{"gps", UncertaintySource::kGps}, {"filter", UncertaintySource::kFilter}});
   r.Choice(value, "chance_formula", "planner", p.chance_formula,
            {{"marcum-q1", ChanceFormula::kCorrectQ1}, {"paper-q2", ChanceFormula::kPaperQ2}});
-  r.Integer(value, "faces", "planner", p.faces, -1e9, 1e9);
+  r.Integer(value, "faces", "planner", p.faces, kIntFieldMin, kIntFieldMax);
   r.Number(value, "margin", "planner", p.margin);
   r.OptionalNumber(value, "step_time_limit", "planner", p.step_time_limit);
-  r.Integer(value, "max_iterations", "planner", p.max_iterations, -1e9, 1e9);
-  r.Integer(value, "node_limit", "planner", p.node_limit, -1e9, 1e9);
-  r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, -1e9, 1e9);
+  r.Integer(value, "max_iterations", "planner", p.max_iterations, kIntFieldMin, kIntFieldMax);
+  r.Integer(value, "node_limit", "planner", p.node_limit, kIntFieldMin, kIntFieldMax);
+  r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, kIntFieldMin, kIntFieldMax);
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
   r.Choice(value, "direction_correction", "planner", p.direction_correction,
            {{"lean", DirectionCorrection::kLean},
@@ -182,10 +204,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   r.String(document, "name", "", s.name);
   r.Number(document, "epsilon", "", s.epsilon);
   r.Number(document, "tau", "", s.tau);
-  r.Integer(document, "seed", "", s.seed, 0, 18446744073709551615.0);
-  r.Integer(document, "max_steps", "", s.max_steps, -1e9, 1e9);
+  r.Integer(document, "seed", "", s.seed, 0, std::numeric_limits<std::uint64_t>::max());
+  r.Integer(document, "max_steps", "", s.max_steps, kIntFieldMin, kIntFieldMax);
   r.Number(document, "arrival_tolerance", "", s.arrival_tolerance);
-  r.Integer(document, "stall_steps", "", s.stall_steps, -1e9, 1e9);
+  r.Integer(document, "stall_steps", "", s.stall_steps, kIntFieldMin, kIntFieldMax);
   if (const auto it = document.find("area"); it != document.end() && !it->is_null()) {
     if (r.Object(*it, "area", {"min", "max"})) {
       Area area;
@@ -223,19 +245,14 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
 }
 
 ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits) {
-  json document;
-  try {
-    document = json::parse(text);
-  } catch (const json::parse_error& error) {
+  JsonParse parsed = ParseJsonBounded(text);
+  if (!parsed.document) {
     ScenarioParse out;
-    out.malformed_json = true;
-    std::string reason = error.what();
-    // Keep the parser's explanation, drop the library's exception tag.
-    if (const auto colon = reason.find("]: "); colon != std::string::npos) reason = reason.substr(colon + 3);
-    out.errors.push_back({"", "the body is not valid JSON: " + reason});
+    out.malformed_json = parsed.failure == JsonFailure::kMalformed;
+    out.errors = std::move(parsed.errors);
     return out;
   }
-  return ParseScenario(document, limits);
+  return ParseScenario(*parsed.document, limits);
 }
 
 }  // namespace ecaso::json

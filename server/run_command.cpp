@@ -1,12 +1,16 @@
-// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH]
+// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH] [--max-output BYTES]
 #include "cli_io.h"
 #include "commands.h"
 #include "ecaso/mission.h"
 #include "ecaso/render/mission_png.h"
+#include "json_bounded.h"
 #include "json_codec.h"
 #include "mission_summary.h"
+#include "result_size.h"
 
+#include <cstdint>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -19,6 +23,7 @@ struct RunOptions {
   std::string method;
   std::optional<std::uint64_t> seed;
   std::string png_path;
+  std::uint64_t max_output_bytes = json::kDefaultMaxOutputBytes;
 };
 
 int Run(const RunOptions& options) {
@@ -28,18 +33,20 @@ int Run(const RunOptions& options) {
     std::cerr << "error: " << error << "\n";
     return 2;
   }
-  nlohmann::json document;
-  json::ScenarioParse parse;
-  try {
-    document = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::parse_error&) {
-    parse = json::ParseScenarioText(*text);
+  json::JsonParse text_parse = json::ParseJsonBounded(*text);
+  if (!text_parse.document) {
+    for (const FieldError& e : text_parse.errors) std::cerr << "error: " << options.scenario_path << ": " << e.message << "\n";
+    return 2;
   }
-  if (!parse.malformed_json) {
-    // Command-line overrides act on the document, so they pass the same checks as the file.
-    if (!options.method.empty() && document.is_object()) document["planner"]["method"] = options.method;
-    if (options.seed && document.is_object()) document["seed"] = *options.seed;
-    parse = json::ParseScenario(document);
+  nlohmann::json document = std::move(*text_parse.document);
+  // Command-line overrides act on the document, so they pass the same checks as the file.
+  if (!options.method.empty() && document.is_object()) document["planner"]["method"] = options.method;
+  if (options.seed && document.is_object()) document["seed"] = *options.seed;
+  json::ScenarioParse parse = json::ParseScenario(document);
+  if (parse.scenario) {
+    // The PNG is written from the same result; only the JSON document grows with the options.
+    parse.errors = json::CheckResultSize(*parse.scenario, options.max_output_bytes, "--max-output");
+    if (!parse.errors.empty()) parse.scenario.reset();
   }
   if (!parse.scenario) {
     for (const FieldError& e : parse.errors) std::cerr << "error: " << e.message << "\n";
@@ -79,6 +86,11 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
   run->add_option("--seed", options->seed, "Override the scenario's seed");
   run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
+  run->add_option("--max-output", options->max_output_bytes,
+                  "Refuse a scenario whose result could exceed this many bytes (worst case: every UAV flies all "
+                  "max_steps), before flying it")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{1024}, std::numeric_limits<std::uint64_t>::max()));
   run->callback([options, &exit_code] {
     try {
       exit_code = Run(*options);

@@ -61,7 +61,14 @@ void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--d-th", o->d_th, "Collision distance D_th = r_k + r_l, m")->required();
   cmd->add_flag("--json", o->as_json, "Print JSON");
   cmd->add_flag("--paper-q2", o->paper_q2, "Use the paper's printed second-order Marcum Q (for comparison only)");
-  cmd->callback([o, &exit_code] { exit_code = Report(*o); });
+  cmd->callback([o, &exit_code] {
+    try {
+      exit_code = Report(*o);
+    } catch (const std::exception& e) {
+      std::cerr << "internal error: " << e.what() << "\n";
+      exit_code = 1;
+    }
+  });
 }
 
 }  // namespace ecaso::cli

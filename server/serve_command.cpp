@@ -94,6 +94,10 @@ void RegisterServeCommand(CLI::App& app, int& exit_code) {
   serve->add_option("--max-body", config->max_body_bytes, "Largest request body, bytes; larger gets 413")
       ->check(CLI::Range(std::size_t{64}, std::size_t{1} << 30))
       ->capture_default_str();
+  serve->add_option("--max-response", config->max_response_bytes,
+                    "Refuse (422) a scenario whose result could exceed this many bytes (worst case: every UAV "
+                    "flies all max_steps)")
+      ->capture_default_str();
   serve->add_option("--timeout", config->mission_timeout_s,
                     "Wall time per mission once it starts flying, s; then it stops with status \"timeout\"")
       ->check(CLI::PositiveNumber)

@@ -1,5 +1,6 @@
 #include "sweep_spec.h"
 
+#include "json_bounded.h"
 #include "json_codec.h"
 #include "sweep_metrics.h"
 
@@ -37,7 +38,7 @@ class ErrorList {
   std::set<std::string> seen_;
 };
 
-std::string Describe(const json& value) { return value.dump(); }
+std::string Describe(const json& value) { return ::ecaso::json::Excerpt(value); }
 
 bool IsCount(const json& value) {
   return value.is_number_integer() && value.get<long long>() >= 1 && value.get<long long>() <= 1000000;
@@ -59,12 +60,12 @@ std::optional<json> ReadJsonFile(const std::filesystem::path& path, std::string&
   }
   std::stringstream text;
   text << in.rdbuf();
-  try {
-    return json::parse(text.str());
-  } catch (const json::parse_error& error) {
-    problem = path.string() + " is not valid JSON: " + error.what();
+  ::ecaso::json::JsonParse parsed = ::ecaso::json::ParseJsonBounded(text.str());
+  if (!parsed.document) {
+    problem = path.string() + " is not valid JSON: " + parsed.errors.front().message;
     return std::nullopt;
   }
+  return std::move(*parsed.document);
 }
 
 void ParseBases(const json& value, const std::filesystem::path& spec_dir, const json* overrides, ErrorList& errors,
@@ -265,7 +266,7 @@ std::vector<double> ParseEpsilonList(const json& value, ErrorList& errors) {
   const double to = bound("to");
   int per_decade = 10;
   if (const auto it = value.find("points_per_decade"); it != value.end()) {
-    if (!it->is_number_integer() || it->get<int>() < 1 || it->get<int>() > 100) {
+    if (!it->is_number_integer() || it->get<long long>() < 1 || it->get<long long>() > 100) {
       errors.Add(path + ".points_per_decade", "must be an integer in 1..100 (got " + Describe(*it) + ")");
       return epsilons;
     }

@@ -84,7 +84,7 @@ TEST(ScenarioParse, MalformedJsonIsReportedAsSuch) {
   const auto parse = ecaso::json::ParseScenarioText("{\"uavs\": [");
   EXPECT_TRUE(parse.malformed_json);
   ASSERT_EQ(parse.errors.size(), 1u);
-  EXPECT_NE(parse.errors[0].message.find("not valid JSON"), std::string::npos);
+  EXPECT_NE(parse.errors[0].message.find("malformed JSON"), std::string::npos);
 }
 
 TEST(ScenarioParse, DefaultsFillEveryKeyButUavs) {
@@ -94,7 +94,8 @@ TEST(ScenarioParse, DefaultsFillEveryKeyButUavs) {
   EXPECT_EQ(parse.scenario->epsilon, 0.01);
   EXPECT_EQ(parse.scenario->planner.method, ecaso::PlannerMethod::kMiqp);
   EXPECT_EQ(parse.scenario->planner.faces, 8);
-  EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0);  // 10 tau, tau = 1 s
+  // 10 tau, tau = 1 s; a sanitizer build scales the default guard by its documented factor.
+  EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0 * ecaso::kStepGuardScale);
   EXPECT_EQ(parse.scenario->planner.tree_iteration_limit, 150);
   EXPECT_EQ(parse.scenario->uavs[0].sigma, 1.0);
 }

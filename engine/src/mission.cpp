@@ -284,8 +284,9 @@ class MissionRun {
         metrics.min_clearance = std::min(metrics.min_clearance, approach.distance - d_th);
         if (approach.distance < d_th) {
           ++metrics.collisions;
-          result_.collision_events.push_back(
-              {t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, 0.5 * (at_a + at_b), approach.distance});
+          if (result_.collision_events.size() < static_cast<std::size_t>(kMaxCollisionEvents))
+            result_.collision_events.push_back(
+                {t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, 0.5 * (at_a + at_b), approach.distance});
         }
       }
     }

@@ -13,6 +13,14 @@ std::string Format(double value) {
   return out.str();
 }
 
+// An id as messages quote it: at most 60 bytes of it.
+std::string QuotedId(const std::string& id) {
+  if (id.size() <= 60) return "\"" + id + "\"";
+  std::size_t cut = 60;
+  while (cut > 0 && (static_cast<unsigned char>(id[cut]) & 0xC0) == 0x80) --cut;
+  return "\"" + id.substr(0, cut) + "...\"";
+}
+
 class Checker {
  public:
   explicit Checker(std::vector<FieldError>& errors) : errors_(errors) {}
@@ -37,7 +45,25 @@ class Checker {
                      std::to_string(value) + ")");
   }
   bool FinitePoint(const std::string& path, const Vec2& p) {
-    return Finite(path + "[0]", p.x()) & Finite(path + "[1]", p.y());
+    return Coordinate(path + "[0]", p.x()) & Coordinate(path + "[1]", p.y());
+  }
+  bool Coordinate(const std::string& path, double value) {
+    if (!Finite(path, value)) return false;
+    if (std::abs(value) <= kMaxCoordinate) return true;
+    Fail(path, "must be within +-" + Format(kMaxCoordinate) + " m (got " + Format(value) + ")");
+    return false;
+  }
+  // A positive value at most `high` (and at least `low` where given), with its unit in messages.
+  bool PositiveAtMost(const std::string& path, double value, double low, double high, const char* unit) {
+    if (!Finite(path, value)) return false;
+    if (!(value > 0.0)) return Fail(path, "must be > 0 (got " + Format(value) + ")"), false;
+    if (value < low) return Fail(path, "must be at least " + Format(low) + " " + unit + " (got " + Format(value) + ")"), false;
+    if (value > high) return Fail(path, "must be at most " + Format(high) + " " + unit + " (got " + Format(value) + ")"), false;
+    return true;
+  }
+  void AtMost(const std::string& path, double value, double high, const char* unit) {
+    if (std::isfinite(value) && value > high)
+      Fail(path, "must be at most " + Format(high) + " " + unit + " (got " + Format(value) + ")");
   }
 
  private:
@@ -56,9 +82,13 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
 
   if (check.Finite("epsilon", s.epsilon) && !(s.epsilon > 0.0 && s.epsilon < 1.0))
     check.Fail("epsilon", "must be in (0, 1) (got " + Format(s.epsilon) + ")");
-  check.Positive("tau", s.tau);
+  else if (std::isfinite(s.epsilon) && s.epsilon < kMinEpsilon)
+    check.Fail("epsilon", "must be at least " + Format(kMinEpsilon) + " (got " + Format(s.epsilon) + ")");
+  const bool tau_ok = check.PositiveAtMost("tau", s.tau, kMinTau, kMaxTau, "s");
+  const bool steps_ok = s.max_steps >= 1 && s.max_steps <= limits.max_steps;
   check.IntRange("max_steps", s.max_steps, 1, limits.max_steps);
   check.NonNegative("arrival_tolerance", s.arrival_tolerance);
+  check.AtMost("arrival_tolerance", s.arrival_tolerance, kMaxLength, "m");
   check.IntRange("stall_steps", s.stall_steps, 1, 1000000);
 
   bool area_ok = false;
@@ -73,6 +103,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   const PlannerSettings& p = s.planner;
   check.IntRange("planner.faces", p.faces, 3, 64);
   check.NonNegative("planner.margin", p.margin);
+  check.AtMost("planner.margin", p.margin, kMaxLength, "m");
   if (p.step_time_limit) check.Positive("planner.step_time_limit", *p.step_time_limit);
   check.IntRange("planner.max_iterations", p.max_iterations, 1, 100000);
   check.IntRange("planner.node_limit", p.node_limit, 1, 10000000);
@@ -80,6 +111,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   if (check.Finite("planner.roundabout_deg", p.roundabout_deg) && (p.roundabout_deg < 0.0 || p.roundabout_deg >= 90.0))
     check.Fail("planner.roundabout_deg", "must be in [0, 90) (got " + Format(p.roundabout_deg) + ")");
   check.NonNegative("filter.process_noise", s.filter.process_noise);
+  check.AtMost("filter.process_noise", s.filter.process_noise, kMaxProcessNoise, "(m/s^2)^2");
 
   if (s.uavs.empty()) check.Fail("uavs", "must list at least one UAV");
   if (static_cast<long long>(s.uavs.size()) > limits.max_uavs)
@@ -91,16 +123,27 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     const UavSpec& u = s.uavs[i];
     const std::string at = "uavs[" + std::to_string(i) + "]";
     if (u.id.empty()) check.Fail(at + ".id", "must be a non-empty string");
-    else if (!ids.insert(u.id).second) check.Fail(at + ".id", "must be unique (\"" + u.id + "\" repeats)");
+    else if (!ids.insert(u.id).second) check.Fail(at + ".id", "must be unique (" + QuotedId(u.id) + " repeats)");
     const bool start_ok = check.FinitePoint(at + ".start", u.start);
     const bool target_ok = check.FinitePoint(at + ".target", u.target);
-    check.Positive(at + ".radius", u.radius);
-    check.Positive(at + ".sigma", u.sigma);
-    check.Positive(at + ".v_max", u.v_max);
+    check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
+    check.PositiveAtMost(at + ".sigma", u.sigma, kMinSigma, kMaxLength, "m");
+    const bool speed_ok = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
     if (area_ok && start_ok && !Inside(*s.area, u.start)) check.Fail(at + ".start", "must lie inside area");
     if (area_ok && target_ok && !Inside(*s.area, u.target)) check.Fail(at + ".target", "must lie inside area");
     if (start_ok && target_ok && (u.start - u.target).norm() <= s.arrival_tolerance)
       check.Fail(at + ".target", "must differ from start by more than arrival_tolerance");
+    // Flying straight at v_max is the fastest way there; if even that needs more than max_steps,
+    // the mission cannot complete, and that is known before it flies.
+    else if (start_ok && target_ok && speed_ok && tau_ok && steps_ok) {
+      const double to_cover = (u.target - u.start).norm() - s.arrival_tolerance;
+      const double reach = u.v_max * s.tau * s.max_steps;
+      if (to_cover > reach * (1.0 + 1e-9))
+        check.Fail(at + ".target", "cannot be reached within max_steps: " + Format(to_cover) +
+                                       " m to cover, but max_steps x tau x v_max = " + std::to_string(s.max_steps) +
+                                       " x " + Format(s.tau) + " s x " + Format(u.v_max) + " m/s = " + Format(reach) +
+                                       " m");
+    }
   }
 
   // Bodies that already touch at t = 0 are a collision before any plan: reject them by name.
@@ -111,7 +154,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
       if (!(a.radius > 0 && b.radius > 0) || !a.start.allFinite() || !b.start.allFinite()) continue;
       if ((a.start - b.start).norm() < a.radius + b.radius)
         check.Fail("uavs[" + std::to_string(j) + "].start",
-                   "overlaps uavs[" + std::to_string(i) + "] (\"" + a.id + "\"): starts closer than r_a + r_b");
+                   "overlaps uavs[" + std::to_string(i) + "] (" + QuotedId(a.id) + "): starts closer than r_a + r_b");
     }
   }
   return errors;

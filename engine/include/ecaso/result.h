@@ -99,6 +99,10 @@ struct ClosestApproach {
   double distance = 0.0;
 };
 
+/// collision_events keeps the first this many events; metrics.collisions counts all of them. A
+/// fleet flown without avoidance could otherwise record one per pair and step.
+inline constexpr int kMaxCollisionEvents = 1000;
+
 struct MissionResult {
   std::string name;
   MissionStatus status = MissionStatus::kCompleted;
@@ -108,7 +112,7 @@ struct MissionResult {
   std::vector<UavOutcome> uavs;
   std::vector<Trajectory> trajectories;  ///< always filled; output settings decide what is serialised
   std::vector<PairDiagnostic> diagnostics;  ///< filled when output.diagnostics
-  std::vector<CollisionEvent> collision_events;
+  std::vector<CollisionEvent> collision_events;  ///< the first kMaxCollisionEvents collisions
   std::optional<ClosestApproach> closest_approach;
 };
 

@@ -28,6 +28,13 @@ struct Area {
   Vec2 max = Vec2::Zero();
 };
 
+#ifndef ECASO_STEP_GUARD_SCALE
+#define ECASO_STEP_GUARD_SCALE 1
+#endif
+/// Multiplier of the default step guard: 1, except in a sanitizer build (CMake ECASO_SANITIZE),
+/// where code runs several times slower and the build sets 20 (CMake ECASO_STEP_GUARD_SCALE).
+inline constexpr double kStepGuardScale = ECASO_STEP_GUARD_SCALE;
+
 enum class PlannerMethod { kMiqp, kNlp, kLinearized, kFixedMargin, kNone };
 enum class SeparationForm { kPolygon, kPaperL1 };
 /// Where the per-axis sigma of the chance constraint comes from.
@@ -98,7 +105,8 @@ struct Scenario {
   OutputSettings output;
   std::vector<UavSpec> uavs;
 
-  double StepTimeLimit() const { return planner.step_time_limit.value_or(10.0 * tau); }
+  /// The explicit step_time_limit, else 10 tau (times kStepGuardScale in a sanitizer build).
+  double StepTimeLimit() const { return planner.step_time_limit.value_or(10.0 * kStepGuardScale * tau); }
 };
 
 }  // namespace ecaso

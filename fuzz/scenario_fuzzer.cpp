@@ -1,0 +1,28 @@
+// Scenario JSON text -> Scenario + validation + the up-front result-size bound: the path every CLI
+// file and HTTP body takes before a mission flies. Any crash, sanitizer report or broken
+// invariant (a parse that yields both a scenario and errors, an error without a message) fails.
+#include "json_bounded.h"
+#include "json_codec.h"
+#include "result_size.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(text);
+  if (parse.scenario.has_value() == !parse.errors.empty()) __builtin_trap();
+  for (const ecaso::FieldError& error : parse.errors) {
+    if (error.message.empty()) __builtin_trap();
+    // Messages quote input through Excerpt: nothing a client sends is echoed without bound.
+    if (error.message.size() > 2048) __builtin_trap();
+  }
+  if (parse.scenario) {
+    const auto estimate = ecaso::json::EstimateResultSize(*parse.scenario, 1024 * 1024);
+    if (estimate.json_bytes == 0 || estimate.memory_bytes == 0) __builtin_trap();
+    (void)ecaso::json::CheckResultSize(*parse.scenario, ecaso::json::kDefaultMaxResponseBytes, "--max-response");
+    (void)ecaso::json::Dump(ecaso::json::PlannerToJson(*parse.scenario));
+  }
+  return 0;
+}

@@ -1,0 +1,20 @@
+// One raw HTTP/1.1 request parsed and routed by cpp-httplib without a socket: the same request
+// line and header parsing, body reading, routing, handlers and response writing as a connection
+// gets, over a string. For the fuzz harness and tests; the service itself serves sockets.
+#pragma once
+
+#include <httplib.h>
+
+#include <string>
+#include <string_view>
+
+namespace ecaso::http {
+
+class InProcessServer : public httplib::Server {
+ public:
+  /// The response bytes (status line, headers, body) for `raw`, or "" when httplib closed the
+  /// connection without an answer.
+  std::string ProcessRaw(std::string_view raw);
+};
+
+}  // namespace ecaso::http
