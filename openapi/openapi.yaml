@@ -356,7 +356,11 @@ components:
     InvalidScenario:
       description: |
         Valid JSON that is not a valid scenario, or bad query parameters. Every problem is
-        listed, not only the first. Numbers too large for a double (e.g. 1e999) also land here.
+        listed, not only the first. Numbers too large for a double (e.g. 1e999) also land here,
+        as does JSON nested deeper than 64 levels of arrays and objects (named by the field that
+        holds it), and a scenario whose worst-case result would exceed the server's `--max-response`
+        (errors name max_steps, uavs and the output options that are on). Messages quote at most
+        about 60 characters of any value.
       content:
         application/problem+json:
           schema:
@@ -374,7 +378,9 @@ components:
                   - path: uavs[3].sigma
                     message: uavs[3].sigma must be > 0 (got -1)
     InvalidSafetyRequest:
-      description: Valid JSON with a missing, unknown or out-of-range field; every problem is listed.
+      description: >-
+        Valid JSON with a missing, unknown or out-of-range field, a number beyond double range, or
+        nesting deeper than 64 levels; every problem is listed.
       content:
         application/problem+json:
           schema:
@@ -506,10 +512,14 @@ components:
   schemas:
     Point:
       type: array
-      description: A position [x, y], m.
+      description: A scenario position [x, y], m, each coordinate within +-1e7.
       prefixItems:
         - type: number
+          minimum: -10000000
+          maximum: 10000000
         - type: number
+          minimum: -10000000
+          maximum: 10000000
       minItems: 2
       maxItems: 2
       items: false
@@ -537,14 +547,15 @@ components:
           examples: [paper-8uav]
         epsilon:
           type: number
-          description: Allowed collision probability per pair and step, in (0, 1). Default 0.01.
-          exclusiveMinimum: 0
+          description: Allowed collision probability per pair and step, in [1e-12, 1) (the range the chance math is tested over). Default 0.01.
+          minimum: 1.0e-12
           exclusiveMaximum: 1
           default: 0.01
         tau:
           type: number
-          description: Time step, s, > 0. Default 1.
-          exclusiveMinimum: 0
+          description: Time step, s, in [0.001, 3600]. Default 1.
+          minimum: 0.001
+          maximum: 3600
           default: 1.0
         seed:
           type: integer
@@ -554,14 +565,20 @@ components:
           default: 1
         max_steps:
           type: integer
-          description: Steps before the mission ends with status `max_steps`, 1 to the server's `--max-steps` (default 20000). Default 2000.
+          description: >-
+            Steps before the mission ends with status `max_steps`, 1 to the server's `--max-steps` (default 20000).
+            Default 2000. Every UAV must be able to reach its target within it flying straight at v_max
+            (|target - start| - arrival_tolerance <= max_steps tau v_max), and the worst-case result
+            (every UAV flying all max_steps, with the output options asked for) must fit the server's
+            `--max-response` (default 256 MiB); otherwise 422 naming max_steps, uavs and the output options.
           minimum: 1
           maximum: 20000
           default: 2000
         arrival_tolerance:
           type: number
-          description: A UAV whose planned next position is within this of its target, by its estimate, arrives, m, >= 0. Start and target must differ by more. Default 0.1.
+          description: A UAV whose planned next position is within this of its target, by its estimate, arrives, m, in [0, 1e6]. Start and target must differ by more. Default 0.1.
           minimum: 0
+          maximum: 1000000
           default: 0.1
         stall_steps:
           type: integer
@@ -583,8 +600,9 @@ components:
           properties:
             process_noise:
               type: number
-              description: Process noise q, Q = q G G^T, (m/s^2)^2, >= 0. Default 0, as in the paper.
+              description: Process noise q, Q = q G G^T, (m/s^2)^2, in [0, 1e6]. Default 0, as in the paper.
               minimum: 0
+              maximum: 1000000
               default: 0
         output:
           type: object
@@ -653,8 +671,9 @@ components:
           default: marcum-q1
         margin:
           type: number
-          description: fixed-margin only, m, >= 0. Default 1.
+          description: fixed-margin only, m, in [0, 1e6]. Default 1.
           minimum: 0
+          maximum: 1000000
           default: 1.0
         step_time_limit:
           type: [number, 'null']
@@ -715,18 +734,23 @@ components:
           $ref: '#/components/schemas/Point'
         radius:
           type: number
-          description: Body radius r, m, > 0. Default 0.5.
+          description: Body radius r, m, in (0, 1e6]. Default 0.5.
           exclusiveMinimum: 0
+          maximum: 1000000
           default: 0.5
         sigma:
           type: number
-          description: GPS standard deviation per axis, m, > 0. Default 1.
-          exclusiveMinimum: 0
+          description: >-
+            GPS standard deviation per axis, m, in [1e-9, 1e6]. Default 1. A tiny sigma is valid: lambda
+            then tends to D_th (the chance math's flat-edge limit, D_th + s z_(1-epsilon)).
+          minimum: 1.0e-9
+          maximum: 1000000
           default: 1.0
         v_max:
           type: number
-          description: Speed limit, m/s, > 0. Default 5.
+          description: Speed limit, m/s, in (0, 1000]. Default 5.
           exclusiveMinimum: 0
+          maximum: 1000
           default: 5.0
     MissionResult:
       type: object
@@ -765,7 +789,8 @@ components:
             $ref: '#/components/schemas/UavOutcome'
         collisions:
           type: array
-          description: Each pair-step whose continuous-time closest approach fell below r_a + r_b, on true positions.
+          description: Each pair-step whose continuous-time closest approach fell below r_a + r_b, on true positions; the first 1000 of them (metrics.collisions counts all).
+          maxItems: 1000
           items:
             $ref: '#/components/schemas/Collision'
         closest_approach:

@@ -9,6 +9,7 @@ const uav = (id, start, target, extra = {}) => ({ id, start, target, radius: 0.5
 const scenario = (extra = {}, uavs = [uav('A', [0, 0], [20, 0]), uav('B', [20, 0], [0, 0])]) =>
   JSON.stringify({ name: 'bad', planner: { method: 'linearized' }, uavs, ...extra });
 const withUav = (fields) => scenario({}, [uav('A', [0, 0], [20, 0], fields)]);
+const nested = (depth) => '['.repeat(depth) + ']'.repeat(depth);
 const fleet = (count) => Array.from({ length: count }, (_, i) => uav(`U${i}`, [i * 3, 0], [i * 3, 50]));
 
 // [name, path, body, status, expected error paths, options]
@@ -61,6 +62,18 @@ const missionCases = [
   ['form-encoded body', 'uavs=1', 415, ['Content-Type'], { contentType: 'application/x-www-form-urlencoded' }],
   ['unacceptable Accept', readExample('two-uav-head-on.json'), 406, ['Accept'], { headers: { accept: 'text/html' } }],
   ['body over 1 MiB', JSON.stringify({ name: 'x'.repeat(2 * 1024 * 1024), uavs: [] }), 413, ['']],
+  // Issue 12: hostile and degenerate input.
+  ['100,000 nested arrays under planner.method', `{"planner": {"method": ${nested(100000)}}, "uavs": []}`, 422, ['planner.method']],
+  ['100,000 nested arrays under planner.separation', `{"planner": {"separation": ${nested(100000)}}, "uavs": []}`, 422, ['planner.separation']],
+  ['1e400 epsilon', scenario().replace('{', '{"epsilon": 1e400, '), 422, ['epsilon']],
+  ['seed 2^64 is not wrapped to 0', scenario().replace('{', '{"seed": 18446744073709551616, '), 422, ['seed']],
+  ['max_steps 2^63', scenario().replace('{', '{"max_steps": 9223372036854775808, '), 422, ['max_steps']],
+  ['epsilon 1e-300 below its bound', scenario({ epsilon: 1e-300 }), 422, ['epsilon']],
+  ['v_max 5e-324 cannot reach the target', withUav({ v_max: 5e-324 }), 422, ['uavs[0].target']],
+  ['sigma 1e300 above its bound', withUav({ sigma: 1e300 }), 422, ['uavs[0].sigma']],
+  ['target beyond max_steps at v_max', scenario({ max_steps: 3 }), 422, ['uavs[0].target', 'uavs[1].target']],
+  ['256 UAVs x 20000 steps would answer gigabytes', scenario({ planner: { method: 'none' }, max_steps: 20000, output: { diagnostics: true } }, fleet(256)), 422,
+    ['max_steps', 'uavs', 'output.trajectories', 'output.diagnostics']],
 ];
 
 const safetyCases = [
@@ -75,6 +88,12 @@ const safetyCases = [
   ['unknown key', { epsilon: 0.01, sigma: 1, d_th: 1, formula: 'q2' }, 422, ['formula']],
   ['not an object', [0.01, 1, 1], 422, ['']],
   ['everything wrong', { epsilon: -1, sigma: [0, 0], d_th: 0 }, 422, ['epsilon', 'sigma[0]', 'sigma[1]', 'd_th']],
+];
+// Raw bodies the JSON encoder cannot write: [name, body, status, paths].
+const safetyRawCases = [
+  ['100,000 nested arrays in sigma', `{"epsilon": 0.01, "sigma": ${nested(100000)}, "d_th": 1}`, 422, ['sigma']],
+  ['100,000 nested arrays in epsilon', `{"epsilon": ${nested(100000)}, "sigma": 1, "d_th": 1}`, 422, ['epsilon']],
+  ['1e400 d_th', '{"epsilon": 0.01, "sigma": 1, "d_th": 1e400}', 422, ['d_th']],
 ];
 
 function errorPaths(problem) {
@@ -107,6 +126,15 @@ test(`${missionCases.length + safetyCases.length} bad requests each get their do
       assert.deepEqual(errorPaths(problem).filter((p) => paths.includes(p)).sort(), [...paths].sort());
     });
   }
+  for (const [name, body, status, paths] of safetyRawCases) {
+    await t.test(`POST /v1/safety-distance: ${name}`, async () => {
+      const response = await post('/v1/safety-distance', body);
+      assert.equal(response.status, status, name);
+      const problem = await checkResponse(spec, '/v1/safety-distance', 'post', response);
+      assert.deepEqual(errorPaths(problem).filter((p) => paths.includes(p)).sort(), [...paths].sort());
+      for (const error of problem.errors) assert.ok(error.message.length < 300, 'messages quote at most a short excerpt');
+    });
+  }
   await t.test('POST /v1/safety-distance: NaN is malformed JSON', async () => {
     const response = await post('/v1/safety-distance', '{"epsilon": NaN, "sigma": 1, "d_th": 1}');
     assert.equal(response.status, 400);
@@ -123,6 +151,20 @@ test(`${missionCases.length + safetyCases.length} bad requests each get their do
     assert.equal(response.status, 413);
     await checkResponse(spec, '/v1/safety-distance', 'post', response);
   });
+});
+
+test('a tiny GPS sigma is valid: lambda tends to D_th, and such a mission flies', async () => {
+  const spec = await loadSpec();
+  for (const sigma of [1e-5, 1e-6, 1e-9]) {
+    const response = await post('/v1/safety-distance', JSON.stringify({ epsilon: 0.01, sigma, d_th: 1 }));
+    assert.equal(response.status, 200, `sigma ${sigma}`);
+    const body = await checkResponse(spec, '/v1/safety-distance', 'post', response);
+    const s = Math.SQRT2 * sigma;
+    assert.ok(Math.abs(body.lambda - (1 + 2.3263478740408408 * s)) <= 1e-3 * s, `lambda ${body.lambda} for sigma ${sigma}`);
+  }
+  const mission = await post('/v1/missions', withUav({ sigma: 1e-6 }));
+  assert.equal(mission.status, 200);
+  assert.equal((await checkResponse(spec, '/v1/missions', 'post', mission)).status, 'completed');
 });
 
 test('the server is healthy after every bad request', async () => {

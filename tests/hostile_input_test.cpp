@@ -1,0 +1,327 @@
+// Issue 12, the input half: hostile and degenerate input gets a named error or a correct answer,
+// never a crash, a wrap, an internal error or a mission that runs for minutes. Expected values
+// come from closed forms, independent quadrature and real result sizes, not from the code.
+#include "ecaso/chance.h"
+#include "ecaso/mission.h"
+#include "json_bounded.h"
+#include "json_codec.h"
+#include "result_size.h"
+
+#include <boost/math/distributions/normal.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+using ecaso::json::JsonFailure;
+using ecaso::json::ParseJsonBounded;
+using nlohmann::json;
+
+std::string Nested(int depth) { return std::string(depth, '[') + std::string(depth, ']'); }
+
+const char* kTwoUavs = R"({"planner": {"method": "linearized"}, "uavs": [
+  {"id": "A", "start": [0, 0], "target": [20, 0]}, {"id": "B", "start": [20, 0], "target": [0, 0]}]})";
+
+bool Names(const std::vector<ecaso::FieldError>& errors, const std::string& path) {
+  for (const auto& e : errors)
+    if (e.path == path) return true;
+  return false;
+}
+
+// ---- 1. deep nesting -----------------------------------------------------------------------
+
+TEST(BoundedJson, SixtyFourLevelsParseAndSixtyFiveAreRefused) {
+  EXPECT_TRUE(ParseJsonBounded(Nested(64)).document);
+  const auto refused = ParseJsonBounded(Nested(65));
+  EXPECT_FALSE(refused.document);
+  EXPECT_EQ(refused.failure, JsonFailure::kTooDeep);
+  // The 65th '[' is at byte 64 (0-based), counted here without the parser.
+  EXPECT_NE(refused.errors.at(0).message.find("at byte 64"), std::string::npos) << refused.errors[0].message;
+}
+
+TEST(BoundedJson, AHundredThousandNestedArraysUnderAFieldAreAShortNamedError) {
+  for (const char* field : {"method", "separation"}) {
+    const std::string text = std::string(R"({"planner": {")") + field + "\": " + Nested(100000) + "}, \"uavs\": []}";
+    const auto parse = ecaso::json::ParseScenarioText(text);
+    ASSERT_FALSE(parse.scenario);
+    ASSERT_EQ(parse.errors.size(), 1u);
+    EXPECT_EQ(parse.errors[0].path, std::string("planner.") + field);
+    EXPECT_LT(parse.errors[0].message.size(), 200u) << "never the value itself";
+    EXPECT_FALSE(parse.malformed_json) << "valid grammar: 422 over HTTP";
+  }
+}
+
+TEST(BoundedJson, BracketsInsideStringsDoNotCount) {
+  const std::string text = "{\"name\": \"" + std::string(1000, '[') + "\\\"[\", \"x\": " + Nested(64) + "}";
+  const auto parse = ParseJsonBounded(text);
+  EXPECT_FALSE(parse.document);  // 64 arrays inside the object: 65 levels
+  EXPECT_NE(parse.errors.at(0).message.find("at byte " + std::to_string(text.find(": [") + 2 + 63)),
+            std::string::npos)
+      << parse.errors[0].message;
+}
+
+TEST(BoundedJson, MessagesQuoteAtMostSixtyCharactersOfAValue) {
+  const std::string huge(1 << 20, 'x');
+  const auto parse = ecaso::json::ParseScenarioText(R"({"planner": {"method": ")" + huge + R"("}, "uavs": []})");
+  ASSERT_TRUE(Names(parse.errors, "planner.method"));
+  for (const auto& e : parse.errors) EXPECT_LT(e.message.size(), 300u);
+  EXPECT_LE(ecaso::json::Excerpt(json(huge)).size(), ecaso::json::kMaxQuoteChars + 3);
+  EXPECT_LE(ecaso::json::Excerpt(json::parse(Nested(64))).size(), ecaso::json::kMaxQuoteChars + 3);
+  // An unknown key a megabyte long is named by its head only.
+  const auto unknown = ecaso::json::ParseScenarioText("{\"" + huge + "\": 1, \"uavs\": []}");
+  ASSERT_FALSE(unknown.errors.empty());
+  EXPECT_LT(unknown.errors[0].message.size(), 300u);
+}
+
+// ---- 2. numbers beyond range ---------------------------------------------------------------
+
+TEST(BoundedJson, ANumberBeyondDoubleRangeNamesItsField) {
+  const auto parse = ParseJsonBounded(R"({"planner": {"margin": 1e400}})");
+  EXPECT_EQ(parse.failure, JsonFailure::kNumberOverflow);
+  EXPECT_EQ(parse.errors.at(0).path, "planner.margin");
+  EXPECT_EQ(parse.errors[0].message.find("json.exception"), std::string::npos);
+}
+
+TEST(ScenarioIntegers, TwoToTheSixtyFourIsANamedErrorNotZero) {
+  const auto at = [](const std::string& key, const std::string& literal) {
+    std::string text = kTwoUavs;
+    text.insert(1, "\"" + key + "\": " + literal + ", ");
+    return ecaso::json::ParseScenarioText(text);
+  };
+  const auto wrapped = at("seed", "18446744073709551616");
+  EXPECT_FALSE(wrapped.scenario);
+  EXPECT_TRUE(Names(wrapped.errors, "seed"));
+  const auto largest = at("seed", "18446744073709551615");
+  ASSERT_TRUE(largest.scenario);
+  EXPECT_EQ(largest.scenario->seed, std::numeric_limits<std::uint64_t>::max());
+  EXPECT_TRUE(Names(at("seed", "-1").errors, "seed"));
+  EXPECT_TRUE(Names(at("seed", "1.8446744073709552e19").errors, "seed"));
+  // Every int field, at 2^64, at 2^63 and at -2^63 - 1: a named error, never a wrap into range.
+  for (const char* key : {"max_steps", "stall_steps"})
+    for (const char* literal : {"18446744073709551616", "9223372036854775808", "-9223372036854775809", "4294967297"})
+      EXPECT_TRUE(Names(at(key, literal).errors, key)) << key << " = " << literal;
+  for (const char* key : {"faces", "max_iterations", "node_limit", "tree_iteration_limit"})
+    for (const char* literal : {"18446744073709551616", "9223372036854775808", "-9223372036854775809", "4294967297"}) {
+      std::string text = kTwoUavs;
+      text.replace(text.find("\"method\""), 0, std::string("\"") + key + "\": " + literal + ", ");
+      EXPECT_TRUE(Names(ecaso::json::ParseScenarioText(text).errors, std::string("planner.") + key))
+          << key << " = " << literal;
+    }
+}
+
+// ---- 2. tiny sigma: the flat-edge regime of the chance math ---------------------------------
+
+// P(|z| <= d) for z ~ N((m, 0), s^2 I2), integrating over the second axis: for each y the first
+// axis is inside over |x| <= sqrt(d^2 - y^2), a difference of normal CDFs. Exact for any s/d.
+double DiscProbabilityBySlices(double m, double s, double d) {
+  boost::math::normal normal;
+  const int n = 4000;
+  const double limit = std::min(d, 12.0 * s), h = 2.0 * limit / n;
+  double total = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double y = -limit + i * h;
+    const double half = std::sqrt(std::max(0.0, d * d - y * y));
+    const double inside = boost::math::cdf(normal, (half - m) / s) - boost::math::cdf(normal, (-half - m) / s);
+    const double weight = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+    total += weight * inside * boost::math::pdf(normal, y / s) / s;
+  }
+  return total * h / 3.0;
+}
+
+TEST(TinySigma, LambdaHoldsTheRiskAtEpsilonByIndependentQuadrature) {
+  const double d = 1.0;
+  for (double sigma : {1e-4, 2e-5, 1e-5, 1e-6, 1e-8}) {
+    const double s = std::sqrt(2.0) * sigma;
+    for (double eps : {0.1, 0.01, 1e-4}) {
+      const ecaso::SafetyDistance sd = ecaso::ComputeSafetyDistance(eps, s, d);
+      ASSERT_TRUE(sd.has_root);
+      EXPECT_DOUBLE_EQ(sd.p_at_zero, 1.0);
+      EXPECT_NEAR(DiscProbabilityBySlices(sd.lambda, s, d), eps, 1e-3 * eps) << "sigma " << sigma << " eps " << eps;
+      EXPECT_NEAR(ecaso::CollisionProbability(sd.lambda, s, d), eps, 1e-3 * eps);
+      // The closed-form limit: lambda -> D_th + s z_{1-eps} as s -> 0.
+      const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), eps));
+      EXPECT_NEAR(sd.lambda, d + s * z, 1e-3 * s);
+    }
+  }
+}
+
+TEST(TinySigma, EvenTheSmallestDoubleGivesLambdaEqualToDth) {
+  const ecaso::SafetyDistance sd = ecaso::ComputeSafetyDistance(0.01, 5e-324, 1.0);
+  EXPECT_TRUE(sd.has_root);
+  EXPECT_EQ(sd.lambda, 1.0);
+  EXPECT_EQ(ecaso::CollisionProbability(1.0 + 1e-9, 5e-324, 1.0), 0.0);
+  EXPECT_EQ(ecaso::CollisionProbability(1.0 - 1e-9, 5e-324, 1.0), 1.0);
+  EXPECT_EQ(ecaso::ComputeSafetyDistance(0.01, 5e-324, 1.0, ecaso::ChanceFormula::kPaperQ2).lambda, 1.0);
+}
+
+TEST(TinySigma, AScenarioWithMicrometreGpsFlies) {
+  std::string text = kTwoUavs;
+  for (std::size_t at = text.find("\"target\""); at != std::string::npos; at = text.find("\"target\"", at + 1))
+    text.insert(at, "\"sigma\": 1e-6, ");
+  const auto parse = ecaso::json::ParseScenarioText(text);
+  ASSERT_TRUE(parse.scenario) << parse.errors.at(0).message;
+  const ecaso::MissionResult result = ecaso::RunMission(*parse.scenario);
+  EXPECT_EQ(result.status, ecaso::MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  ASSERT_TRUE(result.metrics.safety_distance);
+  EXPECT_NEAR(*result.metrics.safety_distance, 1.0, 1e-5);
+}
+
+// ---- 3. degenerate values --------------------------------------------------------------------
+
+TEST(DegenerateValues, TinyEpsilonTinySpeedAndOutOfRangeValuesAreNamedUpFront) {
+  const auto with = [](const std::string& insert_top, const std::string& uav_fields) {
+    std::string text = kTwoUavs;
+    if (!uav_fields.empty()) text.insert(text.find("\"target\""), uav_fields + ", ");
+    if (!insert_top.empty()) text.insert(1, insert_top + ", ");
+    return ecaso::json::ParseScenarioText(text).errors;
+  };
+  EXPECT_TRUE(Names(with(R"("epsilon": 1e-300)", ""), "epsilon"));
+  EXPECT_TRUE(with(R"("epsilon": 1e-12)", "").empty());
+  EXPECT_TRUE(Names(with("", R"("v_max": 5e-324)"), "uavs[0].target")) << "cannot reach within max_steps";
+  EXPECT_TRUE(Names(with(R"("tau": 1e-300)", ""), "tau"));
+  EXPECT_TRUE(Names(with(R"("tau": 1e300)", ""), "tau"));
+  EXPECT_TRUE(Names(with("", R"("sigma": 1e-300)"), "uavs[0].sigma"));
+  EXPECT_TRUE(Names(with("", R"("sigma": 1e300)"), "uavs[0].sigma"));
+  EXPECT_TRUE(Names(with("", R"("v_max": 1e300)"), "uavs[0].v_max"));
+  EXPECT_TRUE(Names(with("", R"("radius": 1e300)"), "uavs[0].radius"));
+}
+
+TEST(DegenerateValues, ReachabilityIsTheStraightLineAtVmax) {
+  // 20 m at 5 m/s and tau 1 s: arrival within 0.1 m needs 19.9 / 5 = 3.98, so 4 steps.
+  const auto steps = [](int max_steps) {
+    std::string text = kTwoUavs;
+    text.insert(1, "\"max_steps\": " + std::to_string(max_steps) + ", ");
+    return ecaso::json::ParseScenarioText(text).errors;
+  };
+  EXPECT_TRUE(Names(steps(3), "uavs[0].target"));
+  EXPECT_TRUE(Names(steps(3), "uavs[1].target"));
+  EXPECT_TRUE(steps(4).empty());
+}
+
+// ---- 3/4. the result-size bound against real results ------------------------------------------
+
+// A fleet flown side by side under fixed-margin for exactly `steps` steps (targets steps * v_max
+// tau away, tiny sigma so the filter is exact): every UAV flies every step, the worst case.
+ecaso::Scenario SideBySide(int uavs, int steps, bool diagnostics) {
+  std::string text = R"({"planner": {"method": "fixed-margin", "margin": 0.2}, "arrival_tolerance": 0.5, "max_steps": )" +
+                     std::to_string(steps) + R"(, "output": {"diagnostics": )" + (diagnostics ? "true" : "false") +
+                     R"(}, "uavs": [)";
+  for (int i = 0; i < uavs; ++i) {
+    if (i) text += ", ";
+    text += R"({"id": "UAV-)" + std::to_string(i) + R"(", "sigma": 1e-6, "start": [0, )" + std::to_string(1.5 * i) +
+            "], \"target\": [" + std::to_string(5.0 * steps) + ", " + std::to_string(1.5 * i) + "]}";
+  }
+  const auto parse = ecaso::json::ParseScenarioText(text + "]}");
+  EXPECT_TRUE(parse.scenario) << (parse.errors.empty() ? "" : parse.errors[0].message);
+  return *parse.scenario;
+}
+
+std::uint64_t MemoryOf(const ecaso::MissionResult& r) {
+  std::uint64_t bytes = 0;
+  for (const auto& t : r.trajectories)
+    bytes += t.t.capacity() * sizeof(double) +
+             (t.true_pos.capacity() + t.gps.capacity() + t.estimate.capacity() + t.velocity.capacity()) * sizeof(ecaso::Vec2);
+  bytes += r.diagnostics.capacity() * sizeof(ecaso::PairDiagnostic) + r.collision_events.capacity() * sizeof(ecaso::CollisionEvent);
+  return bytes;
+}
+
+TEST(ResultSize, TheBoundHoldsAndIsWithinTwiceTheRealSize) {
+  for (const auto& [uavs, steps, diagnostics] : {std::tuple{1, 40, false}, std::tuple{4, 60, false}, std::tuple{3, 30, true}}) {
+    const ecaso::Scenario scenario = SideBySide(uavs, steps, diagnostics);
+    const ecaso::MissionResult result = ecaso::RunMission(scenario);
+    ASSERT_GE(result.steps, steps - 1) << "every UAV must fly (almost) all max_steps";
+    if (diagnostics) ASSERT_GE(result.diagnostics.size(), static_cast<std::size_t>(result.steps)) << "pairs must be in the problem";
+    const std::uint64_t real = ecaso::json::Dump(ecaso::json::ResultToJson(result, scenario)).size();
+    const auto estimate = ecaso::json::EstimateResultSize(scenario);
+    EXPECT_GE(estimate.json_bytes, real) << uavs << " UAVs";
+    EXPECT_GE(estimate.memory_bytes, MemoryOf(result));
+    if (!diagnostics) EXPECT_LE(estimate.json_bytes, 2 * real + 8192) << "the bound must not be loose";
+  }
+}
+
+TEST(ResultSize, TheCapNamesTheFieldsThatDriveIt) {
+  const ecaso::Scenario scenario = SideBySide(4, 60, true);
+  const auto estimate = ecaso::json::EstimateResultSize(scenario);
+  EXPECT_TRUE(ecaso::json::CheckResultSize(scenario, estimate.Largest(), "--max-output").empty());
+  const auto errors = ecaso::json::CheckResultSize(scenario, estimate.Largest() - 1, "--max-output");
+  for (const char* path : {"max_steps", "uavs", "output.trajectories", "output.diagnostics"}) EXPECT_TRUE(Names(errors, path)) << path;
+  EXPECT_NE(errors.at(0).message.find("--max-output"), std::string::npos);
+  EXPECT_GT(ecaso::json::EstimateResultSize(scenario, 1024 * 1024).json_bytes, estimate.json_bytes + 4 * 1024 * 1024)
+      << "an image adds its uncompressed size in base64";
+}
+
+// ---- the CLI end to end ---------------------------------------------------------------------
+
+struct Outcome {
+  int exit_code;
+  std::string output;
+};
+
+Outcome Shell(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+TEST(HostileCli, EachDefectExitsTwoNamingTheField) {
+  const std::string bin = ECASO_BINARY;
+  const struct {
+    const char* name;
+    std::string text;
+    const char* expected;
+  } cases[] = {
+      {"deep.json", R"({"planner": {"method": )" + Nested(100000) + R"(}, "uavs": []})", "planner.method nests deeper than 64"},
+      {"e400.json", std::string(kTwoUavs).insert(1, "\"epsilon\": 1e400, "), "epsilon is not a finite number"},
+      {"seed.json", std::string(kTwoUavs).insert(1, "\"seed\": 18446744073709551616, "), "seed must be an integer between 0 and"},
+      {"eps.json", std::string(kTwoUavs).insert(1, "\"epsilon\": 1e-300, "), "epsilon must be at least"},
+  };
+  for (const auto& c : cases) {
+    const Outcome run = Shell(bin + " run " + WriteTemp(c.name, c.text) + " -o /dev/null");
+    EXPECT_EQ(run.exit_code, 2) << c.name << ": " << run.output.substr(0, 300);
+    EXPECT_NE(run.output.find(c.expected), std::string::npos) << c.name << ": " << run.output.substr(0, 300);
+    EXPECT_LT(run.output.size(), 1000u) << c.name;
+  }
+}
+
+TEST(HostileCli, AHugeFleetIsRefusedBeforeItFliesAndTheCapIsAFlag) {
+  std::string text = R"({"planner": {"method": "none"}, "max_steps": 100000, "uavs": [)";
+  for (int i = 0; i < 200; ++i)
+    text += std::string(i ? ", " : "") + R"({"id": "U)" + std::to_string(i) + R"(", "start": [)" + std::to_string(3 * i) +
+            R"(, 0], "target": [)" + std::to_string(3 * i) + R"(, 400000]})";
+  const std::string path = WriteTemp("fleet.json", text + "]}");
+  const Outcome refused = Shell(std::string(ECASO_BINARY) + " run " + path + " -o /dev/null");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.output.find("--max-output"), std::string::npos) << refused.output.substr(0, 400);
+  EXPECT_NE(refused.output.find("max_steps"), std::string::npos);
+  const Outcome small_cap = Shell(std::string(ECASO_BINARY) + " run " + WriteTemp("pair.json", kTwoUavs) +
+                                  " --max-output 2048 -o /dev/null");
+  EXPECT_EQ(small_cap.exit_code, 2) << small_cap.output;
+}
+
+TEST(HostileCli, SafetyDistanceWithATinySigmaAnswers) {
+  const Outcome run = Shell(std::string(ECASO_BINARY) + " safety-distance --epsilon 0.01 --sigma 1e-6 --d-th 1 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const json out = json::parse(run.output);
+  const double s = std::sqrt(2.0) * 1e-6;
+  EXPECT_NEAR(out["lambda"].get<double>(), 1.0 + s * 2.3263478740408408, 1e-3 * s);  // z_{0.99}
+  EXPECT_EQ(out["has_root"], true);
+}
+
+}  // namespace
