@@ -117,7 +117,8 @@ SafetyDistanceParse ParseSafetyDistanceRequest(const Json& document) {
   }
   for (const auto& [key, value] : document.items()) {
     if (key != "epsilon" && key != "sigma" && key != "d_th") {
-      out.errors.push_back({key, "unknown key " + key + "; expected epsilon, sigma and d_th"});
+      const std::string quoted = json::Excerpt(std::string_view(key));
+      out.errors.push_back({quoted, "unknown key " + quoted + "; expected epsilon, sigma and d_th"});
     }
   }
   SafetyDistanceRequest request;
@@ -207,7 +208,7 @@ MissionQueryParse ParseMissionQuery(const std::multimap<std::string, std::string
     const std::string& text = it->second;
     if (name == "include") {
       if (text == "image") out.query.include_image = true;
-      else out.errors.push_back({name, "include must be \"image\" (got \"" + text + "\")"});
+      else out.errors.push_back({name, "include must be \"image\" (got \"" + json::Excerpt(std::string_view(text)) + "\")"});
     } else if (name == "width" || name == "height") {
       int& side = name == "width" ? options.width : options.height;
       const bool digits = !text.empty() && text.size() <= 6 &&
@@ -215,7 +216,7 @@ MissionQueryParse ParseMissionQuery(const std::multimap<std::string, std::string
       if (!digits) {
         out.errors.push_back({name, name + " must be an integer number of pixels in [" +
                                         std::to_string(render::kMinImageSide) + ", " +
-                                        std::to_string(render::kMaxImageSide) + "] (got \"" + text + "\")"});
+                                        std::to_string(render::kMaxImageSide) + "] (got \"" + json::Excerpt(std::string_view(text)) + "\")"});
       } else {
         side = std::stoi(text);
       }
@@ -223,13 +224,14 @@ MissionQueryParse ParseMissionQuery(const std::multimap<std::string, std::string
       bool& flag = name == "show_gps" ? options.show_gps : name == "show_estimates" ? options.show_estimates
                                                                                     : options.show_safety;
       if (!IsBoolText(text, flag)) {
-        out.errors.push_back({name, name + " must be true or false (got \"" + text + "\")"});
+        out.errors.push_back({name, name + " must be true or false (got \"" + json::Excerpt(std::string_view(text)) + "\")"});
       }
     } else if (name == "background") {
       if (const auto background = render::ParseBackground(text)) options.background = *background;
-      else out.errors.push_back({name, "background must be \"light\" or \"dark\" (got \"" + text + "\")"});
+      else out.errors.push_back({name, "background must be \"light\" or \"dark\" (got \"" + json::Excerpt(std::string_view(text)) + "\")"});
     } else {
-      out.errors.push_back({name, "unknown query parameter " + name +
+      const std::string quoted = json::Excerpt(std::string_view(name));
+      out.errors.push_back({quoted, "unknown query parameter " + quoted +
                                       "; expected include, width, height, show_gps, show_estimates, "
                                       "show_safety or background"});
     }

@@ -163,8 +163,10 @@ TEST(TinySigma, EvenTheSmallestDoubleGivesLambdaEqualToDth) {
 
 TEST(TinySigma, AScenarioWithMicrometreGpsFlies) {
   std::string text = kTwoUavs;
-  for (std::size_t at = text.find("\"target\""); at != std::string::npos; at = text.find("\"target\"", at + 1))
-    text.insert(at, "\"sigma\": 1e-6, ");
+  const std::string sigma = "\"sigma\": 1e-6, ";
+  for (std::size_t at = text.find("\"target\""); at != std::string::npos;
+       at = text.find("\"target\"", at + sigma.size() + 1))
+    text.insert(at, sigma);
   const auto parse = ecaso::json::ParseScenarioText(text);
   ASSERT_TRUE(parse.scenario) << parse.errors.at(0).message;
   const ecaso::MissionResult result = ecaso::RunMission(*parse.scenario);
@@ -234,7 +236,7 @@ std::uint64_t MemoryOf(const ecaso::MissionResult& r) {
 }
 
 TEST(ResultSize, TheBoundHoldsAndIsWithinTwiceTheRealSize) {
-  for (const auto& [uavs, steps, diagnostics] : {std::tuple{1, 40, false}, std::tuple{4, 60, false}, std::tuple{3, 30, true}}) {
+  for (const auto& [uavs, steps, diagnostics] : {std::tuple{1, 40, false}, std::tuple{4, 600, false}, std::tuple{3, 30, true}}) {
     const ecaso::Scenario scenario = SideBySide(uavs, steps, diagnostics);
     const ecaso::MissionResult result = ecaso::RunMission(scenario);
     ASSERT_GE(result.steps, steps - 1) << "every UAV must fly (almost) all max_steps";
@@ -243,7 +245,8 @@ TEST(ResultSize, TheBoundHoldsAndIsWithinTwiceTheRealSize) {
     const auto estimate = ecaso::json::EstimateResultSize(scenario);
     EXPECT_GE(estimate.json_bytes, real) << uavs << " UAVs";
     EXPECT_GE(estimate.memory_bytes, MemoryOf(result));
-    if (!diagnostics) EXPECT_LE(estimate.json_bytes, 2 * real + 8192) << "the bound must not be loose";
+    // Long enough that the trajectories, not the fixed allowance for collision events, dominate.
+    if (!diagnostics) EXPECT_LE(estimate.json_bytes, 2 * real + 8192) << uavs << " UAVs: the bound must not be loose";
   }
 }
 
