@@ -10,5 +10,6 @@ void RegisterRunCommand(CLI::App& app, int& exit_code);             // ecaso run
 void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code);  // ecaso safety-distance
 void RegisterServeCommand(CLI::App& app, int& exit_code);           // ecaso serve
 void RegisterSweepCommand(CLI::App& app, int& exit_code);           // ecaso sweep
+void RegisterWorkerCommand(CLI::App& app, int& exit_code);          // ecaso worker (hidden; ecaso serve runs it)
 
 }  // namespace ecaso::cli

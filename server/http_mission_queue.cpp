@@ -4,11 +4,11 @@
 
 namespace ecaso::http {
 
-MissionQueue::MissionQueue(int workers, int capacity, GaugeListener listener)
-    : capacity_(std::max(1, capacity)), listener_(std::move(listener)) {
+MissionQueue::MissionQueue(int workers, int capacity, GaugeListener listener, SlotHooks hooks)
+    : capacity_(std::max(1, capacity)), listener_(std::move(listener)), hooks_(std::move(hooks)) {
   const int count = std::max(1, workers);
   workers_.reserve(static_cast<std::size_t>(count));
-  for (int i = 0; i < count; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+  for (int i = 0; i < count; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
 }
 
 MissionQueue::~MissionQueue() { Shutdown(); }
@@ -39,20 +39,21 @@ void MissionQueue::Shutdown() {
   workers_.clear();
 }
 
-void MissionQueue::WorkerLoop() {
+void MissionQueue::WorkerLoop(int slot) {
+  if (hooks_.on_start) hooks_.on_start(slot);
   for (;;) {
     Job job;
     {
       std::unique_lock lock(mutex_);
       work_available_.wait(lock, [this] { return shutting_down_ || !jobs_.empty(); });
       // Admitted jobs have a client waiting on them, so they run even during shutdown.
-      if (jobs_.empty()) return;
+      if (jobs_.empty()) break;
       job = std::move(jobs_.front());
       jobs_.pop_front();
       ++running_;
       NotifyGaugesLocked();
     }
-    const Publish publish = job();
+    const Publish publish = job(slot);
     {
       std::lock_guard lock(mutex_);
       --running_;
@@ -60,6 +61,7 @@ void MissionQueue::WorkerLoop() {
     }
     if (publish) publish();
   }
+  if (hooks_.on_stop) hooks_.on_stop(slot);
 }
 
 void MissionQueue::NotifyGaugesLocked() {

@@ -16,6 +16,7 @@ ProblemKind ProblemKindFor(int status) {
     case 415: return {"urn:ecaso:problem:unsupported-media-type", "Unsupported media type"};
     case 422: return {"urn:ecaso:problem:invalid-input", "Invalid input"};
     case 503: return {"urn:ecaso:problem:queue-full", "Service busy"};
+    case 504: return {"urn:ecaso:problem:mission-deadline", "Mission deadline exceeded"};
     default: break;
   }
   if (status >= 400 && status < 500) return {"urn:ecaso:problem:client-error", "Client error"};
@@ -23,7 +24,11 @@ ProblemKind ProblemKindFor(int status) {
 }
 
 std::string ProblemJson(int status, std::string_view detail, const std::vector<FieldError>& errors) {
-  const ProblemKind kind = ProblemKindFor(status);
+  return ProblemJson(ProblemKindFor(status), status, detail, errors);
+}
+
+std::string ProblemJson(const ProblemKind& kind, int status, std::string_view detail,
+                        const std::vector<FieldError>& errors) {
   json::Document document;
   document["type"] = kind.type;
   document["title"] = kind.title;
@@ -41,6 +46,12 @@ void WriteProblem(httplib::Response& response, int status, std::string_view deta
                   const std::vector<FieldError>& errors) {
   response.status = status;
   response.set_content(ProblemJson(status, detail, errors), kProblemContentType);
+}
+
+void WriteProblem(httplib::Response& response, const ProblemKind& kind, int status, std::string_view detail,
+                  const std::vector<FieldError>& errors) {
+  response.status = status;
+  response.set_content(ProblemJson(kind, status, detail, errors), kProblemContentType);
 }
 
 }  // namespace ecaso::http

@@ -21,11 +21,21 @@ struct ProblemKind {
 };
 ProblemKind ProblemKindFor(int status);
 
+/// 503 and 504 reasons a client may want to tell apart (the default 503 kind is queue-full).
+inline constexpr ProblemKind kWorkerLostProblem = {"urn:ecaso:problem:worker-lost", "Mission worker lost"};
+inline constexpr ProblemKind kShuttingDownProblem = {"urn:ecaso:problem:shutting-down", "Service shutting down"};
+inline constexpr ProblemKind kTooManyConnectionsProblem = {"urn:ecaso:problem:too-many-connections",
+                                                           "Too many connections"};
+
 /// The problem document's text: type, title, status, detail, errors.
 std::string ProblemJson(int status, std::string_view detail, const std::vector<FieldError>& errors);
+std::string ProblemJson(const ProblemKind& kind, int status, std::string_view detail,
+                        const std::vector<FieldError>& errors);
 
 /// Sets status, body and content type of `response`.
 void WriteProblem(httplib::Response& response, int status, std::string_view detail,
+                  const std::vector<FieldError>& errors = {});
+void WriteProblem(httplib::Response& response, const ProblemKind& kind, int status, std::string_view detail,
                   const std::vector<FieldError>& errors = {});
 
 }  // namespace ecaso::http

@@ -4,12 +4,14 @@
 #include "ecaso/render/mission_png.h"
 #include "http_problem.h"
 #include "http_requests.h"
+#include "mission_budget_caps.h"
 #include "json_codec.h"
 #include "openapi_spec.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <future>
 #include <thread>
 
@@ -84,49 +86,38 @@ std::string DetailForStatus(const httplib::Request& request, int status, std::si
   }
 }
 
-struct MissionReply {
-  std::string body;
-  const char* content_type = kJsonContentType;
-};
+}  // namespace
+
+namespace {
+
+ConnectionLimits LimitsOf(const ServeConfig& config) {
+  ConnectionLimits limits;
+  const auto ms = [](double seconds) { return std::chrono::milliseconds(static_cast<long long>(seconds * 1000.0)); };
+  limits.keep_alive = ms(config.keep_alive_timeout_s);
+  limits.request_timeout = ms(config.request_timeout_s);
+  limits.write_timeout = ms(config.write_timeout_s);
+  limits.max_body_bytes = config.max_body_bytes;
+  limits.max_connections = config.max_connections;
+  limits.threads = config.threads;
+  return limits;
+}
 
 }  // namespace
 
-std::vector<std::string> ValidateServeConfig(const ServeConfig& config) {
-  std::vector<std::string> errors;
-  const auto check = [&](bool ok, const std::string& message) {
-    if (!ok) errors.push_back(message);
+HttpService::HttpService(ServeConfig config) : config_(std::move(config)), server_(LimitsOf(config_)) {
+  const int slots = std::max(1, config_.mission_workers);
+  for (int i = 0; i < slots; ++i) workers_.push_back(std::make_unique<worker::WorkerProcess>());
+  worker_pids_.assign(static_cast<std::size_t>(slots), -1);
+  MissionQueue::SlotHooks hooks;
+  hooks.on_start = [this](int slot) { StartWorker(slot); };
+  hooks.on_stop = [this](int slot) {
+    workers_[static_cast<std::size_t>(slot)]->Retire();
+    std::lock_guard lock(worker_pids_mutex_);
+    worker_pids_[static_cast<std::size_t>(slot)] = -1;
   };
-  check(!config.host.empty(), "--host must not be empty");
-  check(config.port >= 0 && config.port <= 65535,
-        "--port must be in [0, 65535] (got " + std::to_string(config.port) + ")");
-  check(config.threads >= 2 && config.threads <= 1024,
-        "--threads must be in [2, 1024] (got " + std::to_string(config.threads) + ")");
-  check(config.mission_workers >= 1 && config.mission_workers <= 64,
-        "--mission-workers must be in [1, 64] (got " + std::to_string(config.mission_workers) + ")");
-  check(config.queue_capacity >= config.mission_workers && config.queue_capacity <= 4096,
-        "--queue must be in [--mission-workers, 4096] (got " + std::to_string(config.queue_capacity) + ")");
-  check(config.queue_capacity < config.threads,
-        "--queue must be less than --threads, so health checks always find a free thread (got " +
-            std::to_string(config.queue_capacity) + " >= " + std::to_string(config.threads) + ")");
-  check(config.max_uavs >= 1, "--max-uavs must be >= 1 (got " + std::to_string(config.max_uavs) + ")");
-  check(config.max_steps >= 1, "--max-steps must be >= 1 (got " + std::to_string(config.max_steps) + ")");
-  check(config.max_body_bytes >= 64, "--max-body must be >= 64 bytes (got " + std::to_string(config.max_body_bytes) + ")");
-  check(std::isfinite(config.mission_timeout_s) && config.mission_timeout_s > 0.0,
-        "--timeout must be > 0 seconds (got " + std::to_string(config.mission_timeout_s) + ")");
-  check(std::isfinite(config.shutdown_grace_s) && config.shutdown_grace_s >= 0.0,
-        "--shutdown-grace must be >= 0 seconds (got " + std::to_string(config.shutdown_grace_s) + ")");
-  check(config.keep_alive_timeout_s >= 1 && config.keep_alive_timeout_s <= 60,
-        "--keep-alive must be in [1, 60] seconds (got " + std::to_string(config.keep_alive_timeout_s) + ")");
-  return errors;
-}
-
-HttpService::HttpService(ServeConfig config) : config_(std::move(config)) {
-  missions_ = std::make_unique<MissionQueue>(config_.mission_workers, config_.queue_capacity,
-                                             [this](int queued, int running) { metrics_.SetQueueGauges(queued, running); });
-  const auto threads = static_cast<std::size_t>(config_.threads);
-  server_.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-  server_.set_payload_max_length(config_.max_body_bytes);
-  server_.set_keep_alive_timeout(config_.keep_alive_timeout_s);
+  missions_ = std::make_unique<MissionQueue>(
+      slots, config_.queue_capacity, [this](int queued, int running) { metrics_.SetQueueGauges(queued, running); },
+      std::move(hooks));
   // httplib's default of 5 requests per connection would make clients reconnect constantly.
   server_.set_keep_alive_max_count(1000);
   InstallRoutes();
@@ -174,10 +165,34 @@ void HttpService::Stop() {
   while (run_entered_ && !run_returned_) std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
-bool HttpService::ShouldCutMissionsShort() const {
-  if (!stop_requested_) return false;
-  const double since_stop_s = static_cast<double>(NowNs() - stop_requested_at_ns_.load()) * 1e-9;
-  return since_stop_s >= config_.shutdown_grace_s;
+double HttpService::SecondsSinceStop() const {
+  if (!stop_requested_) return -1.0;
+  return static_cast<double>(NowNs() - stop_requested_at_ns_.load()) * 1e-9;
+}
+
+bool HttpService::ShouldCutMissionsShort() const { return SecondsSinceStop() >= config_.shutdown_grace_s; }
+
+std::vector<int> HttpService::WorkerPids() const {
+  std::lock_guard lock(worker_pids_mutex_);
+  return worker_pids_;
+}
+
+void HttpService::StartWorker(int slot) {
+  auto& process = *workers_[static_cast<std::size_t>(slot)];
+  std::string error;
+  // A process that is itself a worker must never start workers: with a binary that is not
+  // ecaso (a test program named by mistake) that would recurse.
+  if (std::getenv(worker::kWorkerEnvironmentVariable) != nullptr) {
+    error = std::string("refusing to start a mission worker from inside one (") + worker::kWorkerEnvironmentVariable +
+            " is set)";
+  } else if (config_.worker_executable.empty()) {
+    error = "no mission worker executable is configured";
+  } else if (process.Spawn(config_.worker_executable, error)) {
+    error.clear();
+  }
+  if (!error.empty()) std::fprintf(stderr, "ecaso serve: mission worker %d: %s\n", slot, error.c_str());
+  std::lock_guard lock(worker_pids_mutex_);
+  worker_pids_[static_cast<std::size_t>(slot)] = process.running() ? process.pid() : -1;
 }
 
 int HttpService::RetryAfterSeconds() const {
@@ -188,6 +203,7 @@ int HttpService::RetryAfterSeconds() const {
 
 void HttpService::InstallRoutes() {
   server_.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+    GuardedServer::BeginBody();
     t_request_start = Clock::now();
     t_request_timed = true;
     return httplib::Server::HandlerResponse::Unhandled;
@@ -235,7 +251,13 @@ void HttpService::InstallRoutes() {
                                                                          httplib::Response& response) {
     if (!response.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     std::vector<FieldError> errors;
-    if (response.status == 413) {
+    if (GuardedServer::CurrentRequestOverLimit()) {
+      // httplib reports a read it could not finish as 400; this one stopped at the byte limit.
+      response.status = 413;
+      response.set_header("Connection", "close");
+      errors.push_back({"", "the body (or headers) went past the limit of " + std::to_string(config_.max_body_bytes) +
+                                " bytes before it ended"});
+    } else if (response.status == 413) {
       errors.push_back({"", "the body is " + request.get_header_value("Content-Length") +
                                 " bytes; the limit is " + std::to_string(config_.max_body_bytes)});
     } else if (response.status == 404) {
@@ -332,39 +354,26 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
     return;
   }
 
-  const bool want_png = representation == MissionRepresentation::kPng;
-  const bool want_image = want_png || query.query.include_image;
-  auto scenario = std::make_shared<const Scenario>(std::move(*parsed.scenario));
+  std::vector<FieldError> over_budget = MissionBudgetErrors(
+      *parsed.scenario, MissionBudgetCaps{config_.max_step_time_limit_s, config_.max_node_limit,
+                                          config_.max_tree_iteration_limit, config_.max_ipopt_iterations});
+  if (!over_budget.empty()) {
+    WriteProblem(response, 422, "the scenario asks for solver budgets beyond this service's caps", over_budget);
+    return;
+  }
+
+  worker::MissionJob job;
+  job.scenario_text = request.body;
+  job.wall_time_limit_s = config_.mission_timeout_s;
+  job.want_png = representation == MissionRepresentation::kPng;
+  job.include_image = !job.want_png && query.query.include_image;
+  job.query.assign(request.params.begin(), request.params.end());
   auto reply = std::make_shared<std::promise<MissionReply>>();
   std::future<MissionReply> reply_future = reply->get_future();
-  const render::RenderOptions render_options = query.query.render;
 
-  const bool admitted = missions_->TrySubmit([this, scenario, reply, want_png, want_image,
-                                              render_options]() -> MissionQueue::Publish {
+  const bool admitted = missions_->TrySubmit([this, job = std::move(job), reply](int slot) -> MissionQueue::Publish {
     try {
-      const auto started = Clock::now();
-      MissionControl control;
-      control.wall_time_limit = config_.mission_timeout_s;
-      control.should_stop = [this] { return ShouldCutMissionsShort(); };
-      const MissionResult result = RunMission(*scenario, control);
-      const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
-      mean_mission_seconds_ = 0.8 * mean_mission_seconds_.load() + 0.2 * elapsed_s;
-      const auto& solver = result.metrics.solver;
-      metrics_.ObserveMission(AsString(result.status), solver.total_ms * 1e-3, solver.solves, solver.failures);
-
-      MissionReply out;
-      if (want_png) {
-        const std::vector<unsigned char> png = render::RenderMissionPng(*scenario, result, render_options);
-        out.body.assign(png.begin(), png.end());
-        out.content_type = "image/png";
-      } else {
-        json::Document document = json::ResultToJson(result, *scenario);
-        if (want_image) {
-          document["image_png_base64"] = Base64Encode(render::RenderMissionPng(*scenario, result, render_options));
-        }
-        out.body = json::Dump(document);
-      }
-      return [reply, out = std::move(out)]() mutable { reply->set_value(std::move(out)); };
+      return [reply, out = FlyOnWorker(slot, job)]() mutable { reply->set_value(std::move(out)); };
     } catch (...) {
       return [reply, error = std::current_exception()] { reply->set_exception(error); };
     }
@@ -373,15 +382,116 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
     metrics_.ObserveRejectedMission();
     const int retry_after = RetryAfterSeconds();
     response.set_header("Retry-After", std::to_string(retry_after));
+    if (stop_requested_) {
+      WriteProblem(response, kShuttingDownProblem, 503, "the service is shutting down");
+      return;
+    }
     WriteProblem(response, 503,
                  "the mission queue is full (" + std::to_string(missions_->capacity()) +
                      " missions admitted); retry after " + std::to_string(retry_after) + " s");
     return;
   }
-  // get() rethrows a mission failure here, on the connection thread, where the exception
-  // handler turns it into a bare 500.
+  // get() rethrows a failure here, on the connection thread, where the exception handler turns
+  // it into a problem document without internals.
   MissionReply out = reply_future.get();
-  response.set_content(std::move(out.body), out.content_type);
+  if (out.status == 200) {
+    response.set_content(std::move(out.body), out.content_type);
+    return;
+  }
+  if (out.retry_after_s > 0) response.set_header("Retry-After", std::to_string(out.retry_after_s));
+  WriteProblem(response, out.kind.value_or(ProblemKindFor(out.status)), out.status, out.detail);
+}
+
+HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::MissionJob& job) {
+  MissionReply reply;
+  if (ShouldCutMissionsShort()) {
+    reply.status = 503;
+    reply.kind = kShuttingDownProblem;
+    reply.detail = "the service is shutting down; the mission was not started";
+    return reply;
+  }
+  auto& process = *workers_[static_cast<std::size_t>(slot)];
+  if (!process.running()) StartWorker(slot);
+  if (!process.running()) {
+    reply.status = 503;
+    reply.kind = kWorkerLostProblem;
+    reply.detail = "no mission worker could be started; retry later";
+    reply.retry_after_s = 5;
+    return reply;
+  }
+
+  const auto started = Clock::now();
+  const auto overrun = std::chrono::duration<double>(config_.kill_grace_s);
+  const auto mission_kill_at = started + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(config_.mission_timeout_s) + overrun);
+  enum class KillReason { kNone, kDeadline, kShutdown } kill_reason = KillReason::kNone;
+  const auto verdict = [&]() {
+    if (Clock::now() >= mission_kill_at) {
+      kill_reason = KillReason::kDeadline;
+      return worker::WaitVerdict::kKill;
+    }
+    const double since_stop_s = SecondsSinceStop();
+    if (since_stop_s >= config_.shutdown_grace_s + config_.kill_grace_s) {
+      kill_reason = KillReason::kShutdown;
+      return worker::WaitVerdict::kKill;
+    }
+    if (since_stop_s >= config_.shutdown_grace_s) return worker::WaitVerdict::kAskToStop;
+    return worker::WaitVerdict::kKeepWaiting;
+  };
+  const worker::Exchange exchange = process.Run(job, verdict);
+  const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  mean_mission_seconds_ = 0.8 * mean_mission_seconds_.load() + 0.2 * elapsed_s;
+
+  switch (exchange.status) {
+    case worker::ExchangeStatus::kAnswered:
+      if (exchange.outcome.ok) {
+        metrics_.ObserveMission(exchange.outcome.mission_status, exchange.outcome.solver_seconds,
+                                exchange.outcome.solves, exchange.outcome.failures);
+        reply.body = exchange.outcome.body;
+        reply.content_type = exchange.outcome.content_type;
+      } else {
+        std::fprintf(stderr, "ecaso serve: mission worker %d failed a mission: %s\n", slot,
+                     exchange.outcome.error.c_str());
+        reply.status = 500;
+        reply.detail = "the mission failed inside the service; the operator's log has the reason";
+      }
+      break;
+    case worker::ExchangeStatus::kKilled:
+      metrics_.ObserveWorkerLoss(kill_reason == KillReason::kDeadline ? "deadline" : "shutdown");
+      if (kill_reason == KillReason::kDeadline) {
+        reply.status = 504;
+        char detail[256];
+        std::snprintf(detail, sizeof detail,
+                      "the mission was still inside a planning step %g s after its %g s deadline (ecaso serve "
+                      "--timeout) and was stopped; ask for smaller budgets or fewer UAVs",
+                      config_.kill_grace_s, config_.mission_timeout_s);
+        reply.detail = detail;
+      } else {
+        reply.status = 503;
+        reply.kind = kShuttingDownProblem;
+        reply.detail = "the service is shutting down and the mission did not reach a step boundary within the drain";
+      }
+      break;
+    case worker::ExchangeStatus::kDied:
+      metrics_.ObserveWorkerLoss("crash");
+      std::fprintf(stderr, "ecaso serve: mission worker of slot %d lost during a mission: %s\n", slot,
+                   exchange.why.c_str());
+      reply.status = 503;
+      reply.kind = kWorkerLostProblem;
+      reply.detail = "the mission worker ended unexpectedly; a new one is starting, retry";
+      reply.retry_after_s = 1;
+      break;
+  }
+  if (process.running() && config_.recycle_after > 0 && process.missions_answered() >= config_.recycle_after) {
+    process.Retire();
+    metrics_.ObserveWorkerLoss("recycled");
+  }
+  if (!process.running() && !stop_requested_) StartWorker(slot);
+  {
+    std::lock_guard lock(worker_pids_mutex_);
+    worker_pids_[static_cast<std::size_t>(slot)] = process.running() ? process.pid() : -1;
+  }
+  return reply;
 }
 
 }  // namespace ecaso::http

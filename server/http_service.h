@@ -6,15 +6,22 @@
 // in flight finish, and gives running missions `shutdown_grace_s` before they are cut short and
 // answered with status "timeout".
 //
-// Concurrency: httplib serves connections on `threads` threads. Missions run on a separate pool
-// of `mission_workers` threads (default 1) behind a bounded queue of `queue_capacity` missions;
-// the engine serialises each Ipopt/Bonmin solve behind one process-wide lock, because Ipopt 3.11
-// with MUMPS crashes on concurrent solves. Health, metrics and the spec never wait behind missions.
+// Concurrency: httplib serves connections on `threads` cheap threads through a GuardedServer
+// (deadlines per request, a connection limit: http_guarded_server.h). Missions never run on them:
+// each one goes through a bounded FIFO queue (`queue_capacity`) to one of `mission_workers`
+// worker processes (`ecaso worker`, mission_worker_process.h), so missions fly in parallel
+// although Ipopt 3.11 with MUMPS cannot solve twice at once in one process, a mission that
+// overruns its deadline inside a step can be killed, and a worker that crashes takes only its
+// own request down (answered 503; the slot starts a new worker). Health, metrics and the spec
+// never wait behind missions.
 #pragma once
 
 // Before httplib.h: it pulls in <resolv.h>, whose `_res` macro breaks Eigen's headers.
 #include "ecaso/scenario.h"
+#include "http_guarded_server.h"
+#include "http_problem.h"
 #include "http_mission_queue.h"
+#include "mission_worker_process.h"
 #include "prometheus_metrics.h"
 
 #include <httplib.h>
@@ -24,28 +31,42 @@
 #include <cstddef>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace ecaso::http {
 
-/// Every option of `ecaso serve`, with its documented default.
+/// Mission worker processes by default: the machine's cores, at most 16.
+int DefaultMissionWorkers();
+
+/// Every option of `ecaso serve`, with its documented default. The flags and ranges are in one
+/// table, serve_options.cpp.
 struct ServeConfig {
   std::string host = "127.0.0.1";
   int port = 8080;                          ///< 0 binds any free port
-  int threads = 16;                         ///< HTTP connection threads
-  /// Missions flown at once. 1 by default: every solve takes the engine's process-wide lock, so a
-  /// second worker in the same process adds no throughput, and the time it waits for the lock
-  /// counts against its steps' wall-clock guard.
-  int mission_workers = 1;
-  int queue_capacity = 8;                   ///< missions admitted at once (flying or waiting); more get 503
+  int threads = 256;                        ///< HTTP connection threads (cheap: missions run elsewhere)
+  int max_connections = 1024;               ///< open connections; more get 503 and are closed
+  int mission_workers = DefaultMissionWorkers();  ///< worker processes, i.e. missions flown at once
+  int queue_capacity = 16;                  ///< missions admitted at once (flying or waiting); more get 503
+  int recycle_after = 500;                  ///< missions per worker process before it is replaced; 0 never
   int max_uavs = 256;                       ///< per scenario
   int max_steps = 20000;                    ///< upper bound on a scenario's max_steps
-  std::size_t max_body_bytes = 1u << 20;    ///< request body limit; larger bodies get 413
+  double max_step_time_limit_s = 30.0;      ///< upper bound on planner.step_time_limit (explicit or 10 tau)
+  int max_node_limit = 1000;                ///< upper bound on planner.node_limit
+  int max_tree_iteration_limit = 10000;     ///< upper bound on planner.tree_iteration_limit
+  int max_ipopt_iterations = 3000;          ///< upper bound on planner.max_iterations
+  std::size_t max_body_bytes = 1u << 20;    ///< request body limit, any transfer encoding; larger gets 413
   double mission_timeout_s = 30.0;          ///< wall time per mission once it starts flying
-  double shutdown_grace_s = 3.0;            ///< after SIGTERM, time missions get before they are cut short
-  int keep_alive_timeout_s = 2;             ///< idle keep-alive connections close after this
+  double kill_grace_s = 2.0;                ///< a worker still in a step this long past a deadline is killed
+  double shutdown_grace_s = 3.0;            ///< after SIGTERM, time missions get before they are asked to stop
+  int keep_alive_timeout_s = 2;             ///< longest wait for a connection's next (or first) request
+  double request_timeout_s = 10.0;          ///< a request's headers and body must arrive within this
+  double write_timeout_s = 10.0;            ///< a response must be written within this
   bool access_log = true;                   ///< one line per request on stderr
+  /// The binary run as `EXECUTABLE worker` for each worker process. `ecaso serve` sets
+  /// "/proc/self/exe" (itself); an embedding program (a test) names the ecaso binary.
+  std::string worker_executable;
 };
 
 /// Every problem with a config, each naming its option ("--port must be in [0, 65535] (got -1)").
@@ -68,18 +89,35 @@ class HttpService {
 
   const ServeConfig& config() const { return config_; }
   int port() const { return port_; }
+  /// Process ids of the running mission workers, by slot (-1 for none); for tests and the soak.
+  std::vector<int> WorkerPids() const;
 
  private:
   void InstallRoutes();
   void HandleMission(const httplib::Request& request, httplib::Response& response);
   void HandleSafetyDistance(const httplib::Request& request, httplib::Response& response);
+  /// What a mission slot hands back to the connection thread: the result, or a problem.
+  struct MissionReply {
+    int status = 200;
+    std::string body;  ///< when 200
+    std::string content_type;
+    std::optional<ProblemKind> kind;  ///< when not 200; by default the status code's kind
+    std::string detail;
+    int retry_after_s = 0;  ///< > 0 adds Retry-After
+  };
+  MissionReply FlyOnWorker(int slot, const worker::MissionJob& job);
+  void StartWorker(int slot);
+  double SecondsSinceStop() const;  ///< < 0 before Stop()
   bool ShouldCutMissionsShort() const;
   int RetryAfterSeconds() const;
   void LogRequest(const httplib::Request& request, const httplib::Response& response);
 
   ServeConfig config_;
-  httplib::Server server_;
+  GuardedServer server_;
   ServiceMetrics metrics_;
+  std::vector<std::unique_ptr<worker::WorkerProcess>> workers_;  ///< by slot, each touched only by its slot thread
+  mutable std::mutex worker_pids_mutex_;
+  std::vector<int> worker_pids_;
   std::unique_ptr<MissionQueue> missions_;
   int port_ = -1;
 

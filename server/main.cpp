@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   ecaso::cli::RegisterSafetyDistanceCommand(app, exit_code);
   ecaso::cli::RegisterServeCommand(app, exit_code);
   ecaso::cli::RegisterSweepCommand(app, exit_code);
+  ecaso::cli::RegisterWorkerCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -65,6 +65,11 @@ void ServiceMetrics::ObserveRejectedMission() {
   ++missions_rejected_;
 }
 
+void ServiceMetrics::ObserveWorkerLoss(std::string_view reason) {
+  std::lock_guard lock(mutex_);
+  ++worker_replacements_[std::string(reason)];
+}
+
 void ServiceMetrics::SetQueueGauges(int queued, int running) {
   std::lock_guard lock(mutex_);
   missions_queued_ = queued;
@@ -109,6 +114,12 @@ std::string ServiceMetrics::Exposition() const {
   out << "ecaso_missions_queued " << missions_queued_ << '\n';
   Header(out, "ecaso_missions_running", "gauge", "Missions being flown now.");
   out << "ecaso_missions_running " << missions_running_ << '\n';
+
+  Header(out, "ecaso_mission_worker_replacements_total", "counter",
+         "Mission worker processes replaced, by reason: recycled, crash, deadline, shutdown.");
+  for (const auto& [reason, count] : worker_replacements_) {
+    out << "ecaso_mission_worker_replacements_total{reason=\"" << EscapeLabelValue(reason) << "\"} " << count << '\n';
+  }
 
   Header(out, "ecaso_solver_seconds_total", "counter", "Wall time spent in per-step solves, seconds.");
   out << "ecaso_solver_seconds_total " << FormatNumber(solver_seconds_) << '\n';

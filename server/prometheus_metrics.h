@@ -40,6 +40,9 @@ class ServiceMetrics {
   /// A mission turned away with 503 because the queue was full.
   void ObserveRejectedMission();
   void SetQueueGauges(int queued, int running);
+  /// A mission worker process replaced: "recycled", "crash", "deadline" (killed inside a step
+  /// past the mission deadline) or "shutdown" (killed at the end of the drain).
+  void ObserveWorkerLoss(std::string_view reason);
 
   std::string Exposition() const;
 
@@ -49,6 +52,7 @@ class ServiceMetrics {
   std::map<std::string, Histogram> request_seconds_;                              ///< by route
   std::map<std::string, std::uint64_t> missions_;                                 ///< by result status
   std::uint64_t missions_rejected_ = 0;
+  std::map<std::string, std::uint64_t> worker_replacements_;  ///< by reason
   double solver_seconds_ = 0.0;
   std::uint64_t solver_solves_ = 0;
   std::uint64_t solver_failures_ = 0;

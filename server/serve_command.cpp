@@ -6,6 +6,7 @@
 // have no handler installed: a blocked signal is still queued for sigwait().
 #include "commands.h"
 #include "http_service.h"
+#include "serve_options.h"
 
 #include <pthread.h>
 #include <signal.h>
@@ -18,7 +19,9 @@
 namespace ecaso::cli {
 namespace {
 
-int Serve(const http::ServeConfig& config) {
+int Serve(http::ServeConfig config) {
+  // posix_spawn of /proc/self/exe runs this very binary, even if the file was replaced since.
+  config.worker_executable = "/proc/self/exe";
   const auto problems = http::ValidateServeConfig(config);
   if (!problems.empty()) {
     for (const auto& problem : problems) std::fprintf(stderr, "ecaso serve: %s\n", problem.c_str());
@@ -71,41 +74,7 @@ int Serve(const http::ServeConfig& config) {
 void RegisterServeCommand(CLI::App& app, int& exit_code) {
   auto config = std::make_shared<http::ServeConfig>();
   CLI::App* serve = app.add_subcommand("serve", "Serve the planner over HTTP (OpenAPI at GET /v1/openapi.yaml)");
-  serve->add_option("--host", config->host, "Address to listen on")->capture_default_str();
-  serve->add_option("--port", config->port, "TCP port; 0 picks a free one and prints it")
-      ->check(CLI::Range(0, 65535))
-      ->capture_default_str();
-  serve->add_option("--threads", config->threads, "HTTP connection threads")
-      ->check(CLI::Range(2, 1024))
-      ->capture_default_str();
-  serve->add_option("--mission-workers", config->mission_workers, "Missions flown at once")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  serve->add_option("--queue", config->queue_capacity,
-                    "Missions admitted at once, flying or waiting; beyond it POST /v1/missions gets 503")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
-  serve->add_option("--max-uavs", config->max_uavs, "Most UAVs a scenario may have")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  serve->add_option("--max-steps", config->max_steps, "Largest max_steps a scenario may ask for")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  serve->add_option("--max-body", config->max_body_bytes, "Largest request body, bytes; larger gets 413")
-      ->check(CLI::Range(std::size_t{64}, std::size_t{1} << 30))
-      ->capture_default_str();
-  serve->add_option("--timeout", config->mission_timeout_s,
-                    "Wall time per mission once it starts flying, s; then it stops with status \"timeout\"")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  serve->add_option("--shutdown-grace", config->shutdown_grace_s,
-                    "After SIGTERM, time running missions get before they are cut short as \"timeout\", s")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  serve->add_option("--keep-alive", config->keep_alive_timeout_s, "Idle keep-alive connections close after this, s")
-      ->check(CLI::Range(1, 60))
-      ->capture_default_str();
-  serve->add_flag("!--no-access-log", config->access_log, "Do not log one line per request on stderr");
+  for (const http::ServeOption& option : http::ServeOptions()) option.add(*serve, *config);
   serve->callback([config, &exit_code] { exit_code = Serve(*config); });
 }
 

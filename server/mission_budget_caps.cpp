@@ -1,0 +1,37 @@
+#include "mission_budget_caps.h"
+
+#include <sstream>
+#include <string>
+
+namespace ecaso::http {
+namespace {
+
+template <typename T>
+std::string Text(T value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+std::vector<FieldError> MissionBudgetErrors(const Scenario& scenario, const MissionBudgetCaps& caps) {
+  std::vector<FieldError> errors;
+  const auto cap = [&](const char* field, const char* flag, double value, double limit, const std::string& got) {
+    if (value <= limit) return;
+    errors.push_back({field, std::string(field) + " must be at most " + Text(limit) + " on this service (ecaso serve " +
+                                 flag + ") (got " + got + ")"});
+  };
+  const PlannerSettings& planner = scenario.planner;
+  const double step_time = scenario.StepTimeLimit();
+  cap("planner.step_time_limit", "--max-step-time", step_time, caps.max_step_time_limit_s,
+      planner.step_time_limit ? Text(step_time) : Text(step_time) + ", its default of 10 tau");
+  cap("planner.node_limit", "--max-node-limit", planner.node_limit, caps.max_node_limit, Text(planner.node_limit));
+  cap("planner.tree_iteration_limit", "--max-tree-iterations", planner.tree_iteration_limit,
+      caps.max_tree_iteration_limit, Text(planner.tree_iteration_limit));
+  cap("planner.max_iterations", "--max-ipopt-iterations", planner.max_iterations, caps.max_ipopt_iterations,
+      Text(planner.max_iterations));
+  return errors;
+}
+
+}  // namespace ecaso::http

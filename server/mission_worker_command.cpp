@@ -1,0 +1,104 @@
+// `ecaso worker`: the hidden subcommand that `ecaso serve` runs in each mission worker process.
+// It reads MissionJob frames on fd 3 and answers each with a MissionOutcome frame on fd 4 (see
+// mission_worker_protocol.h), until fd 3 reaches end of file.
+//
+// SIGTERM asks the mission in flight to stop at the next step boundary (it is then answered
+// with status "timeout" and what was flown); the parent sends it when its drain grace runs out.
+#include "commands.h"
+#include "ecaso/mission.h"
+#include "ecaso/render/mission_png.h"
+#include "http_requests.h"
+#include "json_codec.h"
+#include "mission_worker_protocol.h"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <map>
+
+namespace ecaso::cli {
+namespace {
+
+volatile sig_atomic_t g_stop_requested = 0;
+
+void OnStopSignal(int) { g_stop_requested = 1; }
+
+worker::MissionOutcome Fly(const worker::MissionJob& job) {
+  worker::MissionOutcome outcome;
+  const json::ScenarioParse parsed = json::ParseScenarioText(job.scenario_text);
+  const std::multimap<std::string, std::string> params(job.query.begin(), job.query.end());
+  const http::MissionQueryParse query = http::ParseMissionQuery(params);
+  if (!parsed.scenario || !query.errors.empty()) {
+    // The parent validated both already; reaching this means the two disagree.
+    outcome.error = "the worker could not re-read a job the service had accepted";
+    return outcome;
+  }
+  const Scenario& scenario = *parsed.scenario;
+  MissionControl control;
+  control.wall_time_limit = job.wall_time_limit_s;
+  control.should_stop = [] { return g_stop_requested != 0; };
+  const MissionResult result = RunMission(scenario, control);
+
+  outcome.mission_status = AsString(result.status);
+  outcome.solver_seconds = result.metrics.solver.total_ms * 1e-3;
+  outcome.solves = result.metrics.solver.solves;
+  outcome.failures = result.metrics.solver.failures;
+  if (job.want_png) {
+    const std::vector<unsigned char> png = render::RenderMissionPng(scenario, result, query.query.render);
+    outcome.body.assign(png.begin(), png.end());
+    outcome.content_type = "image/png";
+  } else {
+    json::Document document = json::ResultToJson(result, scenario);
+    if (job.include_image) {
+      document["image_png_base64"] = http::Base64Encode(render::RenderMissionPng(scenario, result, query.query.render));
+    }
+    outcome.body = json::Dump(document);
+    outcome.content_type = "application/json";
+  }
+  outcome.ok = true;
+  return outcome;
+}
+
+int ServeJobs() {
+  // The parent's death must end the worker even in the middle of a step.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() == 1) return 1;
+  struct sigaction stop {};
+  stop.sa_handler = OnStopSignal;
+  sigemptyset(&stop.sa_mask);
+  ::sigaction(SIGTERM, &stop, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+  ::signal(SIGINT, SIG_IGN);  // the server owns Ctrl-C and drains its workers itself
+
+  for (;;) {
+    std::string head, payload;
+    const worker::FrameStatus status = worker::ReadFrame(worker::kJobFd, head, payload);
+    if (status == worker::FrameStatus::kEndOfFile) return 0;
+    if (status != worker::FrameStatus::kOk) return 1;
+    worker::MissionOutcome outcome;
+    if (const auto job = worker::DecodeJob(head, std::move(payload))) {
+      try {
+        outcome = Fly(*job);
+      } catch (const std::exception& e) {
+        outcome = {};
+        outcome.error = e.what();
+      }
+    } else {
+      outcome.error = "malformed job frame";
+    }
+    const std::string frame = worker::EncodeOutcome(outcome);
+    if (!worker::WriteAll(worker::kOutcomeFd, frame.data(), frame.size())) return 1;
+  }
+}
+
+}  // namespace
+
+void RegisterWorkerCommand(CLI::App& app, int& exit_code) {
+  CLI::App* command = app.add_subcommand("worker", "Mission worker process of ecaso serve (internal)");
+  command->group("");  // hidden from --help: only `ecaso serve` starts it
+  command->callback([&exit_code] { exit_code = ServeJobs(); });
+}
+
+}  // namespace ecaso::cli

@@ -1,0 +1,68 @@
+// The framed protocol between `ecaso serve` and its mission worker processes, over two pipes.
+//
+// A frame is a 16-byte header (magic "ECW1", the JSON head's length as u32, the payload's length
+// as u64, both little-endian as the machine is: parent and worker are the same binary) followed by
+// a small JSON head and the payload bytes. The parent writes one MissionJob frame; the worker
+// answers with one MissionOutcome frame, then waits for the next job. A worker exits 0 when its
+// job pipe reaches end of file.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ecaso::worker {
+
+/// Largest head or payload a frame may carry: a corrupt length must not make either side
+/// allocate without bound. Result documents are capped far below this by the HTTP service.
+inline constexpr std::uint64_t kMaxFramePayloadBytes = std::uint64_t{1} << 31;
+inline constexpr std::uint32_t kMaxFrameHeadBytes = 1u << 20;
+
+/// Where the worker finds its pipes (the parent dup2()s them there before exec).
+inline constexpr int kJobFd = 3;
+inline constexpr int kOutcomeFd = 4;
+
+/// Set in the worker's environment. A process that finds it set is a worker, so it must never
+/// start workers itself (that would recurse if the binary was not ecaso).
+inline constexpr const char* kWorkerEnvironmentVariable = "ECASO_MISSION_WORKER";
+
+/// What a worker flies: the scenario text exactly as the client sent it (the parent has already
+/// validated it) and how the result is to be represented.
+struct MissionJob {
+  std::string scenario_text;
+  double wall_time_limit_s = 0.0;  ///< checked between steps; the parent enforces it inside a step
+  bool want_png = false;           ///< the PNG itself instead of the JSON document
+  bool include_image = false;      ///< JSON with image_png_base64
+  std::vector<std::pair<std::string, std::string>> query;  ///< render query parameters, re-parsed by the worker
+};
+
+struct MissionOutcome {
+  bool ok = false;
+  std::string error;  ///< when !ok: why (for the operator's log, never sent to a client)
+  std::string content_type;
+  std::string body;   ///< the result bytes, identical to `ecaso run`'s for the JSON form
+  std::string mission_status;  ///< AsString(MissionStatus)
+  double solver_seconds = 0.0;
+  int solves = 0;
+  int failures = 0;
+};
+
+enum class FrameStatus { kOk, kEndOfFile, kBroken };
+
+/// Blocking, EINTR-safe whole-buffer I/O on a pipe.
+bool WriteAll(int fd, const void* data, std::size_t size);
+/// kEndOfFile only when the stream ended before the first byte.
+FrameStatus ReadAll(int fd, void* data, std::size_t size);
+
+std::string EncodeJob(const MissionJob& job);
+std::optional<MissionJob> DecodeJob(const std::string& head, std::string payload);
+std::string EncodeOutcome(const MissionOutcome& outcome);
+std::optional<MissionOutcome> DecodeOutcome(const std::string& head, std::string payload);
+
+/// Reads one frame's head and payload.
+FrameStatus ReadFrame(int fd, std::string& head, std::string& payload);
+
+}  // namespace ecaso::worker
