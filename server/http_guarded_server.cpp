@@ -185,6 +185,11 @@ GuardedServer::GuardedServer(ConnectionLimits limits) : limits_(limits) {
   set_payload_max_length(limits_.max_body_bytes);
 }
 
+void GuardedServer::WidenListenBacklog(int backlog) {
+  const socket_t sock = svr_sock_;
+  if (sock != INVALID_SOCKET) ::listen(sock, backlog);
+}
+
 void GuardedServer::BeginBody() {
   if (t_stream) t_stream->BeginBody();
 }

@@ -49,6 +49,10 @@ class GuardedServer : public httplib::Server {
   /// True when the current request's body (or headers) went past its byte limit.
   static bool CurrentRequestOverLimit();
 
+  /// httplib 0.11 listens with a backlog of 5, so a burst of connections waits for SYN
+  /// retransmits; call after binding to give the kernel's queue room (listen() again only resizes it).
+  void WidenListenBacklog(int backlog);
+
   int open_connections() const { return open_connections_.load(); }
   const ConnectionLimits& limits() const { return limits_; }
 

@@ -134,6 +134,7 @@ int HttpService::Bind() {
   } else {
     port_ = server_.bind_to_port(config_.host, config_.port) ? config_.port : -1;
   }
+  if (port_ > 0) server_.WidenListenBacklog(std::min(config_.max_connections, 4096));
   return port_;
 }
 

@@ -11,6 +11,7 @@
 #include "json_codec.h"
 #include "mission_worker_protocol.h"
 
+#include <pthread.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <unistd.h>
@@ -71,6 +72,11 @@ int ServeJobs() {
   ::sigaction(SIGTERM, &stop, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
   ::signal(SIGINT, SIG_IGN);  // the server owns Ctrl-C and drains its workers itself
+  // The parent starts it with SIGTERM blocked, so a stop sent during start-up waits for the handler.
+  sigset_t term;
+  sigemptyset(&term);
+  sigaddset(&term, SIGTERM);
+  ::pthread_sigmask(SIG_UNBLOCK, &term, nullptr);
 
   for (;;) {
     std::string head, payload;

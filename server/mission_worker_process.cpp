@@ -78,11 +78,14 @@ bool WorkerProcess::Spawn(const std::string& executable, std::string& error) {
 
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
-  sigset_t empty, defaults;
-  sigemptyset(&empty);
+  // SIGTERM stays blocked until the worker has installed its handler: a stop request that
+  // arrives while it is still loading is then held, not fatal.
+  sigset_t blocked, defaults;
+  sigemptyset(&blocked);
+  sigaddset(&blocked, SIGTERM);
   sigemptyset(&defaults);
   for (int signal_number : {SIGTERM, SIGINT, SIGPIPE, SIGHUP, SIGUSR1, SIGUSR2}) sigaddset(&defaults, signal_number);
-  posix_spawnattr_setsigmask(&attributes, &empty);
+  posix_spawnattr_setsigmask(&attributes, &blocked);
   posix_spawnattr_setsigdefault(&attributes, &defaults);
   posix_spawnattr_setpgroup(&attributes, 0);
   posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETPGROUP);

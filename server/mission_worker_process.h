@@ -3,8 +3,8 @@
 // It is started with posix_spawn, never fork(): the server is multithreaded. The child gets the
 // job pipe on fd 3 and the outcome pipe on fd 4, every other descriptor closed (client sockets
 // must not leak into it, or a closed connection would stay open), default signal dispositions,
-// an empty signal mask and its own process group, so a terminal's Ctrl-C reaches only the server,
-// which drains its workers itself.
+// only SIGTERM blocked (the worker unblocks it once its handler is in), and its own process
+// group, so a terminal's Ctrl-C reaches only the server, which drains its workers itself.
 //
 // Not thread-safe: each instance belongs to one mission slot thread. That thread is also the one
 // that spawns it, which the worker's PR_SET_PDEATHSIG (tied to the spawning thread) relies on.

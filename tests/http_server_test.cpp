@@ -65,6 +65,7 @@ class RunningService {
   static ServeConfig WithTestDefaults(ServeConfig config) {
     config.port = 0;  // never a fixed port: tests run in parallel
     config.access_log = false;
+    config.worker_executable = ECASO_BINARY;  // this test program has no `worker` subcommand
     return config;
   }
   HttpService service_;
@@ -264,6 +265,7 @@ TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
 TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {
   ServeConfig config;
   config.mission_timeout_s = 0.3;
+  config.kill_grace_s = 60.0;  // the step in flight at the deadline always ends: the between-steps check answers
   RunningService running(config);
   auto client = running.Client();
   const auto started = std::chrono::steady_clock::now();
@@ -280,6 +282,7 @@ TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {
 TEST(HttpServiceTest, GracefulStopFinishesTheMissionInFlight) {
   ServeConfig config;
   config.shutdown_grace_s = 0.2;
+  config.kill_grace_s = 60.0;  // the worker always reaches its step boundary: answered 200 "timeout"
   RunningService running(config);
   auto in_flight = std::async(std::launch::async, [&] {
     auto client = running.Client();
@@ -300,7 +303,7 @@ TEST(HttpServiceTest, GracefulStopFinishesTheMissionInFlight) {
   const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_started).count();
   EXPECT_TRUE(running.served());
   const auto [status, body] = in_flight.get();
-  ASSERT_EQ(status, 200) << "the request in flight must be answered";
+  ASSERT_EQ(status, 200) << "the request in flight must be answered: " << body;
   EXPECT_EQ(Json::parse(body)["status"], "timeout");
   EXPECT_LT(stop_s, 5.0);
 
@@ -567,7 +570,7 @@ TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {
   int started = 0;
   std::atomic<int> finished{0};
   MissionQueue queue(1, 2);
-  const auto blocking_job = [&]() -> MissionQueue::Publish {
+  const auto blocking_job = [&](int) -> MissionQueue::Publish {
     {
       std::unique_lock lock(mutex);
       ++started;
@@ -594,25 +597,33 @@ TEST(MissionQueueTest, SlotIsFreeBeforeTheResultIsPublished) {
   MissionQueue queue(1, 1);
   std::promise<bool> resubmitted;
   auto outcome = resubmitted.get_future();
-  ASSERT_TRUE(queue.TrySubmit([&]() -> MissionQueue::Publish {
+  ASSERT_TRUE(queue.TrySubmit([&](int) -> MissionQueue::Publish {
     // A client woken by the publish step submits its next mission straight away.
-    return [&] { resubmitted.set_value(queue.TrySubmit([] { return MissionQueue::Publish(); })); };
+    return [&] { resubmitted.set_value(queue.TrySubmit([](int) { return MissionQueue::Publish(); })); };
   }));
   EXPECT_TRUE(outcome.get()) << "the finished job's slot must be free when its client hears back";
   queue.Shutdown();
 }
 
 TEST(ServeConfigTest, DefaultsAreValidAndEachBadOptionIsNamed) {
-  EXPECT_TRUE(ValidateServeConfig(ServeConfig{}).empty());
-  ServeConfig bad;
+  ServeConfig good;
+  good.worker_executable = ECASO_BINARY;
+  EXPECT_TRUE(ValidateServeConfig(good).empty());
+  ServeConfig bad = good;
   bad.port = 70000;
   bad.mission_timeout_s = 0.0;
-  bad.queue_capacity = 64;  // not below --threads 16
+  bad.threads = 16;
+  bad.queue_capacity = 64;  // not below --threads
+  bad.max_node_limit = 0;
   const auto errors = ValidateServeConfig(bad);
-  ASSERT_EQ(errors.size(), 3u);
-  EXPECT_NE(errors[0].find("--port"), std::string::npos);
-  EXPECT_NE(errors[1].find("--queue"), std::string::npos);
-  EXPECT_NE(errors[2].find("--timeout"), std::string::npos);
+  ASSERT_EQ(errors.size(), 4u);
+  EXPECT_NE(errors[0].find("--port must be in [0, 65535] (got 70000)"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("--max-node-limit"), std::string::npos) << errors[1];
+  EXPECT_NE(errors[2].find("--timeout"), std::string::npos) << errors[2];
+  EXPECT_NE(errors[3].find("--queue must be less than --threads"), std::string::npos) << errors[3];
+  ServeConfig unset = good;
+  unset.worker_executable.clear();
+  EXPECT_EQ(ValidateServeConfig(unset).size(), 1u) << "a service without a worker binary cannot fly missions";
 }
 
 }  // namespace

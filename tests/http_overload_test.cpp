@@ -1,0 +1,504 @@
+// The service under hostile load: missions that overrun their deadline inside a step, workers
+// that crash, budgets beyond the caps, slow and idle connections, oversized chunked bodies, and
+// SIGTERM to the real `ecaso serve` process with a long mission in flight. Every wait is bounded
+// and no assertion is about speed: each checks that something was answered, refused or closed.
+#include "http_service.h"
+#include "json_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <future>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace ecaso::http {
+namespace {
+
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+std::string Example(const std::string& name) { return ReadFile(std::string(ECASO_SOURCE_DIR) + "/examples/" + name); }
+
+class RunningService {
+ public:
+  explicit RunningService(ServeConfig config) : service_(WithTestDefaults(std::move(config))) {
+    port_ = service_.Bind();
+    if (port_ > 0) thread_ = std::thread([this] { service_.Run(); });
+  }
+  ~RunningService() {
+    service_.Stop();
+    if (thread_.joinable()) thread_.join();
+  }
+  int port() const { return port_; }
+  HttpService& service() { return service_; }
+  httplib::Client Client() const {
+    httplib::Client client("127.0.0.1", port_);
+    client.set_read_timeout(120, 0);
+    client.set_connection_timeout(5, 0);
+    return client;
+  }
+
+ private:
+  static ServeConfig WithTestDefaults(ServeConfig config) {
+    config.port = 0;
+    config.access_log = false;
+    config.worker_executable = ECASO_BINARY;
+    return config;
+  }
+  HttpService service_;
+  int port_ = -1;
+  std::thread thread_;
+};
+
+Json ProblemOf(const httplib::Result& result, int status) {
+  EXPECT_TRUE(result) << "no response";
+  if (!result) return Json();
+  EXPECT_EQ(result->status, status) << result->body;
+  EXPECT_EQ(result->get_header_value("Content-Type"), "application/problem+json");
+  const Json problem = Json::parse(result->body, nullptr, false);
+  EXPECT_TRUE(problem.is_object()) << result->body;
+  return problem;
+}
+
+std::vector<std::string> ErrorPaths(const Json& problem) {
+  std::vector<std::string> paths;
+  if (problem.is_object() && problem.contains("errors"))
+    for (const auto& error : problem["errors"]) paths.push_back(error.value("path", ""));
+  return paths;
+}
+
+// One planning step that runs for many seconds: sixteen UAVs head-on on a circle under miqp,
+// with branch-and-bound budgets far above the defaults (still within the service's caps).
+std::string LongStepScenario() {
+  Json scenario = Json::parse(Example("circle-16.json"));
+  scenario["planner"] = {{"method", "miqp"}, {"node_limit", 1000}, {"tree_iteration_limit", 10000},
+                         {"step_time_limit", 30.0}};
+  return scenario.dump();
+}
+
+std::string QuickScenario() {
+  Json scenario = Json::parse(Example("two-uav-head-on.json"));
+  scenario["planner"]["step_time_limit"] = 30.0;
+  return scenario.dump();
+}
+
+Json WithoutWallClock(Json result) {
+  for (const char* key : {"total_ms", "p50_ms", "max_ms"}) result["metrics"]["solver"].erase(key);
+  return result;
+}
+
+// Each slot starts its worker on its own thread; waits (bounded) until slot 0 has one.
+int WorkerPid(RunningService& running) {
+  for (int i = 0; i < 1000; ++i) {
+    const int pid = running.service().WorkerPids().at(0);
+    if (pid > 0) return pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
+}
+
+// Waits (bounded) until the service reports a mission flying.
+bool WaitUntilFlying(const RunningService& running) {
+  auto probe = running.Client();
+  for (int i = 0; i < 1000; ++i) {
+    const auto metrics = probe.Get("/metrics");
+    if (metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+int ConnectTo(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+void SendAll(int fd, const std::string& bytes) {
+  std::size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return;  // the server may close early; that is what some tests expect
+    sent += static_cast<std::size_t>(n);
+  }
+}
+
+// Everything the server sends until it closes the connection or `wait` passes.
+std::string ReadUntilClosed(int fd, std::chrono::milliseconds wait, bool* closed = nullptr) {
+  std::string received;
+  const auto give_up = Clock::now() + wait;
+  char buffer[4096];
+  if (closed) *closed = false;
+  while (Clock::now() < give_up) {
+    pollfd ready{fd, POLLIN, 0};
+    if (::poll(&ready, 1, 50) <= 0) continue;
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n <= 0) {
+      if (closed) *closed = true;
+      break;
+    }
+    received.append(buffer, static_cast<std::size_t>(n));
+  }
+  return received;
+}
+
+TEST(HttpOverloadTest, BudgetsBeyondTheCapsAre422NamingEachField) {
+  ServeConfig config;
+  config.max_step_time_limit_s = 5.0;
+  config.max_node_limit = 100;
+  config.max_tree_iteration_limit = 500;
+  config.max_ipopt_iterations = 400;
+  RunningService running(config);
+  auto client = running.Client();
+
+  Json over = Json::parse(Example("two-uav-head-on.json"));
+  over["planner"] = {{"method", "miqp"}, {"step_time_limit", 1e9}, {"node_limit", 101},
+                     {"tree_iteration_limit", 501}, {"max_iterations", 401}};
+  const Json problem = ProblemOf(client.Post("/v1/missions", over.dump(), "application/json"), 422);
+  EXPECT_EQ(ErrorPaths(problem), (std::vector<std::string>{"planner.step_time_limit", "planner.node_limit",
+                                                           "planner.tree_iteration_limit", "planner.max_iterations"}))
+      << problem.dump();
+  EXPECT_NE(problem.dump().find("--max-node-limit"), std::string::npos) << "the message names the flag";
+
+  // The default guard of 10 tau counts too: tau = 1 s gives 10 s, over a 5 s cap.
+  Json by_default = Json::parse(Example("two-uav-head-on.json"));
+  by_default["planner"].erase("step_time_limit");
+  by_default["tau"] = 1.0;
+  EXPECT_EQ(ErrorPaths(ProblemOf(client.Post("/v1/missions", by_default.dump(), "application/json"), 422)),
+            std::vector<std::string>{"planner.step_time_limit"});
+
+  // At the caps exactly is allowed.
+  Json at = Json::parse(Example("two-uav-head-on.json"));
+  at["planner"] = {{"method", "linearized"}, {"step_time_limit", 5.0}, {"max_iterations", 400}};
+  const auto accepted = client.Post("/v1/missions", at.dump(), "application/json");
+  ASSERT_TRUE(accepted);
+  EXPECT_EQ(accepted->status, 200) << accepted->body;
+}
+
+TEST(HttpOverloadTest, MissionStillInAStepPastItsDeadlineIs504AndTheSlotGetsANewWorker) {
+  ServeConfig config;
+  config.mission_workers = 1;
+  config.mission_timeout_s = 2.0;
+  config.kill_grace_s = 1.0;
+  RunningService running(config);
+  auto client = running.Client();
+  const int first_worker = WorkerPid(running);
+  ASSERT_GT(first_worker, 0);
+
+  const Json problem = ProblemOf(client.Post("/v1/missions", LongStepScenario(), "application/json"), 504);
+  EXPECT_EQ(problem.value("type", ""), "urn:ecaso:problem:mission-deadline");
+  // The killed worker is gone and a new one flies the next mission.
+  EXPECT_NE(::kill(first_worker, 0), 0) << "the overrunning worker must have been killed";
+  const auto next = client.Post("/v1/missions", QuickScenario(), "application/json");
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->status, 200) << next->body;
+  EXPECT_NE(WorkerPid(running), first_worker);
+  const auto metrics = client.Get("/metrics");
+  ASSERT_TRUE(metrics);
+  EXPECT_NE(metrics->body.find("ecaso_mission_worker_replacements_total{reason=\"deadline\"} 1\n"), std::string::npos);
+}
+
+TEST(HttpOverloadTest, AWorkerThatCrashesIsAnswered503AndReplaced) {
+  ServeConfig config;
+  config.mission_workers = 1;
+  RunningService running(config);
+  auto in_flight = std::async(std::launch::async, [&] {
+    auto client = running.Client();
+    return client.Post("/v1/missions", LongStepScenario(), "application/json");
+  });
+  ASSERT_TRUE(WaitUntilFlying(running));
+  const int victim = WorkerPid(running);
+  ASSERT_GT(victim, 0);
+  ASSERT_EQ(::kill(victim, SIGSEGV), 0);
+
+  const auto crashed = in_flight.get();
+  const Json problem = ProblemOf(crashed, 503);
+  EXPECT_EQ(problem.value("type", ""), "urn:ecaso:problem:worker-lost");
+  EXPECT_EQ(crashed->get_header_value("Retry-After"), "1");
+  auto client = running.Client();
+  const auto next = client.Post("/v1/missions", QuickScenario(), "application/json");
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->status, 200) << next->body;
+  EXPECT_NE(WorkerPid(running), victim);
+}
+
+TEST(HttpOverloadTest, RecyclingReplacesTheWorkerAndKeepsResultsIdentical) {
+  ServeConfig config;
+  config.mission_workers = 1;
+  config.recycle_after = 2;
+  RunningService running(config);
+  auto client = running.Client();
+  std::vector<int> pids;
+  std::vector<std::string> results;
+  for (int i = 0; i < 3; ++i) {
+    pids.push_back(WorkerPid(running));
+    const auto result = client.Post("/v1/missions", QuickScenario(), "application/json");
+    ASSERT_TRUE(result);
+    ASSERT_EQ(result->status, 200) << result->body;
+    results.push_back(WithoutWallClock(Json::parse(result->body)).dump());
+  }
+  EXPECT_EQ(pids[0], pids[1]) << "one worker flies its first two missions";
+  EXPECT_NE(pids[1], pids[2]) << "then it is replaced";
+  EXPECT_EQ(results[0], results[1]);
+  EXPECT_EQ(results[0], results[2]) << "a fresh worker flies the same mission the same way";
+}
+
+TEST(HttpOverloadTest, SlowAndIdleConnectionsLeaveHealthAnswered) {
+  ServeConfig config;
+  config.request_timeout_s = 1.0;
+  config.keep_alive_timeout_s = 1;
+  RunningService running(config);
+  constexpr int kIdle = 300;
+  constexpr int kSlow = 40;  // well beyond the 16 threads that used to be every thread there was
+  std::vector<int> idle, slow;
+  for (int i = 0; i < kIdle; ++i) idle.push_back(ConnectTo(running.port()));
+  for (int i = 0; i < kSlow; ++i) slow.push_back(ConnectTo(running.port()));
+  for (int fd : idle) ASSERT_GE(fd, 0);
+  for (int fd : slow) ASSERT_GE(fd, 0);
+  std::atomic<bool> done{false};
+  std::thread trickle([&] {
+    // One header byte per connection every 200 ms: each recv() is quick, the request never ends.
+    const std::string request = "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Padding: " + std::string(4000, 'a');
+    for (std::size_t at = 0; at < request.size() && !done; ++at) {
+      for (int fd : slow) ::send(fd, &request[at], 1, MSG_NOSIGNAL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+
+  httplib::Client probe("127.0.0.1", running.port());
+  probe.set_connection_timeout(10, 0);
+  probe.set_read_timeout(20, 0);
+  int answered = 0;
+  for (int i = 0; i < 5; ++i) {
+    const auto health = probe.Get("/v1/health");
+    if (health && health->status == 200) ++answered;
+  }
+  EXPECT_EQ(answered, 5) << "every health probe must be answered while slow and idle clients hold connections";
+
+  // A request whose headers never end is closed once its request timeout has passed.
+  bool closed = false;
+  ReadUntilClosed(slow.front(), std::chrono::milliseconds(15000), &closed);
+  EXPECT_TRUE(closed) << "a slow-header connection must be closed by the server";
+  done = true;
+  trickle.join();
+  for (int fd : idle) ::close(fd);
+  for (int fd : slow) ::close(fd);
+}
+
+TEST(HttpOverloadTest, ConnectionsBeyondTheLimitGetA503AndAreClosed) {
+  ServeConfig config;
+  config.max_connections = 8;
+  config.threads = 32;
+  config.keep_alive_timeout_s = 30;  // the first eight stay open while the ninth arrives
+  RunningService running(config);
+  std::vector<int> held;
+  for (int i = 0; i < 8; ++i) held.push_back(ConnectTo(running.port()));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let the accept loop take them
+  const int extra = ConnectTo(running.port());
+  ASSERT_GE(extra, 0);
+  bool closed = false;
+  const std::string reply = ReadUntilClosed(extra, std::chrono::milliseconds(10000), &closed);
+  EXPECT_TRUE(closed);
+  EXPECT_EQ(reply.rfind("HTTP/1.1 503", 0), 0u) << reply;
+  EXPECT_NE(reply.find("urn:ecaso:problem:too-many-connections"), std::string::npos) << reply;
+  ::close(extra);
+  for (int fd : held) ::close(fd);
+  // Once they are gone, a new client is served again.
+  httplib::Client probe("127.0.0.1", running.port());
+  probe.set_read_timeout(20, 0);
+  bool served = false;
+  for (int i = 0; i < 100 && !served; ++i) {
+    const auto health = probe.Get("/v1/health");
+    served = health && health->status == 200;
+    if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(served);
+}
+
+std::string Chunked(const std::string& body, std::size_t chunk) {
+  std::string out;
+  char size[32];
+  for (std::size_t at = 0; at < body.size(); at += chunk) {
+    const std::size_t n = std::min(chunk, body.size() - at);
+    std::snprintf(size, sizeof size, "%zx\r\n", n);
+    out += size;
+    out.append(body, at, n);
+    out += "\r\n";
+  }
+  return out + "0\r\n\r\n";
+}
+
+TEST(HttpOverloadTest, ChunkedBodiesAreHeldToTheBodyLimit) {
+  ServeConfig config;
+  config.max_body_bytes = 64 * 1024;
+  RunningService running(config);
+  const std::string head = "POST /v1/missions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                           "Transfer-Encoding: chunked\r\n\r\n";
+
+  // 4 MiB of chunks, 64 times the limit: refused with 413, and the server stops reading early.
+  {
+    const int fd = ConnectTo(running.port());
+    ASSERT_GE(fd, 0);
+    std::thread sender([&] { SendAll(fd, head + Chunked(std::string(4 << 20, ' '), 16384)); });
+    bool closed = false;
+    const std::string reply = ReadUntilClosed(fd, std::chrono::milliseconds(20000), &closed);
+    ::shutdown(fd, SHUT_RDWR);
+    sender.join();
+    ::close(fd);
+    EXPECT_EQ(reply.rfind("HTTP/1.1 413", 0), 0u) << reply.substr(0, 200);
+    EXPECT_TRUE(closed) << "the rest of an oversized body is never read: the connection closes";
+  }
+  // Just over the limit in large chunks is still a 413: the limit counts decoded bytes.
+  {
+    httplib::Client client("127.0.0.1", running.port());
+    client.set_read_timeout(20, 0);
+    const std::string body = std::string(64 * 1024 + 1, ' ');
+    const auto result = client.Post(
+        "/v1/missions", body.size(),
+        [&](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+          sink.write(body.data() + offset, std::min<std::size_t>(length, 8192));
+          return true;
+        },
+        "application/json");
+    ProblemOf(result, 413);
+  }
+  // The same limit holds on a path that does not exist and on safety-distance.
+  for (const char* path : {"/v1/nowhere", "/v1/safety-distance"}) {
+    const int fd = ConnectTo(running.port());
+    ASSERT_GE(fd, 0);
+    std::string other = head;
+    other.replace(other.find("/v1/missions"), std::strlen("/v1/missions"), path);
+    std::thread sender([&] { SendAll(fd, other + Chunked(std::string(1 << 20, ' '), 16384)); });
+    bool closed = false;
+    const std::string reply = ReadUntilClosed(fd, std::chrono::milliseconds(20000), &closed);
+    ::shutdown(fd, SHUT_RDWR);
+    sender.join();
+    ::close(fd);
+    EXPECT_EQ(reply.rfind("HTTP/1.1 413", 0), 0u) << path << ": " << reply.substr(0, 200);
+  }
+  // A chunked scenario within the limit flies like any other.
+  {
+    const int fd = ConnectTo(running.port());
+    ASSERT_GE(fd, 0);
+    const std::string keep_closed = "POST /v1/missions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                                    "Connection: close\r\nTransfer-Encoding: chunked\r\n\r\n";
+    SendAll(fd, keep_closed + Chunked(QuickScenario(), 100));
+    const std::string reply = ReadUntilClosed(fd, std::chrono::milliseconds(60000));
+    ::close(fd);
+    EXPECT_EQ(reply.rfind("HTTP/1.1 200", 0), 0u) << reply.substr(0, 300);
+  }
+}
+
+// The real binary: `ecaso serve` with a long mission in flight gets SIGTERM.
+TEST(ServeProcessTest, SigtermDuringALongMissionAnswersItAndExitsZero) {
+  int log_pipe[2];
+  ASSERT_EQ(::pipe(log_pipe), 0);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, log_pipe[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, log_pipe[0]);
+  std::vector<std::string> args = {ECASO_BINARY, "serve", "--port", "0", "--mission-workers", "1",
+                                   "--shutdown-grace", "0.5", "--kill-grace", "1", "--no-access-log"};
+  std::vector<char*> argv;
+  for (auto& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  pid_t server = -1;
+  ASSERT_EQ(::posix_spawn(&server, ECASO_BINARY, &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(log_pipe[1]);
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      if (pid > 0 && ::waitpid(pid, nullptr, WNOHANG) == 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  } reaper{server};
+
+  // "ecaso serve: listening on http://127.0.0.1:PORT"
+  std::string log;
+  int port = -1;
+  const std::regex listening("listening on http://[^:]+:([0-9]+)");
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  while (port < 0 && Clock::now() < give_up) {
+    pollfd ready{log_pipe[0], POLLIN, 0};
+    if (::poll(&ready, 1, 100) <= 0) continue;
+    char buffer[512];
+    const ssize_t n = ::read(log_pipe[0], buffer, sizeof buffer);
+    if (n <= 0) break;
+    log.append(buffer, static_cast<std::size_t>(n));
+    std::smatch match;
+    if (std::regex_search(log, match, listening)) port = std::stoi(match[1]);
+  }
+  ASSERT_GT(port, 0) << log;
+
+  auto in_flight = std::async(std::launch::async, [port] {
+    httplib::Client client("127.0.0.1", port);
+    client.set_read_timeout(60, 0);
+    return client.Post("/v1/missions", LongStepScenario(), "application/json");
+  });
+  httplib::Client probe("127.0.0.1", port);
+  bool flying = false;
+  for (int i = 0; i < 1000 && !flying; ++i) {
+    const auto metrics = probe.Get("/metrics");
+    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
+    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(flying);
+  ASSERT_EQ(::kill(server, SIGTERM), 0);
+
+  // The drain deadline is 0.5 + 1 s; 30 s bounds the wait without making a speed claim.
+  ASSERT_EQ(in_flight.wait_for(std::chrono::seconds(30)), std::future_status::ready);
+  const auto answer = in_flight.get();
+  ASSERT_TRUE(answer) << "the request in flight must get a response";
+  if (answer->status == 200) {
+    EXPECT_EQ(Json::parse(answer->body)["status"], "timeout") << "cut short at a step boundary";
+  } else {
+    const Json problem = ProblemOf(answer, 503);
+    EXPECT_EQ(problem.value("type", ""), "urn:ecaso:problem:shutting-down");
+  }
+  int status = -1;
+  pid_t reaped = 0;
+  for (int i = 0; i < 300 && reaped == 0; ++i) {
+    reaped = ::waitpid(server, &status, WNOHANG);
+    if (reaped == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(reaped, server) << "the server must exit after the drain";
+  reaper.pid = -1;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  ::close(log_pipe[0]);
+}
+
+}  // namespace
+}  // namespace ecaso::http
