@@ -18,8 +18,18 @@ info:
 
     Limits are the server's defaults and can be changed when it starts (`ecaso serve --help`):
     at most 256 UAVs (`--max-uavs`), `max_steps` at most 20000 (`--max-steps`), request bodies
-    of at most 1 MiB (`--max-body`), 30 s of wall time per mission (`--timeout`) and 8 missions
-    admitted at once (`--queue`).
+    of at most 1 MiB whatever their transfer encoding (`--max-body`), 30 s of wall time per
+    mission (`--timeout`), 16 missions admitted at once (`--queue`), and solver budgets of at
+    most 30 s for `planner.step_time_limit` (`--max-step-time`), 1000 for `planner.node_limit`
+    (`--max-node-limit`), 10000 for `planner.tree_iteration_limit` (`--max-tree-iterations`) and
+    3000 for `planner.max_iterations` (`--max-ipopt-iterations`); a scenario beyond a cap is a
+    422 naming the field.
+
+    Connections: a request's headers and body must arrive within 10 s of its first byte
+    (`--request-timeout`), a response is written within 10 s (`--write-timeout`), an idle
+    connection is closed after 2 s (`--keep-alive`), and beyond 1024 open connections
+    (`--max-connections`) a new one is answered 503 (`urn:ecaso:problem:too-many-connections`,
+    `Retry-After: 1`) and closed, on any path.
   license:
     name: MIT
     identifier: MIT
@@ -46,7 +56,9 @@ paths:
         Runs the whole mission: GPS fix, Kalman filter, plan, true motion, step by step, until
         every UAV has arrived (`completed`), `max_steps` is reached (`max_steps`), no UAV moves
         for `stall_steps` steps (`deadlock`), or the mission's wall-time budget (server option
-        `--timeout`, default 30 s) runs out (`timeout`, still a 200 carrying what was flown).
+        `--timeout`, default 30 s) runs out between two steps (`timeout`, still a 200 carrying
+        what was flown). A mission still inside one planning step `--kill-grace` (default 2 s)
+        after that budget is stopped and answered 504: the deadline holds inside a step too.
 
         The JSON result is byte-for-byte the document `ecaso run` writes for the same scenario
         and seed, apart from `metrics.solver.total_ms`, `p50_ms` and `max_ms`.
@@ -55,8 +67,14 @@ paths:
         offscreen; `?include=image` keeps the JSON and adds the same picture as
         `image_png_base64`. The render query parameters shape the picture in both cases.
 
-        Missions wait in a bounded queue (server option `--queue`, default 8, counting missions
-        flying and waiting); when it is full the answer is 503 with `Retry-After`.
+        Missions fly in parallel in worker processes (`--mission-workers`, default the number of
+        cores), taken from a bounded first-in first-out queue (server option `--queue`, default
+        16, counting missions flying and waiting); when it is full the answer is 503 with
+        `Retry-After`. A worker that dies during a mission gets that mission answered 503
+        (`urn:ecaso:problem:worker-lost`, retry) and is replaced. After SIGTERM a mission in
+        flight is answered with its result, or, once `--shutdown-grace` has passed, cut short at
+        its next step (200, `timeout`), or, if it is still inside a step `--kill-grace` later, 503
+        (`urn:ecaso:problem:shutting-down`).
       parameters:
         - $ref: '#/components/parameters/Include'
         - $ref: '#/components/parameters/Width'
@@ -119,6 +137,8 @@ paths:
           $ref: '#/components/responses/InvalidScenario'
         '503':
           $ref: '#/components/responses/QueueFull'
+        '504':
+          $ref: '#/components/responses/MissionDeadline'
         default:
           $ref: '#/components/responses/InternalError'
   /v1/safety-distance:
@@ -326,7 +346,7 @@ components:
       example: dark
   headers:
     RetryAfter:
-      description: Seconds until the queue is likely to have room, 1 to 120.
+      description: Seconds until the queue is likely to have room (or a new worker is up), 1 to 120.
       schema:
         type: integer
         minimum: 1
@@ -373,6 +393,15 @@ components:
                     message: epsilon must be in (0, 1) (got 1)
                   - path: uavs[3].sigma
                     message: uavs[3].sigma must be > 0 (got -1)
+            overBudgetCap:
+              value:
+                type: urn:ecaso:problem:invalid-input
+                title: Invalid input
+                status: 422
+                detail: the scenario asks for solver budgets beyond this service's caps
+                errors:
+                  - path: planner.node_limit
+                    message: planner.node_limit must be at most 1000 on this service (ecaso serve --max-node-limit) (got 100000)
     InvalidSafetyRequest:
       description: Valid JSON with a missing, unknown or out-of-range field; every problem is listed.
       content:
@@ -390,7 +419,10 @@ components:
                   - path: epsilon
                     message: epsilon must be in (0, 1) (got 1)
     PayloadTooLarge:
-      description: The body is over the server's limit (`--max-body`, default 1 MiB = 1048576 bytes).
+      description: |
+        The body is over the server's limit (`--max-body`, default 1 MiB = 1048576 bytes), with
+        a Content-Length or chunked. A chunked body is read only up to the limit: the service
+        then answers 413 if it still can and closes the connection.
       content:
         application/problem+json:
           schema:
@@ -473,7 +505,13 @@ components:
                   - path: method
                     message: 'method GET is not one of: POST'
     QueueFull:
-      description: The mission queue is full (`--queue`, default 8 missions flying or waiting). Retry after `Retry-After` seconds.
+      description: |
+        The service cannot fly the mission now; `type` says why. Retry after `Retry-After` seconds
+        (absent on shutting-down: retry elsewhere).
+        - `urn:ecaso:problem:queue-full`: `--queue` missions (default 16) are already flying or waiting.
+        - `urn:ecaso:problem:worker-lost`: the worker process flying it died; a new one is starting.
+        - `urn:ecaso:problem:shutting-down`: the service got SIGTERM and the mission could not finish within the drain.
+        - `urn:ecaso:problem:too-many-connections`: `--max-connections` are open (answered before the request is read).
       headers:
         Retry-After:
           $ref: '#/components/headers/RetryAfter'
@@ -487,7 +525,38 @@ components:
                 type: urn:ecaso:problem:queue-full
                 title: Service busy
                 status: 503
-                detail: the mission queue is full (8 missions admitted); retry after 4 s
+                detail: the mission queue is full (16 missions admitted); retry after 4 s
+                errors: []
+            workerLost:
+              value:
+                type: urn:ecaso:problem:worker-lost
+                title: Mission worker lost
+                status: 503
+                detail: the mission worker ended unexpectedly; a new one is starting, retry
+                errors: []
+            shuttingDown:
+              value:
+                type: urn:ecaso:problem:shutting-down
+                title: Service shutting down
+                status: 503
+                detail: the service is shutting down and the mission did not reach a step boundary within the drain
+                errors: []
+    MissionDeadline:
+      description: |
+        The mission was still inside one planning step `--kill-grace` (default 2 s) after its
+        wall-time budget (`--timeout`, default 30 s) ran out, so its worker was stopped. Missions
+        that reach a step boundary in time are answered 200 with `status: timeout` instead.
+      content:
+        application/problem+json:
+          schema:
+            $ref: '#/components/schemas/Problem'
+          examples:
+            stuckInAStep:
+              value:
+                type: urn:ecaso:problem:mission-deadline
+                title: Mission deadline exceeded
+                status: 504
+                detail: the mission was still inside a planning step 2 s after its 30 s deadline (ecaso serve --timeout) and was stopped; ask for smaller budgets or fewer UAVs
                 errors: []
     InternalError:
       description: An unexpected failure (500). The body never carries internals; the reason goes to the server's log.
@@ -662,23 +731,24 @@ components:
             Wall-clock guard per step, s, > 0. Default (absent or null) 10 tau, a safety net that the
             deterministic budgets keep from firing. Set it (e.g. tau / 2) for real-time use: a step it
             stops depends on the machine's speed, so results then stop being reproducible; each such
-            step is counted in metrics.solver.wall_clock_hits.
+            step is counted in metrics.solver.wall_clock_hits. The HTTP service caps it, explicit
+            or by default, at `--max-step-time` (default 30 s).
           exclusiveMinimum: 0
         max_iterations:
           type: integer
-          description: Ipopt iterations per solve, 1 to 100000. Default 300.
+          description: Ipopt iterations per solve, 1 to 100000. Default 300. The HTTP service caps it at `--max-ipopt-iterations` (default 3000).
           minimum: 1
           maximum: 100000
           default: 300
         node_limit:
           type: integer
-          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 50.
+          description: Bonmin branch-and-bound nodes per step, 1 to 10000000. Default 50. The HTTP service caps it at `--max-node-limit` (default 1000).
           minimum: 1
           maximum: 10000000
           default: 50
         tree_iteration_limit:
           type: integer
-          description: miqp only, Ipopt iterations per step summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the step's work.
+          description: miqp only, Ipopt iterations per step summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the step's work. The HTTP service caps it at `--max-tree-iterations` (default 10000).
           minimum: 1
           maximum: 100000000
           default: 150

@@ -60,7 +60,8 @@ test('POST /v1/missions 200: include=image adds the same PNG as base64', async (
 
 test('POST /v1/missions 200 with status timeout when the wall-time budget runs out', async () => {
   const spec = await loadSpec();
-  const server = await startServer(['--timeout', '0.2']);
+  // A long --kill-grace: the step in flight at the deadline always ends, so the between-steps check answers.
+  const server = await startServer(['--timeout', '0.2', '--kill-grace', '60']);
   try {
     const circle = JSON.parse(readExample('circle-16.json'));
     circle.planner = { ...(circle.planner ?? {}), method: 'miqp' };
@@ -96,6 +97,29 @@ test('POST /v1/missions 503 with Retry-After when the queue is full', async () =
     const health = await fetch(`${server.url}/v1/health`);
     assert.equal(health.status, 200, 'health answers while the queue is full');
     assert.equal((await first).status, 200);
+  } finally {
+    assert.equal(await server.stop(), 0);
+  }
+});
+
+test('POST /v1/missions 504 when a mission is still inside a step past its deadline', async () => {
+  const spec = await loadSpec();
+  const server = await startServer(['--mission-workers', '1', '--timeout', '1', '--kill-grace', '0.5']);
+  try {
+    // One miqp step of sixteen UAVs head-on with budgets far above the defaults runs for many seconds.
+    const circle = JSON.parse(readExample('circle-16.json'));
+    circle.planner = { method: 'miqp', node_limit: 1000, tree_iteration_limit: 10000, step_time_limit: 30 };
+    const response = await fetch(`${server.url}/v1/missions`, {
+      method: 'POST', body: JSON.stringify(circle), headers: { 'content-type': 'application/json' },
+    });
+    assert.equal(response.status, 504);
+    const problem = await checkResponse(spec, '/v1/missions', 'post', response);
+    assert.equal(problem.type, 'urn:ecaso:problem:mission-deadline');
+    // The slot has a new worker: the next mission flies.
+    const next = await fetch(`${server.url}/v1/missions`, {
+      method: 'POST', body: readExample('two-uav-head-on.json'), headers: { 'content-type': 'application/json' },
+    });
+    assert.equal(next.status, 200);
   } finally {
     assert.equal(await server.stop(), 0);
   }
