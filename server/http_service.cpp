@@ -1,7 +1,5 @@
 #include "http_service.h"
 
-#include "ecaso/mission.h"
-#include "ecaso/render/mission_png.h"
 #include "http_problem.h"
 #include "http_requests.h"
 #include "mission_budget_caps.h"

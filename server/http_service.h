@@ -2,9 +2,10 @@
 //
 // Lifecycle, as in cpp-httplib's docker/main.cc: a Config, then Bind (port 0 picks a free one),
 // then Run on the calling thread until Stop. Stop is called from an ordinary thread (the serve
-// command's sigwait thread), never from a signal handler: it stops accepting, lets every request
-// in flight finish, and gives running missions `shutdown_grace_s` before they are cut short and
-// answered with status "timeout".
+// command's sigwait thread), never from a signal handler: it stops accepting and lets every
+// request in flight finish. Running missions get `shutdown_grace_s`, then are asked to stop at
+// their next step (answered 200 with status "timeout"); a worker still inside a step
+// `kill_grace_s` after that is killed and its request answered 503 (shutting-down).
 //
 // Concurrency: httplib serves connections on `threads` cheap threads through a GuardedServer
 // (deadlines per request, a connection limit: http_guarded_server.h). Missions never run on them:
