@@ -8,6 +8,7 @@
 #include "http_service.h"
 #include "serve_options.h"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
@@ -22,6 +23,10 @@ namespace {
 int Serve(http::ServeConfig config) {
   // posix_spawn of /proc/self/exe runs this very binary, even if the file was replaced since.
   config.worker_executable = "/proc/self/exe";
+  // glibc gives each of the many connection threads' malloc arenas room to keep freed request
+  // bodies (up to --max-body each); four arenas bound that fragmentation (measured in the soak:
+  // README, Reliability). Missions allocate in their worker processes, not here.
+  mallopt(M_ARENA_MAX, 4);
   const auto problems = http::ValidateServeConfig(config);
   if (!problems.empty()) {
     for (const auto& problem : problems) std::fprintf(stderr, "ecaso serve: %s\n", problem.c_str());
