@@ -11,6 +11,7 @@
 #include "json_codec.h"
 #include "mission_worker_protocol.h"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -63,6 +64,11 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
 }
 
 int ServeJobs() {
+  if (::fcntl(worker::kJobFd, F_GETFD) < 0 || ::fcntl(worker::kOutcomeFd, F_GETFD) < 0) {
+    std::fprintf(stderr, "ecaso worker: started by ecaso serve only (it reads jobs on fd %d and answers on fd %d)\n",
+                 worker::kJobFd, worker::kOutcomeFd);
+    return 2;
+  }
   // The parent's death must end the worker even in the middle of a step.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() == 1) return 1;
