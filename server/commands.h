@@ -12,5 +12,6 @@ void RegisterSafetyDistanceCommand(CLI::App& app, int& exit_code);  // ecaso saf
 void RegisterServeCommand(CLI::App& app, int& exit_code);           // ecaso serve
 void RegisterSweepCommand(CLI::App& app, int& exit_code);           // ecaso sweep
 void RegisterScenarioCommand(CLI::App& app, int& exit_code);        // ecaso scenario
+void RegisterWorkerCommand(CLI::App& app, int& exit_code);          // ecaso worker (hidden; ecaso serve runs it)
 
 }  // namespace ecaso::cli

@@ -228,6 +228,7 @@ TEST(ClosedLoop, TheHttpSessionGivesTheSimulatedVelocitiesAndEstimates) {
   http::ServeConfig config;
   config.port = 0;
   config.access_log = false;
+  config.worker_executable = ECASO_BINARY;
   http::HttpService service(config);
   const int port = service.Bind();
   ASSERT_GT(port, 0);
