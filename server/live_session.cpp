@@ -1,5 +1,6 @@
 #include "live_session.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -146,7 +147,17 @@ SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs) 
   Json settings = Json::object();
   for (const char* key : {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter"})
     if (const auto it = document.find(key); it != document.end()) settings[key] = *it;
-  settings["uavs"] = Json::array({{{"id", "placeholder"}, {"start", {0.0, 0.0}}, {"target", {1e300, 0.0}}}});
+  // Its target lies just beyond arrival_tolerance, and it may fly fast and long, so that no rule on
+  // the distance to cover (more than the tolerance, reachable within max_steps) can fail for it.
+  double tolerance = 0.1;
+  if (const auto it = document.find("arrival_tolerance");
+      it != document.end() && it->is_number() && std::isfinite(it->get<double>()) && it->get<double>() >= 0.0)
+    tolerance = std::min(it->get<double>(), 1e6);
+  settings["max_steps"] = 100000;
+  settings["uavs"] = Json::array({{{"id", "placeholder"},
+                                   {"start", {0.0, 0.0}},
+                                   {"target", {tolerance * (1.0 + 1e-9) + 1e-6, 0.0}},
+                                   {"v_max", 1000.0}}});
   json::ScenarioParse scenario = json::ParseScenario(settings);
   for (FieldError& error : scenario.errors)
     if (error.path.rfind("uavs", 0) != 0) out.errors.push_back(std::move(error));

@@ -55,7 +55,7 @@ void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
   cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(CLI::Range(1, kMaxGeneratedUavs));
   cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--method", o.method, "planner.method of the scenario (default miqp)")
-      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "fixed-margin", "none"}));
+      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "qp", "fixed-margin", "none"}));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
 }
 

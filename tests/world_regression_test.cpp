@@ -1,6 +1,9 @@
-// The controller/world split is a refactor: `ecaso run` must give the bytes it gave before it
-// (tests/fixtures/*.result.json, recorded from the pre-split mission loop), apart from the
-// wall-clock fields metrics.solver.total_ms, p50_ms and max_ms, which the fixtures hold as 0.
+// `ecaso run` must keep giving the bytes of tests/fixtures/*.result.json, apart from the wall-clock
+// fields metrics.solver.total_ms, p50_ms and max_ms, which the fixtures hold as 0. The fixtures
+// were first recorded from the pre-split mission loop and proved the controller/world split
+// byte-identical (commit effd6ce). They were re-recorded once, when per-cluster decomposition and
+// the first-fix requirement changed results on purpose; since then they guard against unintended
+// changes.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -43,7 +46,7 @@ void ExpectSameBytes(const std::string& scenario, const std::string& extra, cons
   const std::string expected = ReadFile(Source("tests/fixtures/" + fixture));
   ASSERT_FALSE(expected.empty()) << fixture;
   const std::string actual = ZeroTimings(RunToText(scenario, extra));
-  EXPECT_TRUE(actual == expected) << fixture << " differs from the pre-split output";
+  EXPECT_TRUE(actual == expected) << fixture << " differs from its recorded output";
 }
 
 TEST(WorldRegression, TwoUavHeadOnMiqp) {
