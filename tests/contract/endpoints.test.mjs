@@ -78,7 +78,7 @@ test('POST /v1/missions 200 with status timeout when the wall-time budget runs o
 
 test('POST /v1/missions 503 with Retry-After when the queue is full', async () => {
   const spec = await loadSpec();
-  const server = await startServer(['--queue', '1', '--mission-workers', '1', '--threads', '4', '--timeout', '3']);
+  const server = await startServer(['--queue', '1', '--mission-workers', '1', '--threads', '4', '--timeout', '3', '--kill-grace', '600']);
   try {
     const circle = JSON.parse(readExample('circle-16.json'));
     circle.planner = { ...(circle.planner ?? {}), method: 'miqp' };

@@ -200,7 +200,7 @@ test('past --max-sessions a create gets 429 with Retry-After; a delete frees the
 test('past the concurrent-step limit a step gets 503 with Retry-After and is not applied', async () => {
   const spec = await loadSpec();
   // 4 threads and a 1-mission queue leave one step slot (threads - queue - 2).
-  const server = await startServer(['--threads', '4', '--queue', '1']);
+  const server = await startServer(['--threads', '4', '--queue', '1', '--mission-workers', '1']);
   try {
     // 8 UAVs 3 m apart in a row, each bound for the far side: 28 close pairs make a miqp step
     // take hundreds of milliseconds.
