@@ -227,6 +227,7 @@ TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
   config.mission_workers = 1;
   config.queue_capacity = 1;
   config.mission_timeout_s = 3.0;
+  config.kill_grace_s = 600.0;  // pins the between-steps timeout: a slow step under load must not turn into a 504
   RunningService running(config);
   const std::string slow = SlowScenario();
 
