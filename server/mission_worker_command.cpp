@@ -18,7 +18,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <string>
 
 namespace ecaso::cli {
 namespace {
@@ -71,7 +73,9 @@ int ServeJobs() {
   }
   // The parent's death must end the worker even in the middle of a step.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (::getppid() == 1) return 1;
+  // The parent may have died before the line above took effect; then getppid() is no longer it.
+  const char* spawner = std::getenv(worker::kWorkerEnvironmentVariable);
+  if (spawner == nullptr || std::to_string(::getppid()) != spawner) return 1;
   struct sigaction stop {};
   stop.sa_handler = OnStopSignal;
   sigemptyset(&stop.sa_mask);

@@ -95,7 +95,7 @@ bool WorkerProcess::Spawn(const std::string& executable, std::string& error) {
     if (std::strncmp(*entry, kWorkerEnvironmentVariable, std::strlen(kWorkerEnvironmentVariable)) == 0) continue;
     environment_text.emplace_back(*entry);
   }
-  environment_text.push_back(std::string(kWorkerEnvironmentVariable) + "=1");
+  environment_text.push_back(std::string(kWorkerEnvironmentVariable) + "=" + std::to_string(::getpid()));
   std::vector<char*> environment;
   for (auto& entry : environment_text) environment.push_back(entry.data());
   environment.push_back(nullptr);

@@ -25,8 +25,10 @@ inline constexpr std::uint32_t kMaxFrameHeadBytes = 1u << 20;
 inline constexpr int kJobFd = 3;
 inline constexpr int kOutcomeFd = 4;
 
-/// Set in the worker's environment. A process that finds it set is a worker, so it must never
-/// start workers itself (that would recurse if the binary was not ecaso).
+/// Set in the worker's environment to the spawning server's pid. A process that finds it set is
+/// a worker, so it must never start workers itself (that would recurse if the binary was not
+/// ecaso). The worker compares it with getppid() to tell whether its parent already died: the
+/// orphan's new parent is not always pid 1 (in a container the server itself is pid 1).
 inline constexpr const char* kWorkerEnvironmentVariable = "ECASO_MISSION_WORKER";
 
 /// What a worker flies: the scenario text exactly as the client sent it (the parent has already

@@ -119,3 +119,32 @@ TEST(Cli, SafetyDistanceMatchesTheErrataValue) {
 }
 
 }  // namespace
+
+// In a container `ecaso serve` is pid 1, so a worker's parent is pid 1 even while the parent
+// lives. A PID namespace reproduces that without a container; where namespaces are not
+// permitted (an unprivileged sandbox) there is nothing to check.
+TEST(Cli, ServeAsPidOneFliesAMissionThroughItsWorker) {
+  if (Shell("unshare --pid --fork --mount-proc true").exit_code != 0)
+    GTEST_SKIP() << "PID namespaces are not permitted here";
+  const std::string log = testing::TempDir() + "/serve_pid1.log";
+  const Outcome started = Shell("unshare --pid --kill-child=SIGTERM --mount-proc " + Binary() +
+                                " serve --port 0 >" + log + " 2>&1 & echo $!");
+  const std::string unshare_pid = started.output.substr(0, started.output.find('\n'));
+  struct StopOnExit {
+    std::string pid;
+    ~StopOnExit() { Shell("kill " + pid + " 2>/dev/null; wait " + pid + " 2>/dev/null"); }
+  } stop{unshare_pid};
+
+  int port = 0;
+  for (int attempt = 0; attempt < 200 && port == 0; ++attempt) {
+    const std::string text = ReadFile(log);
+    const auto at = text.find("listening on http://127.0.0.1:");
+    if (at != std::string::npos) port = std::stoi(text.substr(at + std::string("listening on http://127.0.0.1:").size()));
+    else Shell("sleep 0.05");
+  }
+  ASSERT_GT(port, 0) << ReadFile(log);
+  const Outcome posted = Shell("curl -s -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' "
+                               "--data-binary @" + Example("two-uav-head-on.json") + " http://127.0.0.1:" +
+                               std::to_string(port) + "/v1/missions");
+  EXPECT_EQ(posted.output, "200") << ReadFile(log);
+}
