@@ -70,4 +70,22 @@ TEST(WorldRegression, CircleSixteenLinearized) {
   ExpectSameBytes(Source("examples/circle-16.json"), "--method linearized", "circle-16.linearized.result.json");
 }
 
+// nlp and qp were recorded when issue 11's refactor began, to hold the shared step model to
+// the same answers.
+TEST(WorldRegression, PaperEightUavNlp) {
+  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method nlp", "paper-8uav.nlp.result.json");
+}
+
+TEST(WorldRegression, CircleSixteenNlp) {
+  ExpectSameBytes(Source("examples/circle-16.json"), "--method nlp", "circle-16.nlp.result.json");
+}
+
+TEST(WorldRegression, PaperEightUavQp) {
+  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method qp", "paper-8uav.qp.result.json");
+}
+
+TEST(WorldRegression, CircleSixteenQp) {
+  ExpectSameBytes(Source("examples/circle-16.json"), "--method qp", "circle-16.qp.result.json");
+}
+
 }  // namespace
