@@ -196,6 +196,14 @@ void GuardedServer::BeginBody() {
 
 bool GuardedServer::CurrentRequestOverLimit() { return t_stream && t_stream->over_limit(); }
 
+int GuardedServer::CurrentSocket() { return t_stream ? t_stream->socket() : -1; }
+
+bool PeerHasHungUp(int socket) {
+  if (socket < 0) return false;
+  pollfd peer{socket, POLLRDHUP, 0};
+  return ::poll(&peer, 1, 0) > 0 && (peer.revents & (POLLRDHUP | POLLHUP | POLLERR)) != 0;
+}
+
 bool GuardedServer::WaitForRequest(socket_t sock, bool has_buffered_bytes) {
   if (has_buffered_bytes) return true;
   const auto give_up = Clock::now() + limits_.keep_alive;

@@ -40,6 +40,11 @@ struct ConnectionLimits {
 /// size and two CRLFs a chunk, which stays under one eighth for chunks of 64 bytes and more.
 std::size_t BodyBytesAllowed(std::size_t max_body_bytes);
 
+/// True when the peer of `socket` has closed or reset the connection, so that no answer can reach
+/// it any more (an HTTP/1.1 client does not half-close while it waits for its response). Never
+/// blocks; false for -1.
+bool PeerHasHungUp(int socket);
+
 class GuardedServer : public httplib::Server {
  public:
   explicit GuardedServer(ConnectionLimits limits);
@@ -48,6 +53,9 @@ class GuardedServer : public httplib::Server {
   static void BeginBody();
   /// True when the current request's body (or headers) went past its byte limit.
   static bool CurrentRequestOverLimit();
+  /// The socket of the current request's connection (valid until its handler returns), or -1
+  /// outside a connection of this server (the in-process router).
+  static int CurrentSocket();
 
   /// httplib 0.11 listens with a backlog of 5, so a burst of connections waits for SYN
   /// retransmits; call after binding to give the kernel's queue room (listen() again only resizes it).

@@ -1,5 +1,6 @@
 #include "http_service.h"
 
+#include "http_guarded_server.h"
 #include "http_problem.h"
 #include "http_requests.h"
 #include "mission_budget_caps.h"
@@ -387,9 +388,12 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   auto reply = std::make_shared<std::promise<MissionReply>>();
   std::future<MissionReply> reply_future = reply->get_future();
 
-  const bool admitted = missions_->TrySubmit([this, job = std::move(job), reply](int slot) -> MissionQueue::Publish {
+  // The connection thread waits below until the reply is published, so its socket stays open
+  // for as long as the slot may look at it.
+  const int client_socket = GuardedServer::CurrentSocket();
+  const bool admitted = missions_->TrySubmit([this, job = std::move(job), reply, client_socket](int slot) -> MissionQueue::Publish {
     try {
-      return [reply, out = FlyOnWorker(slot, job)]() mutable { reply->set_value(std::move(out)); };
+      return [reply, out = FlyOnWorker(slot, job, client_socket)]() mutable { reply->set_value(std::move(out)); };
     } catch (...) {
       return [reply, error = std::current_exception()] { reply->set_exception(error); };
     }
@@ -418,8 +422,18 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   WriteProblem(response, out.kind.value_or(ProblemKindFor(out.status)), out.status, out.detail);
 }
 
-HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::MissionJob& job) {
+HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::MissionJob& job, int client_socket) {
   MissionReply reply;
+  const auto abandoned = [&reply] {
+    reply.status = kClientClosedStatus;
+    reply.kind = kClientClosedProblem;
+    reply.detail = "the client closed its connection; the mission was dropped";
+    return reply;
+  };
+  if (PeerHasHungUp(client_socket)) {
+    metrics_.ObserveAbandonedMission();
+    return abandoned();
+  }
   if (ShouldCutMissionsShort()) {
     reply.status = 503;
     reply.kind = kShuttingDownProblem;
@@ -440,8 +454,12 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
   const auto overrun = std::chrono::duration<double>(config_.kill_grace_s);
   const auto mission_kill_at = started + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(config_.mission_timeout_s) + overrun);
-  enum class KillReason { kNone, kDeadline, kShutdown } kill_reason = KillReason::kNone;
+  enum class KillReason { kNone, kDeadline, kShutdown, kAbandoned } kill_reason = KillReason::kNone;
   const auto verdict = [&]() {
+    if (PeerHasHungUp(client_socket)) {
+      kill_reason = KillReason::kAbandoned;
+      return worker::WaitVerdict::kKill;
+    }
     if (Clock::now() >= mission_kill_at) {
       kill_reason = KillReason::kDeadline;
       return worker::WaitVerdict::kKill;
@@ -473,6 +491,12 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
       }
       break;
     case worker::ExchangeStatus::kKilled:
+      if (kill_reason == KillReason::kAbandoned) {
+        metrics_.ObserveWorkerLoss("abandoned");
+        metrics_.ObserveAbandonedMission();
+        abandoned();
+        break;
+      }
       metrics_.ObserveWorkerLoss(kill_reason == KillReason::kDeadline ? "deadline" : "shutdown");
       if (kill_reason == KillReason::kDeadline) {
         reply.status = 504;

@@ -119,7 +119,9 @@ class HttpService {
     std::string detail;
     int retry_after_s = 0;  ///< > 0 adds Retry-After
   };
-  MissionReply FlyOnWorker(int slot, const worker::MissionJob& job);
+  /// `client_socket` is the requesting connection's (or -1): a mission whose client hangs up,
+  /// queued or in flight, is dropped so that it does not hold a worker nobody waits for.
+  MissionReply FlyOnWorker(int slot, const worker::MissionJob& job, int client_socket);
   void StartWorker(int slot);
   double SecondsSinceStop() const;  ///< < 0 before Stop()
   bool ShouldCutMissionsShort() const;

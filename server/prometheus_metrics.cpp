@@ -65,6 +65,11 @@ void ServiceMetrics::ObserveRejectedMission() {
   ++missions_rejected_;
 }
 
+void ServiceMetrics::ObserveAbandonedMission() {
+  std::lock_guard lock(mutex_);
+  ++missions_abandoned_;
+}
+
 void ServiceMetrics::ObserveWorkerLoss(std::string_view reason) {
   std::lock_guard lock(mutex_);
   ++worker_replacements_[std::string(reason)];
@@ -110,13 +115,16 @@ std::string ServiceMetrics::Exposition() const {
   }
   Header(out, "ecaso_missions_rejected_total", "counter", "Missions refused with 503 because the queue was full.");
   out << "ecaso_missions_rejected_total " << missions_rejected_ << '\n';
+  Header(out, "ecaso_missions_abandoned_total", "counter",
+         "Missions dropped, queued or in flight, because their client closed the connection.");
+  out << "ecaso_missions_abandoned_total " << missions_abandoned_ << '\n';
   Header(out, "ecaso_missions_queued", "gauge", "Missions admitted and waiting for a mission worker.");
   out << "ecaso_missions_queued " << missions_queued_ << '\n';
   Header(out, "ecaso_missions_running", "gauge", "Missions being flown now.");
   out << "ecaso_missions_running " << missions_running_ << '\n';
 
   Header(out, "ecaso_mission_worker_replacements_total", "counter",
-         "Mission worker processes replaced, by reason: recycled, crash, deadline, shutdown.");
+         "Mission worker processes replaced, by reason: recycled, crash, deadline, shutdown, abandoned.");
   for (const auto& [reason, count] : worker_replacements_) {
     out << "ecaso_mission_worker_replacements_total{reason=\"" << EscapeLabelValue(reason) << "\"} " << count << '\n';
   }

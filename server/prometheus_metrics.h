@@ -39,9 +39,12 @@ class ServiceMetrics {
   void ObserveMission(std::string_view status, double solver_seconds, int solves, int failures);
   /// A mission turned away with 503 because the queue was full.
   void ObserveRejectedMission();
+  /// A mission dropped, queued or in flight, because its client closed the connection.
+  void ObserveAbandonedMission();
   void SetQueueGauges(int queued, int running);
   /// A mission worker process replaced: "recycled", "crash", "deadline" (killed inside a step
-  /// past the mission deadline) or "shutdown" (killed at the end of the drain).
+  /// past the mission deadline), "shutdown" (killed at the end of the drain) or "abandoned"
+  /// (killed because the mission's client hung up).
   void ObserveWorkerLoss(std::string_view reason);
 
   std::string Exposition() const;
@@ -52,6 +55,7 @@ class ServiceMetrics {
   std::map<std::string, Histogram> request_seconds_;                              ///< by route
   std::map<std::string, std::uint64_t> missions_;                                 ///< by result status
   std::uint64_t missions_rejected_ = 0;
+  std::uint64_t missions_abandoned_ = 0;
   std::map<std::string, std::uint64_t> worker_replacements_;  ///< by reason
   double solver_seconds_ = 0.0;
   std::uint64_t solver_solves_ = 0;

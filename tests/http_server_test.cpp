@@ -8,6 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -261,6 +266,72 @@ TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
   const auto metrics = probe.Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_NE(metrics->body.find("\necaso_missions_rejected_total 1\n"), std::string::npos) << metrics->body;
+}
+
+// Sends a mission request on a raw connection; the caller closes it without reading the answer.
+int PostOnRawConnection(int port, const std::string& body) {
+  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (sock < 0) return -1;
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const std::string request = "POST /v1/missions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                              "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
+  if (::connect(sock, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
+      ::send(sock, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
+    ::close(sock);
+    return -1;
+  }
+  return sock;
+}
+
+bool MetricsShow(RunningService& running, const std::string& line) {
+  auto probe = running.Client();
+  // A hang guard, not a timing check: a dropped mission shows up within a poll slice, a
+  // mission flown to its end would take SlowScenario's minutes.
+  for (int i = 0; i < 6000; ++i) {
+    const auto metrics = probe.Get("/metrics");
+    if (metrics && metrics->body.find("\n" + line + "\n") != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// A client that hangs up must not keep a mission worker busy for nobody: a mission in flight
+// is stopped, one still queued is never started, and the next client is served.
+TEST(HttpServiceTest, MissionsOfClientsThatHangUpAreDropped) {
+  ServeConfig config;
+  config.mission_workers = 1;
+  config.queue_capacity = 4;
+  config.mission_timeout_s = 600.0;
+  RunningService running(config);
+
+  const int flying = PostOnRawConnection(running.port(), SlowScenario());
+  ASSERT_GE(flying, 0);
+  const bool started = MetricsShow(running, "ecaso_missions_running 1");
+  ::close(flying);
+  ASSERT_TRUE(started);
+  ASSERT_TRUE(MetricsShow(running, "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 1"));
+  EXPECT_TRUE(MetricsShow(running, "ecaso_missions_abandoned_total 1"));
+
+  // Queued behind a wanted mission, then the client leaves: it is never started.
+  const int blocker = PostOnRawConnection(running.port(), SlowScenario());
+  ASSERT_GE(blocker, 0);
+  ASSERT_TRUE(MetricsShow(running, "ecaso_missions_running 1"));
+  const int queued = PostOnRawConnection(running.port(), SlowScenario());
+  ASSERT_GE(queued, 0);
+  ASSERT_TRUE(MetricsShow(running, "ecaso_missions_queued 1"));
+  ::close(queued);
+  ::close(blocker);
+  EXPECT_TRUE(MetricsShow(running, "ecaso_missions_abandoned_total 3"));
+  // Only the flying ones cost a worker.
+  EXPECT_TRUE(MetricsShow(running, "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 2"));
+
+  auto client = running.Client();
+  const auto after = client.Post("/v1/missions", Example("two-uav-head-on.json"), "application/json");
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->status, 200);
 }
 
 TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {
