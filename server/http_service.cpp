@@ -121,6 +121,10 @@ HttpService::HttpService(ServeConfig config) : config_(std::move(config)), serve
       std::move(hooks));
   // httplib's default of 5 requests per connection would make clients reconnect constantly.
   server_.set_keep_alive_max_count(1000);
+  // httplib advertises this in every response's Keep-Alive header (its default is 5 s), while the
+  // guarded loop closes idle connections after keep_alive_timeout_s. A client that trusts a longer
+  // advertised timeout reuses a connection the server has just closed, and a POST sent on it fails.
+  server_.set_keep_alive_timeout(config_.keep_alive_timeout_s);
   // Steps run on connection threads: leave room for the queued missions and for health checks.
   sessions_ = std::make_unique<HttpSessions>(SessionLimits{
       config_.max_sessions, config_.session_ttl_s, config_.max_uavs,

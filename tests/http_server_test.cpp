@@ -334,6 +334,22 @@ TEST(HttpServiceTest, MissionsOfClientsThatHangUpAreDropped) {
   EXPECT_EQ(after->status, 200);
 }
 
+// The Keep-Alive header must not promise more idle time than the server allows: clients (Node's
+// undici, for one) reuse a connection until the advertised timeout, and a POST written on a
+// connection the server has already closed is lost.
+TEST(HttpServiceTest, AdvertisedKeepAliveIsTheConfiguredOne) {
+  for (const int seconds : {2, 7}) {
+    ServeConfig config;
+    config.keep_alive_timeout_s = seconds;
+    RunningService running(config);
+    auto client = running.Client();
+    client.set_keep_alive(true);
+    const auto result = client.Get("/v1/health");
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->get_header_value("Keep-Alive"), "timeout=" + std::to_string(seconds) + ", max=1000");
+  }
+}
+
 TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {
   ServeConfig config;
   config.mission_timeout_s = 0.3;

@@ -115,9 +115,11 @@ test('POST /v1/missions 504 when a mission is still inside a step past its deadl
     assert.equal(response.status, 504);
     const problem = await checkResponse(spec, '/v1/missions', 'post', response);
     assert.equal(problem.type, 'urn:ecaso:problem:mission-deadline');
-    // The slot has a new worker: the next mission flies.
+    // The slot has a new worker: the next mission flies (qp: well inside the 1 s deadline even on a loaded machine).
+    const headOnQp = JSON.parse(readExample('two-uav-head-on.json'));
+    headOnQp.planner = { ...headOnQp.planner, method: 'qp' };
     const next = await fetch(`${server.url}/v1/missions`, {
-      method: 'POST', body: readExample('two-uav-head-on.json'), headers: { 'content-type': 'application/json' },
+      method: 'POST', body: JSON.stringify(headOnQp), headers: { 'content-type': 'application/json' },
     });
     assert.equal(next.status, 200);
   } finally {
