@@ -230,11 +230,12 @@ std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const s
 // lateral slide at up to 2 v_max, and the separation is held only at t + tau (linearized), so
 // the relative path crosses the other UAV mid-step. Seed 10, step 1: U039 and U194 start 3.75 m
 // apart by estimate (2.78 m true), slide past at 6.8 m/s, and pass 0.84 m apart at t = 1.39 s.
-// `linearized` keeps that behaviour (1 collision here); the planner meant to hold the step,
-// `qp`, must not collide. After the merge it still does (2 collisions in the first 3 steps), so
-// the case stays here as an open defect of issue 9, reported as skipped, not passed.
+// `linearized` keeps that behaviour (1 collision here). `qp` collided twice in the first 3 steps
+// (U111-U129 at t = 1.29 s, U039-U194 at t = 2.33 s): both pairs began a step inside R by
+// estimate, and the midpoint and end rows let them slide past each other (2.86 m and 2.64 m
+// apart by estimate in mid-step). qp now adds d . (v_a - v_b) >= 0 for such pairs, so their
+// means never close within the step (QpPlanner.PairStartingInsideItsCircleNeverClosesInTheStep).
 TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
-  GTEST_SKIP() << "open defect (issue 9): qp collides twice on random-256 seed 10 in its first 3 steps";
   std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
   ASSERT_TRUE(s);
   s->max_steps = 3;

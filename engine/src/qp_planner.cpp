@@ -57,9 +57,17 @@ class QpPlanner final : public StepPlanner {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
+    // qp only: the half-plane form (miqp's warm start) stays as it was.
+    hold_inside_pairs_ = relinearise_;
     ResetNormals(problem);
     working_.assign(problem.pairs.size(), 0);
     QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
+    if (hold_inside_pairs_ && status == QpStatus::kInfeasible) {
+      // Not expected (sliding sideways without closing is usually open), but then as before.
+      hold_inside_pairs_ = false;
+      working_.assign(problem.pairs.size(), 0);
+      status = ConvexSolve(problem, false, deadline, solution.iterations);
+    }
     if (status != QpStatus::kOptimal || !Accept(problem, current_)) {
       if (status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
       return SlackFallback(problem, deadline, solution.iterations);
@@ -95,6 +103,17 @@ class QpPlanner final : public StepPlanner {
   static bool KeepsChordInHalfPlane(const StepProblem& problem, const PairConstraint& pair, double separation) {
     const double closing = (problem.uavs[pair.a].v_max + problem.uavs[pair.b].v_max) * problem.tau;
     return closing > 2.0 * std::sqrt(3.0) * pair.required && separation >= pair.required - kOnTheCircle;
+  }
+
+  // A pair that starts the step on or inside its circle: the midpoint and end rows alone let it
+  // slide past the other UAV, meeting R at t + tau/2 and t + tau but passing sqrt(R^2 - (L/4)^2)
+  // apart in between (random-256 seed 10: 2.86 m by estimate, 0.86 m true, R = 3.74 m). It also
+  // gets the row d . (v_a - v_b) >= 0: |d + s (v_a - v_b) tau|^2 = |d|^2 + 2 s tau d . (v_a - v_b)
+  // + s^2 |..|^2, so the means then never come closer than where they started, at any instant.
+  bool HoldsInside(const StepProblem& problem, const PairConstraint& pair) const {
+    if (!hold_inside_pairs_) return false;
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
   }
 
   // The pairs' own (roundabout-turned) normals; for qp, each turned back towards d just as far as
@@ -174,12 +193,19 @@ class QpPlanner final : public StepPlanner {
       const double end = end_normals_[i].dot(RelativeMean(problem, pair, current_));
       const double mid = problem.midpoint_checks ? mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5))
                                                  : pair.required;
-      if (end >= pair.required && mid >= pair.required) continue;
+      const bool opening = !HoldsInside(problem, pair) || Opening(problem, pair, current_) >= 0.0;
+      if (end >= pair.required && mid >= pair.required && opening) continue;
       working_[i] = 1;
       touched_[pair.a] = touched_[pair.b] = 1;
       added = true;
     }
     return added;
+  }
+
+  // d . (v_a - v_b) for the pair's start offset d, m^2/s.
+  static double Opening(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    return d.dot(velocities[pair.a] - velocities[pair.b]);
   }
 
   // One component as one QP: its UAVs' polygons and its working pairs' rows.
@@ -270,6 +296,16 @@ class QpPlanner final : public StepPlanner {
       if (PairRow(problem, pair, end_normal, 1.0, slack, row)) rows_.push_back(row);
       if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, 2.0, slack, row)) rows_.push_back(row);
     }
+    for (int i = 0; i < pair_count; ++i) {
+      const PairConstraint& pair = problem.pairs[i];
+      if (!HoldsInside(problem, pair)) continue;
+      // d/|d| . (v_a - v_b) (+ s) >= 0: PairRow's row with the shortfall term cancelled.
+      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+      const Vec2 direction = d / d.norm();
+      if (!PairRow(problem, pair, direction, 1.0, with_slacks ? velocity_columns_ + i : -1, row)) continue;
+      row.rhs = 0.0;
+      rows_.push_back(row);
+    }
     unconstrained_.resize(columns);
     unconstrained_.head(velocity_columns_) = goal_;
     if (with_slacks) {
@@ -353,6 +389,7 @@ class QpPlanner final : public StepPlanner {
 
   PlannerSettings settings_;
   bool relinearise_ = true;
+  bool hold_inside_pairs_ = true;  // see HoldsInside
   // Workspace kept between steps and clusters.
   DualActiveSetQp qp_;
   StepDecomposition decomposition_;
