@@ -62,8 +62,9 @@ class QpPlanner final : public StepPlanner {
     ResetNormals(problem);
     working_.assign(problem.pairs.size(), 0);
     QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
-    if (hold_inside_pairs_ && status == QpStatus::kInfeasible) {
-      // Not expected (sliding sideways without closing is usually open), but then as before.
+    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_))) {
+      // The no-closing rows shrink the feasible set; where the crowd then has no answer, the
+      // step is planned as before they existed rather than by the slack fallback.
       hold_inside_pairs_ = false;
       working_.assign(problem.pairs.size(), 0);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
