@@ -1294,7 +1294,7 @@ components:
     SolverStats:
       type: object
       additionalProperties: false
-      required: [method, solves, failures, budget_hits, wall_clock_hits, max_gap, nodes, iterations, total_ms, p50_ms, max_ms]
+      required: [method, solves, failures, status_counts, budget_hits, wall_clock_hits, max_gap, nodes, iterations, total_ms, p50_ms, max_ms]
       properties:
         method:
           type: string
@@ -1306,6 +1306,26 @@ components:
           type: integer
           minimum: 0
           description: Solves that failed or were infeasible and fell back.
+        status_counts:
+          type: object
+          additionalProperties: false
+          description: >-
+            Solves by the step's status (the same names as a step's `status`); they sum to
+            `solves`, and `fallback` + `failed` is `failures`.
+          required: [optimal, budget_reached, fallback, failed]
+          properties:
+            optimal:
+              type: integer
+              minimum: 0
+            budget_reached:
+              type: integer
+              minimum: 0
+            fallback:
+              type: integer
+              minimum: 0
+            failed:
+              type: integer
+              minimum: 0
         budget_hits:
           type: integer
           minimum: 0
@@ -1954,6 +1974,12 @@ components:
               "method": "linearized",
               "solves": 5,
               "failures": 0,
+              "status_counts": {
+                "optimal": 5,
+                "budget_reached": 0,
+                "fallback": 0,
+                "failed": 0
+              },
               "budget_hits": 0,
               "wall_clock_hits": 0,
               "max_gap": 0.0,

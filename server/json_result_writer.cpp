@@ -21,6 +21,10 @@ Document SolverJson(const SolverStats& s) {
   out["method"] = AsString(s.method);
   out["solves"] = s.solves;
   out["failures"] = s.failures;
+  Document counts = Document::object();
+  for (int status = 0; status < kSolveStatusCount; ++status)
+    counts[AsString(static_cast<SolveStatus>(status))] = s.status_counts[static_cast<std::size_t>(status)];
+  out["status_counts"] = counts;
   out["budget_hits"] = s.budget_hits;
   out["wall_clock_hits"] = s.wall_clock_hits;
   out["max_gap"] = Number(s.max_gap);

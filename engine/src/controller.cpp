@@ -273,6 +273,7 @@ void Controller::BuildProblem() {
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
   problem_.uavs.clear();
   problem_.pairs.clear();
+  problem_.greedy.clear();
   slot_of_.clear();
   positions_.clear();
   largest_radius_ = 0.0;
@@ -291,8 +292,9 @@ void Controller::BuildProblem() {
   if (planner.method == PlannerMethod::kNone) return;
   AssignPlanTargets();
   const double roundabout = planner.roundabout_deg * M_PI / 180.0;
-  // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them.
-  internal::GreedyVelocities(problem_, greedy_);
+  // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them,
+  // and every cluster and planner run of the step reuses them.
+  internal::GreedyVelocities(problem_, problem_.greedy);
   const int n = static_cast<int>(problem_.uavs.size());
   if (n < 2) return;
   // Candidates from a uniform grid at the largest possible cull distance; the exact cull below
@@ -311,7 +313,7 @@ void Controller::BuildProblem() {
     const double required = RequiredSeparation(slot_of_[a], slot_of_[b], offset.norm(), &lambda, &sigma_rel);
     // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
     if (offset.norm() > required + (ua.v_max + ub.v_max) * settings_.tau) continue;
-    const Vec2 desired = greedy_[a] - greedy_[b];
+    const Vec2 desired = problem_.greedy[a] - problem_.greedy[b];
     problem_.pairs.push_back({a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
   }
 }

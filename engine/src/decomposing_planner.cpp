@@ -17,7 +17,7 @@ class DecomposingPlanner final : public StepPlanner {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
     solution.status = SolveStatus::kOptimal;
-    GreedyVelocities(problem, solution.velocities);
+    solution.velocities = GreedyOf(problem, solution.velocities);
     decomposition_.Build(problem);
     solution.clusters = decomposition_.cluster_count();
     solution.largest_cluster = decomposition_.LargestClusterSize();
@@ -29,6 +29,7 @@ class DecomposingPlanner final : public StepPlanner {
       const StepSolution part = left > 0.0 ? cluster_planner_->Solve(cluster_, SolveBudget{left})
                                            : HoverSolution(cluster_, SolveStatus::kFallback, true);
       decomposition_.Scatter(c, part.velocities, solution.velocities);
+      if (c == 0 || static_cast<int>(part.status) > static_cast<int>(solution.status)) solution.detail = part.detail;
       solution.status = WorseStatus(solution.status, part.status);
       solution.gap = std::max(solution.gap, part.gap);
       solution.nodes += part.nodes;

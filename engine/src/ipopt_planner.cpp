@@ -12,7 +12,7 @@
 namespace ecaso::internal {
 namespace {
 
-constexpr double kFeasibilityTolerance = 1e-6;
+constexpr double kFeasibilityTolerance = kRowTolerance;  // step_rows.h
 // Linear cost per metre of separation shortfall in the fallback: large against any step's
 // objective (at most a few hundred m^2), so the fallback gives up distance before safety.
 constexpr double kSlackPenalty = 1e4;
@@ -30,6 +30,35 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeApplication() {
   options->SetNumericValue("acceptable_constr_viol_tol", 1e-8);
   options->SetStringValue("linear_solver", "mumps");
   return app;
+}
+
+const char* AsString(Ipopt::SolverReturn status) {
+  switch (status) {
+    case Ipopt::SUCCESS: return "SUCCESS";
+    case Ipopt::MAXITER_EXCEEDED: return "MAXITER_EXCEEDED";
+    case Ipopt::CPUTIME_EXCEEDED: return "CPUTIME_EXCEEDED";
+    case Ipopt::STOP_AT_TINY_STEP: return "STOP_AT_TINY_STEP";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "STOP_AT_ACCEPTABLE_POINT";
+    case Ipopt::LOCAL_INFEASIBILITY: return "LOCAL_INFEASIBILITY";
+    case Ipopt::USER_REQUESTED_STOP: return "USER_REQUESTED_STOP";
+    case Ipopt::FEASIBLE_POINT_FOUND: return "FEASIBLE_POINT_FOUND";
+    case Ipopt::DIVERGING_ITERATES: return "DIVERGING_ITERATES";
+    case Ipopt::RESTORATION_FAILURE: return "RESTORATION_FAILURE";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "ERROR_IN_STEP_COMPUTATION";
+    case Ipopt::INVALID_NUMBER_DETECTED: return "INVALID_NUMBER_DETECTED";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "TOO_FEW_DEGREES_OF_FREEDOM";
+    case Ipopt::INVALID_OPTION: return "INVALID_OPTION";
+    case Ipopt::OUT_OF_MEMORY: return "OUT_OF_MEMORY";
+    case Ipopt::INTERNAL_ERROR: return "INTERNAL_ERROR";
+    case Ipopt::UNASSIGNED: return "UNASSIGNED";
+  }
+  return "unknown";
+}
+
+SolverDetail IpoptDetail(Ipopt::SolverReturn status, const char* problem = nullptr) {
+  std::string message = std::string("ipopt: ") + AsString(status);
+  if (problem != nullptr) message += std::string(": ") + problem;
+  return {static_cast<int>(status), message};
 }
 
 bool AllFinite(const std::vector<double>& values) {
@@ -85,6 +114,7 @@ bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& ou
   out.budget_hit = out.budget_hit || iteration_budget;
   out.wall_clock_hit = out.wall_clock_hit || clock_budget;
   out.status = converged ? SolveStatus::kOptimal : SolveStatus::kBudgetReached;
+  out.detail = IpoptDetail(run.status);
   out.objective = StepObjective(problem, out.velocities);
   return true;
 }
@@ -97,8 +127,7 @@ class IpoptPlanner final : public StepPlanner {
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
-    GreedyVelocities(problem, greedy_);
-    const std::vector<Vec2>& greedy = greedy_;
+    const std::vector<Vec2>& greedy = GreedyOf(problem, greedy_);
     if (problem.pairs.empty()) {
       solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
@@ -168,17 +197,16 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSet
   const SteadyClock::time_point deadline = DeadlineFrom(budget);
   StepSolution solution;
   solution.status = SolveStatus::kFallback;
+  // One application and one adapter per thread, kept from step to step like a planner's own.
   static thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app = MakeApplication();
-  Ipopt::SmartPtr<StepNlp> nlp = new StepNlp();
+  static thread_local Ipopt::SmartPtr<StepNlp> nlp = new StepNlp();
+  static thread_local std::vector<Vec2> greedy;
   const IpoptRun run = RunIpopt(*app, *nlp, problem, SeparationRow::kHalfPlane, kSlackPenalty,
-                                GreedyVelocities(problem), std::max(settings.max_iterations, 500), deadline);
+                                GreedyOf(problem, greedy), std::max(settings.max_iterations, 500), deadline);
   solution.iterations = run.iterations;
-  bool usable = run.finite;
-  if (usable) {
-    // The slack relaxes separation only; progress and speed must still hold.
-    StepProblem without_pairs{problem.tau, problem.uavs, {}};
-    usable = MaxViolation(without_pairs, run.velocities) <= kFeasibilityTolerance;
-  }
+  // The slack relaxes separation only; progress and speed must still hold.
+  const bool usable = run.finite && MotionViolation(problem, run.velocities) <= kFeasibilityTolerance;
+  solution.detail = IpoptDetail(run.status, !run.finite ? "no finite point" : usable ? nullptr : "outside (5) or (7)");
   if (usable) {
     solution.velocities = run.velocities;
   } else {

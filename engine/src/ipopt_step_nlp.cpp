@@ -7,20 +7,20 @@ namespace ecaso::internal {
 using Ipopt::Index;
 using Ipopt::Number;
 
-namespace {
-constexpr double kInfinity = 2e19;  // Ipopt's default nlp_upper_bound_inf is 1e19
-}
-
 void StepNlp::Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
                         const std::vector<Vec2>& start) {
   problem_ = problem;
   row_ = row;
   slack_penalty_ = slack_penalty;
+  rows_.clear();
+  for (const PlanningUav& uav : problem->uavs) rows_.emplace_back(uav, problem->tau, ProgressScaling::kSquared);
   start_.assign(2 * problem->uavs.size() + slack_count(), 0.0);
   for (std::size_t k = 0; k < start.size(); ++k) {
     start_[2 * k] = start[k].x();
     start_[2 * k + 1] = start[k].y();
   }
+  // A run that ends before finalize_solution must not hand back the previous run's answer.
+  solution_.clear();
   status_ = Ipopt::INTERNAL_ERROR;
   deadline_ = std::chrono::steady_clock::time_point::max();
   deadline_hit_ = false;
@@ -43,22 +43,22 @@ bool StepNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_la
 bool StepNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) {
   const int K = uav_count();
   for (int k = 0; k < K; ++k) {
-    const double v_max = problem_->uavs[k].v_max;
-    x_l[2 * k] = x_l[2 * k + 1] = -v_max;
-    x_u[2 * k] = x_u[2 * k + 1] = v_max;
-    g_l[k] = -kInfinity;  // progress: 2 tau v.(p - T) + tau^2 |v|^2 <= 0
-    g_u[k] = 0.0;
-    g_l[K + k] = -kInfinity;  // speed: |v|^2 <= v_max^2
-    g_u[K + k] = v_max * v_max;
+    const UavRows& rows = rows_[k];
+    x_l[2 * k] = x_l[2 * k + 1] = -rows.VelocityBound();
+    x_u[2 * k] = x_u[2 * k + 1] = rows.VelocityBound();
+    g_l[k] = -kSolverInfinity;
+    g_u[k] = rows.ProgressUpper();
+    g_l[K + k] = -kSolverInfinity;
+    g_u[K + k] = rows.SpeedUpper();
   }
   for (int j = 0; j < slack_count(); ++j) {
     x_l[2 * K + j] = 0.0;
-    x_u[2 * K + j] = kInfinity;
+    x_u[2 * K + j] = kSolverInfinity;
   }
   for (int r = 0; r < separation_rows(); ++r) {
     const double required = RowPair(r).required;
     g_l[2 * K + r] = row_ == SeparationRow::kExact ? required * required : required;
-    g_u[2 * K + r] = kInfinity;
+    g_u[2 * K + r] = kSolverInfinity;
   }
   return true;
 }
@@ -69,22 +69,16 @@ bool StepNlp::get_starting_point(Index n, bool, Number* x, bool, Number*, Number
 }
 
 bool StepNlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
-  const double tau = problem_->tau;
   double total = 0.0;
-  for (int k = 0; k < uav_count(); ++k) {
-    const PlanningUav& u = problem_->uavs[k];
-    total += (u.position + Velocity(x, k) * tau - u.target).squaredNorm();
-  }
+  for (int k = 0; k < uav_count(); ++k) total += rows_[k].Objective(Velocity(x, k));
   for (int j = 0; j < slack_count(); ++j) total += slack_penalty_ * x[2 * uav_count() + j];
   obj_value = total;
   return true;
 }
 
 bool StepNlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
-  const double tau = problem_->tau;
   for (int k = 0; k < uav_count(); ++k) {
-    const PlanningUav& u = problem_->uavs[k];
-    const Vec2 gradient = 2.0 * tau * (u.position + Velocity(x, k) * tau - u.target);
+    const Vec2 gradient = rows_[k].ObjectiveGradient(Velocity(x, k));
     grad_f[2 * k] = gradient.x();
     grad_f[2 * k + 1] = gradient.y();
   }
@@ -94,12 +88,10 @@ bool StepNlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
 
 bool StepNlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
   const int K = uav_count();
-  const double tau = problem_->tau;
   for (int k = 0; k < K; ++k) {
-    const PlanningUav& u = problem_->uavs[k];
     const Vec2 v = Velocity(x, k);
-    g[k] = 2.0 * tau * v.dot(u.position - u.target) + tau * tau * v.squaredNorm();
-    g[K + k] = v.squaredNorm();
+    g[k] = rows_[k].Progress(v);
+    g[K + k] = UavRows::Speed(v);
   }
   for (int r = 0; r < separation_rows(); ++r) {
     const PairConstraint& pair = RowPair(r);
@@ -127,13 +119,13 @@ bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow
     return true;
   }
   for (int k = 0; k < K; ++k) {
-    const PlanningUav& u = problem_->uavs[k];
     const Vec2 v = Velocity(x, k);
-    const Vec2 progress = 2.0 * tau * (u.position - u.target) + 2.0 * tau * tau * v;
+    const Vec2 progress = rows_[k].ProgressGradient(v);
+    const Vec2 speed = UavRows::SpeedGradient(v);
     values[e++] = progress.x();
     values[e++] = progress.y();
-    values[e++] = 2.0 * v.x();
-    values[e++] = 2.0 * v.y();
+    values[e++] = speed.x();
+    values[e++] = speed.y();
   }
   for (int r = 0; r < separation_rows(); ++r) {
     const PairConstraint& pair = RowPair(r);
@@ -164,7 +156,7 @@ bool StepNlp::eval_h(Index, const Number*, bool, Number obj_factor, Index, const
     return true;
   }
   for (int k = 0; k < K; ++k) {
-    const double diagonal = obj_factor * 2.0 * tau2 + lambda[k] * 2.0 * tau2 + lambda[K + k] * 2.0;
+    const double diagonal = rows_[k].LagrangianCurvature(obj_factor, lambda[k], lambda[K + k]);
     values[2 * k] = diagonal;
     values[2 * k + 1] = diagonal;
   }

@@ -1,4 +1,6 @@
-// Ipopt adapter for one planning step. Only this file and its .cpp see Ipopt's types.
+// Ipopt adapter for one planning step. Only this file and its .cpp see Ipopt's types. The
+// objective, progress and speed rows come from the shared step model (step_rows.h, with
+// ProgressScaling::kSquared); only the separation rows are written here.
 //
 // Variables: x = [v_0x, v_0y, ..., v_(K-1)y, s_0 ... s_(P-1)] (slacks only in slack mode), m/s, m.
 // Constraints, in order: K progress rows (Eq. 5), K speed rows (Eq. 7), P separation rows at
@@ -7,6 +9,7 @@
 #pragma once
 
 #include "ecaso/planner.h"
+#include "step_rows.h"
 
 #include <IpTNLP.hpp>
 
@@ -70,6 +73,7 @@ class StepNlp final : public Ipopt::TNLP {
   Vec2 Mu(const Ipopt::Number* x, const PairConstraint& pair, double fraction) const;
 
   const StepProblem* problem_ = nullptr;
+  std::vector<UavRows> rows_;  // one per UAV, rebuilt by Configure
   SeparationRow row_ = SeparationRow::kHalfPlane;
   double slack_penalty_ = 0.0;
   std::vector<double> start_;

@@ -11,9 +11,9 @@
 namespace ecaso::internal {
 namespace {
 
-// Ipopt stops at about 1e-8 and faces are solved with a 1e-6 m back-off; a point this close
-// to the feasible set is accepted as feasible (m, or m/s for speeds).
-constexpr double kFeasibilityTolerance = 1e-6;
+// Ipopt stops at about 1e-8 and faces are solved with a kRowTolerance back-off; a point that
+// close to the feasible set is accepted as feasible (step_rows.h).
+constexpr double kFeasibilityTolerance = kRowTolerance;
 // Relative slack within which an answer counts as matching Bonmin's proven optimum, and the
 // cutoff tolerance Bonmin itself adds.
 constexpr double kProofTolerance = 1e-6;
@@ -66,17 +66,20 @@ class MiqpPlanner final : public StepPlanner {
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     try {
       return SolveOrThrow(problem, budget);
-    } catch (...) {
       // SolveWithBonmin catches all Bonmin throws; what is left is allocation failure or a
       // throwing Ipopt planner, and a step must still get velocities within (5) and (7).
-      return HoverOnFailure(problem);
+    } catch (const std::exception& error) {
+      return HoverOnFailure(problem, error.what());
+    } catch (...) {
+      return HoverOnFailure(problem, "unknown exception");
     }
   }
 
  private:
-  static StepSolution HoverOnFailure(const StepProblem& problem) {
+  static StepSolution HoverOnFailure(const StepProblem& problem, const char* what) {
     StepSolution solution;
     solution.status = SolveStatus::kFailed;
+    solution.detail = {static_cast<int>(BonminOutcome::kError), std::string("miqp: ") + what};
     solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
@@ -84,18 +87,18 @@ class MiqpPlanner final : public StepPlanner {
 
   StepSolution SolveOrThrow(const StepProblem& problem, const SolveBudget& budget) {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
-    GreedyVelocities(problem, greedy_);
+    const std::vector<Vec2>& greedy = GreedyOf(problem, greedy_);
     if (problem.pairs.empty()) {
       // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
       StepSolution solution;
       solution.status = SolveStatus::kOptimal;
-      solution.velocities = greedy_;
+      solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
     // Every constraint only removes points, so the unconstrained-by-pairs optimum bounds the
     // program from below even when Bonmin has no bound to give.
-    const double greedy_bound = StepObjective(problem, greedy_);
+    const double greedy_bound = StepObjective(problem, greedy);
 
     disjunctions_.resize(problem.pairs.size());
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
@@ -116,7 +119,7 @@ class MiqpPlanner final : public StepPlanner {
       incumbent_objective = StepObjective(problem, incumbent_);
       miqcp_.SetStart(incumbent_);
     } else {
-      miqcp_.SetStart(greedy_);
+      miqcp_.SetStart(greedy);
     }
 
     BonminRunSettings run;
@@ -161,12 +164,15 @@ class MiqpPlanner final : public StepPlanner {
       fallback.nodes = result.nodes;
       fallback.wall_clock_hit = fallback.wall_clock_hit || result.time_limit_hit || warm.wall_clock_hit;
       fallback.budget_hit = fallback.budget_hit || stopped_by_limit;
+      // The fallback's own code, and Bonmin's verdict before it.
+      fallback.detail.message = result.Detail().message + "; fallback " + fallback.detail.message;
       return fallback;
     }
 
     StepSolution solution;
     solution.velocities = use_candidate ? candidate_ : incumbent_;
     solution.objective = StepObjective(problem, solution.velocities);
+    solution.detail = result.Detail();
     solution.nodes = result.nodes;
     solution.iterations = warm.iterations + result.iterations;
     solution.wall_clock_hit = result.time_limit_hit || warm.wall_clock_hit;

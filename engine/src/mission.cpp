@@ -154,6 +154,7 @@ class MissionRun {
     SolverStats& stats = result_.metrics.solver;
     ++stats.solves;
     if (solution.status == SolveStatus::kFallback || solution.status == SolveStatus::kFailed) ++stats.failures;
+    ++stats.status_counts[static_cast<std::size_t>(solution.status)];
     if (solution.budget_hit) ++stats.budget_hits;
     if (solution.wall_clock_hit) ++stats.wall_clock_hits;
     stats.max_gap = std::max(stats.max_gap, solution.gap);

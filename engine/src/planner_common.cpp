@@ -18,14 +18,7 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 }
 
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-  double worst = -INFINITY;
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
-    const PlanningUav& u = problem.uavs[k];
-    const Vec2& v = velocities[k];
-    const Vec2 to_target = u.position - u.target;
-    worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
-    worst = std::max(worst, v.norm() - u.v_max);
-  }
+  double worst = internal::MotionViolation(problem, velocities);
   for (const PairConstraint& pair : problem.pairs) {
     worst = std::max(worst, pair.required - internal::RelativeMean(problem, pair, velocities).norm());
     if (problem.midpoint_checks)
@@ -88,6 +81,24 @@ void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities)
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
 }
 
+const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace) {
+  if (problem.greedy.size() == problem.uavs.size()) return problem.greedy;
+  GreedyVelocities(problem, workspace);
+  return workspace;
+}
+
+double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+  double worst = -INFINITY;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const PlanningUav& u = problem.uavs[k];
+    const Vec2& v = velocities[k];
+    const Vec2 to_target = u.position - u.target;
+    worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
+    worst = std::max(worst, v.norm() - u.v_max);
+  }
+  return worst;
+}
+
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
   std::vector<Vec2> velocities;
   GreedyVelocities(problem, velocities);
@@ -110,7 +121,7 @@ class StraightLinePlanner final : public StepPlanner {
  public:
   StepSolution Solve(const StepProblem& problem, const SolveBudget&) override {
     StepSolution solution;
-    solution.velocities = GreedyVelocities(problem);
+    solution.velocities = GreedyOf(problem, solution.velocities);
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
   }

@@ -57,6 +57,10 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau);
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem);
 /// The same into a caller's workspace, which keeps its capacity from step to step.
 void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities);
+/// problem.greedy when the controller filled it, else GreedyVelocities computed into `workspace`.
+const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace);
+/// Largest violation of (5) and (7) alone (no pairs); <= 0 means within both.
+double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);

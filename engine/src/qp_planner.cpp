@@ -52,7 +52,7 @@ class QpPlanner final : public StepPlanner {
   StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
-    GreedyVelocities(problem, solution.velocities);
+    solution.velocities = GreedyOf(problem, solution.velocities);
     if (problem.pairs.empty()) {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
@@ -67,11 +67,13 @@ class QpPlanner final : public StepPlanner {
     solution.velocities = current_;
     solution.objective = StepObjective(problem, solution.velocities);
     solution.status = SolveStatus::kOptimal;
+    solution.detail = Detail(status);
     for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
       Relinearise(problem, solution.velocities);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
       if (status == QpStatus::kDeadline) {
         solution.status = SolveStatus::kBudgetReached;
+        solution.detail = Detail(status);
         solution.wall_clock_hit = true;
         break;
       }
@@ -126,7 +128,7 @@ class QpPlanner final : public StepPlanner {
   // program and satisfies every row, so it is the optimum of the whole (convexity).
   QpStatus ConvexSolve(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
                        int& iterations) {
-    GreedyVelocities(problem, current_);
+    current_ = GreedyOf(problem, greedy_);
     touched_.assign(problem.uavs.size(), 0);
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (!working_[i]) continue;
@@ -320,12 +322,17 @@ class QpPlanner final : public StepPlanner {
     }
   }
 
+  static SolverDetail Detail(QpStatus status) {
+    return {static_cast<int>(status), std::string("qp: ") + AsString(status)};
+  }
+
   static bool Accept(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     return MaxViolation(problem, velocities) <= kFeasibilityTolerance;
   }
 
   StepSolution HoverWithWork(const StepProblem& problem, int iterations) {
     StepSolution solution = HoverSolution(problem, SolveStatus::kFallback, true);
+    solution.detail = Detail(QpStatus::kDeadline);
     solution.iterations = iterations;
     return solution;
   }
@@ -337,14 +344,15 @@ class QpPlanner final : public StepPlanner {
     working_.assign(problem.pairs.size(), 0);
     const QpStatus status = ConvexSolve(problem, true, deadline, iterations);
     if (status == QpStatus::kDeadline) return HoverWithWork(problem, iterations);
-    StepProblem without_pairs{problem.tau, problem.uavs, {}, false};
-    if (status != QpStatus::kOptimal || MaxViolation(without_pairs, current_) > kFeasibilityTolerance) {
+    if (status != QpStatus::kOptimal || MotionViolation(problem, current_) > kFeasibilityTolerance) {
       StepSolution failed = HoverSolution(problem, SolveStatus::kFailed, false);
+      failed.detail = Detail(status);
       failed.iterations = iterations;
       return failed;
     }
     StepSolution solution;
     solution.status = SolveStatus::kFallback;
+    solution.detail = Detail(status);
     solution.velocities = current_;
     solution.objective = StepObjective(problem, solution.velocities);
     solution.iterations = iterations;
@@ -374,6 +382,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<Vec2> component_mid_;
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
+  std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy
 };
 
 }  // namespace

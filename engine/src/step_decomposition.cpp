@@ -77,8 +77,12 @@ void StepDecomposition::Extract(const StepProblem& problem, int cluster, StepPro
   sub.midpoint_checks = problem.midpoint_checks;
   sub.uavs.clear();
   sub.pairs.clear();
-  for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i)
+  sub.greedy.clear();
+  const bool with_greedy = problem.greedy.size() == problem.uavs.size();
+  for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i) {
     sub.uavs.push_back(problem.uavs[cluster_uavs_[i]]);
+    if (with_greedy) sub.greedy.push_back(problem.greedy[cluster_uavs_[i]]);
+  }
   for (int i = cluster_first_pair_[cluster]; i < cluster_first_pair_[cluster + 1]; ++i) {
     PairConstraint pair = problem.pairs[cluster_pairs_[i]];
     pair.a = local_index_[pair.a];

@@ -129,7 +129,6 @@ class Controller {
   std::vector<double> sigma_;   // per slot, the plan's per-axis sigma this step, m
   std::vector<bool> single_fix_;  // per slot, the estimate is no better than one GPS fix
   std::vector<int> slot_of_;    // problem index -> slot
-  std::vector<Vec2> greedy_;
   std::vector<Vec2> velocities_;
   StepProblem problem_;
   StepReport report_;

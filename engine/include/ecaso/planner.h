@@ -5,6 +5,7 @@
 #include "ecaso/scenario.h"
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace ecaso {
@@ -41,6 +42,10 @@ struct StepProblem {
   std::vector<PlanningUav> uavs;
   std::vector<PairConstraint> pairs;
   bool midpoint_checks = true;
+  /// Each UAV's straight-line velocity towards its target (at most v_max, never overshooting),
+  /// m/s, one per uav: the controller fills it once per step and every cluster and planner run
+  /// reuses it. Empty in a hand-built problem: planners then compute it themselves.
+  std::vector<Vec2> greedy;
 };
 
 enum class SolveStatus {
@@ -51,6 +56,7 @@ enum class SolveStatus {
   kFallback,
   kFailed,          ///< even the fallback failed; velocities are zero (hover), always within (5) and (7)
 };
+inline constexpr int kSolveStatusCount = 4;
 const char* AsString(SolveStatus status);
 
 /// The solve's budget. Deterministic limits come from PlannerSettings; this is the clock guard.
@@ -62,8 +68,22 @@ struct SolveBudget {
   double wall_clock_seconds = 0.5;
 };
 
+/// What the solver behind a step answered, in its own terms (as Drake's solver details): for
+/// logs and tests, not part of a result's bytes. The step's status (SolveStatus) is the
+/// method-independent verdict; this says why.
+struct SolverDetail {
+  /// The solver's own status code: Ipopt's SolverReturn, BonminOutcome (miqp), QpStatus (qp);
+  /// 0 when no solver ran (closed form, or hover with no time left).
+  int code = 0;
+  /// "<solver>: <status>[: <what failed>]", e.g. "ipopt: SUCCESS", "bonmin: proven optimal";
+  /// empty when no solver ran.
+  std::string message;
+};
+
 struct StepSolution {
   SolveStatus status = SolveStatus::kOptimal;
+  /// Of the run whose answer was taken; over clusters, of the first cluster with the worst status.
+  SolverDetail detail;
   std::vector<Vec2> velocities;  ///< one per StepProblem::uavs, m/s
   double objective = 0.0;        ///< sum |p + v tau - T|^2, m^2
   double gap = 0.0;              ///< largest relative gap over the clusters (miqp); bounds the step's

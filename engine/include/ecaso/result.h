@@ -2,8 +2,10 @@
 // Units are SI: metres, seconds, metres per second; solver times in milliseconds.
 #pragma once
 
+#include "ecaso/planner.h"
 #include "ecaso/scenario.h"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +19,8 @@ struct SolverStats {
   PlannerMethod method = PlannerMethod::kMiqp;
   int solves = 0;              ///< optimisation problems solved (steps with at least one UAV)
   int failures = 0;            ///< solves that failed or were infeasible and fell back
+  /// Solves by the step's SolveStatus, indexed by it (AsString names the keys in JSON).
+  std::array<int, kSolveStatusCount> status_counts{};
   int budget_hits = 0;         ///< solves stopped by the node or iteration budget
   int wall_clock_hits = 0;     ///< solves stopped by the wall-clock guard (breaks reproducibility)
   double max_gap = 0.0;        ///< largest relative optimality gap accepted (miqp), 0 when all proven
