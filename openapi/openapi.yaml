@@ -1827,7 +1827,7 @@ components:
       properties:
         method:
           type: string
-          enum: [miqp, nlp, linearized, fixed-margin, none]
+          enum: [miqp, nlp, linearized, qp, fixed-margin, none]
         status:
           type: string
           description: '`idle` when no UAV was active.'

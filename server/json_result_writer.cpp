@@ -1,6 +1,8 @@
 // MissionResult -> the result document of issue 2, keys in documented order.
 #include "json_codec.h"
 
+#include "ecaso/paper_variants.h"
+
 #include <cmath>
 
 namespace ecaso::json {
@@ -113,9 +115,10 @@ Document PlannerToJson(const Scenario& s) {
   out["direction_correction"] = AsString(p.direction_correction);
   // The paper's printed forms are kept for reproduction only; say so wherever they are used.
   Document variants = Document::array();
-  if (p.method == PlannerMethod::kMiqp && p.separation == SeparationForm::kPaperL1)
+  const PaperVariants paper = PaperVariantsOf(p);
+  if (paper.l1_separation)
     variants.push_back("paper-l1: the paper's L1 relaxation (19)-(29); does not guarantee the separation");
-  if (p.chance_formula == ChanceFormula::kPaperQ2)
+  if (paper.q2_formula)
     variants.push_back("paper-q2: the paper's printed second-order Marcum Q; under-estimates the risk");
   out["paper_variants"] = std::move(variants);
   return out;

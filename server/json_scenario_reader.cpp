@@ -2,9 +2,12 @@
 #include "json_codec.h"
 #include "json_bounded.h"
 
+#include "ecaso/enum_names.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -133,19 +136,19 @@ class Reader {
     out = Vec2((*value)[0].get<double>(), (*value)[1].get<double>());
   }
 
+  // The names come from the enum's one table (ecaso/enum_names.h).
   template <typename Enum>
-  void Choice(const json& object, const char* key, const std::string& path, Enum& out,
-              std::initializer_list<std::pair<const char*, Enum>> choices) {
+  void Choice(const json& object, const char* key, const std::string& path, Enum& out) {
     const json* value = Find(object, key);
     if (!value) return;
-    std::string names;
-    for (const auto& [name, choice] : choices) {
-      if (value->is_string() && value->get<std::string>() == name) {
-        out = choice;
+    if (value->is_string()) {
+      if (const std::optional<Enum> choice = FromString<Enum>(value->get<std::string>())) {
+        out = *choice;
         return;
       }
-      names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
     }
+    std::string names;
+    for (const std::string& name : NamesOf<Enum>()) names += std::string(names.empty() ? "" : ", ") + "\"" + name + "\"";
     Fail(Join(path, key), "must be one of " + names + " (got " + Excerpt(*value) + ")");
   }
 
@@ -159,15 +162,10 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
                 {"method", "separation", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
                  "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction"}))
     return;
-  r.Choice(value, "method", "planner", p.method,
-           {{"miqp", PlannerMethod::kMiqp}, {"nlp", PlannerMethod::kNlp}, {"linearized", PlannerMethod::kLinearized},
-            {"fixed-margin", PlannerMethod::kFixedMargin}, {"none", PlannerMethod::kNone}, {"qp", PlannerMethod::kQp}});
-  r.Choice(value, "separation", "planner", p.separation,
-           {{"polygon", SeparationForm::kPolygon}, {"paper-l1", SeparationForm::kPaperL1}});
-  r.Choice(value, "uncertainty", "planner", p.uncertainty,
-           {{"gps", UncertaintySource::kGps}, {"filter", UncertaintySource::kFilter}});
-  r.Choice(value, "chance_formula", "planner", p.chance_formula,
-           {{"marcum-q1", ChanceFormula::kCorrectQ1}, {"paper-q2", ChanceFormula::kPaperQ2}});
+  r.Choice(value, "method", "planner", p.method);
+  r.Choice(value, "separation", "planner", p.separation);
+  r.Choice(value, "uncertainty", "planner", p.uncertainty);
+  r.Choice(value, "chance_formula", "planner", p.chance_formula);
   r.Integer(value, "faces", "planner", p.faces, kIntFieldMin, kIntFieldMax);
   r.Number(value, "margin", "planner", p.margin);
   r.OptionalNumber(value, "step_time_limit", "planner", p.step_time_limit);
@@ -175,10 +173,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Integer(value, "node_limit", "planner", p.node_limit, kIntFieldMin, kIntFieldMax);
   r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, kIntFieldMin, kIntFieldMax);
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
-  r.Choice(value, "direction_correction", "planner", p.direction_correction,
-           {{"lean", DirectionCorrection::kLean},
-            {"direction-free", DirectionCorrection::kDirectionFree},
-            {"none", DirectionCorrection::kNone}});
+  r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u) {

@@ -1,5 +1,7 @@
 #include "mission_summary.h"
 
+#include "ecaso/paper_variants.h"
+
 #include <cstdio>
 #include <string>
 
@@ -18,9 +20,9 @@ void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResu
   const Metrics& m = r.metrics;
   std::string method = AsString(s.planner.method);
   if (s.planner.method == PlannerMethod::kMiqp) method += std::string(" + ") + AsString(s.planner.separation);
-  if (s.planner.separation == SeparationForm::kPaperL1 && s.planner.method == PlannerMethod::kMiqp)
-    method += " (the paper's L1 form, unsafe)";
-  if (s.planner.chance_formula == ChanceFormula::kPaperQ2) method += ", the paper's Q2 formula";
+  const PaperVariants paper = PaperVariantsOf(s.planner);
+  if (paper.l1_separation) method += " (the paper's L1 form, unsafe)";
+  if (paper.q2_formula) method += ", the paper's Q2 formula";
   out << "mission " << r.name << ": " << AsString(r.status) << " after " << r.steps << " steps ("
       << Fixed(r.mission_time, 1) << " s)\n";
   out << "  UAVs " << s.uavs.size() << ", epsilon " << s.epsilon << ", method " << method << ", uncertainty "

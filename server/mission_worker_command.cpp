@@ -35,7 +35,8 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   const std::multimap<std::string, std::string> params(job.query.begin(), job.query.end());
   const http::MissionQueryParse query = http::ParseMissionQuery(params);
   if (!parsed.scenario || !query.errors.empty()) {
-    // The parent validated both already; reaching this means the two disagree.
+    // The parent validated both already; reaching this means the two disagree. Past this point
+    // the render options have passed ValidateRenderOptions (inside ParseMissionQuery).
     outcome.error = "the worker could not re-read a job the service had accepted";
     return outcome;
   }
@@ -50,13 +51,13 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   outcome.solves = result.metrics.solver.solves;
   outcome.failures = result.metrics.solver.failures;
   if (job.want_png) {
-    const std::vector<unsigned char> png = render::RenderMissionPng(scenario, result, query.query.render);
+    const std::vector<unsigned char> png = render::RenderValidatedMissionPng(scenario, result, query.query.render);
     outcome.body.assign(png.begin(), png.end());
     outcome.content_type = "image/png";
   } else {
     json::Document document = json::ResultToJson(result, scenario);
     if (job.include_image) {
-      document["image_png_base64"] = http::Base64Encode(render::RenderMissionPng(scenario, result, query.query.render));
+      document["image_png_base64"] = http::Base64Encode(render::RenderValidatedMissionPng(scenario, result, query.query.render));
     }
     outcome.body = json::Dump(document);
     outcome.content_type = "application/json";

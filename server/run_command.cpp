@@ -2,6 +2,7 @@
 //           [--max-output BYTES]
 #include "cli_io.h"
 #include "commands.h"
+#include "ecaso/enum_names.h"
 #include "ecaso/mission.h"
 #include "ecaso/render/mission_png.h"
 #include "json_bounded.h"
@@ -107,7 +108,7 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
   run->add_option("-o,--output", options->output_path,
                   "Result JSON file, or - for stdout (default: stdout, with the summary on stderr)");
   run->add_option("--method", options->method, "Override planner.method")
-      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "qp", "fixed-margin", "none"}));
+      ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   run->add_option("--seed", options->seed, "Override the scenario's seed");
   run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
   run->add_option("--record-fixes", options->record_fixes_path,

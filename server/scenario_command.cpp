@@ -1,6 +1,7 @@
 // ecaso scenario random --uavs K [--seed S] | circle --uavs K: a generated fleet, as scenario JSON.
 #include "cli_io.h"
 #include "commands.h"
+#include "ecaso/enum_names.h"
 #include "ecaso/scenario_generator.h"
 #include "json_codec.h"
 
@@ -18,20 +19,14 @@ struct ScenarioOptions {
   std::string output_path = "-";
 };
 
-PlannerMethod MethodNamed(const std::string& name) {
-  for (PlannerMethod m : {PlannerMethod::kMiqp, PlannerMethod::kNlp, PlannerMethod::kLinearized,
-                          PlannerMethod::kFixedMargin, PlannerMethod::kNone})
-    if (name == AsString(m)) return m;
-  return PlannerMethod::kMiqp;  // unreachable: CLI11 admits only the names above
-}
-
 int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
   GeneratorSettings settings;
   settings.layout = layout;
   settings.uavs = o.uavs;
   settings.seed = o.seed;
   settings.sigma = o.sigma;
-  settings.method = MethodNamed(o.method);
+  // CLI11 admits only the table's names, so the lookup cannot miss.
+  settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerMethod::kMiqp);
   const GeneratedScenario generated = GenerateScenario(settings);
   if (!generated.scenario) {
     // The generator names its settings as the options do, without the dashes.
@@ -55,7 +50,7 @@ void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
   cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(CLI::Range(1, kMaxGeneratedUavs));
   cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--method", o.method, "planner.method of the scenario (default miqp)")
-      ->check(CLI::IsMember({"miqp", "nlp", "linearized", "qp", "fixed-margin", "none"}));
+      ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
 }
 

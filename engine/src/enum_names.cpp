@@ -1,60 +1,59 @@
-#include "ecaso/planner.h"
-#include "ecaso/result.h"
-#include "ecaso/scenario.h"
+#include "ecaso/enum_names.h"
+
+#include <array>
 
 namespace ecaso {
+namespace {
 
-const char* AsString(PlannerMethod method) {
-  switch (method) {
-    case PlannerMethod::kMiqp: return "miqp";
-    case PlannerMethod::kNlp: return "nlp";
-    case PlannerMethod::kLinearized: return "linearized";
-    case PlannerMethod::kQp: return "qp";
-    case PlannerMethod::kFixedMargin: return "fixed-margin";
-    case PlannerMethod::kNone: return "none";
-  }
+constexpr std::array<EnumName<PlannerMethod>, 6> kMethods{{{PlannerMethod::kMiqp, "miqp"},
+                                                           {PlannerMethod::kNlp, "nlp"},
+                                                           {PlannerMethod::kLinearized, "linearized"},
+                                                           {PlannerMethod::kQp, "qp"},
+                                                           {PlannerMethod::kFixedMargin, "fixed-margin"},
+                                                           {PlannerMethod::kNone, "none"}}};
+constexpr std::array<EnumName<SeparationForm>, 2> kSeparations{
+    {{SeparationForm::kPolygon, "polygon"}, {SeparationForm::kPaperL1, "paper-l1"}}};
+constexpr std::array<EnumName<UncertaintySource>, 2> kUncertainties{
+    {{UncertaintySource::kGps, "gps"}, {UncertaintySource::kFilter, "filter"}}};
+constexpr std::array<EnumName<ChanceFormula>, 2> kChanceFormulas{
+    {{ChanceFormula::kCorrectQ1, "marcum-q1"}, {ChanceFormula::kPaperQ2, "paper-q2"}}};
+constexpr std::array<EnumName<DirectionCorrection>, 3> kDirectionCorrections{
+    {{DirectionCorrection::kLean, "lean"},
+     {DirectionCorrection::kDirectionFree, "direction-free"},
+     {DirectionCorrection::kNone, "none"}}};
+constexpr std::array<EnumName<MissionStatus>, 4> kMissionStatuses{{{MissionStatus::kCompleted, "completed"},
+                                                                   {MissionStatus::kMaxSteps, "max_steps"},
+                                                                   {MissionStatus::kDeadlock, "deadlock"},
+                                                                   {MissionStatus::kTimeout, "timeout"}}};
+constexpr std::array<EnumName<SolveStatus>, kSolveStatusCount> kSolveStatuses{
+    {{SolveStatus::kOptimal, "optimal"},
+     {SolveStatus::kBudgetReached, "budget_reached"},
+     {SolveStatus::kFallback, "fallback"},
+     {SolveStatus::kFailed, "failed"}}};
+
+template <class Enum>
+const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {
+  for (const EnumName<Enum>& entry : table)
+    if (entry.value == value) return entry.name;
   return "unknown";
 }
 
-const char* AsString(SeparationForm form) {
-  return form == SeparationForm::kPaperL1 ? "paper-l1" : "polygon";
-}
+}  // namespace
 
-const char* AsString(UncertaintySource source) {
-  return source == UncertaintySource::kFilter ? "filter" : "gps";
-}
+std::span<const EnumName<PlannerMethod>> NameTable(PlannerMethod) { return kMethods; }
+std::span<const EnumName<SeparationForm>> NameTable(SeparationForm) { return kSeparations; }
+std::span<const EnumName<UncertaintySource>> NameTable(UncertaintySource) { return kUncertainties; }
+std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula) { return kChanceFormulas; }
+std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection) { return kDirectionCorrections; }
+std::span<const EnumName<MissionStatus>> NameTable(MissionStatus) { return kMissionStatuses; }
+std::span<const EnumName<SolveStatus>> NameTable(SolveStatus) { return kSolveStatuses; }
 
-const char* AsString(ChanceFormula formula) {
-  return formula == ChanceFormula::kPaperQ2 ? "paper-q2" : "marcum-q1";
-}
-
-const char* AsString(DirectionCorrection correction) {
-  switch (correction) {
-    case DirectionCorrection::kLean: return "lean";
-    case DirectionCorrection::kDirectionFree: return "direction-free";
-    case DirectionCorrection::kNone: return "none";
-  }
-  return "unknown";
-}
-
-const char* AsString(MissionStatus status) {
-  switch (status) {
-    case MissionStatus::kCompleted: return "completed";
-    case MissionStatus::kMaxSteps: return "max_steps";
-    case MissionStatus::kDeadlock: return "deadlock";
-    case MissionStatus::kTimeout: return "timeout";
-  }
-  return "unknown";
-}
-
-const char* AsString(SolveStatus status) {
-  switch (status) {
-    case SolveStatus::kOptimal: return "optimal";
-    case SolveStatus::kBudgetReached: return "budget_reached";
-    case SolveStatus::kFallback: return "fallback";
-    case SolveStatus::kFailed: return "failed";
-  }
-  return "unknown";
-}
+const char* AsString(PlannerMethod method) { return NameIn(NameTable(method), method); }
+const char* AsString(SeparationForm form) { return NameIn(NameTable(form), form); }
+const char* AsString(UncertaintySource source) { return NameIn(NameTable(source), source); }
+const char* AsString(ChanceFormula formula) { return NameIn(NameTable(formula), formula); }
+const char* AsString(DirectionCorrection correction) { return NameIn(NameTable(correction), correction); }
+const char* AsString(MissionStatus status) { return NameIn(NameTable(status), status); }
+const char* AsString(SolveStatus status) { return NameIn(NameTable(status), status); }
 
 }  // namespace ecaso

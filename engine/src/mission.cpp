@@ -3,6 +3,7 @@
 #include "closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
+#include "ecaso/paper_variants.h"
 #include "ecaso/spatial_grid.h"
 
 #include <algorithm>
@@ -185,7 +186,7 @@ class MissionRun {
 
   void RecordPairs(double t, const StepReport& report) {
     Metrics& metrics = result_.metrics;
-    const bool paper_l1 = s_.planner.method == PlannerMethod::kMiqp && s_.planner.separation == SeparationForm::kPaperL1;
+    const bool paper_l1 = PaperVariantsOf(s_.planner).l1_separation;
     for (const ConflictPair& pair : report.pairs) {
       const double planned = pair.planned_distance;
       if (planned < pair.required * (1.0 - kViolationTolerance)) ++metrics.chance_violations;

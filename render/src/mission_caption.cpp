@@ -1,6 +1,8 @@
 // Caption text. Units are SI; the Greek letters match the paper's symbols.
 #include "ecaso/render/mission_caption.h"
 
+#include "ecaso/paper_variants.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -55,19 +57,18 @@ std::vector<CaptionItem> BuildCaption(const Scenario& scenario, const MissionRes
 
   const PlannerSettings& planner = scenario.planner;
   std::string method = std::string("method: ") + AsString(planner.method);
-  bool paper_variant = false;
+  const PaperVariants paper = PaperVariantsOf(planner);
   if (planner.method == PlannerMethod::kMiqp) {
-    if (planner.separation == SeparationForm::kPaperL1) {
+    if (paper.l1_separation) {
       method += " (the paper's L1 separation)";
-      paper_variant = true;
     } else {
       method += " (polygon, " + std::to_string(planner.faces) + " faces)";
     }
   } else if (planner.method == PlannerMethod::kFixedMargin) {
     method += " (margin " + FormatShort(planner.margin) + " m)";
   }
-  items.push_back({method, paper_variant});
-  if (planner.chance_formula == ChanceFormula::kPaperQ2) {
+  items.push_back({method, paper.l1_separation});
+  if (paper.q2_formula) {
     items.push_back({std::string("chance formula: ") + AsString(planner.chance_formula) +
                          " (the paper's Q2, under-estimates risk)",
                      true});

@@ -50,7 +50,11 @@ std::vector<unsigned char> RenderMissionPng(const Scenario& scenario, const Miss
                                             const RenderOptions& options) {
   const std::vector<FieldError> errors = ValidateRenderOptions(options);
   if (!errors.empty()) throw std::invalid_argument(DescribeErrors(errors));
+  return RenderValidatedMissionPng(scenario, result, options);
+}
 
+std::vector<unsigned char> RenderValidatedMissionPng(const Scenario& scenario, const MissionResult& result,
+                                                     const RenderOptions& options) {
   RenderWorkspace& workspace = WorkspaceForThisThread();
   const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(scenario, result), options.width, options.height);
   workspace.gl.BeginFrame(options.width, options.height);

@@ -43,6 +43,12 @@ std::vector<unsigned char> RenderMissionPng(const ecaso::Scenario& scenario,
                                             const ecaso::MissionResult& result,
                                             const RenderOptions& options);
 
+/// RenderMissionPng for options the caller has already put through ValidateRenderOptions (the
+/// HTTP query parser does, and names the fields in its 422), so they are not checked twice.
+std::vector<unsigned char> RenderValidatedMissionPng(const ecaso::Scenario& scenario,
+                                                     const ecaso::MissionResult& result,
+                                                     const RenderOptions& options);
+
 /// "light" or "dark"; anything else is nullopt.
 std::optional<Background> ParseBackground(std::string_view name);
 
