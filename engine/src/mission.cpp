@@ -3,6 +3,7 @@
 #include "closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
+#include "ecaso/paper_variants.h"
 #include "ecaso/spatial_grid.h"
 
 #include <algorithm>
@@ -154,6 +155,7 @@ class MissionRun {
     SolverStats& stats = result_.metrics.solver;
     ++stats.solves;
     if (solution.status == SolveStatus::kFallback || solution.status == SolveStatus::kFailed) ++stats.failures;
+    ++stats.status_counts[static_cast<std::size_t>(solution.status)];
     if (solution.budget_hit) ++stats.budget_hits;
     if (solution.wall_clock_hit) ++stats.wall_clock_hits;
     stats.max_gap = std::max(stats.max_gap, solution.gap);
@@ -184,7 +186,7 @@ class MissionRun {
 
   void RecordPairs(double t, const StepReport& report) {
     Metrics& metrics = result_.metrics;
-    const bool paper_l1 = s_.planner.method == PlannerMethod::kMiqp && s_.planner.separation == SeparationForm::kPaperL1;
+    const bool paper_l1 = PaperVariantsOf(s_.planner).l1_separation;
     for (const ConflictPair& pair : report.pairs) {
       const double planned = pair.planned_distance;
       if (planned < pair.required * (1.0 - kViolationTolerance)) ++metrics.chance_violations;
