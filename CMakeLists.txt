@@ -26,6 +26,10 @@ pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 
+include(GNUInstallDirs)
+# ecaso_warnings(<target>) and option ECASO_WERROR. Every target of ours calls it; the global
+# -Wall -Wextra stays until every server/ target does too.
+include(${PROJECT_SOURCE_DIR}/cmake/EcasoWarnings.cmake)
 add_compile_options(-Wall -Wextra)
 
 # AddressSanitizer + UndefinedBehaviorSanitizer over everything (scripts/test builds build-asan with
@@ -64,10 +68,18 @@ add_subdirectory(server)
 if(ECASO_FUZZ)
   add_subdirectory(fuzz)
 endif()
+include(${PROJECT_SOURCE_DIR}/cmake/EcasoPackage.cmake)
 if(ECASO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  # examples/embed built against ecaso::engine installed in a temporary prefix (tests/embed_example.cmake).
+  add_test(NAME EmbedExample.BuildsAgainstInstalledPackage
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/embed-example -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DSANITIZE=${ECASO_SANITIZE}
+                   -P ${PROJECT_SOURCE_DIR}/tests/embed_example.cmake)
+  set_tests_properties(EmbedExample.BuildsAgainstInstalledPackage PROPERTIES TIMEOUT 300)
 endif()
 if(ECASO_BUILD_BENCH)
   find_package(benchmark REQUIRED)

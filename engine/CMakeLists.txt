@@ -1,8 +1,34 @@
-# The engine: math, filter, planners and mission loop. No I/O, no JSON.
-file(GLOB ECASO_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(ecaso_engine STATIC ${ECASO_ENGINE_SOURCES})
-target_include_directories(ecaso_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+# The engine: math, filter, planners and mission loop. No I/O, no JSON. Installed as ecaso::engine.
+add_library(ecaso_engine STATIC
+  src/bonmin_step_minlp.cpp
+  src/chance.cpp
+  src/controller.cpp
+  src/decomposing_planner.cpp
+  src/direction_lean.cpp
+  src/disjunctions.cpp
+  src/dual_active_set_qp.cpp
+  src/enum_names.cpp
+  src/ipopt_planner.cpp
+  src/ipopt_step_nlp.cpp
+  src/kalman.cpp
+  src/miqp_planner.cpp
+  src/mission.cpp
+  src/planner_common.cpp
+  src/qp_planner.cpp
+  src/scenario_generator.cpp
+  src/solver_lock.cpp
+  src/spatial_grid.cpp
+  src/step_decomposition.cpp
+  src/validation.cpp)
+add_library(ecaso::engine ALIAS ecaso_engine)
+set_target_properties(ecaso_engine PROPERTIES EXPORT_NAME engine)
+target_include_directories(ecaso_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ecaso_engine PUBLIC Eigen3::Eigen Boost::headers
-                                   PRIVATE PkgConfig::BONMIN PkgConfig::IPOPT Threads::Threads)
+# The public headers use Eigen only. Boost (the Rice quantiles in chance.cpp) is header-only, so it
+# is needed while building and never by a user: BUILD_INTERFACE keeps it out of the export.
+target_link_libraries(ecaso_engine PUBLIC Eigen3::Eigen
+                                   PRIVATE $<BUILD_INTERFACE:Boost::headers> PkgConfig::BONMIN PkgConfig::IPOPT
+                                           Threads::Threads)
 target_compile_definitions(ecaso_engine PUBLIC ECASO_STEP_GUARD_SCALE=${ECASO_STEP_GUARD_SCALE_VALUE})
+ecaso_warnings(ecaso_engine)

@@ -9,6 +9,7 @@ foreach(source ${ECASO_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              ECASO_BINARY="$<TARGET_FILE:ecaso>")
   add_dependencies(${name} ecaso)
+  ecaso_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 # The QP solver test checks the dual active-set solver against Ipopt directly.

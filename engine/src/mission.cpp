@@ -314,8 +314,8 @@ class MissionRun {
     if (lambda_max_ >= lambda_min_ && lambda_max_ - lambda_min_ <= 1e-12 * std::max(1.0, lambda_max_))
       metrics.safety_distance = lambda_max_;
     if (estimates_ > 0) {
-      metrics.estimation_rmse.gps = std::sqrt(gps_error2_ / estimates_);
-      metrics.estimation_rmse.filter = std::sqrt(filter_error2_ / estimates_);
+      metrics.estimation_rmse.gps = std::sqrt(gps_error2_ / static_cast<double>(estimates_));
+      metrics.estimation_rmse.filter = std::sqrt(filter_error2_ / static_cast<double>(estimates_));
     }
     metrics.solver.p50_ms = Median(solve_ms_);
   }

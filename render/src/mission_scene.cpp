@@ -535,7 +535,7 @@ class MissionPainter {
       used += (lines.back().empty() ? 0.0 : separator_width) + widths[i];
       lines.back().push_back(i);
     }
-    double baseline = layout_.height - 16.0 * S() - (lines.size() - 1) * line_height;
+    double baseline = layout_.height - 16.0 * S() - static_cast<double>(lines.size() - 1) * line_height;
     for (const std::vector<std::size_t>& line : lines) {
       double x = left;
       for (std::size_t n = 0; n < line.size(); ++n) {

@@ -130,7 +130,7 @@ const AtlasGlyph& FontAtlas::Glyph(FontWeight weight, int pixel_size, char32_t c
 
   const FT_GlyphSlot slot = face->glyph;
   const FT_Bitmap& bitmap = slot->bitmap;
-  glyph.advance = slot->advance.x / 64.0;
+  glyph.advance = static_cast<double>(slot->advance.x) / 64.0;
   glyph.bitmap_left = slot->bitmap_left;
   glyph.bitmap_top = slot->bitmap_top;
   const int glyph_width = static_cast<int>(bitmap.width);

@@ -299,7 +299,7 @@ void DrawPanel(plstream& pls, const PlotPanel& panel) {
     const double entry_mm = 1.9 * 0.75 * character_mm;
     const double box_height = std::min(0.95, (LegendEntries(panel) * entry_mm + 2.0 * character_mm) / axes_height_mm);
     const double box_width = std::min(
-        0.95, (4.0 * character_mm + 0.75 * 0.6 * character_mm * LongestLegendLabel(panel)) / axes_width_mm);
+        0.95, (4.0 * character_mm + 0.75 * 0.6 * character_mm * static_cast<double>(LongestLegendLabel(panel))) / axes_width_mm);
     std::vector<std::pair<double, double>> points = DrawnPoints(panel);
     for (auto& [x, y] : points) {
       x = (x - x_min) / (x_max - x_min);
