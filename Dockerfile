@@ -3,7 +3,9 @@
 #            list), builds Release without benchmarks, runs ctest, and works out the runtime
 #            packages from `ldd build/ecaso`
 #   runtime  only those runtime packages (+ the PLplot cairo driver and DejaVu fonts, which are
-#            loaded at run time and so invisible to ldd, + curl for the HEALTHCHECK), non-root
+#            loaded at run time and so invisible to ldd, + curl for the HEALTHCHECK), non-root.
+#            The font's path is fixed when the builder configures (render/CMakeLists.txt asks
+#            fontconfig's fc-match); fonts-dejavu-core puts the font at that same path here.
 # Build:  docker build -t ecaso .      (or: podman build --format docker -t ecaso .)
 # Run:    docker run --rm -p 127.0.0.1:8080:8080 ecaso
 #         curl -s -H 'Content-Type: application/json' --data-binary @examples/paper-8uav.json \
