@@ -20,7 +20,8 @@ target_include_directories(ecaso_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # The mission PNG's labels are set in this TrueType font (and its -Bold sibling when present).
-# Default: what fontconfig resolves "DejaVu Sans" to on the build machine.
+# Default: what fontconfig resolves "DejaVu Sans" to on the build machine. Only DejaVu Sans itself
+# is accepted there (fc-match falls back to any font): the published figures are set in it.
 if(NOT ECASO_FONT_PATH)
   find_program(ECASO_FC_MATCH fc-match)
   if(ECASO_FC_MATCH)

@@ -179,7 +179,9 @@ TEST(CollisionCounting, GridCountMatchesABruteForceRecountOfTheTrajectories) {
     EXPECT_EQ(result.metrics.collisions, collisions) << ecaso::AsString(method);
     EXPECT_EQ(result.metrics.min_separation, least) << ecaso::AsString(method);
     EXPECT_EQ(result.metrics.min_clearance, least_clearance) << ecaso::AsString(method);
-    if (method == PlannerMethod::kNone) EXPECT_GT(collisions, 0);  // the recount had something to find
+    if (method == PlannerMethod::kNone) {
+      EXPECT_GT(collisions, 0);  // the recount had something to find
+    }
   }
 }
 

@@ -240,13 +240,17 @@ TEST(ResultSize, TheBoundHoldsAndIsWithinTwiceTheRealSize) {
     const ecaso::Scenario scenario = SideBySide(uavs, steps, diagnostics);
     const ecaso::MissionResult result = ecaso::RunMission(scenario);
     ASSERT_GE(result.steps, steps - 1) << "every UAV must fly (almost) all max_steps";
-    if (diagnostics) ASSERT_GE(result.diagnostics.size(), static_cast<std::size_t>(result.steps)) << "pairs must be in the problem";
+    if (diagnostics) {
+      ASSERT_GE(result.diagnostics.size(), static_cast<std::size_t>(result.steps)) << "pairs must be in the problem";
+    }
     const std::uint64_t real = ecaso::json::Dump(ecaso::json::ResultToJson(result, scenario)).size();
     const auto estimate = ecaso::json::EstimateResultSize(scenario);
     EXPECT_GE(estimate.json_bytes, real) << uavs << " UAVs";
     EXPECT_GE(estimate.memory_bytes, MemoryOf(result));
     // Long enough that the trajectories, not the fixed allowance for collision events, dominate.
-    if (!diagnostics) EXPECT_LE(estimate.json_bytes, 2 * real + 8192) << uavs << " UAVs: the bound must not be loose";
+    if (!diagnostics) {
+      EXPECT_LE(estimate.json_bytes, 2 * real + 8192) << uavs << " UAVs: the bound must not be loose";
+    }
   }
 }
 

@@ -52,9 +52,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleCase{"paper-8uav.json", PlannerMethod::kQp},
                       ExampleCase{"two-uav-head-on.json", PlannerMethod::kQp},
                       ExampleCase{"circle-16.json", PlannerMethod::kQp}),
-    [](const auto& info) {
-      std::string name = std::string(info.param.file).substr(0, std::string(info.param.file).find('.')) + "_" +
-                         ecaso::AsString(info.param.method);
+    [](const auto& test_info) {
+      std::string name = std::string(test_info.param.file).substr(0, std::string(test_info.param.file).find('.')) + "_" +
+                         ecaso::AsString(test_info.param.method);
       for (char& c : name)
         if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
       return name;

@@ -85,8 +85,9 @@ std::pair<double, double> Moments(const std::vector<double>& xs) {
     sum += x;
     sum2 += x * x;
   }
-  const double mean = sum / xs.size();
-  return {mean, sum2 / xs.size() - mean * mean};
+  const double n = static_cast<double>(xs.size());
+  const double mean = sum / n;
+  return {mean, sum2 / n - mean * mean};
 }
 
 // Rejection keeps the starts close to uniform at this density: the mean and variance of each
@@ -150,7 +151,9 @@ TEST_P(CircleLayout, EvenlySpacedOnTheRingBoundForTheAntipode) {
     ASSERT_EQ(u.target, Vec2(-u.start));
     // Neighbours on the ring are a chord 2 R sin(pi / K) apart.
     const auto& next = s.uavs[static_cast<std::size_t>((i + 1) % k)];
-    if (k > 1) ASSERT_NEAR((next.start - u.start).norm(), 2.0 * radius * std::sin(M_PI / k), 1e-9 * radius);
+    if (k > 1) {
+      ASSERT_NEAR((next.start - u.start).norm(), 2.0 * radius * std::sin(M_PI / k), 1e-9 * radius);
+    }
   }
   EXPECT_EQ(s.name, "circle-" + std::to_string(k));
 }

@@ -93,7 +93,9 @@ TEST(UniformGrid, ForEachNearVisitsEveryPointWithinOneCellOnce) {
     grid.ForEachNear(probe, [&](int j) { ++seen[static_cast<std::size_t>(j)]; });
     for (std::size_t j = 0; j < points.size(); ++j) {
       ASSERT_LE(seen[j], 1);
-      if ((points[j] - probe).norm() <= 5.0) ASSERT_EQ(seen[j], 1) << "point " << j << " missed";
+      if ((points[j] - probe).norm() <= 5.0) {
+        ASSERT_EQ(seen[j], 1) << "point " << j << " missed";
+      }
     }
   }
 }

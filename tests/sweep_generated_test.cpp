@@ -43,7 +43,9 @@ TEST(SweepGenerated, OneBasePerSizeAndEachRunFliesItsOwnSeededLayout) {
     }
     EXPECT_EQ(scenario.seed, run.seed);
     EXPECT_EQ(scenario.planner.method, ecaso::PlannerMethod::kLinearized);
-    if (point.generator->layout == ecaso::GeneratedLayout::kRandom) EXPECT_EQ(scenario.max_steps, 50);
+    if (point.generator->layout == ecaso::GeneratedLayout::kRandom) {
+      EXPECT_EQ(scenario.max_steps, 50);
+    }
   }
   // Two replicates of one point fly different random fleets.
   const auto& first = plan.runs[0];

@@ -69,7 +69,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MissingId", [](json& d) { d["uavs"][0].erase("id"); }, "uavs[0].id", "is required"},
         BadCase{"DocumentNotObject", [](json& d) { d = json::array(); }, "(document)", "must be a JSON object"},
         BadCase{"AreaInverted", [](json& d) { d["area"]["max"] = {-5, 100}; }, "area.max", "must exceed area.min"}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& test_info) { return std::string(test_info.param.name); });
 
 TEST(ScenarioParse, ListsEveryProblemNotOnlyTheFirst) {
   json document = Valid();
