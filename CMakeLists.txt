@@ -27,8 +27,8 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 
 include(GNUInstallDirs)
-# ecaso_warnings(<target>) and option ECASO_WERROR. Every target of ours calls it; the global
-# -Wall -Wextra stays until every server/ target does too.
+# ecaso_warnings(<target>) and option ECASO_WERROR: engine, render, tests, bench and fuzz call it.
+# The global -Wall -Wextra stays until every server/ target calls it too.
 include(${PROJECT_SOURCE_DIR}/cmake/EcasoWarnings.cmake)
 add_compile_options(-Wall -Wextra)
 

@@ -5,6 +5,11 @@ option(ECASO_WERROR "Treat the warnings of ecaso_warnings() as errors" OFF)
 
 function(ecaso_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wconversion)
+  # g++ 12 (Debian 12) at -O3 reports -Wrestrict inside libstdc++ for `"text" + std::string`, a
+  # known false positive of that release, and the pattern is everywhere here: off before g++ 13.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(ECASO_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

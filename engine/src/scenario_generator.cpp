@@ -21,11 +21,7 @@ double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11)
 std::string Id(int index, int count) {
   const int width = static_cast<int>(std::to_string(count).size());
   std::string digits = std::to_string(index + 1);
-  // Appended piece by piece: g++ 12 at -O3 warns (-Wrestrict, a false positive) on the chained operator+.
-  std::string id = "U";
-  id.append(static_cast<std::size_t>(std::max(0, width - static_cast<int>(digits.size()))), '0');
-  id += digits;
-  return id;
+  return "U" + std::string(static_cast<std::size_t>(std::max(0, width - static_cast<int>(digits.size()))), '0') + digits;
 }
 
 // Incremental rejection sampling: accepted points live in a grid of cells of twice the spacing
