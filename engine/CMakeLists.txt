@@ -13,12 +13,15 @@ add_library(ecaso_engine STATIC
   src/kalman.cpp
   src/miqp_planner.cpp
   src/mission.cpp
+  src/paper_variants.cpp
   src/planner_common.cpp
   src/qp_planner.cpp
   src/scenario_generator.cpp
   src/solver_lock.cpp
   src/spatial_grid.cpp
   src/step_decomposition.cpp
+  src/step_miqcp.cpp
+  src/step_rows.cpp
   src/validation.cpp)
 add_library(ecaso::engine ALIAS ecaso_engine)
 set_target_properties(ecaso_engine PROPERTIES EXPORT_NAME engine)
