@@ -135,7 +135,9 @@ TEST(StepRows, ProgressRowFeasibleSetIsTheDiscOfEquationFive) {
       EXPECT_EQ(squared.Progress(v) <= 0.0, change <= 0.0) << vx << ", " << vy;
       EXPECT_EQ(per_distance.Progress(v) <= 0.0, change <= 0.0) << vx << ", " << vy;
       // Near the boundary the scaled row is the distance change, to first order.
-      if (std::abs(change) < 0.05) EXPECT_NEAR(per_distance.Progress(v), change, 0.01);
+      if (std::abs(change) < 0.05) {
+        EXPECT_NEAR(per_distance.Progress(v), change, 0.01);
+      }
     }
   }
 }
