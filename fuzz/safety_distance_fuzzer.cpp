@@ -1,6 +1,7 @@
 // POST /v1/safety-distance body -> request -> lambda -> response JSON, as the handler does it.
 // A numerical failure must come back as field errors; an answer must be finite.
-#include "http_requests.h"
+#include "json_body.h"
+#include "safety_distance_request.h"
 
 #include <cmath>
 #include <cstddef>

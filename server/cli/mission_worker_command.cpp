@@ -7,7 +7,8 @@
 #include "commands.h"
 #include "ecaso/mission.h"
 #include "ecaso/render/mission_png.h"
-#include "http_requests.h"
+#include "base64.h"
+#include "mission_query.h"
 #include "json_codec.h"
 #include "mission_worker_protocol.h"
 

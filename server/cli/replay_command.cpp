@@ -2,7 +2,7 @@
 // logic as POST /v1/sessions/{id}/steps and writes each step's answer as one JSON line.
 #include "cli_io.h"
 #include "commands.h"
-#include "http_requests.h"
+#include "json_body.h"
 #include "live_session.h"
 
 #include <iostream>

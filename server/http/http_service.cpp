@@ -1,7 +1,10 @@
 #include "http_service.h"
 
 #include "http_problem.h"
-#include "http_requests.h"
+#include "content_negotiation.h"
+#include "json_body.h"
+#include "mission_query.h"
+#include "safety_distance_request.h"
 #include "mission_budget_caps.h"
 #include "json_codec.h"
 #include "openapi_spec.h"

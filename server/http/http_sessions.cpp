@@ -1,7 +1,8 @@
 #include "http_sessions.h"
 
 #include "http_problem.h"
-#include "http_requests.h"
+#include "content_negotiation.h"
+#include "json_body.h"
 
 #include <algorithm>
 #include <cmath>

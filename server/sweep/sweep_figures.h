@@ -1,7 +1,7 @@
 // The figures and tables a sweep spec asks for, drawn from its runs.csv and timings.csv.
 #pragma once
 
-#include "sweep_runner.h"
+#include "csv.h"
 #include "sweep_spec.h"
 
 #include <filesystem>

@@ -1,5 +1,6 @@
 #include "sweep_runner.h"
 
+#include "csv.h"
 #include "ecaso/mission.h"
 #include "sweep_figures.h"
 #include "sweep_metrics.h"
@@ -25,24 +26,6 @@ namespace ecaso::sweep {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string JoinCsv(const std::vector<std::string>& cells) {
-  std::string line;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (i) line += ',';
-    line += cells[i];
-  }
-  return line;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
 
 std::vector<std::string> KeyCells(const SweepPlan& plan, const Run& run) {
   std::vector<std::string> cells = {std::to_string(run.run), std::to_string(run.point), std::to_string(run.replicate)};
@@ -385,11 +368,6 @@ std::string SummaryText(const SweepPlan& plan, const CsvTable& table, const std:
 
 }  // namespace
 
-int CsvTable::Column(const std::string& name) const {
-  const auto it = std::find(header.begin(), header.end(), name);
-  return it == header.end() ? -1 : static_cast<int>(it - header.begin());
-}
-
 std::vector<std::string> RunKeyColumns() {
   std::vector<std::string> columns = {"run", "point", "replicate"};
   for (const auto& name : GridParameterNames()) columns.push_back(name);
@@ -407,19 +385,6 @@ std::vector<std::string> TimingsCsvHeader() {
   auto header = RunKeyColumns();
   for (const auto& name : TimingMetricNames()) header.push_back(name);
   return header;
-}
-
-CsvTable ReadCsv(const std::filesystem::path& path) {
-  CsvTable table;
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::string line;
-  if (std::getline(in, line)) table.header = SplitCsv(line);
-  while (std::getline(in, line)) {
-    auto cells = SplitCsv(line);
-    if (cells.size() == table.header.size()) table.rows.push_back(std::move(cells));
-  }
-  return table;
 }
 
 SweepReport RunSweep(const SweepPlan& plan, const SweepOptions& options) {

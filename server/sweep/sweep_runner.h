@@ -1,6 +1,7 @@
 // Runs a sweep: the plan's missions spread over worker processes, the CSVs, resume and shards.
 #pragma once
 
+#include "csv.h"
 #include "sweep_spec.h"
 
 #include <filesystem>
@@ -25,13 +26,6 @@ class SweepInputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// A CSV held in memory: rows of cells, in file order.
-struct CsvTable {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int Column(const std::string& name) const;  ///< -1 when absent
-};
-
 struct SweepReport {
   int plan_runs = 0;   ///< runs in the whole sweep
   int shard_runs = 0;  ///< runs in this shard
@@ -52,8 +46,5 @@ std::vector<std::string> TimingsCsvHeader();
 /// Throws SweepInputError for bad options or an out_dir that conflicts with them, and
 /// std::runtime_error for internal failures. Runs that fail are reported, not thrown.
 SweepReport RunSweep(const SweepPlan& plan, const SweepOptions& options);
-
-/// Reads a CSV written by a sweep (no quoting: sweep cells never contain commas).
-CsvTable ReadCsv(const std::filesystem::path& path);
 
 }  // namespace ecaso::sweep

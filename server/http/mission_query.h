@@ -1,0 +1,24 @@
+// The query string of POST /v1/missions: include=image and the render options, by name.
+#pragma once
+
+#include "ecaso/render/mission_png.h"
+#include "ecaso/validation.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ecaso::http {
+
+/// POST /v1/missions query parameters: include=image plus the render options.
+struct MissionQuery {
+  bool include_image = false;
+  render::RenderOptions render;
+};
+struct MissionQueryParse {
+  MissionQuery query;
+  std::vector<FieldError> errors;  ///< unknown, repeated or malformed parameters, by name
+};
+MissionQueryParse ParseMissionQuery(const std::multimap<std::string, std::string>& params);
+
+}  // namespace ecaso::http

@@ -1,0 +1,11 @@
+# JSON <-> engine structs: the scenario reader and writer, the result writer, bounded parsing.
+add_library(ecaso_json STATIC
+  json_bounded.cpp
+  json_result_writer.cpp
+  json_scenario_reader.cpp
+  json_scenario_writer.cpp)
+target_include_directories(ecaso_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ecaso_json PUBLIC ecaso_engine nlohmann_json::nlohmann_json)
+if(COMMAND ecaso_warnings)
+  ecaso_warnings(ecaso_json)
+endif()
