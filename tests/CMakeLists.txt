@@ -1,15 +1,86 @@
-# One GoogleTest executable per *_test.cpp, so each area builds and runs on its own.
+# One GoogleTest executable per *_test.cpp, each linking only the rooms it tests.
 include(GoogleTest)
-file(GLOB ECASO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(source ${ECASO_TEST_SOURCES})
-  get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine/src ${PROJECT_SOURCE_DIR}/render/src)
-  target_link_libraries(${name} PRIVATE ecaso_edge GTest::gtest_main PkgConfig::LIBPNG)
+
+# Helpers shared by the tests. ecaso_test_support needs nothing of ECASO; the two others are named
+# by the tests that need a room: ecaso_test_scenarios reads example files through the JSON room,
+# ecaso_test_http serves an HttpService in process.
+add_library(ecaso_test_support STATIC support/test_files.cpp support/shell.cpp)
+target_include_directories(ecaso_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(ecaso_test_support PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                      ECASO_BINARY="$<TARGET_FILE:ecaso>")
+
+add_library(ecaso_test_scenarios STATIC support/scenario_files.cpp)
+target_link_libraries(ecaso_test_scenarios PUBLIC ecaso_test_support ecaso_engine PRIVATE ecaso_json GTest::gtest)
+
+add_library(ecaso_test_http STATIC support/running_service.cpp)
+target_link_libraries(ecaso_test_http PUBLIC ecaso_test_support ecaso_http)
+target_compile_definitions(ecaso_test_http PRIVATE ECASO_BINARY="$<TARGET_FILE:ecaso>")
+
+foreach(support ecaso_test_support ecaso_test_scenarios ecaso_test_http)
+  if(COMMAND ecaso_warnings)
+    ecaso_warnings(${support})
+  endif()
+endforeach()
+
+# ecaso_add_test(<name> <libraries>...): tests/<name>.cpp linked with exactly those libraries.
+function(ecaso_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              ECASO_BINARY="$<TARGET_FILE:ecaso>")
+  # Several tests run the real binary; building it first keeps every test runnable on its own.
   add_dependencies(${name} ecaso)
+  if(COMMAND ecaso_warnings)
+    ecaso_warnings(${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+set(ECASO_ENGINE_SRC ${PROJECT_SOURCE_DIR}/engine/src)
+set(ECASO_RENDER_SRC ${PROJECT_SOURCE_DIR}/render/src)
+
+# Engine: the math, planners and mission loop, no JSON.
+ecaso_add_test(chance_test ecaso_engine)
+ecaso_add_test(direction_lean_test ecaso_engine)
+ecaso_add_test(kalman_test ecaso_engine)
+ecaso_add_test(miqp_planner_test ecaso_engine)
+ecaso_add_test(planner_test ecaso_engine)
+ecaso_add_test(qp_solver_test ecaso_engine PkgConfig::IPOPT)
+ecaso_add_test(scenario_generator_test ecaso_engine)
+ecaso_add_test(spatial_grid_test ecaso_engine)
+ecaso_add_test(step_decomposition_test ecaso_engine)
+ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
+ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
+# fleet_test also names planner methods in JSON (ScenarioToJson, ParseScenario): the JSON room.
+ecaso_add_test(fleet_test ecaso_engine ecaso_json ecaso_test_scenarios)
+foreach(test miqp_planner_test planner_test qp_solver_test
+             step_decomposition_test mission_test qp_planner_test fleet_test)
+  target_include_directories(${test} PRIVATE ${ECASO_ENGINE_SRC})
 endforeach()
-# The QP solver test checks the dual active-set solver against Ipopt directly.
-target_link_libraries(qp_solver_test PRIVATE PkgConfig::IPOPT)
+
+# Render: PNG and plots.
+ecaso_add_test(legend_placement_test ecaso_render)
+ecaso_add_test(render_test ecaso_render PkgConfig::LIBPNG)
+target_include_directories(legend_placement_test PRIVATE ${ECASO_RENDER_SRC})
+target_include_directories(render_test PRIVATE ${ECASO_RENDER_SRC})
+
+# JSON room.
+ecaso_add_test(validation_test ecaso_json)
+ecaso_add_test(scenario_command_test ecaso_json ecaso_test_support)
+# Hostile input reaches the JSON room and the result-size guard of the HTTP room.
+ecaso_add_test(hostile_input_test ecaso_http ecaso_test_support)
+
+# HTTP room.
+ecaso_add_test(http_server_test ecaso_http ecaso_test_http)
+ecaso_add_test(http_overload_test ecaso_http ecaso_test_http)
+ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
+ecaso_add_test(mission_worker_protocol_test ecaso_http)
+
+# Sweep room.
+ecaso_add_test(sweep_generated_test ecaso_sweep)
+ecaso_add_test(sweep_test ecaso_sweep ecaso_test_support)
+ecaso_add_test(calibration_test ecaso_sweep ecaso_test_support)
+
+# The binary end to end.
+ecaso_add_test(cli_test ecaso_test_support nlohmann_json::nlohmann_json)
+ecaso_add_test(world_regression_test ecaso_test_support)

@@ -8,6 +8,8 @@
 // estimation error (docs/method.md). Pair-steps of one pair share a filter error, so the binomial
 // interval is narrower than the truth; the margins here (about 0.02 against 0.1 against 0.17 and
 // 0.3) are far wider than the cluster-robust interval as well.
+#include "csv.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -64,15 +66,6 @@ std::pair<double, double> Wilson(const Tally& tally) {
   return {centre - half, centre + half};
 }
 
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
 TEST(Calibration, CorrectedFormsHoldEpsilonAndThePapersFormsExceedIt) {
   const fs::path work = fs::temp_directory_path() / ("ecaso_calibration_test_" + std::to_string(::getpid()));
   fs::remove_all(work);
@@ -88,7 +81,7 @@ TEST(Calibration, CorrectedFormsHoldEpsilonAndThePapersFormsExceedIt) {
   std::ifstream runs(work / "out" / "runs.csv");
   std::string line;
   ASSERT_TRUE(std::getline(runs, line));
-  const auto header = Cells(line);
+  const auto header = ecaso::sweep::SplitCsv(line);
   auto column = [&](const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return static_cast<int>(i);
@@ -104,7 +97,7 @@ TEST(Calibration, CorrectedFormsHoldEpsilonAndThePapersFormsExceedIt) {
   std::map<std::string, Tally> tallies;
   int rows = 0;
   while (std::getline(runs, line)) {
-    const auto cells = Cells(line);
+    const auto cells = ecaso::sweep::SplitCsv(line);
     ASSERT_EQ(cells.size(), header.size());
     ASSERT_DOUBLE_EQ(std::stod(cells[static_cast<std::size_t>(epsilon)]), kEpsilon);
     Tally& tally = tallies[cells[static_cast<std::size_t>(variant)]];

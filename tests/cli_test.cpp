@@ -1,4 +1,7 @@
 // The one-shot CLI as a user runs it: exit codes, field-named errors, and reproducible bytes.
+#include "shell.h"
+#include "test_files.h"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -12,20 +15,12 @@
 
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr together
-};
+using Outcome = ecaso::test::ShellOutcome;
 
 // Runs a shell command; its stderr joins stdout unless the command redirects it itself.
 Outcome Shell(const std::string& command) {
-  std::string output;
   const bool redirects_stderr = command.find("2>") != std::string::npos;
-  FILE* pipe = popen((redirects_stderr ? command : command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return ecaso::test::RunShell(redirects_stderr ? command : command + " 2>&1");
 }
 
 std::string Binary() { return ECASO_BINARY; }
@@ -51,12 +46,7 @@ TEST(Cli, RunWritesTheResultAndASummary) {
   EXPECT_EQ(result["trajectories"].size(), 2u);
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
+using ecaso::test::ReadFile;
 
 TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
   const std::string dir = testing::TempDir();

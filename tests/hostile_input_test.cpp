@@ -8,6 +8,8 @@
 #include "result_size.h"
 
 #include <boost/math/distributions/normal.hpp>
+#include "shell.h"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -263,19 +265,9 @@ TEST(ResultSize, TheCapNamesTheFieldsThatDriveIt) {
 
 // ---- the CLI end to end ---------------------------------------------------------------------
 
-struct Outcome {
-  int exit_code;
-  std::string output;
-};
+using Outcome = ecaso::test::ShellOutcome;
 
-Outcome Shell(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+Outcome Shell(const std::string& command) { return ecaso::test::RunShell(command + " 2>&1"); }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
   const std::string path = testing::TempDir() + "/" + name;

@@ -3,6 +3,8 @@
 // SIGTERM to the real `ecaso serve` process with a long mission in flight. Every wait is bounded
 // and no assertion is about speed: each checks that something was answered, refused or closed.
 #include "http_service.h"
+#include "running_service.h"
+#include "test_files.h"
 #include "json_codec.h"
 
 #include <gtest/gtest.h>
@@ -30,47 +32,10 @@ namespace ecaso::http {
 namespace {
 
 using Json = nlohmann::json;
+using test::ReadExample;
+using test::ReadFile;
+using test::RunningService;
 using Clock = std::chrono::steady_clock;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
-std::string Example(const std::string& name) { return ReadFile(std::string(ECASO_SOURCE_DIR) + "/examples/" + name); }
-
-class RunningService {
- public:
-  explicit RunningService(ServeConfig config) : service_(WithTestDefaults(std::move(config))) {
-    port_ = service_.Bind();
-    if (port_ > 0) thread_ = std::thread([this] { service_.Run(); });
-  }
-  ~RunningService() {
-    service_.Stop();
-    if (thread_.joinable()) thread_.join();
-  }
-  int port() const { return port_; }
-  HttpService& service() { return service_; }
-  httplib::Client Client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(120, 0);
-    client.set_connection_timeout(5, 0);
-    return client;
-  }
-
- private:
-  static ServeConfig WithTestDefaults(ServeConfig config) {
-    config.port = 0;
-    config.access_log = false;
-    config.worker_executable = ECASO_BINARY;
-    return config;
-  }
-  HttpService service_;
-  int port_ = -1;
-  std::thread thread_;
-};
 
 Json ProblemOf(const httplib::Result& result, int status) {
   EXPECT_TRUE(result) << "no response";
@@ -92,14 +57,14 @@ std::vector<std::string> ErrorPaths(const Json& problem) {
 // One planning step that runs for many seconds: sixteen UAVs head-on on a circle under miqp,
 // with branch-and-bound budgets far above the defaults (still within the service's caps).
 std::string LongStepScenario() {
-  Json scenario = Json::parse(Example("circle-16.json"));
+  Json scenario = Json::parse(ReadExample("circle-16.json"));
   scenario["planner"] = {{"method", "miqp"}, {"node_limit", 1000}, {"tree_iteration_limit", 10000},
                          {"step_time_limit", 30.0}};
   return scenario.dump();
 }
 
 std::string QuickScenario() {
-  Json scenario = Json::parse(Example("two-uav-head-on.json"));
+  Json scenario = Json::parse(ReadExample("two-uav-head-on.json"));
   scenario["planner"]["step_time_limit"] = 30.0;
   return scenario.dump();
 }
@@ -180,7 +145,7 @@ TEST(HttpOverloadTest, BudgetsBeyondTheCapsAre422NamingEachField) {
   RunningService running(config);
   auto client = running.Client();
 
-  Json over = Json::parse(Example("two-uav-head-on.json"));
+  Json over = Json::parse(ReadExample("two-uav-head-on.json"));
   over["planner"] = {{"method", "miqp"}, {"step_time_limit", 1e9}, {"node_limit", 101},
                      {"tree_iteration_limit", 501}, {"max_iterations", 401}};
   const Json problem = ProblemOf(client.Post("/v1/missions", over.dump(), "application/json"), 422);
@@ -190,14 +155,14 @@ TEST(HttpOverloadTest, BudgetsBeyondTheCapsAre422NamingEachField) {
   EXPECT_NE(problem.dump().find("--max-node-limit"), std::string::npos) << "the message names the flag";
 
   // The default guard of 10 tau counts too: tau = 1 s gives 10 s, over a 5 s cap.
-  Json by_default = Json::parse(Example("two-uav-head-on.json"));
+  Json by_default = Json::parse(ReadExample("two-uav-head-on.json"));
   by_default["planner"].erase("step_time_limit");
   by_default["tau"] = 1.0;
   EXPECT_EQ(ErrorPaths(ProblemOf(client.Post("/v1/missions", by_default.dump(), "application/json"), 422)),
             std::vector<std::string>{"planner.step_time_limit"});
 
   // At the caps exactly is allowed.
-  Json at = Json::parse(Example("two-uav-head-on.json"));
+  Json at = Json::parse(ReadExample("two-uav-head-on.json"));
   at["planner"] = {{"method", "linearized"}, {"step_time_limit", 5.0}, {"max_iterations", 400}};
   const auto accepted = client.Post("/v1/missions", at.dump(), "application/json");
   ASSERT_TRUE(accepted);

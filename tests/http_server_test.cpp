@@ -2,8 +2,14 @@
 #include "ecaso/chance.h"
 #include "ecaso/mission.h"
 #include "http_mission_queue.h"
-#include "http_requests.h"
+#include "base64.h"
+#include "content_negotiation.h"
+#include "json_body.h"
+#include "mission_query.h"
+#include "safety_distance_request.h"
 #include "http_service.h"
+#include "running_service.h"
+#include "test_files.h"
 #include "json_codec.h"
 
 #include <gtest/gtest.h>
@@ -24,55 +30,9 @@ namespace ecaso::http {
 namespace {
 
 using Json = nlohmann::json;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
-std::string Example(const std::string& name) { return ReadFile(std::string(ECASO_SOURCE_DIR) + "/examples/" + name); }
-
-// Serves on its own thread for the lifetime of the object; the destructor stops and joins even
-// when an assertion fails half-way, so no test leaves a server or thread behind.
-class RunningService {
- public:
-  explicit RunningService(ServeConfig config) : service_(WithTestDefaults(std::move(config))) {
-    port_ = service_.Bind();
-    if (port_ > 0) thread_ = std::thread([this] { served_ = service_.Run(); });
-  }
-  ~RunningService() {
-    service_.Stop();
-    if (thread_.joinable()) thread_.join();
-  }
-  int port() const { return port_; }
-  HttpService& service() { return service_; }
-  void StopAndJoin() {
-    service_.Stop();
-    if (thread_.joinable()) thread_.join();
-  }
-  bool served() const { return served_; }
-
-  httplib::Client Client() const {
-    httplib::Client client("127.0.0.1", port_);
-    client.set_read_timeout(120, 0);
-    client.set_connection_timeout(5, 0);
-    return client;
-  }
-
- private:
-  static ServeConfig WithTestDefaults(ServeConfig config) {
-    config.port = 0;  // never a fixed port: tests run in parallel
-    config.access_log = false;
-    config.worker_executable = ECASO_BINARY;  // this test program has no `worker` subcommand
-    return config;
-  }
-  HttpService service_;
-  int port_ = -1;
-  std::thread thread_;
-  std::atomic<bool> served_{false};
-};
+using test::ReadExample;
+using test::ReadFile;
+using test::RunningService;
 
 // Parses a problem document and checks the RFC 9457 members every error must carry.
 Json ExpectProblem(const httplib::Result& result, int status) {
@@ -105,7 +65,7 @@ bool Contains(const std::vector<std::string>& haystack, const std::string& needl
 // An example with a per-step wall-clock guard far above any step's solve time, so only the
 // deterministic node and iteration budgets act and the result cannot depend on machine load.
 std::string DeterministicExample(const std::string& name) {
-  Json scenario = Json::parse(Example(name));
+  Json scenario = Json::parse(ReadExample(name));
   scenario["planner"]["step_time_limit"] = 30.0;
   return scenario.dump();
 }
@@ -119,7 +79,7 @@ Json WithoutWallClock(Json result) {
 // Sixteen UAVs on a 40 m circle flying to their antipodes under miqp: seconds of solver work,
 // long enough to still be flying while a test probes the service.
 std::string SlowScenario() {
-  Json scenario = Json::parse(Example("circle-16.json"));
+  Json scenario = Json::parse(ReadExample("circle-16.json"));
   scenario["planner"]["method"] = "miqp";
   scenario["max_steps"] = 20000;
   return scenario.dump();
@@ -381,7 +341,7 @@ TEST(HttpServiceTest, ErrorsAreProblemDocumentsNamingEveryField) {
   for (const char* expected : {"epsilon", "bogus", "uavs[0].sigma", "uavs[1].id", "uavs[1].radius"})
     EXPECT_TRUE(Contains(paths, expected)) << expected << " missing from " << invalid.dump();
 
-  Json too_many = Json::parse(Example("paper-8uav.json"));
+  Json too_many = Json::parse(ReadExample("paper-8uav.json"));
   EXPECT_TRUE(Contains(ErrorPaths(ExpectProblem(client.Post("/v1/missions", too_many.dump(), "application/json"), 422)),
                        "uavs"));
 
@@ -397,7 +357,7 @@ TEST(HttpServiceTest, ErrorsAreProblemDocumentsNamingEveryField) {
   EXPECT_EQ(not_allowed->get_header_value("Allow"), "POST");
 
   const Json bad_query = ExpectProblem(
-      client.Post("/v1/missions?include=video&width=0&colour=red", Example("two-uav-head-on.json"), "application/json"),
+      client.Post("/v1/missions?include=video&width=0&colour=red", ReadExample("two-uav-head-on.json"), "application/json"),
       422);
   for (const char* expected : {"include", "width", "colour"})
     EXPECT_TRUE(Contains(ErrorPaths(bad_query), expected)) << bad_query.dump();
@@ -417,7 +377,7 @@ TEST(HttpServiceTest, MetricsCountRequestsByRouteAndStatus) {
   auto client = running.Client();
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(client.Get("/v1/health"));
   ASSERT_TRUE(client.Get("/nope"));
-  ASSERT_TRUE(client.Post("/v1/missions", Example("two-uav-head-on.json"), "application/json"));
+  ASSERT_TRUE(client.Post("/v1/missions", ReadExample("two-uav-head-on.json"), "application/json"));
   const auto metrics = client.Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_EQ(metrics->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
@@ -439,7 +399,7 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   RunningService running({});
   auto client = running.Client();
   const httplib::Headers accept_png = {{"Accept", "image/png"}};
-  const auto png = client.Post("/v1/missions?width=320&height=200", accept_png, Example("two-uav-head-on.json"),
+  const auto png = client.Post("/v1/missions?width=320&height=200", accept_png, ReadExample("two-uav-head-on.json"),
                                "application/json");
   ASSERT_TRUE(png);
   ASSERT_EQ(png->status, 200) << png->body;
@@ -455,7 +415,7 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   EXPECT_EQ(be32(20), 200);
 
   const auto with_image = client.Post("/v1/missions?include=image&width=320&height=200",
-                                      Example("two-uav-head-on.json"), "application/json");
+                                      ReadExample("two-uav-head-on.json"), "application/json");
   ASSERT_TRUE(with_image);
   ASSERT_EQ(with_image->status, 200);
   const Json body = Json::parse(with_image->body);

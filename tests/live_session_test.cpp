@@ -4,6 +4,7 @@
 // estimates exactly: the world and a session drive the same Controller.
 #include "http_service.h"
 #include "live_session.h"
+#include "test_files.h"
 
 #include <gtest/gtest.h>
 
@@ -16,13 +17,7 @@ namespace ecaso {
 namespace {
 
 using Json = nlohmann::json;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
+using test::ReadFile;
 
 std::vector<Json> ReadJsonLines(const std::string& path) {
   std::vector<Json> out;

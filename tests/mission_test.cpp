@@ -2,7 +2,7 @@
 // straight-line baseline collides, and the loop's bookkeeping matches independent recomputation.
 #include "closest_approach.h"
 #include "ecaso/mission.h"
-#include "json_codec.h"
+#include "scenario_files.h"
 
 #include <gtest/gtest.h>
 
@@ -14,14 +14,7 @@ namespace {
 
 using ecaso::PlannerMethod;
 
-ecaso::Scenario LoadExample(const std::string& name) {
-  std::ifstream file(std::string(ECASO_SOURCE_DIR) + "/examples/" + name);
-  std::stringstream text;
-  text << file.rdbuf();
-  auto parse = ecaso::json::ParseScenarioText(text.str());
-  EXPECT_TRUE(parse.scenario) << name << ": " << (parse.errors.empty() ? "" : parse.errors[0].message);
-  return *parse.scenario;
-}
+ecaso::Scenario LoadExample(const std::string& name) { return ecaso::test::ExampleScenario(name); }
 
 struct ExampleCase {
   const char* file;
@@ -149,10 +142,10 @@ TEST(ClosestApproach, AgreesWithBruteForceOnRandomSegments) {
 // Without the landing order (arrival_priority false) a shared pad jams; with it both land
 // (tests/fleet_test.cpp).
 TEST(Mission, UavsSharingATargetEndInDeadlockOrMaxStepsNeverColliding) {
-  auto parse = ecaso::json::ParseScenarioText(R"({"planner": {"method": "linearized"}, "max_steps": 200, "arrival_priority": false,
+  const ecaso::Scenario scenario = ecaso::test::ScenarioFromText(R"({"planner": {"method": "linearized"}, "max_steps": 200, "arrival_priority": false,
     "uavs": [{"id": "A", "start": [0, 0], "target": [20, 0]}, {"id": "B", "start": [40, 0], "target": [20, 0]}]})");
-  ASSERT_TRUE(parse.scenario);
-  const ecaso::MissionResult result = ecaso::RunMission(*parse.scenario);
+  ASSERT_FALSE(scenario.uavs.empty());
+  const ecaso::MissionResult result = ecaso::RunMission(scenario);
   EXPECT_TRUE(result.status == ecaso::MissionStatus::kDeadlock || result.status == ecaso::MissionStatus::kMaxSteps);
   EXPECT_FALSE(result.uavs[0].arrived && result.uavs[1].arrived);
   EXPECT_EQ(result.metrics.collisions, 0);

@@ -3,9 +3,10 @@
 // convex solve, and at sigma = 1 mm, where the midpoint rows bound nothing, no pair tunnels.
 #include "ecaso/mission.h"
 #include "ecaso/planner.h"
-#include "json_codec.h"
 #include "planners_internal.h"
 #include "roundabout.h"
+#include "scenario_files.h"
+#include "test_files.h"
 
 #include <gtest/gtest.h>
 
@@ -79,12 +80,9 @@ TEST(QpPlanner, ExactSeparationAndNoWorseThanTheFirstConvexSolve) {
 // D_th = 1 m against a closing distance of 10 m a step. With end and midpoint rows only, qp had 35
 // collisions here; with the chord kept in one half-plane, none.
 TEST(QpPlanner, NoTunnellingAtMillimetreSigma) {
-  std::ifstream file(std::string(ECASO_SOURCE_DIR) + "/tests/data/random-64-sigma-1mm.json");
-  std::stringstream text;
-  text << file.rdbuf();
-  auto parse = ecaso::json::ParseScenarioText(text.str());
-  ASSERT_TRUE(parse.scenario);
-  const ecaso::MissionResult result = ecaso::RunMission(*parse.scenario);
+  const ecaso::Scenario scenario = ecaso::test::ScenarioFromFile(ecaso::test::SourcePath("tests/data/random-64-sigma-1mm.json"));
+  ASSERT_FALSE(scenario.uavs.empty());
+  const ecaso::MissionResult result = ecaso::RunMission(scenario);
   EXPECT_EQ(result.status, ecaso::MissionStatus::kCompleted);
   EXPECT_EQ(result.metrics.collisions, 0);
   EXPECT_GT(result.metrics.min_clearance, 0.0);

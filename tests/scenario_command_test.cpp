@@ -3,6 +3,8 @@
 #include "ecaso/scenario_generator.h"
 #include "json_codec.h"
 
+#include "shell.h"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -12,43 +14,32 @@
 
 namespace {
 
-struct Outcome {
-  int exit_code;
-  std::string out;
-};
-
-Outcome Shell(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe)) output += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using Outcome = ecaso::test::ShellOutcome;
+using ecaso::test::RunShell;
 
 std::string Ecaso(const std::string& arguments) { return std::string(ECASO_BINARY) + " " + arguments; }
 
 TEST(ScenarioCommand, SameSeedSameBytesOtherSeedOtherBytes) {
-  const Outcome a = Shell(Ecaso("scenario random --uavs 40 --seed 5"));
-  const Outcome b = Shell(Ecaso("scenario random --uavs 40 --seed 5"));
-  const Outcome c = Shell(Ecaso("scenario random --uavs 40 --seed 6"));
+  const Outcome a = RunShell(Ecaso("scenario random --uavs 40 --seed 5"));
+  const Outcome b = RunShell(Ecaso("scenario random --uavs 40 --seed 5"));
+  const Outcome c = RunShell(Ecaso("scenario random --uavs 40 --seed 6"));
   ASSERT_EQ(a.exit_code, 0);
-  EXPECT_EQ(a.out, b.out);
-  EXPECT_NE(a.out, c.out);
+  EXPECT_EQ(a.output, b.output);
+  EXPECT_NE(a.output, c.output);
 }
 
 TEST(ScenarioCommand, OutputRoundTripsThroughTheReader) {
   for (const std::string arguments : {"scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001",
                                       "scenario circle --uavs 16 --method nlp"}) {
-    const Outcome run = Shell(Ecaso(arguments));
+    const Outcome run = RunShell(Ecaso(arguments));
     ASSERT_EQ(run.exit_code, 0) << arguments;
-    const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(run.out);
+    const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(run.output);
     ASSERT_TRUE(parse.scenario) << parse.errors.front().message;
     // Written again, the parsed scenario gives the same bytes: nothing was lost or rounded.
-    EXPECT_EQ(ecaso::json::Dump(ecaso::json::ScenarioToJson(*parse.scenario)), run.out);
+    EXPECT_EQ(ecaso::json::Dump(ecaso::json::ScenarioToJson(*parse.scenario)), run.output);
   }
-  const Outcome random = Shell(Ecaso("scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001"));
-  const ecaso::Scenario parsed = *ecaso::json::ParseScenarioText(random.out).scenario;
+  const Outcome random = RunShell(Ecaso("scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001"));
+  const ecaso::Scenario parsed = *ecaso::json::ParseScenarioText(random.output).scenario;
   ecaso::GeneratorSettings settings;
   settings.uavs = 60;
   settings.seed = 11;
@@ -78,16 +69,16 @@ TEST(ScenarioCommand, BadOptionsExitTwoNamingTheOption) {
       {"scenario square --uavs 8", "subcommand"},
   };
   for (const auto& [arguments, option] : cases) {
-    const Outcome run = Shell(Ecaso(arguments) + " 2>&1");
-    EXPECT_EQ(run.exit_code, 2) << arguments << ": " << run.out;
-    EXPECT_NE(run.out.find(option), std::string::npos) << arguments << ": " << run.out;
+    const Outcome run = RunShell(Ecaso(arguments) + " 2>&1");
+    EXPECT_EQ(run.exit_code, 2) << arguments << ": " << run.output;
+    EXPECT_NE(run.output.find(option), std::string::npos) << arguments << ": " << run.output;
   }
 }
 
 TEST(ScenarioCommand, AGeneratedFleetFliesThroughRun) {
-  const Outcome run = Shell(Ecaso("scenario circle --uavs 4 --method linearized") + " | " + Ecaso("run - 2>/dev/null"));
+  const Outcome run = RunShell(Ecaso("scenario circle --uavs 4 --method linearized") + " | " + Ecaso("run - 2>/dev/null"));
   ASSERT_EQ(run.exit_code, 0);
-  const auto result = nlohmann::json::parse(run.out);
+  const auto result = nlohmann::json::parse(run.output);
   EXPECT_EQ(result["status"], "completed");
   EXPECT_EQ(result["uavs"].size(), 4u);
 }

@@ -1,6 +1,9 @@
 // `ecaso sweep` end to end through the real binary: CSV schema, row count, identical output at
 // any --jobs, shards that concatenate to the whole, --resume, and field-named spec errors.
+#include "csv.h"
+#include "shell.h"
 #include "sweep_stats.h"
+#include "test_files.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -24,29 +27,12 @@ struct Outcome {
   std::string err;
 };
 
+// stdout in `out`, stderr (through a file in `work`) in `err`.
 Outcome RunEcaso(const std::string& arguments, const fs::path& work) {
   const fs::path err_path = work / "stderr.txt";
-  const std::string command = std::string(ECASO_BINARY) + " " + arguments + " 2>" + err_path.string();
-  Outcome outcome;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) return outcome;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) outcome.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  std::stringstream text;
-  text << err.rdbuf();
-  outcome.err = text.str();
-  return outcome;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+  const ecaso::test::ShellOutcome run =
+      ecaso::test::RunShell(ecaso::test::EcasoBinary() + " " + arguments + " 2>" + err_path.string());
+  return {run.exit_code, run.output, ecaso::test::ReadFile(err_path)};
 }
 
 std::vector<std::string> Lines(const std::string& text) {
@@ -55,15 +41,6 @@ std::vector<std::string> Lines(const std::string& text) {
   std::string line;
   while (std::getline(in, line)) lines.push_back(line);
   return lines;
-}
-
-std::vector<std::string> Cells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
 }
 
 void WriteFile(const fs::path& path, const std::string& text) {
@@ -130,14 +107,14 @@ Outcome SweepTest::jobs1_, SweepTest::jobs2_, SweepTest::shard1_, SweepTest::sha
 
 TEST_F(SweepTest, RunsCsvHasTheSchemaAndOneRowPerRun) {
   ASSERT_EQ(jobs1_.exit_code, 0) << jobs1_.err;
-  const auto lines = Lines(ReadFile(work_ / "jobs1" / "runs.csv"));
+  const auto lines = Lines(ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"));
   ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(Cells(lines[0]), kExpectedRunsHeader);
+  EXPECT_EQ(ecaso::sweep::SplitCsv(lines[0]), kExpectedRunsHeader);
   // 2 epsilons x 1 K x 3 seeds.
   ASSERT_EQ(lines.size(), 1u + 6u);
   std::set<std::string> seeds, epsilons;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const auto cells = Cells(lines[i]);
+    const auto cells = ecaso::sweep::SplitCsv(lines[i]);
     ASSERT_EQ(cells.size(), kExpectedRunsHeader.size()) << lines[i];
     EXPECT_EQ(cells[0], std::to_string(i - 1)) << "rows are sorted by run";
     EXPECT_EQ(cells[Column("K")], "2") << "K = 2 keeps the first two UAVs";
@@ -154,26 +131,26 @@ TEST_F(SweepTest, RunsCsvHasTheSchemaAndOneRowPerRun) {
 
 TEST_F(SweepTest, SummaryHasEveryMetricOfEveryPointWithItsSampleSize) {
   ASSERT_EQ(jobs1_.exit_code, 0) << jobs1_.err;
-  const auto lines = Lines(ReadFile(work_ / "jobs1" / "summary.csv"));
+  const auto lines = Lines(ecaso::test::ReadFile(work_ / "jobs1" / "summary.csv"));
   ASSERT_FALSE(lines.empty());
-  const auto header = Cells(lines[0]);
+  const auto header = ecaso::sweep::SplitCsv(lines[0]);
   const std::vector<std::string> tail(header.end() - 6, header.end());
   EXPECT_EQ(tail, (std::vector<std::string>{"metric", "n", "mean", "sd", "ci95_low", "ci95_high"}));
   // Every runs.csv metric but the textual status, for each of the 2 grid points.
   const std::size_t metrics = kExpectedRunsHeader.size() - Column("steps");
   ASSERT_EQ(lines.size(), 1u + 2u * metrics);
   // Recompute one summary from runs.csv: steps at point 0.
-  const auto runs = Lines(ReadFile(work_ / "jobs1" / "runs.csv"));
+  const auto runs = Lines(ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"));
   std::vector<double> steps;
   for (std::size_t i = 1; i < runs.size(); ++i) {
-    const auto cells = Cells(runs[i]);
+    const auto cells = ecaso::sweep::SplitCsv(runs[i]);
     if (cells[1] == "0") steps.push_back(std::stod(cells[Column("steps")]));
   }
   ASSERT_EQ(steps.size(), 3u);
   const double mean = (steps[0] + steps[1] + steps[2]) / 3.0;
   bool found = false;
   for (const auto& line : lines) {
-    const auto cells = Cells(line);
+    const auto cells = ecaso::sweep::SplitCsv(line);
     if (cells[0] != "0" || cells[header.size() - 6] != "steps") continue;
     found = true;
     EXPECT_EQ(cells[header.size() - 5], "3");
@@ -187,17 +164,17 @@ TEST_F(SweepTest, SummaryHasEveryMetricOfEveryPointWithItsSampleSize) {
 TEST_F(SweepTest, OutputIsIdenticalAtOneAndTwoJobs) {
   ASSERT_EQ(jobs1_.exit_code, 0) << jobs1_.err;
   ASSERT_EQ(jobs2_.exit_code, 0) << jobs2_.err;
-  EXPECT_EQ(ReadFile(work_ / "jobs1" / "runs.csv"), ReadFile(work_ / "jobs2" / "runs.csv"));
-  EXPECT_EQ(ReadFile(work_ / "jobs1" / "summary.csv"), ReadFile(work_ / "jobs2" / "summary.csv"));
+  EXPECT_EQ(ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"), ecaso::test::ReadFile(work_ / "jobs2" / "runs.csv"));
+  EXPECT_EQ(ecaso::test::ReadFile(work_ / "jobs1" / "summary.csv"), ecaso::test::ReadFile(work_ / "jobs2" / "summary.csv"));
 }
 
 TEST_F(SweepTest, ShardsConcatenateToTheWhole) {
   ASSERT_EQ(jobs1_.exit_code, 0) << jobs1_.err;
   ASSERT_EQ(shard1_.exit_code, 0) << shard1_.err;
   ASSERT_EQ(shard2_.exit_code, 0) << shard2_.err;
-  const auto whole = Lines(ReadFile(work_ / "jobs1" / "runs.csv"));
-  const auto first = Lines(ReadFile(work_ / "shard1" / "runs.csv"));
-  const auto second = Lines(ReadFile(work_ / "shard2" / "runs.csv"));
+  const auto whole = Lines(ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"));
+  const auto first = Lines(ecaso::test::ReadFile(work_ / "shard1" / "runs.csv"));
+  const auto second = Lines(ecaso::test::ReadFile(work_ / "shard2" / "runs.csv"));
   ASSERT_GT(first.size(), 1u);
   ASSERT_GT(second.size(), 1u);
   EXPECT_EQ(first[0], whole[0]);
@@ -211,7 +188,7 @@ TEST_F(SweepTest, ResumeRunsOnlyTheMissingRunsAndEndsIdentical) {
   ASSERT_EQ(jobs1_.exit_code, 0) << jobs1_.err;
   const fs::path resumed = work_ / "resumed";
   fs::create_directories(resumed);
-  auto lines = Lines(ReadFile(work_ / "jobs1" / "runs.csv"));
+  auto lines = Lines(ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"));
   // Keep the header and runs 0, 2, 3, 5: a resume must fill the gaps, not only the tail.
   std::string partial = lines[0] + "\n" + lines[1] + "\n" + lines[3] + "\n" + lines[4] + "\n" + lines[6] + "\n";
   WriteFile(resumed / "runs.csv", partial);
@@ -220,7 +197,7 @@ TEST_F(SweepTest, ResumeRunsOnlyTheMissingRunsAndEndsIdentical) {
   ASSERT_EQ(outcome.exit_code, 0) << outcome.err;
   EXPECT_NE(outcome.out.find(": 2 runs in"), std::string::npos) << outcome.out;
   EXPECT_NE(outcome.out.find("4 already done"), std::string::npos) << outcome.out;
-  EXPECT_EQ(ReadFile(resumed / "runs.csv"), ReadFile(work_ / "jobs1" / "runs.csv"));
+  EXPECT_EQ(ecaso::test::ReadFile(resumed / "runs.csv"), ecaso::test::ReadFile(work_ / "jobs1" / "runs.csv"));
 }
 
 TEST_F(SweepTest, ExistingOutputNeedsResume) {

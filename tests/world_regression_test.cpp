@@ -4,6 +4,8 @@
 // byte-identical (commit effd6ce). They were re-recorded once, when per-cluster decomposition and
 // the first-fix requirement changed results on purpose; since then they guard against unintended
 // changes.
+#include "test_files.h"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -16,14 +18,7 @@
 
 namespace {
 
-std::string Source(const std::string& relative) { return std::string(ECASO_SOURCE_DIR) + "/" + relative; }
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
+using ecaso::test::ReadFile;
 
 // The result text with the three timing values replaced by 0, line by line, nothing else touched.
 std::string ZeroTimings(const std::string& text) {
@@ -43,49 +38,49 @@ std::string RunToText(const std::string& scenario, const std::string& extra) {
 }
 
 void ExpectSameBytes(const std::string& scenario, const std::string& extra, const std::string& fixture) {
-  const std::string expected = ReadFile(Source("tests/fixtures/" + fixture));
+  const std::string expected = ReadFile(ecaso::test::SourcePath("tests/fixtures/" + fixture));
   ASSERT_FALSE(expected.empty()) << fixture;
   const std::string actual = ZeroTimings(RunToText(scenario, extra));
   EXPECT_TRUE(actual == expected) << fixture << " differs from its recorded output";
 }
 
 TEST(WorldRegression, TwoUavHeadOnMiqp) {
-  ExpectSameBytes(Source("examples/two-uav-head-on.json"), "", "two-uav-head-on.miqp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/two-uav-head-on.json"), "", "two-uav-head-on.miqp.result.json");
 }
 
 TEST(WorldRegression, HeadOnFilterUncertaintyWithDiagnostics) {
-  ExpectSameBytes(Source("tests/fixtures/head-on-filter-diagnostics.scenario.json"), "",
+  ExpectSameBytes(ecaso::test::SourcePath("tests/fixtures/head-on-filter-diagnostics.scenario.json"), "",
                   "head-on-filter-diagnostics.miqp.result.json");
 }
 
 TEST(WorldRegression, PaperEightUavLinearized) {
-  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method linearized", "paper-8uav.linearized.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "--method linearized", "paper-8uav.linearized.result.json");
 }
 
 TEST(WorldRegression, PaperEightUavMiqp) {
-  ExpectSameBytes(Source("examples/paper-8uav.json"), "", "paper-8uav.miqp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "", "paper-8uav.miqp.result.json");
 }
 
 TEST(WorldRegression, CircleSixteenLinearized) {
-  ExpectSameBytes(Source("examples/circle-16.json"), "--method linearized", "circle-16.linearized.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/circle-16.json"), "--method linearized", "circle-16.linearized.result.json");
 }
 
 // nlp and qp were recorded when issue 11's refactor began, to hold the shared step model to
 // the same answers.
 TEST(WorldRegression, PaperEightUavNlp) {
-  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method nlp", "paper-8uav.nlp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "--method nlp", "paper-8uav.nlp.result.json");
 }
 
 TEST(WorldRegression, CircleSixteenNlp) {
-  ExpectSameBytes(Source("examples/circle-16.json"), "--method nlp", "circle-16.nlp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/circle-16.json"), "--method nlp", "circle-16.nlp.result.json");
 }
 
 TEST(WorldRegression, PaperEightUavQp) {
-  ExpectSameBytes(Source("examples/paper-8uav.json"), "--method qp", "paper-8uav.qp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "--method qp", "paper-8uav.qp.result.json");
 }
 
 TEST(WorldRegression, CircleSixteenQp) {
-  ExpectSameBytes(Source("examples/circle-16.json"), "--method qp", "circle-16.qp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/circle-16.json"), "--method qp", "circle-16.qp.result.json");
 }
 
 }  // namespace
