@@ -37,16 +37,15 @@ int Run(const RunOptions& options) {
     std::cerr << "error: " << error << "\n";
     return 2;
   }
-  json::JsonParse text_parse = json::ParseJsonBounded(*text);
-  if (!text_parse.document) {
-    for (const FieldError& e : text_parse.errors) std::cerr << "error: " << options.scenario_path << ": " << e.message << "\n";
+  // Command-line overrides act on the document, so they pass the same checks as the file.
+  nlohmann::json overrides = nlohmann::json::object();
+  if (!options.method.empty()) overrides["planner"]["method"] = options.method;
+  if (options.seed) overrides["seed"] = *options.seed;
+  json::ScenarioParse parse = json::ParseScenarioText(*text, {}, overrides);
+  if (parse.json_failure != json::JsonFailure::kNone) {
+    for (const FieldError& e : parse.errors) std::cerr << "error: " << options.scenario_path << ": " << e.message << "\n";
     return 2;
   }
-  nlohmann::json document = std::move(*text_parse.document);
-  // Command-line overrides act on the document, so they pass the same checks as the file.
-  if (!options.method.empty() && document.is_object()) document["planner"]["method"] = options.method;
-  if (options.seed && document.is_object()) document["seed"] = *options.seed;
-  json::ScenarioParse parse = json::ParseScenario(document);
   if (parse.scenario) {
     // The PNG is written from the same result; only the JSON document grows with the options.
     parse.errors = json::CheckResultSize(*parse.scenario, options.max_output_bytes, "--max-output");

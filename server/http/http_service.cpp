@@ -348,14 +348,14 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
                                  request.get_header_value("Accept") + "\")"}});
     return;
   }
-  const JsonBody body = ParseJsonBody(request.body);
-  if (!body.document) {
-    WriteProblem(response, body.status, body.status == 400 ? "the body is not valid JSON" : "the scenario has invalid values",
-                 body.errors);
+  json::ScenarioParse parsed = json::ParseScenarioText(request.body, ValidationLimits{config_.max_uavs, config_.max_steps});
+  if (parsed.json_failure != json::JsonFailure::kNone) {
+    const bool malformed = parsed.json_failure == json::JsonFailure::kMalformed;
+    WriteProblem(response, malformed ? 400 : 422, malformed ? "the body is not valid JSON" : "the scenario has invalid values",
+                 parsed.errors);
     return;
   }
   MissionQueryParse query = ParseMissionQuery(request.params);
-  json::ScenarioParse parsed = json::ParseScenario(*body.document, ValidationLimits{config_.max_uavs, config_.max_steps});
   if (parsed.scenario && query.errors.empty()) {
     // Refused up front: the response could be far larger than the 1 MiB request (issue 12).
     Scenario sized = *parsed.scenario;

@@ -4,6 +4,7 @@
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 #include "ecaso/validation.h"
+#include "json_bounded.h"
 
 #include <nlohmann/json.hpp>
 
@@ -20,13 +21,21 @@ struct ScenarioParse {
   std::optional<Scenario> scenario;  ///< set only when `errors` is empty
   std::vector<FieldError> errors;    ///< every problem: unknown keys, wrong types, then Validate()
   bool malformed_json = false;       ///< the text was not JSON at all (HTTP 400 rather than 422)
+  /// Why the text was not read as a document (kNone when it was and the field checks ran).
+  JsonFailure json_failure = JsonFailure::kNone;
 };
 
 /// Reads a scenario document. Every key but "uavs" has a default; unknown keys are errors.
 ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits = {});
 
-/// Parses text first; malformed JSON gives one error with path "" and the parser's position.
-ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits = {});
+/// The one entry point from text to Scenario (CLI files, HTTP bodies, mission workers, tests).
+/// Parses text through ParseJsonBounded first; a text that is not a document gives one error with
+/// the parser's path and position, and `json_failure` says why. `overrides` (an object, or null
+/// for none) is laid over the document before it is read, key by key into nested objects, so that
+/// command-line settings pass the same checks as the file; a key whose value in the document is
+/// not an object is left for the reader to report.
+ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits = {},
+                                const nlohmann::json& overrides = nullptr);
 
 /// The result document (issue 2's schema). Honours scenario.output for trajectories/diagnostics.
 Document ResultToJson(const MissionResult& result, const Scenario& scenario);

@@ -245,14 +245,29 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   return out;
 }
 
-ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits) {
+namespace {
+
+void LayOver(nlohmann::json& document, const nlohmann::json& overrides) {
+  for (const auto& [key, value] : overrides.items()) {
+    const auto it = document.find(key);
+    if (!value.is_object() || it == document.end()) document[key] = value;
+    else if (it->is_object()) LayOver(*it, value);
+  }
+}
+
+}  // namespace
+
+ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits& limits,
+                                const nlohmann::json& overrides) {
   JsonParse parsed = ParseJsonBounded(text);
   if (!parsed.document) {
     ScenarioParse out;
     out.malformed_json = parsed.failure == JsonFailure::kMalformed;
+    out.json_failure = parsed.failure;
     out.errors = std::move(parsed.errors);
     return out;
   }
+  if (overrides.is_object() && parsed.document->is_object()) LayOver(*parsed.document, overrides);
   return ParseScenario(*parsed.document, limits);
 }
 
