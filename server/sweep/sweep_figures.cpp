@@ -274,7 +274,7 @@ std::vector<fs::path> DrawCalibration(const SweepPlan& plan, const PlotSpec& plo
         if (it == cells.end()) continue;
         const CalibrationCell& cell = it->second;
         const double epsilon = std::strtod(epsilon_text.c_str(), nullptr);
-        const double rate = cell.trials > 0 ? static_cast<double>(cell.collisions) / cell.trials : std::nan("");
+        const double rate = cell.trials > 0 ? static_cast<double>(cell.collisions) / static_cast<double>(cell.trials) : std::nan("");
         const Interval wilson = WilsonInterval95(cell.collisions, cell.trials);
         const Interval cluster = ClusterRobustInterval95(cell.run_collisions, cell.run_trials);
         csv += panel_value + "," + series_values[i] + "," + epsilon_text + "," + std::to_string(cell.run_trials.size()) +
