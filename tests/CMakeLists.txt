@@ -49,7 +49,8 @@ ecaso_add_test(qp_solver_test ecaso_engine PkgConfig::IPOPT)
 ecaso_add_test(scenario_generator_test ecaso_engine)
 ecaso_add_test(spatial_grid_test ecaso_engine)
 ecaso_add_test(step_decomposition_test ecaso_engine)
-ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
+# mission_test's determinism case compares result documents: the JSON room.
+ecaso_add_test(mission_test ecaso_engine ecaso_json ecaso_test_scenarios)
 ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
 # fleet_test also names planner methods in JSON (ScenarioToJson, ParseScenario): the JSON room.
 ecaso_add_test(fleet_test ecaso_engine ecaso_json ecaso_test_scenarios)

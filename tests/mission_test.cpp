@@ -2,6 +2,7 @@
 // straight-line baseline collides, and the loop's bookkeeping matches independent recomputation.
 #include "closest_approach.h"
 #include "ecaso/mission.h"
+#include "json_codec.h"  // the determinism test compares result documents
 #include "scenario_files.h"
 
 #include <gtest/gtest.h>
