@@ -444,7 +444,7 @@ TEST(HttpServiceTest, ErrorsAreProblemDocumentsNamingEveryField) {
   EXPECT_EQ(not_allowed->get_header_value("Allow"), "POST");
 
   const Json bad_query = ExpectProblem(
-      client.Post("/v1/missions?include=video&width=0&colour=red", ReadReadExample("two-uav-head-on.json"), "application/json"),
+      client.Post("/v1/missions?include=video&width=0&colour=red", ReadExample("two-uav-head-on.json"), "application/json"),
       422);
   for (const char* expected : {"include", "width", "colour"})
     EXPECT_TRUE(Contains(ErrorPaths(bad_query), expected)) << bad_query.dump();
@@ -464,7 +464,7 @@ TEST(HttpServiceTest, MetricsCountRequestsByRouteAndStatus) {
   auto client = running.Client();
   for (int i = 0; i < 3; ++i) ASSERT_TRUE(client.Get("/v1/health"));
   ASSERT_TRUE(client.Get("/nope"));
-  ASSERT_TRUE(client.Post("/v1/missions", ReadReadExample("two-uav-head-on.json"), "application/json"));
+  ASSERT_TRUE(client.Post("/v1/missions", ReadExample("two-uav-head-on.json"), "application/json"));
   const auto metrics = client.Get("/metrics");
   ASSERT_TRUE(metrics);
   EXPECT_EQ(metrics->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
@@ -502,7 +502,7 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   EXPECT_EQ(be32(20), 200);
 
   const auto with_image = client.Post("/v1/missions?include=image&width=320&height=200",
-                                      ReadReadExample("two-uav-head-on.json"), "application/json");
+                                      ReadExample("two-uav-head-on.json"), "application/json");
   ASSERT_TRUE(with_image);
   ASSERT_EQ(with_image->status, 200);
   const Json body = Json::parse(with_image->body);
