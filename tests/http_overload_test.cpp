@@ -35,6 +35,7 @@ using Json = nlohmann::json;
 using test::ReadExample;
 using test::ReadFile;
 using test::RunningService;
+using test::WaitForMetricsLine;
 using Clock = std::chrono::steady_clock;
 
 Json ProblemOf(const httplib::Result& result, int status) {
@@ -82,17 +83,6 @@ int WorkerPid(RunningService& running) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return -1;
-}
-
-// Waits (bounded) until the service reports a mission flying.
-bool WaitUntilFlying(const RunningService& running) {
-  auto probe = running.Client();
-  for (int i = 0; i < 1000; ++i) {
-    const auto metrics = probe.Get("/metrics");
-    if (metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
 }
 
 int ConnectTo(int port) {
@@ -200,7 +190,7 @@ TEST(HttpOverloadTest, AWorkerThatCrashesIsAnswered503AndReplaced) {
     auto client = running.Client();
     return client.Post("/v1/missions", LongStepScenario(), "application/json");
   });
-  ASSERT_TRUE(WaitUntilFlying(running));
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_running 1"));
   const int victim = WorkerPid(running);
   ASSERT_GT(victim, 0);
   ASSERT_EQ(::kill(victim, SIGSEGV), 0);
@@ -432,14 +422,7 @@ TEST(ServeProcessTest, SigtermDuringALongMissionAnswersItAndExitsZero) {
     client.set_read_timeout(60, 0);
     return client.Post("/v1/missions", LongStepScenario(), "application/json");
   });
-  httplib::Client probe("127.0.0.1", port);
-  bool flying = false;
-  for (int i = 0; i < 1000 && !flying; ++i) {
-    const auto metrics = probe.Get("/metrics");
-    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
-    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(flying);
+  ASSERT_TRUE(WaitForMetricsLine(port, "ecaso_missions_running 1"));
   ASSERT_EQ(::kill(server, SIGTERM), 0);
 
   // The drain deadline is 0.5 + 1 s; 30 s bounds the wait without making a speed claim.

@@ -36,6 +36,7 @@ namespace {
 
 using Json = nlohmann::json;
 using test::ReadExample;
+using test::WaitForMetricsLine;
 using test::ReadFile;
 using test::RunningService;
 
@@ -203,13 +204,7 @@ TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
   });
   // Wait until the first mission is flying, as the service itself reports it.
   auto probe = running.Client();
-  bool flying = false;
-  for (int i = 0; i < 200 && !flying; ++i) {
-    const auto metrics = probe.Get("/metrics");
-    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
-    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(flying);
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_running 1"));
 
   const auto rejected = probe.Post("/v1/missions", slow, "application/json");
   const Json problem = ExpectProblem(rejected, 503);
@@ -246,18 +241,6 @@ int PostOnRawConnection(int port, const std::string& body) {
   return sock;
 }
 
-bool MetricsShow(RunningService& running, const std::string& line) {
-  auto probe = running.Client();
-  // A hang guard, not a timing check: a dropped mission shows up within a poll slice, a
-  // mission flown to its end would take SlowScenario's minutes.
-  for (int i = 0; i < 6000; ++i) {
-    const auto metrics = probe.Get("/metrics");
-    if (metrics && metrics->body.find("\n" + line + "\n") != std::string::npos) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
-}
-
 // A client that hangs up must not keep a mission worker busy for nobody: a mission in flight
 // is stopped, one still queued is never started, and the next client is served.
 TEST(HttpServiceTest, MissionsOfClientsThatHangUpAreDropped) {
@@ -269,24 +252,24 @@ TEST(HttpServiceTest, MissionsOfClientsThatHangUpAreDropped) {
 
   const int flying = PostOnRawConnection(running.port(), SlowScenario());
   ASSERT_GE(flying, 0);
-  const bool started = MetricsShow(running, "ecaso_missions_running 1");
+  const bool started = WaitForMetricsLine(running.port(), "ecaso_missions_running 1");
   ::close(flying);
   ASSERT_TRUE(started);
-  ASSERT_TRUE(MetricsShow(running, "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 1"));
-  EXPECT_TRUE(MetricsShow(running, "ecaso_missions_abandoned_total 1"));
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 1"));
+  EXPECT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_abandoned_total 1"));
 
   // Queued behind a wanted mission, then the client leaves: it is never started.
   const int blocker = PostOnRawConnection(running.port(), SlowScenario());
   ASSERT_GE(blocker, 0);
-  ASSERT_TRUE(MetricsShow(running, "ecaso_missions_running 1"));
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_running 1"));
   const int queued = PostOnRawConnection(running.port(), SlowScenario());
   ASSERT_GE(queued, 0);
-  ASSERT_TRUE(MetricsShow(running, "ecaso_missions_queued 1"));
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_queued 1"));
   ::close(queued);
   ::close(blocker);
-  EXPECT_TRUE(MetricsShow(running, "ecaso_missions_abandoned_total 3"));
+  EXPECT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_abandoned_total 3"));
   // Only the flying ones cost a worker.
-  EXPECT_TRUE(MetricsShow(running, "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 2"));
+  EXPECT_TRUE(WaitForMetricsLine(running.port(), "ecaso_mission_worker_replacements_total{reason=\"abandoned\"} 2"));
 
   auto client = running.Client();
   const auto after = client.Post("/v1/missions", ReadExample("two-uav-head-on.json"), "application/json");
@@ -337,14 +320,7 @@ TEST(HttpServiceTest, GracefulStopFinishesTheMissionInFlight) {
     const auto result = client.Post("/v1/missions", SlowScenario(), "application/json");
     return result ? std::make_pair(result->status, result->body) : std::make_pair(0, std::string());
   });
-  auto probe = running.Client();
-  bool flying = false;
-  for (int i = 0; i < 200 && !flying; ++i) {
-    const auto metrics = probe.Get("/metrics");
-    flying = metrics && metrics->body.find("\necaso_missions_running 1\n") != std::string::npos;
-    if (!flying) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(flying);
+  ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_running 1"));
 
   const auto stop_started = std::chrono::steady_clock::now();
   running.StopAndJoin();

@@ -1,5 +1,7 @@
 #include "running_service.h"
 
+#include <chrono>
+
 #include <utility>
 
 namespace ecaso::test {
@@ -31,6 +33,17 @@ httplib::Client RunningService::Client() const {
   client.set_read_timeout(120, 0);
   client.set_connection_timeout(5, 0);
   return client;
+}
+
+bool WaitForMetricsLine(int port, const std::string& line) {
+  httplib::Client probe("127.0.0.1", port);
+  probe.set_read_timeout(10, 0);
+  for (int attempt = 0; attempt < 6000; ++attempt) {
+    const auto metrics = probe.Get("/metrics");
+    if (metrics && metrics->body.find("\n" + line + "\n") != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
 }
 
 }  // namespace ecaso::test

@@ -6,6 +6,7 @@
 #include "http_service.h"
 
 #include <atomic>
+#include <string>
 #include <thread>
 
 namespace ecaso::test {
@@ -33,5 +34,9 @@ class RunningService {
   std::thread thread_;
   std::atomic<bool> served_{false};
 };
+
+/// Polls GET /metrics of the server on `port` until its exposition holds `line` as a whole line.
+/// A hang guard, not a timing check: gives up after about a minute.
+bool WaitForMetricsLine(int port, const std::string& line);
 
 }  // namespace ecaso::test
