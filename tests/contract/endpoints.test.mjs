@@ -107,7 +107,13 @@ test('POST /v1/missions 504 when a mission is still inside a step past its deadl
   const server = await startServer(['--mission-workers', '1', '--timeout', '1', '--kill-grace', '0.5']);
   try {
     // One miqp step of sixteen UAVs head-on with budgets far above the defaults runs for many seconds.
+    // The circle is shrunk to a quarter (10 m) so that the very first step is that crowded one: on
+    // the 40 m circle the conflict-free early steps could reach the between-steps check at 1 s.
     const circle = JSON.parse(readExample('circle-16.json'));
+    for (const uav of circle.uavs) {
+      uav.start = uav.start.map((x) => x / 4);
+      uav.target = uav.target.map((x) => x / 4);
+    }
     circle.planner = { method: 'miqp', node_limit: 1000, tree_iteration_limit: 10000, step_time_limit: 30 };
     const response = await fetch(`${server.url}/v1/missions`, {
       method: 'POST', body: JSON.stringify(circle), headers: { 'content-type': 'application/json' },
