@@ -51,11 +51,9 @@ ecaso_add_test(step_decomposition_test ecaso_engine)
 ecaso_add_test(step_rows_test ecaso_engine)
 # The enum name tables against openapi/openapi.yaml's enum lists.
 ecaso_add_test(enum_names_test ecaso_engine)
-# mission_test's determinism case compares result documents: the JSON room.
-ecaso_add_test(mission_test ecaso_engine ecaso_json ecaso_test_scenarios)
+ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
-# fleet_test also names planner methods in JSON (ScenarioToJson, ParseScenario): the JSON room.
-ecaso_add_test(fleet_test ecaso_engine ecaso_json ecaso_test_scenarios)
+ecaso_add_test(fleet_test ecaso_engine ecaso_test_scenarios)
 foreach(test miqp_planner_test planner_test qp_solver_test step_rows_test
              step_decomposition_test mission_test qp_planner_test fleet_test)
   target_include_directories(${test} PRIVATE ${ECASO_ENGINE_SRC})

@@ -6,7 +6,8 @@
 #include "ecaso/controller.h"
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
-#include "json_codec.h"
+#include "ecaso/enum_names.h"
+#include "scenario_files.h"
 
 #include <gtest/gtest.h>
 
@@ -20,11 +21,8 @@ using ecaso::PlannerMethod;
 using ecaso::Scenario;
 using ecaso::Vec2;
 
-Scenario Parse(const std::string& text) {
-  auto parse = ecaso::json::ParseScenarioText(text);
-  EXPECT_TRUE(parse.scenario) << (parse.errors.empty() ? "" : parse.errors[0].message);
-  return *parse.scenario;
-}
+// Scenario text through the test support library (the JSON room stays out of this engine test).
+Scenario Parse(const std::string& text) { return ecaso::test::ScenarioFromText(text); }
 
 Scenario Generated(ecaso::GeneratedLayout layout, int uavs, std::uint64_t seed, PlannerMethod method, double sigma = 1.0) {
   ecaso::GeneratorSettings settings;
@@ -217,14 +215,14 @@ TEST(RandomFleetRegression, Random256Seed14FirstStepsWithoutCollision) {
 // in-step rows) is not in this branch, so the tests that need it fail here, by name, until the
 // merge brings it.
 std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const std::string& method, double sigma) {
-  auto document = ecaso::json::ScenarioToJson(
-      Generated(ecaso::GeneratedLayout::kRandom, uavs, seed, PlannerMethod::kLinearized, sigma));
-  document["planner"]["method"] = method;
-  document["output"]["trajectories"] = false;
-  auto parse = ecaso::json::ParseScenario(nlohmann::json::parse(document.dump()));
-  if (!parse.scenario) ADD_FAILURE() << "planner.method " << method << " is not in this build (fleet-solver's branch): "
-                                     << parse.errors.front().message;
-  return parse.scenario;
+  const std::optional<PlannerMethod> named = ecaso::FromString<PlannerMethod>(method);
+  if (!named) {
+    ADD_FAILURE() << "planner.method " << method << " is not in this build";
+    return std::nullopt;
+  }
+  Scenario scenario = Generated(ecaso::GeneratedLayout::kRandom, uavs, seed, *named, sigma);
+  scenario.output.trajectories = false;
+  return scenario;
 }
 
 // The second root cause of the random-256 collisions lies in the planner (fleet-solver's

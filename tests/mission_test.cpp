@@ -2,7 +2,6 @@
 // straight-line baseline collides, and the loop's bookkeeping matches independent recomputation.
 #include "closest_approach.h"
 #include "ecaso/mission.h"
-#include "json_codec.h"  // the determinism test compares result documents
 #include "scenario_files.h"
 
 #include <gtest/gtest.h>
@@ -62,18 +61,38 @@ TEST(Mission, StraightLinesCollideOnThePaperScenario) {
   EXPECT_EQ(static_cast<std::size_t>(result.metrics.collisions), result.collision_events.size());
 }
 
+// Everything a mission flies and measures, bit for bit, apart from the wall-clock solver timings
+// (the CLI and HTTP byte-identity of whole result documents is world_regression_test's).
+bool SameFlight(const ecaso::MissionResult& a, const ecaso::MissionResult& b) {
+  const auto same_points = [](const std::vector<ecaso::Vec2>& p, const std::vector<ecaso::Vec2>& q) {
+    if (p.size() != q.size()) return false;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p[i].x() != q[i].x() || p[i].y() != q[i].y()) return false;
+    return true;
+  };
+  if (a.status != b.status || a.steps != b.steps || a.mission_time != b.mission_time) return false;
+  if (a.trajectories.size() != b.trajectories.size()) return false;
+  for (std::size_t k = 0; k < a.trajectories.size(); ++k) {
+    const auto& p = a.trajectories[k];
+    const auto& q = b.trajectories[k];
+    if (p.id != q.id || p.t != q.t || !same_points(p.true_pos, q.true_pos) || !same_points(p.gps, q.gps) ||
+        !same_points(p.estimate, q.estimate) || !same_points(p.velocity, q.velocity))
+      return false;
+  }
+  const auto& m = a.metrics;
+  const auto& n = b.metrics;
+  return m.collisions == n.collisions && m.min_separation == n.min_separation && m.min_clearance == n.min_clearance &&
+         m.extra_distance == n.extra_distance && m.chance_violations == n.chance_violations &&
+         m.solver.solves == n.solver.solves && m.solver.failures == n.solver.failures;
+}
+
 TEST(Mission, SameScenarioAndSeedGiveIdenticalResultsApartFromTimings) {
   ecaso::Scenario scenario = LoadExample("paper-8uav.json");
   scenario.planner.method = PlannerMethod::kNlp;
-  auto strip = [&](ecaso::MissionResult r) {
-    auto document = ecaso::json::ResultToJson(r, scenario);
-    for (const char* key : {"total_ms", "p50_ms", "max_ms"}) document["metrics"]["solver"].erase(key);
-    return ecaso::json::Dump(document);
-  };
-  const std::string first = strip(ecaso::RunMission(scenario));
-  EXPECT_EQ(first, strip(ecaso::RunMission(scenario)));
+  const ecaso::MissionResult first = ecaso::RunMission(scenario);
+  EXPECT_TRUE(SameFlight(first, ecaso::RunMission(scenario)));
   scenario.seed = 2;
-  EXPECT_NE(first, strip(ecaso::RunMission(scenario)));
+  EXPECT_FALSE(SameFlight(first, ecaso::RunMission(scenario)));
 }
 
 TEST(Mission, TrajectoryBookkeepingMatchesItsOwnDefinition) {
