@@ -4,7 +4,7 @@ include(GoogleTest)
 # Helpers shared by the tests. ecaso_test_support needs nothing of ECASO; the two others are named
 # by the tests that need a room: ecaso_test_scenarios reads example files through the JSON room,
 # ecaso_test_http serves an HttpService in process.
-add_library(ecaso_test_support STATIC support/test_files.cpp support/shell.cpp)
+add_library(ecaso_test_support STATIC support/test_files.cpp support/shell.cpp support/loopback_socket.cpp)
 target_include_directories(ecaso_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(ecaso_test_support PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                       ECASO_BINARY="$<TARGET_FILE:ecaso>")

@@ -3,6 +3,7 @@
 // SIGTERM to the real `ecaso serve` process with a long mission in flight. Every wait is bounded
 // and no assertion is about speed: each checks that something was answered, refused or closed.
 #include "http_service.h"
+#include "loopback_socket.h"
 #include "running_service.h"
 #include "test_files.h"
 #include "json_codec.h"
@@ -34,6 +35,7 @@ namespace {
 using Json = nlohmann::json;
 using test::ReadExample;
 using test::ReadFile;
+using test::ConnectTo;
 using test::RunningService;
 using test::WaitForMetricsLine;
 using Clock = std::chrono::steady_clock;
@@ -83,19 +85,6 @@ int WorkerPid(RunningService& running) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return -1;
-}
-
-int ConnectTo(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
 }
 
 void SendAll(int fd, const std::string& bytes) {

@@ -8,14 +8,13 @@
 #include "mission_query.h"
 #include "safety_distance_request.h"
 #include "http_service.h"
+#include "loopback_socket.h"
 #include "running_service.h"
 #include "test_files.h"
 #include "json_codec.h"
 
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -35,6 +34,7 @@ namespace ecaso::http {
 namespace {
 
 using Json = nlohmann::json;
+using test::ConnectTo;
 using test::ReadExample;
 using test::WaitForMetricsLine;
 using test::ReadFile;
@@ -225,16 +225,11 @@ TEST(HttpServiceTest, FullQueueAnswers503WithRetryAfterWhileHealthStaysUp) {
 
 // Sends a mission request on a raw connection; the caller closes it without reading the answer.
 int PostOnRawConnection(int port, const std::string& body) {
-  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int sock = ConnectTo(port);
   if (sock < 0) return -1;
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   const std::string request = "POST /v1/missions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
                               "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
-  if (::connect(sock, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0 ||
-      ::send(sock, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
+  if (::send(sock, request.data(), request.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(request.size())) {
     ::close(sock);
     return -1;
   }
