@@ -1099,6 +1099,12 @@ components:
           minimum: 0
           exclusiveMaximum: 90
           default: 20
+        look_ahead:
+          type: number
+          description: qp only, s, in [0, 30]. Each pair's half-plane must hold this long ahead under the planned velocities, so pairs that would meet within it turn early and by little (ORCA's time horizon); values up to tau mean the step alone. Default 3.
+          minimum: 0
+          maximum: 30
+          default: 3
         direction_correction:
           type: string
           description: >-
@@ -1209,7 +1215,7 @@ components:
       type: object
       description: The planner settings the mission used, defaults filled in.
       additionalProperties: false
-      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, tree_iteration_limit, roundabout_deg, direction_correction, paper_variants]
+      required: [method, separation, faces, uncertainty, chance_formula, margin, step_time_limit, max_iterations, node_limit, tree_iteration_limit, roundabout_deg, look_ahead, direction_correction, paper_variants]
       properties:
         method:
           type: string
@@ -1240,6 +1246,9 @@ components:
         roundabout_deg:
           type: number
           description: degrees
+        look_ahead:
+          type: number
+          description: s
         direction_correction:
           type: string
           enum: [lean, direction-free, none]
@@ -1959,6 +1968,7 @@ components:
             "node_limit": 50,
             "tree_iteration_limit": 150,
             "roundabout_deg": 20.0,
+            "look_ahead": 3.0,
             "direction_correction": "direction-free",
             "paper_variants": []
           },

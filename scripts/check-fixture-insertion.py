@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Issue 11: metrics.solver.status_counts was added to every result. This runs each
-world-regression case (tests/world_regression_test.cpp) with build/ecaso, zeroes the timing
-fields as the test does, and checks that the output without the status_counts block is
-byte-identical to the fixture as recorded at --base (default: main), and that the counts sum to
-`solves`. With --write it re-records a fixture only when that check passed.
-Usage: scripts/check-fixture-insertion.py [--base REV] [--write] [fixture ...]"""
+"""A field added to every result must change nothing else. This runs each world-regression case
+(tests/world_regression_test.cpp) with build/ecaso, zeroes the timing fields as the test does, and
+checks that the output without the added field is byte-identical to the fixture as recorded at
+--base (default: main). --field status_counts (issue 11, the default: the metrics.solver block,
+whose counts must also sum to `solves`) or --field look_ahead (issue 9: the planner's line).
+With --write it re-records a fixture only when that check passed.
+Usage: scripts/check-fixture-insertion.py [--base REV] [--field NAME] [--write] [fixture ...]"""
 import json, os, re, subprocess, sys, tempfile
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 binary = f'{root}/build/ecaso'
@@ -20,11 +21,14 @@ cases = [
     ('examples/paper-8uav.json', ['--method', 'qp'], 'paper-8uav.qp.result.json'),
     ('examples/circle-16.json', ['--method', 'qp'], 'circle-16.qp.result.json'),
 ]
-only = [a for a in sys.argv[1:] if not a.startswith('--') and a != base]
+field = sys.argv[sys.argv.index('--field') + 1] if '--field' in sys.argv else 'status_counts'
+only = [a for a in sys.argv[1:] if not a.startswith('--') and a not in (base, field)]
 timing = re.compile(r'^( *"(total_ms|p50_ms|max_ms)": )[^,]*(,?)$')
 def zero(text):
     return ''.join(timing.sub(r'\g<1>0\g<3>', line) + '\n' for line in text.split('\n')[:-1])
-def strip_counts(text):
+def strip_added(text):
+    if field == 'look_ahead':
+        return re.sub(r'\n *"look_ahead": [0-9.e+-]+,', '', text, count=1)
     # Remove exactly the status_counts block (its six lines at dump(2) indentation).
     return re.sub(r'\n *"status_counts": \{\n(?: *"[a-z_]+": \d+,?\n)+ *\},', '', text)
 ok = True
@@ -38,9 +42,9 @@ for scenario, extra, fixture in cases:
     old = subprocess.run(['git', '-C', root, 'show', f'{base}:tests/fixtures/{fixture}'], check=True,
                          capture_output=True, text=True).stdout
     counts = json.loads(new)['metrics']['solver']['status_counts']
-    same = strip_counts(new) == old
+    same = strip_added(new) == old
     solves = json.loads(new)['metrics']['solver']['solves']
-    print(f'{fixture}: without status_counts identical={same}; status_counts={counts} (solves {solves}, sum {sum(counts.values())})')
+    print(f'{fixture}: without {field} identical={same}; status_counts={counts} (solves {solves}, sum {sum(counts.values())})')
     ok = ok and same and sum(counts.values()) == solves
     if same and '--write' in sys.argv:
         open(f'{root}/tests/fixtures/{fixture}', 'w').write(new)

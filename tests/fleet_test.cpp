@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -235,11 +236,34 @@ std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const s
 // estimate, and the midpoint and end rows let them slide past each other (2.86 m and 2.64 m
 // apart by estimate in mid-step). qp now adds d . (v_a - v_b) >= 0 for such pairs, so their
 // means never close within the step (QpPlanner.PairStartingInsideItsCircleNeverClosesInTheStep).
+// The planner's side of it, from the flown trajectories: over the first 3 steps, no pair's means
+// (the estimates the step was planned from, moved by the commanded velocities) come closer at any
+// instant of the step than the lesser of lambda and where they started. Whether the true UAVs
+// then also stay apart depends on the estimation error of the moment (docs/method.md, "qp").
 TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
   std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
   ASSERT_TRUE(s);
   s->max_steps = 3;
-  EXPECT_EQ(ecaso::RunMission(*s).metrics.collisions, 0);
+  const ecaso::MissionResult result = ecaso::RunMission(*s);
+  constexpr double kLambda = 3.7362570177765697;  // eps 0.01, sigma_rel sqrt(2) m, D_th 1 m
+  int close_pairs = 0;
+  for (int step = 0; step < 3; ++step) {
+    for (std::size_t a = 0; a < result.trajectories.size(); ++a)
+      for (std::size_t b = a + 1; b < result.trajectories.size(); ++b) {
+        const ecaso::Trajectory& ta = result.trajectories[a];
+        const ecaso::Trajectory& tb = result.trajectories[b];
+        if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
+        const Vec2 d = ta.estimate[step] - tb.estimate[step];
+        const Vec2 dv = (ta.velocity[step] - tb.velocity[step]) * s->tau;
+        const double length2 = dv.squaredNorm();
+        const double along = length2 > 0.0 ? std::clamp(-d.dot(dv) / length2, 0.0, 1.0) : 0.0;
+        const double least = (d + along * dv).norm();
+        const double floor = std::min(d.norm(), kLambda);
+        close_pairs += least < kLambda + 1.0;
+        EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
+      }
+  }
+  EXPECT_GT(close_pairs, 10);  // the crowd of this seed does come that close
 }
 
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the

@@ -1,6 +1,6 @@
-// The qp method: its answers meet the exact separation at t + tau and t + tau/2 and (5), (7)
-// (checked with this file's own arithmetic), re-linearisation never ends worse than the first
-// convex solve, and at sigma = 1 mm, where the midpoint rows bound nothing, no pair tunnels.
+// The qp method: its answers keep the exact separation over the whole step (and its look-ahead)
+// and meet (5), (7), checked with this file's own arithmetic; on two-UAV encounters they are
+// within 2 % of the brute-force global optimum; at sigma = 1 mm no pair tunnels.
 #include "ecaso/mission.h"
 #include "ecaso/planner.h"
 #include "planners_internal.h"
@@ -44,37 +44,147 @@ StepProblem RandomCrowd(std::uint64_t seed, int count) {
   return problem;
 }
 
-TEST(QpPlanner, ExactSeparationAndNoWorseThanTheFirstConvexSolve) {
+// Least |d + s dv| over s in [0, 1], in closed form (the projection of the origin on the chord).
+double LeastOverChord(const Vec2& d, const Vec2& dv) {
+  const double length2 = dv.squaredNorm();
+  const double s = length2 > 0.0 ? std::clamp(-d.dot(dv) / length2, 0.0, 1.0) : 0.0;
+  return (d + s * dv).norm();
+}
+
+// qp's objective, from this file's own arithmetic: the least change from each UAV's straight-line
+// velocity (towards the target at v_max, never overshooting).
+Vec2 StraightLine(const ecaso::PlanningUav& u, double tau) {
+  const Vec2 to_target = u.target - u.position;
+  const double distance = to_target.norm();
+  if (distance == 0.0) return Vec2::Zero();
+  return to_target / distance * std::min(u.v_max, distance / tau);
+}
+
+double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+  double sum = 0.0;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+    sum += 0.5 * (velocities[k] - StraightLine(problem.uavs[k], problem.tau)).squaredNorm();
+  return sum;
+}
+
+TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnRandomCrowds) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
-  int improved = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const StepProblem problem = RandomCrowd(seed, 12);
     const ecaso::StepSolution qp = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
-    const ecaso::StepSolution first = ecaso::internal::MakeDecomposingPlanner(
-        ecaso::internal::MakeHalfPlaneQpPlanner(settings))->Solve(problem, ecaso::SolveBudget{60.0});
     ASSERT_EQ(qp.status, ecaso::SolveStatus::kOptimal) << "seed " << seed;
-    ASSERT_EQ(first.status, ecaso::SolveStatus::kOptimal) << "seed " << seed;
     for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
       const auto& u = problem.uavs[k];
       const Vec2& v = qp.velocities[k];
       EXPECT_LE(v.norm(), u.v_max + 1e-9);
       EXPECT_LE((u.position + v * problem.tau - u.target).norm(), (u.position - u.target).norm() + 1e-9);
     }
+    // Every pair starts >= 4 m apart, outside R: its means keep R at every instant of the step,
+    // and, with the default look-ahead of 3 s, over the 3 s ahead too.
     for (const auto& pair : problem.pairs) {
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
       const Vec2 w = (qp.velocities[pair.a] - qp.velocities[pair.b]) * problem.tau;
-      EXPECT_GE((d + w).norm(), pair.required - 1e-9);
-      EXPECT_GE((d + 0.5 * w).norm(), pair.required - 1e-9);
+      EXPECT_GE(LeastOverChord(d, w), pair.required - 1e-9) << "seed " << seed;
+      const double ahead = std::clamp(std::min((problem.uavs[pair.a].target - problem.uavs[pair.a].position).norm(),
+                                               (problem.uavs[pair.b].target - problem.uavs[pair.b].position).norm()) /
+                                          5.0,
+                                      1.0, settings.look_ahead);
+      EXPECT_GE(LeastOverChord(d, w * ahead), pair.required - 1e-9) << "seed " << seed;
     }
     double objective = 0.0;
     for (std::size_t k = 0; k < problem.uavs.size(); ++k)
       objective += (problem.uavs[k].position + qp.velocities[k] - problem.uavs[k].target).squaredNorm();
     EXPECT_NEAR(objective, qp.objective, 1e-9 * std::max(1.0, objective));
-    EXPECT_LE(qp.objective, first.objective + 1e-9);
-    improved += qp.objective < first.objective - 1e-6;
   }
-  EXPECT_GE(improved, 3);  // re-linearisation does shorten the detour on most crowds
+}
+
+// The global optimum of one encounter, by brute force: min VelocityChange subject to (5), (7)
+// and the least distance over the whole step's chord >= R (not convex: either side of the other
+// UAV). A grid over both velocities, then a seeded random search, shrinking, from its best points.
+double BruteForceEncounter(const StepProblem& problem) {
+  const auto& a = problem.uavs[0];
+  const auto& b = problem.uavs[1];
+  const Vec2 d = a.position - b.position;
+  const double required = problem.pairs[0].required;
+  auto feasible = [&](const Vec2& va, const Vec2& vb) {
+    for (const auto& [u, v] : {std::pair{a, va}, std::pair{b, vb}}) {
+      if (v.norm() > u.v_max) return false;
+      if ((u.position + v * problem.tau - u.target).norm() > (u.position - u.target).norm()) return false;
+    }
+    return LeastOverChord(d, (va - vb) * problem.tau) >= required;
+  };
+  auto cost = [&](const Vec2& va, const Vec2& vb) { return VelocityChange(problem, {va, vb}); };
+  struct Point {
+    Vec2 va, vb;
+    double cost;
+  };
+  std::vector<Point> best;
+  const int n = 24;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      for (int k = 0; k <= n; ++k)
+        for (int l = 0; l <= n; ++l) {
+          const Vec2 va(-5.0 + 10.0 * i / n, -5.0 + 10.0 * j / n), vb(-5.0 + 10.0 * k / n, -5.0 + 10.0 * l / n);
+          if (feasible(va, vb)) best.push_back({va, vb, cost(va, vb)});
+        }
+  std::sort(best.begin(), best.end(), [](const Point& x, const Point& y) { return x.cost < y.cost; });
+  best.resize(std::min<std::size_t>(best.size(), 40));
+  double answer = best.empty() ? 1e300 : best.front().cost;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gaussian;
+  for (Point p : best) {
+    for (double step = 0.3; step > 1e-7; step *= 0.7) {
+      for (int tries = 0; tries < 400; ++tries) {
+        Point q = p;
+        q.va += step * Vec2(gaussian(rng), gaussian(rng));
+        q.vb += step * Vec2(gaussian(rng), gaussian(rng));
+        if (!feasible(q.va, q.vb)) continue;
+        q.cost = cost(q.va, q.vb);
+        if (q.cost < p.cost) p = q;
+      }
+    }
+    answer = std::min(answer, p.cost);
+  }
+  return answer;
+}
+
+// Encounters (head-on, crossing, overtaking) with look_ahead = tau, so qp's program is the
+// step's own: its answer must be feasible for the exact whole-step condition, and within 2 % of
+// the brute-force global optimum (the polygons and one half-plane per pair cost a little).
+TEST(QpPlanner, EncountersAreNearTheBruteForceOptimum) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  settings.look_ahead = 0.0;
+  constexpr double kRequired = 3.7362570177765697;
+  struct Encounter {
+    Vec2 pa, ta, pb, tb;
+  };
+  const std::vector<Encounter> encounters = {
+      {{0, 0}, {0, 60}, {0.5, 9}, {0.5, -50}},     // head-on, slightly offset
+      {{0, 0}, {0, 60}, {-6, 6}, {50, 6}},         // crossing at right angles
+      {{0, 0}, {40, 30}, {7, -2}, {-30, 35}},      // crossing at an angle
+      {{0, 0}, {0, 60}, {1.0, 4.5}, {1.0, 8.0}},   // catching up with a slow one near its target
+  };
+  for (std::size_t e = 0; e < encounters.size(); ++e) {
+    StepProblem problem;
+    problem.tau = 1.0;
+    problem.uavs.push_back({encounters[e].pa, encounters[e].ta, 5.0});
+    problem.uavs.push_back({encounters[e].pb, encounters[e].tb, 5.0});
+    const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
+    const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+    problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
+                             ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
+    const ecaso::StepSolution qp = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+    ASSERT_EQ(qp.status, ecaso::SolveStatus::kOptimal) << "encounter " << e;
+    const Vec2 dv = (qp.velocities[0] - qp.velocities[1]) * problem.tau;
+    EXPECT_GE(LeastOverChord(offset, dv), kRequired - 1e-9) << "encounter " << e;
+    const double brute = BruteForceEncounter(problem);
+    const double ours = VelocityChange(problem, qp.velocities);
+    // qp's feasible set lies inside the exact one; the search converges to about 1e-4.
+    EXPECT_GE(ours, brute * (1.0 - 1e-4) - 1e-6) << "encounter " << e;
+    EXPECT_LE(ours, brute * 1.02 + 1e-6) << "encounter " << e << ": brute force " << brute;
+  }
 }
 
 // Recorded: random-64 (issue 9's generator, seed 1) with every sigma = 1 mm, so R is about
@@ -87,13 +197,6 @@ TEST(QpPlanner, NoTunnellingAtMillimetreSigma) {
   EXPECT_EQ(result.status, ecaso::MissionStatus::kCompleted);
   EXPECT_EQ(result.metrics.collisions, 0);
   EXPECT_GT(result.metrics.min_clearance, 0.0);
-}
-
-// Least |d + s dv| over s in [0, 1], in closed form (the projection of the origin on the chord).
-double LeastOverChord(const Vec2& d, const Vec2& dv) {
-  const double length2 = dv.squaredNorm();
-  const double s = length2 > 0.0 ? std::clamp(-d.dot(dv) / length2, 0.0, 1.0) : 0.0;
-  return (d + s * dv).norm();
 }
 
 // random-256 seed 10 (issue 9): a pair that starts a step inside its required distance was let

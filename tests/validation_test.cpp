@@ -62,6 +62,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"MaxStepsFraction", [](json& d) { d["max_steps"] = 2.5; }, "max_steps", "integer"},
         BadCase{"BadMethod", [](json& d) { d["planner"] = {{"method", "magic"}}; }, "planner.method", "must be one of"},
         BadCase{"TooFewFaces", [](json& d) { d["planner"] = {{"faces", 2}}; }, "planner.faces", "between 3 and 64"},
+        BadCase{"LookAheadTooLong", [](json& d) { d["planner"] = {{"look_ahead", 31}}; }, "planner.look_ahead", "must be in [0, 30] s"},
+        BadCase{"LookAheadNegative", [](json& d) { d["planner"] = {{"look_ahead", -1}}; }, "planner.look_ahead", "must be in [0, 30] s"},
         BadCase{"NegativeNoise", [](json& d) { d["filter"] = {{"process_noise", -1}}; }, "filter.process_noise", ">= 0"},
         BadCase{"StartEqualsTarget", [](json& d) { d["uavs"][0]["target"] = {0, 0}; }, "uavs[0].target", "must differ"},
         BadCase{"OverlappingStarts", [](json& d) { d["uavs"][1]["start"] = {0.5, 0}; }, "uavs[1].start", "overlaps uavs[0]"},

@@ -301,7 +301,10 @@ void Controller::BuildProblem() {
   // then keeps the same pairs, in the same (a, b) order, as the double loop did.
   double cull = 0.0;
   for (int a = 0; a < n; ++a) cull = std::max(cull, RequiredBound(slot_of_[a]));
-  cull += 2.0 * fastest * settings_.tau * (1.0 + 1e-9);
+  // qp's rows look planner.look_ahead ahead (qp_planner.cpp), so it needs the pairs that could
+  // meet within that time, not only within the step.
+  const double look_ahead = planner.method == PlannerMethod::kQp ? std::max(settings_.tau, planner.look_ahead) : settings_.tau;
+  cull += 2.0 * fastest * look_ahead * (1.0 + 1e-9);
   grid_.Build(positions_, cull);
   grid_.PairsWithin(cull, candidates_);
   for (const IndexPair& candidate : candidates_) {
@@ -311,8 +314,8 @@ void Controller::BuildProblem() {
     const Vec2 offset = problem_.uavs[a].position - problem_.uavs[b].position;
     double lambda = 0.0, sigma_rel = 0.0;
     const double required = RequiredSeparation(slot_of_[a], slot_of_[b], offset.norm(), &lambda, &sigma_rel);
-    // Farther apart than the requirement plus both UAVs' reach this step: provably safe.
-    if (offset.norm() > required + (ua.v_max + ub.v_max) * settings_.tau) continue;
+    // Farther apart than the requirement plus both UAVs' reach within look_ahead: no row to hold.
+    if (offset.norm() > required + (ua.v_max + ub.v_max) * look_ahead) continue;
     const Vec2 desired = problem_.greedy[a] - problem_.greedy[b];
     problem_.pairs.push_back({a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
   }

@@ -1,18 +1,26 @@
 // The "qp" method: the convex half-plane form as an exact QP, then sequential convex
-// re-linearisation towards the least detour at the same separation (docs/method.md, "qp").
+// re-linearisation (docs/method.md, "qp").
 //
-// In v (m/s), with g = (T - p) / tau, the objective sum |p + v tau - T|^2 is
-// 2 tau^2 sum 1/2 |v - g|^2: a projection of g onto the feasible set. The speed disc |v| <= v_max
-// and the progress disc |v - g| <= |g| (Eq. 5) become regular polygons inscribed in them, so
-// every point the QP returns satisfies (5) and (7) exactly. A vertex of the speed polygon lies
-// on the ray towards the target and the progress polygon has vertices at v = 0 and v = 2 g, so
-// the greedy velocity and hover stay feasible. Separation rows (scaled by 1/tau, m/s):
-//   end of step:  n . (v_a - v_b) >= (R - n . d) / tau             (n . mu(1) >= R)
-//   midpoint:     m . (v_a - v_b) >= 2 (R - m . d) / tau           (m . mu(1/2) >= R)
-// with d = p_a - p_b. The first solve uses the pair's (roundabout-turned) normal for both; each
-// later solve re-linearises at the last answer, n = mu(1)/|mu(1)|, m = mu(1/2)/|mu(1/2)|. The
-// last answer satisfies the new rows (n . mu = |mu| >= R), so the objective never rises, and
-// since |mu| >= n . mu every iterate keeps the exact |mu| >= R at both instants.
+// Objective, in v (m/s): sum 1/2 |v - v_straight|^2, the least change from each UAV's
+// straight-line velocity (GreedyVelocity). The paper's sum |p + v tau - T|^2 is, far from the
+// targets, a linear reward for progress: it turns a UAV at full speed rather than slowing it, and
+// every turn is path length. Measured on the 42-mission set of docs/method.md, the velocity
+// change detours 3 to 10 times less at the same separation. The speed disc |v| <= v_max and the
+// progress disc |v - g| <= |g| (Eq. 5, g = (T - p) / tau) become regular polygons inscribed in
+// them, so every point the QP returns satisfies (5) and (7) exactly; the straight-line velocity
+// and hover are vertices, so they stay feasible.
+//
+// Separation rows (scaled by 1/h, m/s), d = p_a - p_b:
+//   a pair outside its circle (|d| >= R): one normal n with n . d >= R and
+//       n . (v_a - v_b) >= (R - n . d) / h,  i.e. n . (d + (v_a - v_b) h) >= R,
+//     so by linearity the means' whole chord over [0, h] stays in the half-plane n . x >= R:
+//     no instant of the step comes closer than R, and with h > tau (planner.look_ahead) the pair
+//     also turns early for a meeting up to h ahead, as ORCA's time horizon does;
+//   a pair inside it: the end and midpoint rows n . mu(1) >= R, m . mu(1/2) >= R, and
+//     d . (v_a - v_b) >= 0, under which its means never close within the step.
+// The first solve uses the pair's (roundabout-turned) normal, turned into the arc n . d >= R; each
+// later solve re-linearises at the last answer, on the normal of the arc nearest to the direction
+// of d + (v_a - v_b) h. The last answer satisfies the new rows, so the objective never rises.
 #include "dual_active_set_qp.h"
 #include "planners_internal.h"
 #include "step_decomposition.h"
@@ -62,6 +70,12 @@ class QpPlanner final : public StepPlanner {
     ResetNormals(problem);
     working_.assign(problem.pairs.size(), 0);
     QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
+    if (status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_)) &&
+        std::any_of(horizons_.begin(), horizons_.end(), [&](double h) { return h > problem.tau; })) {
+      std::fill(horizons_.begin(), horizons_.end(), problem.tau);
+      working_.assign(problem.pairs.size(), 0);
+      status = ConvexSolve(problem, false, deadline, solution.iterations);
+    }
     if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_))) {
       // The no-closing rows shrink the feasible set; where the crowd then has no answer, the
       // step is planned as before they existed rather than by the slack fallback.
@@ -87,25 +101,24 @@ class QpPlanner final : public StepPlanner {
         break;
       }
       if (status != QpStatus::kOptimal || !Accept(problem, current_)) break;
-      const double objective = StepObjective(problem, current_);
-      if (!(objective < solution.objective)) break;
-      const double improvement = solution.objective - objective;
+      const double objective = OwnObjective(problem, current_);
+      const double previous = OwnObjective(problem, solution.velocities);
+      if (!(objective < previous)) break;
+      const double improvement = previous - objective;
       solution.velocities = current_;
-      solution.objective = objective;
+      solution.objective = StepObjective(problem, current_);
       if (improvement <= kScpRelativeStall * objective) break;
     }
     return solution;
   }
 
  private:
-  // The midpoint rows keep a step's chord at least sqrt(R^2 - (L/4)^2) from the other mean, L the
-  // closing distance (v_max,a + v_max,b) tau: at least R/2 while L <= 2 sqrt(3) R (so, with
-  // lambda >= D_th, the bodies stay apart). A smaller R (tiny sigma) gets no such bound, and a pair
-  // that is R apart (up to kOnTheCircle, the estimate's drift) keeps its whole chord in one
-  // half-plane instead; it costs detour, so it is used only there.
-  static bool KeepsChordInHalfPlane(const StepProblem& problem, const PairConstraint& pair, double separation) {
-    const double closing = (problem.uavs[pair.a].v_max + problem.uavs[pair.b].v_max) * problem.tau;
-    return closing > 2.0 * std::sqrt(3.0) * pair.required && separation >= pair.required - kOnTheCircle;
+  // Midpoint and end rows alone would let the chord between them dip to sqrt(R^2 - (L/4)^2), L the
+  // closing distance (random-64 seed 10: 3.22 m by estimate, 0.96 m true, R = 3.74 m), so every
+  // pair that can (on or outside its circle, up to kOnTheCircle of the estimate's drift) keeps
+  // its whole chord in one half-plane.
+  static bool KeepsChordInHalfPlane(const PairConstraint& pair, double separation) {
+    return separation >= pair.required - kOnTheCircle;
   }
 
   // A pair that starts the step on or inside its circle: the midpoint and end rows alone let it
@@ -119,17 +132,39 @@ class QpPlanner final : public StepPlanner {
     return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
   }
 
+  // How far ahead a pair's row looks, s: planner.look_ahead for a pair outside its circle, but
+  // never past the sooner of the two arrivals (a UAV stops there, so its straight line ends), and
+  // never less than the step. Any h >= tau keeps the step's own chord in the half-plane.
+  double HorizonOf(const StepProblem& problem, const PairConstraint& pair, double separation) const {
+    const double horizon = settings_.look_ahead;
+    if (!relinearise_ || horizon <= problem.tau || separation < pair.required + kOnTheCircle ||
+        !KeepsChordInHalfPlane(pair, separation))
+      return problem.tau;
+    const PlanningUav& a = problem.uavs[pair.a];
+    const PlanningUav& b = problem.uavs[pair.b];
+    const double arrival = std::min((a.target - a.position).norm() / a.v_max, (b.target - b.position).norm() / b.v_max);
+    return std::clamp(arrival, problem.tau, horizon);
+  }
+
+  // d + (v_a - v_b) h for the pair's look-ahead h, m.
+  Vec2 AheadMean(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities) const {
+    const PairConstraint& pair = problem.pairs[i];
+    return problem.uavs[pair.a].position - problem.uavs[pair.b].position +
+           (velocities[pair.a] - velocities[pair.b]) * horizons_[i];
+  }
+
   // The pairs' own (roundabout-turned) normals; for qp, each turned back towards d just as far as
-  // needed for n . d >= R when the pair is R apart, so the whole chord of the step stays in the
-  // half-plane (see Relinearise). miqp's warm start keeps the pair's normal: it is face 0.
+  // needed for n . d >= R, so the whole chord stays in the half-plane (see Relinearise). miqp's
+  // warm start keeps the pair's normal: it is face 0.
   void ResetNormals(const StepProblem& problem) {
+    horizons_.clear();
     end_normals_.clear();
     for (const PairConstraint& pair : problem.pairs) {
       Vec2 normal = pair.normal;
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
       const double separation = d.norm();
       const double needed = pair.required + kSeparationBackoff;
-      if (relinearise_ && KeepsChordInHalfPlane(problem, pair, separation) && normal.dot(d) < needed) {
+      if (relinearise_ && KeepsChordInHalfPlane(pair, separation) && normal.dot(d) < needed) {
         const double arc = std::acos(std::min(1.0, needed / separation));
         const double base = std::atan2(d.y(), d.x());
         const double turned = std::remainder(std::atan2(normal.y(), normal.x()) - base, 2.0 * M_PI);
@@ -137,6 +172,7 @@ class QpPlanner final : public StepPlanner {
         normal = Vec2(std::cos(angle), std::sin(angle));
       }
       end_normals_.push_back(normal);
+      horizons_.push_back(HorizonOf(problem, pair, separation));
     }
     mid_normals_ = end_normals_;
   }
@@ -174,9 +210,11 @@ class QpPlanner final : public StepPlanner {
         decomposition_.Extract(working_problem_, c, component_);
         component_end_.clear();
         component_mid_.clear();
+        component_horizon_.clear();
         for (const int* it = decomposition_.ClusterPairsBegin(c); it != decomposition_.ClusterPairsEnd(c); ++it) {
           component_end_.push_back(end_normals_[working_index_[*it]]);
           component_mid_.push_back(mid_normals_[working_index_[*it]]);
+          component_horizon_.push_back(horizons_[working_index_[*it]]);
         }
         const QpStatus status = SolveComponent(component_, with_slacks, deadline, iterations);
         if (status != QpStatus::kOptimal) return status;
@@ -193,7 +231,7 @@ class QpPlanner final : public StepPlanner {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (working_[i]) continue;
       const PairConstraint& pair = problem.pairs[i];
-      const double end = end_normals_[i].dot(RelativeMean(problem, pair, current_));
+      const double end = end_normals_[i].dot(AheadMean(problem, i, current_));
       const double mid = problem.midpoint_checks ? mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5))
                                                  : pair.required;
       const bool opening = !HoldsInside(problem, pair) || Opening(problem, pair, current_) >= 0.0;
@@ -234,7 +272,7 @@ class QpPlanner final : public StepPlanner {
       if (column_[k] < 0) continue;
       const PlanningUav& uav = problem.uavs[k];
       const Vec2 g = (uav.target - uav.position) / problem.tau;
-      goal_.segment<2>(column_[k]) = g;
+      goal_.segment<2>(column_[k]) = relinearise_ ? GreedyVelocity(uav, problem.tau) : g;
       const double heading = std::atan2(g.y(), g.x());
       const double reach = g.norm();
       const double speed_apothem = uav.v_max * std::cos(M_PI / kSpeedFaces);
@@ -265,11 +303,11 @@ class QpPlanner final : public StepPlanner {
   }
 
   // n . (v_a - v_b) (+ s) >= scale (R + backoff - n . d) / tau, dropping hovering UAVs' terms.
-  bool PairRow(const StepProblem& problem, const PairConstraint& pair, const Vec2& normal, double scale,
+  bool PairRow(const StepProblem& problem, const PairConstraint& pair, const Vec2& normal, double time,
                int slack_column, QpRow& row) const {
     row = QpRow();
     const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-    row.rhs = scale * (pair.required + kSeparationBackoff - normal.dot(d)) / problem.tau;
+    row.rhs = (pair.required + kSeparationBackoff - normal.dot(d)) / time;
     if (column_[pair.a] >= 0) row.Add(column_[pair.a], normal.x()), row.Add(column_[pair.a] + 1, normal.y());
     if (column_[pair.b] >= 0) row.Add(column_[pair.b], -normal.x()), row.Add(column_[pair.b] + 1, -normal.y());
     if (slack_column >= 0) row.Add(slack_column, 1.0);
@@ -293,11 +331,12 @@ class QpPlanner final : public StepPlanner {
         // One row: mu(1/2) and mu(1) differ only in the scale of the shortfall.
         const double shortfall = pair.required + kSeparationBackoff -
                                  end_normal.dot(problem.uavs[pair.a].position - problem.uavs[pair.b].position);
-        if (PairRow(problem, pair, end_normal, shortfall > 0.0 ? 2.0 : 1.0, slack, row)) rows_.push_back(row);
+        const double time = shortfall > 0.0 ? problem.tau / 2.0 : component_horizon_[i];
+        if (PairRow(problem, pair, end_normal, time, slack, row)) rows_.push_back(row);
         continue;
       }
-      if (PairRow(problem, pair, end_normal, 1.0, slack, row)) rows_.push_back(row);
-      if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, 2.0, slack, row)) rows_.push_back(row);
+      if (PairRow(problem, pair, end_normal, component_horizon_[i], slack, row)) rows_.push_back(row);
+      if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, problem.tau / 2.0, slack, row)) rows_.push_back(row);
     }
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
@@ -305,7 +344,7 @@ class QpPlanner final : public StepPlanner {
       // d/|d| . (v_a - v_b) (+ s) >= 0: PairRow's row with the shortfall term cancelled.
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
       const Vec2 direction = d / d.norm();
-      if (!PairRow(problem, pair, direction, 1.0, with_slacks ? velocity_columns_ + i : -1, row)) continue;
+      if (!PairRow(problem, pair, direction, problem.tau, with_slacks ? velocity_columns_ + i : -1, row)) continue;
       row.rhs = 0.0;
       rows_.push_back(row);
     }
@@ -332,17 +371,17 @@ class QpPlanner final : public StepPlanner {
 
   // New normals at the last answer, each still satisfied by it (so the objective cannot rise):
   // separate end and midpoint normals, mu(1)/|mu(1)| and mu(1/2)/|mu(1/2)|. A pair under the
-  // chord rule (KeepsChordInHalfPlane) keeps its whole chord from mu(0) = d to mu(1) in one
-  // half-plane instead: the normal nearest to mu(1)'s direction within the arc n . d >= R, so the
-  // means cannot pass closer than R (less the drift) anywhere inside the step, however fast.
+  // chord rule (KeepsChordInHalfPlane) keeps its whole chord from d to d + (v_a - v_b) h in one
+  // half-plane instead: the normal nearest to that end's direction within the arc n . d >= R, so
+  // the means cannot pass closer than R (less the drift) anywhere inside the step, however fast.
   void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       const PairConstraint& pair = problem.pairs[i];
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      const Vec2 end = RelativeMean(problem, pair, velocities);
+      const Vec2 end = AheadMean(problem, i, velocities);
       const Vec2 mid = RelativeMeanAt(problem, pair, velocities, 0.5);
       const double separation = d.norm();
-      if (KeepsChordInHalfPlane(problem, pair, separation)) {
+      if (KeepsChordInHalfPlane(pair, separation)) {
         const double arc = std::acos(std::min(1.0, (pair.required + kSeparationBackoff) / separation));
         const double base = std::atan2(d.y(), d.x());
         const double wanted = std::remainder(std::atan2(end.y(), end.x()) - base, 2.0 * M_PI);
@@ -357,6 +396,15 @@ class QpPlanner final : public StepPlanner {
       if (end.norm() > 0.0) end_normals_[i] = end / end.norm();
       if (mid.norm() > 0.0) mid_normals_[i] = mid / mid.norm();
     }
+  }
+
+  // The objective the QP minimises (see the top of the file); miqp's warm start keeps the paper's.
+  double OwnObjective(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+    if (!relinearise_) return StepObjective(problem, velocities);
+    const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k) sum += 0.5 * (velocities[k] - straight[k]).squaredNorm();
+    return sum;
   }
 
   static SolverDetail Detail(QpStatus status) {
@@ -378,6 +426,7 @@ class QpPlanner final : public StepPlanner {
   // still within (5) and (7) exactly. Separation may fall short; the step says kFallback.
   StepSolution SlackFallback(const StepProblem& problem, SteadyClock::time_point deadline, int iterations) {
     ResetNormals(problem);
+    std::fill(horizons_.begin(), horizons_.end(), problem.tau);
     working_.assign(problem.pairs.size(), 0);
     const QpStatus status = ConvexSolve(problem, true, deadline, iterations);
     if (status == QpStatus::kDeadline) return HoverWithWork(problem, iterations);
@@ -418,6 +467,8 @@ class QpPlanner final : public StepPlanner {
   std::vector<Vec2> mid_normals_;
   std::vector<Vec2> component_end_;  // per pair of the component being solved
   std::vector<Vec2> component_mid_;
+  std::vector<double> horizons_;  // per pair of the cluster, s
+  std::vector<double> component_horizon_;
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
   std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy

@@ -113,6 +113,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   check.IntRange("planner.tree_iteration_limit", p.tree_iteration_limit, 1, 100000000);
   if (check.Finite("planner.roundabout_deg", p.roundabout_deg) && (p.roundabout_deg < 0.0 || p.roundabout_deg >= 90.0))
     check.Fail("planner.roundabout_deg", "must be in [0, 90) (got " + Format(p.roundabout_deg) + ")");
+  if (check.Finite("planner.look_ahead", p.look_ahead) && (p.look_ahead < 0.0 || p.look_ahead > kMaxLookAhead))
+    check.Fail("planner.look_ahead", "must be in [0, " + Format(kMaxLookAhead) + "] s (got " + Format(p.look_ahead) + ")");
   check.NonNegative("filter.process_noise", s.filter.process_noise);
   check.AtMost("filter.process_noise", s.filter.process_noise, kMaxProcessNoise, "(m/s^2)^2");
 

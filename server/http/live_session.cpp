@@ -111,6 +111,7 @@ json::Document PlannerSettingsToJson(const PlannerSettings& p) {
   out["node_limit"] = p.node_limit;
   out["tree_iteration_limit"] = p.tree_iteration_limit;
   out["roundabout_deg"] = p.roundabout_deg;
+  out["look_ahead"] = p.look_ahead;
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
 }

@@ -112,6 +112,7 @@ Document PlannerToJson(const Scenario& s) {
   out["node_limit"] = p.node_limit;
   out["tree_iteration_limit"] = p.tree_iteration_limit;
   out["roundabout_deg"] = Number(p.roundabout_deg);
+  out["look_ahead"] = Number(p.look_ahead);
   out["direction_correction"] = AsString(p.direction_correction);
   // The paper's printed forms are kept for reproduction only; say so wherever they are used.
   Document variants = Document::array();

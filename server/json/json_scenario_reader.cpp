@@ -160,7 +160,8 @@ class Reader {
 void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
                 {"method", "separation", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
-                 "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction"}))
+                 "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction",
+                 "look_ahead"}))
     return;
   r.Choice(value, "method", "planner", p.method);
   r.Choice(value, "separation", "planner", p.separation);
@@ -173,6 +174,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Integer(value, "node_limit", "planner", p.node_limit, kIntFieldMin, kIntFieldMax);
   r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, kIntFieldMin, kIntFieldMax);
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
+  r.Number(value, "look_ahead", "planner", p.look_ahead);
   r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 

@@ -20,6 +20,7 @@ Document PlannerJson(const PlannerSettings& p) {
   out["node_limit"] = p.node_limit;
   out["tree_iteration_limit"] = p.tree_iteration_limit;
   out["roundabout_deg"] = Number(p.roundabout_deg);
+  out["look_ahead"] = Number(p.look_ahead);
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
 }

@@ -79,6 +79,10 @@ struct PlannerSettings {
   /// being taken from the same noisy estimate (docs/method.md, "Direction lean"). No effect under
   /// gps, whose sigma exceeds the filter's error by far more than the lean.
   DirectionCorrection direction_correction = DirectionCorrection::kDirectionFree;
+  /// qp only: how far ahead each pair's half-plane must hold under the planned velocities, s, in
+  /// [0, 30]; values up to tau mean the step alone. Pairs that would meet within it turn early,
+  /// by a little, instead of late, by a lot (ORCA's time horizon); docs/method.md, "qp".
+  double look_ahead = 3.0;
 };
 
 struct FilterSettings {

@@ -24,6 +24,7 @@ inline constexpr double kMinSigma = 1e-9;          ///< m: the filter's variance
 inline constexpr double kMaxLength = 1e6;          ///< m: radius, sigma, arrival_tolerance, margin
 inline constexpr double kMaxCoordinate = 1e7;      ///< m: |x|, |y| of starts, targets and the area
 inline constexpr double kMaxSpeed = 1e3;           ///< m/s: v_max
+inline constexpr double kMaxLookAhead = 30.0;       ///< s: planner.look_ahead
 inline constexpr double kMaxProcessNoise = 1e6;    ///< (m/s^2)^2
 
 /// Hard limits that an embedding service may tighten.
