@@ -291,7 +291,7 @@ paths:
         and gets back each UAV's commanded velocity. The body is the fleet (the scenario's UAV
         specs without true starts: each UAV's first fix initialises its Kalman filter) and the
         scenario's epsilon, tau, arrival tolerance, planner and filter settings, with the
-        scenario's defaults (planner `miqp`, process noise 0).
+        scenario's defaults (planner `qp`, process noise 0).
 
         Sessions live in the server's memory only: a restart loses them, and requests for them
         then get 404. A session without a request for the server's idle TTL (`--session-ttl`,
@@ -1030,14 +1030,15 @@ components:
         method:
           type: string
           description: |
-            `miqp` (default): the paper's mixed-binary program, solved by Bonmin. `nlp`: exact
-            non-convex separation, Ipopt. `linearized`: convex half-planes, Ipopt, the scalable
-            one. `qp`: the convex half-planes as an exact QP on inscribed polygons (dual
-            active-set solver), then sequential re-linearisation towards the exact separation,
-            with midpoint rows; the fast, short-detour one. `fixed-margin`: deterministic baseline
-            keeping d_th + margin. `none`: straight lines, no avoidance.
+            `qp` (default, chosen by measurement): this project's planner. The least change of
+            velocity under the chance constraint, every pair's half-plane held over the whole step
+            and `look_ahead` seconds ahead, as an exact QP on inscribed polygons (dual active-set
+            solver) with sequential re-linearisation; the fast, short-detour one, to K = 1000 and
+            beyond. `miqp`: the paper's mixed-binary program, solved by Bonmin. `nlp`: exact
+            non-convex separation, Ipopt. `linearized`: convex half-planes, Ipopt. `fixed-margin`:
+            deterministic baseline keeping d_th + margin. `none`: straight lines, no avoidance.
           enum: [miqp, nlp, linearized, qp, fixed-margin, none]
-          default: miqp
+          default: qp
         separation:
           type: string
           description: miqp only. `polygon` (default, safe) or `paper-l1`, the paper's L1 form kept for reproduction.

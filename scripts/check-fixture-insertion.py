@@ -14,7 +14,7 @@ cases = [
     ('examples/two-uav-head-on.json', [], 'two-uav-head-on.miqp.result.json'),
     ('tests/fixtures/head-on-filter-diagnostics.scenario.json', [], 'head-on-filter-diagnostics.miqp.result.json'),
     ('examples/paper-8uav.json', ['--method', 'linearized'], 'paper-8uav.linearized.result.json'),
-    ('examples/paper-8uav.json', [], 'paper-8uav.miqp.result.json'),
+    ('examples/paper-8uav.json', ['--method', 'miqp'], 'paper-8uav.miqp.result.json'),
     ('examples/circle-16.json', ['--method', 'linearized'], 'circle-16.linearized.result.json'),
     ('examples/paper-8uav.json', ['--method', 'nlp'], 'paper-8uav.nlp.result.json'),
     ('examples/circle-16.json', ['--method', 'nlp'], 'circle-16.nlp.result.json'),

@@ -62,12 +62,12 @@ TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
   EXPECT_NE(first, WithoutTimings(ReadFile(dir + "/seed8.json")));
 }
 
-// The demo as shipped: the paper scenario with every default, miqp included, flown twice at the
+// The paper scenario under the paper's method, miqp, with its default budgets, flown twice at the
 // same time so each run competes for the CPU. Its budgets count work, not time, so load must
 // not change a byte of the result (the wall-clock guard that once made this fail is a safety net).
 TEST(Cli, ThePaperScenarioWithItsDefaultsIsReproducibleUnderLoad) {
   const std::string dir = testing::TempDir();
-  const std::string run = Binary() + " run " + Example("paper-8uav.json") + " -o ";
+  const std::string run = Binary() + " run " + Example("paper-8uav.json") + " --method miqp -o ";
   const Outcome both = Shell("( " + run + dir + "/paper_a.json >/dev/null & " + run + dir +
                              "/paper_b.json >/dev/null; wait )");
   ASSERT_EQ(both.exit_code, 0) << both.output;

@@ -316,6 +316,7 @@ TEST(MissionCaptionTest, StatesTheFacts) {
 
 TEST(MissionCaptionTest, LabelsThePaperOnlyVariants) {
   LaneMission mission = MakeLaneMission();
+  mission.scenario.planner.method = ecaso::PlannerMethod::kMiqp;  // paper-l1 is a miqp form
   mission.scenario.planner.separation = SeparationForm::kPaperL1;
   mission.scenario.planner.chance_formula = ChanceFormula::kPaperQ2;
   const std::vector<CaptionItem> items = BuildCaption(mission.scenario, mission.result);

@@ -94,7 +94,8 @@ TEST(ScenarioParse, DefaultsFillEveryKeyButUavs) {
       R"({"uavs": [{"id": "A", "start": [0, 0], "target": [10, 0]}]})");
   ASSERT_TRUE(parse.scenario);
   EXPECT_EQ(parse.scenario->epsilon, 0.01);
-  EXPECT_EQ(parse.scenario->planner.method, ecaso::PlannerMethod::kMiqp);
+  EXPECT_EQ(parse.scenario->planner.method, ecaso::PlannerMethod::kQp);
+  EXPECT_EQ(parse.scenario->planner.look_ahead, 3.0);
   EXPECT_EQ(parse.scenario->planner.faces, 8);
   // 10 tau, tau = 1 s; a sanitizer build scales the default guard by its documented factor.
   EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0 * ecaso::kStepGuardScale);

@@ -29,8 +29,9 @@ std::string ZeroTimings(const std::string& text) {
   return out;
 }
 
-std::string RunToText(const std::string& scenario, const std::string& extra) {
-  const std::string out = testing::TempDir() + "/world_regression.json";
+// One output file per fixture: ctest runs these cases as parallel processes.
+std::string RunToText(const std::string& scenario, const std::string& extra, const std::string& fixture) {
+  const std::string out = testing::TempDir() + "/world_regression." + fixture;
   const std::string command = std::string(ECASO_BINARY) + " run " + scenario + " " + extra + " -o " + out + " >/dev/null 2>&1";
   const int status = std::system(command.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
@@ -40,7 +41,7 @@ std::string RunToText(const std::string& scenario, const std::string& extra) {
 void ExpectSameBytes(const std::string& scenario, const std::string& extra, const std::string& fixture) {
   const std::string expected = ReadFile(ecaso::test::SourcePath("tests/fixtures/" + fixture));
   ASSERT_FALSE(expected.empty()) << fixture;
-  const std::string actual = ZeroTimings(RunToText(scenario, extra));
+  const std::string actual = ZeroTimings(RunToText(scenario, extra, fixture));
   EXPECT_TRUE(actual == expected) << fixture << " differs from its recorded output";
 }
 
@@ -58,7 +59,7 @@ TEST(WorldRegression, PaperEightUavLinearized) {
 }
 
 TEST(WorldRegression, PaperEightUavMiqp) {
-  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "", "paper-8uav.miqp.result.json");
+  ExpectSameBytes(ecaso::test::SourcePath("examples/paper-8uav.json"), "--method miqp", "paper-8uav.miqp.result.json");
 }
 
 TEST(WorldRegression, CircleSixteenLinearized) {

@@ -57,7 +57,7 @@ const char* AsString(DirectionCorrection correction);
 
 /// Settings of the per-step planner. Each field's default is the documented one.
 struct PlannerSettings {
-  PlannerMethod method = PlannerMethod::kMiqp;
+  PlannerMethod method = PlannerMethod::kQp;  ///< chosen by measurement (README "Which method")
   SeparationForm separation = SeparationForm::kPolygon;  ///< miqp only
   int faces = 8;                                         ///< polygon faces N, 3..64
   UncertaintySource uncertainty = UncertaintySource::kGps;
