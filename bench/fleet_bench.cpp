@@ -1,11 +1,13 @@
 // Mission-level cost at fleet scale (issue 9): the uniform grid's pair search, the random-K
-// generator, and whole missions under `none` (no solver), so the time is the world's: GPS,
-// filters, pair building, continuous-time collision counting, bookkeeping.
+// generator, whole missions under `none` (no solver), so the time is the world's: GPS, filters,
+// pair building, continuous-time collision counting, bookkeeping; and whole missions under the
+// default method.
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/spatial_grid.h"
 
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 namespace {
 
@@ -52,5 +54,31 @@ void BM_WorldMissionStraightLines(benchmark::State& state) {
   state.counters["steps"] = steps;
 }
 BENCHMARK(BM_WorldMissionStraightLines)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A whole random-K mission (seed 1) under the default method, through the real mission loop
+// (controller cull with the look-ahead, decomposition, filters, world): the wall time of the
+// mission, and from its metrics the planner's step p50 and max, the detour and the collisions.
+// max_rss_mb is the process's peak so far: run one K alone (--benchmark_filter=...Default/10000)
+// to read a mission's own peak.
+void BM_WholeMissionDefault(benchmark::State& state) {
+  const ecaso::Scenario scenario = RandomFleet(static_cast<int>(state.range(0)), ecaso::PlannerSettings{}.method);
+  ecaso::MissionResult result;
+  for (auto _ : state) {
+    result = ecaso::RunMission(scenario);
+    benchmark::DoNotOptimize(result.metrics.collisions);
+  }
+  state.counters["steps"] = result.steps;
+  state.counters["step_p50_ms"] = result.metrics.solver.p50_ms;
+  state.counters["step_max_ms"] = result.metrics.solver.max_ms;
+  state.counters["extra_percent"] = 100.0 * result.metrics.extra_distance / result.metrics.straight_distance;
+  state.counters["collisions"] = result.metrics.collisions;
+  state.counters["completed"] = result.status == ecaso::MissionStatus::kCompleted;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+BENCHMARK(BM_WholeMissionDefault)
+    ->Arg(8)->Arg(64)->Arg(128)->Arg(256)->Arg(512)->Arg(1000)->Arg(10000)
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
