@@ -7,6 +7,8 @@
 #include "ecaso/spatial_grid.h"
 
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
 #include <sys/resource.h>
 
 namespace {
@@ -73,6 +75,9 @@ void BM_WholeMissionDefault(benchmark::State& state) {
   state.counters["extra_percent"] = 100.0 * result.metrics.extra_distance / result.metrics.straight_distance;
   state.counters["collisions"] = result.metrics.collisions;
   state.counters["completed"] = result.status == ecaso::MissionStatus::kCompleted;
+  state.counters["deadlock"] = result.status == ecaso::MissionStatus::kDeadlock;
+  state.counters["arrived"] = static_cast<double>(
+      std::count_if(result.uavs.begin(), result.uavs.end(), [](const ecaso::UavOutcome& u) { return u.arrived; }));
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   state.counters["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
