@@ -15,7 +15,7 @@ struct ScenarioOptions {
   int uavs = 0;
   std::uint64_t seed = 1;
   double sigma = 1.0;
-  std::string method = "miqp";
+  std::string method = AsString(PlannerSettings{}.method);
   std::string output_path = "-";
 };
 
@@ -26,7 +26,7 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
   settings.seed = o.seed;
   settings.sigma = o.sigma;
   // CLI11 admits only the table's names, so the lookup cannot miss.
-  settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerMethod::kMiqp);
+  settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerSettings{}.method);
   const GeneratedScenario generated = GenerateScenario(settings);
   if (!generated.scenario) {
     // The generator names its settings as the options do, without the dashes.
@@ -49,7 +49,7 @@ const CLI::Validator kUnsigned(
 void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
   cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(CLI::Range(1, kMaxGeneratedUavs));
   cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
-  cmd->add_option("--method", o.method, "planner.method of the scenario (default miqp)")
+  cmd->add_option("--method", o.method, "planner.method of the scenario (default: the scenario default, qp)")
       ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
 }

@@ -25,7 +25,7 @@ struct GeneratorSettings {
   int uavs = 8;            ///< K, 1..kMaxGeneratedUavs
   std::uint64_t seed = 1;  ///< random layout and the mission's GPS noise (Scenario::seed)
   double sigma = 1.0;      ///< every UAV's GPS sigma, m (> 0)
-  PlannerMethod method = PlannerMethod::kMiqp;
+  PlannerMethod method = PlannerSettings{}.method;  ///< the scenario default
 };
 
 inline constexpr int kMaxGeneratedUavs = 100000;
