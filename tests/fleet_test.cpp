@@ -253,12 +253,10 @@ TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
         const ecaso::Trajectory& ta = result.trajectories[a];
         const ecaso::Trajectory& tb = result.trajectories[b];
         if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
-        const Vec2 d = ta.estimate[step] - tb.estimate[step];
-        const Vec2 dv = (ta.velocity[step] - tb.velocity[step]) * s->tau;
-        const double length2 = dv.squaredNorm();
-        const double along = length2 > 0.0 ? std::clamp(-d.dot(dv) / length2, 0.0, 1.0) : 0.0;
-        const double least = (d + along * dv).norm();
-        const double floor = std::min(d.norm(), kLambda);
+        const double least = ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step],
+                                                                      tb.estimate[step], tb.velocity[step], s->tau)
+                                 .distance;
+        const double floor = std::min((ta.estimate[step] - tb.estimate[step]).norm(), kLambda);
         close_pairs += least < kLambda + 1.0;
         EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
       }

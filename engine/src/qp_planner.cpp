@@ -4,7 +4,7 @@
 // Objective, in v (m/s): sum 1/2 |v - v_straight|^2, the least change from each UAV's
 // straight-line velocity (GreedyVelocity). The paper's sum |p + v tau - T|^2 is, far from the
 // targets, a linear reward for progress: it turns a UAV at full speed rather than slowing it, and
-// every turn is path length. Measured on the 42-mission set of docs/method.md, the velocity
+// every turn is path length. Measured over 94 missions (docs/method.md, "qp"), the velocity
 // change detours 3 to 10 times less at the same separation. The speed disc |v| <= v_max and the
 // progress disc |v - g| <= |g| (Eq. 5, g = (T - p) / tau) become regular polygons inscribed in
 // them, so every point the QP returns satisfies (5) and (7) exactly; the straight-line velocity
@@ -91,6 +91,7 @@ class QpPlanner final : public StepPlanner {
     solution.objective = StepObjective(problem, solution.velocities);
     solution.status = SolveStatus::kOptimal;
     solution.detail = Detail(status);
+    double accepted = relinearise_ ? VelocityChange(problem, solution.velocities) : 0.0;
     for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
       Relinearise(problem, solution.velocities);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
@@ -101,10 +102,10 @@ class QpPlanner final : public StepPlanner {
         break;
       }
       if (status != QpStatus::kOptimal || !Accept(problem, current_)) break;
-      const double objective = OwnObjective(problem, current_);
-      const double previous = OwnObjective(problem, solution.velocities);
-      if (!(objective < previous)) break;
-      const double improvement = previous - objective;
+      const double objective = VelocityChange(problem, current_);
+      if (!(objective < accepted)) break;
+      const double improvement = accepted - objective;
+      accepted = objective;
       solution.velocities = current_;
       solution.objective = StepObjective(problem, current_);
       if (improvement <= kScpRelativeStall * objective) break;
@@ -137,9 +138,7 @@ class QpPlanner final : public StepPlanner {
   // never less than the step. Any h >= tau keeps the step's own chord in the half-plane.
   double HorizonOf(const StepProblem& problem, const PairConstraint& pair, double separation) const {
     const double horizon = settings_.look_ahead;
-    if (!relinearise_ || horizon <= problem.tau || separation < pair.required + kOnTheCircle ||
-        !KeepsChordInHalfPlane(pair, separation))
-      return problem.tau;
+    if (!relinearise_ || horizon <= problem.tau || separation < pair.required + kOnTheCircle) return problem.tau;
     const PlanningUav& a = problem.uavs[pair.a];
     const PlanningUav& b = problem.uavs[pair.b];
     const double arrival = std::min((a.target - a.position).norm() / a.v_max, (b.target - b.position).norm() / b.v_max);
@@ -195,6 +194,7 @@ class QpPlanner final : public StepPlanner {
       working_problem_.tau = problem.tau;
       working_problem_.midpoint_checks = problem.midpoint_checks;
       working_problem_.uavs = problem.uavs;
+      working_problem_.greedy = problem.greedy;
       working_problem_.pairs.clear();
       working_index_.clear();
       for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
@@ -267,12 +267,13 @@ class QpPlanner final : public StepPlanner {
     }
     velocity_columns_ = 2 * columns;
     goal_.resize(velocity_columns_);
+    const std::vector<Vec2>& straight = GreedyOf(problem, component_straight_);
     uav_rows_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
       const PlanningUav& uav = problem.uavs[k];
       const Vec2 g = (uav.target - uav.position) / problem.tau;
-      goal_.segment<2>(column_[k]) = relinearise_ ? GreedyVelocity(uav, problem.tau) : g;
+      goal_.segment<2>(column_[k]) = relinearise_ ? straight[k] : g;
       const double heading = std::atan2(g.y(), g.x());
       const double reach = g.norm();
       const double speed_apothem = uav.v_max * std::cos(M_PI / kSpeedFaces);
@@ -398,9 +399,8 @@ class QpPlanner final : public StepPlanner {
     }
   }
 
-  // The objective the QP minimises (see the top of the file); miqp's warm start keeps the paper's.
-  double OwnObjective(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-    if (!relinearise_) return StepObjective(problem, velocities);
+  // qp's objective (see the top of the file), which the re-linearisations must not raise.
+  double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
     double sum = 0.0;
     for (std::size_t k = 0; k < problem.uavs.size(); ++k) sum += 0.5 * (velocities[k] - straight[k]).squaredNorm();
@@ -472,6 +472,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
   std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy
+  std::vector<Vec2> component_straight_;  // the same, for a component
 };
 
 }  // namespace
