@@ -113,6 +113,15 @@ TEST(StallDetector, SlowSteadyProgressIsNotAStall) {
   EXPECT_GE(result.steps, 200);
 }
 
+// The jam of QpPlanner.TheStallRuleOpensAWedge inside its fleet: random-1000 seed 3 ended in
+// `deadlock` after 186 steps with 997 of 1000 landed, before the stall rule.
+TEST(RandomFleetRegression, Random1000Seed3LandsEveryUavUnderQp) {
+  const Scenario s = Generated(ecaso::GeneratedLayout::kRandom, 1000, 3, PlannerMethod::kQp);
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
+  EXPECT_EQ(std::count_if(result.uavs.begin(), result.uavs.end(), [](const auto& u) { return u.arrived; }), 1000);
+}
+
 // Pair building on a uniform grid keeps exactly the pairs of the double loop, in its order:
 // every (a, b) with |estimate_a - estimate_b| <= required + (v_a + v_b) tau, where required is
 // max(lambda, D_th) from the closed-form safety distance (gps uncertainty), and at the first

@@ -232,4 +232,50 @@ TEST(QpPlanner, PairStartingInsideItsCircleNeverClosesInTheStep) {
   EXPECT_EQ(cases, 36);
 }
 
+// The wedge behind the jams of random-512 seed 5 and random-1000 seed 3: C must pass between A
+// and B, which hover on their pads; C is exactly R from each, on the side away from its target.
+// Every velocity of C that keeps both chords clear points away from its target (the pair cone
+// spans 54 to 126 degrees, C's target lies at -46), and Eq. 5 allows only those within 90
+// degrees of it, so hover is C's only admissible velocity. The stall rule lifts Eq. 5 and turns
+// C's goal 75 degrees, right first: here that side is closed too (the goal, at -121 degrees, is
+// more than 90 from both edges of the cone), and the left turn (29 degrees) must let C slide out,
+// with both chords still clear, in closed form.
+TEST(QpPlanner, TheStallRuleOpensAWedge) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  constexpr double kRequired = 3.7362570177765697;
+  const Vec2 a_at(3.58, 4.37), b_at(9.66, 4.33);
+  const Vec2 half = (b_at - a_at) / 2.0;
+  const Vec2 up = Vec2(-half.y(), half.x()).normalized();
+  const Vec2 c_at = a_at + half + up * std::sqrt(std::pow(kRequired + 1e-7, 2) - half.squaredNorm());
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.uavs.push_back({c_at, c_at + Vec2(60.2, -63.3), 5.0});  // C
+  problem.uavs.push_back({a_at, a_at, 5.0});                       // A, on its pad
+  problem.uavs.push_back({b_at, b_at, 5.0});                       // B, on its pad
+  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+  for (int b = 1; b < 3; ++b) {
+    const Vec2 offset = problem.uavs[0].position - problem.uavs[b].position;
+    problem.pairs.push_back({0, b, kRequired, kRequired, std::sqrt(2.0),
+                             ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[b], 20.0 * M_PI / 180.0)});
+  }
+  const ecaso::StepSolution jammed = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  EXPECT_LT(jammed.velocities[0].norm(), 1e-6) << "hover must be C's only answer without the rule";
+
+  problem.uavs[0].may_retreat = true;
+  problem.uavs[0].turn = -75.0 * M_PI / 180.0;
+  const ecaso::StepSolution right = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  EXPECT_LT(right.velocities[0].norm(), 1e-6) << "the right side must be closed here";
+  problem.uavs[0].turn = 75.0 * M_PI / 180.0;
+  const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  ASSERT_EQ(solution.status, ecaso::SolveStatus::kOptimal);
+  EXPECT_GT(solution.velocities[0].norm(), 1.0);
+  EXPECT_LE(solution.velocities[0].norm(), 5.0 * (1.0 + 1e-9));
+  for (const auto& pair : problem.pairs) {
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    const Vec2 dv = (solution.velocities[pair.a] - solution.velocities[pair.b]) * problem.tau;
+    EXPECT_GE(LeastOverChord(d, dv), kRequired - 1e-6) << pair.a << "-" << pair.b;
+  }
+}
+
 }  // namespace

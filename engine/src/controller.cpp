@@ -291,6 +291,7 @@ void Controller::BuildProblem() {
   LambdaRange();
   if (planner.method == PlannerMethod::kNone) return;
   AssignPlanTargets();
+  if (planner.method == PlannerMethod::kQp) MarkStalledUavs();
   const double roundabout = planner.roundabout_deg * M_PI / 180.0;
   // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them,
   // and every cluster and planner run of the step reuses them.
@@ -318,6 +319,45 @@ void Controller::BuildProblem() {
     if (offset.norm() > required + (ua.v_max + ub.v_max) * look_ahead) continue;
     const Vec2 desired = problem_.greedy[a] - problem_.greedy[b];
     problem_.pairs.push_back({a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
+  }
+}
+
+// A jam is a local optimum of every step's problem: a UAV wedged between two that hover short of
+// their pads (each waiting for it to leave their pad's circle) may not step back (Eq. 5) and may
+// not close on either, so hovering is its best answer every step (random-1000 seed 3). A UAV
+// that stops gaining on its plan target therefore detours until it gains again; the separation
+// rows are unchanged, so this costs distance, never safety.
+void Controller::MarkStalledUavs() {
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    ControlledUav& uav = uavs_[slot_of_[i]];
+    const UavCommand& command = report_.commands[i];
+    PlanningUav& planned = problem_.uavs[i];
+    const double distance = (command.estimate - planned.target).norm();
+    const double sigma = std::sqrt(command.covariance.diagonal().maxCoeff());
+    const double threshold = std::max(kStallProgress, kStallSigmas * sigma);
+    if (!(planned.target == uav.mark_target)) {
+      uav.mark_target = planned.target;
+      uav.progress_mark = std::numeric_limits<double>::infinity();
+      uav.steps_without_progress = 0;
+    }
+    if (distance < uav.progress_mark - threshold) {
+      uav.progress_mark = distance;
+      uav.steps_without_progress = 0;
+    } else {
+      ++uav.steps_without_progress;
+    }
+    if (uav.steps_without_progress < kDetourAfterSteps) continue;
+    // Stalled: it may step back, so that the joint step can make room. A UAV within its own
+    // required separation of the plan target waits there for whoever is on its pad to leave; a
+    // passer farther out also turns, so that it slides round what blocks it: right first, then
+    // left, in turns of kDetourAfterSteps steps, as only one side may be open.
+    planned.may_retreat = true;
+    if (distance > std::max(threshold, RequiredBound(slot_of_[i]))) {
+      const bool left = (uav.steps_without_progress / kDetourAfterSteps) % 2 == 0;
+      planned.turn = (left ? 1.0 : -1.0) * kDetourTurnDeg * M_PI / 180.0;
+    }
+    // Its progress counts from where the detour began, so the detour ends once it gains again.
+    if (uav.steps_without_progress == kDetourAfterSteps) uav.progress_mark = distance;
   }
 }
 

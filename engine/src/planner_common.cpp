@@ -72,8 +72,13 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
   const Vec2 to_target = uav.target - uav.position;
   const double distance = to_target.norm();
   if (distance <= 0.0) return Vec2::Zero();
-  const double speed = std::min(uav.v_max, distance / tau);
-  return to_target * (speed / distance);
+  if (uav.turn == 0.0) return to_target * (std::min(uav.v_max, distance / tau) / distance);
+  // Turned by theta, a step of length L ends sqrt(r^2 - 2 r L cos(theta) + L^2) from the target:
+  // closer only while L < 2 r cos(theta). L <= r cos(theta) keeps a free UAV spiralling in (to
+  // r sin(theta)) instead of circling its target.
+  const double c = std::cos(uav.turn), s = std::sin(uav.turn);
+  const Vec2 straight = to_target * (std::min(uav.v_max, distance * c / tau) / distance);
+  return {c * straight.x() - s * straight.y(), s * straight.x() + c * straight.y()};
 }
 
 void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities) {
@@ -93,7 +98,8 @@ double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velo
     const PlanningUav& u = problem.uavs[k];
     const Vec2& v = velocities[k];
     const Vec2 to_target = u.position - u.target;
-    worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
+    if (!u.may_retreat)
+      worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
     worst = std::max(worst, v.norm() - u.v_max);
   }
   return worst;

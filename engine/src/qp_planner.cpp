@@ -274,16 +274,20 @@ class QpPlanner final : public StepPlanner {
       const PlanningUav& uav = problem.uavs[k];
       const Vec2 g = (uav.target - uav.position) / problem.tau;
       goal_.segment<2>(column_[k]) = relinearise_ ? straight[k] : g;
-      const double heading = std::atan2(g.y(), g.x());
+      // A UAV under the stall rule (PlanningUav::may_retreat) has no progress disc; its speed
+      // polygon keeps a turned goal on a vertex.
+      const Vec2 facing = uav.turn != 0.0 && relinearise_ ? straight[k] : g;
+      const double heading = std::atan2(facing.y(), facing.x());
       const double reach = g.norm();
       const double speed_apothem = uav.v_max * std::cos(M_PI / kSpeedFaces);
       for (int j = 0; j < kSpeedFaces; ++j) {
         const double angle = heading + M_PI * (2 * j + 1) / kSpeedFaces;
         const Vec2 normal(std::cos(angle), std::sin(angle));
         // A face that the whole progress disc satisfies cannot bind.
-        if (normal.dot(g) + reach <= speed_apothem) continue;
+        if (!uav.may_retreat && normal.dot(g) + reach <= speed_apothem) continue;
         AddUavRow(column_[k], -normal, -speed_apothem);
       }
+      if (uav.may_retreat) continue;
       const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
       for (int j = 0; j < kProgressFaces; ++j) {
         const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -75,6 +76,11 @@ struct ControlledUav {
   bool initialized = false;   ///< a first fix has been taken
   bool active = true;         ///< false once arrived (until a new target)
   Vec2 last_velocity = Vec2::Zero();
+  // The stall rule (docs/method.md "Jams"): the least distance to the plan target so far, by
+  // estimate (m), the plan target it was measured to, and the steps since it last improved.
+  double progress_mark = std::numeric_limits<double>::infinity();
+  Vec2 mark_target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  int steps_without_progress = 0;
 };
 
 /// Not thread-safe per instance; solves of different instances are serialised by the planners.
@@ -107,6 +113,7 @@ class Controller {
   void BuildProblem();
   void LambdaRange();
   void AssignPlanTargets();
+  void MarkStalledUavs();
   /// Required planned separation of a pair, m; also its lambda and relative sigma when asked.
   double RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda = nullptr,
                             double* sigma_rel = nullptr);
@@ -116,6 +123,16 @@ class Controller {
   /// Added to the required separation around a higher-priority UAV's target: a UAV that
   /// hovers short of its own pad (by up to ~0.4 m, measured) still leaves the other room, m.
   static constexpr double kHoldMargin = 1.0;
+  /// The stall rule: a UAV that has not gained max(kStallProgress, kStallSigmas x its estimate's
+  /// sigma) on its plan target for kDetourAfterSteps steps may step back and, if it is not
+  /// waiting at its pad, turns right by kDetourTurnDeg (PlanningUav::may_retreat, turn). GPS
+  /// noise moves a blocked UAV by centimetres every step, so motion alone is not progress.
+  static constexpr int kDetourAfterSteps = 5;
+  /// Less than 90 degrees, so that a UAV that is clear again still gains on its target and
+  /// leaves the detour.
+  static constexpr double kDetourTurnDeg = 75.0;
+  static constexpr double kStallProgress = 0.5;  // m
+  static constexpr double kStallSigmas = 3.0;
 
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV

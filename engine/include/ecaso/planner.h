@@ -15,6 +15,13 @@ struct PlanningUav {
   Vec2 position = Vec2::Zero();  ///< estimate, m
   Vec2 target = Vec2::Zero();    ///< m
   double v_max = 0.0;            ///< m/s
+  /// The stall rule (the controller's, docs/method.md "Jams"), set for a UAV that has stopped
+  /// gaining on its target: this step it may end farther from its target (Eq. 5 is lifted) ...
+  bool may_retreat = false;
+  /// ... and its straight-line velocity is turned by this angle, rad (anticlockwise; |turn| <
+  /// pi/2), and shortened so that it still gains on the target (GreedyVelocity). Only qp reads
+  /// either field.
+  double turn = 0.0;
 };
 
 /// A pair that can conflict this step, with the separation its means must keep at t + tau.
