@@ -180,7 +180,9 @@ TEST(CollisionCounting, GridCountMatchesABruteForceRecountOfTheTrajectories) {
                                       .distance;
           least = std::min(least, distance);
           least_clearance = std::min(least_clearance, distance - 1.0);
-          collisions += distance < 1.0;
+          // One contact, one collision: a pair in contact at a step's start was counted already.
+          const bool in_contact_already = step > 0 && (pa.true_pos[step] - pb.true_pos[step]).norm() < 1.0;
+          collisions += distance < 1.0 && !in_contact_already;
         }
       }
     }
@@ -191,6 +193,22 @@ TEST(CollisionCounting, GridCountMatchesABruteForceRecountOfTheTrajectories) {
       EXPECT_GT(collisions, 0);  // the recount had something to find
     }
   }
+}
+
+// Two UAVs flying side by side 1.5 m apart under `none` converge on pads 0.4 m apart: one contact
+// that lasts, across many steps, until the first lands. It is one collision, not one per step.
+TEST(CollisionCounting, OneLastingContactIsOneCollision) {
+  const Scenario s = Parse(R"({"planner": {"method": "none"}, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [60, 0], "sigma": 0.001},
+      {"id": "B", "start": [0, 1.5], "target": [60, 0.4], "sigma": 0.001}]})");
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  const auto& pa = result.trajectories[0];
+  const auto& pb = result.trajectories[1];
+  int steps_in_contact = 0;
+  for (std::size_t step = 0; step < pa.velocity.size() && step < pb.velocity.size(); ++step)
+    steps_in_contact += (pa.true_pos[step] - pb.true_pos[step]).norm() < 1.0;
+  EXPECT_GT(steps_in_contact, 3);  // the contact does last
+  EXPECT_EQ(result.metrics.collisions, 1);
 }
 
 // Two UAVs far apart: the grid must widen until it finds the one pair, whatever its distance.

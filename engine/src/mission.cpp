@@ -294,7 +294,11 @@ class MissionRun {
             ClosestApproach{t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, at_a, at_b, approach.distance};
       }
       metrics.min_clearance = std::min(metrics.min_clearance, approach.distance - d_th);
-      if (approach.distance < d_th) {
+      // One contact, one collision: a pair already in contact when the step starts was counted
+      // when the contact began (random-512 seed 3 counted one contact twice, once each side of
+      // the instant between two steps).
+      const bool in_contact_already = t > 0.0 && (truth_[ka] - truth_[kb]).norm() < d_th;
+      if (approach.distance < d_th && !in_contact_already) {
         ++metrics.collisions;
         if (result_.collision_events.size() < static_cast<std::size_t>(kMaxCollisionEvents))
           result_.collision_events.push_back(
