@@ -13,7 +13,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -120,6 +122,40 @@ TEST(RandomFleetRegression, Random1000Seed3LandsEveryUavUnderQp) {
   const ecaso::MissionResult result = ecaso::RunMission(s);
   EXPECT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
   EXPECT_EQ(std::count_if(result.uavs.begin(), result.uavs.end(), [](const auto& u) { return u.arrived; }), 1000);
+}
+
+// random-512 seed 2 (issue 9's step-0 collisions): U275 and U452 start 3.16 m apart, and their
+// first fixes put them 0.87 m apart the wrong way round. Parting them along the estimated
+// direction drove them through each other (contact at t = 0.36 s, at eps = 0.01 and 1e-4 alike).
+// Here the controller gets those first fixes, then exact ones; the true chords (closed form) must
+// stay clear of D_th every step, the pair must move as one while its sides are unknown, and both
+// must land.
+TEST(SidesUnknown, FirstFixesTheWrongWayRoundDoNotDriveAPairThroughItself) {
+  const Scenario s = Parse(R"({"max_steps": 80, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [-40, 150]},
+      {"id": "B", "start": [0, 3.16], "target": [-40, -150]}]})");
+  ecaso::Controller controller(ecaso::ControllerSettingsOf(s), s.uavs);
+  std::vector<Vec2> truth = {s.uavs[0].start, s.uavs[1].start};
+  double least = INFINITY;
+  int steps = 0;
+  for (; steps < s.max_steps && !controller.AllArrived(); ++steps) {
+    std::vector<std::optional<Vec2>> fixes(2);
+    for (int k = 0; k < 2; ++k)
+      if (controller.uavs()[k].active) fixes[k] = truth[k];
+    if (steps == 0) fixes = {Vec2(0.0, 0.87), Vec2(0.0, 0.0)};
+    const ecaso::StepReport& report = controller.Step(fixes);
+    std::vector<Vec2> velocity(2, Vec2::Zero());
+    for (const ecaso::UavCommand& command : report.commands) velocity[command.slot] = command.velocity;
+    if (report.commands.size() == 2) {
+      least = std::min(least, ecaso::internal::ClosestApproachOverStep(truth[0], velocity[0], truth[1], velocity[1], s.tau).distance);
+      if (steps == 0) {
+        EXPECT_LE((velocity[0] - velocity[1]).norm() * s.tau, 0.05 * std::sqrt(2.0) + 1e-9);
+      }
+    }
+    for (int k = 0; k < 2; ++k) truth[k] += velocity[k] * s.tau;
+  }
+  EXPECT_TRUE(controller.AllArrived()) << "after " << steps << " steps";
+  EXPECT_GT(least, 1.0);
 }
 
 // Pair building on a uniform grid keeps exactly the pairs of the double loop, in its order:
@@ -283,7 +319,12 @@ TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
         const double least = ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step],
                                                                       tb.estimate[step], tb.velocity[step], s->tau)
                                  .distance;
-        const double floor = std::min((ta.estimate[step] - tb.estimate[step]).norm(), kLambda);
+        const double start = (ta.estimate[step] - tb.estimate[step]).norm();
+        // A pair whose sides the estimates cannot yet tell apart moves as one instead, drifting at
+        // most 0.05 m per axis: its estimates after n fixes (hovering or not, the commanded
+        // velocity is known) have per-axis sigma 1 / sqrt(n) m each, and Phi^-1(0.99) = 2.3263.
+        const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
+        const double floor = start < sides_unknown_below ? start - 0.05 * std::sqrt(2.0) : std::min(start, kLambda);
         close_pairs += least < kLambda + 1.0;
         EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
       }

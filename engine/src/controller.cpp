@@ -4,6 +4,8 @@
 #include "planners_internal.h"
 #include "roundabout.h"
 
+#include <boost/math/distributions/normal.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -31,7 +33,10 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
 }
 
 Controller::Controller(const ControllerSettings& settings, const std::vector<UavSpec>& uavs)
-    : settings_(settings), cache_(settings.planner.chance_formula), planner_(MakeStepPlanner(settings.planner)) {
+    : settings_(settings),
+      cache_(settings.planner.chance_formula),
+      planner_(MakeStepPlanner(settings.planner)),
+      sides_quantile_(boost::math::quantile(boost::math::normal(), 1.0 - settings.epsilon)) {
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);
 }
@@ -318,7 +323,9 @@ void Controller::BuildProblem() {
     // Farther apart than the requirement plus both UAVs' reach within look_ahead: no row to hold.
     if (offset.norm() > required + (ua.v_max + ub.v_max) * look_ahead) continue;
     const Vec2 desired = problem_.greedy[a] - problem_.greedy[b];
-    problem_.pairs.push_back({a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)});
+    PairConstraint pair{a, b, required, lambda, sigma_rel, internal::RoundaboutNormal(offset, desired, roundabout)};
+    pair.moves_as_one = planner.method == PlannerMethod::kQp && SidesUnknown(a, b, offset.norm());
+    problem_.pairs.push_back(pair);
   }
 }
 
@@ -359,6 +366,17 @@ void Controller::MarkStalledUavs() {
     // Its progress counts from where the detour began, so the detour ends once it gains again.
     if (uav.steps_without_progress == kDetourAfterSteps) uav.progress_mark = distance;
   }
+}
+
+// Two first fixes put random-512 seed 2's U275 and U452, 3.16 m apart, 0.87 m apart and the wrong
+// way round (the relative estimate's sigma is 1.41 m): any plan that parts them along the
+// estimated direction drives them through each other (contact at t = 0.36 s, also at eps =
+// 1e-4). The estimated direction is wrong with probability Phi(-|d| / s_est), so below
+// Phi^-1(1 - eps) s_est the pair moves as one until more fixes settle which side is which.
+bool Controller::SidesUnknown(int a, int b, double estimated_distance) const {
+  const double variance_a = report_.commands[a].covariance.diagonal().maxCoeff();
+  const double variance_b = report_.commands[b].covariance.diagonal().maxCoeff();
+  return estimated_distance < sides_quantile_ * std::sqrt(variance_a + variance_b);
 }
 
 void Controller::Command(const StepSolution& solution) {

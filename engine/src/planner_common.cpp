@@ -20,6 +20,11 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
   double worst = internal::MotionViolation(problem, velocities);
   for (const PairConstraint& pair : problem.pairs) {
+    if (pair.moves_as_one) {
+      const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+      worst = std::max(worst, drift.cwiseAbs().maxCoeff() - kAsOneDrift);
+      continue;
+    }
     worst = std::max(worst, pair.required - internal::RelativeMean(problem, pair, velocities).norm());
     if (problem.midpoint_checks)
       worst = std::max(worst, pair.required - internal::RelativeMeanAt(problem, pair, velocities, 0.5).norm());

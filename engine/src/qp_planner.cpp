@@ -128,7 +128,7 @@ class QpPlanner final : public StepPlanner {
   // gets the row d . (v_a - v_b) >= 0: |d + s (v_a - v_b) tau|^2 = |d|^2 + 2 s tau d . (v_a - v_b)
   // + s^2 |..|^2, so the means then never come closer than where they started, at any instant.
   bool HoldsInside(const StepProblem& problem, const PairConstraint& pair) const {
-    if (!hold_inside_pairs_) return false;
+    if (!hold_inside_pairs_ || pair.moves_as_one) return false;
     const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
     return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
   }
@@ -231,6 +231,14 @@ class QpPlanner final : public StepPlanner {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (working_[i]) continue;
       const PairConstraint& pair = problem.pairs[i];
+      if (pair.moves_as_one) {
+        const Vec2 drift = (current_[pair.a] - current_[pair.b]) * problem.tau;
+        if (drift.cwiseAbs().maxCoeff() <= kAsOneDrift) continue;
+        working_[i] = 1;
+        touched_[pair.a] = touched_[pair.b] = 1;
+        added = true;
+        continue;
+      }
       const double end = end_normals_[i].dot(AheadMean(problem, i, current_));
       const double mid = problem.midpoint_checks ? mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5))
                                                  : pair.required;
@@ -329,6 +337,15 @@ class QpPlanner final : public StepPlanner {
     QpRow row;
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
+      if (pair.moves_as_one) {
+        // +-(v_a - v_b) . e <= kAsOneDrift / tau on both axes; never slackened (hover meets it).
+        for (const Vec2& axis : {Vec2(1.0, 0.0), Vec2(-1.0, 0.0), Vec2(0.0, 1.0), Vec2(0.0, -1.0)}) {
+          if (!PairRow(problem, pair, -axis, problem.tau, -1, row)) continue;
+          row.rhs = -kAsOneDrift / problem.tau;
+          rows_.push_back(row);
+        }
+        continue;
+      }
       const int slack = with_slacks ? velocity_columns_ + i : -1;
       const Vec2& end_normal = component_end_[i];
       const Vec2& mid_normal = component_mid_[i];

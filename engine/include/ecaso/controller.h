@@ -114,6 +114,8 @@ class Controller {
   void LambdaRange();
   void AssignPlanTargets();
   void MarkStalledUavs();
+  /// Whether the estimates of problem UAVs a and b cannot yet tell which side of b a is on.
+  bool SidesUnknown(int a, int b, double estimated_distance) const;
   /// Required planned separation of a pair, m; also its lambda and relative sigma when asked.
   double RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda = nullptr,
                             double* sigma_rel = nullptr);
@@ -160,6 +162,7 @@ class Controller {
   double largest_radius_ = 0.0;  // m, over this step's active UAVs
   double largest_sigma_ = 0.0;   // m
   int steps_taken_ = 0;
+  double sides_quantile_ = 0.0;  // Phi^-1(1 - epsilon)
 };
 
 }  // namespace ecaso

@@ -34,7 +34,16 @@ struct PairConstraint {
   /// Unit separation normal, from b towards a: the current estimated direction, turned by the
   /// roundabout rule. Linearised half-planes use it; polygons align their first face with it.
   Vec2 normal = Vec2::UnitX();
+  /// The estimates cannot yet tell which side of b a is on: |d| < Phi^-1(1 - eps) s_est, s_est
+  /// the relative per-axis sigma of the two estimates themselves (set by the controller, qp only).
+  /// Any relative motion may then be towards the other, so this step the pair moves as one:
+  /// |v_a - v_b| tau <= kAsOneDrift per axis, in place of its separation rows.
+  bool moves_as_one = false;
 };
+
+/// How far a pair that moves as one (PairConstraint::moves_as_one) may drift apart in a step, per
+/// axis, m: small against D_th, and not 0, so that the QP never holds two opposite rows at once.
+inline constexpr double kAsOneDrift = 0.05;
 
 /// mu = (p_a - p_b) + (v_a - v_b) tau must satisfy |mu| >= required for every pair;
 /// each UAV keeps |v| <= v_max and does not end farther from its target (Eqs. 5, 7).
