@@ -446,7 +446,9 @@ TEST(MiqpPlanner, WallClockGuardStopsTheSearchWithAFeasibleIncumbent) {
   PlannerSettings settings = MiqpSettings(SeparationForm::kPolygon);
   settings.node_limit = 1000000;
   SolveBudget instant;
-  instant.wall_clock_seconds = 0.02;
+  // Long enough for the linearised warm start, far too short for the search. A sanitizer build
+  // runs several times slower and says by how much (kStepGuardScale, 1 otherwise).
+  instant.wall_clock_seconds = 0.02 * kStepGuardScale;
   const StepSolution solution = internal::MakeMiqpPlanner(settings)->Solve(problem, instant);
   ExpectFeasibleWithConsistentGap(problem, solution);
   EXPECT_EQ(solution.status, SolveStatus::kBudgetReached);

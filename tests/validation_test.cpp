@@ -1,4 +1,5 @@
 // Every invalid scenario gets its documented, field-named error (docs/scenario.md).
+#include "ecaso/controller.h"
 #include "json_codec.h"
 
 #include <gtest/gtest.h>
@@ -97,8 +98,10 @@ TEST(ScenarioParse, DefaultsFillEveryKeyButUavs) {
   EXPECT_EQ(parse.scenario->planner.method, ecaso::PlannerMethod::kQp);
   EXPECT_EQ(parse.scenario->planner.look_ahead, 3.0);
   EXPECT_EQ(parse.scenario->planner.faces, 8);
-  // 10 tau, tau = 1 s; a sanitizer build scales the default guard by its documented factor.
-  EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0 * ecaso::kStepGuardScale);
+  // 10 tau, tau = 1 s, as the scenario asks for it; the guard the controller applies is stretched
+  // by a sanitizer build's documented factor (1 in a normal build).
+  EXPECT_EQ(parse.scenario->StepTimeLimit(), 10.0);
+  EXPECT_EQ(ecaso::ControllerSettingsOf(*parse.scenario).StepTimeLimit(), 10.0 * ecaso::kStepGuardScale);
   EXPECT_EQ(parse.scenario->planner.tree_iteration_limit, 150);
   EXPECT_EQ(parse.scenario->uavs[0].sigma, 1.0);
 }
