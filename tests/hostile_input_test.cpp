@@ -212,10 +212,14 @@ TEST(DegenerateValues, ReachabilityIsTheStraightLineAtVmax) {
 
 // ---- 3/4. the result-size bound against real results ------------------------------------------
 
-// A fleet flown side by side under fixed-margin for exactly `steps` steps (targets steps * v_max
-// tau away, tiny sigma so the filter is exact): every UAV flies every step, the worst case.
+// A fleet flown side by side for exactly `steps` steps (targets steps * v_max tau away, tiny sigma
+// so the filter is exact): every UAV flies every step, the worst case. With diagnostics it flies
+// fixed-margin, whose pairs are in every step's problem; without, qp (the default planner): a
+// result's layout does not depend on the planner, and qp's step costs microseconds where
+// fixed-margin's Ipopt solve costs milliseconds (the 4 x 600 fleet took 55 s, 400 s under ASan).
 ecaso::Scenario SideBySide(int uavs, int steps, bool diagnostics) {
-  std::string text = R"({"planner": {"method": "fixed-margin", "margin": 0.2}, "arrival_tolerance": 0.5, "max_steps": )" +
+  const std::string planner = diagnostics ? R"({"method": "fixed-margin", "margin": 0.2})" : R"({"method": "qp"})";
+  std::string text = R"({"planner": )" + planner + R"(, "arrival_tolerance": 0.5, "max_steps": )" +
                      std::to_string(steps) + R"(, "output": {"diagnostics": )" + (diagnostics ? "true" : "false") +
                      R"(}, "uavs": [)";
   for (int i = 0; i < uavs; ++i) {

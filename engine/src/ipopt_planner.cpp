@@ -29,6 +29,10 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeApplication() {
   options->SetNumericValue("acceptable_tol", 1e-6);
   options->SetNumericValue("acceptable_constr_viol_tol", 1e-8);
   options->SetStringValue("linear_solver", "mumps");
+  // MUMPS' default workspace (ten times its estimate) is allocated afresh at every factorisation
+  // and costs more in page faults than these tiny factorisations take (bonmin_step_minlp.cpp sets
+  // the same); Ipopt grows it again if MUMPS ever asks.
+  options->SetIntegerValue("mumps_mem_percent", 5);
   return app;
 }
 
