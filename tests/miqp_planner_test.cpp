@@ -55,9 +55,11 @@ PlannerSettings MiqpSettings(SeparationForm form, int faces = 8) {
   return settings;
 }
 
+// Never binding: a Circle(3) solve takes about 1 s, but 40 s under ASan on a loaded machine, so a
+// sanitizer build stretches it by its factor (kStepGuardScale, 1 otherwise).
 SolveBudget GenerousBudget() {
   SolveBudget budget;
-  budget.wall_clock_seconds = 60.0;
+  budget.wall_clock_seconds = 60.0 * kStepGuardScale;
   return budget;
 }
 
