@@ -120,9 +120,11 @@ TEST(Cli, ServeAsPidOneFliesAMissionThroughItsWorker) {
   const Outcome started = Shell("unshare --pid --kill-child=SIGTERM --mount-proc " + Binary() +
                                 " serve --port 0 >" + log + " 2>&1 & echo $!");
   const std::string unshare_pid = started.output.substr(0, started.output.find('\n'));
+  // unshare --fork ignores SIGTERM while it waits for its child, so a plain kill left the server
+  // running after every run; SIGKILL it, and --kill-child hands the server its SIGTERM.
   struct StopOnExit {
     std::string pid;
-    ~StopOnExit() { Shell("kill " + pid + " 2>/dev/null; wait " + pid + " 2>/dev/null"); }
+    ~StopOnExit() { Shell("kill -KILL " + pid + " 2>/dev/null"); }
   } stop{unshare_pid};
 
   int port = 0;
