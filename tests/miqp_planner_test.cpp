@@ -55,9 +55,11 @@ PlannerSettings MiqpSettings(SeparationForm form, int faces = 8) {
   return settings;
 }
 
+// Never binding: a Circle(3) solve takes about 1 s, but 40 s under ASan on a loaded machine, so a
+// sanitizer build stretches it by its factor (kStepGuardScale, 1 otherwise).
 SolveBudget GenerousBudget() {
   SolveBudget budget;
-  budget.wall_clock_seconds = 60.0;
+  budget.wall_clock_seconds = 60.0 * kStepGuardScale;
   return budget;
 }
 
@@ -446,7 +448,9 @@ TEST(MiqpPlanner, WallClockGuardStopsTheSearchWithAFeasibleIncumbent) {
   PlannerSettings settings = MiqpSettings(SeparationForm::kPolygon);
   settings.node_limit = 1000000;
   SolveBudget instant;
-  instant.wall_clock_seconds = 0.02;
+  // Long enough for the linearised warm start, far too short for the search. A sanitizer build
+  // runs several times slower and says by how much (kStepGuardScale, 1 otherwise).
+  instant.wall_clock_seconds = 0.02 * kStepGuardScale;
   const StepSolution solution = internal::MakeMiqpPlanner(settings)->Solve(problem, instant);
   ExpectFeasibleWithConsistentGap(problem, solution);
   EXPECT_EQ(solution.status, SolveStatus::kBudgetReached);
