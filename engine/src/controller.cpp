@@ -2,6 +2,7 @@
 
 #include "ecaso/direction_lean.h"
 #include "planners_internal.h"
+#include "progress_threshold.h"
 #include "roundabout.h"
 
 #include <boost/math/distributions/normal.hpp>
@@ -340,8 +341,7 @@ void Controller::MarkStalledUavs() {
     const UavCommand& command = report_.commands[i];
     PlanningUav& planned = problem_.uavs[i];
     const double distance = (command.estimate - planned.target).norm();
-    const double sigma = std::sqrt(command.covariance.diagonal().maxCoeff());
-    const double threshold = std::max(kStallProgress, kStallSigmas * sigma);
+    const double threshold = internal::ProgressThreshold(command.covariance);
     if (!(planned.target == uav.mark_target)) {
       uav.mark_target = planned.target;
       uav.progress_mark = std::numeric_limits<double>::infinity();

@@ -5,6 +5,7 @@
 #include "ecaso/controller.h"
 #include "ecaso/paper_variants.h"
 #include "ecaso/spatial_grid.h"
+#include "progress_threshold.h"
 
 #include <algorithm>
 #include <chrono>
@@ -19,10 +20,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // A step makes progress when a UAV arrives, or gets closer to its target (by its estimate) than
-// its last mark by more than max(kStallProgress, kStallSigmas x the estimate's sigma). Motion
-// alone does not count: GPS noise moves a jammed UAV by centimetres every step.
-constexpr double kStallProgress = 0.5;  // m
-constexpr double kStallSigmas = 3.0;
+// its last mark by more than ProgressThreshold.
 constexpr double kBindingFraction = 0.01;
 constexpr double kViolationTolerance = 1e-6;
 
@@ -118,8 +116,7 @@ class MissionRun {
     for (const UavCommand& command : report.commands) {
       const int k = command.slot;
       const double distance = (command.estimate - s_.uavs[k].target).norm();
-      const double sigma = std::sqrt(std::max(command.covariance(0, 0), command.covariance(1, 1)));
-      const double threshold = std::max(kStallProgress, kStallSigmas * sigma);
+      const double threshold = internal::ProgressThreshold(command.covariance);
       if (command.arrived || distance < progress_mark_[k] - threshold) {
         progress_mark_[k] = distance;
         progressed = true;

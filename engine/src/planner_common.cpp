@@ -21,8 +21,7 @@ double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocit
   double worst = internal::MotionViolation(problem, velocities);
   for (const PairConstraint& pair : problem.pairs) {
     if (pair.moves_as_one) {
-      const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
-      worst = std::max(worst, drift.cwiseAbs().maxCoeff() - kAsOneDrift);
+      worst = std::max(worst, internal::AsOneViolation(problem, pair, velocities));
       continue;
     }
     worst = std::max(worst, pair.required - internal::RelativeMean(problem, pair, velocities).norm());
@@ -108,6 +107,11 @@ double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velo
     worst = std::max(worst, v.norm() - u.v_max);
   }
   return worst;
+}
+
+double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
+  const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+  return drift.cwiseAbs().maxCoeff() - kAsOneDrift;
 }
 
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {

@@ -61,6 +61,9 @@ void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities)
 const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace);
 /// Largest violation of (5) and (7) alone (no pairs); <= 0 means within both.
 double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
+/// How far a pair that moves as one drifts apart in the step beyond kAsOneDrift, on its worse
+/// axis, m; <= 0 means its rows hold.
+double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);

@@ -232,8 +232,7 @@ class QpPlanner final : public StepPlanner {
       if (working_[i]) continue;
       const PairConstraint& pair = problem.pairs[i];
       if (pair.moves_as_one) {
-        const Vec2 drift = (current_[pair.a] - current_[pair.b]) * problem.tau;
-        if (drift.cwiseAbs().maxCoeff() <= kAsOneDrift) continue;
+        if (AsOneViolation(problem, pair, current_) <= 0.0) continue;
         working_[i] = 1;
         touched_[pair.a] = touched_[pair.b] = 1;
         added = true;

@@ -127,16 +127,14 @@ class Controller {
   /// Added to the required separation around a higher-priority UAV's target: a UAV that
   /// hovers short of its own pad (by up to ~0.4 m, measured) still leaves the other room, m.
   static constexpr double kHoldMargin = 1.0;
-  /// The stall rule: a UAV that has not gained max(kStallProgress, kStallSigmas x its estimate's
-  /// sigma) on its plan target for kDetourAfterSteps steps may step back and, if it is not
-  /// waiting at its pad, turns right by kDetourTurnDeg (PlanningUav::may_retreat, turn). GPS
-  /// noise moves a blocked UAV by centimetres every step, so motion alone is not progress.
+  /// The stall rule: a UAV that has not gained max(0.5 m, 3 sigma of its estimate) on its plan
+  /// target for kDetourAfterSteps steps (the stall detector's progress, ProgressThreshold) may
+  /// step back and, if it is not waiting at its pad, turns by kDetourTurnDeg, right first
+  /// (PlanningUav::may_retreat, turn).
   static constexpr int kDetourAfterSteps = 5;
   /// Less than 90 degrees, so that a UAV that is clear again still gains on its target and
   /// leaves the detour.
   static constexpr double kDetourTurnDeg = 75.0;
-  static constexpr double kStallProgress = 0.5;  // m
-  static constexpr double kStallSigmas = 3.0;
 
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV
