@@ -9,6 +9,7 @@
 #include "ecaso/enum_names.h"
 #include "scenario_files.h"
 
+#include <boost/math/distributions/normal.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,9 +63,7 @@ TEST_P(CloseLandingPads, EveryUavLandsOnItsOwnPadWithoutCollision) {
     EXPECT_LT(uav.final_error, 1.0) << uav.id;  // true distance to its own pad: tolerance plus filter error
   }
   EXPECT_EQ(result.metrics.collisions, 0);
-  // The lower index has priority: A lands no later than B.
   ASSERT_TRUE(result.uavs[0].arrival_time && result.uavs[1].arrival_time);
-  EXPECT_LE(*result.uavs[0].arrival_time, *result.uavs[1].arrival_time);
   // Holding costs at most a few steps over the straight flight (30 m at 5 m/s: 6 steps).
   EXPECT_LE(result.steps, 6 + 10);
 }
@@ -72,6 +71,33 @@ TEST_P(CloseLandingPads, EveryUavLandsOnItsOwnPadWithoutCollision) {
 INSTANTIATE_TEST_SUITE_P(Gaps, CloseLandingPads,
                          ::testing::Combine(::testing::Values(0.0, 1.5, 3.0, 3.6),
                                             ::testing::Values(PlannerMethod::kLinearized, PlannerMethod::kNlp)));
+
+class DueFirstLandsFirst : public ::testing::TestWithParam<PlannerMethod> {};
+
+// Pads 3.4 m apart (inside the required 3.74 m). A is listed first but has 60 m to fly (12 s);
+// B has 40.5 m (8.1 s). Ranked by the scenario's order, B held off its pad until A had landed
+// (random-16 seed 10's U05: 6 s late). The UAV due first lands first, so each lands within a
+// step of its own straight flight at v_max, and the mission takes its lower bound.
+TEST_P(DueFirstLandsFirst, EvenWhenListedSecond) {
+  Scenario s = Parse(R"({"max_steps": 300, "uavs": [
+      {"id": "A", "start": [0, 0], "target": [60, 0]},
+      {"id": "B", "start": [20, 10], "target": [60, 3.4]}]})");
+  s.planner.method = GetParam();
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted) << ecaso::AsString(result.status) << " after " << result.steps;
+  EXPECT_EQ(result.metrics.collisions, 0);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double straight_flight = (s.uavs[k].target - s.uavs[k].start).norm() / s.uavs[k].v_max;
+    ASSERT_TRUE(result.uavs[k].arrival_time) << s.uavs[k].id;
+    EXPECT_LE(*result.uavs[k].arrival_time, std::ceil(straight_flight) * s.tau + s.tau) << s.uavs[k].id;
+  }
+  EXPECT_LT(*result.uavs[1].arrival_time, *result.uavs[0].arrival_time);
+}
+
+std::string MethodName(const ::testing::TestParamInfo<PlannerMethod>& method) { return ecaso::AsString(method.param); }
+
+INSTANTIATE_TEST_SUITE_P(Methods, DueFirstLandsFirst, ::testing::Values(PlannerMethod::kQp, PlannerMethod::kLinearized),
+                         MethodName);
 
 // Three pads within the required distance of each other on random-64 (the fleet-quick.json seed
 // 8452801434837984): U06 lands first, U07 and U62 hold. With the hold points straight out from
@@ -330,6 +356,44 @@ TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
       }
   }
   EXPECT_GT(close_pairs, 10);  // the crowd of this seed does come that close
+}
+
+// The last collisions at eps 0.01 (random-256 seed 10 here, random-1000 seeds 5 and 14): pairs
+// crossing in steps 1 to 4, while the filters had averaged 2 to 4 fixes. Seed 10, step 1: U039
+// and U194 planned a chord that kept 3.5 m >= lambda by estimate, while their relative estimation
+// error was 3.1 m across it, and they touched at t = 1.9 s. With the whole chord in the half-plane
+// n . x >= R and the error constant in the step, the chord's risk is at most
+// Phi(-(R - D_th) / sigma_rel): 2.6 % at lambda. While a filter has at most 4 fixes, qp asks for
+// R = D_th + Phi^-1(1 - eps) sigma_rel, which makes it eps. Checked from the flown trajectories
+// with the closed-form closest approach, then the whole mission must have no contact.
+TEST(RandomFleetRegression, Random256Seed10YoungFiltersCrossWithinTheirRisk) {
+  std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
+  ASSERT_TRUE(s);
+  const ecaso::MissionResult result = ecaso::RunMission(*s);
+  const double sigma_rel = std::sqrt(2.0) * 1.0;
+  const double d_th = 1.0;
+  const double young_requirement = d_th + sigma_rel * boost::math::quantile(boost::math::normal(), 1.0 - s->epsilon);
+  int young_crossings = 0;
+  for (int step = 1; step <= 3; ++step) {  // the filters hold step + 1 fixes
+    for (std::size_t a = 0; a < result.trajectories.size(); ++a)
+      for (std::size_t b = a + 1; b < result.trajectories.size(); ++b) {
+        const ecaso::Trajectory& ta = result.trajectories[a];
+        const ecaso::Trajectory& tb = result.trajectories[b];
+        if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
+        const double least = ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step],
+                                                                      tb.estimate[step], tb.velocity[step], s->tau)
+                                 .distance;
+        const double start = (ta.estimate[step] - tb.estimate[step]).norm();
+        const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
+        if (start < sides_unknown_below) continue;  // moves as one (the test above)
+        const double floor = std::min(start, young_requirement);
+        young_crossings += least < young_requirement + 1.0;
+        EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
+      }
+  }
+  EXPECT_GT(young_crossings, 10);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
 }
 
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the

@@ -8,6 +8,7 @@
 #include <boost/math/distributions/normal.hpp>
 
 #include <algorithm>
+#include <numeric>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -47,17 +48,20 @@ void Controller::Join(const UavSpec& spec) {
                    Vec2::Zero()});
   sigma_.push_back(0.0);
   single_fix_.push_back(true);
+  young_filter_.push_back(true);
 }
 
 void Controller::Leave(int slot) {
   uavs_.erase(uavs_.begin() + slot);
   sigma_.erase(sigma_.begin() + slot);
   single_fix_.erase(single_fix_.begin() + slot);
+  young_filter_.erase(young_filter_.begin() + slot);
 }
 
 void Controller::Retarget(int slot, const Vec2& target) {
   ControlledUav& uav = uavs_[slot];
   uav.spec.target = target;
+  if (uav.initialized) uav.arrival_key = (target - uav.filter.Position()).norm() / uav.spec.v_max;
   if (!uav.active) {
     // The filter was not tracking the UAV while it was parked: start it again from a fix.
     uav.active = true;
@@ -103,6 +107,7 @@ void Controller::Filter(const std::vector<std::optional<Vec2>>& fixes) {
       if (!fix) continue;
       uav.filter.Initialize(*fix);
       uav.initialized = true;
+      uav.arrival_key = (uav.spec.target - *fix).norm() / uav.spec.v_max;
     } else {
       uav.filter.Predict(uav.last_velocity);
       if (fix) uav.filter.Update(*fix);
@@ -113,6 +118,8 @@ void Controller::Filter(const std::vector<std::optional<Vec2>>& fixes) {
     // An estimate that rests on one fix is as uncertain as the GPS itself (P0 = sigma^2).
     const Eigen::Matrix2d position = uav.filter.covariance().topLeftCorner<2, 2>();
     single_fix_[k] = position.diagonal().maxCoeff() >= uav.spec.sigma * uav.spec.sigma * (1.0 - 1e-9);
+    young_filter_[k] =
+        position.diagonal().maxCoeff() >= uav.spec.sigma * uav.spec.sigma / kYoungFilterFixes * (1.0 - 1e-9);
   }
   report_.commands.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
@@ -155,6 +162,16 @@ double Controller::RequiredSeparation(int slot_a, int slot_b, double estimated_d
   } else if (correction == DirectionCorrection::kDirectionFree) {
     required = std::max(required, DirectionFreeDistance(settings_.epsilon, sigma_rel, d_th));
   }
+  // qp's rows keep the whole chord of the step in the half-plane n.x >= R by estimate, and the
+  // estimation error is constant within a step, so the chord's risk is at most
+  // Phi(-(R - D_th) / sigma_rel) (docs/method.md, "Young filters"). At lambda that is 2.6 %,
+  // not eps; the GPS sigma's margin over the filter's own error covers it once the filter has
+  // averaged a few fixes, but not before: every collision left at eps 0.01 (random-256 seed 10,
+  // random-1000 seeds 5 and 14) was a pair crossing in steps 1 to 4 with estimation errors of
+  // 3 to 4.5 filter sigmas.
+  if (planner.method == PlannerMethod::kQp && planner.chance_formula == ChanceFormula::kCorrectQ1 &&
+      (young_filter_[slot_a] || young_filter_[slot_b]))
+    required = std::max(required, d_th + sides_quantile_ * sigma_rel);
   return required;
 }
 
@@ -192,16 +209,27 @@ void Controller::AssignPlanTargets() {
     reach = std::max(reach, RequiredBound(slot));
   }
   const double hold_radius = reach + kHoldMargin;
+  // The UAV due first lands first: ranked by the scenario's order, one with a short flight
+  // waited at a hold point for a long one whose pad was near its own (random-16 seed 10: 6 s
+  // late, mission time 1.12 of its bound).
+  order_.resize(static_cast<std::size_t>(n));
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int x, int y) {
+    const double key_x = uavs_[slot_of_[x]].arrival_key, key_y = uavs_[slot_of_[y]].arrival_key;
+    return key_x != key_y ? key_x < key_y : slot_of_[x] < slot_of_[y];
+  });
+  landing_rank_.resize(static_cast<std::size_t>(n));
+  for (int place = 0; place < n; ++place) landing_rank_[static_cast<std::size_t>(order_[place])] = place;
   // Hold points lie within 2 hold_radius of the UAV's own target, so every pad they must clear
   // lies within 3 hold_radius of it: one cell of this grid.
   grid_.Build(targets_, 3.0 * hold_radius);
   for (int b = 0; b < n; ++b) {
     const Vec2 target = targets_[static_cast<std::size_t>(b)];
-    // Higher-priority (lower index) active targets near b's, each with its hold distance. The
+    // Higher-priority (earlier in the landing order) active targets near b's, each with its hold distance. The
     // ray candidates below are at most hold_radius from a pad within hold_radius of b's target.
     blockers_.clear();
     grid_.ForEachNear(target, [&](int a) {
-      if (a >= b) return;
+      if (landing_rank_[static_cast<std::size_t>(a)] >= landing_rank_[static_cast<std::size_t>(b)]) return;
       const Vec2& pad = targets_[static_cast<std::size_t>(a)];
       const double hold = RequiredSeparation(slot_of_[a], slot_of_[b], (pad - target).norm()) + kHoldMargin;
       blockers_.push_back({a, hold});

@@ -83,6 +83,9 @@ struct ControlledUav {
   double progress_mark = std::numeric_limits<double>::infinity();
   Vec2 mark_target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
   int steps_without_progress = 0;
+  // The landing order (docs/method.md "Landing order"): the straight-line flight time from the
+  // first fix after (re)targeting to the target, s. Sooner lands first; ties go by slot.
+  double arrival_key = 0.0;
 };
 
 /// Not thread-safe per instance; solves of different instances are serialised by the planners.
@@ -136,6 +139,11 @@ class Controller {
   /// leaves the detour.
   static constexpr double kDetourTurnDeg = 75.0;
 
+  /// qp bounds a pair's whole-step risk by eps with the plan's sigma while either filter has
+  /// averaged at most this many fixes (its error at least half the GPS's; docs/method.md
+  /// "Young filters").
+  static constexpr double kYoungFilterFixes = 4.0;
+
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV
     double hold = 0.0;  // distance to keep from its target, m
@@ -147,6 +155,7 @@ class Controller {
   std::vector<ControlledUav> uavs_;
   std::vector<double> sigma_;   // per slot, the plan's per-axis sigma this step, m
   std::vector<bool> single_fix_;  // per slot, the estimate is no better than one GPS fix
+  std::vector<bool> young_filter_;  // per slot, the estimate is no better than kYoungFilterFixes fixes
   std::vector<int> slot_of_;    // problem index -> slot
   std::vector<Vec2> velocities_;
   StepProblem problem_;
@@ -158,6 +167,8 @@ class Controller {
   std::vector<IndexPair> candidates_;
   std::vector<Vec2> targets_;
   std::vector<Blocker> blockers_;
+  std::vector<int> order_;         // problem indices in landing order
+  std::vector<int> landing_rank_;  // problem index -> place in the landing order (0 lands first)
   std::map<std::pair<double, double>, int> classes_;
   double largest_radius_ = 0.0;  // m, over this step's active UAVs
   double largest_sigma_ = 0.0;   // m
