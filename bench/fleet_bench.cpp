@@ -13,10 +13,10 @@
 
 namespace {
 
-ecaso::Scenario RandomFleet(int uavs, ecaso::PlannerMethod method) {
+ecaso::Scenario RandomFleet(int uavs, ecaso::PlannerMethod method, std::uint64_t seed = 1) {
   ecaso::GeneratorSettings settings;
   settings.uavs = uavs;
-  settings.seed = 1;
+  settings.seed = seed;
   settings.method = method;
   ecaso::Scenario scenario = *ecaso::GenerateScenario(settings).scenario;
   scenario.output.trajectories = false;
@@ -57,21 +57,37 @@ void BM_WorldMissionStraightLines(benchmark::State& state) {
 }
 BENCHMARK(BM_WorldMissionStraightLines)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// A whole random-K mission (seed 1) under the default method, through the real mission loop
-// (controller cull with the look-ahead, decomposition, filters, world): the wall time of the
-// mission, and from its metrics the planner's step p50 and max, the detour and the collisions.
+double ProcessCpuMs() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return 1e3 * static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-3 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// A whole random-K mission (seed given, 1 to 5 for K <= 1000) under the default method, through
+// the real mission loop (controller cull with the look-ahead, decomposition, filters, world): the
+// wall time of the mission, and from its metrics the planner's step p50, mean and max, the detour
+// and the collisions. cpu_per_step_ms is the whole loop's process CPU per step (planner, filters,
+// world), the figure that a shared machine does not inflate; the step p50 of one seed moves with
+// whether one big cluster falls in the median, so the README compares medians over seeds.
 // max_rss_mb is the process's peak so far: run one K alone (--benchmark_filter=...Default/10000)
 // to read a mission's own peak.
 void BM_WholeMissionDefault(benchmark::State& state) {
-  const ecaso::Scenario scenario = RandomFleet(static_cast<int>(state.range(0)), ecaso::PlannerSettings{}.method);
+  const ecaso::Scenario scenario = RandomFleet(static_cast<int>(state.range(0)), ecaso::PlannerSettings{}.method,
+                                               static_cast<std::uint64_t>(state.range(1)));
   ecaso::MissionResult result;
+  double cpu_ms = 0.0;
   for (auto _ : state) {
+    const double cpu_before = ProcessCpuMs();
     result = ecaso::RunMission(scenario);
+    cpu_ms = ProcessCpuMs() - cpu_before;
     benchmark::DoNotOptimize(result.metrics.collisions);
   }
   state.counters["steps"] = result.steps;
   state.counters["step_p50_ms"] = result.metrics.solver.p50_ms;
+  state.counters["step_mean_ms"] = result.metrics.solver.total_ms / std::max(1, result.metrics.solver.solves);
   state.counters["step_max_ms"] = result.metrics.solver.max_ms;
+  state.counters["cpu_per_step_ms"] = cpu_ms / std::max(1, result.steps);
   state.counters["extra_percent"] = 100.0 * result.metrics.extra_distance / result.metrics.straight_distance;
   state.counters["collisions"] = result.metrics.collisions;
   state.counters["completed"] = result.status == ecaso::MissionStatus::kCompleted;
@@ -83,7 +99,8 @@ void BM_WholeMissionDefault(benchmark::State& state) {
   state.counters["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 BENCHMARK(BM_WholeMissionDefault)
-    ->Arg(8)->Arg(64)->Arg(128)->Arg(256)->Arg(512)->Arg(1000)->Arg(10000)
+    ->ArgsProduct({{8, 64, 128, 256, 512, 1000}, {1, 2, 3, 4, 5}})
+    ->Args({10000, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace

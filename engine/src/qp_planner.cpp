@@ -67,6 +67,7 @@ class QpPlanner final : public StepPlanner {
     }
     // qp only: the half-plane form (miqp's warm start) stays as it was.
     hold_inside_pairs_ = relinearise_;
+    BuildPolygons(problem);
     ResetNormals(problem);
     working_.assign(problem.pairs.size(), 0);
     QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
@@ -216,7 +217,8 @@ class QpPlanner final : public StepPlanner {
           component_mid_.push_back(mid_normals_[working_index_[*it]]);
           component_horizon_.push_back(horizons_[working_index_[*it]]);
         }
-        const QpStatus status = SolveComponent(component_, with_slacks, deadline, iterations);
+        const QpStatus status =
+            SolveComponent(component_, decomposition_.ClusterUavsBegin(c), with_slacks, deadline, iterations);
         if (status != QpStatus::kOptimal) return status;
         decomposition_.Scatter(c, component_velocities_, current_);
       }
@@ -256,31 +258,30 @@ class QpPlanner final : public StepPlanner {
     return d.dot(velocities[pair.a] - velocities[pair.b]);
   }
 
-  // One component as one QP: its UAVs' polygons and its working pairs' rows.
-  QpStatus SolveComponent(const StepProblem& component, bool with_slacks, SteadyClock::time_point deadline,
-                          int& iterations) {
-    SetUp(component);
+  // One component as one QP: its UAVs' polygons and its working pairs' rows. uav_index[k] is the
+  // index in the Solve's problem of the component's UAV k.
+  QpStatus SolveComponent(const StepProblem& component, const int* uav_index, bool with_slacks,
+                          SteadyClock::time_point deadline, int& iterations) {
+    SetUp(component, uav_index);
     return SolveRows(component, with_slacks, deadline, iterations);
   }
 
-  // Columns of the free UAVs, the unconstrained optimum g, and the rows of (5) and (7).
-  void SetUp(const StepProblem& problem) {
+  // The rows of (5) and (7) and the goal of every UAV of the problem, on columns 0 and 1: they
+  // depend on the UAV alone, so they are built once a step, not once per component solve (the
+  // constraint-generation rounds and re-linearisations solve a UAV's component many times).
+  void BuildPolygons(const StepProblem& problem) {
     const int uav_count = static_cast<int>(problem.uavs.size());
-    column_.assign(uav_count, -1);
-    int columns = 0;
+    polygons_.assign(uav_count, UavPolygon{});
+    polygon_rows_.clear();
+    const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
     for (int k = 0; k < uav_count; ++k) {
       const PlanningUav& uav = problem.uavs[k];
-      if ((uav.target - uav.position).norm() > kAtTarget) column_[k] = 2 * columns++;
-    }
-    velocity_columns_ = 2 * columns;
-    goal_.resize(velocity_columns_);
-    const std::vector<Vec2>& straight = GreedyOf(problem, component_straight_);
-    uav_rows_.clear();
-    for (int k = 0; k < uav_count; ++k) {
-      if (column_[k] < 0) continue;
-      const PlanningUav& uav = problem.uavs[k];
+      UavPolygon& polygon = polygons_[k];
+      polygon.first_row = static_cast<int>(polygon_rows_.size());
+      polygon.hovers = !((uav.target - uav.position).norm() > kAtTarget);
+      if (polygon.hovers) continue;
       const Vec2 g = (uav.target - uav.position) / problem.tau;
-      goal_.segment<2>(column_[k]) = relinearise_ ? straight[k] : g;
+      polygon.goal = relinearise_ ? straight[k] : g;
       // A UAV under the stall rule (PlanningUav::may_retreat) has no progress disc; its speed
       // polygon keeps a turned goal on a vertex.
       const Vec2 facing = uav.turn != 0.0 && relinearise_ ? straight[k] : g;
@@ -292,26 +293,52 @@ class QpPlanner final : public StepPlanner {
         const Vec2 normal(std::cos(angle), std::sin(angle));
         // A face that the whole progress disc satisfies cannot bind.
         if (!uav.may_retreat && normal.dot(g) + reach <= speed_apothem) continue;
-        AddUavRow(column_[k], -normal, -speed_apothem);
+        AddUavRow(0, -normal, -speed_apothem, polygon_rows_);
       }
-      if (uav.may_retreat) continue;
-      const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
-      for (int j = 0; j < kProgressFaces; ++j) {
-        const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;
-        const Vec2 normal(std::cos(angle), std::sin(angle));
-        // A face whose line misses the speed disc cannot bind.
-        if (progress_apothem + normal.dot(g) >= uav.v_max) continue;
-        AddUavRow(column_[k], -normal, -progress_apothem - normal.dot(g));
+      if (!uav.may_retreat) {
+        const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
+        for (int j = 0; j < kProgressFaces; ++j) {
+          const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;
+          const Vec2 normal(std::cos(angle), std::sin(angle));
+          // A face whose line misses the speed disc cannot bind.
+          if (progress_apothem + normal.dot(g) >= uav.v_max) continue;
+          AddUavRow(0, -normal, -progress_apothem - normal.dot(g), polygon_rows_);
+        }
+      }
+      polygon.row_count = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+    }
+  }
+
+  // Columns of the free UAVs, the unconstrained optimum g, and the rows of (5) and (7), from the
+  // step's polygons.
+  void SetUp(const StepProblem& problem, const int* uav_index) {
+    const int uav_count = static_cast<int>(problem.uavs.size());
+    column_.assign(uav_count, -1);
+    int columns = 0;
+    for (int k = 0; k < uav_count; ++k)
+      if (!polygons_[uav_index[k]].hovers) column_[k] = 2 * columns++;
+    velocity_columns_ = 2 * columns;
+    goal_.resize(velocity_columns_);
+    uav_rows_.clear();
+    for (int k = 0; k < uav_count; ++k) {
+      if (column_[k] < 0) continue;
+      const UavPolygon& polygon = polygons_[uav_index[k]];
+      goal_.segment<2>(column_[k]) = polygon.goal;
+      for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) {
+        QpRow row = polygon_rows_[r];
+        row.column[0] += column_[k];
+        row.column[1] += column_[k];
+        uav_rows_.push_back(row);
       }
     }
   }
 
-  void AddUavRow(int column, const Vec2& a, double rhs) {
+  static void AddUavRow(int column, const Vec2& a, double rhs, std::vector<QpRow>& rows) {
     QpRow row;
     row.Add(column, a.x());
     row.Add(column + 1, a.y());
     row.rhs = rhs;
-    uav_rows_.push_back(row);
+    rows.push_back(row);
   }
 
   // n . (v_a - v_b) (+ s) >= scale (R + backoff - n . d) / tau, dropping hovering UAVs' terms.
@@ -481,6 +508,14 @@ class QpPlanner final : public StepPlanner {
   Eigen::VectorXd goal_;
   Eigen::VectorXd unconstrained_;
   Eigen::VectorXd x_;
+  struct UavPolygon {
+    int first_row = 0;  // into polygon_rows_
+    int row_count = 0;
+    bool hovers = true;  // at its target: no columns
+    Vec2 goal = Vec2::Zero();
+  };
+  std::vector<UavPolygon> polygons_;  // per UAV of the Solve's problem
+  std::vector<QpRow> polygon_rows_;
   std::vector<QpRow> uav_rows_;
   std::vector<QpRow> rows_;
   std::vector<Vec2> end_normals_;  // per pair of the cluster
@@ -492,7 +527,6 @@ class QpPlanner final : public StepPlanner {
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
   std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy
-  std::vector<Vec2> component_straight_;  // the same, for a component
 };
 
 }  // namespace
