@@ -60,10 +60,16 @@ Vec2 StraightLine(const ecaso::PlanningUav& u, double tau) {
   return to_target / distance * std::min(u.v_max, distance / tau);
 }
 
+// With PlanningUav::along_track_weight w: 1/2 (w (change . e)^2 + (change . e_perp)^2), e the
+// straight line's direction.
 double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
   double sum = 0.0;
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k)
-    sum += 0.5 * (velocities[k] - StraightLine(problem.uavs[k], problem.tau)).squaredNorm();
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const Vec2 straight = StraightLine(problem.uavs[k], problem.tau);
+    const Vec2 change = velocities[k] - straight;
+    const double along = straight.norm() > 0.0 ? change.dot(straight.normalized()) : 0.0;
+    sum += 0.5 * (change.squaredNorm() + (problem.uavs[k].along_track_weight - 1.0) * along * along);
+  }
   return sum;
 }
 
@@ -152,7 +158,12 @@ double BruteForceEncounter(const StepProblem& problem) {
 // Encounters (head-on, crossing, overtaking) with look_ahead = tau, so qp's program is the
 // step's own: its answer must be feasible for the exact whole-step condition, and within 2 % of
 // the brute-force global optimum (the polygons and one half-plane per pair cost a little).
-TEST(QpPlanner, EncountersAreNearTheBruteForceOptimum) {
+class EncountersNearTheBruteForceOptimum : public ::testing::TestWithParam<double> {};
+
+// The parameter is UAV 0's along-track weight: 1 is qp's plain least velocity change; 9 is what
+// the controller gives a UAV on the critical path, so that slowing costs it 9 times as much as
+// turning. The brute force minimises the same weighted objective with its own arithmetic.
+TEST_P(EncountersNearTheBruteForceOptimum, WithinTwoPercent) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
   settings.look_ahead = 0.0;
@@ -171,6 +182,7 @@ TEST(QpPlanner, EncountersAreNearTheBruteForceOptimum) {
     problem.tau = 1.0;
     problem.uavs.push_back({encounters[e].pa, encounters[e].ta, 5.0});
     problem.uavs.push_back({encounters[e].pb, encounters[e].tb, 5.0});
+    problem.uavs[0].along_track_weight = GetParam();
     const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
     const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
     problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
@@ -186,6 +198,8 @@ TEST(QpPlanner, EncountersAreNearTheBruteForceOptimum) {
     EXPECT_LE(ours, brute * 1.02 + 1e-6) << "encounter " << e << ": brute force " << brute;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(AlongTrackWeights, EncountersNearTheBruteForceOptimum, ::testing::Values(1.0, 9.0));
 
 // Recorded: random-64 (issue 9's generator, seed 1) with every sigma = 1 mm, so R is about
 // D_th = 1 m against a closing distance of 10 m a step. With end and midpoint rows only, qp had 35

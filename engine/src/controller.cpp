@@ -288,6 +288,32 @@ void Controller::AssignPlanTargets() {
   for (int i = 0; i < n; ++i) problem_.uavs[static_cast<std::size_t>(i)].target = targets_[static_cast<std::size_t>(i)];
 }
 
+// The mission ends when its last UAV lands, so a UAV whose own straight flight is within
+// kCriticalSlackSteps of the longest left in the fleet has no time to lose: slowing costs it
+// kCriticalAlongTrackWeight times as much as turning. qp's plain least velocity change slows a
+// UAV as readily as it turns it, and slowing costs no distance, so the longest flights were the
+// ones held up (random-8 seed 8: 3 steps late on an 11-step bound).
+void Controller::MarkCriticalPath() {
+  double longest = 0.0;
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    const PlanningUav& uav = problem_.uavs[i];
+    longest = std::max(longest, (uavs_[slot_of_[i]].spec.target - uav.position).norm() / uav.v_max);
+  }
+  std::size_t critical = 0;
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    PlanningUav& uav = problem_.uavs[i];
+    const double remaining = (uavs_[slot_of_[i]].spec.target - uav.position).norm() / uav.v_max;
+    const bool on_path = remaining + kCriticalSlackSteps * settings_.tau >= longest;
+    uav.along_track_weight = on_path ? kCriticalAlongTrackWeight : 1.0;
+    critical += on_path;
+  }
+  // The weight works by making the others yield. Where most of the fleet is critical (a
+  // symmetric swap such as circle-K) nobody can, and weighting them all only trades distance for
+  // nothing (circle-64 at sigma 1 mm: 1.03 of its bound unweighted, 1.14 weighted).
+  if (2 * critical > problem_.uavs.size())
+    for (PlanningUav& uav : problem_.uavs) uav.along_track_weight = 1.0;
+}
+
 // An upper bound of RequiredSeparation over every partner of `slot`: the direction-free distance
 // bounds lambda (the Rayleigh tail bounds the Rice law), and the fixed-margin requirement is exact.
 double Controller::RequiredBound(int slot) const {
@@ -325,7 +351,10 @@ void Controller::BuildProblem() {
   LambdaRange();
   if (planner.method == PlannerMethod::kNone) return;
   AssignPlanTargets();
-  if (planner.method == PlannerMethod::kQp) MarkStalledUavs();
+  if (planner.method == PlannerMethod::kQp) {
+    MarkStalledUavs();
+    MarkCriticalPath();
+  }
   const double roundabout = planner.roundabout_deg * M_PI / 180.0;
   // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them,
   // and every cluster and planner run of the step reuses them.

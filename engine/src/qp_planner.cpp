@@ -266,6 +266,16 @@ class QpPlanner final : public StepPlanner {
     return SolveRows(component, with_slacks, deadline, iterations);
   }
 
+  struct UavPolygon {
+    int first_row = 0;  // into polygon_rows_
+    int row_count = 0;
+    bool hovers = true;  // at its target: no columns
+    Vec2 goal = Vec2::Zero();
+    Eigen::Matrix2d scale = Eigen::Matrix2d::Identity();          // S: the objective is 1/2 |S (v - goal)|^2
+    Eigen::Matrix2d scale_inverse = Eigen::Matrix2d::Identity();  // S^-1 (symmetric)
+    bool scaled = false;  // S != I
+  };
+
   // The rows of (5) and (7) and the goal of every UAV of the problem, on columns 0 and 1: they
   // depend on the UAV alone, so they are built once a step, not once per component solve (the
   // constraint-generation rounds and re-linearisations solve a UAV's component many times).
@@ -306,6 +316,35 @@ class QpPlanner final : public StepPlanner {
         }
       }
       polygon.row_count = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+      const double along = uav.along_track_weight;
+      if (relinearise_ && along != 1.0 && straight[k].norm() > 0.0) {
+        const Vec2 e = straight[k].normalized();
+        const Eigen::Matrix2d outer = e * e.transpose();
+        polygon.scale = Eigen::Matrix2d::Identity() + (std::sqrt(along) - 1.0) * outer;
+        polygon.scale_inverse = Eigen::Matrix2d::Identity() + (1.0 / std::sqrt(along) - 1.0) * outer;
+        polygon.scaled = true;
+        for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) ScaleUavRow(polygon, polygon_rows_[r]);
+      }
+    }
+  }
+
+  // The QP runs on w = S v per UAV, where the objective is the projection 1/2 |w - S goal|^2 and
+  // a row a . v >= b reads (S^-1 a) . w >= b (S^-1 is symmetric).
+  static void ScaleUavRow(const UavPolygon& polygon, QpRow& row) {
+    const Vec2 a = polygon.scale_inverse * Vec2(row.value[0], row.value[1]);
+    row.value[0] = a.x();
+    row.value[1] = a.y();
+  }
+
+  // The same for a row built on the component's columns: each UAV's two entries are adjacent.
+  void ScaleRow(QpRow& row) const {
+    for (int t = 0; t + 1 < row.count; ++t) {
+      const int column = row.column[t];
+      if (column >= velocity_columns_ || column % 2 != 0 || row.column[t + 1] != column + 1) continue;
+      const Vec2 a = column_scale_inverse_[static_cast<std::size_t>(column / 2)] * Vec2(row.value[t], row.value[t + 1]);
+      row.value[t] = a.x();
+      row.value[t + 1] = a.y();
+      ++t;
     }
   }
 
@@ -319,11 +358,15 @@ class QpPlanner final : public StepPlanner {
       if (!polygons_[uav_index[k]].hovers) column_[k] = 2 * columns++;
     velocity_columns_ = 2 * columns;
     goal_.resize(velocity_columns_);
+    column_scale_inverse_.resize(static_cast<std::size_t>(columns));
+    any_scaled_ = false;
     uav_rows_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
       const UavPolygon& polygon = polygons_[uav_index[k]];
-      goal_.segment<2>(column_[k]) = polygon.goal;
+      goal_.segment<2>(column_[k]) = polygon.scale * polygon.goal;
+      column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] = polygon.scale_inverse;
+      any_scaled_ = any_scaled_ || polygon.scaled;
       for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) {
         QpRow row = polygon_rows_[r];
         row.column[0] += column_[k];
@@ -396,6 +439,8 @@ class QpPlanner final : public StepPlanner {
       row.rhs = 0.0;
       rows_.push_back(row);
     }
+    if (any_scaled_)
+      for (std::size_t r = uav_rows_.size(); r < rows_.size(); ++r) ScaleRow(rows_[r]);
     unconstrained_.resize(columns);
     unconstrained_.head(velocity_columns_) = goal_;
     if (with_slacks) {
@@ -413,7 +458,8 @@ class QpPlanner final : public StepPlanner {
     iterations += qp_.iterations();
     component_velocities_.assign(problem.uavs.size(), Vec2::Zero());
     for (std::size_t k = 0; k < problem.uavs.size(); ++k)
-      if (column_[k] >= 0) component_velocities_[k] = x_.segment<2>(column_[k]);
+      if (column_[k] >= 0)
+        component_velocities_[k] = column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] * x_.segment<2>(column_[k]);
     return status;
   }
 
@@ -450,7 +496,8 @@ class QpPlanner final : public StepPlanner {
   double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
     double sum = 0.0;
-    for (std::size_t k = 0; k < problem.uavs.size(); ++k) sum += 0.5 * (velocities[k] - straight[k]).squaredNorm();
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+      sum += 0.5 * (polygons_[k].scale * (velocities[k] - straight[k])).squaredNorm();
     return sum;
   }
 
@@ -508,14 +555,10 @@ class QpPlanner final : public StepPlanner {
   Eigen::VectorXd goal_;
   Eigen::VectorXd unconstrained_;
   Eigen::VectorXd x_;
-  struct UavPolygon {
-    int first_row = 0;  // into polygon_rows_
-    int row_count = 0;
-    bool hovers = true;  // at its target: no columns
-    Vec2 goal = Vec2::Zero();
-  };
   std::vector<UavPolygon> polygons_;  // per UAV of the Solve's problem
   std::vector<QpRow> polygon_rows_;
+  std::vector<Eigen::Matrix2d> column_scale_inverse_;  // per UAV of the component with columns
+  bool any_scaled_ = false;
   std::vector<QpRow> uav_rows_;
   std::vector<QpRow> rows_;
   std::vector<Vec2> end_normals_;  // per pair of the cluster

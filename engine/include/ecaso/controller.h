@@ -125,6 +125,7 @@ class Controller {
   double RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda = nullptr,
                             double* sigma_rel = nullptr);
   double RequiredBound(int slot) const;
+  void MarkCriticalPath();
   void Command(const StepSolution& solution);
 
   /// Added to the required separation around a higher-priority UAV's target: a UAV that
@@ -143,6 +144,13 @@ class Controller {
   /// averaged at most this many fixes (its error at least half the GPS's; docs/method.md
   /// "Young filters").
   static constexpr double kYoungFilterFixes = 4.0;
+
+  /// The critical path (docs/method.md "Critical path"): UAVs whose straight flight to their own
+  /// target is within this many steps of the fleet's longest ...
+  static constexpr double kCriticalSlackSteps = 1.0;
+  /// ... weigh slowing this much against turning in qp's velocity change (measured: 4 left
+  /// random-16 seed 10 at 1.12 of its bound, 9 none of the 90 random-8 to random-256 missions).
+  static constexpr double kCriticalAlongTrackWeight = 9.0;
 
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV

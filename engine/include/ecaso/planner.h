@@ -22,6 +22,10 @@ struct PlanningUav {
   /// pi/2), and shortened so that it still gains on the target (GreedyVelocity). Only qp reads
   /// either field.
   double turn = 0.0;
+  /// qp only: the weight of slowing down against turning in the UAV's velocity change (1 =
+  /// isotropic). The controller raises it for UAVs on the mission's critical path (docs/method.md
+  /// "Critical path").
+  double along_track_weight = 1.0;
 };
 
 /// A pair that can conflict this step, with the separation its means must keep at t + tau.
