@@ -396,6 +396,22 @@ TEST(RandomFleetRegression, Random256Seed10YoungFiltersCrossWithinTheirRisk) {
   EXPECT_EQ(result.metrics.collisions, 0);
 }
 
+// The critical path (docs/method.md): random-8 seed 8's longest flight, U6 (54 m, an 11-step
+// bound), slowed to 0.55 m/s behind U7 waiting short of its pad, and the mission took 14 steps
+// (1.27 of the bound). Issue 9's mission-time bound, from the scenario alone: 1.10 times
+// max_k |T_k - S_k| / v_max rounded up to whole steps.
+TEST(RandomFleetRegression, Random8Seed8LongestFlightIsNotHeldUp) {
+  std::optional<Scenario> s = GeneratedForMethod(8, 8, "qp", 1.0);
+  ASSERT_TRUE(s);
+  double longest = 0.0;
+  for (const auto& uav : s->uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
+  const double bound = std::ceil(longest / s->tau - 1e-9) * s->tau;
+  const ecaso::MissionResult result = ecaso::RunMission(*s);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
+}
+
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
 // half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
 // 1, 1 and 5 collisions here). `qp` flies them without one (since the merge
