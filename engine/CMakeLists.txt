@@ -11,6 +11,7 @@ add_library(ecaso_engine STATIC
   src/ipopt_planner.cpp
   src/ipopt_step_nlp.cpp
   src/kalman.cpp
+  src/disjunctive_branch_and_bound.cpp
   src/miqp_planner.cpp
   src/mission.cpp
   src/paper_variants.cpp

@@ -1034,7 +1034,8 @@ components:
             velocity under the chance constraint, every pair's half-plane held over the whole step
             and `look_ahead` seconds ahead, as an exact QP on inscribed polygons (dual active-set
             solver) with sequential re-linearisation; the fast, short-detour one, to K = 1000 and
-            beyond. `miqp`: the paper's mixed-binary program, solved by Bonmin. `nlp`: exact
+            beyond. `miqp`: the paper's mixed-binary program, solved to proven optimality (see
+            `miqp_solver`). `nlp`: exact
             non-convex separation, Ipopt. `linearized`: convex half-planes, Ipopt. `fixed-margin`:
             deterministic baseline keeping d_th + margin. `none`: straight lines, no avoidance.
           enum: [miqp, nlp, linearized, qp, fixed-margin, none]
@@ -1044,6 +1045,15 @@ components:
           description: miqp only. `polygon` (default, safe) or `paper-l1`, the paper's L1 form kept for reproduction.
           enum: [polygon, paper-l1]
           default: polygon
+        miqp_solver:
+          type: string
+          description: >-
+            miqp only. `branch-and-bound` (default): the engine's own disjunctive branch-and-bound,
+            which branches on each pair's faces and bounds every node exactly (outer approximation of
+            the speed and progress discs, dual active-set QP). `bonmin`: Bonmin B-BB, the paper's
+            solver. Both solve the same program; results echo it for miqp only.
+          enum: [branch-and-bound, bonmin]
+          default: branch-and-bound
         faces:
           type: integer
           description: Faces of the separation polygon, 3 to 64. Default 8.
@@ -1084,13 +1094,13 @@ components:
           default: 300
         node_limit:
           type: integer
-          description: Bonmin branch-and-bound nodes per conflict cluster of a step, 1 to 10000000. Default 50. The HTTP service caps it at `--max-node-limit` (default 1000).
+          description: miqp only, branch-and-bound nodes per conflict cluster of a step, 1 to 10000000. Default 50. A node is one relaxation solved; for `branch-and-bound` it is one node's convex QCQP (its cut rounds included), for `bonmin` one node's Ipopt NLP. The HTTP service caps it at `--max-node-limit` (default 1000).
           minimum: 1
           maximum: 10000000
           default: 50
         tree_iteration_limit:
           type: integer
-          description: miqp only, Ipopt iterations per conflict cluster of a step, summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the cluster's work. The HTTP service caps it at `--max-tree-iterations` (default 10000).
+          description: miqp with `miqp_solver` bonmin only, Ipopt iterations per conflict cluster of a step, summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the cluster's work. The HTTP service caps it at `--max-tree-iterations` (default 10000).
           minimum: 1
           maximum: 100000000
           default: 150
@@ -1224,6 +1234,10 @@ components:
         separation:
           type: string
           enum: [polygon, paper-l1]
+        miqp_solver:
+          type: string
+          description: Present for miqp only.
+          enum: [branch-and-bound, bonmin]
         faces:
           type: integer
         uncertainty:

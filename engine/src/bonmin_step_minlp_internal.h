@@ -57,7 +57,8 @@ struct BonminResult {
 /// directory changes nothing.
 BonminResult SolveWithBonmin(const StepMiqcp& miqcp, const BonminRunSettings& settings);
 
-/// MakeMiqpPlanner with a chosen exact algorithm (the public factory uses B-BB).
+/// miqp solved by Bonmin with a chosen exact algorithm, whatever settings.miqp_solver says
+/// (MakeMiqpPlanner(settings) follows it: the branch-and-bound by default, Bonmin B-BB if asked).
 std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm);
 
 }  // namespace ecaso::internal

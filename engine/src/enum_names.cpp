@@ -13,6 +13,8 @@ constexpr std::array<EnumName<PlannerMethod>, 6> kMethods{{{PlannerMethod::kMiqp
                                                            {PlannerMethod::kNone, "none"}}};
 constexpr std::array<EnumName<SeparationForm>, 2> kSeparations{
     {{SeparationForm::kPolygon, "polygon"}, {SeparationForm::kPaperL1, "paper-l1"}}};
+constexpr std::array<EnumName<MiqpSolver>, 2> kMiqpSolvers{
+    {{MiqpSolver::kBranchAndBound, "branch-and-bound"}, {MiqpSolver::kBonmin, "bonmin"}}};
 constexpr std::array<EnumName<UncertaintySource>, 2> kUncertainties{
     {{UncertaintySource::kGps, "gps"}, {UncertaintySource::kFilter, "filter"}}};
 constexpr std::array<EnumName<ChanceFormula>, 2> kChanceFormulas{
@@ -42,6 +44,7 @@ const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {
 
 std::span<const EnumName<PlannerMethod>> NameTable(PlannerMethod) { return kMethods; }
 std::span<const EnumName<SeparationForm>> NameTable(SeparationForm) { return kSeparations; }
+std::span<const EnumName<MiqpSolver>> NameTable(MiqpSolver) { return kMiqpSolvers; }
 std::span<const EnumName<UncertaintySource>> NameTable(UncertaintySource) { return kUncertainties; }
 std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula) { return kChanceFormulas; }
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection) { return kDirectionCorrections; }
@@ -50,6 +53,7 @@ std::span<const EnumName<SolveStatus>> NameTable(SolveStatus) { return kSolveSta
 
 const char* AsString(PlannerMethod method) { return NameIn(NameTable(method), method); }
 const char* AsString(SeparationForm form) { return NameIn(NameTable(form), form); }
+const char* AsString(MiqpSolver solver) { return NameIn(NameTable(solver), solver); }
 const char* AsString(UncertaintySource source) { return NameIn(NameTable(source), source); }
 const char* AsString(ChanceFormula formula) { return NameIn(NameTable(formula), formula); }
 const char* AsString(DirectionCorrection correction) { return NameIn(NameTable(correction), correction); }

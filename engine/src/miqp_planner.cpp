@@ -1,6 +1,8 @@
 // The paper's mixed-binary step planner, repaired (errata section 4): a convex MIQCP solved to
-// proven optimality by Bonmin, warm-started and bounded by the linearised solution.
+// proven optimality, warm-started and bounded by the linearised solution. The solver is the
+// engine's disjunctive branch-and-bound (default) or Bonmin B-BB / B-OA (the paper's).
 #include "bonmin_step_minlp_internal.h"
+#include "disjunctive_branch_and_bound.h"
 #include "planners_internal.h"
 
 #include <algorithm>
@@ -56,8 +58,8 @@ double RelativeGap(double objective, double bound) {
 
 class MiqpPlanner final : public StepPlanner {
  public:
-  MiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm)
-      : settings_(settings), algorithm_(algorithm) {
+  MiqpPlanner(const PlannerSettings& settings, bool use_bonmin, BonminAlgorithm algorithm)
+      : settings_(settings), use_bonmin_(use_bonmin), algorithm_(algorithm) {
     // The half-plane QP takes well under a millisecond where Ipopt took several, so even a tight
     // clock leaves Bonmin an incumbent; inscribed polygons keep it within (5) and (7).
     linearized_ = MakeHalfPlaneQpPlanner(settings);
@@ -76,10 +78,11 @@ class MiqpPlanner final : public StepPlanner {
   }
 
  private:
-  static StepSolution HoverOnFailure(const StepProblem& problem, const char* what) {
+  StepSolution HoverOnFailure(const StepProblem& problem, const char* what) const {
     StepSolution solution;
     solution.status = SolveStatus::kFailed;
-    solution.detail = {static_cast<int>(BonminOutcome::kError), std::string("miqp: ") + what};
+    solution.detail = {use_bonmin_ ? static_cast<int>(BonminOutcome::kError) : static_cast<int>(BranchAndBoundOutcome::kNumerical),
+                       std::string("miqp: ") + what};
     solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
@@ -121,6 +124,8 @@ class MiqpPlanner final : public StepPlanner {
     } else {
       miqcp_.SetStart(greedy);
     }
+
+    if (!use_bonmin_) return SolveWithBranchAndBound(problem, deadline, warm, have_incumbent, greedy_bound);
 
     BonminRunSettings run;
     run.algorithm = algorithm_;
@@ -192,8 +197,60 @@ class MiqpPlanner final : public StepPlanner {
     return solution;
   }
 
+  // The engine's own tree: the same program, the same incumbent, node bounds it certifies itself.
+  StepSolution SolveWithBranchAndBound(const StepProblem& problem, SteadyClock::time_point deadline,
+                                       const StepSolution& warm, bool have_incumbent, double greedy_bound) {
+    const double incumbent_objective =
+        have_incumbent ? StepObjective(problem, incumbent_) : std::numeric_limits<double>::infinity();
+    BranchAndBoundSettings run;
+    run.node_limit = settings_.node_limit;
+    run.deadline = deadline;
+    tree_.Solve(miqcp_, have_incumbent ? &incumbent_ : nullptr, incumbent_objective, run, tree_result_);
+    const BranchAndBoundOutcome outcome = tree_result_.outcome;
+    const SolverDetail detail{static_cast<int>(outcome), std::string("branch-and-bound: ") + AsString(outcome)};
+
+    // The tree's own point is checked by the same independent test as every other answer.
+    const bool use_candidate = tree_result_.improved &&
+                               SatisfiesProgram(problem, disjunctions_, tree_result_.velocities) &&
+                               StepObjective(problem, tree_result_.velocities) <= incumbent_objective;
+    const bool have_answer = use_candidate || have_incumbent;
+    const bool stopped_by_limit = outcome == BranchAndBoundOutcome::kNodeLimit;
+    const bool deadline_hit = outcome == BranchAndBoundOutcome::kDeadline;
+    if (!have_answer) {
+      StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
+      fallback.nodes = tree_result_.nodes;
+      fallback.wall_clock_hit = fallback.wall_clock_hit || deadline_hit || warm.wall_clock_hit;
+      fallback.budget_hit = fallback.budget_hit || stopped_by_limit;
+      fallback.detail.message = detail.message + "; fallback " + fallback.detail.message;
+      return fallback;
+    }
+
+    StepSolution solution;
+    solution.velocities = use_candidate ? tree_result_.velocities : incumbent_;
+    solution.objective = StepObjective(problem, solution.velocities);
+    solution.detail = detail;
+    solution.nodes = tree_result_.nodes;
+    solution.iterations = warm.iterations + tree_result_.qp_iterations;
+    solution.wall_clock_hit = deadline_hit || warm.wall_clock_hit;
+    // The tree's optimum is the answer unless the independent check refused it.
+    const bool proven = outcome == BranchAndBoundOutcome::kProvenOptimal && (use_candidate || !tree_result_.improved);
+    if (proven) {
+      solution.status = SolveStatus::kOptimal;
+      solution.gap = 0.0;
+    } else {
+      solution.status = SolveStatus::kBudgetReached;
+      solution.budget_hit = stopped_by_limit;
+      const double bound = std::isfinite(tree_result_.bound) ? std::max(tree_result_.bound, greedy_bound) : greedy_bound;
+      solution.gap = RelativeGap(solution.objective, std::min(bound, solution.objective));
+    }
+    return solution;
+  }
+
   PlannerSettings settings_;
+  bool use_bonmin_;
   BonminAlgorithm algorithm_;
+  DisjunctiveBranchAndBound tree_;
+  BranchAndBoundResult tree_result_;
   std::unique_ptr<StepPlanner> linearized_;
   // Workspace kept between steps so a mission does not reallocate per step.
   StepMiqcp miqcp_;
@@ -206,11 +263,12 @@ class MiqpPlanner final : public StepPlanner {
 }  // namespace
 
 std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm) {
-  return std::make_unique<MiqpPlanner>(settings, algorithm);
+  return std::make_unique<MiqpPlanner>(settings, true, algorithm);
 }
 
 std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings) {
-  return MakeMiqpPlanner(settings, BonminAlgorithm::kBranchAndBound);
+  return std::make_unique<MiqpPlanner>(settings, settings.miqp_solver == MiqpSolver::kBonmin,
+                                       BonminAlgorithm::kBranchAndBound);
 }
 
 }  // namespace ecaso::internal

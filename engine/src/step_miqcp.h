@@ -55,6 +55,24 @@ class StepMiqcp {
   /// The same for the face's row at t + tau/2 (0 without midpoint rows).
   double FaceBigMMidpoint(int face) const { return faces_[face].big_m_midpoint; }
 
+  // The program as data, for a solver that reads it directly (disjunctive_branch_and_bound.h).
+  double tau() const { return tau_; }
+  bool midpoints() const { return midpoints_; }
+  const UavRows& uav(int k) const { return uavs_[k]; }
+  /// Velocity of UAV k is fixed to zero (at its target; see UavRows::VelocityBound).
+  bool Pinned(int k) const { return uavs_[k].VelocityBound() == 0.0; }
+  int PairFirstUav(int pair) const { return pairs_[pair].a; }
+  int PairSecondUav(int pair) const { return pairs_[pair].b; }
+  int PairFirstFace(int pair) const { return pairs_[pair].first_face; }
+  int PairFaceCount(int pair) const { return pairs_[pair].face_count; }
+  const Vec2& FaceNormal(int face) const { return faces_[face].normal; }
+  /// The face's right-hand side with the kRowTolerance back-off: n . mu >= FaceRhs (m).
+  double FaceRhs(int face) const { return faces_[face].rhs + kRowTolerance; }
+  /// Reachability: a face no velocity within the speed limits reaches is fixed off ...
+  bool FaceAllowed(int face) const { return variable_upper_[BinaryColumn(face)] == 1.0; }
+  /// ... and a face every such velocity satisfies decides its pair.
+  bool FaceForced(int face) const { return variable_lower_[BinaryColumn(face)] == 1.0; }
+
   const std::vector<double>& variable_lower() const { return variable_lower_; }
   const std::vector<double>& variable_upper() const { return variable_upper_; }
   const std::vector<double>& constraint_lower() const { return constraint_lower_; }

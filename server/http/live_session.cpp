@@ -102,6 +102,8 @@ json::Document PlannerSettingsToJson(const PlannerSettings& p) {
   json::Document out;
   out["method"] = AsString(p.method);
   out["separation"] = AsString(p.separation);
+  // Only miqp has a solver to choose; other methods' documents stay as they were.
+  if (p.method == PlannerMethod::kMiqp) out["miqp_solver"] = AsString(p.miqp_solver);
   out["faces"] = p.faces;
   out["uncertainty"] = AsString(p.uncertainty);
   out["chance_formula"] = AsString(p.chance_formula);

@@ -159,12 +159,13 @@ class Reader {
 
 void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
-                {"method", "separation", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
+                {"method", "separation", "miqp_solver", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
                  "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction",
                  "look_ahead"}))
     return;
   r.Choice(value, "method", "planner", p.method);
   r.Choice(value, "separation", "planner", p.separation);
+  r.Choice(value, "miqp_solver", "planner", p.miqp_solver);
   r.Choice(value, "uncertainty", "planner", p.uncertainty);
   r.Choice(value, "chance_formula", "planner", p.chance_formula);
   r.Integer(value, "faces", "planner", p.faces, kIntFieldMin, kIntFieldMax);

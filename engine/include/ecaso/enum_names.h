@@ -23,6 +23,7 @@ struct EnumName {
 // The tag argument only selects the table.
 std::span<const EnumName<PlannerMethod>> NameTable(PlannerMethod);
 std::span<const EnumName<SeparationForm>> NameTable(SeparationForm);
+std::span<const EnumName<MiqpSolver>> NameTable(MiqpSolver);
 std::span<const EnumName<UncertaintySource>> NameTable(UncertaintySource);
 std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula);
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection);

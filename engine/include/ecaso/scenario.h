@@ -39,6 +39,10 @@ inline constexpr double kStepGuardScale = ECASO_STEP_GUARD_SCALE;
 
 enum class PlannerMethod { kMiqp, kNlp, kLinearized, kFixedMargin, kNone, kQp };
 enum class SeparationForm { kPolygon, kPaperL1 };
+/// miqp's solver of the step MIQCP. kBranchAndBound: the engine's own disjunctive
+/// branch-and-bound with certified node bounds (docs/method.md, "miqp"). kBonmin: Bonmin B-BB,
+/// the paper's solver.
+enum class MiqpSolver { kBranchAndBound, kBonmin };
 /// Where the per-axis sigma of the chance constraint comes from.
 enum class UncertaintySource { kGps, kFilter };
 /// Which Marcum-Q order turns epsilon into the safety distance.
@@ -53,6 +57,7 @@ enum class DirectionCorrection { kLean, kDirectionFree, kNone };
 
 const char* AsString(PlannerMethod method);
 const char* AsString(SeparationForm form);
+const char* AsString(MiqpSolver solver);
 const char* AsString(UncertaintySource source);
 const char* AsString(ChanceFormula formula);
 const char* AsString(DirectionCorrection correction);
@@ -61,6 +66,7 @@ const char* AsString(DirectionCorrection correction);
 struct PlannerSettings {
   PlannerMethod method = PlannerMethod::kQp;  ///< chosen by measurement (README "Which method")
   SeparationForm separation = SeparationForm::kPolygon;  ///< miqp only
+  MiqpSolver miqp_solver = MiqpSolver::kBranchAndBound;  ///< miqp only
   int faces = 8;                                         ///< polygon faces N, 3..64
   UncertaintySource uncertainty = UncertaintySource::kGps;
   ChanceFormula chance_formula = ChanceFormula::kCorrectQ1;

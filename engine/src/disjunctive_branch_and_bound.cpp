@@ -1,0 +1,316 @@
+// The disjunctive branch-and-bound of the step MIQCP (see disjunctive_branch_and_bound.h).
+#include "disjunctive_branch_and_bound.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ecaso::internal {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Outer approximation converges about quadratically once the active discs are known (the
+// tangent at the radial projection of a point delta outside leaves O(delta^2)); a relaxation
+// still outside after this many rounds is reported as numerical.
+constexpr int kMaxCutRounds = 60;
+
+}  // namespace
+
+const char* AsString(BranchAndBoundOutcome outcome) {
+  switch (outcome) {
+    case BranchAndBoundOutcome::kProvenOptimal: return "proven optimal";
+    case BranchAndBoundOutcome::kInfeasible: return "infeasible";
+    case BranchAndBoundOutcome::kNodeLimit: return "node limit";
+    case BranchAndBoundOutcome::kDeadline: return "deadline";
+    case BranchAndBoundOutcome::kNumerical: return "numerical";
+  }
+  return "unknown";
+}
+
+bool DisjunctiveBranchAndBound::AddCutIfViolated(int uav, const Vec2& center, double radius, const Vec2& v) {
+  const Vec2 offset = v - center;
+  const double distance = offset.norm();
+  if (distance - radius <= kDiscTolerance) return false;
+  // The tangent at the radial projection of v: the disc lies on its inner side, v does not.
+  const Vec2 normal = offset / distance;
+  const Cut cut{normal, normal.dot(center) + radius};
+  cuts_[uav].push_back(cut);
+  QpRow row;
+  row.Add(column_[uav], -cut.normal.x());
+  row.Add(column_[uav] + 1, -cut.normal.y());
+  row.rhs = -cut.rhs;
+  rows_.push_back(row);
+  return true;
+}
+
+double DisjunctiveBranchAndBound::FaceShortfall(const StepMiqcp& program, int pair, int face) const {
+  const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
+  const Vec2 relative_position = program.uav(a).position() - program.uav(b).position();
+  const Vec2 relative_step = (velocities_[a] - velocities_[b]) * program.tau();
+  const Vec2& normal = program.FaceNormal(face);
+  double shortfall = program.FaceRhs(face) - normal.dot(relative_position + relative_step);
+  if (program.midpoints())
+    shortfall = std::max(shortfall, program.FaceRhs(face) - normal.dot(relative_position + 0.5 * relative_step));
+  return shortfall;
+}
+
+double DisjunctiveBranchAndBound::PairViolation(const StepMiqcp& program, int pair) const {
+  double least = kInfinity;
+  const int first = program.PairFirstFace(pair);
+  for (int face = first; face < first + program.PairFaceCount(pair); ++face) {
+    if (program.FaceAllowed(face)) least = std::min(least, FaceShortfall(program, pair, face));
+  }
+  return least;
+}
+
+DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(const StepMiqcp& program,
+                                                                                const int* choices,
+                                                                                SteadyClock::time_point deadline,
+                                                                                double& bound) {
+  const int uav_count = program.num_uavs();
+  const int pair_count = program.num_pairs();
+  const double tau = program.tau();
+  bound = -kInfinity;
+  column_.assign(uav_count, -1);
+  qp_uavs_.clear();
+  for (int pair = 0; pair < pair_count; ++pair) {
+    if (choices[pair] < 0) continue;
+    for (const int k : {program.PairFirstUav(pair), program.PairSecondUav(pair)}) {
+      if (program.Pinned(k) || column_[k] >= 0) continue;
+      column_[k] = 2 * static_cast<int>(qp_uavs_.size());
+      qp_uavs_.push_back(k);
+    }
+  }
+  // UAVs outside the QP keep their greedy velocity, their exact optimum with no face rows.
+  velocities_ = greedy_;
+
+  rows_.clear();
+  for (int pair = 0; pair < pair_count; ++pair) {
+    const int face = choices[pair];
+    if (face < 0) continue;
+    const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
+    const Vec2& normal = program.FaceNormal(face);
+    const double reach = program.FaceRhs(face) - normal.dot(program.uav(a).position() - program.uav(b).position());
+    for (const double fraction : {1.0, 0.5}) {
+      if (fraction == 0.5 && !program.midpoints()) continue;
+      // n . (v_a - v_b) f tau >= rhs' - n . (p_a - p_b)
+      QpRow row;
+      if (column_[a] >= 0) {
+        row.Add(column_[a], fraction * tau * normal.x());
+        row.Add(column_[a] + 1, fraction * tau * normal.y());
+      }
+      if (column_[b] >= 0) {
+        row.Add(column_[b], -fraction * tau * normal.x());
+        row.Add(column_[b] + 1, -fraction * tau * normal.y());
+      }
+      row.rhs = reach;
+      if (row.count == 0) {
+        // Both UAVs pinned: the row is a constant.
+        if (reach > kFaceTolerance) return NodeState::kInfeasible;
+        continue;
+      }
+      rows_.push_back(row);
+    }
+  }
+
+  const int n = 2 * static_cast<int>(qp_uavs_.size());
+  u_.resize(n);
+  for (const int k : qp_uavs_) {
+    u_[column_[k]] = landing_[k].x();
+    u_[column_[k] + 1] = landing_[k].y();
+    for (const Cut& cut : cuts_[k]) {
+      QpRow row;
+      row.Add(column_[k], -cut.normal.x());
+      row.Add(column_[k] + 1, -cut.normal.y());
+      row.rhs = -cut.rhs;
+      rows_.push_back(row);
+    }
+  }
+
+  for (int round = 0; round < kMaxCutRounds; ++round) {
+    double objective = 0.0;
+    if (n > 0) {
+      const int max_iterations = 20 + 4 * static_cast<int>(rows_.size());
+      const QpStatus status = qp_.Solve(u_, rows_, max_iterations, deadline, x_);
+      qp_iterations_ += qp_.iterations();
+      if (status == QpStatus::kInfeasible) return NodeState::kInfeasible;
+      if (status == QpStatus::kDeadline) return NodeState::kDeadline;
+      if (status != QpStatus::kOptimal) return NodeState::kNumerical;
+      for (const int k : qp_uavs_) velocities_[k] = Vec2(x_[column_[k]], x_[column_[k] + 1]);
+    }
+    for (int k = 0; k < uav_count; ++k) objective += program.uav(k).Objective(velocities_[k]);
+    // The polygon contains the node's set, so its optimum is a lower bound on the node.
+    bound = std::max(bound, objective);
+    bool cut_added = false;
+    for (const int k : qp_uavs_) {
+      const Vec2 v = velocities_[k];
+      cut_added |= AddCutIfViolated(k, Vec2::Zero(), program.uav(k).v_max(), v);
+      cut_added |= AddCutIfViolated(k, landing_[k], landing_[k].norm(), v);
+    }
+    if (!cut_added) return NodeState::kPoint;
+  }
+  return NodeState::kNumerical;
+}
+
+void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vector<Vec2>* incumbent,
+                                      double incumbent_objective, const BranchAndBoundSettings& settings,
+                                      BranchAndBoundResult& result) {
+  const int uav_count = program.num_uavs();
+  const int pair_count = program.num_pairs();
+  result.outcome = BranchAndBoundOutcome::kNumerical;
+  result.improved = false;
+  result.nodes = 0;
+  result.bound = -kInfinity;
+  qp_iterations_ = 0;
+
+  landing_.resize(uav_count);
+  greedy_.resize(uav_count);
+  cuts_.resize(uav_count);
+  for (int k = 0; k < uav_count; ++k) {
+    cuts_[k].clear();
+    const UavRows& uav = program.uav(k);
+    landing_[k] = program.Pinned(k) ? Vec2::Zero() : Vec2((uav.target() - uav.position()) / program.tau());
+    const double length = landing_[k].norm();
+    // The projection of g onto the speed disc lies inside the progress disc (centre g, radius |g|).
+    greedy_[k] = length > uav.v_max() ? Vec2(landing_[k] * (uav.v_max() / length)) : landing_[k];
+  }
+  decided_.assign(pair_count, 0);
+  for (int pair = 0; pair < pair_count; ++pair) {
+    const int first = program.PairFirstFace(pair);
+    for (int face = first; face < first + program.PairFaceCount(pair); ++face)
+      if (program.FaceForced(face)) decided_[pair] = 1;
+  }
+
+  double best = incumbent != nullptr ? incumbent_objective : kInfinity;
+  auto prunable = [&](double node_bound) {
+    return node_bound >= best - kPruneTolerance * std::max(1.0, std::abs(best));
+  };
+  // Max-heap order: the lowest bound first, then the deepest, then the oldest.
+  auto later = [](const OpenNode& x, const OpenNode& y) {
+    if (x.parent_bound != y.parent_bound) return x.parent_bound > y.parent_bound;
+    if (x.depth != y.depth) return x.depth < y.depth;
+    return x.sequence > y.sequence;
+  };
+  open_.clear();
+  free_slots_.clear();
+  int slots = 0;
+  auto take_slot = [&]() {
+    if (!free_slots_.empty()) {
+      const int slot = free_slots_.back();
+      free_slots_.pop_back();
+      return slot;
+    }
+    choice_arena_.resize(static_cast<std::size_t>(slots + 1) * pair_count);
+    return slots++;
+  };
+  int sequence = 0;
+  {
+    const int root = take_slot();
+    std::fill_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(root) * pair_count, pair_count, -1);
+    open_.push_back({-kInfinity, 0, sequence++, root});
+  }
+
+  bool numerical = false;
+  double numerical_bound = kInfinity;
+  bool stopped = false;
+  while (!open_.empty()) {
+    if (result.nodes >= settings.node_limit) {
+      result.outcome = BranchAndBoundOutcome::kNodeLimit;
+      stopped = true;
+      break;
+    }
+    if (SteadyClock::now() >= settings.deadline) {
+      result.outcome = BranchAndBoundOutcome::kDeadline;
+      stopped = true;
+      break;
+    }
+    std::pop_heap(open_.begin(), open_.end(), later);
+    const OpenNode node = open_.back();
+    open_.pop_back();
+    if (prunable(node.parent_bound)) {
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    const int* choices = choice_arena_.data() + static_cast<std::ptrdiff_t>(node.choices) * pair_count;
+    double node_bound = -kInfinity;
+    const NodeState state = SolveRelaxation(program, choices, settings.deadline, node_bound);
+    ++result.nodes;
+    if (state == NodeState::kDeadline) {
+      // Back on the list, so its bound still counts in the gap.
+      open_.push_back(node);
+      std::push_heap(open_.begin(), open_.end(), later);
+      result.outcome = BranchAndBoundOutcome::kDeadline;
+      stopped = true;
+      break;
+    }
+    if (state == NodeState::kNumerical) {
+      numerical = true;
+      numerical_bound = std::min(numerical_bound, std::max(node.parent_bound, node_bound));
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    if (state == NodeState::kInfeasible) {
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    // A child's set lies inside its parent's; the max only guards against rounding.
+    node_bound = std::max(node_bound, node.parent_bound);
+    if (prunable(node_bound)) {
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    int branch_pair = -1;
+    double worst = kFaceTolerance;
+    for (int pair = 0; pair < pair_count; ++pair) {
+      if (decided_[pair] || choices[pair] >= 0) continue;
+      const double violation = PairViolation(program, pair);
+      if (violation > worst) {
+        worst = violation;
+        branch_pair = pair;
+      }
+    }
+    if (branch_pair < 0) {
+      // Every pair holds some face: feasible for the whole program, and optimal below this node.
+      double objective = 0.0;
+      for (int k = 0; k < uav_count; ++k) objective += program.uav(k).Objective(velocities_[k]);
+      if (objective < best) {
+        best = objective;
+        result.improved = true;
+        result.velocities = velocities_;
+        result.objective = objective;
+      }
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    child_order_.clear();
+    const int first = program.PairFirstFace(branch_pair);
+    for (int face = first; face < first + program.PairFaceCount(branch_pair); ++face)
+      if (program.FaceAllowed(face)) child_order_.emplace_back(FaceShortfall(program, branch_pair, face), face);
+    std::sort(child_order_.begin(), child_order_.end());
+    const int parent_slot = node.choices;
+    for (const auto& [shortfall, face] : child_order_) {
+      const int slot = take_slot();
+      // take_slot may grow the arena: index it afresh.
+      std::copy_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(parent_slot) * pair_count, pair_count,
+                  choice_arena_.begin() + static_cast<std::ptrdiff_t>(slot) * pair_count);
+      choice_arena_[static_cast<std::size_t>(slot) * pair_count + branch_pair] = face;
+      open_.push_back({node_bound, node.depth + 1, sequence++, slot});
+      std::push_heap(open_.begin(), open_.end(), later);
+    }
+    free_slots_.push_back(parent_slot);
+  }
+
+  double open_bound = numerical_bound;
+  for (const OpenNode& node : open_) open_bound = std::min(open_bound, node.parent_bound);
+  if (!stopped && !numerical) {
+    result.outcome = std::isfinite(best) ? BranchAndBoundOutcome::kProvenOptimal : BranchAndBoundOutcome::kInfeasible;
+    result.bound = best;
+  } else {
+    if (!stopped) result.outcome = BranchAndBoundOutcome::kNumerical;
+    // Every point better than the incumbent lies below an open or unsolved node.
+    result.bound = std::min(open_bound, best);
+  }
+  result.qp_iterations = qp_iterations_;
+}
+
+}  // namespace ecaso::internal

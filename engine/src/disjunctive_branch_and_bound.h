@@ -1,0 +1,117 @@
+// An exact branch-and-bound over the step MIQCP (step_miqcp.h) that branches on the pairs'
+// disjunctions themselves rather than on big-M binaries: miqp's default solver.
+//
+// A node fixes one face for some pairs. Its relaxation keeps only those faces (the other pairs
+// are dropped, so its optimum bounds every point below the node from beneath) together with
+// the two discs per UAV (speed, Eq. 7: |v| <= v_max; progress, Eq. 5: |v - g| <= |g|, with
+// g = (T - p) / tau). In v the objective sum |p + v tau - T|^2 is tau^2 sum |v - g|^2, so the
+// relaxation is a projection of g onto a convex set. It is solved by outer approximation: the
+// discs are replaced by tangent cuts, the projection QP onto that polygon is solved exactly by
+// the dual active-set method (dual_active_set_qp.h), and a cut is added at each disc the
+// optimum leaves by more than kDiscTolerance. Every polygon contains the node's set, so each
+// round's optimum is a certified lower bound; the last one is also a point within
+// kDiscTolerance of the discs, i.e. the node's optimum. Cuts are valid for every node of the
+// step, so they are pooled per UAV and reused across the tree.
+//
+// A node whose point satisfies some allowed face of every pair (within kFaceTolerance of the
+// program's rows) is feasible for the whole program and closes with a candidate; otherwise it
+// branches on the pair whose best face is violated most, one child per allowed face, nearest
+// face first. Nodes are explored best-bound first (ties: deepest first) and pruned when their
+// bound is within kPruneTolerance of the incumbent. A node here is one relaxation solved.
+#pragma once
+
+#include "dual_active_set_qp.h"
+#include "planners_internal.h"
+#include "step_miqcp.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace ecaso::internal {
+
+enum class BranchAndBoundOutcome {
+  kProvenOptimal,    ///< the tree is exhausted: velocities (or the given incumbent) are optimal
+  kInfeasible,       ///< the tree is exhausted and nothing is feasible (no incumbent given)
+  kNodeLimit,        ///< node_limit relaxations solved; bound is certified
+  kDeadline,         ///< the wall clock ran out; bound is certified
+  kNumerical,        ///< a relaxation could not be solved to a point; bound is still certified
+};
+const char* AsString(BranchAndBoundOutcome outcome);
+
+struct BranchAndBoundSettings {
+  int node_limit = 50;  ///< relaxations solved per run, >= 1 (the root, with no faces fixed, is free)
+  SteadyClock::time_point deadline = SteadyClock::time_point::max();
+};
+
+struct BranchAndBoundResult {
+  BranchAndBoundOutcome outcome = BranchAndBoundOutcome::kNumerical;
+  /// True when the search found a point better than the incumbent it was given; then
+  /// velocities (one per UAV, m/s) and objective (m^2) are that point's.
+  bool improved = false;
+  std::vector<Vec2> velocities;
+  double objective = 0.0;
+  /// Certified lower bound on the program's optimum, m^2 (+infinity when proven infeasible).
+  double bound = 0.0;
+  int nodes = 0;           ///< relaxations solved
+  int qp_iterations = 0;   ///< active-set changes, summed over every QP of the run
+};
+
+class DisjunctiveBranchAndBound {
+ public:
+  /// Relaxation points within this of each disc count as on it, m/s.
+  static constexpr double kDiscTolerance = 1e-9;
+  /// A face holds when n . mu >= FaceRhs - this, m (FaceRhs carries kRowTolerance, 1e-6 m).
+  static constexpr double kFaceTolerance = 1e-9;
+  /// Nodes whose bound is above incumbent - kPruneTolerance max(1, |incumbent|) are pruned.
+  static constexpr double kPruneTolerance = 1e-9;
+
+  /// Solves `program`. incumbent (may be null) is a feasible point, one velocity per UAV, whose
+  /// objective is incumbent_objective: nodes that cannot beat it are pruned, and when nothing
+  /// does the result is kProvenOptimal with improved = false. Workspaces keep their capacity
+  /// between calls.
+  void Solve(const StepMiqcp& program, const std::vector<Vec2>* incumbent, double incumbent_objective,
+             const BranchAndBoundSettings& settings, BranchAndBoundResult& result);
+
+ private:
+  enum class NodeState { kPoint, kInfeasible, kDeadline, kNumerical };
+  struct Cut {
+    Vec2 normal;  ///< unit outward normal of the disc at the tangent point
+    double rhs = 0.0;  ///< normal . v <= rhs
+  };
+  struct OpenNode {
+    double parent_bound = 0.0;
+    int depth = 0;
+    int sequence = 0;  ///< creation order: a deterministic last tie-break
+    int choices = 0;   ///< offset of its num_pairs face choices in choice_arena_
+  };
+
+  NodeState SolveRelaxation(const StepMiqcp& program, const int* choices, SteadyClock::time_point deadline,
+                            double& bound);
+  /// The pair's least violation over its allowed faces at velocities_, m; <= 0 when one holds.
+  double PairViolation(const StepMiqcp& program, int pair) const;
+  double FaceShortfall(const StepMiqcp& program, int pair, int face) const;
+  bool AddCutIfViolated(int uav, const Vec2& center, double radius, const Vec2& v);
+
+  // Per step: each UAV's landing velocity g, its greedy velocity (the projection of g onto
+  // its two discs) and its pool of tangent cuts.
+  std::vector<Vec2> landing_;
+  std::vector<Vec2> greedy_;
+  std::vector<std::vector<Cut>> cuts_;
+  std::vector<char> decided_;  ///< per pair: a forced face holds for every velocity
+  // Per node.
+  std::vector<int> column_;    ///< per UAV: its first QP column, -1 when not in the QP
+  std::vector<int> qp_uavs_;
+  std::vector<QpRow> rows_;
+  Eigen::VectorXd u_, x_;
+  std::vector<Vec2> velocities_;
+  DualActiveSetQp qp_;
+  int qp_iterations_ = 0;
+  // The tree.
+  std::vector<int> choice_arena_;
+  std::vector<OpenNode> open_;
+  std::vector<int> free_slots_;
+  std::vector<std::pair<double, int>> child_order_;
+};
+
+}  // namespace ecaso::internal
