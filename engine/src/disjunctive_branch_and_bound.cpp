@@ -33,14 +33,52 @@ bool DisjunctiveBranchAndBound::AddCutIfViolated(int uav, const Vec2& center, do
   if (distance - radius <= kDiscTolerance) return false;
   // The tangent at the radial projection of v: the disc lies on its inner side, v does not.
   const Vec2 normal = offset / distance;
-  const Cut cut{normal, normal.dot(center) + radius};
-  cuts_[uav].push_back(cut);
+  cuts_[uav].push_back({normal, normal.dot(center) + radius, -1});
+  AddCutRow(uav, static_cast<int>(cuts_[uav].size()) - 1);
+  return true;
+}
+
+Vec2 DisjunctiveBranchAndBound::ProjectOntoLens(const Vec2& point, double v_max, const Vec2& landing) {
+  auto onto_disc = [](const Vec2& p, const Vec2& center, double radius) {
+    const Vec2 offset = p - center;
+    const double distance = offset.norm();
+    return distance <= radius ? p : Vec2(center + offset * (radius / distance));
+  };
+  const double reach = landing.norm();
+  const Vec2 on_speed = onto_disc(point, Vec2::Zero(), v_max);
+  if ((on_speed - landing).norm() <= reach) return on_speed;
+  const Vec2 on_progress = onto_disc(point, landing, reach);
+  if (on_progress.norm() <= v_max) return on_progress;
+  // Neither disc's projection lies in the other: the projection is the nearer corner of the lens.
+  const Vec2 axis = landing / reach;
+  const double along = v_max * v_max / (2.0 * reach);
+  const double across = std::sqrt(std::max(0.0, v_max * v_max - along * along));
+  const Vec2 side(-axis.y(), axis.x());
+  const Vec2 first = along * axis + across * side, second = along * axis - across * side;
+  return (first - point).squaredNorm() <= (second - point).squaredNorm() ? first : second;
+}
+
+void DisjunctiveBranchAndBound::AddTangentAt(int uav, const Vec2& center, double radius, const Vec2& near) {
+  const Vec2 offset = near - center;
+  const double distance = offset.norm();
+  if (!(distance > 0.0)) return;
+  const Vec2 normal = offset / distance;
+  const Cut& last = cuts_[uav].back();
+  // Already there (the radial cut is the same tangent): a second copy would be a dependent row.
+  if ((normal - last.normal).squaredNorm() < 1e-16) return;
+  cuts_[uav].push_back({normal, normal.dot(center) + radius, -1});
+  AddCutRow(uav, static_cast<int>(cuts_[uav].size()) - 1);
+}
+
+void DisjunctiveBranchAndBound::AddCutRow(int uav, int cut_index) {
+  Cut& cut = cuts_[uav][cut_index];
+  cut.node = node_stamp_;
   QpRow row;
   row.Add(column_[uav], -cut.normal.x());
   row.Add(column_[uav] + 1, -cut.normal.y());
   row.rhs = -cut.rhs;
   rows_.push_back(row);
-  return true;
+  row_cut_.push_back({uav, cut_index});
 }
 
 double DisjunctiveBranchAndBound::FaceShortfall(const StepMiqcp& program, int pair, int face) const {
@@ -71,6 +109,8 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
   const int pair_count = program.num_pairs();
   const double tau = program.tau();
   bound = -kInfinity;
+  ++node_stamp_;
+  row_cut_.clear();
   column_.assign(uav_count, -1);
   qp_uavs_.clear();
   for (int pair = 0; pair < pair_count; ++pair) {
@@ -110,6 +150,7 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
         continue;
       }
       rows_.push_back(row);
+      row_cut_.push_back({-1, -1});
     }
   }
 
@@ -118,13 +159,9 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
   for (const int k : qp_uavs_) {
     u_[column_[k]] = landing_[k].x();
     u_[column_[k] + 1] = landing_[k].y();
-    for (const Cut& cut : cuts_[k]) {
-      QpRow row;
-      row.Add(column_[k], -cut.normal.x());
-      row.Add(column_[k] + 1, -cut.normal.y());
-      row.rhs = -cut.rhs;
-      rows_.push_back(row);
-    }
+    // The cuts that held this UAV's last relaxation optimum: most nodes end near it. The rest of
+    // the pool joins only where violated.
+    for (const int cut_index : working_cuts_[k]) AddCutRow(k, cut_index);
   }
 
   for (int round = 0; round < kMaxCutRounds; ++round) {
@@ -141,13 +178,43 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
     for (int k = 0; k < uav_count; ++k) objective += program.uav(k).Objective(velocities_[k]);
     // The polygon contains the node's set, so its optimum is a lower bound on the node.
     bound = std::max(bound, objective);
+    // Each UAV's optimum, were its face multipliers final, is the projection onto its two discs
+    // of pull = x - (the cut rows' share of x - u): x = u + sum lambda_i a_i over active rows.
+    if (n > 0) {
+      for (const int k : qp_uavs_) pull_[k] = velocities_[k];
+      const std::vector<int>& active = qp_.active();
+      const std::vector<double>& multipliers = qp_.multipliers();
+      for (std::size_t i = 0; i < active.size(); ++i) {
+        const auto [k, cut_index] = row_cut_[active[i]];
+        if (k >= 0) pull_[k] += multipliers[i] * cuts_[k][cut_index].normal;  // a = -normal
+      }
+    }
     bool cut_added = false;
     for (const int k : qp_uavs_) {
       const Vec2 v = velocities_[k];
-      cut_added |= AddCutIfViolated(k, Vec2::Zero(), program.uav(k).v_max(), v);
-      cut_added |= AddCutIfViolated(k, landing_[k], landing_[k].norm(), v);
+      const double v_max = program.uav(k).v_max();
+      const double reach = landing_[k].norm();
+      const bool speed_cut = AddCutIfViolated(k, Vec2::Zero(), v_max, v);
+      const bool progress_cut = AddCutIfViolated(k, landing_[k], reach, v);
+      if (speed_cut || progress_cut) {
+        // The radial cuts above separate v; a tangent where the next optimum is predicted to lie
+        // makes the rounds converge like Newton's method instead of linearly.
+        const Vec2 predicted = ProjectOntoLens(pull_[k], v_max, landing_[k]);
+        if (speed_cut) AddTangentAt(k, Vec2::Zero(), v_max, predicted);
+        if (progress_cut) AddTangentAt(k, landing_[k], reach, predicted);
+      }
+      cut_added |= speed_cut || progress_cut;
     }
-    if (!cut_added) return NodeState::kPoint;
+    if (!cut_added) {
+      for (const int k : qp_uavs_) working_cuts_[k].clear();
+      if (n > 0) {
+        for (const int row : qp_.active()) {
+          const auto [k, cut_index] = row_cut_[row];
+          if (k >= 0) working_cuts_[k].push_back(cut_index);
+        }
+      }
+          return NodeState::kPoint;
+    }
   }
   return NodeState::kNumerical;
 }
@@ -166,8 +233,11 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
   landing_.resize(uav_count);
   greedy_.resize(uav_count);
   cuts_.resize(uav_count);
+  working_cuts_.resize(uav_count);
+  pull_.resize(uav_count);
   for (int k = 0; k < uav_count; ++k) {
     cuts_[k].clear();
+    working_cuts_[k].clear();
     const UavRows& uav = program.uav(k);
     landing_[k] = program.Pinned(k) ? Vec2::Zero() : Vec2((uav.target() - uav.position()) / program.tau());
     const double length = landing_[k].norm();
@@ -183,6 +253,7 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
 
   double best = incumbent != nullptr ? incumbent_objective : kInfinity;
   auto prunable = [&](double node_bound) {
+    if (!std::isfinite(best)) return node_bound == kInfinity;
     return node_bound >= best - kPruneTolerance * std::max(1.0, std::abs(best));
   };
   // Max-heap order: the lowest bound first, then the deepest, then the oldest.
@@ -207,6 +278,19 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
   {
     const int root = take_slot();
     std::fill_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(root) * pair_count, pair_count, -1);
+    // A pair with a single allowed face has it in every feasible point: fixed at the root, it
+    // bounds every node instead of costing a one-child branching.
+    for (int pair = 0; pair < pair_count; ++pair) {
+      if (decided_[pair]) continue;
+      int allowed = 0, only = -1;
+      const int first = program.PairFirstFace(pair);
+      for (int face = first; face < first + program.PairFaceCount(pair); ++face)
+        if (program.FaceAllowed(face)) {
+          ++allowed;
+          only = face;
+        }
+      if (allowed == 1) choice_arena_[static_cast<std::size_t>(root) * pair_count + pair] = only;
+    }
     open_.push_back({-kInfinity, 0, sequence++, root});
   }
 
@@ -253,12 +337,6 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
       free_slots_.push_back(node.choices);
       continue;
     }
-    // A child's set lies inside its parent's; the max only guards against rounding.
-    node_bound = std::max(node_bound, node.parent_bound);
-    if (prunable(node_bound)) {
-      free_slots_.push_back(node.choices);
-      continue;
-    }
     int branch_pair = -1;
     double worst = kFaceTolerance;
     for (int pair = 0; pair < pair_count; ++pair) {
@@ -279,6 +357,12 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
         result.velocities = velocities_;
         result.objective = objective;
       }
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+      // A child's set lies inside its parent's; the max only guards against rounding.
+    node_bound = std::max(node_bound, node.parent_bound);
+    if (prunable(node_bound)) {
       free_slots_.push_back(node.choices);
       continue;
     }

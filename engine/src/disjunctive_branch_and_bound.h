@@ -7,17 +7,19 @@
 // g = (T - p) / tau). In v the objective sum |p + v tau - T|^2 is tau^2 sum |v - g|^2, so the
 // relaxation is a projection of g onto a convex set. It is solved by outer approximation: the
 // discs are replaced by tangent cuts, the projection QP onto that polygon is solved exactly by
-// the dual active-set method (dual_active_set_qp.h), and a cut is added at each disc the
-// optimum leaves by more than kDiscTolerance. Every polygon contains the node's set, so each
-// round's optimum is a certified lower bound; the last one is also a point within
-// kDiscTolerance of the discs, i.e. the node's optimum. Cuts are valid for every node of the
-// step, so they are pooled per UAV and reused across the tree.
+// the dual active-set method (dual_active_set_qp.h), and cuts are added at each disc the
+// optimum leaves by more than kDiscTolerance: the tangent at its radial projection (which cuts
+// the point off) and the tangent where the UAV's optimum would lie were the face multipliers
+// final (the projection onto its two discs of the point its face rows pull it to). Every polygon
+// contains the node's set, so each round's optimum is a certified lower bound; the last one is
+// also a point within kDiscTolerance of the discs, i.e. the node's optimum. Tangent cuts are
+// valid at every node of the step: a node starts from the cuts that held its UAVs' last optima.
 //
 // A node whose point satisfies some allowed face of every pair (within kFaceTolerance of the
 // program's rows) is feasible for the whole program and closes with a candidate; otherwise it
 // branches on the pair whose best face is violated most, one child per allowed face, nearest
 // face first. Nodes are explored best-bound first (ties: deepest first) and pruned when their
-// bound is within kPruneTolerance of the incumbent. A node here is one relaxation solved.
+// bound is within kPruneTolerance of the incumbent. A node is one relaxation solved.
 #pragma once
 
 #include "dual_active_set_qp.h"
@@ -40,7 +42,8 @@ enum class BranchAndBoundOutcome {
 const char* AsString(BranchAndBoundOutcome outcome);
 
 struct BranchAndBoundSettings {
-  int node_limit = 50;  ///< relaxations solved per run, >= 1 (the root, with no faces fixed, is free)
+  /// Nodes per run, >= 1: a node is one relaxation solved, as a Bonmin node is one NLP.
+  int node_limit = 50;
   SteadyClock::time_point deadline = SteadyClock::time_point::max();
 };
 
@@ -53,7 +56,7 @@ struct BranchAndBoundResult {
   double objective = 0.0;
   /// Certified lower bound on the program's optimum, m^2 (+infinity when proven infeasible).
   double bound = 0.0;
-  int nodes = 0;           ///< relaxations solved
+  int nodes = 0;           ///< relaxations solved (the root's included)
   int qp_iterations = 0;   ///< active-set changes, summed over every QP of the run
 };
 
@@ -78,6 +81,7 @@ class DisjunctiveBranchAndBound {
   struct Cut {
     Vec2 normal;  ///< unit outward normal of the disc at the tangent point
     double rhs = 0.0;  ///< normal . v <= rhs
+    int node = -1;     ///< the node whose QP holds it as a row (node_stamp_)
   };
   struct OpenNode {
     double parent_bound = 0.0;
@@ -92,17 +96,26 @@ class DisjunctiveBranchAndBound {
   double PairViolation(const StepMiqcp& program, int pair) const;
   double FaceShortfall(const StepMiqcp& program, int pair, int face) const;
   bool AddCutIfViolated(int uav, const Vec2& center, double radius, const Vec2& v);
+  /// The tangent cut of a disc at the boundary point nearest `near`.
+  void AddTangentAt(int uav, const Vec2& center, double radius, const Vec2& near);
+  /// Projection of point onto {|v| <= v_max} ∩ {|v - landing| <= |landing|}, m/s.
+  static Vec2 ProjectOntoLens(const Vec2& point, double v_max, const Vec2& landing);
+  void AddCutRow(int uav, int cut_index);
 
   // Per step: each UAV's landing velocity g, its greedy velocity (the projection of g onto
   // its two discs) and its pool of tangent cuts.
   std::vector<Vec2> landing_;
   std::vector<Vec2> greedy_;
-  std::vector<std::vector<Cut>> cuts_;
+  std::vector<Vec2> pull_;
+  std::vector<std::vector<Cut>> cuts_;  ///< per UAV, every tangent cut of the step
+  std::vector<std::vector<int>> working_cuts_;  ///< per UAV: cuts active at its last optimum
   std::vector<char> decided_;  ///< per pair: a forced face holds for every velocity
   // Per node.
   std::vector<int> column_;    ///< per UAV: its first QP column, -1 when not in the QP
   std::vector<int> qp_uavs_;
   std::vector<QpRow> rows_;
+  std::vector<std::pair<int, int>> row_cut_;  ///< per row: (UAV, cut) or (-1, -1) for a face row
+  int node_stamp_ = 0;
   Eigen::VectorXd u_, x_;
   std::vector<Vec2> velocities_;
   DualActiveSetQp qp_;
