@@ -3,7 +3,11 @@
 // were first recorded from the pre-split mission loop and proved the controller/world split
 // byte-identical (commit effd6ce). They were re-recorded once, when per-cluster decomposition and
 // the first-fix requirement changed results on purpose; since then they guard against unintended
-// changes.
+// changes. The miqp fixtures were re-recorded when the engine's branch-and-bound became miqp's
+// solver: on the two head-on scenarios every step was optimal under both solvers and the paths
+// moved by at most 2.6e-5 m (Ipopt's precision against the exact tree); on paper-8uav Bonmin had
+// stopped at its budget on 8 of 30 steps. The Bonmin answers stay guarded as *.miqp-bonmin.*,
+// byte-identical to the earlier miqp fixtures but for the echoed planner.miqp_solver.
 #include "test_files.h"
 
 #include <gtest/gtest.h>
@@ -52,6 +56,21 @@ TEST(WorldRegression, TwoUavHeadOnMiqp) {
 TEST(WorldRegression, HeadOnFilterUncertaintyWithDiagnostics) {
   ExpectSameBytes(ecaso::test::SourcePath("tests/fixtures/head-on-filter-diagnostics.scenario.json"), "",
                   "head-on-filter-diagnostics.miqp.result.json");
+}
+
+TEST(WorldRegression, TwoUavHeadOnMiqpBonmin) {
+  ExpectSameBytes(ecaso::test::SourcePath("tests/fixtures/two-uav-head-on.bonmin.scenario.json"), "",
+                  "two-uav-head-on.miqp-bonmin.result.json");
+}
+
+TEST(WorldRegression, HeadOnFilterUncertaintyWithDiagnosticsBonmin) {
+  ExpectSameBytes(ecaso::test::SourcePath("tests/fixtures/head-on-filter-diagnostics.bonmin.scenario.json"), "",
+                  "head-on-filter-diagnostics.miqp-bonmin.result.json");
+}
+
+TEST(WorldRegression, PaperEightUavMiqpBonmin) {
+  ExpectSameBytes(ecaso::test::SourcePath("tests/fixtures/paper-8uav.bonmin.scenario.json"), "",
+                  "paper-8uav.miqp-bonmin.result.json");
 }
 
 TEST(WorldRegression, PaperEightUavLinearized) {
