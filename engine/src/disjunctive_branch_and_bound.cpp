@@ -9,6 +9,9 @@ namespace ecaso::internal {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// The strong-convexity bounds are scaled by this, so that the QP's own rounding (its rows hold
+// to 1e-10) can never make them claim more than is true.
+constexpr double kBoundSafety = 1.0 - 1e-7;
 // Outer approximation converges about quadratically once the active discs are known (the
 // tangent at the radial projection of a point delta outside leaves O(delta^2)); a relaxation
 // still outside after this many rounds is reported as numerical.
@@ -90,6 +93,35 @@ double DisjunctiveBranchAndBound::FaceShortfall(const StepMiqcp& program, int pa
   if (program.midpoints())
     shortfall = std::max(shortfall, program.FaceRhs(face) - normal.dot(relative_position + 0.5 * relative_step));
   return shortfall;
+}
+
+double DisjunctiveBranchAndBound::FaceDistance(const StepMiqcp& program, int pair, int face) const {
+  // Distance in velocity space (m/s) from velocities_ to the face's rows: each row is
+  // f tau n . (v_a - v_b) >= rhs' - n . (p_a - p_b), whose gradient has norm f tau |n| sqrt(free),
+  // free the number of its UAVs that may move.
+  const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
+  const double free = static_cast<double>(!program.Pinned(a)) + static_cast<double>(!program.Pinned(b));
+  const Vec2 relative_position = program.uav(a).position() - program.uav(b).position();
+  const Vec2 relative_step = (velocities_[a] - velocities_[b]) * program.tau();
+  const Vec2& normal = program.FaceNormal(face);
+  double distance = 0.0;
+  for (const double fraction : {1.0, 0.5}) {
+    if (fraction == 0.5 && !program.midpoints()) continue;
+    const double shortfall = program.FaceRhs(face) - normal.dot(relative_position + fraction * relative_step);
+    if (shortfall <= 0.0) continue;
+    if (free == 0.0) return kInfinity;
+    distance = std::max(distance, shortfall / (fraction * program.tau() * normal.norm() * std::sqrt(free)));
+  }
+  return distance;
+}
+
+double DisjunctiveBranchAndBound::PairDistance(const StepMiqcp& program, int pair) const {
+  double least = kInfinity;
+  const int first = program.PairFirstFace(pair);
+  for (int face = first; face < first + program.PairFaceCount(pair); ++face) {
+    if (program.FaceAllowed(face)) least = std::min(least, FaceDistance(program, pair, face));
+  }
+  return least;
 }
 
 double DisjunctiveBranchAndBound::PairViolation(const StepMiqcp& program, int pair) const {
@@ -360,25 +392,57 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
       free_slots_.push_back(node.choices);
       continue;
     }
-      // A child's set lies inside its parent's; the max only guards against rounding.
-    node_bound = std::max(node_bound, node.parent_bound);
+    // The objective is 2 tau^2-strongly convex and the relaxation's point x* minimises it over a
+    // convex set that holds the node's, so every point of the node costs at least
+    // f(x*) + tau^2 |x - x*|^2. A point must reach a face of each violated pair, and pairs on
+    // disjoint UAVs move disjoint coordinates, so the squared distances of a matching of them
+    // add up; the branching pair comes first, so each child can use its own face's distance.
+    const double relaxation_value = node_bound;
+    const double tau2 = program.tau() * program.tau();
+    uav_used_.assign(uav_count, 0);
+    uav_used_[program.PairFirstUav(branch_pair)] = 1;
+    uav_used_[program.PairSecondUav(branch_pair)] = 1;
+    double others = 0.0;
+    matching_order_.clear();
+    for (int pair = 0; pair < pair_count; ++pair) {
+      if (pair == branch_pair || decided_[pair] || choices[pair] >= 0) continue;
+      const double distance = PairDistance(program, pair);
+      if (distance > 0.0) matching_order_.emplace_back(-distance, pair);
+    }
+    std::sort(matching_order_.begin(), matching_order_.end());
+    for (const auto& [negative_distance, pair] : matching_order_) {
+      const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
+      if (uav_used_[a] || uav_used_[b]) continue;
+      uav_used_[a] = uav_used_[b] = 1;
+      others += negative_distance * negative_distance;
+    }
+    const double branch_distance = PairDistance(program, branch_pair);
+    // A child's set lies inside its parent's; the max also guards against rounding.
+    node_bound = std::max(node.parent_bound,
+                          relaxation_value + kBoundSafety * tau2 * (branch_distance * branch_distance + others));
     if (prunable(node_bound)) {
       free_slots_.push_back(node.choices);
       continue;
     }
     child_order_.clear();
     const int first = program.PairFirstFace(branch_pair);
-    for (int face = first; face < first + program.PairFaceCount(branch_pair); ++face)
-      if (program.FaceAllowed(face)) child_order_.emplace_back(FaceShortfall(program, branch_pair, face), face);
+    for (int face = first; face < first + program.PairFaceCount(branch_pair); ++face) {
+      if (!program.FaceAllowed(face)) continue;
+      const double distance = FaceDistance(program, branch_pair, face);
+      const double child_bound =
+          std::max(node_bound, relaxation_value + kBoundSafety * tau2 * (distance * distance + others));
+      // Cut off without solving its relaxation.
+      if (!prunable(child_bound)) child_order_.emplace_back(child_bound, face);
+    }
     std::sort(child_order_.begin(), child_order_.end());
     const int parent_slot = node.choices;
-    for (const auto& [shortfall, face] : child_order_) {
+    for (const auto& [child_bound, face] : child_order_) {
       const int slot = take_slot();
       // take_slot may grow the arena: index it afresh.
       std::copy_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(parent_slot) * pair_count, pair_count,
                   choice_arena_.begin() + static_cast<std::ptrdiff_t>(slot) * pair_count);
       choice_arena_[static_cast<std::size_t>(slot) * pair_count + branch_pair] = face;
-      open_.push_back({node_bound, node.depth + 1, sequence++, slot});
+      open_.push_back({child_bound, node.depth + 1, sequence++, slot});
       std::push_heap(open_.begin(), open_.end(), later);
     }
     free_slots_.push_back(parent_slot);

@@ -92,6 +92,10 @@ class DisjunctiveBranchAndBound {
 
   NodeState SolveRelaxation(const StepMiqcp& program, const int* choices, SteadyClock::time_point deadline,
                             double& bound);
+  /// Distance (m/s, in the pair's velocity coordinates) from velocities_ to the face's rows,
+  /// and its least over the pair's allowed faces (+infinity when none can hold).
+  double FaceDistance(const StepMiqcp& program, int pair, int face) const;
+  double PairDistance(const StepMiqcp& program, int pair) const;
   /// The pair's least violation over its allowed faces at velocities_, m; <= 0 when one holds.
   double PairViolation(const StepMiqcp& program, int pair) const;
   double FaceShortfall(const StepMiqcp& program, int pair, int face) const;
@@ -125,6 +129,8 @@ class DisjunctiveBranchAndBound {
   std::vector<OpenNode> open_;
   std::vector<int> free_slots_;
   std::vector<std::pair<double, int>> child_order_;
+  std::vector<std::pair<double, int>> matching_order_;
+  std::vector<char> uav_used_;
 };
 
 }  // namespace ecaso::internal

@@ -88,7 +88,7 @@ struct SolveBudget {
 /// logs and tests, not part of a result's bytes. The step's status (SolveStatus) is the
 /// method-independent verdict; this says why.
 struct SolverDetail {
-  /// The solver's own status code: Ipopt's SolverReturn, BonminOutcome (miqp), QpStatus (qp);
+  /// The solver's own status code: Ipopt's SolverReturn, BranchAndBoundOutcome or BonminOutcome (miqp), QpStatus (qp);
   /// 0 when no solver ran (closed form, or hover with no time left).
   int code = 0;
   /// "<solver>: <status>[: <what failed>]", e.g. "ipopt: SUCCESS", "bonmin: proven optimal";
