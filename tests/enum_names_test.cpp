@@ -103,6 +103,7 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
   const std::map<std::string, NameSet> expected = {
       {"method", TableNames<PlannerMethod>()},
       {"separation", TableNames<SeparationForm>()},
+      {"miqp_solver", TableNames<MiqpSolver>()},
       {"uncertainty", TableNames<UncertaintySource>()},
       {"chance_formula", TableNames<ChanceFormula>()},
       {"direction_correction", TableNames<DirectionCorrection>()},

@@ -49,7 +49,7 @@ TEST(BoundedJson, SixtyFourLevelsParseAndSixtyFiveAreRefused) {
 }
 
 TEST(BoundedJson, AHundredThousandNestedArraysUnderAFieldAreAShortNamedError) {
-  for (const char* field : {"method", "separation"}) {
+  for (const char* field : {"method", "separation", "miqp_solver"}) {
     const std::string text = std::string(R"({"planner": {")") + field + "\": " + Nested(100000) + "}, \"uavs\": []}";
     const auto parse = ecaso::json::ParseScenarioText(text);
     ASSERT_FALSE(parse.scenario);
@@ -57,6 +57,18 @@ TEST(BoundedJson, AHundredThousandNestedArraysUnderAFieldAreAShortNamedError) {
     EXPECT_EQ(parse.errors[0].path, std::string("planner.") + field);
     EXPECT_LT(parse.errors[0].message.size(), 200u) << "never the value itself";
     EXPECT_FALSE(parse.malformed_json) << "valid grammar: 422 over HTTP";
+  }
+}
+
+TEST(BoundedJson, AnUnknownMiqpSolverIsAnErrorNamingTheFieldAndTheChoices) {
+  const auto parse =
+      ecaso::json::ParseScenarioText(R"({"planner": {"method": "miqp", "miqp_solver": "cplex"}, "uavs": []})");
+  ASSERT_FALSE(parse.scenario);
+  ASSERT_TRUE(Names(parse.errors, "planner.miqp_solver"));
+  for (const auto& error : parse.errors) {
+    if (error.path != "planner.miqp_solver") continue;
+    EXPECT_NE(error.message.find("branch-and-bound"), std::string::npos) << error.message;
+    EXPECT_NE(error.message.find("bonmin"), std::string::npos) << error.message;
   }
 }
 
