@@ -57,12 +57,13 @@ std::vector<std::string> ErrorPaths(const Json& problem) {
   return paths;
 }
 
-// One planning step that runs for many seconds: sixteen UAVs head-on on a circle under miqp,
-// with branch-and-bound budgets far above the defaults (still within the service's caps).
+// One planning step that runs for many seconds: sixteen UAVs head-on on a circle under miqp with
+// Bonmin (the engine's branch-and-bound takes milliseconds), with budgets far above the defaults
+// (still within the service's caps).
 std::string LongStepScenario() {
   Json scenario = Json::parse(ReadExample("circle-16.json"));
-  scenario["planner"] = {{"method", "miqp"}, {"node_limit", 1000}, {"tree_iteration_limit", 10000},
-                         {"step_time_limit", 30.0}};
+  scenario["planner"] = {{"method", "miqp"}, {"miqp_solver", "bonmin"}, {"node_limit", 1000},
+                         {"tree_iteration_limit", 10000}, {"step_time_limit", 30.0}};
   return scenario.dump();
 }
 

@@ -82,11 +82,12 @@ Json WithoutWallClock(Json result) {
   return result;
 }
 
-// Sixteen UAVs on a 40 m circle flying to their antipodes under miqp: seconds of solver work,
-// long enough to still be flying while a test probes the service.
+// Sixteen UAVs on a 40 m circle flying to their antipodes under miqp with Bonmin: seconds of
+// solver work, long enough to still be flying while a test probes the service.
 std::string SlowScenario() {
   Json scenario = Json::parse(ReadExample("circle-16.json"));
   scenario["planner"]["method"] = "miqp";
+  scenario["planner"]["miqp_solver"] = "bonmin";
   scenario["max_steps"] = 20000;
   return scenario.dump();
 }

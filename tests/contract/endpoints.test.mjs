@@ -64,7 +64,7 @@ test('POST /v1/missions 200 with status timeout when the wall-time budget runs o
   const server = await startServer(['--timeout', '0.2', '--kill-grace', '60']);
   try {
     const circle = JSON.parse(readExample('circle-16.json'));
-    circle.planner = { ...(circle.planner ?? {}), method: 'miqp' };
+    circle.planner = { ...(circle.planner ?? {}), method: 'miqp', miqp_solver: 'bonmin' };
     const response = await fetch(`${server.url}/v1/missions`, {
       method: 'POST', body: JSON.stringify(circle), headers: { 'content-type': 'application/json' },
     });
@@ -81,7 +81,7 @@ test('POST /v1/missions 503 with Retry-After when the queue is full', async () =
   const server = await startServer(['--queue', '1', '--mission-workers', '1', '--threads', '4', '--timeout', '3', '--kill-grace', '600']);
   try {
     const circle = JSON.parse(readExample('circle-16.json'));
-    circle.planner = { ...(circle.planner ?? {}), method: 'miqp' };
+    circle.planner = { ...(circle.planner ?? {}), method: 'miqp', miqp_solver: 'bonmin' };
     circle.max_steps = 20000;
     const body = JSON.stringify(circle);
     const send = () => fetch(`${server.url}/v1/missions`, { method: 'POST', body, headers: { 'content-type': 'application/json' } });
@@ -106,7 +106,7 @@ test('POST /v1/missions 504 when a mission is still inside a step past its deadl
   const spec = await loadSpec();
   const server = await startServer(['--mission-workers', '1', '--timeout', '1', '--kill-grace', '0.5']);
   try {
-    // One miqp step of sixteen UAVs head-on with budgets far above the defaults runs for many seconds.
+    // One miqp step (Bonmin) of sixteen UAVs head-on with budgets far above the defaults runs for many seconds.
     // The circle is shrunk to a quarter (10 m) so that the very first step is that crowded one: on
     // the 40 m circle the conflict-free early steps could reach the between-steps check at 1 s.
     const circle = JSON.parse(readExample('circle-16.json'));
@@ -114,7 +114,7 @@ test('POST /v1/missions 504 when a mission is still inside a step past its deadl
       uav.start = uav.start.map((x) => x / 4);
       uav.target = uav.target.map((x) => x / 4);
     }
-    circle.planner = { method: 'miqp', node_limit: 1000, tree_iteration_limit: 10000, step_time_limit: 30 };
+    circle.planner = { method: 'miqp', miqp_solver: 'bonmin', node_limit: 1000, tree_iteration_limit: 10000, step_time_limit: 30 };
     const response = await fetch(`${server.url}/v1/missions`, {
       method: 'POST', body: JSON.stringify(circle), headers: { 'content-type': 'application/json' },
     });

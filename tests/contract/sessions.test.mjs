@@ -203,9 +203,9 @@ test('past the concurrent-step limit a step gets 503 with Retry-After and is not
   const server = await startServer(['--threads', '4', '--queue', '1', '--mission-workers', '1']);
   try {
     // 8 UAVs 3 m apart in a row, each bound for the far side: 28 close pairs make a miqp step
-    // take hundreds of milliseconds.
+    // under Bonmin take hundreds of milliseconds.
     const ids = [...Array(8).keys()].map((i) => `U${i}`);
-    const fleet = { planner: { method: 'miqp' }, uavs: ids.map((id, i) => ({ id, target: [21 - 3 * i, 40] })) };
+    const fleet = { planner: { method: 'miqp', miqp_solver: 'bonmin' }, uavs: ids.map((id, i) => ({ id, target: [21 - 3 * i, 40] })) };
     const step0 = { step: 0, fixes: ids.map((id, i) => ({ id, position: [3 * i, 0] })) };
     const sessions = [];
     for (let i = 0; i < 4; i++) sessions.push((await create(spec, server.url, fleet)).id);
