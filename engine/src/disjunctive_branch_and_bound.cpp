@@ -191,8 +191,8 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
   for (const int k : qp_uavs_) {
     u_[column_[k]] = landing_[k].x();
     u_[column_[k] + 1] = landing_[k].y();
-    // The cuts that held this UAV's last relaxation optimum: most nodes end near it. The rest of
-    // the pool joins only where violated.
+    // The cuts that held this UAV's last relaxation optimum: most nodes end near it. Any other
+    // cut a node needs is made again where its point leaves a disc.
     for (const int cut_index : working_cuts_[k]) AddCutRow(k, cut_index);
   }
 
@@ -230,7 +230,7 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
       const bool progress_cut = AddCutIfViolated(k, landing_[k], reach, v);
       if (speed_cut || progress_cut) {
         // The radial cuts above separate v; a tangent where the next optimum is predicted to lie
-        // makes the rounds converge like Newton's method instead of linearly.
+        // saves rounds (9 to 10 a node on paper-8uav, against 10 to 16 without it).
         const Vec2 predicted = ProjectOntoLens(pull_[k], v_max, landing_[k]);
         if (speed_cut) AddTangentAt(k, Vec2::Zero(), v_max, predicted);
         if (progress_cut) AddTangentAt(k, landing_[k], reach, predicted);
@@ -245,7 +245,7 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
           if (k >= 0) working_cuts_[k].push_back(cut_index);
         }
       }
-          return NodeState::kPoint;
+      return NodeState::kPoint;
     }
   }
   return NodeState::kNumerical;
