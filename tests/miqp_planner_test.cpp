@@ -138,7 +138,6 @@ bool SomeFaceHolds(const StepProblem& problem, const Faces& faces, const std::ve
 constexpr int kGridCells = 40;
 
 double GridOptimum(const StepProblem& problem, const Faces& faces) {
-  const PairConstraint& pair = problem.pairs.at(0);
   auto axis_values = [&](int k) {
     const PlanningUav& uav = problem.uavs[k];
     std::vector<double> values;
@@ -425,7 +424,9 @@ TEST(MiqpPlanner, BranchAndBoundMatchesBonminOnRandomCrowds) {
     ++compared;
   }
   EXPECT_GE(proven, 14);  // 16 of 16 when measured
-  if (kStepGuardScale == 1.0) EXPECT_GE(compared, 10);  // 13 when measured
+  if (kStepGuardScale == 1.0) {
+    EXPECT_GE(compared, 10);  // 13 when measured
+  }
 }
 
 TEST(MiqpPlanner, PolygonKeepsTheTrueDistance) {
