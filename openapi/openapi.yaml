@@ -1094,10 +1094,10 @@ components:
           default: 300
         node_limit:
           type: integer
-          description: miqp only, branch-and-bound nodes per conflict cluster of a step, 1 to 10000000. Default 50. A node is one relaxation solved; for `branch-and-bound` it is one node's convex QCQP (its cut rounds included), for `bonmin` one node's Ipopt NLP. The HTTP service caps it at `--max-node-limit` (default 1000).
+          description: miqp only, branch-and-bound nodes per conflict cluster of a step, 1 to 10000000. Default 1000 (the branch-and-bound's relaxations take about 0.1 ms each; Bonmin's `tree_iteration_limit` of 150 Ipopt iterations stops it long before). A node is one relaxation solved; for `branch-and-bound` it is one node's convex QCQP (its cut rounds included), for `bonmin` one node's Ipopt NLP. The HTTP service caps it at `--max-node-limit` (default 1000).
           minimum: 1
           maximum: 10000000
-          default: 50
+          default: 1000
         tree_iteration_limit:
           type: integer
           description: miqp with `miqp_solver` bonmin only, Ipopt iterations per conflict cluster of a step, summed over Bonmin's tree, 1 to 100000000. Default 150. A deterministic budget that tracks the cluster's work. The HTTP service caps it at `--max-tree-iterations` (default 10000).
@@ -1980,7 +1980,7 @@ components:
             "margin": 1.0,
             "step_time_limit": 10.0,
             "max_iterations": 300,
-            "node_limit": 50,
+            "node_limit": 1000,
             "tree_iteration_limit": 150,
             "roundabout_deg": 20.0,
             "look_ahead": 3.0,

@@ -43,7 +43,7 @@ const char* AsString(BranchAndBoundOutcome outcome);
 
 struct BranchAndBoundSettings {
   /// Nodes per run, >= 1: a node is one relaxation solved, as a Bonmin node is one NLP.
-  int node_limit = 50;
+  int node_limit = 1000;
   SteadyClock::time_point deadline = SteadyClock::time_point::max();
 };
 

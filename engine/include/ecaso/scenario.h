@@ -78,7 +78,7 @@ struct PlannerSettings {
   /// Deterministic primary budgets: results depend on these, never on the clock
   /// unless the wall-clock guard fires (then it is reported).
   int max_iterations = 300;        ///< Ipopt iterations per solve
-  int node_limit = 50;             ///< miqp nodes per cluster: relaxations solved (a QCQP, or a Bonmin NLP)
+  int node_limit = 1000;           ///< miqp nodes per cluster: relaxations solved (a QCQP, or a Bonmin NLP)
   int tree_iteration_limit = 150;  ///< miqp_solver bonmin: Ipopt iterations per cluster, summed over its tree
   /// Anticlockwise "roundabout" rotation of the separation normal for closing pairs, degrees.
   /// Breaks symmetric head-on stalls; 0 disables it.
