@@ -9,6 +9,7 @@
 // interval is narrower than the truth; the margins here (about 0.02 against 0.1 against 0.17 and
 // 0.3) are far wider than the cluster-robust interval as well.
 #include "csv.h"
+#include "ecaso/scenario.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -28,9 +29,11 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kEpsilon = 0.1;
-constexpr std::int64_t kMinimumBindingPairSteps = 2000;  // about 900 a mission
-
-constexpr int kSeeds = 3;
+// A sanitizer build (kStepGuardScale > 1) runs 10 to 20 times slower and flies one seed instead
+// of three: the Wilson intervals widen by themselves, to about +-0.025 at 900 binding pair-steps,
+// against the 0.07 to 0.2 between the rates and epsilon.
+constexpr int kSeeds = ecaso::kStepGuardScale > 1.0 ? 1 : 3;
+constexpr std::int64_t kMinimumBindingPairSteps = 700 * kSeeds;  // about 900 a mission
 
 std::string Spec() {
   return std::string(R"({
