@@ -329,6 +329,23 @@ std::optional<Scenario> GeneratedForMethod(int uavs, std::uint64_t seed, const s
 // (the estimates the step was planned from, moved by the commanded velocities) come closer at any
 // instant of the step than the lesser of lambda and where they started. Whether the true UAVs
 // then also stay apart depends on the estimation error of the moment (docs/method.md, "qp").
+// Every pair of a step of a flown mission: the least distance of its planned chord (the estimates
+// the step was planned from, moved by the commanded velocities), by the closed form, and where it
+// started, m.
+template <typename Visit>
+void ForEachPlannedChord(const ecaso::MissionResult& result, int step, double tau, Visit visit) {
+  for (std::size_t a = 0; a < result.trajectories.size(); ++a)
+    for (std::size_t b = a + 1; b < result.trajectories.size(); ++b) {
+      const ecaso::Trajectory& ta = result.trajectories[a];
+      const ecaso::Trajectory& tb = result.trajectories[b];
+      if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
+      const double least =
+          ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step], tb.estimate[step], tb.velocity[step], tau)
+              .distance;
+      visit(ta, tb, least, (ta.estimate[step] - tb.estimate[step]).norm());
+    }
+}
+
 TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
   std::optional<Scenario> s = GeneratedForMethod(256, 10, "qp", 1.0);
   ASSERT_TRUE(s);
@@ -337,23 +354,15 @@ TEST(RandomFleetRegression, Random256Seed10NoMidStepCollisionUnderQp) {
   constexpr double kLambda = 3.7362570177765697;  // eps 0.01, sigma_rel sqrt(2) m, D_th 1 m
   int close_pairs = 0;
   for (int step = 0; step < 3; ++step) {
-    for (std::size_t a = 0; a < result.trajectories.size(); ++a)
-      for (std::size_t b = a + 1; b < result.trajectories.size(); ++b) {
-        const ecaso::Trajectory& ta = result.trajectories[a];
-        const ecaso::Trajectory& tb = result.trajectories[b];
-        if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
-        const double least = ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step],
-                                                                      tb.estimate[step], tb.velocity[step], s->tau)
-                                 .distance;
-        const double start = (ta.estimate[step] - tb.estimate[step]).norm();
-        // A pair whose sides the estimates cannot yet tell apart moves as one instead, drifting at
-        // most 0.05 m per axis: its estimates after n fixes (hovering or not, the commanded
-        // velocity is known) have per-axis sigma 1 / sqrt(n) m each, and Phi^-1(0.99) = 2.3263.
-        const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
-        const double floor = start < sides_unknown_below ? start - 0.05 * std::sqrt(2.0) : std::min(start, kLambda);
-        close_pairs += least < kLambda + 1.0;
-        EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
-      }
+    ForEachPlannedChord(result, step, s->tau, [&](const auto& ta, const auto& tb, double least, double start) {
+      // A pair whose sides the estimates cannot yet tell apart moves as one instead, drifting at
+      // most 0.05 m per axis: its estimates after n fixes (hovering or not, the commanded
+      // velocity is known) have per-axis sigma 1 / sqrt(n) m each, and Phi^-1(0.99) = 2.3263.
+      const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
+      const double floor = start < sides_unknown_below ? start - 0.05 * std::sqrt(2.0) : std::min(start, kLambda);
+      close_pairs += least < kLambda + 1.0;
+      EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
+    });
   }
   EXPECT_GT(close_pairs, 10);  // the crowd of this seed does come that close
 }
@@ -375,21 +384,13 @@ TEST(RandomFleetRegression, Random256Seed10YoungFiltersCrossWithinTheirRisk) {
   const double young_requirement = d_th + sigma_rel * boost::math::quantile(boost::math::normal(), 1.0 - s->epsilon);
   int young_crossings = 0;
   for (int step = 1; step <= 3; ++step) {  // the filters hold step + 1 fixes
-    for (std::size_t a = 0; a < result.trajectories.size(); ++a)
-      for (std::size_t b = a + 1; b < result.trajectories.size(); ++b) {
-        const ecaso::Trajectory& ta = result.trajectories[a];
-        const ecaso::Trajectory& tb = result.trajectories[b];
-        if (static_cast<int>(ta.velocity.size()) <= step || static_cast<int>(tb.velocity.size()) <= step) continue;
-        const double least = ecaso::internal::ClosestApproachOverStep(ta.estimate[step], ta.velocity[step],
-                                                                      tb.estimate[step], tb.velocity[step], s->tau)
-                                 .distance;
-        const double start = (ta.estimate[step] - tb.estimate[step]).norm();
-        const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
-        if (start < sides_unknown_below) continue;  // moves as one (the test above)
-        const double floor = std::min(start, young_requirement);
-        young_crossings += least < young_requirement + 1.0;
-        EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
-      }
+    ForEachPlannedChord(result, step, s->tau, [&](const auto& ta, const auto& tb, double least, double start) {
+      const double sides_unknown_below = 2.3263478740408408 * std::sqrt(2.0 / (step + 1));
+      if (start < sides_unknown_below) return;  // moves as one (the test above)
+      const double floor = std::min(start, young_requirement);
+      young_crossings += least < young_requirement + 1.0;
+      EXPECT_GE(least, floor - 1e-6) << "step " << step << " pair " << ta.id << "-" << tb.id;
+    });
   }
   EXPECT_GT(young_crossings, 10);
   EXPECT_EQ(result.status, MissionStatus::kCompleted);

@@ -165,13 +165,8 @@ class MiqpPlanner final : public StepPlanner {
                                   result.outcome == BonminOutcome::kLimitWithoutSolution;
 
     if (!have_answer || !(tree_exhausted || stopped_by_limit)) {
-      StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
-      fallback.nodes = result.nodes;
-      fallback.wall_clock_hit = fallback.wall_clock_hit || result.time_limit_hit || warm.wall_clock_hit;
-      fallback.budget_hit = fallback.budget_hit || stopped_by_limit;
-      // The fallback's own code, and Bonmin's verdict before it.
-      fallback.detail.message = result.Detail().message + "; fallback " + fallback.detail.message;
-      return fallback;
+      return FallbackAfter(problem, deadline, result.nodes, result.time_limit_hit || warm.wall_clock_hit,
+                           stopped_by_limit, result.Detail().message);
     }
 
     StepSolution solution;
@@ -197,6 +192,18 @@ class MiqpPlanner final : public StepPlanner {
     return solution;
   }
 
+  // The slack fallback after a solver that left no answer: the fallback's own code, and the
+  // solver's verdict before it.
+  StepSolution FallbackAfter(const StepProblem& problem, SteadyClock::time_point deadline, int nodes,
+                             bool wall_clock_hit, bool budget_hit, const std::string& verdict) const {
+    StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
+    fallback.nodes = nodes;
+    fallback.wall_clock_hit = fallback.wall_clock_hit || wall_clock_hit;
+    fallback.budget_hit = fallback.budget_hit || budget_hit;
+    fallback.detail.message = verdict + "; fallback " + fallback.detail.message;
+    return fallback;
+  }
+
   // The engine's own tree: the same program, the same incumbent, node bounds it certifies itself.
   StepSolution SolveWithBranchAndBound(const StepProblem& problem, SteadyClock::time_point deadline,
                                        const StepSolution& warm, bool have_incumbent, double greedy_bound) {
@@ -217,12 +224,8 @@ class MiqpPlanner final : public StepPlanner {
     const bool stopped_by_limit = outcome == BranchAndBoundOutcome::kNodeLimit;
     const bool deadline_hit = outcome == BranchAndBoundOutcome::kDeadline;
     if (!have_answer) {
-      StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
-      fallback.nodes = tree_result_.nodes;
-      fallback.wall_clock_hit = fallback.wall_clock_hit || deadline_hit || warm.wall_clock_hit;
-      fallback.budget_hit = fallback.budget_hit || stopped_by_limit;
-      fallback.detail.message = detail.message + "; fallback " + fallback.detail.message;
-      return fallback;
+      return FallbackAfter(problem, deadline, tree_result_.nodes, deadline_hit || warm.wall_clock_hit,
+                           stopped_by_limit, detail.message);
     }
 
     StepSolution solution;
