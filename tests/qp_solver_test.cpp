@@ -218,6 +218,80 @@ TEST(DualActiveSetQp, ProjectsOntoFinePolygonsExactly) {
   }
 }
 
+// Row groups only let the scan skip polygons that x is inside of: on seeded random problems of
+// several UAVs' polygons (some in a scaled frame, as qp's critical path builds them) coupled by
+// random rows, the answer, the active set and the iteration count must be those of the full scan.
+TEST(DualActiveSetQp, RowGroupsChangeNothingButTheScan) {
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int skipped_some = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int uavs = 2 + trial % 5;
+    const int n = 2 * uavs;
+    std::vector<QpRow> rows;
+    std::vector<ecaso::internal::QpRowGroup> groups;
+    for (int k = 0; k < uavs; ++k) {
+      const Eigen::Vector2d centre(normal(rng), normal(rng));
+      const double radius = 0.5 + 2.0 * unit(rng);
+      const int faces = 16 + 8 * (trial % 3);
+      const double apothem = radius * std::cos(M_PI / faces);
+      // v = to_velocity x: rows a . v >= b become (to_velocity^T a) . x >= b.
+      Eigen::Matrix2d to_velocity = Eigen::Matrix2d::Identity();
+      if (trial % 2 == 1) {
+        const Eigen::Vector2d e = Eigen::Vector2d(normal(rng), normal(rng)).normalized();
+        to_velocity += (1.0 / 3.0 - 1.0) * e * e.transpose();
+      }
+      ecaso::internal::QpRowGroup group;
+      group.first = static_cast<int>(rows.size());
+      group.column = 2 * k;
+      group.to_velocity = to_velocity;
+      group.centre = centre;
+      group.inner_radius = apothem;
+      for (int j = 0; j < faces; ++j) {
+        const double angle = M_PI * (2 * j + 1) / faces;
+        const Eigen::Vector2d face_normal(std::cos(angle), std::sin(angle));
+        const Eigen::Vector2d a = to_velocity.transpose() * (-face_normal);
+        QpRow row;
+        row.Add(2 * k, a.x());
+        row.Add(2 * k + 1, a.y());
+        row.rhs = -apothem - face_normal.dot(centre);
+        rows.push_back(row);
+      }
+      group.count = faces;
+      groups.push_back(group);
+    }
+    // Coupling rows, satisfied with margin at x = 0 only if the polygons allow it: through a
+    // point of each polygon, so the problem stays feasible.
+    Eigen::VectorXd inside(n);
+    for (const auto& group : groups)
+      inside.segment<2>(group.column) = group.to_velocity.inverse() * group.centre;
+    for (int i = 0; i < uavs; ++i) {
+      QpRow row;
+      const int a = 2 * (i % uavs), b = 2 * ((i + 1) % uavs);
+      const Eigen::Vector2d direction(normal(rng), normal(rng));
+      row.Add(a, direction.x());
+      row.Add(a + 1, direction.y());
+      if (b != a) row.Add(b, -direction.x()), row.Add(b + 1, -direction.y());
+      row.rhs = row.Dot(inside) - 0.1 * unit(rng);
+      rows.push_back(row);
+    }
+    const Eigen::VectorXd u = Eigen::VectorXd::NullaryExpr(n, [&] { return 2.0 * normal(rng); });
+    for (const auto& group : groups)
+      skipped_some += (group.to_velocity * u.segment<2>(group.column) - group.centre).norm() <= group.inner_radius;
+    DualActiveSetQp full, grouped;
+    Eigen::VectorXd x_full, x_grouped;
+    const auto never = std::chrono::steady_clock::time_point::max();
+    const QpStatus status_full = full.Solve(u, rows, 10000, never, x_full);
+    const QpStatus status_grouped = grouped.Solve(u, rows, groups, 10000, never, x_grouped);
+    ASSERT_EQ(status_full, status_grouped) << "trial " << trial;
+    EXPECT_EQ(full.iterations(), grouped.iterations()) << "trial " << trial;
+    EXPECT_EQ(full.active(), grouped.active()) << "trial " << trial;
+    for (int c = 0; c < n; ++c) EXPECT_EQ(x_full[c], x_grouped[c]) << "trial " << trial << " column " << c;
+  }
+  EXPECT_GT(skipped_some, 20);  // the unconstrained point starts inside many polygons
+}
+
 TEST(DualActiveSetQp, ReportsInfeasibleRows) {
   DualActiveSetQp solver;
   std::vector<QpRow> rows(2);

@@ -99,8 +99,24 @@ void DualActiveSetQp::DropFromFactorization(int position, int n) {
   }
 }
 
+void DualActiveSetQp::ScanRows(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, int first, int end,
+                               double& violation, int& index) const {
+  for (int i = first; i < end; ++i) {
+    if (in_active_[i]) continue;
+    const double s = rows[i].Dot(x) - rows[i].rhs;
+    if (s < violation) violation = s, index = i;
+  }
+}
+
 QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,
                                 Clock::time_point deadline, Eigen::VectorXd& x) {
+  static const std::vector<QpRowGroup> kNoGroups;
+  return Solve(u, rows, kNoGroups, max_iterations, deadline, x);
+}
+
+QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows,
+                                const std::vector<QpRowGroup>& groups, int max_iterations, Clock::time_point deadline,
+                                Eigen::VectorXd& x) {
   const int n = static_cast<int>(u.size());
   const int m = static_cast<int>(rows.size());
   if (j_storage_.rows() < n) {
@@ -126,11 +142,15 @@ QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRo
     // The most violated inactive row; none means x is optimal (the dual has stayed feasible).
     int ip = -1;
     double violation = -kFeasibilityTolerance;
-    for (int i = 0; i < m; ++i) {
-      if (in_active_[i]) continue;
-      const double s = rows[i].Dot(x) - rows[i].rhs;
-      if (s < violation) violation = s, ip = i;
+    int next = 0;
+    for (const QpRowGroup& group : groups) {
+      ScanRows(rows, x, next, group.first, violation, ip);
+      next = group.first + group.count;
+      const Eigen::Vector2d v = group.to_velocity * x.segment<2>(group.column);
+      if ((v - group.centre).norm() <= group.inner_radius) continue;
+      ScanRows(rows, x, group.first, next, violation, ip);
     }
+    ScanRows(rows, x, next, m, violation, ip);
     if (ip < 0) return QpStatus::kOptimal;
     const QpRow& row = rows[ip];
     double slack = violation;  // a . x - b of the row being added, < 0

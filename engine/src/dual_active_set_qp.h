@@ -40,6 +40,19 @@ struct QpRow {
   }
 };
 
+/// Rows first .. first + count - 1 are faces of a convex polygon in one UAV's velocity v (the
+/// two columns `column`, `column` + 1, with v = to_velocity x[column..column+1]) that contains the
+/// disc |v - centre| <= inner_radius. While x is inside that disc none of them is violated, so the
+/// violation scan skips them: the answer, and the order rows enter in, are those of a full scan.
+struct QpRowGroup {
+  int first = 0;
+  int count = 0;
+  int column = 0;
+  Eigen::Matrix2d to_velocity = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double inner_radius = 0.0;
+};
+
 enum class QpStatus {
   kOptimal,         ///< x is optimal within the tolerances below
   kInfeasible,      ///< the rows have no common point (a dual ray was found)
@@ -59,6 +72,9 @@ class DualActiveSetQp {
   /// Solves from scratch. x is resized to u.size(). At most max_iterations active-set changes.
   QpStatus Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,
                  Clock::time_point deadline, Eigen::VectorXd& x);
+  /// The same, with `groups` (disjoint, in increasing `first`) telling the scan which rows it may skip.
+  QpStatus Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, const std::vector<QpRowGroup>& groups,
+                 int max_iterations, Clock::time_point deadline, Eigen::VectorXd& x);
 
   /// After kOptimal: the active rows and their multipliers (>= 0), x = u + sum_i lambda_i a_i.
   const std::vector<int>& active() const { return active_; }
@@ -67,6 +83,9 @@ class DualActiveSetQp {
 
  private:
   void ComputeD(const QpRow& row, int n);
+  // The most violated inactive row of rows[first, end), into (violation, index).
+  void ScanRows(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, int first, int end, double& violation,
+                int& index) const;
   bool AddToFactorization(int n);
   void DropFromFactorization(int position, int n);
 

@@ -274,6 +274,12 @@ class QpPlanner final : public StepPlanner {
     Eigen::Matrix2d scale = Eigen::Matrix2d::Identity();          // S: the objective is 1/2 |S (v - goal)|^2
     Eigen::Matrix2d scale_inverse = Eigen::Matrix2d::Identity();  // S^-1 (symmetric)
     bool scaled = false;  // S != I
+    // The first speed_rows rows are the speed polygon's, inside which lies |v| <= speed_inner;
+    // the rest the progress polygon's, inside which lies |v - progress_centre| <= progress_inner.
+    int speed_rows = 0;
+    double speed_inner = 0.0;
+    Vec2 progress_centre = Vec2::Zero();
+    double progress_inner = 0.0;
   };
 
   // The rows of (5) and (7) and the goal of every UAV of the problem, on columns 0 and 1: they
@@ -305,7 +311,11 @@ class QpPlanner final : public StepPlanner {
         if (!uav.may_retreat && normal.dot(g) + reach <= speed_apothem) continue;
         AddUavRow(0, -normal, -speed_apothem, polygon_rows_);
       }
+      polygon.speed_rows = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+      polygon.speed_inner = speed_apothem;
+      polygon.progress_centre = g;
       if (!uav.may_retreat) {
+        polygon.progress_inner = reach * std::cos(M_PI / kProgressFaces);
         const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
         for (int j = 0; j < kProgressFaces; ++j) {
           const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;
@@ -361,18 +371,25 @@ class QpPlanner final : public StepPlanner {
     column_scale_inverse_.resize(static_cast<std::size_t>(columns));
     any_scaled_ = false;
     uav_rows_.clear();
+    row_groups_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
       const UavPolygon& polygon = polygons_[uav_index[k]];
       goal_.segment<2>(column_[k]) = polygon.scale * polygon.goal;
       column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] = polygon.scale_inverse;
       any_scaled_ = any_scaled_ || polygon.scaled;
+      const int first = static_cast<int>(uav_rows_.size());
       for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) {
         QpRow row = polygon_rows_[r];
         row.column[0] += column_[k];
         row.column[1] += column_[k];
         uav_rows_.push_back(row);
       }
+      QpRowGroup speed{first, polygon.speed_rows, column_[k], polygon.scale_inverse, Vec2::Zero(), polygon.speed_inner};
+      QpRowGroup progress{first + polygon.speed_rows, polygon.row_count - polygon.speed_rows, column_[k],
+                          polygon.scale_inverse, polygon.progress_centre, polygon.progress_inner};
+      if (speed.count > 0) row_groups_.push_back(speed);
+      if (progress.count > 0) row_groups_.push_back(progress);
     }
   }
 
@@ -454,7 +471,7 @@ class QpPlanner final : public StepPlanner {
     // Deterministic budget: far above the active-set changes a solve needs (about one per
     // binding row), so only a cycling solve would reach it.
     const int budget = 50 * (static_cast<int>(rows_.size()) + columns) + 100;
-    const QpStatus status = qp_.Solve(unconstrained_, rows_, budget, deadline, x_);
+    const QpStatus status = qp_.Solve(unconstrained_, rows_, row_groups_, budget, deadline, x_);
     iterations += qp_.iterations();
     component_velocities_.assign(problem.uavs.size(), Vec2::Zero());
     for (std::size_t k = 0; k < problem.uavs.size(); ++k)
@@ -560,6 +577,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<Eigen::Matrix2d> column_scale_inverse_;  // per UAV of the component with columns
   bool any_scaled_ = false;
   std::vector<QpRow> uav_rows_;
+  std::vector<QpRowGroup> row_groups_;  // uav_rows_'s polygons, for the solver's scan
   std::vector<QpRow> rows_;
   std::vector<Vec2> end_normals_;  // per pair of the cluster
   std::vector<Vec2> mid_normals_;
