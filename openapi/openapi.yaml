@@ -21,9 +21,10 @@ info:
     of at most 1 MiB whatever their transfer encoding (`--max-body`), 30 s of wall time per
     mission (`--timeout`), 16 missions admitted at once (`--queue`), and solver budgets of at
     most 30 s for `planner.step_time_limit` (`--max-step-time`), 1000 for `planner.node_limit`
-    (`--max-node-limit`), 10000 for `planner.tree_iteration_limit` (`--max-tree-iterations`) and
-    3000 for `planner.max_iterations` (`--max-ipopt-iterations`); a scenario beyond a cap is a
-    422 naming the field.
+    (`--max-node-limit`), 10000 for `planner.tree_iteration_limit` (`--max-tree-iterations`),
+    both checked for `miqp` only, the method that spends them, and 3000 for
+    `planner.max_iterations` (`--max-ipopt-iterations`); a scenario beyond a cap is a 422 naming
+    the field.
 
     Connections: a request's headers and body must arrive within 10 s of its first byte
     (`--request-timeout`), a response is written within 10 s (`--write-timeout`), an idle

@@ -62,12 +62,15 @@ TEST(Cli, SameScenarioAndSeedGiveIdenticalBytesApartFromTimings) {
   EXPECT_NE(first, WithoutTimings(ReadFile(dir + "/seed8.json")));
 }
 
-// The paper scenario under the paper's method, miqp, with its default budgets, flown twice at the
-// same time so each run competes for the CPU. Its budgets count work, not time, so load must
-// not change a byte of the result (the wall-clock guard that once made this fail is a safety net).
+// The paper scenario under the paper's method and solver, miqp with Bonmin, with its default
+// budgets, flown twice at the same time so each run competes for the CPU. Its budgets count
+// work, not time, so load must not change a byte of the result (the wall-clock guard that once
+// made this fail is a safety net). Bonmin, because its steps stop at the budget here; the
+// branch-and-bound proves every paper step within its default node_limit.
 TEST(Cli, ThePaperScenarioWithItsDefaultsIsReproducibleUnderLoad) {
   const std::string dir = testing::TempDir();
-  const std::string run = Binary() + " run " + Example("paper-8uav.json") + " --method miqp -o ";
+  const std::string run =
+      Binary() + " run " + std::string(ECASO_SOURCE_DIR) + "/tests/fixtures/paper-8uav.bonmin.scenario.json -o ";
   const Outcome both = Shell("( " + run + dir + "/paper_a.json >/dev/null & " + run + dir +
                              "/paper_b.json >/dev/null; wait )");
   ASSERT_EQ(both.exit_code, 0) << both.output;

@@ -119,14 +119,14 @@ std::string ReadUntilClosed(int fd, std::chrono::milliseconds wait, bool* closed
 TEST(HttpOverloadTest, BudgetsBeyondTheCapsAre422NamingEachField) {
   ServeConfig config;
   config.max_step_time_limit_s = 5.0;
-  config.max_node_limit = 100;
+  config.max_node_limit = 2000;  // above the default node_limit (1000), which counts like the guard
   config.max_tree_iteration_limit = 500;
   config.max_ipopt_iterations = 400;
   RunningService running(config);
   auto client = running.Client();
 
   Json over = Json::parse(ReadExample("two-uav-head-on.json"));
-  over["planner"] = {{"method", "miqp"}, {"step_time_limit", 1e9}, {"node_limit", 101},
+  over["planner"] = {{"method", "miqp"}, {"step_time_limit", 1e9}, {"node_limit", 2001},
                      {"tree_iteration_limit", 501}, {"max_iterations", 401}};
   const Json problem = ProblemOf(client.Post("/v1/missions", over.dump(), "application/json"), 422);
   EXPECT_EQ(ErrorPaths(problem), (std::vector<std::string>{"planner.step_time_limit", "planner.node_limit",
@@ -140,6 +140,22 @@ TEST(HttpOverloadTest, BudgetsBeyondTheCapsAre422NamingEachField) {
   by_default["tau"] = 1.0;
   EXPECT_EQ(ErrorPaths(ProblemOf(client.Post("/v1/missions", by_default.dump(), "application/json"), 422)),
             std::vector<std::string>{"planner.step_time_limit"});
+
+  // node_limit and tree_iteration_limit budget only miqp: another method at their defaults (1000,
+  // 150) flies under caps below them.
+  ServeConfig low = config;
+  low.max_node_limit = 100;
+  low.max_tree_iteration_limit = 100;
+  RunningService low_caps(low);
+  Json linearized = Json::parse(ReadExample("two-uav-head-on.json"));
+  linearized["planner"] = {{"method", "linearized"}, {"step_time_limit", 5.0}};
+  const auto flown = low_caps.Client().Post("/v1/missions", linearized.dump(), "application/json");
+  ASSERT_TRUE(flown);
+  EXPECT_EQ(flown->status, 200) << flown->body;
+  Json miqp_default = linearized;
+  miqp_default["planner"]["method"] = "miqp";
+  EXPECT_EQ(ErrorPaths(ProblemOf(low_caps.Client().Post("/v1/missions", miqp_default.dump(), "application/json"), 422)),
+            (std::vector<std::string>{"planner.node_limit", "planner.tree_iteration_limit"}));
 
   // At the caps exactly is allowed.
   Json at = Json::parse(ReadExample("two-uav-head-on.json"));

@@ -26,9 +26,13 @@ std::vector<FieldError> MissionBudgetErrors(const Scenario& scenario, const Miss
   const double step_time = scenario.StepTimeLimit();
   cap("planner.step_time_limit", "--max-step-time", step_time, caps.max_step_time_limit_s,
       planner.step_time_limit ? Text(step_time) : Text(step_time) + ", its default of 10 tau");
-  cap("planner.node_limit", "--max-node-limit", planner.node_limit, caps.max_node_limit, Text(planner.node_limit));
-  cap("planner.tree_iteration_limit", "--max-tree-iterations", planner.tree_iteration_limit,
-      caps.max_tree_iteration_limit, Text(planner.tree_iteration_limit));
+  // Only miqp spends these two budgets, so a service capped below their defaults still flies the
+  // other methods at theirs.
+  if (planner.method == PlannerMethod::kMiqp) {
+    cap("planner.node_limit", "--max-node-limit", planner.node_limit, caps.max_node_limit, Text(planner.node_limit));
+    cap("planner.tree_iteration_limit", "--max-tree-iterations", planner.tree_iteration_limit,
+        caps.max_tree_iteration_limit, Text(planner.tree_iteration_limit));
+  }
   cap("planner.max_iterations", "--max-ipopt-iterations", planner.max_iterations, caps.max_ipopt_iterations,
       Text(planner.max_iterations));
   return errors;
