@@ -21,6 +21,10 @@ using Clock = std::chrono::steady_clock;
 
 double Milliseconds(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
+// A UAV's straight-line flight time from `from` to its own target at v_max, s: the landing
+// order's key and the critical path's measure.
+double StraightFlightTime(const UavSpec& spec, const Vec2& from) { return (spec.target - from).norm() / spec.v_max; }
+
 }  // namespace
 
 ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
@@ -61,7 +65,7 @@ void Controller::Leave(int slot) {
 void Controller::Retarget(int slot, const Vec2& target) {
   ControlledUav& uav = uavs_[slot];
   uav.spec.target = target;
-  if (uav.initialized) uav.arrival_key = (target - uav.filter.Position()).norm() / uav.spec.v_max;
+  if (uav.initialized) uav.arrival_key = StraightFlightTime(uav.spec, uav.filter.Position());
   if (!uav.active) {
     // The filter was not tracking the UAV while it was parked: start it again from a fix.
     uav.active = true;
@@ -107,7 +111,7 @@ void Controller::Filter(const std::vector<std::optional<Vec2>>& fixes) {
       if (!fix) continue;
       uav.filter.Initialize(*fix);
       uav.initialized = true;
-      uav.arrival_key = (uav.spec.target - *fix).norm() / uav.spec.v_max;
+      uav.arrival_key = StraightFlightTime(uav.spec, *fix);
     } else {
       uav.filter.Predict(uav.last_velocity);
       if (fix) uav.filter.Update(*fix);
@@ -294,16 +298,13 @@ void Controller::AssignPlanTargets() {
 // UAV as readily as it turns it, and slowing costs no distance, so the longest flights were the
 // ones held up (random-8 seed 8: 3 steps late on an 11-step bound).
 void Controller::MarkCriticalPath() {
+  auto remaining = [&](std::size_t i) { return StraightFlightTime(uavs_[slot_of_[i]].spec, problem_.uavs[i].position); };
   double longest = 0.0;
-  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
-    const PlanningUav& uav = problem_.uavs[i];
-    longest = std::max(longest, (uavs_[slot_of_[i]].spec.target - uav.position).norm() / uav.v_max);
-  }
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) longest = std::max(longest, remaining(i));
   std::size_t critical = 0;
   for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
     PlanningUav& uav = problem_.uavs[i];
-    const double remaining = (uavs_[slot_of_[i]].spec.target - uav.position).norm() / uav.v_max;
-    const bool on_path = remaining + kCriticalSlackSteps * settings_.tau >= longest;
+    const bool on_path = remaining(i) + kCriticalSlackSteps * settings_.tau >= longest;
     uav.along_track_weight = on_path ? kCriticalAlongTrackWeight : 1.0;
     critical += on_path;
   }
