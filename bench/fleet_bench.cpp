@@ -64,7 +64,7 @@ double ProcessCpuMs() {
          1e-3 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-// A whole random-K mission (seed given, 1 to 5 for K <= 1000) under the default method, through
+// A whole random-K mission (seed given, 1 to 10 for K <= 1000) under the default method, through
 // the real mission loop (controller cull with the look-ahead, decomposition, filters, world): the
 // wall time of the mission, and from its metrics the planner's step p50, mean and max, the detour
 // and the collisions. cpu_per_step_ms is the whole loop's process CPU per step (planner, filters,
@@ -99,7 +99,7 @@ void BM_WholeMissionDefault(benchmark::State& state) {
   state.counters["max_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 BENCHMARK(BM_WholeMissionDefault)
-    ->ArgsProduct({{8, 64, 128, 256, 512, 1000}, {1, 2, 3, 4, 5}})
+    ->ArgsProduct({{8, 64, 128, 256, 512, 1000}, benchmark::CreateDenseRange(1, 10, 1)})
     ->Args({10000, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 

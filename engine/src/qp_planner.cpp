@@ -26,6 +26,7 @@
 #include "step_decomposition.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace ecaso::internal {
@@ -35,6 +36,38 @@ namespace {
 // 32 faces detoured more (circle-16: 150 m against 121 m with 64, measured).
 constexpr int kSpeedFaces = 64;
 constexpr int kProgressFaces = 64;  // even, so that v = 2 g is a vertex opposite v = 0
+static_assert(kSpeedFaces == kProgressFaces, "both polygons share one table of face normals");
+
+// Unit normals of the faces of a regular kSpeedFaces-gon with a vertex at angle 0: face j's is
+// at pi (2 j + 1) / kSpeedFaces. Each UAV's polygons are this one rotated to its heading, so a
+// step's polygons cost no trigonometry (they were 40 % of a median random-256 step).
+const std::array<Vec2, kSpeedFaces> kFaceNormals = [] {
+  std::array<Vec2, kSpeedFaces> normals;
+  for (int j = 0; j < kSpeedFaces; ++j) {
+    const double angle = M_PI * (2 * j + 1) / kSpeedFaces;
+    normals[static_cast<std::size_t>(j)] = Vec2(std::cos(angle), std::sin(angle));
+  }
+  return normals;
+}();
+
+// `vector` turned by the angle of the unit vector `by`.
+Vec2 Rotated(const Vec2& vector, const Vec2& by) {
+  return Vec2(by.x() * vector.x() - by.y() * vector.y(), by.y() * vector.x() + by.x() * vector.y());
+}
+
+// Of the unit vectors n with n . d >= needed (d: a 2-vector with |d| >= needed - a little; the
+// arc of half-angle acos(needed / |d|) about d, a single direction when |d| <= needed), the one
+// nearest in angle to `direction` (any 2-vector; zero counts as angle 0). Square roots only: the
+// re-linearisations call it for every pair.
+Vec2 NearestWithinArc(const Vec2& d, double needed, const Vec2& direction) {
+  const Vec2 axis = d / d.norm();
+  const Vec2 wanted = direction.norm() > 0.0 ? Vec2(direction / direction.norm()) : Vec2(1.0, 0.0);
+  const double cos_arc = std::min(1.0, needed / d.norm());
+  if (axis.dot(wanted) >= cos_arc) return wanted;
+  const double sin_arc = std::sqrt(std::max(0.0, 1.0 - cos_arc * cos_arc));
+  const double side = axis.x() * wanted.y() - axis.y() * wanted.x() >= 0.0 ? 1.0 : -1.0;
+  return cos_arc * axis + side * sin_arc * Vec2(-axis.y(), axis.x());
+}
 // Separation is asked with this much to spare, so the exact check below passes cleanly, m.
 constexpr double kSeparationBackoff = 1e-9;
 // A pair this close to exactly R apart (typically where last step's row left it) counts as on
@@ -52,6 +85,11 @@ constexpr double kAtTarget = 1e-9;
 // Slack fallback: cost per m/s of a separation row's shortfall (the Ipopt fallback's 1e4 per m,
 // in this scaling), plus 1/2 s^2 that keeps the QP strictly convex.
 constexpr double kSlackCostPerTau = 5e3;
+// Constraint generation drops a working pair whose rows all hold by more than this (m, and m^2/s
+// for the no-closing row): far above the solver's tolerance, so its multiplier is surely zero.
+constexpr double kPruningRoom = 1e-6;
+// Rounds of one convex solve that may drop pairs; after them the working set only grows.
+constexpr int kPruningRounds = 20;
 
 class QpPlanner final : public StepPlanner {
  public:
@@ -165,11 +203,7 @@ class QpPlanner final : public StepPlanner {
       const double separation = d.norm();
       const double needed = pair.required + kSeparationBackoff;
       if (relinearise_ && KeepsChordInHalfPlane(pair, separation) && normal.dot(d) < needed) {
-        const double arc = std::acos(std::min(1.0, needed / separation));
-        const double base = std::atan2(d.y(), d.x());
-        const double turned = std::remainder(std::atan2(normal.y(), normal.x()) - base, 2.0 * M_PI);
-        const double angle = base + std::clamp(turned, -arc, arc);
-        normal = Vec2(std::cos(angle), std::sin(angle));
+        normal = NearestWithinArc(d, needed, normal);
       }
       end_normals_.push_back(normal);
       horizons_.push_back(HorizonOf(problem, pair, separation));
@@ -191,11 +225,12 @@ class QpPlanner final : public StepPlanner {
       touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
     }
     AddViolatedPairs(problem);
+    working_problem_.tau = problem.tau;
+    working_problem_.midpoint_checks = problem.midpoint_checks;
+    working_problem_.uavs = problem.uavs;
+    working_problem_.greedy = problem.greedy;
+    int round = 0;
     for (;;) {
-      working_problem_.tau = problem.tau;
-      working_problem_.midpoint_checks = problem.midpoint_checks;
-      working_problem_.uavs = problem.uavs;
-      working_problem_.greedy = problem.greedy;
       working_problem_.pairs.clear();
       working_index_.clear();
       for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
@@ -223,7 +258,27 @@ class QpPlanner final : public StepPlanner {
         decomposition_.Scatter(c, component_velocities_, current_);
       }
       std::fill(touched_.begin(), touched_.end(), 0);
+      if (!with_slacks && ++round <= kPruningRounds) PruneSlackPairs(problem);
       if (!AddViolatedPairs(problem)) return QpStatus::kOptimal;
+    }
+  }
+
+  // Drops from the working set the pairs whose every row current_ satisfies with room to spare.
+  // Their multipliers are zero, so current_ stays optimal for the components without them and
+  // nothing is re-solved; the components then stay those of the binding pairs (random-256: a
+  // quarter of the UAVs of the accumulated ones), which is what the later rounds and
+  // re-linearisations re-solve. A dropped pair that a later answer violates comes back; each
+  // addition raises the objective, so the rounds cannot cycle (and are capped anyway).
+  void PruneSlackPairs(const StepProblem& problem) {
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      if (!working_[i]) continue;
+      const PairConstraint& pair = problem.pairs[i];
+      if (pair.moves_as_one) continue;
+      const double room = pair.required + kPruningRoom;
+      if (end_normals_[i].dot(AheadMean(problem, i, current_)) <= room) continue;
+      if (problem.midpoint_checks && mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5)) <= room) continue;
+      if (HoldsInside(problem, pair) && Opening(problem, pair, current_) <= kPruningRoom) continue;
+      working_[i] = 0;
     }
   }
 
@@ -267,13 +322,18 @@ class QpPlanner final : public StepPlanner {
   }
 
   struct UavPolygon {
-    int first_row = 0;  // into polygon_rows_
+    int first_row = -1;  // into polygon_rows_; -1 until BuildRows
     int row_count = 0;
     bool hovers = true;  // at its target: no columns
     Vec2 goal = Vec2::Zero();
     Eigen::Matrix2d scale = Eigen::Matrix2d::Identity();          // S: the objective is 1/2 |S (v - goal)|^2
     Eigen::Matrix2d scale_inverse = Eigen::Matrix2d::Identity();  // S^-1 (symmetric)
     bool scaled = false;  // S != I
+    // What the rows are built from: the polygons' orientation (a unit vector), the speed limit
+    // (m/s), and whether the progress disc applies.
+    Vec2 heading = Vec2(1.0, 0.0);
+    double v_max = 0.0;
+    bool progress_disc = true;
     // The first speed_rows rows are the speed polygon's, inside which lies |v| <= speed_inner;
     // the rest the progress polygon's, inside which lies |v - progress_centre| <= progress_inner.
     int speed_rows = 0;
@@ -282,9 +342,11 @@ class QpPlanner final : public StepPlanner {
     double progress_inner = 0.0;
   };
 
-  // The rows of (5) and (7) and the goal of every UAV of the problem, on columns 0 and 1: they
-  // depend on the UAV alone, so they are built once a step, not once per component solve (the
-  // constraint-generation rounds and re-linearisations solve a UAV's component many times).
+  // The goal and scale of every UAV of the problem; each one's rows of (5) and (7) are built by
+  // BuildRows when a component first holds it. Both depend on the UAV alone, so they are built
+  // once a step, not once per component solve (the constraint-generation rounds and
+  // re-linearisations solve a UAV's component many times), and a UAV of the cluster that no
+  // violated pair reaches costs no rows at all.
   void BuildPolygons(const StepProblem& problem) {
     const int uav_count = static_cast<int>(problem.uavs.size());
     polygons_.assign(uav_count, UavPolygon{});
@@ -293,7 +355,6 @@ class QpPlanner final : public StepPlanner {
     for (int k = 0; k < uav_count; ++k) {
       const PlanningUav& uav = problem.uavs[k];
       UavPolygon& polygon = polygons_[k];
-      polygon.first_row = static_cast<int>(polygon_rows_.size());
       polygon.hovers = !((uav.target - uav.position).norm() > kAtTarget);
       if (polygon.hovers) continue;
       const Vec2 g = (uav.target - uav.position) / problem.tau;
@@ -301,31 +362,12 @@ class QpPlanner final : public StepPlanner {
       // A UAV under the stall rule (PlanningUav::may_retreat) has no progress disc; its speed
       // polygon keeps a turned goal on a vertex.
       const Vec2 facing = uav.turn != 0.0 && relinearise_ ? straight[k] : g;
-      const double heading = std::atan2(facing.y(), facing.x());
-      const double reach = g.norm();
-      const double speed_apothem = uav.v_max * std::cos(M_PI / kSpeedFaces);
-      for (int j = 0; j < kSpeedFaces; ++j) {
-        const double angle = heading + M_PI * (2 * j + 1) / kSpeedFaces;
-        const Vec2 normal(std::cos(angle), std::sin(angle));
-        // A face that the whole progress disc satisfies cannot bind.
-        if (!uav.may_retreat && normal.dot(g) + reach <= speed_apothem) continue;
-        AddUavRow(0, -normal, -speed_apothem, polygon_rows_);
-      }
-      polygon.speed_rows = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
-      polygon.speed_inner = speed_apothem;
+      polygon.heading = facing.norm() > 0.0 ? Vec2(facing / facing.norm()) : Vec2(1.0, 0.0);
+      polygon.v_max = uav.v_max;
+      polygon.progress_disc = !uav.may_retreat;
+      polygon.speed_inner = uav.v_max * kFaceNormals[0].x();
       polygon.progress_centre = g;
-      if (!uav.may_retreat) {
-        polygon.progress_inner = reach * std::cos(M_PI / kProgressFaces);
-        const double progress_apothem = reach * std::cos(M_PI / kProgressFaces);
-        for (int j = 0; j < kProgressFaces; ++j) {
-          const double angle = heading + M_PI + M_PI * (2 * j + 1) / kProgressFaces;
-          const Vec2 normal(std::cos(angle), std::sin(angle));
-          // A face whose line misses the speed disc cannot bind.
-          if (progress_apothem + normal.dot(g) >= uav.v_max) continue;
-          AddUavRow(0, -normal, -progress_apothem - normal.dot(g), polygon_rows_);
-        }
-      }
-      polygon.row_count = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+      polygon.progress_inner = polygon.progress_disc ? g.norm() * kFaceNormals[0].x() : 0.0;
       const double along = uav.along_track_weight;
       if (relinearise_ && along != 1.0 && straight[k].norm() > 0.0) {
         const Vec2 e = straight[k].normalized();
@@ -333,9 +375,36 @@ class QpPlanner final : public StepPlanner {
         polygon.scale = Eigen::Matrix2d::Identity() + (std::sqrt(along) - 1.0) * outer;
         polygon.scale_inverse = Eigen::Matrix2d::Identity() + (1.0 / std::sqrt(along) - 1.0) * outer;
         polygon.scaled = true;
-        for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) ScaleUavRow(polygon, polygon_rows_[r]);
       }
     }
+  }
+
+  // The UAV's polygon rows, on columns 0 and 1, appended to polygon_rows_.
+  void BuildRows(UavPolygon& polygon) {
+    polygon.first_row = static_cast<int>(polygon_rows_.size());
+    const Vec2& g = polygon.progress_centre;
+    const double reach = g.norm();
+    const double speed_apothem = polygon.speed_inner;
+    for (int j = 0; j < kSpeedFaces; ++j) {
+      const Vec2 normal = Rotated(kFaceNormals[static_cast<std::size_t>(j)], polygon.heading);
+      // A face that the whole progress disc satisfies cannot bind.
+      if (polygon.progress_disc && normal.dot(g) + reach <= speed_apothem) continue;
+      AddUavRow(0, -normal, -speed_apothem, polygon_rows_);
+    }
+    polygon.speed_rows = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+    if (polygon.progress_disc) {
+      const double progress_apothem = polygon.progress_inner;
+      for (int j = 0; j < kProgressFaces; ++j) {
+        // Turned by a further pi: vertex 0 of the progress polygon is hover, opposite the goal.
+        const Vec2 normal = -Rotated(kFaceNormals[static_cast<std::size_t>(j)], polygon.heading);
+        // A face whose line misses the speed disc cannot bind.
+        if (progress_apothem + normal.dot(g) >= polygon.v_max) continue;
+        AddUavRow(0, -normal, -progress_apothem - normal.dot(g), polygon_rows_);
+      }
+    }
+    polygon.row_count = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
+    if (polygon.scaled)
+      for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) ScaleUavRow(polygon, polygon_rows_[r]);
   }
 
   // The QP runs on w = S v per UAV, where the objective is the projection 1/2 |w - S goal|^2 and
@@ -374,7 +443,8 @@ class QpPlanner final : public StepPlanner {
     row_groups_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
-      const UavPolygon& polygon = polygons_[uav_index[k]];
+      UavPolygon& polygon = polygons_[uav_index[k]];
+      if (polygon.first_row < 0) BuildRows(polygon);
       goal_.segment<2>(column_[k]) = polygon.scale * polygon.goal;
       column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] = polygon.scale_inverse;
       any_scaled_ = any_scaled_ || polygon.scaled;
@@ -493,11 +563,7 @@ class QpPlanner final : public StepPlanner {
       const Vec2 mid = RelativeMeanAt(problem, pair, velocities, 0.5);
       const double separation = d.norm();
       if (KeepsChordInHalfPlane(pair, separation)) {
-        const double arc = std::acos(std::min(1.0, (pair.required + kSeparationBackoff) / separation));
-        const double base = std::atan2(d.y(), d.x());
-        const double wanted = std::remainder(std::atan2(end.y(), end.x()) - base, 2.0 * M_PI);
-        const double angle = base + std::clamp(wanted, -arc, arc);
-        const Vec2 normal(std::cos(angle), std::sin(angle));
+        const Vec2 normal = NearestWithinArc(d, pair.required + kSeparationBackoff, end);
         if (normal.dot(end) >= pair.required) {
           end_normals_[i] = mid_normals_[i] = normal;
           continue;
