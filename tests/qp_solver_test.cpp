@@ -8,6 +8,7 @@
 #include <IpTNLP.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -181,6 +182,59 @@ TEST(DualActiveSetQp, MatchesIpoptAndKktOnSeededRandomProblems) {
   }
   // The set exercises the active-set machinery, not only unconstrained minima.
   EXPECT_GT(binding_total, 60);
+}
+
+// The planner's large components: many local blocks of columns with rows inside each and a few
+// rows between neighbours, columns shuffled so that a block's columns are not adjacent. One
+// solver object solves them all, largest and smallest in turn, so what one solve leaves in its
+// workspace (J's nonzeros) must not reach the next.
+RandomQp MakeBlockQp(std::mt19937_64& rng, int blocks, int block_columns) {
+  const int n = blocks * block_columns;
+  std::vector<int> place(static_cast<std::size_t>(n));
+  for (int c = 0; c < n; ++c) place[static_cast<std::size_t>(c)] = c;
+  std::shuffle(place.begin(), place.end(), rng);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_int_distribution<int> within(0, block_columns - 1);
+  std::uniform_real_distribution<double> margin(0.0, 1.0);
+  RandomQp qp;
+  qp.u = Eigen::VectorXd::NullaryExpr(n, [&] { return 3.0 * normal(rng); });
+  const Eigen::VectorXd x0 = Eigen::VectorXd::NullaryExpr(n, [&] { return normal(rng); });
+  auto add_row = [&](int block_a, int block_b) {
+    QpRow row;
+    std::vector<int> used;
+    for (const int block : {block_a, block_a, block_b, block_b}) {
+      const int c = place[static_cast<std::size_t>(block * block_columns + within(rng))];
+      if (std::find(used.begin(), used.end(), c) == used.end()) used.push_back(c);
+    }
+    for (const int c : used) row.Add(c, normal(rng));
+    row.rhs = row.Dot(x0) - margin(rng);
+    qp.rows.push_back(row);
+  };
+  for (int block = 0; block < blocks; ++block) {
+    for (int i = 0; i < 2 * block_columns; ++i) add_row(block, block);
+    if (block + 1 < blocks && block % 3 == 0) add_row(block, block + 1);
+  }
+  return qp;
+}
+
+TEST(DualActiveSetQp, MatchesIpoptAndKktOnLargeBlockProblemsOneSolverAfterAnother) {
+  std::mt19937_64 rng(20261217);
+  DualActiveSetQp solver;
+  int binding_total = 0;
+  for (const int blocks : {40, 2, 25, 1, 60, 5}) {
+    const RandomQp qp = MakeBlockQp(rng, blocks, 6);
+    Eigen::VectorXd x;
+    ASSERT_EQ(solver.Solve(qp.u, qp.rows, 1000000, std::chrono::steady_clock::time_point::max(), x),
+              QpStatus::kOptimal)
+        << blocks << " blocks";
+    ExpectKkt(qp, x);
+    const Eigen::VectorXd reference = SolveWithIpopt(qp);
+    EXPECT_NEAR(Objective(x, qp.u), Objective(reference, qp.u), 1e-6 * std::max(1.0, Objective(reference, qp.u)))
+        << blocks << " blocks";
+    EXPECT_LT((x - reference).norm(), 1e-4) << blocks << " blocks";
+    binding_total += static_cast<int>(solver.active().size());
+  }
+  EXPECT_GT(binding_total, 200);
 }
 
 // Fine inscribed polygons have nearly parallel faces; the solver must neither cycle nor call

@@ -1,5 +1,6 @@
 #include "dual_active_set_qp.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -108,6 +109,30 @@ void DualActiveSetQp::ScanRows(const std::vector<QpRow>& rows, const Eigen::Vect
   }
 }
 
+bool DualActiveSetQp::ScanPolygonFaces(const std::vector<QpRow>& rows, const Eigen::VectorXd& x,
+                                       const QpRowGroup& group, const Eigen::Vector2d& w, double& violation,
+                                       int& index) const {
+  // w in the polygon's frame; face j covers the angles [2 pi j, 2 pi (j + 1)) / faces.
+  const double along = group.frame.dot(w);
+  const double across = group.frame.x() * w.y() - group.frame.y() * w.x();
+  double turn = std::atan2(across, along);
+  if (turn < 0.0) turn += 2.0 * M_PI;
+  const int faces = group.faces;
+  const int nearest = std::min(faces - 1, static_cast<int>(turn * faces / (2.0 * M_PI)));
+  if (nearest >= group.gap_begin && nearest < group.gap_end) return false;
+  const int gap = group.gap_end - group.gap_begin;
+  // The neighbours too: where w points at a vertex, rounding may put it in either sector.
+  for (const int offset : {-1, 0, 1}) {
+    const int face = (nearest + offset + faces) % faces;
+    if (face >= group.gap_begin && face < group.gap_end) continue;
+    const int i = group.first + (face < group.gap_begin ? face : face - gap);
+    if (in_active_[i]) continue;
+    const double s = rows[i].Dot(x) - rows[i].rhs;
+    if (s < violation) violation = s, index = i;
+  }
+  return true;
+}
+
 QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,
                                 Clock::time_point deadline, Eigen::VectorXd& x) {
   static const std::vector<QpRowGroup> kNoGroups;
@@ -146,8 +171,9 @@ QpStatus DualActiveSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRo
     for (const QpRowGroup& group : groups) {
       ScanRows(rows, x, next, group.first, violation, ip);
       next = group.first + group.count;
-      const Eigen::Vector2d v = group.to_velocity * x.segment<2>(group.column);
-      if ((v - group.centre).norm() <= group.inner_radius) continue;
+      const Eigen::Vector2d w = group.to_velocity * x.segment<2>(group.column) - group.centre;
+      if (w.norm() <= group.inner_radius) continue;
+      if (group.faces > 0 && ScanPolygonFaces(rows, x, group, w, violation, ip)) continue;
       ScanRows(rows, x, group.first, next, violation, ip);
     }
     ScanRows(rows, x, next, m, violation, ip);

@@ -44,6 +44,13 @@ struct QpRow {
 /// two columns `column`, `column` + 1, with v = to_velocity x[column..column+1]) that contains the
 /// disc |v - centre| <= inner_radius. While x is inside that disc none of them is violated, so the
 /// violation scan skips them: the answer, and the order rows enter in, are those of a full scan.
+///
+/// When `faces` > 0 the group is (a subset of) a regular polygon about `centre`: face j of
+/// `faces`, j in [0, faces) minus the gap [gap_begin, gap_end), is row first + j (less the gap's
+/// width past it), with outward unit normal at angle pi (2 j + 1) / faces from `frame` (a unit
+/// vector) and the same apothem, inner_radius. The most violated face is then the one nearest in
+/// angle to v - centre, so the scan reads that face and its two neighbours instead of all of
+/// them, and falls back to all of them when that face lies in the gap.
 struct QpRowGroup {
   int first = 0;
   int count = 0;
@@ -51,6 +58,10 @@ struct QpRowGroup {
   Eigen::Matrix2d to_velocity = Eigen::Matrix2d::Identity();
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double inner_radius = 0.0;
+  int faces = 0;
+  Eigen::Vector2d frame = Eigen::Vector2d(1.0, 0.0);
+  int gap_begin = 0;
+  int gap_end = 0;
 };
 
 enum class QpStatus {
@@ -86,6 +97,10 @@ class DualActiveSetQp {
   // The most violated inactive row of rows[first, end), into (violation, index).
   void ScanRows(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, int first, int end, double& violation,
                 int& index) const;
+  // The same for a regular-polygon group, v - centre = w outside its inner disc; false when the
+  // nearest face is in the gap (then the caller scans the group's rows).
+  bool ScanPolygonFaces(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, const QpRowGroup& group,
+                        const Eigen::Vector2d& w, double& violation, int& index) const;
   bool AddToFactorization(int n);
   void DropFromFactorization(int position, int n);
 

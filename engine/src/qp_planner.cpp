@@ -321,6 +321,18 @@ class QpPlanner final : public StepPlanner {
     return SolveRows(component, with_slacks, deadline, iterations);
   }
 
+  struct FaceGap {
+    int faces = 0;
+    int begin = 0;
+    int end = 0;
+    // Face j was left out: extends the run, or spoils it.
+    void Skip(int j) {
+      if (begin == end) begin = j, end = j + 1;
+      else if (j == end) ++end;
+      else faces = 0;
+    }
+  };
+
   struct UavPolygon {
     int first_row = -1;  // into polygon_rows_; -1 until BuildRows
     int row_count = 0;
@@ -340,6 +352,10 @@ class QpPlanner final : public StepPlanner {
     double speed_inner = 0.0;
     Vec2 progress_centre = Vec2::Zero();
     double progress_inner = 0.0;
+    // The faces each polygon left out as unable to bind (QpRowGroup's gap); faces 0 when they
+    // are not one run of consecutive faces.
+    FaceGap speed_gap;
+    FaceGap progress_gap;
   };
 
   // The goal and scale of every UAV of the problem; each one's rows of (5) and (7) are built by
@@ -385,20 +401,28 @@ class QpPlanner final : public StepPlanner {
     const Vec2& g = polygon.progress_centre;
     const double reach = g.norm();
     const double speed_apothem = polygon.speed_inner;
+    polygon.speed_gap = FaceGap{kSpeedFaces};
     for (int j = 0; j < kSpeedFaces; ++j) {
       const Vec2 normal = Rotated(kFaceNormals[static_cast<std::size_t>(j)], polygon.heading);
       // A face that the whole progress disc satisfies cannot bind.
-      if (polygon.progress_disc && normal.dot(g) + reach <= speed_apothem) continue;
+      if (polygon.progress_disc && normal.dot(g) + reach <= speed_apothem) {
+        polygon.speed_gap.Skip(j);
+        continue;
+      }
       AddUavRow(0, -normal, -speed_apothem, polygon_rows_);
     }
     polygon.speed_rows = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
     if (polygon.progress_disc) {
       const double progress_apothem = polygon.progress_inner;
+      polygon.progress_gap = FaceGap{kProgressFaces};
       for (int j = 0; j < kProgressFaces; ++j) {
         // Turned by a further pi: vertex 0 of the progress polygon is hover, opposite the goal.
         const Vec2 normal = -Rotated(kFaceNormals[static_cast<std::size_t>(j)], polygon.heading);
         // A face whose line misses the speed disc cannot bind.
-        if (progress_apothem + normal.dot(g) >= polygon.v_max) continue;
+        if (progress_apothem + normal.dot(g) >= polygon.v_max) {
+          polygon.progress_gap.Skip(j);
+          continue;
+        }
         AddUavRow(0, -normal, -progress_apothem - normal.dot(g), polygon_rows_);
       }
     }
@@ -455,9 +479,13 @@ class QpPlanner final : public StepPlanner {
         row.column[1] += column_[k];
         uav_rows_.push_back(row);
       }
-      QpRowGroup speed{first, polygon.speed_rows, column_[k], polygon.scale_inverse, Vec2::Zero(), polygon.speed_inner};
-      QpRowGroup progress{first + polygon.speed_rows, polygon.row_count - polygon.speed_rows, column_[k],
-                          polygon.scale_inverse, polygon.progress_centre, polygon.progress_inner};
+      const FaceGap& s = polygon.speed_gap;
+      const FaceGap& p = polygon.progress_gap;
+      const QpRowGroup speed{first, polygon.speed_rows, column_[k], polygon.scale_inverse, Vec2::Zero(),
+                             polygon.speed_inner, s.faces, polygon.heading, s.begin, s.end};
+      const QpRowGroup progress{first + polygon.speed_rows, polygon.row_count - polygon.speed_rows, column_[k],
+                                polygon.scale_inverse, polygon.progress_centre, polygon.progress_inner,
+                                p.faces, -polygon.heading, p.begin, p.end};
       if (speed.count > 0) row_groups_.push_back(speed);
       if (progress.count > 0) row_groups_.push_back(progress);
     }
