@@ -133,7 +133,7 @@ class QpPlanner final : public StepPlanner {
     double accepted = relinearise_ ? VelocityChange(problem, solution.velocities) : 0.0;
     for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
       Relinearise(problem, solution.velocities);
-      status = ConvexSolve(problem, false, deadline, solution.iterations);
+      status = ConvexSolve(problem, false, deadline, solution.iterations, true);
       if (status == QpStatus::kDeadline) {
         solution.status = SolveStatus::kBudgetReached;
         solution.detail = Detail(status);
@@ -216,12 +216,16 @@ class QpPlanner final : public StepPlanner {
   // pairs split the cluster into smaller components, each solved exactly on its own, and the
   // rest keep their greedy velocities. When no pair is violated the answer solves the relaxed
   // program and satisfies every row, so it is the optimum of the whole (convexity).
+  //
+  // After a re-linearisation (from_last_answer), current_ is still the last answer: a component
+  // none of whose working pairs changed normal has the same rows as when it was solved, so it
+  // keeps its answer and only the others are solved again.
   QpStatus ConvexSolve(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
-                       int& iterations) {
-    current_ = GreedyOf(problem, greedy_);
+                       int& iterations, bool from_last_answer = false) {
+    if (!from_last_answer) current_ = GreedyOf(problem, greedy_);
     touched_.assign(problem.uavs.size(), 0);
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
-      if (!working_[i]) continue;
+      if (!working_[i] || (from_last_answer && !normal_changed_[i])) continue;
       touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
     }
     AddViolatedPairs(problem);
@@ -452,7 +456,7 @@ class QpPlanner final : public StepPlanner {
   }
 
   // Columns of the free UAVs, the unconstrained optimum g, and the rows of (5) and (7), from the
-  // step's polygons.
+  // step's polygons: they start rows_, to which SolveRows appends the pairs'.
   void SetUp(const StepProblem& problem, const int* uav_index) {
     const int uav_count = static_cast<int>(problem.uavs.size());
     column_.assign(uav_count, -1);
@@ -463,7 +467,7 @@ class QpPlanner final : public StepPlanner {
     goal_.resize(velocity_columns_);
     column_scale_inverse_.resize(static_cast<std::size_t>(columns));
     any_scaled_ = false;
-    uav_rows_.clear();
+    rows_.clear();
     row_groups_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
@@ -472,12 +476,12 @@ class QpPlanner final : public StepPlanner {
       goal_.segment<2>(column_[k]) = polygon.scale * polygon.goal;
       column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] = polygon.scale_inverse;
       any_scaled_ = any_scaled_ || polygon.scaled;
-      const int first = static_cast<int>(uav_rows_.size());
+      const int first = static_cast<int>(rows_.size());
       for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) {
         QpRow row = polygon_rows_[r];
         row.column[0] += column_[k];
         row.column[1] += column_[k];
-        uav_rows_.push_back(row);
+        rows_.push_back(row);
       }
       const FaceGap& s = polygon.speed_gap;
       const FaceGap& p = polygon.progress_gap;
@@ -511,13 +515,14 @@ class QpPlanner final : public StepPlanner {
     return row.count > 0;
   }
 
-  // Solves the component's rows for component_end_ / component_mid_; with slacks, one slack per
-  // pair covers both of its rows. The answer goes to component_velocities_.
+  // Solves the component's rows (SetUp's, then its pairs' for component_end_ / component_mid_);
+  // with slacks, one slack per pair covers both of its rows. The answer goes to
+  // component_velocities_.
   QpStatus SolveRows(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
                      int& iterations) {
     const int pair_count = static_cast<int>(problem.pairs.size());
     const int columns = velocity_columns_ + (with_slacks ? pair_count : 0);
-    rows_ = uav_rows_;
+    const std::size_t uav_row_count = rows_.size();
     QpRow row;
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
@@ -555,7 +560,7 @@ class QpPlanner final : public StepPlanner {
       rows_.push_back(row);
     }
     if (any_scaled_)
-      for (std::size_t r = uav_rows_.size(); r < rows_.size(); ++r) ScaleRow(rows_[r]);
+      for (std::size_t r = uav_row_count; r < rows_.size(); ++r) ScaleRow(rows_[r]);
     unconstrained_.resize(columns);
     unconstrained_.head(velocity_columns_) = goal_;
     if (with_slacks) {
@@ -584,23 +589,31 @@ class QpPlanner final : public StepPlanner {
   // half-plane instead: the normal nearest to that end's direction within the arc n . d >= R, so
   // the means cannot pass closer than R (less the drift) anywhere inside the step, however fast.
   void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+    normal_changed_.assign(problem.pairs.size(), 0);
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
-      const PairConstraint& pair = problem.pairs[i];
-      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      const Vec2 end = AheadMean(problem, i, velocities);
-      const Vec2 mid = RelativeMeanAt(problem, pair, velocities, 0.5);
-      const double separation = d.norm();
-      if (KeepsChordInHalfPlane(pair, separation)) {
-        const Vec2 normal = NearestWithinArc(d, pair.required + kSeparationBackoff, end);
-        if (normal.dot(end) >= pair.required) {
-          end_normals_[i] = mid_normals_[i] = normal;
-          continue;
-        }
-        if (end_normals_[i] == mid_normals_[i] && end_normals_[i].dot(d) >= pair.required - kOnTheCircle) continue;
-      }
-      if (end.norm() > 0.0) end_normals_[i] = end / end.norm();
-      if (mid.norm() > 0.0) mid_normals_[i] = mid / mid.norm();
+      const Vec2 end_before = end_normals_[i], mid_before = mid_normals_[i];
+      UpdateNormals(problem, velocities, i);
+      normal_changed_[i] = end_normals_[i] != end_before || mid_normals_[i] != mid_before;
     }
+  }
+
+  // Pair i's normals for Relinearise.
+  void UpdateNormals(const StepProblem& problem, const std::vector<Vec2>& velocities, std::size_t i) {
+    const PairConstraint& pair = problem.pairs[i];
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    const Vec2 end = AheadMean(problem, i, velocities);
+    const Vec2 mid = RelativeMeanAt(problem, pair, velocities, 0.5);
+    const double separation = d.norm();
+    if (KeepsChordInHalfPlane(pair, separation)) {
+      const Vec2 normal = NearestWithinArc(d, pair.required + kSeparationBackoff, end);
+      if (normal.dot(end) >= pair.required) {
+        end_normals_[i] = mid_normals_[i] = normal;
+        return;
+      }
+      if (end_normals_[i] == mid_normals_[i] && end_normals_[i].dot(d) >= pair.required - kOnTheCircle) return;
+    }
+    if (end.norm() > 0.0) end_normals_[i] = end / end.norm();
+    if (mid.norm() > 0.0) mid_normals_[i] = mid / mid.norm();
   }
 
   // qp's objective (see the top of the file), which the re-linearisations must not raise.
@@ -661,6 +674,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<int> working_index_;
   std::vector<char> working_;
   std::vector<char> touched_;
+  std::vector<char> normal_changed_;  // per pair: by the last Relinearise
   std::vector<int> column_;  // component UAV -> first of its two columns, -1 when it hovers
   int velocity_columns_ = 0;
   Eigen::VectorXd goal_;
@@ -670,8 +684,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<QpRow> polygon_rows_;
   std::vector<Eigen::Matrix2d> column_scale_inverse_;  // per UAV of the component with columns
   bool any_scaled_ = false;
-  std::vector<QpRow> uav_rows_;
-  std::vector<QpRowGroup> row_groups_;  // uav_rows_'s polygons, for the solver's scan
+  std::vector<QpRowGroup> row_groups_;  // the polygons of rows_'s first rows (SetUp's), for the solver's scan
   std::vector<QpRow> rows_;
   std::vector<Vec2> end_normals_;  // per pair of the cluster
   std::vector<Vec2> mid_normals_;
