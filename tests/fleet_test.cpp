@@ -413,6 +413,20 @@ TEST(RandomFleetRegression, Random8Seed8LongestFlightIsNotHeldUp) {
   EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
 }
 
+// A symmetric swap (docs/method.md "Critical path"): every UAV of circle-16 is on the critical
+// path, nobody can yield by slowing, and with 3 s rows the fleet met in the middle and slowed
+// there (17 s, 1.21 of its 14 s bound). Looking further ahead it turns early, and small.
+TEST(CircleFleetRegression, Circle16SwapLandsWithinTenPercentOfItsBound) {
+  const Scenario s = Generated(ecaso::GeneratedLayout::kCircle, 16, 1, PlannerMethod::kQp);
+  double longest = 0.0;
+  for (const auto& uav : s.uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
+  const double bound = std::ceil(longest / s.tau - 1e-9) * s.tau;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
+}
+
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
 // half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
 // 1, 1 and 5 collisions here). `qp` flies them without one (since the merge

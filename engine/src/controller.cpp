@@ -313,6 +313,14 @@ void Controller::MarkCriticalPath() {
   // nothing (circle-64 at sigma 1 mm: 1.03 of its bound unweighted, 1.14 weighted).
   if (2 * critical > problem_.uavs.size())
     for (PlanningUav& uav : problem_.uavs) uav.along_track_weight = 1.0;
+  // In such a swap a conflict can only be turned out of, and an early turn is a small one: the
+  // rows look further ahead, so that the fleet starts turning before it crowds the middle. The
+  // swap's flights drift a few steps apart before the crowd forms (circle-256: fewer than half
+  // within one step by step 27, the middle is reached at 45), hence the wider test.
+  std::size_t near_longest = 0;
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i)
+    near_longest += remaining(i) + kSwapSlackSteps * settings_.tau >= longest;
+  if (2 * near_longest > problem_.uavs.size()) problem_.look_ahead = std::max(problem_.look_ahead, kSwapLookAhead);
 }
 
 // An upper bound of RequiredSeparation over every partner of `slot`: the direction-free distance
@@ -329,6 +337,7 @@ double Controller::RequiredBound(int slot) const {
 void Controller::BuildProblem() {
   const PlannerSettings& planner = settings_.planner;
   problem_.tau = settings_.tau;
+  problem_.look_ahead = planner.look_ahead;
   // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
   // midpoint rows; the exact and disjunctive forms do (see StepProblem).
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
@@ -368,7 +377,7 @@ void Controller::BuildProblem() {
   for (int a = 0; a < n; ++a) cull = std::max(cull, RequiredBound(slot_of_[a]));
   // qp's rows look planner.look_ahead ahead (qp_planner.cpp), so it needs the pairs that could
   // meet within that time, not only within the step.
-  const double look_ahead = planner.method == PlannerMethod::kQp ? std::max(settings_.tau, planner.look_ahead) : settings_.tau;
+  const double look_ahead = planner.method == PlannerMethod::kQp ? std::max(settings_.tau, problem_.look_ahead) : settings_.tau;
   cull += 2.0 * fastest * look_ahead * (1.0 + 1e-9);
   grid_.Build(positions_, cull);
   grid_.PairsWithin(cull, candidates_);

@@ -176,7 +176,7 @@ class QpPlanner final : public StepPlanner {
   // never past the sooner of the two arrivals (a UAV stops there, so its straight line ends), and
   // never less than the step. Any h >= tau keeps the step's own chord in the half-plane.
   double HorizonOf(const StepProblem& problem, const PairConstraint& pair, double separation) const {
-    const double horizon = settings_.look_ahead;
+    const double horizon = problem.look_ahead > 0.0 ? problem.look_ahead : settings_.look_ahead;
     if (!relinearise_ || horizon <= problem.tau || separation < pair.required + kOnTheCircle) return problem.tau;
     const PlanningUav& a = problem.uavs[pair.a];
     const PlanningUav& b = problem.uavs[pair.b];

@@ -75,6 +75,7 @@ int StepDecomposition::LargestClusterSize() const {
 void StepDecomposition::Extract(const StepProblem& problem, int cluster, StepProblem& sub) const {
   sub.tau = problem.tau;
   sub.midpoint_checks = problem.midpoint_checks;
+  sub.look_ahead = problem.look_ahead;
   sub.uavs.clear();
   sub.pairs.clear();
   sub.greedy.clear();

@@ -151,6 +151,12 @@ class Controller {
   /// ... weigh slowing this much against turning in qp's velocity change (measured: 4 left
   /// random-16 seed 10 at 1.12 of its bound, 9 none of the 90 random-8 to random-256 missions).
   static constexpr double kCriticalAlongTrackWeight = 9.0;
+  /// Where more than half of the fleet's straight flights are within kSwapSlackSteps of the
+  /// longest (a symmetric swap), qp's rows look at least kSwapLookAhead ahead, s
+  /// (docs/method.md "Critical path"; measured on circle-16 / 64 / 256: planner.look_ahead's 3 s
+  /// left them 1.21 / 1.34 / 1.17 of their bound, 15 s 1.07 / 1.14 / 1.10).
+  static constexpr double kSwapSlackSteps = 3.0;
+  static constexpr double kSwapLookAhead = 15.0;
 
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV

@@ -66,6 +66,9 @@ struct StepProblem {
   /// m/s, one per uav: the controller fills it once per step and every cluster and planner run
   /// reuses it. Empty in a hand-built problem: planners then compute it themselves.
   std::vector<Vec2> greedy;
+  /// How far qp's separation rows look ahead this step, s (the controller's choice, at least
+  /// planner.look_ahead); 0 in a hand-built problem, which then uses planner.look_ahead.
+  double look_ahead = 0.0;
 };
 
 enum class SolveStatus {
