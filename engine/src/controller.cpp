@@ -301,12 +301,14 @@ void Controller::MarkCriticalPath() {
   auto remaining = [&](std::size_t i) { return StraightFlightTime(uavs_[slot_of_[i]].spec, problem_.uavs[i].position); };
   double longest = 0.0;
   for (std::size_t i = 0; i < problem_.uavs.size(); ++i) longest = std::max(longest, remaining(i));
-  std::size_t critical = 0;
+  // near_longest counts the wider set of the symmetric-swap test below.
+  std::size_t critical = 0, near_longest = 0;
   for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
-    PlanningUav& uav = problem_.uavs[i];
-    const bool on_path = remaining(i) + kCriticalSlackSteps * settings_.tau >= longest;
-    uav.along_track_weight = on_path ? kCriticalAlongTrackWeight : 1.0;
+    const double left = remaining(i);
+    const bool on_path = left + kCriticalSlackSteps * settings_.tau >= longest;
+    problem_.uavs[i].along_track_weight = on_path ? kCriticalAlongTrackWeight : 1.0;
     critical += on_path;
+    near_longest += left + kSwapSlackSteps * settings_.tau >= longest;
   }
   // The weight works by making the others yield. Where most of the fleet is critical (a
   // symmetric swap such as circle-K) nobody can, and weighting them all only trades distance for
@@ -317,9 +319,6 @@ void Controller::MarkCriticalPath() {
   // rows look further ahead, so that the fleet starts turning before it crowds the middle. The
   // swap's flights drift a few steps apart before the crowd forms (circle-256: fewer than half
   // within one step by step 27, the middle is reached at 45), hence the wider test.
-  std::size_t near_longest = 0;
-  for (std::size_t i = 0; i < problem_.uavs.size(); ++i)
-    near_longest += remaining(i) + kSwapSlackSteps * settings_.tau >= longest;
   if (2 * near_longest > problem_.uavs.size()) problem_.look_ahead = std::max(problem_.look_ahead, kSwapLookAhead);
 }
 

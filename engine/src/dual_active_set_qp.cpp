@@ -119,12 +119,13 @@ bool DualActiveSetQp::ScanPolygonFaces(const std::vector<QpRow>& rows, const Eig
   if (turn < 0.0) turn += 2.0 * M_PI;
   const int faces = group.faces;
   const int nearest = std::min(faces - 1, static_cast<int>(turn * faces / (2.0 * M_PI)));
-  if (nearest >= group.gap_begin && nearest < group.gap_end) return false;
+  auto in_gap = [&](int face) { return face >= group.gap_begin && face < group.gap_end; };
+  if (in_gap(nearest)) return false;
   const int gap = group.gap_end - group.gap_begin;
   // The neighbours too: where w points at a vertex, rounding may put it in either sector.
   for (const int offset : {-1, 0, 1}) {
     const int face = (nearest + offset + faces) % faces;
-    if (face >= group.gap_begin && face < group.gap_end) continue;
+    if (in_gap(face)) continue;
     const int i = group.first + (face < group.gap_begin ? face : face - gap);
     if (in_active_[i]) continue;
     const double s = rows[i].Dot(x) - rows[i].rhs;

@@ -107,6 +107,11 @@ class QpPlanner final : public StepPlanner {
     hold_inside_pairs_ = relinearise_;
     BuildPolygons(problem);
     ResetNormals(problem);
+    // The working problem differs from the step's only in its pairs, which ConvexSolve sets.
+    working_problem_.tau = problem.tau;
+    working_problem_.midpoint_checks = problem.midpoint_checks;
+    working_problem_.uavs = problem.uavs;
+    working_problem_.greedy = problem.greedy;
     working_.assign(problem.pairs.size(), 0);
     QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
     if (status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_)) &&
@@ -229,10 +234,6 @@ class QpPlanner final : public StepPlanner {
       touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
     }
     AddViolatedPairs(problem);
-    working_problem_.tau = problem.tau;
-    working_problem_.midpoint_checks = problem.midpoint_checks;
-    working_problem_.uavs = problem.uavs;
-    working_problem_.greedy = problem.greedy;
     int round = 0;
     for (;;) {
       working_problem_.pairs.clear();
@@ -277,13 +278,21 @@ class QpPlanner final : public StepPlanner {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (!working_[i]) continue;
       const PairConstraint& pair = problem.pairs[i];
-      if (pair.moves_as_one) continue;
-      const double room = pair.required + kPruningRoom;
-      if (end_normals_[i].dot(AheadMean(problem, i, current_)) <= room) continue;
-      if (problem.midpoint_checks && mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5)) <= room) continue;
-      if (HoldsInside(problem, pair) && Opening(problem, pair, current_) <= kPruningRoom) continue;
+      if (pair.moves_as_one || LeastRowRoom(problem, i) <= kPruningRoom) continue;
       working_[i] = 0;
     }
+  }
+
+  // By how much current_ satisfies pair i's rows (not a moves-as-one pair's): the least margin of
+  // its end and midpoint rows over R, m, and for a pair held inside its circle its no-closing
+  // row's d . (v_a - v_b), m^2/s. Negative: a row is violated.
+  double LeastRowRoom(const StepProblem& problem, std::size_t i) const {
+    const PairConstraint& pair = problem.pairs[i];
+    double room = end_normals_[i].dot(AheadMean(problem, i, current_)) - pair.required;
+    if (problem.midpoint_checks)
+      room = std::min(room, mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5)) - pair.required);
+    if (HoldsInside(problem, pair)) room = std::min(room, Opening(problem, pair, current_));
+    return room;
   }
 
   // Marks the pairs whose rows current_ violates as working, and their UAVs as touched.
@@ -299,11 +308,7 @@ class QpPlanner final : public StepPlanner {
         added = true;
         continue;
       }
-      const double end = end_normals_[i].dot(AheadMean(problem, i, current_));
-      const double mid = problem.midpoint_checks ? mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5))
-                                                 : pair.required;
-      const bool opening = !HoldsInside(problem, pair) || Opening(problem, pair, current_) >= 0.0;
-      if (end >= pair.required && mid >= pair.required && opening) continue;
+      if (LeastRowRoom(problem, i) >= 0.0) continue;
       working_[i] = 1;
       touched_[pair.a] = touched_[pair.b] = 1;
       added = true;
