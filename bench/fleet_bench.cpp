@@ -103,4 +103,55 @@ BENCHMARK(BM_WholeMissionDefault)
     ->Args({10000, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The step percentiles of random-K pooled over seeds 1 to 15 (issue 9's seed set): every step of
+// every mission in one sample. A seed's own p50 moves with whether its median step holds a big
+// cluster (random-128's range from 0.05 to 0.38 ms over ten seeds), so the median of per-seed
+// medians jumps between the two regimes; the pooled median is steadier (README, "Performance").
+double Percentile(std::vector<double> values, double fraction) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double position = fraction * static_cast<double>(values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(position);
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
+}
+
+void BM_PooledStepsDefault(benchmark::State& state) {
+  constexpr int kSeeds = 15;
+  const int uavs = static_cast<int>(state.range(0));
+  std::vector<ecaso::Scenario> scenarios;
+  for (int seed = 1; seed <= kSeeds; ++seed)
+    scenarios.push_back(RandomFleet(uavs, ecaso::PlannerSettings{}.method, static_cast<std::uint64_t>(seed)));
+  std::vector<double> step_ms;
+  int collisions = 0, completed = 0;
+  double cpu_ms = 0.0;
+  int steps = 0;
+  for (auto _ : state) {
+    step_ms.clear();
+    collisions = completed = steps = 0;
+    const double cpu_before = ProcessCpuMs();
+    for (const ecaso::Scenario& scenario : scenarios) {
+      const ecaso::MissionResult result = ecaso::RunMission(scenario);
+      step_ms.insert(step_ms.end(), result.metrics.solver.step_ms.begin(), result.metrics.solver.step_ms.end());
+      collisions += result.metrics.collisions;
+      completed += result.status == ecaso::MissionStatus::kCompleted;
+      steps += result.steps;
+    }
+    cpu_ms = ProcessCpuMs() - cpu_before;
+  }
+  double total = 0.0;
+  for (double ms : step_ms) total += ms;
+  state.counters["seeds"] = kSeeds;
+  state.counters["steps"] = steps;
+  state.counters["step_p50_ms"] = Percentile(step_ms, 0.5);
+  state.counters["step_p90_ms"] = Percentile(step_ms, 0.9);
+  state.counters["step_mean_ms"] = step_ms.empty() ? 0.0 : total / static_cast<double>(step_ms.size());
+  state.counters["step_max_ms"] = Percentile(step_ms, 1.0);
+  state.counters["cpu_per_step_ms"] = cpu_ms / std::max(1, steps);
+  state.counters["collisions"] = collisions;
+  state.counters["completed"] = completed;
+}
+BENCHMARK(BM_PooledStepsDefault)->Arg(8)->Arg(64)->Arg(128)->Arg(256)->Arg(512)->Arg(1000)
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
+
 }  // namespace

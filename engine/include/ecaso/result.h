@@ -29,6 +29,9 @@ struct SolverStats {
   double total_ms = 0.0;       ///< wall clock, not reproducible
   double p50_ms = 0.0;
   double max_ms = 0.0;
+  /// Each solve's wall clock in ms, in step order, for percentiles pooled over missions (the
+  /// benchmark's); not written to the result JSON, which keeps the summary above.
+  std::vector<double> step_ms;
 };
 
 struct EstimationRmse {
