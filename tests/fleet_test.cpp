@@ -413,6 +413,30 @@ TEST(RandomFleetRegression, Random8Seed8LongestFlightIsNotHeldUp) {
   EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
 }
 
+// The landing order holds a UAV back only while it could reach the pad before the one near its
+// own lands (docs/method.md, "Landing order"). random-8 seed 109: U7's pad is 4.18 m from U6's
+// and U7 is due first (4.2 s against 6.8 s). Held back from the start, U6 turned round towards a
+// hold point 14.6 m short of its pad, 2 s before U7 landed, and landed 2 steps late with 10.5 m of
+// extra distance. The bound below is U6's own straight flight, from the scenario alone.
+TEST(RandomFleetRegression, Random8Seed109UavDueLaterIsNotHeldWhileStillFar) {
+  std::optional<Scenario> s = GeneratedForMethod(8, 109, "qp", 1.0);
+  ASSERT_TRUE(s);
+  const auto u6 = std::find_if(s->uavs.begin(), s->uavs.end(), [](const auto& uav) { return uav.id == "U6"; });
+  const auto u7 = std::find_if(s->uavs.begin(), s->uavs.end(), [](const auto& uav) { return uav.id == "U7"; });
+  ASSERT_NE(u6, s->uavs.end());
+  ASSERT_NE(u7, s->uavs.end());
+  ASSERT_LT((u6->target - u7->target).norm(), 4.74);  // within U7's hold distance: the order applies
+  const double own_bound = std::ceil((u6->target - u6->start).norm() / u6->v_max / s->tau - 1e-9) * s->tau;
+  const ecaso::MissionResult result = ecaso::RunMission(*s);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  const auto& outcome = result.uavs[static_cast<std::size_t>(u6 - s->uavs.begin())];
+  ASSERT_TRUE(outcome.arrived);
+  ASSERT_TRUE(outcome.arrival_time);
+  EXPECT_LE(*outcome.arrival_time, own_bound + s->tau) << "U6's own bound " << own_bound << " s";
+  EXPECT_LT(outcome.extra_distance, 3.0);
+}
+
 // A symmetric swap (docs/method.md "Critical path"): every UAV of circle-16 is on the critical
 // path, nobody can yield by slowing, and with 3 s rows the fleet met in the middle and slowed
 // there (17 s, 1.21 of its 14 s bound). Looking further ahead it turns early, and small.

@@ -236,6 +236,16 @@ void Controller::AssignPlanTargets() {
       if (landing_rank_[static_cast<std::size_t>(a)] >= landing_rank_[static_cast<std::size_t>(b)]) return;
       const Vec2& pad = targets_[static_cast<std::size_t>(a)];
       const double hold = RequiredSeparation(slot_of_[a], slot_of_[b], (pad - target).norm()) + kHoldMargin;
+      // a holds b back only while b could come within its hold distance before a lands (a step
+      // of margin): held from afar, b was sent to a hold point that could lie behind it
+      // (random-8 seed 109: U6 turned round 14.6 m short of its pad, 2 s before U7 landed, and
+      // landed 2 steps late). The test is made again each step, so a late a still holds b.
+      const PlanningUav& first = problem_.uavs[static_cast<std::size_t>(a)];
+      const PlanningUav& second = problem_.uavs[static_cast<std::size_t>(b)];
+      const Vec2& first_pad = uavs_[slot_of_[a]].spec.target;
+      const double first_lands = (first.position - first_pad).norm() / first.v_max;
+      const double second_comes_near = std::max(0.0, (second.position - first_pad).norm() - hold) / second.v_max;
+      if (second_comes_near > first_lands + settings_.tau) return;
       blockers_.push_back({a, hold});
     });
     std::sort(blockers_.begin(), blockers_.end(), [](const Blocker& x, const Blocker& y) { return x.index < y.index; });
