@@ -5,6 +5,7 @@
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/spatial_grid.h"
+#include "fleet_steps.h"
 
 #include <benchmark/benchmark.h>
 
@@ -107,15 +108,6 @@ BENCHMARK(BM_WholeMissionDefault)
 // every mission in one sample. A seed's own p50 moves with whether its median step holds a big
 // cluster (random-128's range from 0.05 to 0.38 ms over ten seeds), so the median of per-seed
 // medians jumps between the two regimes; the pooled median is steadier (README, "Performance").
-double Percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double position = fraction * static_cast<double>(values.size() - 1);
-  const std::size_t below = static_cast<std::size_t>(position);
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
-}
-
 void BM_PooledStepsDefault(benchmark::State& state) {
   constexpr int kSeeds = 15;
   const int uavs = static_cast<int>(state.range(0));
@@ -143,10 +135,10 @@ void BM_PooledStepsDefault(benchmark::State& state) {
   for (double ms : step_ms) total += ms;
   state.counters["seeds"] = kSeeds;
   state.counters["steps"] = steps;
-  state.counters["step_p50_ms"] = Percentile(step_ms, 0.5);
-  state.counters["step_p90_ms"] = Percentile(step_ms, 0.9);
+  state.counters["step_p50_ms"] = ecaso::bench::Percentile(step_ms, 0.5);
+  state.counters["step_p90_ms"] = ecaso::bench::Percentile(step_ms, 0.9);
   state.counters["step_mean_ms"] = step_ms.empty() ? 0.0 : total / static_cast<double>(step_ms.size());
-  state.counters["step_max_ms"] = Percentile(step_ms, 1.0);
+  state.counters["step_max_ms"] = ecaso::bench::Percentile(step_ms, 1.0);
   state.counters["cpu_per_step_ms"] = cpu_ms / std::max(1, steps);
   state.counters["collisions"] = collisions;
   state.counters["completed"] = completed;

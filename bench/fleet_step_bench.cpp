@@ -38,12 +38,7 @@ double ThreadCpuMs() {
   return 1e3 * static_cast<double>(now.tv_sec) + 1e-6 * static_cast<double>(now.tv_nsec);
 }
 
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const std::size_t index = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + index, values.end());
-  return values[index];
-}
+using ecaso::bench::Percentile;
 
 void RandomFleetStep(benchmark::State& state, PlannerMethod method) {
   const int uav_count = static_cast<int>(state.range(0));

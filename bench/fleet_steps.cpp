@@ -4,6 +4,7 @@
 #include "planners_internal.h"
 #include "roundabout.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <unordered_map>
@@ -134,6 +135,13 @@ std::vector<StepProblem> FlownSteps(const Fleet& fleet, const PlannerSettings& p
     targets = std::move(next_targets);
   }
   return kept;
+}
+
+double Percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  const std::size_t index = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index), values.end());
+  return values[index];
 }
 
 }  // namespace ecaso::bench

@@ -28,6 +28,9 @@ Fleet CircleFleet(int uav_count);
 std::vector<StepProblem> FlownSteps(const Fleet& fleet, const PlannerSettings& planner_settings, int steps,
                                     int stride);
 
+/// The q-quantile of `values` by nearest rank, q in [0, 1] (0 when there are none).
+double Percentile(std::vector<double> values, double q);
+
 /// The problem of a fleet at these positions (grid hash over the cull radius, so O(K)).
 StepProblem BuildStep(const std::vector<Vec2>& positions, const std::vector<Vec2>& targets, bool midpoint_checks);
 

@@ -63,12 +63,7 @@ const std::vector<ecaso::StepProblem>& RandomSteps(int uav_count) {
   return kept;
 }
 
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const std::size_t index = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1) + 0.5);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index), values.end());
-  return values[index];
-}
+using ecaso::bench::Percentile;
 
 void SolveAll(benchmark::State& state, const std::vector<ecaso::StepProblem>& problems, MiqpSolver solver) {
   auto planner = ecaso::MakeStepPlanner(Miqp(solver));

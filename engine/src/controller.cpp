@@ -242,9 +242,9 @@ void Controller::AssignPlanTargets() {
       // landed 2 steps late). The test is made again each step, so a late a still holds b.
       const PlanningUav& first = problem_.uavs[static_cast<std::size_t>(a)];
       const PlanningUav& second = problem_.uavs[static_cast<std::size_t>(b)];
-      const Vec2& first_pad = uavs_[slot_of_[a]].spec.target;
-      const double first_lands = (first.position - first_pad).norm() / first.v_max;
-      const double second_comes_near = std::max(0.0, (second.position - first_pad).norm() - hold) / second.v_max;
+      const UavSpec& first_spec = uavs_[slot_of_[a]].spec;
+      const double first_lands = StraightFlightTime(first_spec, first.position);
+      const double second_comes_near = std::max(0.0, (second.position - first_spec.target).norm() - hold) / second.v_max;
       if (second_comes_near > first_lands + settings_.tau) return;
       blockers_.push_back({a, hold});
     });

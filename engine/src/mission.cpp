@@ -321,7 +321,7 @@ class MissionRun {
       metrics.estimation_rmse.filter = std::sqrt(filter_error2_ / static_cast<double>(estimates_));
     }
     metrics.solver.p50_ms = Median(solve_ms_);
-    metrics.solver.step_ms = solve_ms_;
+    metrics.solver.step_ms = std::move(solve_ms_);
   }
 
   const Scenario& s_;
