@@ -23,16 +23,18 @@ using ecaso::PlannerMethod;
 using ecaso::StepProblem;
 using ecaso::Vec2;
 
-StepProblem RandomCrowd(std::uint64_t seed, int count) {
+// count UAVs at least 4 m apart in a square of side `side` (m), each bound for near the far
+// corner; every pair within R + 10 m is a candidate.
+StepProblem RandomCrowd(std::uint64_t seed, int count, double side = 25.0) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> coordinate(0.0, 25.0);
+  std::uniform_real_distribution<double> coordinate(0.0, side);
   StepProblem problem;
   problem.tau = 1.0;
   while (static_cast<int>(problem.uavs.size()) < count) {
     const Vec2 p(coordinate(rng), coordinate(rng));
     bool clear = true;
     for (const auto& u : problem.uavs) clear = clear && (u.position - p).norm() >= 4.0;
-    if (clear) problem.uavs.push_back({p, Vec2(25.0, 25.0) - p + Vec2(coordinate(rng), 0.0) * 0.2, 5.0});
+    if (clear) problem.uavs.push_back({p, Vec2(side, side) - p + Vec2(coordinate(rng), 0.0) * 0.2, 5.0});
   }
   const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
   for (int a = 0; a < count; ++a)
@@ -73,36 +75,48 @@ double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& veloc
   return sum;
 }
 
+// The answer's limits and whole-step separation, by this file's own arithmetic.
+void ExpectSafeAnswer(const StepProblem& problem, const ecaso::PlannerSettings& settings, std::uint64_t seed) {
+  const ecaso::StepSolution qp = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  ASSERT_EQ(qp.status, ecaso::SolveStatus::kOptimal) << "seed " << seed;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const auto& u = problem.uavs[k];
+    const Vec2& v = qp.velocities[k];
+    EXPECT_LE(v.norm(), u.v_max + 1e-9);
+    EXPECT_LE((u.position + v * problem.tau - u.target).norm(), (u.position - u.target).norm() + 1e-9);
+  }
+  // Every pair starts >= 4 m apart, outside R: its means keep R at every instant of the step,
+  // and, with the default look-ahead of 3 s, over the 3 s ahead too.
+  for (const auto& pair : problem.pairs) {
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    const Vec2 w = (qp.velocities[pair.a] - qp.velocities[pair.b]) * problem.tau;
+    EXPECT_GE(LeastOverChord(d, w), pair.required - 1e-9) << "seed " << seed;
+    const double ahead = std::clamp(std::min((problem.uavs[pair.a].target - problem.uavs[pair.a].position).norm(),
+                                             (problem.uavs[pair.b].target - problem.uavs[pair.b].position).norm()) /
+                                        5.0,
+                                    1.0, settings.look_ahead);
+    EXPECT_GE(LeastOverChord(d, w * ahead), pair.required - 1e-9) << "seed " << seed;
+  }
+  double objective = 0.0;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+    objective += (problem.uavs[k].position + qp.velocities[k] - problem.uavs[k].target).squaredNorm();
+  EXPECT_NEAR(objective, qp.objective, 1e-9 * std::max(1.0, objective));
+}
+
 TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnRandomCrowds) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const StepProblem problem = RandomCrowd(seed, 12);
-    const ecaso::StepSolution qp = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
-    ASSERT_EQ(qp.status, ecaso::SolveStatus::kOptimal) << "seed " << seed;
-    for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
-      const auto& u = problem.uavs[k];
-      const Vec2& v = qp.velocities[k];
-      EXPECT_LE(v.norm(), u.v_max + 1e-9);
-      EXPECT_LE((u.position + v * problem.tau - u.target).norm(), (u.position - u.target).norm() + 1e-9);
-    }
-    // Every pair starts >= 4 m apart, outside R: its means keep R at every instant of the step,
-    // and, with the default look-ahead of 3 s, over the 3 s ahead too.
-    for (const auto& pair : problem.pairs) {
-      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      const Vec2 w = (qp.velocities[pair.a] - qp.velocities[pair.b]) * problem.tau;
-      EXPECT_GE(LeastOverChord(d, w), pair.required - 1e-9) << "seed " << seed;
-      const double ahead = std::clamp(std::min((problem.uavs[pair.a].target - problem.uavs[pair.a].position).norm(),
-                                               (problem.uavs[pair.b].target - problem.uavs[pair.b].position).norm()) /
-                                          5.0,
-                                      1.0, settings.look_ahead);
-      EXPECT_GE(LeastOverChord(d, w * ahead), pair.required - 1e-9) << "seed " << seed;
-    }
-    double objective = 0.0;
-    for (std::size_t k = 0; k < problem.uavs.size(); ++k)
-      objective += (problem.uavs[k].position + qp.velocities[k] - problem.uavs[k].target).squaredNorm();
-    EXPECT_NEAR(objective, qp.objective, 1e-9 * std::max(1.0, objective));
-  }
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) ExpectSafeAnswer(RandomCrowd(seed, 12), settings, seed);
+}
+
+// Crowds of 150 UAVs that all head the same way: one candidate cluster of hundreds of pairs,
+// solved over several constraint-generation rounds and re-linearisations, in which the planner
+// re-checks only the pairs of UAVs whose velocity a round changed. A pair that it failed to
+// re-check would be left violated, and its chord could pass inside R.
+TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnLargeCrowds) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) ExpectSafeAnswer(RandomCrowd(seed, 150, 65.0), settings, seed);
 }
 
 // The global optimum of one encounter, by brute force: min VelocityChange subject to (5), (7)

@@ -19,15 +19,7 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
   double worst = internal::MotionViolation(problem, velocities);
-  for (const PairConstraint& pair : problem.pairs) {
-    if (pair.moves_as_one) {
-      worst = std::max(worst, internal::AsOneViolation(problem, pair, velocities));
-      continue;
-    }
-    worst = std::max(worst, pair.required - internal::RelativeMean(problem, pair, velocities).norm());
-    if (problem.midpoint_checks)
-      worst = std::max(worst, pair.required - internal::RelativeMeanAt(problem, pair, velocities, 0.5).norm());
-  }
+  for (const PairConstraint& pair : problem.pairs) worst = std::max(worst, internal::PairViolation(problem, pair, velocities));
   return worst;
 }
 
@@ -98,14 +90,23 @@ const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>&
 
 double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
   double worst = -INFINITY;
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
-    const PlanningUav& u = problem.uavs[k];
-    const Vec2& v = velocities[k];
-    const Vec2 to_target = u.position - u.target;
-    if (!u.may_retreat)
-      worst = std::max(worst, 2.0 * problem.tau * v.dot(to_target) + problem.tau * problem.tau * v.squaredNorm());
-    worst = std::max(worst, v.norm() - u.v_max);
-  }
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) worst = std::max(worst, UavMotionViolation(problem, k, velocities[k]));
+  return worst;
+}
+
+double UavMotionViolation(const StepProblem& problem, std::size_t k, const Vec2& velocity) {
+  const PlanningUav& u = problem.uavs[k];
+  const Vec2 to_target = u.position - u.target;
+  double worst = velocity.norm() - u.v_max;
+  if (!u.may_retreat)
+    worst = std::max(worst, 2.0 * problem.tau * velocity.dot(to_target) + problem.tau * problem.tau * velocity.squaredNorm());
+  return worst;
+}
+
+double PairViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
+  if (pair.moves_as_one) return AsOneViolation(problem, pair, velocities);
+  double worst = pair.required - RelativeMean(problem, pair, velocities).norm();
+  if (problem.midpoint_checks) worst = std::max(worst, pair.required - RelativeMeanAt(problem, pair, velocities, 0.5).norm());
   return worst;
 }
 

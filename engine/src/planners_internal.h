@@ -61,6 +61,11 @@ void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities)
 const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace);
 /// Largest violation of (5) and (7) alone (no pairs); <= 0 means within both.
 double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
+/// The same for UAV k alone.
+double UavMotionViolation(const StepProblem& problem, std::size_t k, const Vec2& velocity);
+/// Pair's share of MaxViolation: how far its means come inside `required` at the step's end (and
+/// midpoint, with midpoint_checks), m, or AsOneViolation for a pair that moves as one.
+double PairViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
 /// How far a pair that moves as one drifts apart in the step beyond kAsOneDrift, on its worse
 /// axis, m; <= 0 means its rows hold.
 double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);

@@ -106,6 +106,7 @@ class QpPlanner final : public StepPlanner {
     // qp only: the half-plane form (miqp's warm start) stays as it was.
     hold_inside_pairs_ = relinearise_;
     BuildPolygons(problem);
+    BuildIncidence(problem);
     ResetNormals(problem);
     // The working problem differs from the step's only in its pairs, which ConvexSolve sets.
     working_problem_.tau = problem.tau;
@@ -136,6 +137,7 @@ class QpPlanner final : public StepPlanner {
     solution.status = SolveStatus::kOptimal;
     solution.detail = Detail(status);
     double accepted = relinearise_ ? VelocityChange(problem, solution.velocities) : 0.0;
+    relinearised_at_.clear();
     for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
       Relinearise(problem, solution.velocities);
       status = ConvexSolve(problem, false, deadline, solution.iterations, true);
@@ -145,7 +147,7 @@ class QpPlanner final : public StepPlanner {
         solution.wall_clock_hit = true;
         break;
       }
-      if (status != QpStatus::kOptimal || !Accept(problem, current_)) break;
+      if (status != QpStatus::kOptimal || !AcceptChange(problem, solution.velocities, current_)) break;
       const double objective = VelocityChange(problem, current_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -229,11 +231,20 @@ class QpPlanner final : public StepPlanner {
                        int& iterations, bool from_last_answer = false) {
     if (!from_last_answer) current_ = GreedyOf(problem, greedy_);
     touched_.assign(problem.uavs.size(), 0);
+    moved_.clear();
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (!working_[i] || (from_last_answer && !normal_changed_[i])) continue;
       touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
     }
-    AddViolatedPairs(problem);
+    if (from_last_answer) {
+      // current_ met every row before Relinearise, so only the pairs it gave new normals can
+      // now be violated.
+      for (std::size_t i = 0; i < problem.pairs.size(); ++i)
+        if (normal_changed_[i] && !working_[i]) AddIfViolated(problem, i);
+    } else {
+      for (std::size_t i = 0; i < problem.pairs.size(); ++i)
+        if (!working_[i]) AddIfViolated(problem, i);
+    }
     int round = 0;
     for (;;) {
       working_problem_.pairs.clear();
@@ -261,10 +272,11 @@ class QpPlanner final : public StepPlanner {
             SolveComponent(component_, decomposition_.ClusterUavsBegin(c), with_slacks, deadline, iterations);
         if (status != QpStatus::kOptimal) return status;
         decomposition_.Scatter(c, component_velocities_, current_);
+        moved_.insert(moved_.end(), decomposition_.ClusterUavsBegin(c), decomposition_.ClusterUavsEnd(c));
       }
       std::fill(touched_.begin(), touched_.end(), 0);
       if (!with_slacks && ++round <= kPruningRounds) PruneSlackPairs(problem);
-      if (!AddViolatedPairs(problem)) return QpStatus::kOptimal;
+      if (!AddViolatedPairsOfMoved(problem)) return QpStatus::kOptimal;
     }
   }
 
@@ -295,25 +307,51 @@ class QpPlanner final : public StepPlanner {
     return room;
   }
 
-  // Marks the pairs whose rows current_ violates as working, and their UAVs as touched.
-  bool AddViolatedPairs(const StepProblem& problem) {
+  // Marks pair i (not working) as working, and its UAVs as touched, when current_ violates its
+  // rows; true then.
+  bool AddIfViolated(const StepProblem& problem, std::size_t i) {
+    const PairConstraint& pair = problem.pairs[i];
+    const bool violated =
+        pair.moves_as_one ? AsOneViolation(problem, pair, current_) > 0.0 : LeastRowRoom(problem, i) < 0.0;
+    if (!violated) return false;
+    working_[i] = 1;
+    touched_[pair.a] = touched_[pair.b] = 1;
+    return true;
+  }
+
+  // AddIfViolated for the pairs that are not working and hold a UAV of moved_, whose velocities
+  // the last round changed; then clears moved_. Every other pair's rows and velocities are as
+  // at the last check, when they held, so this marks what a scan of every pair would (a full
+  // scan was 17 % of a random-256 step, perf).
+  bool AddViolatedPairsOfMoved(const StepProblem& problem) {
     bool added = false;
-    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
-      if (working_[i]) continue;
-      const PairConstraint& pair = problem.pairs[i];
-      if (pair.moves_as_one) {
-        if (AsOneViolation(problem, pair, current_) <= 0.0) continue;
-        working_[i] = 1;
-        touched_[pair.a] = touched_[pair.b] = 1;
-        added = true;
-        continue;
+    ++scan_stamp_;
+    for (const int k : moved_) {
+      for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
+        const int i = incident_pairs_[e];
+        if (working_[i] || pair_scan_stamp_[i] == scan_stamp_) continue;
+        pair_scan_stamp_[i] = scan_stamp_;
+        added = AddIfViolated(problem, static_cast<std::size_t>(i)) || added;
       }
-      if (LeastRowRoom(problem, i) >= 0.0) continue;
-      working_[i] = 1;
-      touched_[pair.a] = touched_[pair.b] = 1;
-      added = true;
     }
+    moved_.clear();
     return added;
+  }
+
+  // Each UAV's pairs, as incident_pairs_[incident_first_[k] .. incident_first_[k + 1]).
+  void BuildIncidence(const StepProblem& problem) {
+    incident_first_.assign(problem.uavs.size() + 1, 0);
+    for (const PairConstraint& pair : problem.pairs) ++incident_first_[pair.a + 1], ++incident_first_[pair.b + 1];
+    for (std::size_t k = 0; k < problem.uavs.size(); ++k) incident_first_[k + 1] += incident_first_[k];
+    incident_pairs_.resize(2 * problem.pairs.size());
+    fill_.assign(incident_first_.begin(), incident_first_.end() - 1);
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      incident_pairs_[fill_[problem.pairs[i].a]++] = static_cast<int>(i);
+      incident_pairs_[fill_[problem.pairs[i].b]++] = static_cast<int>(i);
+    }
+    pair_scan_stamp_.assign(problem.pairs.size(), 0);
+    scan_stamp_ = 0;
+    moved_.clear();
   }
 
   // d . (v_a - v_b) for the pair's start offset d, m^2/s.
@@ -593,13 +631,50 @@ class QpPlanner final : public StepPlanner {
   // chord rule (KeepsChordInHalfPlane) keeps its whole chord from d to d + (v_a - v_b) h in one
   // half-plane instead: the normal nearest to that end's direction within the arc n . d >= R, so
   // the means cannot pass closer than R (less the drift) anywhere inside the step, however fast.
+  //
+  // UpdateNormals is a function of the pair's velocities that returns its own answer unchanged
+  // when applied again, so after the first call of a Solve only the pairs of UAVs whose velocity
+  // changed since the last call are updated: late re-linearisations move a few components, and
+  // updating every pair of the cluster each time made the whole cost grow with the cluster.
   void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     normal_changed_.assign(problem.pairs.size(), 0);
-    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+    const auto update = [&](std::size_t i) {
       const Vec2 end_before = end_normals_[i], mid_before = mid_normals_[i];
       UpdateNormals(problem, velocities, i);
       normal_changed_[i] = end_normals_[i] != end_before || mid_normals_[i] != mid_before;
+    };
+    if (relinearised_at_.size() != velocities.size()) {
+      for (std::size_t i = 0; i < problem.pairs.size(); ++i) update(i);
+    } else {
+      ++scan_stamp_;
+      for (std::size_t k = 0; k < velocities.size(); ++k) {
+        if (velocities[k] == relinearised_at_[k]) continue;
+        for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
+          const int i = incident_pairs_[e];
+          if (pair_scan_stamp_[i] == scan_stamp_) continue;
+          pair_scan_stamp_[i] = scan_stamp_;
+          update(static_cast<std::size_t>(i));
+        }
+      }
     }
+    relinearised_at_ = velocities;
+  }
+
+  // Accept(problem, after) for an `after` that differs from an accepted `before` only in some
+  // UAVs: only their motion rows and their pairs can have changed.
+  bool AcceptChange(const StepProblem& problem, const std::vector<Vec2>& before, const std::vector<Vec2>& after) {
+    ++scan_stamp_;
+    for (std::size_t k = 0; k < after.size(); ++k) {
+      if (after[k] == before[k]) continue;
+      if (UavMotionViolation(problem, k, after[k]) > kFeasibilityTolerance) return false;
+      for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
+        const int i = incident_pairs_[e];
+        if (pair_scan_stamp_[i] == scan_stamp_) continue;
+        pair_scan_stamp_[i] = scan_stamp_;
+        if (PairViolation(problem, problem.pairs[i], after) > kFeasibilityTolerance) return false;
+      }
+    }
+    return true;
   }
 
   // Pair i's normals for Relinearise.
@@ -680,6 +755,12 @@ class QpPlanner final : public StepPlanner {
   std::vector<char> working_;
   std::vector<char> touched_;
   std::vector<char> normal_changed_;  // per pair: by the last Relinearise
+  std::vector<int> incident_first_;  // per UAV + 1, see BuildIncidence
+  std::vector<int> incident_pairs_;
+  std::vector<int> fill_;
+  std::vector<int> moved_;  // UAVs whose current_ the last round changed (repeats allowed)
+  std::vector<unsigned> pair_scan_stamp_;  // per pair: the scan that last checked it
+  unsigned scan_stamp_ = 0;
   std::vector<int> column_;  // component UAV -> first of its two columns, -1 when it hovers
   int velocity_columns_ = 0;
   Eigen::VectorXd goal_;
@@ -699,6 +780,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<double> component_horizon_;
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
+  std::vector<Vec2> relinearised_at_;  // the velocities of the last Relinearise; empty before the first
   std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy
 };
 
