@@ -146,4 +146,45 @@ void BM_PooledStepsDefault(benchmark::State& state) {
 BENCHMARK(BM_PooledStepsDefault)->Arg(8)->Arg(64)->Arg(128)->Arg(256)->Arg(512)->Arg(1000)
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// t(2K)/t(K) (issue 9) with the machine's drift taken out: this VM's speed moves by 1.5 to 2
+// times within a minute, so the pooled bench above, which flies all of K's seeds and then all of
+// 2K's, can read a ratio off two different speeds. Here each seed's K mission and its 2K mission
+// are flown back to back, seeds 1 to 15, for three rounds, and the ratio is taken of the pooled
+// p50 and mean over everything. Args: K and the larger fleet (1000 for 512, as issue 9's set).
+void BM_PooledStepRatioDefault(benchmark::State& state) {
+  constexpr int kSeeds = 15;
+  constexpr int kRounds = 3;
+  const int small_uavs = static_cast<int>(state.range(0));
+  const int large_uavs = static_cast<int>(state.range(1));
+  std::vector<ecaso::Scenario> small_fleets, large_fleets;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    small_fleets.push_back(RandomFleet(small_uavs, ecaso::PlannerSettings{}.method, static_cast<std::uint64_t>(seed)));
+    large_fleets.push_back(RandomFleet(large_uavs, ecaso::PlannerSettings{}.method, static_cast<std::uint64_t>(seed)));
+  }
+  std::vector<double> small_ms, large_ms;
+  for (auto _ : state) {
+    small_ms.clear();
+    large_ms.clear();
+    for (int round = 0; round < kRounds; ++round) {
+      for (int s = 0; s < kSeeds; ++s) {
+        const ecaso::MissionResult small = ecaso::RunMission(small_fleets[static_cast<std::size_t>(s)]);
+        small_ms.insert(small_ms.end(), small.metrics.solver.step_ms.begin(), small.metrics.solver.step_ms.end());
+        const ecaso::MissionResult large = ecaso::RunMission(large_fleets[static_cast<std::size_t>(s)]);
+        large_ms.insert(large_ms.end(), large.metrics.solver.step_ms.begin(), large.metrics.solver.step_ms.end());
+      }
+    }
+  }
+  const auto mean = [](const std::vector<double>& values) {
+    double total = 0.0;
+    for (double v : values) total += v;
+    return values.empty() ? 0.0 : total / static_cast<double>(values.size());
+  };
+  state.counters["small_p50_ms"] = ecaso::bench::Percentile(small_ms, 0.5);
+  state.counters["large_p50_ms"] = ecaso::bench::Percentile(large_ms, 0.5);
+  state.counters["p50_ratio"] = ecaso::bench::Percentile(large_ms, 0.5) / ecaso::bench::Percentile(small_ms, 0.5);
+  state.counters["mean_ratio"] = mean(large_ms) / mean(small_ms);
+}
+BENCHMARK(BM_PooledStepRatioDefault)->Args({64, 128})->Args({128, 256})->Args({256, 512})->Args({512, 1000})
+    ->Unit(benchmark::kMillisecond)->Iterations(1);
+
 }  // namespace
