@@ -104,6 +104,13 @@ BENCHMARK(BM_WholeMissionDefault)
     ->Args({10000, 1})
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The mean of `values` (0 when there are none).
+double Mean(const std::vector<double>& values) {
+  double total = 0.0;
+  for (double v : values) total += v;
+  return values.empty() ? 0.0 : total / static_cast<double>(values.size());
+}
+
 // The step percentiles of random-K pooled over seeds 1 to 15 (issue 9's seed set): every step of
 // every mission in one sample. A seed's own p50 moves with whether its median step holds a big
 // cluster (random-128's range from 0.05 to 0.38 ms over ten seeds), so the median of per-seed
@@ -131,13 +138,11 @@ void BM_PooledStepsDefault(benchmark::State& state) {
     }
     cpu_ms = ProcessCpuMs() - cpu_before;
   }
-  double total = 0.0;
-  for (double ms : step_ms) total += ms;
   state.counters["seeds"] = kSeeds;
   state.counters["steps"] = steps;
   state.counters["step_p50_ms"] = ecaso::bench::Percentile(step_ms, 0.5);
   state.counters["step_p90_ms"] = ecaso::bench::Percentile(step_ms, 0.9);
-  state.counters["step_mean_ms"] = step_ms.empty() ? 0.0 : total / static_cast<double>(step_ms.size());
+  state.counters["step_mean_ms"] = Mean(step_ms);
   state.counters["step_max_ms"] = ecaso::bench::Percentile(step_ms, 1.0);
   state.counters["cpu_per_step_ms"] = cpu_ms / std::max(1, steps);
   state.counters["collisions"] = collisions;
@@ -174,15 +179,10 @@ void BM_PooledStepRatioDefault(benchmark::State& state) {
       }
     }
   }
-  const auto mean = [](const std::vector<double>& values) {
-    double total = 0.0;
-    for (double v : values) total += v;
-    return values.empty() ? 0.0 : total / static_cast<double>(values.size());
-  };
   state.counters["small_p50_ms"] = ecaso::bench::Percentile(small_ms, 0.5);
   state.counters["large_p50_ms"] = ecaso::bench::Percentile(large_ms, 0.5);
   state.counters["p50_ratio"] = ecaso::bench::Percentile(large_ms, 0.5) / ecaso::bench::Percentile(small_ms, 0.5);
-  state.counters["mean_ratio"] = mean(large_ms) / mean(small_ms);
+  state.counters["mean_ratio"] = Mean(large_ms) / Mean(small_ms);
 }
 BENCHMARK(BM_PooledStepRatioDefault)->Args({64, 128})->Args({128, 256})->Args({256, 512})->Args({512, 1000})
     ->Unit(benchmark::kMillisecond)->Iterations(1);

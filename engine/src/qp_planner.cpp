@@ -236,15 +236,10 @@ class QpPlanner final : public StepPlanner {
       if (!working_[i] || (from_last_answer && !normal_changed_[i])) continue;
       touched_[problem.pairs[i].a] = touched_[problem.pairs[i].b] = 1;
     }
-    if (from_last_answer) {
-      // current_ met every row before Relinearise, so only the pairs it gave new normals can
-      // now be violated.
-      for (std::size_t i = 0; i < problem.pairs.size(); ++i)
-        if (normal_changed_[i] && !working_[i]) AddIfViolated(problem, i);
-    } else {
-      for (std::size_t i = 0; i < problem.pairs.size(); ++i)
-        if (!working_[i]) AddIfViolated(problem, i);
-    }
+    // After a re-linearisation current_ met every row before it, so only the pairs that it gave
+    // new normals can now be violated.
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i)
+      if (!working_[i] && (!from_last_answer || normal_changed_[i])) AddIfViolated(problem, i);
     int round = 0;
     for (;;) {
       working_problem_.pairs.clear();
@@ -327,15 +322,26 @@ class QpPlanner final : public StepPlanner {
     bool added = false;
     ++scan_stamp_;
     for (const int k : moved_) {
-      for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
-        const int i = incident_pairs_[e];
-        if (working_[i] || pair_scan_stamp_[i] == scan_stamp_) continue;
-        pair_scan_stamp_[i] = scan_stamp_;
-        added = AddIfViolated(problem, static_cast<std::size_t>(i)) || added;
-      }
+      ForEachUnvisitedPairOf(static_cast<std::size_t>(k), [&](std::size_t i) {
+        if (!working_[i]) added = AddIfViolated(problem, i) || added;
+        return true;
+      });
     }
     moved_.clear();
     return added;
+  }
+
+  // visit(i) for each pair i of UAV k that no earlier call since the last ++scan_stamp_ has
+  // visited, until visit returns false; false then.
+  template <class Visit>
+  bool ForEachUnvisitedPairOf(std::size_t k, Visit visit) {
+    for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
+      const int i = incident_pairs_[e];
+      if (pair_scan_stamp_[i] == scan_stamp_) continue;
+      pair_scan_stamp_[i] = scan_stamp_;
+      if (!visit(static_cast<std::size_t>(i))) return false;
+    }
+    return true;
   }
 
   // Each UAV's pairs, as incident_pairs_[incident_first_[k] .. incident_first_[k + 1]).
@@ -351,7 +357,6 @@ class QpPlanner final : public StepPlanner {
     }
     pair_scan_stamp_.assign(problem.pairs.size(), 0);
     scan_stamp_ = 0;
-    moved_.clear();
   }
 
   // d . (v_a - v_b) for the pair's start offset d, m^2/s.
@@ -649,12 +654,10 @@ class QpPlanner final : public StepPlanner {
       ++scan_stamp_;
       for (std::size_t k = 0; k < velocities.size(); ++k) {
         if (velocities[k] == relinearised_at_[k]) continue;
-        for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
-          const int i = incident_pairs_[e];
-          if (pair_scan_stamp_[i] == scan_stamp_) continue;
-          pair_scan_stamp_[i] = scan_stamp_;
-          update(static_cast<std::size_t>(i));
-        }
+        ForEachUnvisitedPairOf(k, [&](std::size_t i) {
+          update(i);
+          return true;
+        });
       }
     }
     relinearised_at_ = velocities;
@@ -667,12 +670,9 @@ class QpPlanner final : public StepPlanner {
     for (std::size_t k = 0; k < after.size(); ++k) {
       if (after[k] == before[k]) continue;
       if (UavMotionViolation(problem, k, after[k]) > kFeasibilityTolerance) return false;
-      for (int e = incident_first_[k]; e < incident_first_[k + 1]; ++e) {
-        const int i = incident_pairs_[e];
-        if (pair_scan_stamp_[i] == scan_stamp_) continue;
-        pair_scan_stamp_[i] = scan_stamp_;
-        if (PairViolation(problem, problem.pairs[i], after) > kFeasibilityTolerance) return false;
-      }
+      const bool pairs_hold = ForEachUnvisitedPairOf(
+          k, [&](std::size_t i) { return !(PairViolation(problem, problem.pairs[i], after) > kFeasibilityTolerance); });
+      if (!pairs_hold) return false;
     }
     return true;
   }
