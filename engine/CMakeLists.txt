@@ -7,6 +7,7 @@ add_library(ecaso_engine STATIC
   src/direction_lean.cpp
   src/disjunctions.cpp
   src/dual_active_set_qp.cpp
+  src/working_set_qp.cpp
   src/enum_names.cpp
   src/ipopt_planner.cpp
   src/ipopt_step_nlp.cpp

@@ -1,7 +1,9 @@
-// The dual active-set QP solver against Ipopt and against an independent KKT check, on seeded
-// random projection QPs min 1/2 |x - u|^2 s.t. a_i . x >= b_i with the planner's sparsity
-// (two or four nonzeros a row), and on nearly parallel rows like fine polygons'.
+// The dual active-set QP solvers (dense, and the sparse warm-started one) against Ipopt and
+// against an independent KKT check, on seeded random projection QPs
+// min 1/2 |x - u|^2 s.t. a_i . x >= b_i with the planner's sparsity (two or four nonzeros a row),
+// and on nearly parallel rows like fine polygons'.
 #include "dual_active_set_qp.h"
+#include "working_set_qp.h"
 
 #include <Eigen/Dense>
 #include <IpIpoptApplication.hpp>
@@ -17,6 +19,8 @@ namespace {
 using ecaso::internal::DualActiveSetQp;
 using ecaso::internal::QpRow;
 using ecaso::internal::QpStatus;
+using ecaso::internal::WorkingSetOutcome;
+using ecaso::internal::WorkingSetQp;
 
 struct RandomQp {
   Eigen::VectorXd u;
@@ -367,6 +371,90 @@ TEST(DualActiveSetQp, StopsAtAPassedDeadline) {
   Eigen::VectorXd x;
   EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.0, 0.0), rows, 1000, std::chrono::steady_clock::now(), x),
             QpStatus::kDeadline);
+}
+
+// The rows active at the optimum of the same QP with every right-hand side moved a little: the
+// hint a re-linearisation gives the planner (nearly, not exactly, the answer's active set).
+std::vector<int> ActiveRowsOfAPerturbedCopy(const RandomQp& qp, std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 0.05);
+  RandomQp perturbed = qp;
+  for (QpRow& row : perturbed.rows) row.rhs += normal(rng);
+  DualActiveSetQp dense;
+  Eigen::VectorXd x;
+  if (dense.Solve(perturbed.u, perturbed.rows, 1000000, std::chrono::steady_clock::time_point::max(), x) !=
+      QpStatus::kOptimal)
+    return {};
+  return dense.active();
+}
+
+// From no hint, a near hint and a random one, the warm-started sparse solver certifies the same
+// optimum that Ipopt finds, and the KKT conditions hold by the test's own least squares.
+TEST(WorkingSetQp, CertifiesIpoptsOptimumFromAnyGuess) {
+  std::mt19937_64 rng(20261218);
+  WorkingSetQp solver;
+  int certified = 0, binding_total = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const RandomQp qp = trial % 2 == 0 ? MakeBlockQp(rng, 5 + 4 * trial, 6) : MakeRandomQp(rng, 4 + trial, 6 + 3 * trial);
+    const Eigen::VectorXd reference = SolveWithIpopt(qp);
+    std::vector<int> random_rows;
+    std::bernoulli_distribution pick(0.3);
+    for (int i = 0; i < static_cast<int>(qp.rows.size()); ++i)
+      if (pick(rng)) random_rows.push_back(i);
+    const std::vector<std::vector<int>> guesses = {{}, ActiveRowsOfAPerturbedCopy(qp, rng), random_rows};
+    for (std::size_t g = 0; g < guesses.size(); ++g) {
+      Eigen::VectorXd x;
+      ASSERT_EQ(solver.Solve(qp.u, qp.rows, guesses[g], 1000000, std::chrono::steady_clock::time_point::max(), x),
+                WorkingSetOutcome::kCertified)
+          << "trial " << trial << " guess " << g;
+      ++certified;
+      ExpectKkt(qp, x);
+      EXPECT_NEAR(Objective(x, qp.u), Objective(reference, qp.u), 1e-6 * std::max(1.0, Objective(reference, qp.u)))
+          << "trial " << trial << " guess " << g;
+      EXPECT_LT((x - reference).norm(), 1e-4) << "trial " << trial << " guess " << g;
+      for (const double multiplier : solver.multipliers()) EXPECT_GT(multiplier, 0.0);
+      binding_total += static_cast<int>(solver.active().size());
+    }
+  }
+  EXPECT_EQ(certified, 36);
+  EXPECT_GT(binding_total, 300);
+}
+
+// A near hint needs few factorisations where the dense solver re-adds every active row: the
+// point of the warm start.
+TEST(WorkingSetQp, ANearHintNeedsFewerStepsThanTheActiveRows) {
+  std::mt19937_64 rng(20261219);
+  const RandomQp qp = MakeBlockQp(rng, 60, 6);
+  DualActiveSetQp dense;
+  Eigen::VectorXd x_dense;
+  ASSERT_EQ(dense.Solve(qp.u, qp.rows, 1000000, std::chrono::steady_clock::time_point::max(), x_dense),
+            QpStatus::kOptimal);
+  WorkingSetQp solver;
+  Eigen::VectorXd x;
+  ASSERT_EQ(solver.Solve(qp.u, qp.rows, ActiveRowsOfAPerturbedCopy(qp, rng), 1000000,
+                         std::chrono::steady_clock::time_point::max(), x),
+            WorkingSetOutcome::kCertified);
+  EXPECT_LT((x - x_dense).norm(), 1e-8);
+  EXPECT_LT(solver.factorisations(), static_cast<int>(dense.active().size()) / 2);
+}
+
+// Rows with no common point, or a budget too small to finish: never a certificate.
+TEST(WorkingSetQp, GivesNoCertificateForInfeasibleRowsOrAnExhaustedBudget) {
+  WorkingSetQp solver;
+  std::vector<QpRow> rows(2);
+  rows[0].Add(0, 1.0);
+  rows[0].rhs = 1.0;  // x0 >= 1
+  rows[1].Add(0, -1.0);
+  rows[1].rhs = 0.0;  // x0 <= 0
+  Eigen::VectorXd x;
+  for (const std::vector<int>& guess : {std::vector<int>{}, std::vector<int>{0}, std::vector<int>{0, 1}})
+    EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.5, 0.0), rows, guess, 1000, std::chrono::steady_clock::time_point::max(), x),
+              WorkingSetOutcome::kNotCertified);
+  std::mt19937_64 rng(20261220);
+  const RandomQp qp = MakeBlockQp(rng, 20, 6);
+  EXPECT_EQ(solver.Solve(qp.u, qp.rows, {}, 3, std::chrono::steady_clock::time_point::max(), x),
+            WorkingSetOutcome::kNotCertified);
+  EXPECT_EQ(solver.Solve(qp.u, qp.rows, {}, 1000000, std::chrono::steady_clock::now(), x),
+            WorkingSetOutcome::kDeadline);
 }
 
 }  // namespace

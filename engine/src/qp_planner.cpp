@@ -22,12 +22,15 @@
 // later solve re-linearises at the last answer, on the normal of the arc nearest to the direction
 // of d + (v_a - v_b) h. The last answer satisfies the new rows, so the objective never rises.
 #include "dual_active_set_qp.h"
+#include "working_set_qp.h"
 #include "planners_internal.h"
 #include "step_decomposition.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace ecaso::internal {
 namespace {
@@ -90,6 +93,13 @@ constexpr double kSlackCostPerTau = 5e3;
 constexpr double kPruningRoom = 1e-6;
 // Rounds of one convex solve that may drop pairs; after them the working set only grows.
 constexpr int kPruningRounds = 20;
+// Components of at least this many columns (64 UAVs) are first re-solved from the rows that were
+// active when they were last solved (SolveLargeOrDense). Below it the dense dual method is fast
+// (every random-K component), and its answers stay the bytes they were.
+constexpr int kWorkingSetColumns = 128;
+// Row additions and drops of WorkingSetQp after its hot start before the dense method takes
+// over: a hint from the solve before needs 3 to 40 (circle-128 and 256).
+constexpr int kWorkingSetChanges = 60;
 
 class QpPlanner final : public StepPlanner {
  public:
@@ -108,6 +118,10 @@ class QpPlanner final : public StepPlanner {
     BuildPolygons(problem);
     BuildIncidence(problem);
     ResetNormals(problem);
+    // The working-set hints serve this cluster's own re-solves only, so that a cluster's answer
+    // does not depend on the clusters solved before it.
+    polygon_row_active_.clear();
+    pair_row_active_.assign(kRowKindsPerPair * problem.pairs.size(), 0);
     // The working problem differs from the step's only in its pairs, which ConvexSolve sets.
     working_problem_.tau = problem.tau;
     working_problem_.midpoint_checks = problem.midpoint_checks;
@@ -258,7 +272,9 @@ class QpPlanner final : public StepPlanner {
         component_end_.clear();
         component_mid_.clear();
         component_horizon_.clear();
+        component_pairs_.clear();
         for (const int* it = decomposition_.ClusterPairsBegin(c); it != decomposition_.ClusterPairsEnd(c); ++it) {
+          component_pairs_.push_back(working_index_[*it]);
           component_end_.push_back(end_normals_[working_index_[*it]]);
           component_mid_.push_back(mid_normals_[working_index_[*it]]);
           component_horizon_.push_back(horizons_[working_index_[*it]]);
@@ -516,6 +532,7 @@ class QpPlanner final : public StepPlanner {
     column_scale_inverse_.resize(static_cast<std::size_t>(columns));
     any_scaled_ = false;
     rows_.clear();
+    row_keys_.clear();
     row_groups_.clear();
     for (int k = 0; k < uav_count; ++k) {
       if (column_[k] < 0) continue;
@@ -530,6 +547,7 @@ class QpPlanner final : public StepPlanner {
         row.column[0] += column_[k];
         row.column[1] += column_[k];
         rows_.push_back(row);
+        row_keys_.push_back(r);
       }
       const FaceGap& s = polygon.speed_gap;
       const FaceGap& p = polygon.progress_gap;
@@ -572,14 +590,20 @@ class QpPlanner final : public StepPlanner {
     const int columns = velocity_columns_ + (with_slacks ? pair_count : 0);
     const std::size_t uav_row_count = rows_.size();
     QpRow row;
+    const auto push = [&](int i, int kind) {
+      rows_.push_back(row);
+      row_keys_.push_back(PairRowKey(i, kind));
+    };
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
       if (pair.moves_as_one) {
         // +-(v_a - v_b) . e <= kAsOneDrift / tau on both axes; never slackened (hover meets it).
+        int axis_kind = kAsOneRows;
         for (const Vec2& axis : {Vec2(1.0, 0.0), Vec2(-1.0, 0.0), Vec2(0.0, 1.0), Vec2(0.0, -1.0)}) {
+          ++axis_kind;
           if (!PairRow(problem, pair, -axis, problem.tau, -1, row)) continue;
           row.rhs = -kAsOneDrift / problem.tau;
-          rows_.push_back(row);
+          push(i, axis_kind - 1);
         }
         continue;
       }
@@ -591,11 +615,11 @@ class QpPlanner final : public StepPlanner {
         const double shortfall = pair.required + kSeparationBackoff -
                                  end_normal.dot(problem.uavs[pair.a].position - problem.uavs[pair.b].position);
         const double time = shortfall > 0.0 ? problem.tau / 2.0 : component_horizon_[i];
-        if (PairRow(problem, pair, end_normal, time, slack, row)) rows_.push_back(row);
+        if (PairRow(problem, pair, end_normal, time, slack, row)) push(i, kEndRow);
         continue;
       }
-      if (PairRow(problem, pair, end_normal, component_horizon_[i], slack, row)) rows_.push_back(row);
-      if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, problem.tau / 2.0, slack, row)) rows_.push_back(row);
+      if (PairRow(problem, pair, end_normal, component_horizon_[i], slack, row)) push(i, kEndRow);
+      if (problem.midpoint_checks && PairRow(problem, pair, mid_normal, problem.tau / 2.0, slack, row)) push(i, kMidRow);
     }
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
@@ -605,7 +629,7 @@ class QpPlanner final : public StepPlanner {
       const Vec2 direction = d / d.norm();
       if (!PairRow(problem, pair, direction, problem.tau, with_slacks ? velocity_columns_ + i : -1, row)) continue;
       row.rhs = 0.0;
-      rows_.push_back(row);
+      push(i, kNoClosingRow);
     }
     if (any_scaled_)
       for (std::size_t r = uav_row_count; r < rows_.size(); ++r) ScaleRow(rows_[r]);
@@ -617,18 +641,74 @@ class QpPlanner final : public StepPlanner {
         QpRow nonnegative;
         nonnegative.Add(velocity_columns_ + i, 1.0);
         rows_.push_back(nonnegative);
+        row_keys_.push_back(kNoRowKey);
       }
     }
     // Deterministic budget: far above the active-set changes a solve needs (about one per
     // binding row), so only a cycling solve would reach it.
     const int budget = 50 * (static_cast<int>(rows_.size()) + columns) + 100;
-    const QpStatus status = qp_.Solve(unconstrained_, rows_, row_groups_, budget, deadline, x_);
-    iterations += qp_.iterations();
+    const QpStatus status = SolveLargeOrDense(columns, with_slacks, budget, deadline, iterations);
     component_velocities_.assign(problem.uavs.size(), Vec2::Zero());
     for (std::size_t k = 0; k < problem.uavs.size(); ++k)
       if (column_[k] >= 0)
         component_velocities_[k] = column_scale_inverse_[static_cast<std::size_t>(column_[k] / 2)] * x_.segment<2>(column_[k]);
     return status;
+  }
+
+  // Row keys, stable over one cluster Solve: a polygon row's index in polygon_rows_ (>= 0), or
+  // for a pair row -1 - (kRowKindsPerPair * cluster pair + kind); the slack mode's own rows have
+  // none. They let a re-solve find the rows that were active when the same rows were last solved,
+  // whatever the component and the row order are now.
+  static constexpr int kAsOneRows = 0;  // kinds 0 to 3: the four drift rows of a pair moving as one
+  static constexpr int kEndRow = 4;     // the end (or single) row
+  static constexpr int kMidRow = 5;
+  static constexpr int kNoClosingRow = 6;
+  static constexpr int kRowKindsPerPair = 8;
+  static constexpr int kNoRowKey = std::numeric_limits<int>::min();
+  int PairRowKey(int component_pair, int kind) const {
+    return -1 - (kRowKindsPerPair * component_pairs_[static_cast<std::size_t>(component_pair)] + kind);
+  }
+  char& RowWasActive(int key) {
+    if (key >= 0) {
+      if (static_cast<std::size_t>(key) >= polygon_row_active_.size()) polygon_row_active_.resize(polygon_rows_.size(), 0);
+      return polygon_row_active_[static_cast<std::size_t>(key)];
+    }
+    return pair_row_active_[static_cast<std::size_t>(-1 - key)];
+  }
+
+  // A component of at least kWorkingSetColumns columns is first solved by WorkingSetQp from the
+  // rows that were active when each of its rows was last solved (the rounds and
+  // re-linearisations of a cluster re-solve the same rows, with new normals and in components
+  // that merge and split). WorkingSetQp answers only with a KKT certificate; without one, and for
+  // every smaller component, the dense dual method solves from scratch. Both give the unique
+  // optimum; only the rounding differs.
+  QpStatus SolveLargeOrDense(int columns, bool with_slacks, int budget, SteadyClock::time_point deadline,
+                             int& iterations) {
+    const bool large = columns >= kWorkingSetColumns && !with_slacks;
+    if (large) {
+      guess_.clear();
+      for (std::size_t r = 0; r < rows_.size(); ++r)
+        if (RowWasActive(row_keys_[r])) guess_.push_back(static_cast<int>(r));
+      if (!guess_.empty()) {
+        const WorkingSetOutcome outcome =
+            working_set_qp_.Solve(unconstrained_, rows_, guess_, kWorkingSetChanges, deadline, x_);
+        iterations += working_set_qp_.factorisations();
+        if (outcome == WorkingSetOutcome::kDeadline) return QpStatus::kDeadline;
+        if (outcome == WorkingSetOutcome::kCertified) {
+          RememberActive(working_set_qp_.active());
+          return QpStatus::kOptimal;
+        }
+      }
+    }
+    const QpStatus status = qp_.Solve(unconstrained_, rows_, row_groups_, budget, deadline, x_);
+    iterations += qp_.iterations();
+    if (large && status == QpStatus::kOptimal) RememberActive(qp_.active());
+    return status;
+  }
+
+  void RememberActive(const std::vector<int>& active) {
+    for (const int key : row_keys_) RowWasActive(key) = 0;
+    for (const int r : active) RowWasActive(row_keys_[static_cast<std::size_t>(r)]) = 1;
   }
 
   // New normals at the last answer, each still satisfied by it (so the objective cannot rise):
@@ -748,6 +828,12 @@ class QpPlanner final : public StepPlanner {
   bool hold_inside_pairs_ = true;  // see HoldsInside
   // Workspace kept between steps and clusters.
   DualActiveSetQp qp_;
+  WorkingSetQp working_set_qp_;
+  std::vector<int> row_keys_;  // per row of rows_, see PairRowKey
+  std::vector<char> polygon_row_active_;  // per row of polygon_rows_: active when last solved
+  std::vector<char> pair_row_active_;     // per cluster pair and row kind: the same
+  std::vector<int> component_pairs_;      // per pair of the component: its index in the cluster
+  std::vector<int> guess_;
   StepDecomposition decomposition_;
   StepProblem working_problem_;
   StepProblem component_;
