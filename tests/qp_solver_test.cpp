@@ -350,14 +350,20 @@ TEST(DualActiveSetQp, RowGroupsChangeNothingButTheScan) {
   EXPECT_GT(skipped_some, 20);  // the unconstrained point starts inside many polygons
 }
 
-TEST(DualActiveSetQp, ReportsInfeasibleRows) {
-  DualActiveSetQp solver;
+// x0 >= 1 and x0 <= 0, in two columns.
+std::vector<QpRow> ContradictoryRows() {
   std::vector<QpRow> rows(2);
   rows[0].Add(0, 1.0);
-  rows[0].rhs = 1.0;  // x0 >= 1
+  rows[0].rhs = 1.0;
   rows[1].Add(0, -1.0);
   rows[1].Add(1, 0.0);
-  rows[1].rhs = 0.0;  // x0 <= 0
+  rows[1].rhs = 0.0;
+  return rows;
+}
+
+TEST(DualActiveSetQp, ReportsInfeasibleRows) {
+  DualActiveSetQp solver;
+  const std::vector<QpRow> rows = ContradictoryRows();
   Eigen::VectorXd x;
   EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.5, 0.0), rows, 1000, std::chrono::steady_clock::time_point::max(), x),
             QpStatus::kInfeasible);
@@ -440,11 +446,7 @@ TEST(WorkingSetQp, ANearHintNeedsFewerStepsThanTheActiveRows) {
 // Rows with no common point, or a budget too small to finish: never a certificate.
 TEST(WorkingSetQp, GivesNoCertificateForInfeasibleRowsOrAnExhaustedBudget) {
   WorkingSetQp solver;
-  std::vector<QpRow> rows(2);
-  rows[0].Add(0, 1.0);
-  rows[0].rhs = 1.0;  // x0 >= 1
-  rows[1].Add(0, -1.0);
-  rows[1].rhs = 0.0;  // x0 <= 0
+  const std::vector<QpRow> rows = ContradictoryRows();
   Eigen::VectorXd x;
   for (const std::vector<int>& guess : {std::vector<int>{}, std::vector<int>{0}, std::vector<int>{0, 1}})
     EXPECT_EQ(solver.Solve(Eigen::Vector2d(0.5, 0.0), rows, guess, 1000, std::chrono::steady_clock::time_point::max(), x),
