@@ -47,6 +47,31 @@ StepProblem RandomCrowd(std::uint64_t seed, int count, double side = 25.0) {
   return problem;
 }
 
+// count UAVs on a ring spaced `spacing` m apart (jittered by up to 0.1 m), each bound for its
+// antipode: every neighbour pair closes, so the binding pairs join the whole ring into one
+// component (qp re-solves such components from their last active rows, SolveLargeOrDense).
+StepProblem ConvergingRing(std::uint64_t seed, int count, double spacing) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  const double radius = count * spacing / (2.0 * M_PI);
+  StepProblem problem;
+  problem.tau = 1.0;
+  for (int k = 0; k < count; ++k) {
+    const double angle = 2.0 * M_PI * k / count;
+    const Vec2 p = radius * Vec2(std::cos(angle), std::sin(angle)) + Vec2(jitter(rng), jitter(rng));
+    problem.uavs.push_back({p, -p, 5.0});
+  }
+  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+  for (int a = 0; a < count; ++a)
+    for (int b = a + 1; b < count; ++b) {
+      const Vec2 offset = problem.uavs[a].position - problem.uavs[b].position;
+      if (offset.norm() > 3.7362570177765697 + 30.0) continue;
+      problem.pairs.push_back({a, b, 3.7362570177765697, 3.7362570177765697, std::sqrt(2.0),
+                               ecaso::internal::RoundaboutNormal(offset, greedy[a] - greedy[b], 20.0 * M_PI / 180.0)});
+    }
+  return problem;
+}
+
 // Least |d + s dv| over s in [0, 1]: the world's closest approach over one step (its closed form
 // is checked against brute force in mission_test).
 double LeastOverChord(const Vec2& d, const Vec2& dv) {
@@ -107,6 +132,18 @@ TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnRandomCrowds) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) ExpectSafeAnswer(RandomCrowd(seed, 12), settings, seed);
+}
+
+// Rings of 96 UAVs converging on their centre: components of the whole ring (192 columns), which
+// qp re-solves from the rows last active by the sparse working-set method.
+TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnAConvergingRing) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const StepProblem ring = ConvergingRing(seed, 96, 4.2);
+    ExpectSafeAnswer(ring, settings, seed);
+    EXPECT_EQ(ecaso::MakeStepPlanner(settings)->Solve(ring, ecaso::SolveBudget{60.0}).largest_cluster, 96);
+  }
 }
 
 // Crowds of 150 UAVs that all head the same way: one candidate cluster of hundreds of pairs,
