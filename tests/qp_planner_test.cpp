@@ -23,6 +23,20 @@ using ecaso::PlannerMethod;
 using ecaso::StepProblem;
 using ecaso::Vec2;
 
+// Every pair within R + `reach` m is a candidate, with lambda at sigma 1 m (R = 3.736 m) and the
+// roundabout-turned normal the controller would give it.
+void AddCandidatePairs(StepProblem& problem, double reach) {
+  const int count = static_cast<int>(problem.uavs.size());
+  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+  for (int a = 0; a < count; ++a)
+    for (int b = a + 1; b < count; ++b) {
+      const Vec2 offset = problem.uavs[a].position - problem.uavs[b].position;
+      if (offset.norm() > 3.7362570177765697 + reach) continue;
+      problem.pairs.push_back({a, b, 3.7362570177765697, 3.7362570177765697, std::sqrt(2.0),
+                               ecaso::internal::RoundaboutNormal(offset, greedy[a] - greedy[b], 20.0 * M_PI / 180.0)});
+    }
+}
+
 // count UAVs at least 4 m apart in a square of side `side` (m), each bound for near the far
 // corner; every pair within R + 10 m is a candidate.
 StepProblem RandomCrowd(std::uint64_t seed, int count, double side = 25.0) {
@@ -36,14 +50,7 @@ StepProblem RandomCrowd(std::uint64_t seed, int count, double side = 25.0) {
     for (const auto& u : problem.uavs) clear = clear && (u.position - p).norm() >= 4.0;
     if (clear) problem.uavs.push_back({p, Vec2(side, side) - p + Vec2(coordinate(rng), 0.0) * 0.2, 5.0});
   }
-  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
-  for (int a = 0; a < count; ++a)
-    for (int b = a + 1; b < count; ++b) {
-      const Vec2 offset = problem.uavs[a].position - problem.uavs[b].position;
-      if (offset.norm() > 3.7362570177765697 + 10.0) continue;
-      problem.pairs.push_back({a, b, 3.7362570177765697, 3.7362570177765697, std::sqrt(2.0),
-                               ecaso::internal::RoundaboutNormal(offset, greedy[a] - greedy[b], 20.0 * M_PI / 180.0)});
-    }
+  AddCandidatePairs(problem, 10.0);
   return problem;
 }
 
@@ -61,14 +68,7 @@ StepProblem ConvergingRing(std::uint64_t seed, int count, double spacing) {
     const Vec2 p = radius * Vec2(std::cos(angle), std::sin(angle)) + Vec2(jitter(rng), jitter(rng));
     problem.uavs.push_back({p, -p, 5.0});
   }
-  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
-  for (int a = 0; a < count; ++a)
-    for (int b = a + 1; b < count; ++b) {
-      const Vec2 offset = problem.uavs[a].position - problem.uavs[b].position;
-      if (offset.norm() > 3.7362570177765697 + 30.0) continue;
-      problem.pairs.push_back({a, b, 3.7362570177765697, 3.7362570177765697, std::sqrt(2.0),
-                               ecaso::internal::RoundaboutNormal(offset, greedy[a] - greedy[b], 20.0 * M_PI / 180.0)});
-    }
+  AddCandidatePairs(problem, 30.0);
   return problem;
 }
 
