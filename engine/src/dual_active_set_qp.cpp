@@ -5,14 +5,6 @@
 #include <limits>
 
 namespace ecaso::internal {
-namespace {
-
-// |projection of the new row's normal on the null space of the active ones|^2 below this means
-// the row is linearly dependent on them: only the dual moves (Goldfarb-Idnani's "step in dual
-// space"). Normals have norms between 1 and sqrt(2) here.
-constexpr double kDependentNormSquared = 1e-14;
-
-}  // namespace
 
 const char* AsString(QpStatus status) {
   switch (status) {

@@ -79,6 +79,10 @@ class DualActiveSetQp {
 
   /// Row violations below this count as satisfied, in the rows' own units.
   static constexpr double kFeasibilityTolerance = 1e-10;
+  /// |projection of a new row's normal on the null space of the active ones|^2 below this means
+  /// the row is linearly dependent on them: only the dual moves (Goldfarb-Idnani's "step in dual
+  /// space"). Normals have norms between 1 and sqrt(2) here. WorkingSetQp uses it too.
+  static constexpr double kDependentNormSquared = 1e-14;
 
   /// Solves from scratch. x is resized to u.size(). At most max_iterations active-set changes.
   QpStatus Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, int max_iterations,

@@ -598,12 +598,11 @@ class QpPlanner final : public StepPlanner {
       const PairConstraint& pair = problem.pairs[i];
       if (pair.moves_as_one) {
         // +-(v_a - v_b) . e <= kAsOneDrift / tau on both axes; never slackened (hover meets it).
-        int axis_kind = kAsOneRows;
-        for (const Vec2& axis : {Vec2(1.0, 0.0), Vec2(-1.0, 0.0), Vec2(0.0, 1.0), Vec2(0.0, -1.0)}) {
-          ++axis_kind;
-          if (!PairRow(problem, pair, -axis, problem.tau, -1, row)) continue;
+        const std::array<Vec2, 4> axes = {Vec2(1.0, 0.0), Vec2(-1.0, 0.0), Vec2(0.0, 1.0), Vec2(0.0, -1.0)};
+        for (int axis = 0; axis < 4; ++axis) {
+          if (!PairRow(problem, pair, -axes[axis], problem.tau, -1, row)) continue;
           row.rhs = -kAsOneDrift / problem.tau;
-          push(i, axis_kind - 1);
+          push(i, kAsOneRows + axis);
         }
         continue;
       }

@@ -76,6 +76,17 @@ bool WorkingSetQp::SolveEquality(const Eigen::VectorXd& u, const std::vector<QpR
   return x.allFinite();
 }
 
+int WorkingSetQp::MostViolatedOutside(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, double& slack) const {
+  int worst = -1;
+  slack = -DualActiveSetQp::kFeasibilityTolerance;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (in_working_[i]) continue;
+    const double s = rows[i].Dot(x) - rows[i].rhs;
+    if (s < slack) slack = s, worst = static_cast<int>(i);
+  }
+  return worst;
+}
+
 WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vector<QpRow>& rows,
                                       const std::vector<int>& guess, int max_changes, Clock::time_point deadline,
                                       Eigen::VectorXd& x) {
@@ -106,13 +117,8 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
   int changes = 0;
   for (;;) {
     // The most violated row outside W; none: the answer is certified below.
-    int added = -1;
-    double slack = -DualActiveSetQp::kFeasibilityTolerance;
-    for (int i = 0; i < m; ++i) {
-      if (in_working_[static_cast<std::size_t>(i)]) continue;
-      const double s = rows[static_cast<std::size_t>(i)].Dot(x) - rows[static_cast<std::size_t>(i)].rhs;
-      if (s < slack) slack = s, added = i;
-    }
+    double slack = 0.0;
+    const int added = MostViolatedOutside(rows, x, slack);
     if (added < 0) break;
     const QpRow& row = rows[static_cast<std::size_t>(added)];
     double added_multiplier = 0.0;
@@ -146,7 +152,7 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
       for (int p = 0; p < size; ++p)
         if (dual_step_[p] > 0.0 && multipliers_[static_cast<std::size_t>(p)] / dual_step_[p] < partial)
           partial = multipliers_[static_cast<std::size_t>(p)] / dual_step_[p], drop = p;
-      const double full = d2_squared > kDependentNormSquared ? -slack / d2_squared
+      const double full = d2_squared > DualActiveSetQp::kDependentNormSquared ? -slack / d2_squared
                                                              : std::numeric_limits<double>::infinity();
       const double step = std::min(partial, full);
       if (!std::isfinite(step)) return WorkingSetOutcome::kNotCertified;  // infeasible: the dense solver says so
@@ -156,17 +162,19 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
         x += step * primal_step_;
         slack += step * d2_squared;
       }
-      if (full <= partial) {
+      const bool full_step = full <= partial;
+      if (full_step) {
         working_.push_back(added);
         multipliers_.push_back(added_multiplier);
         in_working_[static_cast<std::size_t>(added)] = 1;
-        if (!Factorise(rows, n) || working_.size() != multipliers_.size()) return WorkingSetOutcome::kNotCertified;
-        break;
+      } else {
+        in_working_[static_cast<std::size_t>(working_[static_cast<std::size_t>(drop)])] = 0;
+        working_.erase(working_.begin() + drop);
+        multipliers_.erase(multipliers_.begin() + drop);
       }
-      in_working_[static_cast<std::size_t>(working_[static_cast<std::size_t>(drop)])] = 0;
-      working_.erase(working_.begin() + drop);
-      multipliers_.erase(multipliers_.begin() + drop);
+      // The dual method never makes W dependent; a row shed here means the rounding did.
       if (!Factorise(rows, n) || working_.size() != multipliers_.size()) return WorkingSetOutcome::kNotCertified;
+      if (full_step) break;
     }
   }
 
@@ -178,11 +186,8 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
     const QpRow& row = rows[static_cast<std::size_t>(working_[p])];
     if (std::abs(row.Dot(x) - row.rhs) > kEqualityTolerance) return WorkingSetOutcome::kNotCertified;
   }
-  for (int i = 0; i < m; ++i)
-    if (!in_working_[static_cast<std::size_t>(i)] &&
-        rows[static_cast<std::size_t>(i)].Dot(x) - rows[static_cast<std::size_t>(i)].rhs <
-            -DualActiveSetQp::kFeasibilityTolerance)
-      return WorkingSetOutcome::kNotCertified;
+  double slack = 0.0;
+  if (MostViolatedOutside(rows, x, slack) >= 0) return WorkingSetOutcome::kNotCertified;
   multipliers_.assign(lambda_.data(), lambda_.data() + lambda_.size());
   return WorkingSetOutcome::kCertified;
 }

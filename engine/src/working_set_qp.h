@@ -46,9 +46,6 @@ class WorkingSetQp {
   /// A pivot of A_W A_W^T below this times the largest marks its row as dependent on the
   /// others (the rows here have norms near 1; an independent row's pivot is far above it).
   static constexpr double kDependentPivot = 1e-9;
-  /// |projection of a new row on the null space of W|^2 below this: the row depends on W (only
-  /// the dual moves), as in DualActiveSetQp.
-  static constexpr double kDependentNormSquared = 1e-14;
 
   /// `guess`: row indices (repeats and out-of-range entries ignored). At most `max_changes`
   /// additions and drops after the hot start.
@@ -65,6 +62,9 @@ class WorkingSetQp {
   // Factorises A_W A_W^T for working_, first shedding rows that depend on the others; false when
   // the factorisation fails.
   bool Factorise(const std::vector<QpRow>& rows, int n);
+  // The most violated row outside working_ at x, by more than DualActiveSetQp's tolerance, and
+  // its slack (< 0); -1 when there is none.
+  int MostViolatedOutside(const std::vector<QpRow>& rows, const Eigen::VectorXd& x, double& slack) const;
   // out = (A_W A_W^T)^-1 rhs, with one refinement step.
   bool SolveNormal(const Eigen::VectorXd& rhs, Eigen::VectorXd& out);
   // The multipliers of the equality problem on working_ and its x = u + A_W^T lambda.
