@@ -10,6 +10,13 @@ mission time over the bound ceil(2 R / v_max) in whole steps, and the least dist
 
   bench/circle_patterns.py 64 --offsets 38                    # one pinwheel
   bench/circle_patterns.py 64 --search                        # the two-lane and staggered grid
+  bench/circle_patterns.py 64 --symmetric                     # the best rotationally symmetric plan
+
+With --symmetric it prints, instead, the shortest mission of any rotationally symmetric plan (every
+UAV's path the same path rotated by 2 pi k / K). Such a plan keeps the fleet on a regular K-gon
+of radius r(t) at every instant, whose neighbours are 2 r sin(pi / K) apart, so every UAV must stay
+outside the disc of radius separation / (2 sin(pi / K)); the shortest way round it at v_max is a
+tangent, an arc and a tangent. That is a lower bound on every symmetric plan, not on all plans.
 
 No third-party modules: it runs on the python3 of Debian 12 as it is.
 """
@@ -50,6 +57,18 @@ def closest_approach(uavs, offsets, delays, v_max=5.0, samples=400):
     return math.ceil(end - 1e-9) / bound, least
 
 
+def symmetric_bound(uavs, separation, radius, v_max=5.0, tau=1.0):
+    """Shortest rotationally symmetric plan: (inner radius m, path m, time s, steps, bound steps)."""
+    inner = separation / (2.0 * math.sin(math.pi / uavs))
+    if inner >= radius:
+        return inner, math.inf, math.inf, math.inf, math.ceil(2.0 * radius / v_max / tau - 1e-9)
+    tangent = math.sqrt(radius * radius - inner * inner)
+    arc = inner * (math.pi - 2.0 * math.acos(inner / radius)) if inner > 0.0 else 0.0
+    path = 2.0 * tangent + max(arc, 0.0)
+    time = path / v_max
+    return inner, path, time, math.ceil(time / tau - 1e-9), math.ceil(2.0 * radius / v_max / tau - 1e-9)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("uavs", type=int)
@@ -59,7 +78,19 @@ def main():
     parser.add_argument("--search", action="store_true",
                         help="alternate UAVs: offsets 20..30 and -20..25 m, the second set 0..2 s late")
     parser.add_argument("--ratio", type=float, default=1.10, help="with --search, keep patterns within this")
+    parser.add_argument("--symmetric", action="store_true", help="the best rotationally symmetric plan")
+    parser.add_argument("--separation", type=float, default=3.7363,
+                        help="m, with --symmetric: the required separation (default: lambda at sigma 1 m, "
+                             "eps 0.01, D_th 1 m, from `ecaso safety-distance --sigma 1 --epsilon 0.01 --d-th 1`)")
+    parser.add_argument("--radius", type=float, help="m, with --symmetric: the circle (default 5 K / (2 pi) + 20)")
     args = parser.parse_args()
+    if args.symmetric:
+        radius = args.radius if args.radius else 5.0 * args.uavs / (2.0 * math.pi) + 20.0
+        inner, path, time, steps, bound = symmetric_bound(args.uavs, args.separation, radius)
+        print(f"circle of {args.uavs} UAVs, radius {radius:.2f} m, separation {args.separation} m: "
+              f"stay outside {inner:.2f} m, path {path:.2f} m against {2 * radius:.2f} m straight, "
+              f"{time:.2f} s, {steps} steps on a {bound}-step bound: time ratio {steps / bound:.3f}")
+        return
     if not args.search:
         ratio, least = closest_approach(args.uavs, args.offsets, args.delays, samples=args.samples)
         print(f"offsets {args.offsets} delays {args.delays}: time ratio {ratio:.3f}, least distance {least:.2f} m")
