@@ -398,7 +398,7 @@ std::vector<int> ActiveRowsOfAPerturbedCopy(const RandomQp& qp, std::mt19937_64&
 TEST(WorkingSetQp, CertifiesIpoptsOptimumFromAnyGuess) {
   std::mt19937_64 rng(20261218);
   WorkingSetQp solver;
-  int certified = 0, binding_total = 0;
+  int certified = 0, binding_total = 0, most_updates = 0;
   for (int trial = 0; trial < 12; ++trial) {
     const RandomQp qp = trial % 2 == 0 ? MakeBlockQp(rng, 5 + 4 * trial, 6) : MakeRandomQp(rng, 4 + trial, 6 + 3 * trial);
     const Eigen::VectorXd reference = SolveWithIpopt(qp);
@@ -419,14 +419,18 @@ TEST(WorkingSetQp, CertifiesIpoptsOptimumFromAnyGuess) {
       EXPECT_LT((x - reference).norm(), 1e-4) << "trial " << trial << " guess " << g;
       for (const double multiplier : solver.multipliers()) EXPECT_GT(multiplier, 0.0);
       binding_total += static_cast<int>(solver.active().size());
+      most_updates = std::max(most_updates, solver.updates());
     }
   }
   EXPECT_EQ(certified, 36);
   EXPECT_GT(binding_total, 300);
+  // The largest problems from no hint change W more often than one factorisation's updates, so
+  // the answers above also went through the Schur-complement updates and a refactorisation.
+  EXPECT_GT(most_updates, WorkingSetQp::kUpdatesPerFactorisation);
 }
 
-// A near hint needs few factorisations where the dense solver re-adds every active row: the
-// point of the warm start.
+// A near hint needs few changes of W where the dense solver re-adds every active row: the point
+// of the warm start.
 TEST(WorkingSetQp, ANearHintNeedsFewerStepsThanTheActiveRows) {
   std::mt19937_64 rng(20261219);
   const RandomQp qp = MakeBlockQp(rng, 60, 6);
@@ -440,7 +444,7 @@ TEST(WorkingSetQp, ANearHintNeedsFewerStepsThanTheActiveRows) {
                          std::chrono::steady_clock::time_point::max(), x),
             WorkingSetOutcome::kCertified);
   EXPECT_LT((x - x_dense).norm(), 1e-8);
-  EXPECT_LT(solver.factorisations(), static_cast<int>(dense.active().size()) / 2);
+  EXPECT_LT(solver.factorisations() + solver.updates(), static_cast<int>(dense.active().size()) / 2);
 }
 
 // Rows with no common point, or a budget too small to finish: never a certificate.

@@ -97,9 +97,12 @@ constexpr int kPruningRounds = 20;
 // active when they were last solved (SolveLargeOrDense). Below it the dense dual method is fast
 // (every random-K component), and its answers stay the bytes they were.
 constexpr int kWorkingSetColumns = 128;
-// Row additions and drops of WorkingSetQp after its hot start before the dense method takes
-// over: a hint from the solve before needs 3 to 40 (circle-128 and 256).
-constexpr int kWorkingSetChanges = 60;
+// Row additions and drops of WorkingSetQp after its hot start, per column of the component,
+// before the dense method takes over. A change costs WorkingSetQp a sparse solve, against the
+// dense method's O(n^2) for every row it adds; at 60 changes in all (before the Schur updates)
+// 499 of circle-256's 2,416 hinted solves ran out and were solved again densely, at 2 per
+// column 8 of 2,504.
+constexpr int kWorkingSetChangesPerColumn = 2;
 
 class QpPlanner final : public StepPlanner {
  public:
@@ -690,8 +693,8 @@ class QpPlanner final : public StepPlanner {
         if (RowWasActive(row_keys_[r])) guess_.push_back(static_cast<int>(r));
       if (!guess_.empty()) {
         const WorkingSetOutcome outcome =
-            working_set_qp_.Solve(unconstrained_, rows_, guess_, kWorkingSetChanges, deadline, x_);
-        iterations += working_set_qp_.factorisations();
+            working_set_qp_.Solve(unconstrained_, rows_, guess_, kWorkingSetChangesPerColumn * columns, deadline, x_);
+        iterations += working_set_qp_.factorisations() + working_set_qp_.updates();
         if (outcome == WorkingSetOutcome::kDeadline) return QpStatus::kDeadline;
         if (outcome == WorkingSetOutcome::kCertified) {
           RememberActive(working_set_qp_.active());

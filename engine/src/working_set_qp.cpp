@@ -10,10 +10,10 @@ bool WorkingSetQp::Factorise(const std::vector<QpRow>& rows, int n) {
   if (static_cast<int>(rows_of_column_.size()) < n) rows_of_column_.resize(static_cast<std::size_t>(n));
   for (;;) {
     const int size = static_cast<int>(working_.size());
-    if (size == 0) return true;
     // A_W A_W^T: rows meet only where they share a column, so its entries come from the rows
     // touching each column; the lower triangle is what SimplicialLDLT reads.
     for (int c = 0; c < n; ++c) rows_of_column_[static_cast<std::size_t>(c)].clear();
+    if (size == 0) return true;
     triplets_.clear();
     for (int p = 0; p < size; ++p) {
       const QpRow& row = rows[static_cast<std::size_t>(working_[static_cast<std::size_t>(p)])];
@@ -58,6 +58,157 @@ bool WorkingSetQp::SolveNormal(const Eigen::VectorXd& rhs, Eigen::VectorXd& out)
   return true;
 }
 
+// W = (B \ R) + E. With y_R held at 0 by free multipliers z on R's equations, A_W A_W^T y = r is
+//
+//   M_B y_B + C y_E - I_R^T z = r_B    (r_B: r on B \ R, 0 on R; C = A_B A_E^T)
+//   C^T y_B + M_E y_E         = r_E    (M_E = A_E A_E^T)
+//   I_R y_B                   = 0,
+//
+// so y_B = M_B^-1 (r_B - G s) with G = [C, -I_R^T] and s = (y_E, z), and s solves the small
+// system S s = H M_B^-1 r_B - (r_E, 0), where H = [C^T; I_R] and S = H M_B^-1 G - diag(M_E, 0).
+// Each update adds one column of G (and of T = M_B^-1 G, one solve with B's factor) and one row
+// and column of S.
+void WorkingSetQp::StartUpdates() {
+  for (const int row : base_rows_) base_position_[static_cast<std::size_t>(row)] = -1;
+  for (const int row : update_row_) update_of_row_[static_cast<std::size_t>(row)] = -1;
+  base_rows_ = working_;
+  for (std::size_t p = 0; p < base_rows_.size(); ++p) base_position_[static_cast<std::size_t>(base_rows_[p])] = static_cast<int>(p);
+  update_row_.clear();
+  update_is_extra_.clear();
+  updates_ = 0;
+  update_g_.resize(static_cast<Eigen::Index>(base_rows_.size()), kUpdatesPerFactorisation);
+  update_solved_.resize(static_cast<Eigen::Index>(base_rows_.size()), kUpdatesPerFactorisation);
+}
+
+bool WorkingSetQp::AppendUpdate(const std::vector<QpRow>& rows, int extra_row, int base_position) {
+  const Eigen::Index base = static_cast<Eigen::Index>(base_rows_.size());
+  const int k = updates_;
+  auto g = update_g_.col(k);
+  g.setZero();
+  if (extra_row >= 0) {
+    // A_B a: only the rows of B that share a column with a (rows_of_column_ is B's, from the
+    // factorisation).
+    const QpRow& row = rows[static_cast<std::size_t>(extra_row)];
+    for (int t = 0; t < row.count; ++t)
+      for (const int q : rows_of_column_[static_cast<std::size_t>(row.column[t])]) {
+        const QpRow& other = rows[static_cast<std::size_t>(base_rows_[static_cast<std::size_t>(q)])];
+        for (int s = 0; s < other.count; ++s)
+          if (other.column[s] == row.column[t]) g[q] += row.value[t] * other.value[s];
+      }
+  } else {
+    g[base_position] = -1.0;
+  }
+  if (base > 0) {
+    update_solved_.col(k) = factor_.solve(update_g_.col(k));
+    if (factor_.info() != Eigen::Success || !update_solved_.col(k).allFinite()) return false;
+  }
+  const int row_index = extra_row >= 0 ? extra_row : base_rows_[static_cast<std::size_t>(base_position)];
+  update_row_.push_back(row_index);
+  update_is_extra_.push_back(extra_row >= 0 ? 1 : 0);
+  update_of_row_[static_cast<std::size_t>(row_index)] = k;
+  ++updates_;
+  // S = H T - K: H's row is g^T for a row of E and e_position^T = -g^T for a row of R; K holds
+  // a_i . a_j between rows of E.
+  const auto sign = [&](int i) { return update_is_extra_[static_cast<std::size_t>(i)] ? 1.0 : -1.0; };
+  const auto coupling = [&](int i, int j) {
+    if (!update_is_extra_[static_cast<std::size_t>(i)] || !update_is_extra_[static_cast<std::size_t>(j)]) return 0.0;
+    const QpRow& a = rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(i)])];
+    const QpRow& b = rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(j)])];
+    double dot = 0.0;
+    for (int s = 0; s < a.count; ++s)
+      for (int t = 0; t < b.count; ++t)
+        if (a.column[s] == b.column[t]) dot += a.value[s] * b.value[t];
+    return dot;
+  };
+  for (int i = 0; i <= k; ++i) {
+    schur_(i, k) = sign(i) * update_g_.col(i).dot(update_solved_.col(k)) - coupling(i, k);
+    if (i < k) schur_(k, i) = sign(k) * update_g_.col(k).dot(update_solved_.col(i)) - coupling(k, i);
+  }
+  return true;
+}
+
+void WorkingSetQp::RemoveUpdate(int index) {
+  const int k = updates_;
+  update_of_row_[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(index)])] = -1;
+  for (int j = index; j + 1 < k; ++j) {
+    update_g_.col(j) = update_g_.col(j + 1);
+    update_solved_.col(j) = update_solved_.col(j + 1);
+    schur_.col(j) = schur_.col(j + 1);
+  }
+  for (int i = index; i + 1 < k; ++i) schur_.row(i) = schur_.row(i + 1);
+  update_row_.erase(update_row_.begin() + index);
+  update_is_extra_.erase(update_is_extra_.begin() + index);
+  for (int j = index; j + 1 < k; ++j) update_of_row_[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(j)])] = j;
+  --updates_;
+}
+
+bool WorkingSetQp::FactoriseSchur() {
+  if (updates_ == 0) return true;
+  schur_factor_.compute(schur_.topLeftCorner(updates_, updates_));
+  return schur_factor_.rcond() > kDependentSchurRcond;
+}
+
+bool WorkingSetQp::UpdateRow(const std::vector<QpRow>& rows, int row, bool enters) {
+  ++updates_applied_;
+  const int update = update_of_row_[static_cast<std::size_t>(row)];
+  if (update >= 0) {
+    // A row of R entering again, or a row of E leaving: the update is undone.
+    RemoveUpdate(update);
+  } else if (enters) {
+    if (!AppendUpdate(rows, row, -1)) return false;
+  } else {
+    if (!AppendUpdate(rows, -1, base_position_[static_cast<std::size_t>(row)])) return false;
+  }
+  return FactoriseSchur();
+}
+
+void WorkingSetQp::SolveUpdatedOnce(const Eigen::VectorXd& rhs, Eigen::VectorXd& out) {
+  const Eigen::Index base = static_cast<Eigen::Index>(base_rows_.size());
+  base_rhs_.setZero(base);
+  small_rhs_.setZero(updates_);
+  for (std::size_t p = 0; p < working_.size(); ++p) {
+    const int row = working_[p];
+    const int update = update_of_row_[static_cast<std::size_t>(row)];
+    if (update >= 0) small_rhs_[update] = -rhs[static_cast<Eigen::Index>(p)];
+    else base_rhs_[base_position_[static_cast<std::size_t>(row)]] = rhs[static_cast<Eigen::Index>(p)];
+  }
+  if (base > 0) base_solution_ = factor_.solve(base_rhs_);
+  else base_solution_.resize(0);
+  for (int i = 0; i < updates_; ++i)
+    small_rhs_[i] += (update_is_extra_[static_cast<std::size_t>(i)] ? 1.0 : -1.0) * update_g_.col(i).dot(base_solution_);
+  small_solution_ = schur_factor_.solve(small_rhs_);
+  base_solution_.noalias() -= update_solved_.leftCols(updates_) * small_solution_;
+  out.resize(static_cast<Eigen::Index>(working_.size()));
+  for (std::size_t p = 0; p < working_.size(); ++p) {
+    const int row = working_[p];
+    const int update = update_of_row_[static_cast<std::size_t>(row)];
+    out[static_cast<Eigen::Index>(p)] =
+        update >= 0 ? small_solution_[update] : base_solution_[base_position_[static_cast<std::size_t>(row)]];
+  }
+}
+
+void WorkingSetQp::MultiplyNormal(const std::vector<QpRow>& rows, const Eigen::VectorXd& y, Eigen::VectorXd& out) {
+  product_.setZero(columns_);
+  for (std::size_t p = 0; p < working_.size(); ++p) {
+    const QpRow& row = rows[static_cast<std::size_t>(working_[p])];
+    for (int t = 0; t < row.count; ++t) product_[row.column[t]] += y[static_cast<Eigen::Index>(p)] * row.value[t];
+  }
+  out.resize(static_cast<Eigen::Index>(working_.size()));
+  for (std::size_t p = 0; p < working_.size(); ++p) out[static_cast<Eigen::Index>(p)] = rows[static_cast<std::size_t>(working_[p])].Dot(product_);
+}
+
+bool WorkingSetQp::SolveUpdated(const std::vector<QpRow>& rows, const Eigen::VectorXd& rhs, Eigen::VectorXd& out) {
+  if (updates_ == 0) return SolveNormal(rhs, out);
+  SolveUpdatedOnce(rhs, out);
+  if (!out.allFinite()) return false;
+  MultiplyNormal(rows, out, update_residual_);
+  update_residual_ = rhs - update_residual_;
+  SolveUpdatedOnce(update_residual_, correction_);
+  if (!correction_.allFinite()) return false;
+  out += correction_;
+  return true;
+}
+
 bool WorkingSetQp::SolveEquality(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, Eigen::VectorXd& x) {
   const int size = static_cast<int>(working_.size());
   x = u;
@@ -93,6 +244,14 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
   const int n = static_cast<int>(u.size());
   const int m = static_cast<int>(rows.size());
   factorisations_ = 0;
+  updates_applied_ = 0;
+  columns_ = n;
+  base_rows_.clear();
+  update_row_.clear();
+  update_is_extra_.clear();
+  updates_ = 0;
+  base_position_.assign(static_cast<std::size_t>(m), -1);
+  update_of_row_.assign(static_cast<std::size_t>(m), -1);
   in_working_.assign(static_cast<std::size_t>(m), 0);
   working_.clear();
   for (const int i : guess)
@@ -113,6 +272,7 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
     working_.swap(kept_);
   }
   multipliers_.assign(lambda_.data(), lambda_.data() + lambda_.size());
+  StartUpdates();
 
   int changes = 0;
   for (;;) {
@@ -138,7 +298,7 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
               if (other.column[s] == row.column[t]) dot += other.value[s] * row.value[t];
           rhs_[p] = dot;
         }
-        if (!SolveNormal(rhs_, dual_step_)) return WorkingSetOutcome::kNotCertified;
+        if (!SolveUpdated(rows, rhs_, dual_step_)) return WorkingSetOutcome::kNotCertified;
       }
       primal_step_.setZero(n);
       for (int t = 0; t < row.count; ++t) primal_step_[row.column[t]] += row.value[t];
@@ -163,23 +323,33 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
         slack += step * d2_squared;
       }
       const bool full_step = full <= partial;
+      const int changed = full_step ? added : working_[static_cast<std::size_t>(drop)];
       if (full_step) {
         working_.push_back(added);
         multipliers_.push_back(added_multiplier);
         in_working_[static_cast<std::size_t>(added)] = 1;
       } else {
-        in_working_[static_cast<std::size_t>(working_[static_cast<std::size_t>(drop)])] = 0;
+        in_working_[static_cast<std::size_t>(changed)] = 0;
         working_.erase(working_.begin() + drop);
         multipliers_.erase(multipliers_.begin() + drop);
       }
-      // The dual method never makes W dependent; a row shed here means the rounding did.
-      if (!Factorise(rows, n) || working_.size() != multipliers_.size()) return WorkingSetOutcome::kNotCertified;
+      // The dual method never makes W dependent; a row shed here, or a singular Schur
+      // complement, means the rounding did.
+      if (updates_ >= kUpdatesPerFactorisation) {
+        if (!Factorise(rows, n) || working_.size() != multipliers_.size()) return WorkingSetOutcome::kNotCertified;
+        StartUpdates();
+      } else if (!UpdateRow(rows, changed, full_step)) {
+        return WorkingSetOutcome::kNotCertified;
+      }
       if (full_step) break;
     }
   }
 
-  // The certificate, from the final W alone: the multipliers solved for again and all positive,
-  // the working rows held with equality and every other row within the tolerance.
+  // The certificate, from the final W alone: the multipliers solved for again (from W's own
+  // factorisation) and all positive, the working rows held with equality and every other row
+  // within the tolerance.
+  if (updates_ > 0 && (!Factorise(rows, n) || working_.size() != multipliers_.size()))
+    return WorkingSetOutcome::kNotCertified;
   if (!SolveEquality(u, rows, x)) return WorkingSetOutcome::kNotCertified;
   for (std::size_t p = 0; p < working_.size(); ++p) {
     if (!(lambda_[static_cast<Eigen::Index>(p)] > 0.0)) return WorkingSetOutcome::kNotCertified;
