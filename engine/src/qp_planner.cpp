@@ -100,8 +100,8 @@ constexpr int kWorkingSetColumns = 128;
 // Row additions and drops of WorkingSetQp after its hot start, per column of the component,
 // before the dense method takes over. A change costs WorkingSetQp a sparse solve, against the
 // dense method's O(n^2) for every row it adds; at 60 changes in all (before the Schur updates)
-// 499 of circle-256's 2,416 hinted solves ran out and were solved again densely, at 2 per
-// column 8 of 2,504.
+// 499 of circle-256's 2,341 hinted solves ran out and were solved again densely, at 2 per
+// column 9 of 2,433.
 constexpr int kWorkingSetChangesPerColumn = 2;
 
 class QpPlanner final : public StepPlanner {
