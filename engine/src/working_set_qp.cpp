@@ -5,6 +5,18 @@
 #include <limits>
 
 namespace ecaso::internal {
+namespace {
+
+// a . b of two rows, which meet only in the columns they share.
+double SharedDot(const QpRow& a, const QpRow& b) {
+  double dot = 0.0;
+  for (int s = 0; s < a.count; ++s)
+    for (int t = 0; t < b.count; ++t)
+      if (a.column[s] == b.column[t]) dot += a.value[s] * b.value[t];
+  return dot;
+}
+
+}  // namespace
 
 bool WorkingSetQp::Factorise(const std::vector<QpRow>& rows, int n) {
   if (static_cast<int>(rows_of_column_.size()) < n) rows_of_column_.resize(static_cast<std::size_t>(n));
@@ -74,15 +86,13 @@ void WorkingSetQp::StartUpdates() {
   base_rows_ = working_;
   for (std::size_t p = 0; p < base_rows_.size(); ++p) base_position_[static_cast<std::size_t>(base_rows_[p])] = static_cast<int>(p);
   update_row_.clear();
-  update_is_extra_.clear();
-  updates_ = 0;
   update_g_.resize(static_cast<Eigen::Index>(base_rows_.size()), kUpdatesPerFactorisation);
   update_solved_.resize(static_cast<Eigen::Index>(base_rows_.size()), kUpdatesPerFactorisation);
 }
 
 bool WorkingSetQp::AppendUpdate(const std::vector<QpRow>& rows, int extra_row, int base_position) {
   const Eigen::Index base = static_cast<Eigen::Index>(base_rows_.size());
-  const int k = updates_;
+  const int k = Updates();
   auto g = update_g_.col(k);
   g.setZero();
   if (extra_row >= 0) {
@@ -104,31 +114,23 @@ bool WorkingSetQp::AppendUpdate(const std::vector<QpRow>& rows, int extra_row, i
   }
   const int row_index = extra_row >= 0 ? extra_row : base_rows_[static_cast<std::size_t>(base_position)];
   update_row_.push_back(row_index);
-  update_is_extra_.push_back(extra_row >= 0 ? 1 : 0);
   update_of_row_[static_cast<std::size_t>(row_index)] = k;
-  ++updates_;
   // S = H T - K: H's row is g^T for a row of E and e_position^T = -g^T for a row of R; K holds
   // a_i . a_j between rows of E.
-  const auto sign = [&](int i) { return update_is_extra_[static_cast<std::size_t>(i)] ? 1.0 : -1.0; };
   const auto coupling = [&](int i, int j) {
-    if (!update_is_extra_[static_cast<std::size_t>(i)] || !update_is_extra_[static_cast<std::size_t>(j)]) return 0.0;
-    const QpRow& a = rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(i)])];
-    const QpRow& b = rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(j)])];
-    double dot = 0.0;
-    for (int s = 0; s < a.count; ++s)
-      for (int t = 0; t < b.count; ++t)
-        if (a.column[s] == b.column[t]) dot += a.value[s] * b.value[t];
-    return dot;
+    if (!IsAddedRow(i) || !IsAddedRow(j)) return 0.0;
+    return SharedDot(rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(i)])],
+                     rows[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(j)])]);
   };
   for (int i = 0; i <= k; ++i) {
-    schur_(i, k) = sign(i) * update_g_.col(i).dot(update_solved_.col(k)) - coupling(i, k);
-    if (i < k) schur_(k, i) = sign(k) * update_g_.col(k).dot(update_solved_.col(i)) - coupling(k, i);
+    schur_(i, k) = HSign(i) * update_g_.col(i).dot(update_solved_.col(k)) - coupling(i, k);
+    if (i < k) schur_(k, i) = HSign(k) * update_g_.col(k).dot(update_solved_.col(i)) - coupling(k, i);
   }
   return true;
 }
 
 void WorkingSetQp::RemoveUpdate(int index) {
-  const int k = updates_;
+  const int k = Updates();
   update_of_row_[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(index)])] = -1;
   for (int j = index; j + 1 < k; ++j) {
     update_g_.col(j) = update_g_.col(j + 1);
@@ -137,14 +139,12 @@ void WorkingSetQp::RemoveUpdate(int index) {
   }
   for (int i = index; i + 1 < k; ++i) schur_.row(i) = schur_.row(i + 1);
   update_row_.erase(update_row_.begin() + index);
-  update_is_extra_.erase(update_is_extra_.begin() + index);
   for (int j = index; j + 1 < k; ++j) update_of_row_[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(j)])] = j;
-  --updates_;
 }
 
 bool WorkingSetQp::FactoriseSchur() {
-  if (updates_ == 0) return true;
-  schur_factor_.compute(schur_.topLeftCorner(updates_, updates_));
+  if (Updates() == 0) return true;
+  schur_factor_.compute(schur_.topLeftCorner(Updates(), Updates()));
   return schur_factor_.rcond() > kDependentSchurRcond;
 }
 
@@ -165,7 +165,7 @@ bool WorkingSetQp::UpdateRow(const std::vector<QpRow>& rows, int row, bool enter
 void WorkingSetQp::SolveUpdatedOnce(const Eigen::VectorXd& rhs, Eigen::VectorXd& out) {
   const Eigen::Index base = static_cast<Eigen::Index>(base_rows_.size());
   base_rhs_.setZero(base);
-  small_rhs_.setZero(updates_);
+  small_rhs_.setZero(Updates());
   for (std::size_t p = 0; p < working_.size(); ++p) {
     const int row = working_[p];
     const int update = update_of_row_[static_cast<std::size_t>(row)];
@@ -174,10 +174,9 @@ void WorkingSetQp::SolveUpdatedOnce(const Eigen::VectorXd& rhs, Eigen::VectorXd&
   }
   if (base > 0) base_solution_ = factor_.solve(base_rhs_);
   else base_solution_.resize(0);
-  for (int i = 0; i < updates_; ++i)
-    small_rhs_[i] += (update_is_extra_[static_cast<std::size_t>(i)] ? 1.0 : -1.0) * update_g_.col(i).dot(base_solution_);
+  for (int i = 0; i < Updates(); ++i) small_rhs_[i] += HSign(i) * update_g_.col(i).dot(base_solution_);
   small_solution_ = schur_factor_.solve(small_rhs_);
-  base_solution_.noalias() -= update_solved_.leftCols(updates_) * small_solution_;
+  base_solution_.noalias() -= update_solved_.leftCols(Updates()) * small_solution_;
   out.resize(static_cast<Eigen::Index>(working_.size()));
   for (std::size_t p = 0; p < working_.size(); ++p) {
     const int row = working_[p];
@@ -187,8 +186,8 @@ void WorkingSetQp::SolveUpdatedOnce(const Eigen::VectorXd& rhs, Eigen::VectorXd&
   }
 }
 
-void WorkingSetQp::MultiplyNormal(const std::vector<QpRow>& rows, const Eigen::VectorXd& y, Eigen::VectorXd& out) {
-  product_.setZero(columns_);
+void WorkingSetQp::MultiplyNormal(const std::vector<QpRow>& rows, int n, const Eigen::VectorXd& y, Eigen::VectorXd& out) {
+  product_.setZero(n);
   for (std::size_t p = 0; p < working_.size(); ++p) {
     const QpRow& row = rows[static_cast<std::size_t>(working_[p])];
     for (int t = 0; t < row.count; ++t) product_[row.column[t]] += y[static_cast<Eigen::Index>(p)] * row.value[t];
@@ -197,11 +196,11 @@ void WorkingSetQp::MultiplyNormal(const std::vector<QpRow>& rows, const Eigen::V
   for (std::size_t p = 0; p < working_.size(); ++p) out[static_cast<Eigen::Index>(p)] = rows[static_cast<std::size_t>(working_[p])].Dot(product_);
 }
 
-bool WorkingSetQp::SolveUpdated(const std::vector<QpRow>& rows, const Eigen::VectorXd& rhs, Eigen::VectorXd& out) {
-  if (updates_ == 0) return SolveNormal(rhs, out);
+bool WorkingSetQp::SolveUpdated(const std::vector<QpRow>& rows, int n, const Eigen::VectorXd& rhs, Eigen::VectorXd& out) {
+  if (Updates() == 0) return SolveNormal(rhs, out);
   SolveUpdatedOnce(rhs, out);
   if (!out.allFinite()) return false;
-  MultiplyNormal(rows, out, update_residual_);
+  MultiplyNormal(rows, n, out, update_residual_);
   update_residual_ = rhs - update_residual_;
   SolveUpdatedOnce(update_residual_, correction_);
   if (!correction_.allFinite()) return false;
@@ -245,11 +244,8 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
   const int m = static_cast<int>(rows.size());
   factorisations_ = 0;
   updates_applied_ = 0;
-  columns_ = n;
   base_rows_.clear();
   update_row_.clear();
-  update_is_extra_.clear();
-  updates_ = 0;
   base_position_.assign(static_cast<std::size_t>(m), -1);
   update_of_row_.assign(static_cast<std::size_t>(m), -1);
   in_working_.assign(static_cast<std::size_t>(m), 0);
@@ -291,14 +287,9 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
       if (size > 0) {
         rhs_.resize(size);
         for (int p = 0; p < size; ++p) {
-          const QpRow& other = rows[static_cast<std::size_t>(working_[static_cast<std::size_t>(p)])];
-          double dot = 0.0;
-          for (int s = 0; s < other.count; ++s)
-            for (int t = 0; t < row.count; ++t)
-              if (other.column[s] == row.column[t]) dot += other.value[s] * row.value[t];
-          rhs_[p] = dot;
+          rhs_[p] = SharedDot(rows[static_cast<std::size_t>(working_[static_cast<std::size_t>(p)])], row);
         }
-        if (!SolveUpdated(rows, rhs_, dual_step_)) return WorkingSetOutcome::kNotCertified;
+        if (!SolveUpdated(rows, n, rhs_, dual_step_)) return WorkingSetOutcome::kNotCertified;
       }
       primal_step_.setZero(n);
       for (int t = 0; t < row.count; ++t) primal_step_[row.column[t]] += row.value[t];
@@ -335,7 +326,7 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
       }
       // The dual method never makes W dependent; a row shed here, or a singular Schur
       // complement, means the rounding did.
-      if (updates_ >= kUpdatesPerFactorisation) {
+      if (Updates() >= kUpdatesPerFactorisation) {
         if (!Factorise(rows, n) || working_.size() != multipliers_.size()) return WorkingSetOutcome::kNotCertified;
         StartUpdates();
       } else if (!UpdateRow(rows, changed, full_step)) {
@@ -348,7 +339,7 @@ WorkingSetOutcome WorkingSetQp::Solve(const Eigen::VectorXd& u, const std::vecto
   // The certificate, from the final W alone: the multipliers solved for again (from W's own
   // factorisation) and all positive, the working rows held with equality and every other row
   // within the tolerance.
-  if (updates_ > 0 && (!Factorise(rows, n) || working_.size() != multipliers_.size()))
+  if (Updates() > 0 && (!Factorise(rows, n) || working_.size() != multipliers_.size()))
     return WorkingSetOutcome::kNotCertified;
   if (!SolveEquality(u, rows, x)) return WorkingSetOutcome::kNotCertified;
   for (std::size_t p = 0; p < working_.size(); ++p) {

@@ -85,7 +85,7 @@ class WorkingSetQp {
   bool SolveNormal(const Eigen::VectorXd& rhs, Eigen::VectorXd& out);
   // The same for W as it is after the updates since the factorisation (rhs and out follow
   // working_'s order).
-  bool SolveUpdated(const std::vector<QpRow>& rows, const Eigen::VectorXd& rhs, Eigen::VectorXd& out);
+  bool SolveUpdated(const std::vector<QpRow>& rows, int n, const Eigen::VectorXd& rhs, Eigen::VectorXd& out);
   // One pass of SolveUpdated without the refinement.
   void SolveUpdatedOnce(const Eigen::VectorXd& rhs, Eigen::VectorXd& out);
   // Records B = working_ after a factorisation, with no updates.
@@ -98,7 +98,15 @@ class WorkingSetQp {
   void RemoveUpdate(int index);
   bool FactoriseSchur();
   // (A_W A_W^T) y by the rows, y over working_.
-  void MultiplyNormal(const std::vector<QpRow>& rows, const Eigen::VectorXd& y, Eigen::VectorXd& out);
+  void MultiplyNormal(const std::vector<QpRow>& rows, int n, const Eigen::VectorXd& y, Eigen::VectorXd& out);
+  int Updates() const { return static_cast<int>(update_row_.size()); }
+  // Update i is of a row added to W since the factorisation (a row of E, outside B), not of a row
+  // of B dropped since (R).
+  bool IsAddedRow(int i) const {
+    return base_position_[static_cast<std::size_t>(update_row_[static_cast<std::size_t>(i)])] < 0;
+  }
+  // The sign of update i's row of H against its column of G: +1 for E, -1 for R.
+  double HSign(int i) const { return IsAddedRow(i) ? 1.0 : -1.0; }
   // The multipliers of the equality problem on working_ and its x = u + A_W^T lambda.
   bool SolveEquality(const Eigen::VectorXd& u, const std::vector<QpRow>& rows, Eigen::VectorXd& x);
 
@@ -115,8 +123,7 @@ class WorkingSetQp {
   std::vector<int> base_position_;    // per row: its position in B, or -1
   std::vector<int> update_of_row_;    // per row: its update index, or -1
   std::vector<int> update_row_;       // per update: the row
-  std::vector<char> update_is_extra_;  // per update: a row of E (1) or of R (0)
-  // Room for every update; the first updates_ columns (and rows) are in use.
+  // Room for every update; the first Updates() columns (and rows) are in use.
   using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kUpdatesPerFactorisation,
                                     kUpdatesPerFactorisation>;
   using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kUpdatesPerFactorisation, 1>;
@@ -126,9 +133,7 @@ class WorkingSetQp {
   Eigen::PartialPivLU<SmallMatrix> schur_factor_;
   SmallVector small_rhs_, small_solution_;
   Eigen::VectorXd base_rhs_, base_solution_, product_, update_residual_;
-  int updates_ = 0;
   int updates_applied_ = 0;
-  int columns_ = 0;
   Eigen::VectorXd rhs_, solution_, residual_, correction_, lambda_, dual_step_, primal_step_;
   int factorisations_ = 0;
 };
