@@ -184,6 +184,43 @@ TEST(SidesUnknown, FirstFixesTheWrongWayRoundDoNotDriveAPairThroughItself) {
   EXPECT_GT(least, 1.0);
 }
 
+// circle-256 at eps 1e-5 under `filter` (noise seeds 8914192399394972 and 3120114399609104):
+// ring neighbours whose estimates came within Phi^-1(1 - eps) s_est of each other moved as one
+// for 40 steps, each step drifting 0.05 m per axis towards each other, the way their straight
+// lines converge, until they touched (0.002 m at t = 57 s). Here A and B fly side by side 1.6 m
+// apart on crossing lines, with exact fixes, so their estimated sides stay unknown for about 14
+// steps at eps 1e-5 while their straight-line velocities close at 0.19 m/s. The true chords
+// (closed form) must stay clear of D_th, and both must land.
+TEST(SidesUnknown, APairThatMovesAsOneDoesNotDriftTogether) {
+  const Scenario s = Parse(R"({"epsilon": 1e-5, "max_steps": 300, "uavs": [
+      {"id": "A", "start": [0, 0.8], "target": [200, -3]},
+      {"id": "B", "start": [0, -0.8], "target": [200, 3]}]})");
+  ecaso::Controller controller(ecaso::ControllerSettingsOf(s), s.uavs);
+  std::vector<Vec2> truth = {s.uavs[0].start, s.uavs[1].start};
+  double least = INFINITY;
+  int steps = 0, as_one_steps = 0;
+  for (; steps < s.max_steps && !controller.AllArrived(); ++steps) {
+    std::vector<std::optional<Vec2>> fixes(2);
+    for (int k = 0; k < 2; ++k)
+      if (controller.uavs()[k].active) fixes[k] = truth[k];
+    const ecaso::StepReport& report = controller.Step(fixes);
+    std::vector<Vec2> velocity(2, Vec2::Zero());
+    for (const ecaso::UavCommand& command : report.commands) velocity[command.slot] = command.velocity;
+    if (report.commands.size() == 2) {
+      least = std::min(least, ecaso::internal::ClosestApproachOverStep(truth[0], velocity[0], truth[1], velocity[1], s.tau).distance);
+      // The controller's own sides-unknown test, recomputed: |d| < Phi^-1(1 - eps) s_est.
+      const double s_est = std::sqrt(report.commands[0].covariance.diagonal().maxCoeff() +
+                                     report.commands[1].covariance.diagonal().maxCoeff());
+      const double quantile = boost::math::quantile(boost::math::normal(), 1.0 - s.epsilon);
+      as_one_steps += (report.commands[0].estimate - report.commands[1].estimate).norm() < quantile * s_est;
+    }
+    for (int k = 0; k < 2; ++k) truth[k] += velocity[k] * s.tau;
+  }
+  EXPECT_GE(as_one_steps, 5);
+  EXPECT_TRUE(controller.AllArrived()) << "after " << steps << " steps";
+  EXPECT_GT(least, 1.0);
+}
+
 // Pair building on a uniform grid keeps exactly the pairs of the double loop, in its order:
 // every (a, b) with |estimate_a - estimate_b| <= required + (v_a + v_b) tau, where required is
 // max(lambda, D_th) from the closed-form safety distance (gps uncertainty), and at the first

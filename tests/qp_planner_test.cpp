@@ -297,6 +297,34 @@ TEST(QpPlanner, PairStartingInsideItsCircleNeverClosesInTheStep) {
   EXPECT_EQ(cases, 36);
 }
 
+// random-512 seed 8287663969196408 at eps 1e-5 under `filter`, step 72: B hovers 0.37 m short of
+// its pad, which lies on A's straight line, and new fixes put A 2 cm inside the pair's circle
+// (R = 1.7943 m). Getting out to R would take A away from its target or B away from its pad,
+// which Eq. 5 forbids both, so the rows that also forbid closing had no answer. The retry without
+// them let A slide past B (0.71 m true). A step whose inside pairs cannot get out must still keep
+// them from closing: the means never come closer than where they started (closed form over the
+// chord), whatever the status.
+TEST(QpPlanner, APairThatCannotGetOutOfItsCircleStillNeverCloses) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  constexpr double kRequired = 1.7942576603075810;
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.look_ahead = 3.0;
+  problem.uavs.push_back({Vec2(207.5865, 43.4921), Vec2(196.4439, 11.2084), 5.0});  // A, passing
+  problem.uavs.push_back({Vec2(207.0176, 41.8117), Vec2(207.1243, 42.1657), 5.0});  // B, at its pad
+  const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
+  ASSERT_LT(offset.norm(), kRequired - 0.015);
+  const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+  problem.pairs.push_back({0, 1, kRequired, kRequired, 0.1655,
+                           ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
+  const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
+  EXPECT_GE(LeastOverChord(offset, dv), offset.norm() * (1.0 - 1e-9)) << ecaso::AsString(solution.status);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_LE(ecaso::internal::UavMotionViolation(problem, k, solution.velocities[k]), 1e-9);
+}
+
 // The wedge behind the jams of random-512 seed 5 and random-1000 seed 3: C must pass between A
 // and B, which hover on their pads; C is exactly R from each, on the side away from its target.
 // Every velocity of C that keeps both chords clear points away from its target (the pair cone

@@ -112,7 +112,9 @@ double PairViolation(const StepProblem& problem, const PairConstraint& pair, con
 
 double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
   const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
-  return drift.cwiseAbs().maxCoeff() - kAsOneDrift;
+  const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+  const double closing = d.norm() > 0.0 ? -d.dot(drift) / d.norm() : 0.0;
+  return std::max(drift.cwiseAbs().maxCoeff() - kAsOneDrift, closing);
 }
 
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {

@@ -66,8 +66,9 @@ double UavMotionViolation(const StepProblem& problem, std::size_t k, const Vec2&
 /// Pair's share of MaxViolation: how far its means come inside `required` at the step's end (and
 /// midpoint, with midpoint_checks), m, or AsOneViolation for a pair that moves as one.
 double PairViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
-/// How far a pair that moves as one drifts apart in the step beyond kAsOneDrift, on its worse
-/// axis, m; <= 0 means its rows hold.
+/// How far a pair that moves as one breaks its rows in the step, m: its drift beyond kAsOneDrift
+/// on its worse axis, or how far the drift closes its estimates, whichever is more; <= 0 means
+/// its rows hold.
 double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.

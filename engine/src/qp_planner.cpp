@@ -76,6 +76,9 @@ constexpr double kSeparationBackoff = 1e-9;
 // A pair this close to exactly R apart (typically where last step's row left it) counts as on
 // the circle: its chord is kept in the half-plane of its own direction, m.
 constexpr double kOnTheCircle = 1e-2;
+// A pair held where it is (HoldInsidePairsWhereTheyAre) is asked for its distance less this, so
+// that hover keeps its rows with the backoff above to spare, m.
+constexpr double kStayWhereItIs = 1e-8;
 // Re-linearisations after the first solve; they stop earlier once the objective improves by less
 // than kScpRelativeStall of itself.
 constexpr int kMaxScpIterations = 10;
@@ -138,14 +141,33 @@ class QpPlanner final : public StepPlanner {
       working_.assign(problem.pairs.size(), 0);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
     }
-    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_))) {
+    // The rows actually planned: the step's own, or those of HoldInsidePairsWhereTheyAre.
+    const StepProblem* planned = &problem;
+    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_)) &&
+        HoldInsidePairsWhereTheyAre(problem, kept_problem_)) {
+      const std::vector<Vec2> end_normals = end_normals_, mid_normals = mid_normals_;
+      const std::vector<double> horizons = horizons_;
+      ResetNormals(kept_problem_);
+      std::fill(horizons_.begin(), horizons_.end(), problem.tau);
+      working_.assign(problem.pairs.size(), 0);
+      status = ConvexSolve(kept_problem_, false, deadline, solution.iterations);
+      if (status == QpStatus::kOptimal && Accept(kept_problem_, current_)) {
+        planned = &kept_problem_;
+      } else {
+        end_normals_ = end_normals;
+        mid_normals_ = mid_normals;
+        horizons_ = horizons;
+      }
+    }
+    if (planned == &problem && hold_inside_pairs_ && status != QpStatus::kDeadline &&
+        (status != QpStatus::kOptimal || !Accept(problem, current_))) {
       // The no-closing rows shrink the feasible set; where the crowd then has no answer, the
       // step is planned as before they existed rather than by the slack fallback.
       hold_inside_pairs_ = false;
       working_.assign(problem.pairs.size(), 0);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
     }
-    if (status != QpStatus::kOptimal || !Accept(problem, current_)) {
+    if (status != QpStatus::kOptimal || !Accept(*planned, current_)) {
       if (status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
       return SlackFallback(problem, deadline, solution.iterations);
     }
@@ -156,15 +178,15 @@ class QpPlanner final : public StepPlanner {
     double accepted = relinearise_ ? VelocityChange(problem, solution.velocities) : 0.0;
     relinearised_at_.clear();
     for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
-      Relinearise(problem, solution.velocities);
-      status = ConvexSolve(problem, false, deadline, solution.iterations, true);
+      Relinearise(*planned, solution.velocities);
+      status = ConvexSolve(*planned, false, deadline, solution.iterations, true);
       if (status == QpStatus::kDeadline) {
         solution.status = SolveStatus::kBudgetReached;
         solution.detail = Detail(status);
         solution.wall_clock_hit = true;
         break;
       }
-      if (status != QpStatus::kOptimal || !AcceptChange(problem, solution.velocities, current_)) break;
+      if (status != QpStatus::kOptimal || !AcceptChange(*planned, solution.velocities, current_)) break;
       const double objective = VelocityChange(problem, current_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -194,6 +216,26 @@ class QpPlanner final : public StepPlanner {
     if (!hold_inside_pairs_ || pair.moves_as_one) return false;
     const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
     return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
+  }
+
+  // random-512 seed 8287663969196408 (eps 1e-5, `filter`), step 72: B hovers at its pad, on A's
+  // straight line, and new fixes put A 2 cm inside the pair's circle. Eq. 5 lets neither move
+  // away, so the rows that get the pair out to R and forbid closing have no answer, and without
+  // the no-closing rows A slid past B (0.71 m true). So before those rows are dropped, each
+  // pair inside its circle is asked only to stay where it is: its required distance becomes its
+  // distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets them. The pair
+  // gets out in a later step (by the stall rule if need be); the controller's own report keeps
+  // the true requirement. Writes `kept` and returns whether any pair was inside.
+  static bool HoldInsidePairsWhereTheyAre(const StepProblem& problem, StepProblem& kept) {
+    kept = problem;
+    bool any = false;
+    for (PairConstraint& pair : kept.pairs) {
+      const double distance = (problem.uavs[pair.a].position - problem.uavs[pair.b].position).norm();
+      if (pair.moves_as_one || distance >= pair.required || distance <= 0.0) continue;
+      pair.required = distance - kStayWhereItIs;
+      any = true;
+    }
+    return any;
   }
 
   // How far ahead a pair's row looks, s: planner.look_ahead for a pair outside its circle, but
@@ -607,6 +649,13 @@ class QpPlanner final : public StepPlanner {
           row.rhs = -kAsOneDrift / problem.tau;
           push(i, kAsOneRows + axis);
         }
+        // ... and d/|d| . (v_a - v_b) >= 0: the drift never closes the estimates, or a pair whose
+        // straight lines converge drifts together for as long as its sides stay unknown.
+        const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+        if (d.norm() > 0.0 && PairRow(problem, pair, d / d.norm(), problem.tau, -1, row)) {
+          row.rhs = 0.0;
+          push(i, kNoClosingRow);
+        }
         continue;
       }
       const int slack = with_slacks ? velocity_columns_ + i : -1;
@@ -838,6 +887,7 @@ class QpPlanner final : public StepPlanner {
   std::vector<int> guess_;
   StepDecomposition decomposition_;
   StepProblem working_problem_;
+  StepProblem kept_problem_;  // HoldInsidePairsWhereTheyAre's rows, when the step's have no answer
   StepProblem component_;
   std::vector<int> working_index_;
   std::vector<char> working_;

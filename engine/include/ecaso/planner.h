@@ -41,7 +41,8 @@ struct PairConstraint {
   /// The estimates cannot yet tell which side of b a is on: |d| < Phi^-1(1 - eps) s_est, s_est
   /// the relative per-axis sigma of the two estimates themselves (set by the controller, qp only).
   /// Any relative motion may then be towards the other, so this step the pair moves as one:
-  /// |v_a - v_b| tau <= kAsOneDrift per axis, in place of its separation rows.
+  /// |v_a - v_b| tau <= kAsOneDrift per axis, and d . (v_a - v_b) >= 0 (no drift that closes the
+  /// estimates), in place of its separation rows.
   bool moves_as_one = false;
 };
 
