@@ -143,29 +143,23 @@ class QpPlanner final : public StepPlanner {
     }
     // The rows actually planned: the step's own, or those of HoldInsidePairsWhereTheyAre.
     const StepProblem* planned = &problem;
-    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_)) &&
-        HoldInsidePairsWhereTheyAre(problem, kept_problem_)) {
-      const std::vector<Vec2> end_normals = end_normals_, mid_normals = mid_normals_;
-      const std::vector<double> horizons = horizons_;
-      ResetNormals(kept_problem_);
-      std::fill(horizons_.begin(), horizons_.end(), problem.tau);
-      working_.assign(problem.pairs.size(), 0);
-      status = ConvexSolve(kept_problem_, false, deadline, solution.iterations);
-      if (status == QpStatus::kOptimal && Accept(kept_problem_, current_)) {
-        planned = &kept_problem_;
-      } else {
-        end_normals_ = end_normals;
-        mid_normals_ = mid_normals;
-        horizons_ = horizons;
-      }
-    }
-    if (planned == &problem && hold_inside_pairs_ && status != QpStatus::kDeadline &&
-        (status != QpStatus::kOptimal || !Accept(problem, current_))) {
+    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_))) {
       // The no-closing rows shrink the feasible set; where the crowd then has no answer, the
-      // step is planned as before they existed rather than by the slack fallback.
+      // step is planned as before they existed rather than by the slack fallback, as long as
+      // that answer closes no pair inside its circle all the same.
       hold_inside_pairs_ = false;
       working_.assign(problem.pairs.size(), 0);
       status = ConvexSolve(problem, false, deadline, solution.iterations);
+      const bool answered = status == QpStatus::kOptimal && Accept(problem, current_);
+      if (status != QpStatus::kDeadline && (!answered || !InsidePairsKeepTheirDistance(problem, current_)) &&
+          HoldInsidePairsWhereTheyAre(problem, kept_problem_)) {
+        hold_inside_pairs_ = true;
+        ResetNormals(kept_problem_);
+        std::fill(horizons_.begin(), horizons_.end(), problem.tau);
+        working_.assign(problem.pairs.size(), 0);
+        status = ConvexSolve(kept_problem_, false, deadline, solution.iterations);
+        planned = &kept_problem_;
+      }
     }
     if (status != QpStatus::kOptimal || !Accept(*planned, current_)) {
       if (status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
@@ -187,6 +181,7 @@ class QpPlanner final : public StepPlanner {
         break;
       }
       if (status != QpStatus::kOptimal || !AcceptChange(*planned, solution.velocities, current_)) break;
+      if (!hold_inside_pairs_ && !InsidePairsKeepTheirDistance(problem, current_)) break;
       const double objective = VelocityChange(problem, current_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -221,9 +216,9 @@ class QpPlanner final : public StepPlanner {
   // random-512 seed 8287663969196408 (eps 1e-5, `filter`), step 72: B hovers at its pad, on A's
   // straight line, and new fixes put A 2 cm inside the pair's circle. Eq. 5 lets neither move
   // away, so the rows that get the pair out to R and forbid closing have no answer, and without
-  // the no-closing rows A slid past B (0.71 m true). So before those rows are dropped, each
-  // pair inside its circle is asked only to stay where it is: its required distance becomes its
-  // distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets them. The pair
+  // the no-closing rows A slid past B (0.71 m true). So where that answer closes a pair inside
+  // its circle, each such pair is asked only to stay where it is: its required distance becomes
+  // its distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets them. The pair
   // gets out in a later step (by the stall rule if need be); the controller's own report keeps
   // the true requirement. Writes `kept` and returns whether any pair was inside.
   static bool HoldInsidePairsWhereTheyAre(const StepProblem& problem, StepProblem& kept) {
@@ -236,6 +231,18 @@ class QpPlanner final : public StepPlanner {
       any = true;
     }
     return any;
+  }
+
+  // Whether every pair inside its circle keeps d . (v_a - v_b) >= 0, the no-closing row, within
+  // the acceptance tolerance: then its means never come closer than they start. (A pair on the
+  // circle keeps its chord in a half-plane anyway.)
+  bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
+    for (const PairConstraint& pair : problem.pairs) {
+      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+      if (pair.moves_as_one || d.norm() >= pair.required || d.norm() <= 0.0) continue;
+      if (d.dot(velocities[pair.a] - velocities[pair.b]) * problem.tau / d.norm() < -kFeasibilityTolerance) return false;
+    }
+    return true;
   }
 
   // How far ahead a pair's row looks, s: planner.look_ahead for a pair outside its circle, but
