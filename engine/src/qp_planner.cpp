@@ -79,6 +79,11 @@ constexpr double kOnTheCircle = 1e-2;
 // A pair held where it is (HoldInsidePairsWhereTheyAre) is asked for its distance less this, so
 // that hover keeps its rows with the backoff above to spare, m.
 constexpr double kStayWhereItIs = 1e-8;
+// Only pairs inside their circle by less than this are held where they are, m: pairs deep inside
+// (first fixes 3 m apart against a direction-free 5.29 m) part as the retry without the
+// no-closing rows lets them; holding those too put random-1000 seed 8474995538164525's U0166 and
+// U0694 (3.0 m apart, estimated 3.7 m) on a sideways slide by estimate, 0.42 m apart true.
+constexpr double kNearTheCircle = 0.1;
 // Re-linearisations after the first solve; they stop earlier once the objective improves by less
 // than kScpRelativeStall of itself.
 constexpr int kMaxScpIterations = 10;
@@ -226,11 +231,17 @@ class QpPlanner final : public StepPlanner {
     bool any = false;
     for (PairConstraint& pair : kept.pairs) {
       const double distance = (problem.uavs[pair.a].position - problem.uavs[pair.b].position).norm();
-      if (pair.moves_as_one || distance >= pair.required || distance <= 0.0) continue;
+      if (pair.moves_as_one || !NearTheCircle(pair, distance)) continue;
       pair.required = distance - kStayWhereItIs;
       any = true;
     }
     return any;
+  }
+
+  // Inside its circle by less than kNearTheCircle: a pair that left the circle only through the
+  // estimates' jitter from one step to the next.
+  static bool NearTheCircle(const PairConstraint& pair, double distance) {
+    return distance < pair.required && distance >= pair.required - kNearTheCircle;
   }
 
   // Whether every pair inside its circle keeps d . (v_a - v_b) >= 0, the no-closing row, within
@@ -239,7 +250,7 @@ class QpPlanner final : public StepPlanner {
   bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
     for (const PairConstraint& pair : problem.pairs) {
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      if (pair.moves_as_one || d.norm() >= pair.required || d.norm() <= 0.0) continue;
+      if (pair.moves_as_one || !NearTheCircle(pair, d.norm())) continue;
       if (d.dot(velocities[pair.a] - velocities[pair.b]) * problem.tau / d.norm() < -kFeasibilityTolerance) return false;
     }
     return true;
