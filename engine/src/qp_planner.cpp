@@ -221,11 +221,11 @@ class QpPlanner final : public StepPlanner {
   // random-512 seed 8287663969196408 (eps 1e-5, `filter`), step 72: B hovers at its pad, on A's
   // straight line, and new fixes put A 2 cm inside the pair's circle. Eq. 5 lets neither move
   // away, so the rows that get the pair out to R and forbid closing have no answer, and without
-  // the no-closing rows A slid past B (0.71 m true). So where that answer closes a pair inside
-  // its circle, each such pair is asked only to stay where it is: its required distance becomes
-  // its distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets them. The pair
-  // gets out in a later step (by the stall rule if need be); the controller's own report keeps
-  // the true requirement. Writes `kept` and returns whether any pair was inside.
+  // the no-closing rows A slid past B (0.71 m true). So where that answer closes a pair near its
+  // circle (NearTheCircle), each such pair is asked only to stay where it is: its required
+  // distance becomes its distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets
+  // them. The pair gets out in a later step (by the stall rule if need be); the controller's own
+  // report keeps the true requirement. Writes `kept` and returns whether any pair was near.
   static bool HoldInsidePairsWhereTheyAre(const StepProblem& problem, StepProblem& kept) {
     kept = problem;
     bool any = false;
@@ -244,9 +244,8 @@ class QpPlanner final : public StepPlanner {
     return distance < pair.required && distance >= pair.required - kNearTheCircle;
   }
 
-  // Whether every pair inside its circle keeps d . (v_a - v_b) >= 0, the no-closing row, within
-  // the acceptance tolerance: then its means never come closer than they start. (A pair on the
-  // circle keeps its chord in a half-plane anyway.)
+  // Whether every pair near its circle (NearTheCircle) keeps d . (v_a - v_b) >= 0, the no-closing
+  // row, within the acceptance tolerance: then its means never come closer than they start.
   bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
     for (const PairConstraint& pair : problem.pairs) {
       const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
