@@ -112,9 +112,13 @@ double PairViolation(const StepProblem& problem, const PairConstraint& pair, con
 
 double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
   const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+  return std::max(drift.cwiseAbs().maxCoeff() - kAsOneDrift, Closing(problem, pair, velocities));
+}
+
+double Closing(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
+  const Vec2 drift = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
   const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-  const double closing = d.norm() > 0.0 ? -d.dot(drift) / d.norm() : 0.0;
-  return std::max(drift.cwiseAbs().maxCoeff() - kAsOneDrift, closing);
+  return d.norm() > 0.0 ? -d.dot(drift) / d.norm() : 0.0;
 }
 
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {

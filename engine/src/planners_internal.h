@@ -70,6 +70,9 @@ double PairViolation(const StepProblem& problem, const PairConstraint& pair, con
 /// on its worse axis, or how far the drift closes its estimates, whichever is more; <= 0 means
 /// its rows hold.
 double AsOneViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
+/// How far a pair's means close along their offset d in the step, -d/|d| . (v_a - v_b) tau, m
+/// (0 for d = 0); <= 0 means its no-closing row holds.
+double Closing(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
 
 /// mu of a pair for given velocities: (p_a - p_b) + (v_a - v_b) tau, m.
 Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);

@@ -246,12 +246,21 @@ class QpPlanner final : public StepPlanner {
 
   // Whether every pair near its circle (NearTheCircle) keeps d . (v_a - v_b) >= 0, the no-closing
   // row, within the acceptance tolerance: then its means never come closer than they start.
-  bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
+  static bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     for (const PairConstraint& pair : problem.pairs) {
-      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      if (pair.moves_as_one || !NearTheCircle(pair, d.norm())) continue;
-      if (d.dot(velocities[pair.a] - velocities[pair.b]) * problem.tau / d.norm() < -kFeasibilityTolerance) return false;
+      const double distance = (problem.uavs[pair.a].position - problem.uavs[pair.b].position).norm();
+      if (pair.moves_as_one || !NearTheCircle(pair, distance)) continue;
+      if (Closing(problem, pair, velocities) > kFeasibilityTolerance) return false;
     }
+    return true;
+  }
+
+  // The no-closing row d/|d| . (v_a - v_b) (+ s) >= 0: PairRow's row with the shortfall term
+  // cancelled. False for d = 0 (no direction) or a pair with no column here.
+  bool NoClosingRow(const StepProblem& problem, const PairConstraint& pair, int slack_column, QpRow& row) const {
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    if (!(d.norm() > 0.0) || !PairRow(problem, pair, d / d.norm(), problem.tau, slack_column, row)) return false;
+    row.rhs = 0.0;
     return true;
   }
 
@@ -666,13 +675,9 @@ class QpPlanner final : public StepPlanner {
           row.rhs = -kAsOneDrift / problem.tau;
           push(i, kAsOneRows + axis);
         }
-        // ... and d/|d| . (v_a - v_b) >= 0: the drift never closes the estimates, or a pair whose
+        // ... and the no-closing row: the drift never closes the estimates, or a pair whose
         // straight lines converge drifts together for as long as its sides stay unknown.
-        const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-        if (d.norm() > 0.0 && PairRow(problem, pair, d / d.norm(), problem.tau, -1, row)) {
-          row.rhs = 0.0;
-          push(i, kNoClosingRow);
-        }
+        if (NoClosingRow(problem, pair, -1, row)) push(i, kNoClosingRow);
         continue;
       }
       const int slack = with_slacks ? velocity_columns_ + i : -1;
@@ -691,13 +696,8 @@ class QpPlanner final : public StepPlanner {
     }
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
-      if (!HoldsInside(problem, pair)) continue;
-      // d/|d| . (v_a - v_b) (+ s) >= 0: PairRow's row with the shortfall term cancelled.
-      const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-      const Vec2 direction = d / d.norm();
-      if (!PairRow(problem, pair, direction, problem.tau, with_slacks ? velocity_columns_ + i : -1, row)) continue;
-      row.rhs = 0.0;
-      push(i, kNoClosingRow);
+      if (HoldsInside(problem, pair) && NoClosingRow(problem, pair, with_slacks ? velocity_columns_ + i : -1, row))
+        push(i, kNoClosingRow);
     }
     if (any_scaled_)
       for (std::size_t r = uav_row_count; r < rows_.size(); ++r) ScaleRow(rows_[r]);
