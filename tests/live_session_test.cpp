@@ -142,6 +142,28 @@ TEST(LiveSession, TheCreateDocumentNamesEveryBadField) {
     EXPECT_TRUE(paths.count(path)) << path;
 }
 
+// A hostile create document: a 100,000-character unknown key and the same 100,000-character id
+// twice. Each error still names its field, and quotes at most a line of the client's text.
+TEST(LiveSession, ErrorsQuoteAHugeKeyOrIdInALine) {
+  const std::string huge(100000, 'k');
+  Json document = Json::parse(R"({"epsilon": 0.01, "uavs": [{"target": [1, 1]}, {"target": [5, 5]}]})");
+  document[huge] = 1;
+  document["uavs"][0]["id"] = huge;
+  document["uavs"][1]["id"] = huge;
+  document["uavs"][1][huge] = 2;
+  const live::SessionSpecParse parsed = live::ParseSessionSpec(document, 64);
+  ASSERT_FALSE(parsed.spec);
+  std::set<std::string> paths;
+  for (const FieldError& e : parsed.errors) {
+    paths.insert(e.path.substr(0, e.path.find('k')));
+    EXPECT_LT(e.message.size(), 300u) << e.path.substr(0, 80);
+    EXPECT_LT(e.path.size(), 100u);
+  }
+  EXPECT_TRUE(paths.count("")) << "the unknown top-level key";
+  EXPECT_TRUE(paths.count("uavs[1].")) << "the unknown key of uavs[1]";
+  EXPECT_TRUE(paths.count("uavs[1].id")) << "the repeated id";
+}
+
 // ---- the closed loop ----
 
 struct Recording {

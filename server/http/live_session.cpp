@@ -1,5 +1,7 @@
 #include "live_session.h"
 
+#include "json_bounded.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -12,7 +14,9 @@ using Json = nlohmann::json;
 
 std::string TypeName(const Json& value) { return value.is_number() ? "number" : value.type_name(); }
 
-std::string Quoted(const std::string& text) { return Json(text).dump(-1, ' ', false, Json::error_handler_t::replace); }
+// Client text is quoted through Excerpt, as the scenario reader does, so that an error about a
+// megabyte id or key answers in a line rather than echoing the megabyte back.
+std::string Quoted(const std::string& text) { return json::Excerpt(Json(text)); }
 
 std::string Format(double value) {
   std::ostringstream out;
@@ -35,7 +39,10 @@ class Fields {
     for (const auto& [key, unused] : value.items()) {
       bool known = false;
       for (const char* name : allowed) known = known || key == name;
-      if (!known) Fail(path.empty() ? key : path + "." + key, "is not a known key");
+      if (!known) {
+        const std::string quoted = json::Excerpt(std::string_view(key));
+        Fail(path.empty() ? quoted : path + "." + quoted, "is not a known key");
+      }
     }
     return true;
   }
