@@ -105,26 +105,6 @@ json::Document Covariance(const Eigen::Matrix2d& c) {
                                 json::Document::array({json::Number(c(1, 0)), json::Number(c(1, 1))})});
 }
 
-json::Document PlannerSettingsToJson(const PlannerSettings& p) {
-  json::Document out;
-  out["method"] = AsString(p.method);
-  out["separation"] = AsString(p.separation);
-  // Only miqp has a solver to choose; other methods' documents stay as they were.
-  if (p.method == PlannerMethod::kMiqp) out["miqp_solver"] = AsString(p.miqp_solver);
-  out["faces"] = p.faces;
-  out["uncertainty"] = AsString(p.uncertainty);
-  out["chance_formula"] = AsString(p.chance_formula);
-  out["margin"] = p.margin;
-  if (p.step_time_limit) out["step_time_limit"] = *p.step_time_limit;
-  out["max_iterations"] = p.max_iterations;
-  out["node_limit"] = p.node_limit;
-  out["tree_iteration_limit"] = p.tree_iteration_limit;
-  out["roundabout_deg"] = p.roundabout_deg;
-  out["look_ahead"] = p.look_ahead;
-  out["direction_correction"] = AsString(p.direction_correction);
-  return out;
-}
-
 json::Document UavToJson(const UavSpec& u) {
   json::Document out;
   out["id"] = u.id;
@@ -200,7 +180,7 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["epsilon"] = spec.settings.epsilon;
   out["tau"] = spec.settings.tau;
   out["arrival_tolerance"] = spec.settings.arrival_tolerance;
-  out["planner"] = PlannerSettingsToJson(spec.settings.planner);
+  out["planner"] = json::PlannerSettingsToJson(spec.settings.planner, spec.settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
   json::Document uavs = json::Document::array();
   for (const UavSpec& u : spec.uavs) uavs.push_back(UavToJson(u));
@@ -444,7 +424,7 @@ json::Document Session::State() const {
   out["epsilon"] = settings.epsilon;
   out["tau"] = settings.tau;
   out["arrival_tolerance"] = settings.arrival_tolerance;
-  out["planner"] = PlannerSettingsToJson(settings.planner);
+  out["planner"] = json::PlannerSettingsToJson(settings.planner, settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
   json::Document list = json::Document::array();
   for (const ControlledUav& u : controller_.uavs()) {

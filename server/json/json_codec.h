@@ -50,6 +50,11 @@ std::string Dump(const Document& document);
 /// JSON numbers for non-finite doubles would be invalid; the codec writes null instead.
 Document Number(double value);
 
+/// The planner settings as a scenario or session document holds them, keys in the README's
+/// order. `step_time_limit` (s) is written only when given: the documents keep "absent" (10 tau),
+/// the result writes the resolved value.
+Document PlannerSettingsToJson(const PlannerSettings& settings, std::optional<double> step_time_limit);
+
 /// Scenario-level keys the result echoes: the effective planner settings, labelled.
 Document PlannerToJson(const Scenario& scenario);
 

@@ -100,22 +100,7 @@ Document Number(double value) { return std::isfinite(value) ? Document(value) : 
 
 Document PlannerToJson(const Scenario& s) {
   const PlannerSettings& p = s.planner;
-  Document out;
-  out["method"] = AsString(p.method);
-  out["separation"] = AsString(p.separation);
-  // Only miqp has a solver to choose; other methods' documents stay as they were.
-  if (p.method == PlannerMethod::kMiqp) out["miqp_solver"] = AsString(p.miqp_solver);
-  out["faces"] = p.faces;
-  out["uncertainty"] = AsString(p.uncertainty);
-  out["chance_formula"] = AsString(p.chance_formula);
-  out["margin"] = Number(p.margin);
-  out["step_time_limit"] = Number(s.StepTimeLimit());
-  out["max_iterations"] = p.max_iterations;
-  out["node_limit"] = p.node_limit;
-  out["tree_iteration_limit"] = p.tree_iteration_limit;
-  out["roundabout_deg"] = Number(p.roundabout_deg);
-  out["look_ahead"] = Number(p.look_ahead);
-  out["direction_correction"] = AsString(p.direction_correction);
+  Document out = PlannerSettingsToJson(p, s.StepTimeLimit());
   // The paper's printed forms are kept for reproduction only; say so wherever they are used.
   Document variants = Document::array();
   const PaperVariants paper = PaperVariantsOf(p);

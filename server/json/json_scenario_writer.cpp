@@ -6,7 +6,9 @@ namespace {
 
 Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
 
-Document PlannerJson(const PlannerSettings& p) {
+}  // namespace
+
+Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> step_time_limit) {
   Document out;
   out["method"] = AsString(p.method);
   out["separation"] = AsString(p.separation);
@@ -16,8 +18,8 @@ Document PlannerJson(const PlannerSettings& p) {
   out["uncertainty"] = AsString(p.uncertainty);
   out["chance_formula"] = AsString(p.chance_formula);
   out["margin"] = Number(p.margin);
-  // Absent means "10 tau"; writing the resolved value would pin it if the user then changes tau.
-  if (p.step_time_limit) out["step_time_limit"] = Number(*p.step_time_limit);
+  // Writing a resolved default into a document would pin it if the user then changes tau.
+  if (step_time_limit) out["step_time_limit"] = Number(*step_time_limit);
   out["max_iterations"] = p.max_iterations;
   out["node_limit"] = p.node_limit;
   out["tree_iteration_limit"] = p.tree_iteration_limit;
@@ -26,8 +28,6 @@ Document PlannerJson(const PlannerSettings& p) {
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
 }
-
-}  // namespace
 
 Document ScenarioToJson(const Scenario& s) {
   Document out;
@@ -40,7 +40,7 @@ Document ScenarioToJson(const Scenario& s) {
   out["stall_steps"] = s.stall_steps;
   out["arrival_priority"] = s.arrival_priority;
   if (s.area) out["area"] = {{"min", Point(s.area->min)}, {"max", Point(s.area->max)}};
-  out["planner"] = PlannerJson(s.planner);
+  out["planner"] = PlannerSettingsToJson(s.planner, s.planner.step_time_limit);
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
   Document uavs = Document::array();
