@@ -16,3 +16,8 @@ target_compile_definitions(ecaso_bench PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURC
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 target_link_libraries(ecaso_bench PRIVATE PkgConfig::CLP)
 ecaso_warnings(ecaso_bench)
+
+# A research tool beside the suite: whole-mission plan search for symmetric swaps (issue 9).
+add_executable(ecaso_swap_plan_search swap_plan_search.cpp)
+target_link_libraries(ecaso_swap_plan_search PRIVATE ecaso_engine ecaso_json CLI11::CLI11)
+ecaso_warnings(ecaso_swap_plan_search)
