@@ -19,5 +19,6 @@ ecaso_warnings(ecaso_bench)
 
 # A research tool beside the suite: whole-mission plan search for symmetric swaps (issue 9).
 add_executable(ecaso_swap_plan_search swap_plan_search.cpp)
+target_include_directories(ecaso_swap_plan_search PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(ecaso_swap_plan_search PRIVATE ecaso_engine ecaso_json CLI11::CLI11)
 ecaso_warnings(ecaso_swap_plan_search)

@@ -24,6 +24,7 @@ add_library(ecaso_engine STATIC
   src/step_decomposition.cpp
   src/step_miqcp.cpp
   src/step_rows.cpp
+  src/swap_plan.cpp
   src/validation.cpp)
 add_library(ecaso::engine ALIAS ecaso_engine)
 set_target_properties(ecaso_engine PROPERTIES EXPORT_NAME engine)

@@ -1,0 +1,164 @@
+// The search behind swap_plan.h; see there for what each function promises.
+#include "swap_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ecaso::internal {
+namespace {
+
+// The penalty's gradient with respect to every position (the fixed ends get one too; it is not
+// applied). Pairs farther apart than `cull` at both ends of a step cannot fall short in it.
+void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit, double speed_weight,
+                     std::vector<Vec2>& gradient) {
+  std::fill(gradient.begin(), gradient.end(), Vec2::Zero());
+  const double cull = separation + 2.0 * step_limit + 0.5;
+  const auto g = [&](int t, int k) -> Vec2& { return gradient[static_cast<std::size_t>(t * plan.uavs + k)]; };
+  for (int t = 0; t < plan.steps; ++t)
+    for (int a = 0; a < plan.uavs; ++a) {
+      const Vec2 step = plan.At(t + 1, a) - plan.At(t, a);
+      const double length = step.norm();
+      if (length > step_limit) {
+        const Vec2 push = 2.0 * speed_weight * (length - step_limit) / length * step;
+        g(t + 1, a) += push;
+        g(t, a) -= push;
+      }
+      for (int b = a + 1; b < plan.uavs; ++b) {
+        const Vec2 d0 = plan.At(t, a) - plan.At(t, b), d1 = plan.At(t + 1, a) - plan.At(t + 1, b);
+        if (d0.norm() > cull && d1.norm() > cull) continue;
+        double s = 0.0;
+        const double d = ClosestApproachInStep(d0, d1, s);
+        if (d >= separation) continue;
+        const Vec2 away = d > 1e-9 ? Vec2((d0 + s * (d1 - d0)) / d) : Vec2::UnitX();
+        const Vec2 pull = -2.0 * (separation - d) * away;
+        g(t, a) += (1.0 - s) * pull;
+        g(t, b) -= (1.0 - s) * pull;
+        g(t + 1, a) += s * pull;
+        g(t + 1, b) -= s * pull;
+      }
+    }
+}
+
+// Shortens every step longer than the limit, moving only free positions, until none is.
+void ProjectOntoSpeed(SwapPlan& plan, double step_limit) {
+  for (int sweep = 0; sweep < 20000; ++sweep) {
+    bool changed = false;
+    for (int k = 0; k < plan.uavs; ++k)
+      for (int t = 0; t < plan.steps; ++t) {
+        Vec2& from = plan.At(t, k);
+        Vec2& to = plan.At(t + 1, k);
+        const Vec2 step = to - from;
+        const double excess = step.norm() - step_limit;
+        if (excess <= 0.0) continue;
+        changed = true;
+        const Vec2 along = step.normalized();
+        const bool from_free = t > 0, to_free = t + 1 < plan.steps;
+        if (from_free && to_free) {
+          from += 0.5 * excess * along;
+          to -= 0.5 * excess * along;
+        } else if (from_free) {
+          from += excess * along;
+        } else if (to_free) {
+          to -= excess * along;
+        }
+      }
+    if (!changed) return;
+  }
+}
+
+// A circular arc from start to target through the point `offset` to the right of the chord's
+// midpoint, flown at constant speed over the plan's steps (offset 0: the straight line).
+void ArcStart(SwapPlan& plan, int k, const Vec2& start, const Vec2& target, double offset) {
+  const Vec2 chord = target - start;
+  const double half = 0.5 * chord.norm();
+  const Vec2 along = chord / (2.0 * half), right(along.y(), -along.x());
+  const Vec2 middle = 0.5 * (start + target);
+  for (int t = 0; t <= plan.steps; ++t) {
+    const double f = static_cast<double>(t) / plan.steps;
+    if (offset <= 0.0) {
+      plan.At(t, k) = start + f * chord;
+      continue;
+    }
+    const double radius = (half * half + offset * offset) / (2.0 * offset);
+    const Vec2 centre = middle - (radius - offset) * right;
+    const double first = std::atan2((start - centre).y(), (start - centre).x());
+    // Bulging to the right, the arc runs anticlockwise about its centre: the minor arc while the
+    // offset is under half the chord (the centre on the left), the major one beyond.
+    const double minor = 2.0 * std::asin(std::min(1.0, half / radius));
+    const double angle = first + f * (offset > half ? 2.0 * M_PI - minor : minor);
+    plan.At(t, k) = centre + radius * Vec2(std::cos(angle), std::sin(angle));
+  }
+  plan.At(0, k) = start;
+  plan.At(plan.steps, k) = target;
+}
+
+}  // namespace
+
+double ClosestApproachInStep(const Vec2& d0, const Vec2& d1, double& s) {
+  const Vec2 change = d1 - d0;
+  const double squared = change.squaredNorm();
+  s = squared > 1e-18 ? std::clamp(-d0.dot(change) / squared, 0.0, 1.0) : 0.0;
+  return (d0 + s * change).norm();
+}
+
+SwapPlanCheck CheckSwapPlan(const SwapPlan& plan) {
+  SwapPlanCheck check{std::numeric_limits<double>::infinity(), 0.0};
+  for (int t = 0; t < plan.steps; ++t)
+    for (int a = 0; a < plan.uavs; ++a) {
+      check.longest_step = std::max(check.longest_step, (plan.At(t + 1, a) - plan.At(t, a)).norm());
+      for (int b = a + 1; b < plan.uavs; ++b) {
+        double s = 0.0;
+        const double d = ClosestApproachInStep(plan.At(t, a) - plan.At(t, b), plan.At(t + 1, a) - plan.At(t + 1, b), s);
+        check.least_separation = std::min(check.least_separation, d);
+      }
+    }
+  return check;
+}
+
+SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targets, int steps, double offset,
+                 double odd_offset) {
+  SwapPlan plan;
+  plan.uavs = static_cast<int>(starts.size());
+  plan.steps = steps;
+  plan.positions.assign(static_cast<std::size_t>((steps + 1) * plan.uavs), Vec2::Zero());
+  for (int k = 0; k < plan.uavs; ++k)
+    ArcStart(plan, k, starts[static_cast<std::size_t>(k)], targets[static_cast<std::size_t>(k)],
+             k % 2 == 1 ? odd_offset : offset);
+  return plan;
+}
+
+SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int iterations, SwapPlanCheck& best_check) {
+  const std::size_t size = plan.positions.size();
+  std::vector<Vec2> gradient(size), first(size, Vec2::Zero()), second(size, Vec2::Zero());
+  SwapPlan best = plan;
+  best_check = {-1.0, 0.0};
+  // Aim a little over the separation, and a little under the speed, so that the optimum lands
+  // on the right side of both.
+  const double aim = separation + 0.01, limit = step_limit - 0.003;
+  for (int iteration = 1; iteration <= iterations; ++iteration) {
+    const double progress = static_cast<double>(iteration) / iterations;
+    const double rate = 0.002 + 0.05 * (1.0 + std::cos(M_PI * progress));
+    PenaltyGradient(plan, aim, limit, 10.0 * std::pow(100.0, progress), gradient);
+    const double first_correction = 1.0 - std::pow(0.9, iteration), second_correction = 1.0 - std::pow(0.999, iteration);
+    for (int t = 1; t < plan.steps; ++t)
+      for (int k = 0; k < plan.uavs; ++k) {
+        const std::size_t i = static_cast<std::size_t>(t * plan.uavs + k);
+        first[i] = 0.9 * first[i] + 0.1 * gradient[i];
+        second[i] = 0.999 * second[i] + 0.001 * gradient[i].cwiseProduct(gradient[i]);
+        const Vec2 scale = (second[i] / second_correction).cwiseSqrt().array() + 1e-8;
+        plan.positions[i] -= rate * (first[i] / first_correction).cwiseQuotient(scale);
+      }
+    if (iteration % 200 != 0 && iteration != iterations) continue;
+    SwapPlan projected = plan;
+    ProjectOntoSpeed(projected, step_limit - 1e-9);
+    const SwapPlanCheck check = CheckSwapPlan(projected);
+    if (check.longest_step <= step_limit + 1e-9 && check.least_separation > best_check.least_separation) {
+      best_check = check;
+      best = projected;
+    }
+  }
+  return best;
+}
+
+}  // namespace ecaso::internal
