@@ -36,14 +36,7 @@ class Fields {
       Fail(path.empty() ? "(document)" : path, "must be a JSON object (got " + TypeName(value) + ")");
       return false;
     }
-    for (const auto& [key, unused] : value.items()) {
-      bool known = false;
-      for (const char* name : allowed) known = known || key == name;
-      if (!known) {
-        const std::string quoted = json::Excerpt(std::string_view(key));
-        Fail(path.empty() ? quoted : path + "." + quoted, "is not a known key");
-      }
-    }
+    for (const std::string& at : json::UnknownKeyPaths(value, path, allowed)) Fail(at, "is not a known key");
     return true;
   }
 

@@ -220,4 +220,17 @@ std::string Excerpt(std::string_view text, std::size_t max_chars) {
   return Truncate(std::move(out), max_chars);
 }
 
+std::vector<std::string> UnknownKeyPaths(const nlohmann::json& object, const std::string& path,
+                                         std::initializer_list<const char*> allowed) {
+  std::vector<std::string> unknown;
+  for (const auto& [key, unused] : object.items()) {
+    bool known = false;
+    for (const char* name : allowed) known = known || key == name;
+    if (known) continue;
+    const std::string quoted = Excerpt(std::string_view(key));
+    unknown.push_back(path.empty() ? quoted : path + "." + quoted);
+  }
+  return unknown;
+}
+
 }  // namespace ecaso::json

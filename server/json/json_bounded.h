@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,5 +49,11 @@ std::string Excerpt(const nlohmann::json& value, std::size_t max_chars = kMaxQuo
 
 /// The same for raw client text (a key, a header), with control characters escaped.
 std::string Excerpt(std::string_view text, std::size_t max_chars = kMaxQuoteChars);
+
+/// The paths ("path.key", or "key" at the top) of the keys of `object` that are not in
+/// `allowed`, each key quoted through Excerpt: unknown keys are errors, so a typo never passes
+/// silently, and a hostile key is named in a line.
+std::vector<std::string> UnknownKeyPaths(const nlohmann::json& object, const std::string& path,
+                                         std::initializer_list<const char*> allowed);
 
 }  // namespace ecaso::json

@@ -39,17 +39,12 @@ class Reader {
     return false;
   }
 
-  // Unknown keys are errors, so a typo never passes silently.
   bool Object(const json& value, const std::string& path, std::initializer_list<const char*> allowed) {
     if (!value.is_object()) {
       Fail(path.empty() ? "(document)" : path, "must be a JSON object (got " + TypeName(value) + ")");
       return false;
     }
-    for (const auto& [key, unused] : value.items()) {
-      bool known = false;
-      for (const char* name : allowed) known = known || key == name;
-      if (!known) Fail(Join(path, Excerpt(std::string_view(key))), "is not a known key");
-    }
+    for (const std::string& at : UnknownKeyPaths(value, path, allowed)) Fail(at, "is not a known key");
     return true;
   }
 
