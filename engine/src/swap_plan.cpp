@@ -9,7 +9,8 @@ namespace ecaso::internal {
 namespace {
 
 // The penalty's gradient with respect to every position (the fixed ends get one too; it is not
-// applied). Pairs farther apart than `cull` at both ends of a step cannot fall short in it.
+// applied). Pairs farther apart than `cull` at both ends of a step cannot fall short in it while
+// its steps keep the limit (the exact check has no cull).
 void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit, double speed_weight,
                      std::vector<Vec2>& gradient) {
   std::fill(gradient.begin(), gradient.end(), Vec2::Zero());
@@ -73,21 +74,17 @@ void ArcStart(SwapPlan& plan, int k, const Vec2& start, const Vec2& target, doub
   const Vec2 chord = target - start;
   const double half = 0.5 * chord.norm();
   const Vec2 along = chord / (2.0 * half), right(along.y(), -along.x());
-  const Vec2 middle = 0.5 * (start + target);
+  const double radius = offset > 0.0 ? (half * half + offset * offset) / (2.0 * offset) : 0.0;
+  const Vec2 centre = 0.5 * (start + target) - (radius - offset) * right;
+  const double first = std::atan2((start - centre).y(), (start - centre).x());
+  // Bulging to the right, the arc runs anticlockwise about its centre: the minor arc while the
+  // offset is under half the chord (the centre on the left), the major one beyond.
+  const double minor = offset > 0.0 ? 2.0 * std::asin(std::min(1.0, half / radius)) : 0.0;
+  const double sweep = offset > half ? 2.0 * M_PI - minor : minor;
   for (int t = 0; t <= plan.steps; ++t) {
     const double f = static_cast<double>(t) / plan.steps;
-    if (offset <= 0.0) {
-      plan.At(t, k) = start + f * chord;
-      continue;
-    }
-    const double radius = (half * half + offset * offset) / (2.0 * offset);
-    const Vec2 centre = middle - (radius - offset) * right;
-    const double first = std::atan2((start - centre).y(), (start - centre).x());
-    // Bulging to the right, the arc runs anticlockwise about its centre: the minor arc while the
-    // offset is under half the chord (the centre on the left), the major one beyond.
-    const double minor = 2.0 * std::asin(std::min(1.0, half / radius));
-    const double angle = first + f * (offset > half ? 2.0 * M_PI - minor : minor);
-    plan.At(t, k) = centre + radius * Vec2(std::cos(angle), std::sin(angle));
+    const double angle = first + f * sweep;
+    plan.At(t, k) = offset > 0.0 ? Vec2(centre + radius * Vec2(std::cos(angle), std::sin(angle))) : Vec2(start + f * chord);
   }
   plan.At(0, k) = start;
   plan.At(plan.steps, k) = target;
