@@ -199,7 +199,10 @@ TEST(HttpOverloadTest, AWorkerThatCrashesIsAnswered503AndReplaced) {
   ASSERT_TRUE(WaitForMetricsLine(running.port(), "ecaso_missions_running 1"));
   const int victim = WorkerPid(running);
   ASSERT_GT(victim, 0);
-  ASSERT_EQ(::kill(victim, SIGSEGV), 0);
+  // SIGKILL, not SIGSEGV: under ASan a SEGV sent from outside can land while the worker holds the
+  // sanitizer allocator's lock, and its report then hangs until the deadline stops the mission
+  // (504). The service treats every death of a worker alike, by signal or by exit.
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
 
   const auto crashed = in_flight.get();
   const Json problem = ProblemOf(crashed, 503);
