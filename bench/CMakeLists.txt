@@ -7,7 +7,8 @@ add_executable(ecaso_bench
   miqp_bench.cpp
   planner_bench.cpp
   qp_library_bench.cpp
-  render_bench.cpp)
+  render_bench.cpp
+  swap_plan_bench.cpp)
 target_include_directories(ecaso_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 # planner_bench reads the examples through the JSON room.
 target_link_libraries(ecaso_bench PRIVATE ecaso_engine ecaso_render ecaso_json benchmark::benchmark_main)

@@ -1,6 +1,6 @@
 // Whether a fleet has a noise-free whole-mission plan in N whole steps that keeps every pair at
-// least a separation apart at every instant (issue 9, circle-K). A research tool, not the
-// planner: qp plans one step at a time and does not use it.
+// least a separation apart at every instant (issue 9, circle-K). A research tool over the search
+// that qp's swap plan runs (docs/method.md "Swap plan"), with every choice open.
 //
 // The variables are every UAV's positions at t = 1 .. N-1 (starts and targets fixed; straight
 // flight within a step). Adam minimises the squared shortfalls of each step's length below

@@ -1117,6 +1117,16 @@ components:
           minimum: 0
           maximum: 30
           default: 3
+        swap_plan:
+          type: boolean
+          description: >-
+            qp only. At the start of a mission that is a symmetric swap of at least 16 UAVs too
+            crowded for one roundabout ring (circle-K), search a whole-mission plan that keeps
+            lambda at every instant within 1.10 of the time bound (whole steps), and steer each
+            UAV along it; the chance constraint is unchanged, so the plan sets only where each UAV
+            would like to be. It lands such swaps on time and costs distance; false turns out of
+            the crowd step by step instead. Default true.
+          default: true
         direction_correction:
           type: string
           description: >-
@@ -1265,6 +1275,9 @@ components:
         look_ahead:
           type: number
           description: s
+        swap_plan:
+          type: boolean
+          description: Present for qp only.
         direction_correction:
           type: string
           enum: [lean, direction-free, none]
@@ -1643,7 +1656,7 @@ components:
           minLength: 1
           examples: [U1]
         start:
-          description: Accepted so a scenario's UAV list can be sent as it is; not used.
+          description: Optional, m. The first fix initialises the filter either way; a declared start lets a symmetric swap of 16 or more UAVs fly a swap plan from it (planner.swap_plan), and a scenario's UAV list can be sent as it is.
           $ref: '#/components/schemas/SessionPoint'
         target:
           $ref: '#/components/schemas/SessionPoint'

@@ -3,7 +3,7 @@
 (tests/world_regression_test.cpp) with build/ecaso, zeroes the timing fields as the test does, and
 checks that the output without the added field is byte-identical to the fixture as recorded at
 --base (default: main). --field status_counts (issue 11, the default: the metrics.solver block,
-whose counts must also sum to `solves`) or --field look_ahead (issue 9: the planner's line).
+whose counts must also sum to `solves`) or --field look_ahead / swap_plan (issue 9: the planner's line).
 With --write it re-records a fixture only when that check passed.
 Usage: scripts/check-fixture-insertion.py [--base REV] [--field NAME] [--write] [fixture ...]"""
 import json, os, re, subprocess, sys, tempfile
@@ -29,6 +29,8 @@ def zero(text):
 def strip_added(text):
     if field == 'look_ahead':
         return re.sub(r'\n *"look_ahead": [0-9.e+-]+,', '', text, count=1)
+    if field == 'swap_plan':
+        return re.sub(r'\n *"swap_plan": (true|false),', '', text, count=1)
     # Remove exactly the status_counts block (its six lines at dump(2) indentation).
     return re.sub(r'\n *"status_counts": \{\n(?: *"[a-z_]+": \d+,?\n)+ *\},', '', text)
 ok = True

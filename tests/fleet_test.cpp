@@ -488,6 +488,95 @@ TEST(CircleFleetRegression, Circle16SwapLandsWithinTenPercentOfItsBound) {
   EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
 }
 
+double TimeBound(const Scenario& s) {
+  double longest = 0.0;
+  for (const auto& uav : s.uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
+  return std::ceil(longest / s.tau - 1e-9) * s.tau;
+}
+
+// The swap plan (docs/method.md "Swap plan"): turning out of the crowd step by step landed
+// circle-64 in 33 s on a 29 s bound (1.14) and circle-128 in 57 s on 49 (1.16). On a plan they
+// land within 1.10, with 0 collisions in continuous time; noise seed 6 of circle-128 landed a
+// step late before qp weighed slowing against turning on the plan.
+TEST(SwapPlanRegression, CircleSwapsLandWithinTenPercentOfTheirBound) {
+  for (const auto& [uavs, seed] : {std::pair<int, std::uint64_t>{64, 1}, {64, 2}, {128, 6}}) {
+    const Scenario s = Generated(ecaso::GeneratedLayout::kCircle, uavs, seed, PlannerMethod::kQp);
+    const double bound = TimeBound(s);
+    const ecaso::MissionResult result = ecaso::RunMission(s);
+    ASSERT_EQ(result.status, MissionStatus::kCompleted) << "circle-" << uavs << " seed " << seed;
+    EXPECT_EQ(result.metrics.collisions, 0) << "circle-" << uavs << " seed " << seed;
+    EXPECT_GT(result.metrics.min_separation, s.uavs[0].radius + s.uavs[1].radius) << "circle-" << uavs << " seed " << seed;
+    EXPECT_LE(result.mission_time, std::floor(1.10 * bound / s.tau + 1e-9) * s.tau)
+        << "circle-" << uavs << " seed " << seed << ", bound " << bound << " s";
+  }
+}
+
+// Without the plan the same swap is late: the plan, not the noise seed, lands it on time.
+TEST(SwapPlanRegression, WithoutThePlanCircle64IsLate) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kCircle, 64, 1, PlannerMethod::kQp);
+  s.planner.swap_plan = false;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_GT(result.mission_time, 1.10 * TimeBound(s));
+}
+
+// A plan costs distance, so fleets that land on time without one fly exactly as they did: a
+// random fleet (not a swap), the paper's eight (too few), and circle-64 at sigma 1 mm (one ring
+// of lambda-spaced UAVs passes the middle for 1.4 % more length).
+TEST(SwapPlanRegression, FleetsThatNeedNoPlanFlyAsWithout) {
+  std::vector<Scenario> fleets = {Generated(ecaso::GeneratedLayout::kRandom, 64, 1, PlannerMethod::kQp),
+                                  Generated(ecaso::GeneratedLayout::kCircle, 64, 1, PlannerMethod::kQp, 0.001),
+                                  ecaso::test::ExampleScenario("paper-8uav.json")};
+  fleets[2].planner.method = PlannerMethod::kQp;
+  for (Scenario& s : fleets) {
+    const ecaso::MissionResult with_plan = ecaso::RunMission(s);
+    s.planner.swap_plan = false;
+    const ecaso::MissionResult without = ecaso::RunMission(s);
+    EXPECT_EQ(with_plan.steps, without.steps) << s.name;
+    ASSERT_EQ(with_plan.trajectories.size(), without.trajectories.size()) << s.name;
+    for (std::size_t k = 0; k < with_plan.trajectories.size(); ++k)
+      EXPECT_EQ(with_plan.trajectories[k].true_pos, without.trajectories[k].true_pos) << s.name << " UAV " << k;
+  }
+}
+
+// A fleet whose first fixes are far from its declared starts (a live session that sent none)
+// gets no plan: its commands are those of a controller without one.
+TEST(SwapPlanRegression, FixesFarFromTheDeclaredStartsGetNoPlan) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kCircle, 64, 1, PlannerMethod::kQp);
+  std::vector<std::optional<Vec2>> fixes;
+  for (auto& uav : s.uavs) {
+    fixes.emplace_back(uav.start);
+    uav.start = Vec2::Zero();
+  }
+  ecaso::ControllerSettings settings = ecaso::ControllerSettingsOf(s);
+  ecaso::Controller planning(settings, s.uavs);
+  settings.planner.swap_plan = false;
+  ecaso::Controller plain(settings, s.uavs);
+  for (int step = 0; step < 3; ++step) {
+    const ecaso::StepReport a = planning.Step(fixes);
+    const ecaso::StepReport b = plain.Step(fixes);
+    ASSERT_EQ(a.commands.size(), b.commands.size());
+    for (std::size_t k = 0; k < a.commands.size(); ++k) {
+      EXPECT_EQ(a.commands[k].velocity, b.commands[k].velocity) << "step " << step << " UAV " << k;
+      fixes[static_cast<std::size_t>(a.commands[k].slot)] = a.commands[k].estimate + a.commands[k].velocity * s.tau;
+    }
+  }
+  // And the same fleet with its starts declared does get one, so the check above can fail.
+  Scenario declared = Generated(ecaso::GeneratedLayout::kCircle, 64, 1, PlannerMethod::kQp);
+  ecaso::Controller with_starts(ecaso::ControllerSettingsOf(declared), declared.uavs);
+  settings = ecaso::ControllerSettingsOf(declared);
+  settings.planner.swap_plan = false;
+  ecaso::Controller without_plan(settings, declared.uavs);
+  std::vector<std::optional<Vec2>> first;
+  for (const auto& uav : declared.uavs) first.emplace_back(uav.start);
+  const ecaso::StepReport a = with_starts.Step(first);
+  const ecaso::StepReport b = without_plan.Step(first);
+  bool any_differs = false;
+  for (std::size_t k = 0; k < a.commands.size(); ++k) any_differs |= !(a.commands[k].velocity == b.commands[k].velocity);
+  EXPECT_TRUE(any_differs);
+}
+
 // Tunnelling at sigma = 0.001 m (issue 9): random-64 under linearized collides because the
 // half-plane is held only at t + tau, so a pair can swap sides inside a step (seeds 1, 2 and 3:
 // 1, 1 and 5 collisions here). `qp` flies them without one (since the merge

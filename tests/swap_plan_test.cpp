@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -83,6 +84,21 @@ TEST(SwapPlan, FindsAPlanWhereTheStraightLinesMeet) {
   SwapPlanCheck again;
   EXPECT_EQ(SearchSwapPlan(arcs, kSeparation, kStepLimit, 2000, again).positions,
             plan.positions);
+}
+
+// The clock is only a guard: past its deadline the search gives up with no plan and its start,
+// where with time it separates the same swap (above).
+TEST(SwapPlan, PastItsDeadlineTheSearchGivesUpWithNoPlan) {
+  std::vector<Vec2> starts, targets;
+  Circle(8, 20.0, starts, targets);
+  const SwapPlan arcs = ArcPlan(starts, targets, 12, 1.0, 1.0);
+  SwapPlanCheck found;
+  const SwapPlan plan = SearchSwapPlan(arcs, 3.74, 4.95, 2000, found, std::chrono::steady_clock::now());
+  EXPECT_EQ(found.least_separation, -1.0);
+  EXPECT_EQ(plan.positions, arcs.positions);
+  SwapPlanCheck with_time;
+  SearchSwapPlan(arcs, 3.74, 4.95, 2000, with_time);
+  EXPECT_GE(with_time.least_separation, 3.74);
 }
 
 }  // namespace

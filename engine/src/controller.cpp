@@ -4,6 +4,7 @@
 #include "planners_internal.h"
 #include "progress_threshold.h"
 #include "roundabout.h"
+#include "swap_plan.h"
 
 #include <boost/math/distributions/normal.hpp>
 
@@ -48,6 +49,7 @@ Controller::Controller(const ControllerSettings& settings, const std::vector<Uav
 }
 
 void Controller::Join(const UavSpec& spec) {
+  DropSwapPlan();
   uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, settings_.filter.process_noise), false, true,
                    Vec2::Zero()});
   sigma_.push_back(0.0);
@@ -56,6 +58,7 @@ void Controller::Join(const UavSpec& spec) {
 }
 
 void Controller::Leave(int slot) {
+  DropSwapPlan();
   uavs_.erase(uavs_.begin() + slot);
   sigma_.erase(sigma_.begin() + slot);
   single_fix_.erase(single_fix_.begin() + slot);
@@ -63,6 +66,7 @@ void Controller::Leave(int slot) {
 }
 
 void Controller::Retarget(int slot, const Vec2& target) {
+  DropSwapPlan();
   ControlledUav& uav = uavs_[slot];
   uav.spec.target = target;
   if (uav.initialized) uav.arrival_key = StraightFlightTime(uav.spec, uav.filter.Position());
@@ -92,9 +96,11 @@ const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes
     report_.solution = StepSolution{};
     report_.solve_ms = 0.0;
   } else {
+    // The guard bounds the whole step: a swap plan's search (at most kSwapPlanGuardShare of it)
+    // counts.
     const Clock::time_point solve_began = Clock::now();
-    report_.solution = planner_->Solve(problem_, SolveBudget{settings_.StepTimeLimit()});
-    report_.solve_ms = Milliseconds(Clock::now() - solve_began);
+    report_.solution = planner_->Solve(problem_, SolveBudget{settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_});
+    report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
   }
   Command(report_.solution);
   ++steps_taken_;
@@ -307,7 +313,7 @@ void Controller::AssignPlanTargets() {
 // kCriticalAlongTrackWeight times as much as turning. qp's plain least velocity change slows a
 // UAV as readily as it turns it, and slowing costs no distance, so the longest flights were the
 // ones held up (random-8 seed 8: 3 steps late on an 11-step bound).
-void Controller::MarkCriticalPath() {
+bool Controller::MarkCriticalPath() {
   auto remaining = [&](std::size_t i) { return StraightFlightTime(uavs_[slot_of_[i]].spec, problem_.uavs[i].position); };
   double longest = 0.0;
   for (std::size_t i = 0; i < problem_.uavs.size(); ++i) longest = std::max(longest, remaining(i));
@@ -325,11 +331,109 @@ void Controller::MarkCriticalPath() {
   // nothing (circle-64 at sigma 1 mm: 1.03 of its bound unweighted, 1.14 weighted).
   if (2 * critical > problem_.uavs.size())
     for (PlanningUav& uav : problem_.uavs) uav.along_track_weight = 1.0;
-  // In such a swap a conflict can only be turned out of, and an early turn is a small one: the
-  // rows look further ahead, so that the fleet starts turning before it crowds the middle. The
-  // swap's flights drift a few steps apart before the crowd forms (circle-256: fewer than half
-  // within one step by step 27, the middle is reached at 45), hence the wider test.
-  if (2 * near_longest > problem_.uavs.size()) problem_.look_ahead = std::max(problem_.look_ahead, kSwapLookAhead);
+  // The swap's flights drift a few steps apart before the crowd forms (circle-256: fewer than
+  // half within one step by step 27, the middle is reached at 45), hence the wider test.
+  return 2 * near_longest > problem_.uavs.size();
+}
+
+void Controller::DropSwapPlan() { swap_plan_.clear(); }
+
+bool Controller::FollowingSwapPlan() const {
+  return !swap_plan_.empty() && steps_taken_ - swap_plan_begins_ < swap_plan_steps_;
+}
+
+// Straight lines cannot land a crowded symmetric swap on time: they all meet in the middle, and
+// turning out of the crowd step by step cost circle-64 / 128 / 256 1.14 / 1.16 / 1.11 of their
+// time bound. Whole-mission plans that keep lambda exist within 1.10 of it (issue 9), and qp
+// then tracks one under its unchanged rows: the plan only says where each UAV would like to be,
+// so the chance constraint holds whether or not the UAVs keep to it.
+void Controller::PlanSwap() {
+  const Clock::time_point began = Clock::now();
+  SearchSwapPlanFor(began);
+  swap_plan_search_ms_ = Milliseconds(Clock::now() - began);
+}
+
+void Controller::SearchSwapPlanFor(std::chrono::steady_clock::time_point began) {
+  const std::size_t n = problem_.uavs.size();
+  if (steps_taken_ != 0 || n < static_cast<std::size_t>(kSwapPlanMinUavs) || n != uavs_.size()) return;
+  // The plan runs from the declared starts: searched from first fixes, a metre off, it stalled
+  // short of lambda (circle-64 and 128); from the declared ones it is the same for every noise
+  // seed. A fleet whose fixes disagree with its declared starts (a live session that sent none)
+  // gets no plan.
+  std::vector<Vec2> starts, targets;
+  double longest_steps = 0.0, longest_chord = 0.0, least_v_max = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const UavSpec& spec = uavs_[slot_of_[i]].spec;
+    if ((problem_.uavs[i].position - spec.start).norm() > 5.0 * spec.sigma) return;
+    starts.push_back(spec.start);
+    targets.push_back(spec.target);
+    const double chord = (spec.target - spec.start).norm();
+    longest_steps = std::max(longest_steps, chord / (spec.v_max * settings_.tau));
+    longest_chord = std::max(longest_chord, chord);
+    least_v_max = std::min(least_v_max, spec.v_max);
+  }
+  // One ring of n UAVs lambda apart about the middle has radius n lambda / (2 pi); the arc
+  // through it from a chord's end is that much longer than the chord.
+  const double lambda = report_.lambda_max;
+  const double half_chord = 0.5 * longest_chord;
+  const double ring = static_cast<double>(n) * lambda / (2.0 * M_PI);
+  if (!(half_chord > ring)) return;
+  const double arc_radius = (half_chord * half_chord + ring * ring) / (2.0 * ring);
+  const double arc = 2.0 * arc_radius * std::asin(half_chord / arc_radius);
+  if (arc <= (1.0 + kSwapPlanRingExcess) * longest_chord) return;
+
+  const int bound = static_cast<int>(std::ceil(longest_steps - 1e-9));
+  const int steps = static_cast<int>(std::floor(kSwapPlanTimeRatio * bound + 1e-9));
+  const double step_limit = kSwapPlanSpeedFraction * least_v_max * settings_.tau;
+  if (steps < 2) return;
+  const Clock::time_point deadline =
+      began + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kSwapPlanGuardShare * settings_.StepTimeLimit()));
+  internal::SwapPlan plan =
+      internal::ArcPlan(starts, targets, steps, kSwapPlanOuterLane * half_chord, kSwapPlanInnerLane * half_chord);
+  internal::SwapPlanCheck best{-1.0, 0.0};
+  internal::SwapPlan best_plan;
+  const double rung_work = static_cast<double>(kSwapPlanIterations) * static_cast<double>(n) * steps;
+  double work = 0.0;
+  for (const double rung : kSwapPlanRungs) {
+    if (work > 0.0 && work + rung_work > kSwapPlanWork) break;
+    work += rung_work;
+    internal::SwapPlanCheck found;
+    plan = internal::SearchSwapPlan(plan, lambda + rung, step_limit, kSwapPlanIterations, found, deadline);
+    if (found.least_separation > best.least_separation) {
+      best = found;
+      best_plan = plan;
+    }
+  }
+  if (!(best.least_separation >= lambda) || best.longest_step > step_limit * (1.0 + 1e-9)) return;
+  swap_plan_.resize((static_cast<std::size_t>(steps) + 1) * n);
+  for (int t = 0; t <= steps; ++t)
+    for (std::size_t i = 0; i < n; ++i)
+      swap_plan_[static_cast<std::size_t>(t) * n + static_cast<std::size_t>(slot_of_[i])] = best_plan.At(t, static_cast<int>(i));
+  swap_plan_steps_ = steps;
+  swap_plan_begins_ = steps_taken_;
+}
+
+void Controller::FollowSwapPlan() {
+  const int along = steps_taken_ - swap_plan_begins_;
+  const int lead = std::min(kSwapPlanLead, swap_plan_steps_ - along);
+  const std::size_t fleet = uavs_.size();
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    const PlanningUav& uav = problem_.uavs[i];
+    const std::size_t slot = static_cast<std::size_t>(slot_of_[i]);
+    const Vec2& aim = swap_plan_[static_cast<std::size_t>(along + lead) * fleet + slot];
+    // While its filter is young an estimate's error is the GPS's, and steering it onto the plan
+    // would steer the UAV off it by that error: neighbours a lane apart then closed by metres in
+    // the first step (circle-256 noise seed 9: 0.93 m at t = 1 s). It flies the plan's own
+    // velocity instead, which keeps the plan's separation from the declared starts.
+    const Vec2& from = young_filter_[slot] ? swap_plan_[static_cast<std::size_t>(along) * fleet + slot] : uav.position;
+    Vec2 velocity = (aim - from) / (lead * settings_.tau);
+    if (velocity.norm() > uav.v_max) velocity *= uav.v_max / velocity.norm();
+    problem_.greedy[i] = velocity;
+    // Every UAV of a plan is on its critical path: a step's lag has little speed in hand to be
+    // made up (kSwapPlanSpeedFraction), so qp turns before it slows (circle-128: two noise
+    // seeds of 15 landed a step late under the plain velocity change, none weighted).
+    problem_.uavs[i].along_track_weight = kCriticalAlongTrackWeight;
+  }
 }
 
 // An upper bound of RequiredSeparation over every partner of `slot`: the direction-free distance
@@ -347,6 +451,7 @@ void Controller::BuildProblem() {
   const PlannerSettings& planner = settings_.planner;
   problem_.tau = settings_.tau;
   problem_.look_ahead = planner.look_ahead;
+  swap_plan_search_ms_ = 0.0;
   // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
   // midpoint rows; the exact and disjunctive forms do (see StepProblem).
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
@@ -372,12 +477,19 @@ void Controller::BuildProblem() {
   AssignPlanTargets();
   if (planner.method == PlannerMethod::kQp) {
     MarkStalledUavs();
-    MarkCriticalPath();
+    if (MarkCriticalPath()) {
+      if (planner.swap_plan && steps_taken_ == 0) PlanSwap();
+      // In a swap without a plan a conflict can only be turned out of, and an early turn is a
+      // small one: the rows look further ahead, so that the fleet starts turning before it
+      // crowds the middle.
+      if (!FollowingSwapPlan()) problem_.look_ahead = std::max(problem_.look_ahead, kSwapLookAhead);
+    }
   }
   const double roundabout = planner.roundabout_deg * M_PI / 180.0;
   // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them,
   // and every cluster and planner run of the step reuses them.
   internal::GreedyVelocities(problem_, problem_.greedy);
+  if (planner.method == PlannerMethod::kQp && FollowingSwapPlan()) FollowSwapPlan();
   const int n = static_cast<int>(problem_.uavs.size());
   if (n < 2) return;
   // Candidates from a uniform grid at the largest possible cull distance; the exact cull below

@@ -1,6 +1,8 @@
 // The search behind swap_plan.h; see there for what each function promises.
 #include "swap_plan.h"
 
+#include "ecaso/spatial_grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,15 +10,81 @@
 namespace ecaso::internal {
 namespace {
 
+// Reused by every iteration: one step's midpoints, the grid over them and its candidate pairs.
+struct PairWorkspace {
+  std::vector<Vec2> midpoints;
+  UniformGrid grid;
+  std::vector<IndexPair> pairs;
+};
+
+// Extra reach of a step's neighbour list, m: the list is rebuilt only once some UAV has moved,
+// or the step's longest flight grown, by enough to use it up.
+constexpr double kNeighbourSkin = 1.5;
+
+// Per step, the pairs that may come within the separation (a Verlet list): built from the grid
+// over the step's midpoints at a reach of separation + the longest flight + kNeighbourSkin, and
+// kept while every pair outside it must still be farther apart than the separation anywhere in
+// the step.
+struct NeighbourLists {
+  std::vector<std::vector<IndexPair>> pairs;  // per step, sorted by (a, b)
+  std::vector<Vec2> reference;                // each step's midpoints at its last build
+  std::vector<double> reference_longest;      // per step, its longest flight then, m
+  std::vector<bool> built;
+};
+
+double LongestStepAt(const SwapPlan& plan, int t) {
+  double longest = 0.0;
+  for (int k = 0; k < plan.uavs; ++k) longest = std::max(longest, (plan.At(t + 1, k) - plan.At(t, k)).norm());
+  return longest;
+}
+
+// Every pair (a, b), a < b, sorted by (a, b), whose offset at the middle of step t is within
+// `radius` + the step's longest flight: a superset of the pairs that come within `radius`
+// anywhere in the step (each UAV is within half its flight of its midpoint throughout).
+void PairsNearInStep(const SwapPlan& plan, int t, double radius, PairWorkspace& workspace) {
+  workspace.midpoints.resize(static_cast<std::size_t>(plan.uavs));
+  for (int k = 0; k < plan.uavs; ++k) workspace.midpoints[static_cast<std::size_t>(k)] = 0.5 * (plan.At(t, k) + plan.At(t + 1, k));
+  const double reach = radius + LongestStepAt(plan, t);
+  workspace.grid.Build(workspace.midpoints, reach);
+  workspace.grid.PairsWithin(reach, workspace.pairs);
+}
+
+// Step t's neighbour list, rebuilt if it no longer covers every pair that can come within
+// `separation`: a pair outside it was reach apart at the build, its midpoints' offset has since
+// shrunk by at most twice the largest move of a midpoint, and the reach it needs has grown by
+// the growth of the longest flight.
+const std::vector<IndexPair>& NeighboursInStep(const SwapPlan& plan, int t, double separation, PairWorkspace& workspace,
+                                               NeighbourLists& lists) {
+  const std::size_t first = static_cast<std::size_t>(t * plan.uavs);
+  const double longest = LongestStepAt(plan, t);
+  if (lists.built[static_cast<std::size_t>(t)]) {
+    double moved = 0.0;
+    for (int k = 0; k < plan.uavs; ++k)
+      moved = std::max(moved, (0.5 * (plan.At(t, k) + plan.At(t + 1, k)) - lists.reference[first + static_cast<std::size_t>(k)]).norm());
+    if (longest - lists.reference_longest[static_cast<std::size_t>(t)] + 2.0 * moved < kNeighbourSkin)
+      return lists.pairs[static_cast<std::size_t>(t)];
+  }
+  PairsNearInStep(plan, t, separation + kNeighbourSkin, workspace);
+  lists.pairs[static_cast<std::size_t>(t)] = workspace.pairs;
+  std::copy(workspace.midpoints.begin(), workspace.midpoints.end(), lists.reference.begin() + static_cast<std::ptrdiff_t>(first));
+  lists.reference_longest[static_cast<std::size_t>(t)] = longest;
+  lists.built[static_cast<std::size_t>(t)] = true;
+  return lists.pairs[static_cast<std::size_t>(t)];
+}
+
 // The penalty's gradient with respect to every position (the fixed ends get one too; it is not
 // applied). Pairs farther apart than `cull` at both ends of a step cannot fall short in it while
-// its steps keep the limit (the exact check has no cull).
+// its steps keep the limit (the exact check has no cull). The terms are summed in the order of
+// the double loop over (t, a, b), so the neighbour lists change no bit of the result.
 void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit, double speed_weight,
-                     std::vector<Vec2>& gradient) {
+                     PairWorkspace& workspace, NeighbourLists& lists, std::vector<Vec2>& gradient) {
   std::fill(gradient.begin(), gradient.end(), Vec2::Zero());
   const double cull = separation + 2.0 * step_limit + 0.5;
   const auto g = [&](int t, int k) -> Vec2& { return gradient[static_cast<std::size_t>(t * plan.uavs + k)]; };
-  for (int t = 0; t < plan.steps; ++t)
+  for (int t = 0; t < plan.steps; ++t) {
+    // Only pairs that come within the separation add a term.
+    const std::vector<IndexPair>& pairs = NeighboursInStep(plan, t, separation, workspace, lists);
+    std::size_t next_pair = 0;
     for (int a = 0; a < plan.uavs; ++a) {
       const Vec2 step = plan.At(t + 1, a) - plan.At(t, a);
       const double length = step.norm();
@@ -25,7 +93,8 @@ void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit,
         g(t + 1, a) += push;
         g(t, a) -= push;
       }
-      for (int b = a + 1; b < plan.uavs; ++b) {
+      for (; next_pair < pairs.size() && pairs[next_pair].first == a; ++next_pair) {
+        const int b = pairs[next_pair].second;
         const Vec2 d0 = plan.At(t, a) - plan.At(t, b), d1 = plan.At(t + 1, a) - plan.At(t + 1, b);
         if (d0.norm() > cull && d1.norm() > cull) continue;
         double s = 0.0;
@@ -39,11 +108,54 @@ void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit,
         g(t + 1, b) -= s * pull;
       }
     }
+  }
 }
+
+// The exact check, with pairs found through the grid: the least separation over the pairs near
+// enough to come within `radius`. Exact whenever it is at most `radius`; above, the caller
+// falls back to every pair.
+SwapPlanCheck CheckNearPairs(const SwapPlan& plan, double radius, PairWorkspace& workspace) {
+  SwapPlanCheck check{std::numeric_limits<double>::infinity(), 0.0};
+  for (int t = 0; t < plan.steps; ++t) {
+    check.longest_step = std::max(check.longest_step, LongestStepAt(plan, t));
+    PairsNearInStep(plan, t, radius, workspace);
+    for (const IndexPair& pair : workspace.pairs) {
+      double s = 0.0;
+      const double d = ClosestApproachInStep(plan.At(t, pair.first) - plan.At(t, pair.second),
+                                             plan.At(t + 1, pair.first) - plan.At(t + 1, pair.second), s);
+      check.least_separation = std::min(check.least_separation, d);
+    }
+  }
+  return check;
+}
+
+SwapPlanCheck CheckEveryPair(const SwapPlan& plan) {
+  SwapPlanCheck check{std::numeric_limits<double>::infinity(), 0.0};
+  for (int t = 0; t < plan.steps; ++t)
+    for (int a = 0; a < plan.uavs; ++a) {
+      check.longest_step = std::max(check.longest_step, (plan.At(t + 1, a) - plan.At(t, a)).norm());
+      for (int b = a + 1; b < plan.uavs; ++b) {
+        double s = 0.0;
+        const double d = ClosestApproachInStep(plan.At(t, a) - plan.At(t, b), plan.At(t + 1, a) - plan.At(t + 1, b), s);
+        check.least_separation = std::min(check.least_separation, d);
+      }
+    }
+  return check;
+}
+
+SwapPlanCheck CheckWith(const SwapPlan& plan, double radius, PairWorkspace& workspace) {
+  const SwapPlanCheck near = CheckNearPairs(plan, radius, workspace);
+  return near.least_separation <= radius ? near : CheckEveryPair(plan);
+}
+
+// Sweeps of the projection: on circle-64's search it either needed none (the iterate already kept
+// the limit) or had not converged after 20,000, so a plan that needs more is left unprojected
+// (and fails the check) rather than paid for.
+constexpr int kProjectionSweeps = 200;
 
 // Shortens every step longer than the limit, moving only free positions, until none is.
 void ProjectOntoSpeed(SwapPlan& plan, double step_limit) {
-  for (int sweep = 0; sweep < 20000; ++sweep) {
+  for (int sweep = 0; sweep < kProjectionSweeps; ++sweep) {
     bool changed = false;
     for (int k = 0; k < plan.uavs; ++k)
       for (int t = 0; t < plan.steps; ++t) {
@@ -100,17 +212,8 @@ double ClosestApproachInStep(const Vec2& d0, const Vec2& d1, double& s) {
 }
 
 SwapPlanCheck CheckSwapPlan(const SwapPlan& plan) {
-  SwapPlanCheck check{std::numeric_limits<double>::infinity(), 0.0};
-  for (int t = 0; t < plan.steps; ++t)
-    for (int a = 0; a < plan.uavs; ++a) {
-      check.longest_step = std::max(check.longest_step, (plan.At(t + 1, a) - plan.At(t, a)).norm());
-      for (int b = a + 1; b < plan.uavs; ++b) {
-        double s = 0.0;
-        const double d = ClosestApproachInStep(plan.At(t, a) - plan.At(t, b), plan.At(t + 1, a) - plan.At(t + 1, b), s);
-        check.least_separation = std::min(check.least_separation, d);
-      }
-    }
-  return check;
+  PairWorkspace workspace;
+  return CheckWith(plan, 10.0, workspace);
 }
 
 SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targets, int steps, double offset,
@@ -125,9 +228,17 @@ SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targe
   return plan;
 }
 
-SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int iterations, SwapPlanCheck& best_check) {
+SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int iterations, SwapPlanCheck& best_check,
+                        std::chrono::steady_clock::time_point deadline) {
+  const SwapPlan start = plan;
   const std::size_t size = plan.positions.size();
   std::vector<Vec2> gradient(size), first(size, Vec2::Zero()), second(size, Vec2::Zero());
+  PairWorkspace workspace;
+  NeighbourLists lists;
+  lists.pairs.resize(static_cast<std::size_t>(plan.steps));
+  lists.reference.resize(size);
+  lists.reference_longest.resize(static_cast<std::size_t>(plan.steps));
+  lists.built.assign(static_cast<std::size_t>(plan.steps), false);
   SwapPlan best = plan;
   best_check = {-1.0, 0.0};
   // Aim a little over the separation, and a little under the speed, so that the optimum lands
@@ -136,7 +247,7 @@ SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int
   for (int iteration = 1; iteration <= iterations; ++iteration) {
     const double progress = static_cast<double>(iteration) / iterations;
     const double rate = 0.002 + 0.05 * (1.0 + std::cos(M_PI * progress));
-    PenaltyGradient(plan, aim, limit, 10.0 * std::pow(100.0, progress), gradient);
+    PenaltyGradient(plan, aim, limit, 10.0 * std::pow(100.0, progress), workspace, lists, gradient);
     const double first_correction = 1.0 - std::pow(0.9, iteration), second_correction = 1.0 - std::pow(0.999, iteration);
     for (int t = 1; t < plan.steps; ++t)
       for (int k = 0; k < plan.uavs; ++k) {
@@ -147,9 +258,13 @@ SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int
         plan.positions[i] -= rate * (first[i] / first_correction).cwiseQuotient(scale);
       }
     if (iteration % 200 != 0 && iteration != iterations) continue;
+    if (std::chrono::steady_clock::now() > deadline) {
+      best_check = {-1.0, 0.0};
+      return start;
+    }
     SwapPlan projected = plan;
     ProjectOntoSpeed(projected, step_limit - 1e-9);
-    const SwapPlanCheck check = CheckSwapPlan(projected);
+    const SwapPlanCheck check = CheckWith(projected, 2.0 * separation, workspace);
     if (check.longest_step <= step_limit + 1e-9 && check.least_separation > best_check.least_separation) {
       best_check = check;
       best = projected;

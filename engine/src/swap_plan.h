@@ -1,11 +1,12 @@
 // Whole-mission plans for a fleet (issue 9, circle-K): every UAV's positions at whole steps,
 // with straight flight at constant velocity within each step. The search finds plans that keep
 // every pair a separation apart at every instant and every step within a length; it backs
-// bench/swap_plan_search.cpp. The planner does not use it yet.
+// bench/swap_plan_search.cpp and the controller's swap plan (docs/method.md "Swap plan").
 #pragma once
 
 #include "ecaso/scenario.h"
 
+#include <chrono>
 #include <vector>
 
 namespace ecaso::internal {
@@ -42,7 +43,10 @@ SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targe
 /// and of every pair's closest approach in every step below `separation` (m), `iterations`
 /// times. Every 200 iterations the iterate is projected onto the step limit and checked
 /// exactly; the best plan that passes is returned, with its check in `best` (least_separation
-/// -1 if none passed). Starts and targets stay fixed. Deterministic: no randomness, no clock.
-SwapPlan SearchSwapPlan(SwapPlan start, double separation, double step_limit, int iterations, SwapPlanCheck& best);
+/// -1 if none passed). Starts and targets stay fixed. Deterministic: no randomness, and the
+/// clock only as a guard: past `deadline` (read at those checks) it gives up, returning `start`
+/// with least_separation -1.
+SwapPlan SearchSwapPlan(SwapPlan start, double separation, double step_limit, int iterations, SwapPlanCheck& best,
+                        std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
 
 }  // namespace ecaso::internal

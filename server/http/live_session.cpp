@@ -76,8 +76,11 @@ class Fields {
     else if (!taken.insert(id->get<std::string>()).second)
       Fail(at + ".id", "must be unique (" + Quoted(id->get<std::string>()) + " is already used)");
     else u.id = id->get<std::string>();
-    // Accepted so a scenario's UAV list can be sent as it is; the first fix initialises the filter.
-    if (const auto start = value.find("start"); start != value.end()) Point(*start, at + ".start");
+    // Optional: the first fix initialises the filter. A declared start lets a symmetric swap
+    // fly a swap plan from it (docs/method.md, "Swap plan"), and a scenario's UAV list can be
+    // sent as it is.
+    if (const auto start = value.find("start"); start != value.end())
+      if (const std::optional<Vec2> p = Point(*start, at + ".start")) u.start = *p;
     if (const auto target = value.find("target"); target == value.end()) Fail(at + ".target", "is required");
     else if (const std::optional<Vec2> p = Point(*target, at + ".target")) u.target = *p;
     Quantity(value, "radius", at, u.radius);

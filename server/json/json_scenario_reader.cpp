@@ -156,7 +156,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
                 {"method", "separation", "miqp_solver", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
                  "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction",
-                 "look_ahead"}))
+                 "look_ahead", "swap_plan"}))
     return;
   r.Choice(value, "method", "planner", p.method);
   r.Choice(value, "separation", "planner", p.separation);
@@ -171,6 +171,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Integer(value, "tree_iteration_limit", "planner", p.tree_iteration_limit, kIntFieldMin, kIntFieldMax);
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
   r.Number(value, "look_ahead", "planner", p.look_ahead);
+  r.Bool(value, "swap_plan", "planner", p.swap_plan);
   r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 

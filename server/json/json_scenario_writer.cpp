@@ -25,6 +25,7 @@ Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> s
   out["tree_iteration_limit"] = p.tree_iteration_limit;
   out["roundabout_deg"] = Number(p.roundabout_deg);
   out["look_ahead"] = Number(p.look_ahead);
+  if (p.method == PlannerMethod::kQp) out["swap_plan"] = p.swap_plan;
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
 }

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
 #include <limits>
 #include <map>
 #include <memory>
@@ -125,7 +126,16 @@ class Controller {
   double RequiredSeparation(int slot_a, int slot_b, double estimated_distance, double* lambda = nullptr,
                             double* sigma_rel = nullptr);
   double RequiredBound(int slot) const;
-  void MarkCriticalPath();
+  /// Weighs the critical path; returns whether the fleet is in a symmetric swap.
+  bool MarkCriticalPath();
+  /// At a mission's first step, if it is a crowded symmetric swap: searches a whole-mission
+  /// plan (docs/method.md "Swap plan") and keeps it only if its exact check keeps lambda.
+  void PlanSwap();
+  void SearchSwapPlanFor(std::chrono::steady_clock::time_point began);
+  bool FollowingSwapPlan() const;
+  /// Each UAV's preferred velocity: towards its plan position kSwapPlanLead steps ahead.
+  void FollowSwapPlan();
+  void DropSwapPlan();
   void Command(const StepSolution& solution);
 
   /// Added to the required separation around a higher-priority UAV's target: a UAV that
@@ -157,6 +167,39 @@ class Controller {
   /// left them 1.21 / 1.34 / 1.17 of their bound, 15 s 1.07 / 1.14 / 1.10).
   static constexpr double kSwapSlackSteps = 3.0;
   static constexpr double kSwapLookAhead = 15.0;
+  /// The swap plan (docs/method.md "Swap plan") is searched for swaps of at least this many
+  /// UAVs (the paper's 8 land on time without one) ...
+  static constexpr int kSwapPlanMinUavs = 16;
+  /// ... that one roundabout ring cannot pass on time: where K UAVs lambda apart on a ring
+  /// about the middle need arcs more than this fraction longer than the straight lines
+  /// (circle-16: 5.6 %, late by a step on 8 of 60 noise seeds without a plan; circle-64: 19 %;
+  /// circle-64 at sigma 1 mm: 1.4 %, on time without one) ...
+  static constexpr double kSwapPlanRingExcess = 0.03;
+  /// ... in this multiple of the time bound max |T - S| / v_max in whole steps (issue 9) ...
+  static constexpr double kSwapPlanTimeRatio = 1.10;
+  /// ... at this fraction of v_max, so that a UAV the noise has set back can catch up
+  /// (plans at full speed landed circle-64 a step late in 10 of 12 runs) ...
+  static constexpr double kSwapPlanSpeedFraction = 0.99;
+  /// ... from arcs that pass these fractions of half the longest chord to the right of its
+  /// midpoint, even and odd UAVs in two lanes (from one lane the search stalled near 3 m on
+  /// circle-128; from two it kept lambda on circle-16 / 64 / 128 / 256) ...
+  static constexpr double kSwapPlanOuterLane = 0.35;
+  static constexpr double kSwapPlanInnerLane = 0.29;
+  /// ... seeking lambda plus each of these in turn, m, for kSwapPlanIterations each, each
+  /// warm-started from the last (a rung the search does not reach still pulls it higher:
+  /// circle-128's plan costs 1,523 m of extra distance after four rungs, 1,825 m after one) ...
+  static constexpr double kSwapPlanRungs[] = {0.25, 0.5, 0.75, 1.0};
+  static constexpr int kSwapPlanIterations = 1500;
+  /// ... while the rungs stay within a deterministic budget of UAV-step-iterations, the
+  /// search's cost (circle-256's two rungs are 76 million, 3.2 s here; circle-128 gets all
+  /// four, 2.8 s) ...
+  static constexpr double kSwapPlanWork = 8.0e7;
+  /// ... and this share of the step's wall-clock guard, past which there is no plan (a guard
+  /// like the step's, that the budget above keeps clear of: circle-256 searches for 3.2 s of
+  /// the default 10 s here).
+  static constexpr double kSwapPlanGuardShare = 0.8;
+  /// Followed towards the position this many steps ahead, so that one noisy fix does not turn it.
+  static constexpr int kSwapPlanLead = 2;
 
   struct Blocker {
     int index = 0;      // problem index of the higher-priority UAV
@@ -187,6 +230,12 @@ class Controller {
   double largest_radius_ = 0.0;  // m, over this step's active UAVs
   double largest_sigma_ = 0.0;   // m
   int steps_taken_ = 0;
+  // The swap plan: positions at [t * uavs_.size() + slot] for t = 0 .. swap_plan_steps_, begun
+  // at step swap_plan_begins_; empty when there is none.
+  std::vector<Vec2> swap_plan_;
+  int swap_plan_steps_ = 0;
+  int swap_plan_begins_ = 0;
+  double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
   double sides_quantile_ = 0.0;  // Phi^-1(1 - epsilon)
 };
 

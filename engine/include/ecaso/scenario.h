@@ -91,6 +91,12 @@ struct PlannerSettings {
   /// [0, 30]; values up to tau mean the step alone. Pairs that would meet within it turn early,
   /// by a little, instead of late, by a lot (ORCA's time horizon); docs/method.md, "qp".
   double look_ahead = 3.0;
+  /// qp only: at the start of a mission that is a symmetric swap of at least 16 UAVs too
+  /// crowded for one roundabout ring (circle-K), search a whole-mission plan that keeps lambda
+  /// within 1.10 of the time bound, and steer each UAV along it under the unchanged chance
+  /// constraint (docs/method.md, "Swap plan"). It lands such swaps on time for more distance;
+  /// false turns out of the crowd step by step instead.
+  bool swap_plan = true;
 };
 
 struct FilterSettings {
