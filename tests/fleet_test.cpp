@@ -474,24 +474,23 @@ TEST(RandomFleetRegression, Random8Seed109UavDueLaterIsNotHeldWhileStillFar) {
   EXPECT_LT(outcome.extra_distance, 3.0);
 }
 
+// The lower bound on mission time, s: the longest straight flight at v_max, in whole steps.
+double TimeBound(const Scenario& s) {
+  double longest = 0.0;
+  for (const auto& uav : s.uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
+  return std::ceil(longest / s.tau - 1e-9) * s.tau;
+}
+
 // A symmetric swap (docs/method.md "Critical path"): every UAV of circle-16 is on the critical
 // path, nobody can yield by slowing, and with 3 s rows the fleet met in the middle and slowed
 // there (17 s, 1.21 of its 14 s bound). Looking further ahead it turns early, and small.
 TEST(CircleFleetRegression, Circle16SwapLandsWithinTenPercentOfItsBound) {
   const Scenario s = Generated(ecaso::GeneratedLayout::kCircle, 16, 1, PlannerMethod::kQp);
-  double longest = 0.0;
-  for (const auto& uav : s.uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
-  const double bound = std::ceil(longest / s.tau - 1e-9) * s.tau;
+  const double bound = TimeBound(s);
   const ecaso::MissionResult result = ecaso::RunMission(s);
   ASSERT_EQ(result.status, MissionStatus::kCompleted);
   EXPECT_EQ(result.metrics.collisions, 0);
   EXPECT_LE(result.mission_time, 1.10 * bound) << "bound " << bound << " s";
-}
-
-double TimeBound(const Scenario& s) {
-  double longest = 0.0;
-  for (const auto& uav : s.uavs) longest = std::max(longest, (uav.target - uav.start).norm() / uav.v_max);
-  return std::ceil(longest / s.tau - 1e-9) * s.tau;
 }
 
 // The swap plan (docs/method.md "Swap plan"): turning out of the crowd step by step landed

@@ -355,7 +355,7 @@ void Controller::PlanSwap() {
 
 void Controller::SearchSwapPlanFor(std::chrono::steady_clock::time_point began) {
   const std::size_t n = problem_.uavs.size();
-  if (steps_taken_ != 0 || n < static_cast<std::size_t>(kSwapPlanMinUavs) || n != uavs_.size()) return;
+  if (n < static_cast<std::size_t>(kSwapPlanMinUavs) || n != uavs_.size()) return;
   // The plan runs from the declared starts: searched from first fixes, a metre off, it stalled
   // short of lambda (circle-64 and 128); from the declared ones it is the same for every noise
   // seed. A fleet whose fixes disagree with its declared starts (a live session that sent none)

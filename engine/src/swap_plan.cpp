@@ -39,12 +39,12 @@ double LongestStepAt(const SwapPlan& plan, int t) {
 }
 
 // Every pair (a, b), a < b, sorted by (a, b), whose offset at the middle of step t is within
-// `radius` + the step's longest flight: a superset of the pairs that come within `radius`
-// anywhere in the step (each UAV is within half its flight of its midpoint throughout).
-void PairsNearInStep(const SwapPlan& plan, int t, double radius, PairWorkspace& workspace) {
+// `radius` + the step's longest flight (`longest`, m): a superset of the pairs that come within
+// `radius` anywhere in the step (each UAV is within half its flight of its midpoint throughout).
+void PairsNearInStep(const SwapPlan& plan, int t, double radius, double longest, PairWorkspace& workspace) {
   workspace.midpoints.resize(static_cast<std::size_t>(plan.uavs));
   for (int k = 0; k < plan.uavs; ++k) workspace.midpoints[static_cast<std::size_t>(k)] = 0.5 * (plan.At(t, k) + plan.At(t + 1, k));
-  const double reach = radius + LongestStepAt(plan, t);
+  const double reach = radius + longest;
   workspace.grid.Build(workspace.midpoints, reach);
   workspace.grid.PairsWithin(reach, workspace.pairs);
 }
@@ -64,7 +64,7 @@ const std::vector<IndexPair>& NeighboursInStep(const SwapPlan& plan, int t, doub
     if (longest - lists.reference_longest[static_cast<std::size_t>(t)] + 2.0 * moved < kNeighbourSkin)
       return lists.pairs[static_cast<std::size_t>(t)];
   }
-  PairsNearInStep(plan, t, separation + kNeighbourSkin, workspace);
+  PairsNearInStep(plan, t, separation + kNeighbourSkin, longest, workspace);
   lists.pairs[static_cast<std::size_t>(t)] = workspace.pairs;
   std::copy(workspace.midpoints.begin(), workspace.midpoints.end(), lists.reference.begin() + static_cast<std::ptrdiff_t>(first));
   lists.reference_longest[static_cast<std::size_t>(t)] = longest;
@@ -117,8 +117,9 @@ void PenaltyGradient(const SwapPlan& plan, double separation, double step_limit,
 SwapPlanCheck CheckNearPairs(const SwapPlan& plan, double radius, PairWorkspace& workspace) {
   SwapPlanCheck check{std::numeric_limits<double>::infinity(), 0.0};
   for (int t = 0; t < plan.steps; ++t) {
-    check.longest_step = std::max(check.longest_step, LongestStepAt(plan, t));
-    PairsNearInStep(plan, t, radius, workspace);
+    const double longest = LongestStepAt(plan, t);
+    check.longest_step = std::max(check.longest_step, longest);
+    PairsNearInStep(plan, t, radius, longest, workspace);
     for (const IndexPair& pair : workspace.pairs) {
       double s = 0.0;
       const double d = ClosestApproachInStep(plan.At(t, pair.first) - plan.At(t, pair.second),
@@ -212,6 +213,8 @@ double ClosestApproachInStep(const Vec2& d0, const Vec2& d1, double& s) {
 }
 
 SwapPlanCheck CheckSwapPlan(const SwapPlan& plan) {
+  // Any radius gives the exact answer (CheckWith); 10 m keeps the grid's pairs few in a fleet
+  // lambda (3 to 5 m) apart.
   PairWorkspace workspace;
   return CheckWith(plan, 10.0, workspace);
 }
