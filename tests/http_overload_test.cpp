@@ -62,6 +62,12 @@ std::vector<std::string> ErrorPaths(const Json& problem) {
 // (still within the service's caps).
 std::string LongStepScenario() {
   Json scenario = Json::parse(ReadExample("circle-16.json"));
+  // A quarter of the circle's radius: the UAVs conflict from the first step, so the first step
+  // is already the long one (on the full circle the first steps were short, and under ASan a
+  // 2 s deadline could fall between them: a 200 `timeout` instead of a 504).
+  for (Json& uav : scenario["uavs"])
+    for (const char* end : {"start", "target"})
+      for (Json& coordinate : uav[end]) coordinate = coordinate.get<double>() / 4.0;
   scenario["planner"] = {{"method", "miqp"}, {"miqp_solver", "bonmin"}, {"node_limit", 1000},
                          {"tree_iteration_limit", 10000}, {"step_time_limit", 30.0}};
   return scenario.dump();
