@@ -4,7 +4,7 @@
 // default method.
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 #include "fleet_steps.h"
 
 #include <benchmark/benchmark.h>

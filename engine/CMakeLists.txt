@@ -4,6 +4,12 @@ add_library(ecaso_engine STATIC
   src/world/build_options.cpp
   src/chance/chance.cpp
   src/controller/controller.cpp
+  src/controller/critical_path.cpp
+  src/controller/landing_order.cpp
+  src/controller/pair_requirement.cpp
+  src/controller/rules.cpp
+  src/controller/stall_rule.cpp
+  src/controller/swap_plan_rule.cpp
   src/step/decomposing_planner.cpp
   src/chance/direction_lean.cpp
   src/planners/miqp/disjunctions.cpp

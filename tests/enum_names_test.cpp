@@ -45,6 +45,8 @@ TEST(EnumNames, EveryTableRoundTrips) {
   ExpectRoundTrip<DirectionCorrection>();
   ExpectRoundTrip<MissionStatus>();
   ExpectRoundTrip<SolveStatus>();
+  ExpectRoundTrip<RequirementSource>();
+  ExpectRoundTrip<ControllerRule>();
   EXPECT_EQ(NameTable(SolveStatus{}).size(), static_cast<std::size_t>(kSolveStatusCount));
 }
 
@@ -55,6 +57,8 @@ TEST(EnumNames, TablesCoverEveryValue) {
   for (int v = 0; v < 3; ++v) EXPECT_STRNE(AsString(static_cast<DirectionCorrection>(v)), "unknown") << v;
   for (int v = 0; v < 4; ++v) EXPECT_STRNE(AsString(static_cast<MissionStatus>(v)), "unknown") << v;
   for (int v = 0; v < kSolveStatusCount; ++v) EXPECT_STRNE(AsString(static_cast<SolveStatus>(v)), "unknown") << v;
+  for (int v = 0; v < kRequirementSourceCount; ++v) EXPECT_STRNE(AsString(static_cast<RequirementSource>(v)), "unknown") << v;
+  for (int v = 0; v < kControllerRuleCount; ++v) EXPECT_STRNE(AsString(static_cast<ControllerRule>(v)), "unknown") << v;
 }
 
 // Every `enum: [..]` (and `required: [..]`) list of the spec, by the property key it belongs to:
@@ -107,6 +111,8 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
       {"uncertainty", TableNames<UncertaintySource>()},
       {"chance_formula", TableNames<ChanceFormula>()},
       {"direction_correction", TableNames<DirectionCorrection>()},
+      {"RequirementSource", TableNames<RequirementSource>()},
+      {"propertyNames", TableNames<ControllerRule>()},
   };
   for (const auto& [key, names] : expected) {
     ASSERT_TRUE(spec.enums.count(key)) << key << " has no enum in the spec";

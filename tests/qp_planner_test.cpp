@@ -300,6 +300,34 @@ TEST(QpPlanner, PairStartingInsideItsCircleNeverClosesInTheStep) {
   EXPECT_EQ(cases, 36);
 }
 
+// The same encounters without the no-closing rows (planner.rules.no_closing_rows: false): the
+// end and midpoint rows alone let some of these pairs come closer within the step than they
+// started, which the rows forbid (closed form over the chord).
+TEST(QpPlanner, WithoutTheNoClosingRowsSomeInsidePairsClose) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  settings.rules.no_closing_rows = false;
+  constexpr double kRequired = 3.7362570177765697;
+  int closing = 0;
+  for (double gap = 2.6; gap < kRequired; gap += 0.1) {
+    for (double lateral : {0.3, 1.0, 2.0}) {
+      const double along = std::sqrt(gap * gap - lateral * lateral);
+      StepProblem problem;
+      problem.tau = 1.0;
+      problem.uavs.push_back({Vec2(0.0, 0.0), Vec2(0.0, 60.0), 5.0});
+      problem.uavs.push_back({Vec2(lateral, along), Vec2(lateral, -60.0), 5.0});
+      const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
+      const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
+      problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
+                               ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
+      const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+      const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
+      closing += LeastOverChord(offset, dv) < offset.norm() * (1.0 - 1e-6);
+    }
+  }
+  EXPECT_GT(closing, 0);
+}
+
 // random-512 seed 8287663969196408 at eps 1e-5 under `filter`, step 72: B hovers 0.37 m short of
 // its pad, which lies on A's straight line, and new fixes put A 2 cm inside the pair's circle
 // (R = 1.7943 m). Getting out to R would take A away from its target or B away from its pad,
@@ -324,6 +352,9 @@ TEST(QpPlanner, APairThatCannotGetOutOfItsCircleStillNeverCloses) {
   const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
   const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
   EXPECT_GE(LeastOverChord(offset, dv), offset.norm() * (1.0 - 1e-9)) << ecaso::AsString(solution.status);
+  // Neither the rows that get the pair out nor the retry without the no-closing rows can answer
+  // (the first has no feasible point, the second closes the pair): the fourth stage does.
+  EXPECT_EQ(solution.detail.stage, "inside pairs held");
   for (std::size_t k = 0; k < 2; ++k)
     EXPECT_LE(ecaso::internal::UavMotionViolation(problem, k, solution.velocities[k]), 1e-9);
 }
@@ -416,6 +447,7 @@ TEST(QpPlanner, ASlackProblemTooLargeForTheDenseMethodHovers) {
   for (const Vec2& v : solution.velocities) EXPECT_EQ(v, Vec2::Zero());
   EXPECT_EQ(solution.status, SolveStatus::kFallback);
   EXPECT_NE(solution.detail.message.find("too-large"), std::string::npos) << solution.detail.message;
+  EXPECT_EQ(solution.detail.stage, "hover");
   EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 200L * 1024) << "KiB of peak growth";
 }
 

@@ -1,5 +1,5 @@
 // The uniform grid against brute force: the same pairs, in the same order, on seeded point sets.
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 
 #include <gtest/gtest.h>
 

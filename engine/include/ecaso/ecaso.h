@@ -12,6 +12,5 @@
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 #include "ecaso/scenario_generator.h"
-#include "ecaso/spatial_grid.h"
 #include "ecaso/validation.h"
 #include "ecaso/version.h"

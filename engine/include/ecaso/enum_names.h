@@ -4,6 +4,7 @@
 // OpenAPI contract's order.
 #pragma once
 
+#include "ecaso/controller.h"
 #include "ecaso/result.h"
 
 #include <optional>
@@ -29,6 +30,8 @@ std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula);
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection);
 std::span<const EnumName<MissionStatus>> NameTable(MissionStatus);
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus);
+std::span<const EnumName<RequirementSource>> NameTable(RequirementSource);
+std::span<const EnumName<ControllerRule>> NameTable(ControllerRule);
 
 /// The value named `name`, or nullopt for a name not in the table.
 template <class Enum>

@@ -102,6 +102,9 @@ struct SolverDetail {
   /// "<solver>: <status>[: <what failed>]", e.g. "ipopt: SUCCESS", "bonmin: proven optimal";
   /// empty when no solver ran.
   std::string message;
+  /// qp: the stage of its fallback chain that answered (docs/method.md, "Fallback chain"), e.g.
+  /// "look-ahead rows", "slack", "hover"; empty for the other methods and when no solver ran.
+  std::string stage{};
 };
 
 struct StepSolution {

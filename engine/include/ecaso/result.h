@@ -2,6 +2,7 @@
 // Units are SI: metres, seconds, metres per second; solver times in milliseconds.
 #pragma once
 
+#include "ecaso/controller.h"
 #include "ecaso/planner.h"
 #include "ecaso/scenario.h"
 
@@ -86,6 +87,14 @@ struct PairDiagnostic {
   /// Collision probability of the planned means under the correct Rice law.
   double planned_probability = 0.0;
   bool binding = false;  ///< planned distance in [required, 1.01 required]
+  RequirementSource source = RequirementSource::kLambda;  ///< what set `required`
+};
+
+/// One step's rules (output.rules): what the controller's rules did, and which stage answered.
+struct StepRules {
+  double t = 0.0;  ///< s
+  std::array<int, kControllerRuleCount> fired{};  ///< StepReport::rules_fired
+  std::string stage;  ///< SolverDetail::stage: qp's answering stage, else empty
 };
 
 /// A collision: a pair-step whose continuous-time closest approach fell below r_k + r_l.
@@ -121,6 +130,7 @@ struct MissionResult {
   /// for them, else empty.
   std::vector<Trajectory> trajectories;
   std::vector<PairDiagnostic> diagnostics;  ///< filled when output.diagnostics
+  std::vector<StepRules> step_rules;  ///< one per step with an active UAV, when output.rules
   std::vector<CollisionEvent> collision_events;  ///< the first kMaxCollisionEvents collisions
   std::optional<ClosestApproach> closest_approach;
 };

@@ -61,6 +61,21 @@ const char* AsString(UncertaintySource source);
 const char* AsString(ChanceFormula formula);
 const char* AsString(DirectionCorrection correction);
 
+/// Switches of the controller's rules (docs/method.md, "Rules"), each on by default. A rule also
+/// needs its method: those marked qp act only under method qp. The landing order's switch is
+/// Scenario::arrival_priority, the swap plan's PlannerSettings::swap_plan, the roundabout's
+/// roundabout_deg = 0.
+struct RuleSwitches {
+  bool single_fix = true;       ///< the direction-free distance while an estimate rests on one fix
+  bool young_filter = true;     ///< qp: the chord's risk bounded while a filter is young
+  bool critical_path = true;    ///< qp: slowing weighs more than turning on the critical path
+  bool swap_look_ahead = true;  ///< qp: the rows look further ahead in a symmetric swap
+  bool stall_rule = true;       ///< qp: a stalled UAV may step back and turn
+  bool sides_unknown = true;    ///< qp: a pair whose sides are unknown moves as one
+  bool no_closing_rows = true;  ///< qp: a pair inside its circle may not close
+  bool operator==(const RuleSwitches&) const = default;
+};
+
 /// Settings of the per-step planner. Each field's default is the documented one.
 struct PlannerSettings {
   PlannerMethod method = PlannerMethod::kQp;  ///< chosen by measurement (README "Which method")
@@ -96,6 +111,7 @@ struct PlannerSettings {
   /// constraint (docs/method.md, "Swap plan"). It lands such swaps on time for more distance;
   /// false turns out of the crowd step by step instead.
   bool swap_plan = true;
+  RuleSwitches rules;
 };
 
 struct FilterSettings {
@@ -106,6 +122,9 @@ struct FilterSettings {
 struct OutputSettings {
   bool trajectories = true;
   bool diagnostics = false;
+  /// Per step, the controller's rules that fired and the qp stage that answered
+  /// (MissionResult::steps), and each diagnostic's requirement source.
+  bool rules = false;
 };
 
 struct Scenario {

@@ -11,10 +11,19 @@ namespace ecaso::internal {
 /// `angle_rad` in the sense the pair already rotates about itself, and anticlockwise when it is
 /// (nearly) head-on. A half-plane on the turned normal is met only by sliding past, so a
 /// head-on pair passes instead of stopping nose to nose at a symmetric saddle.
-inline Vec2 RoundaboutNormal(const Vec2& offset, const Vec2& desired_relative_velocity, double angle_rad) {
+inline Vec2 UnturnedNormal(const Vec2& offset) {
   const double distance = offset.norm();
-  const Vec2 normal = distance > 0.0 ? Vec2(offset / distance) : Vec2::UnitX();
-  if (angle_rad <= 0.0 || desired_relative_velocity.dot(normal) >= 0.0) return normal;
+  return distance > 0.0 ? Vec2(offset / distance) : Vec2::UnitX();
+}
+
+/// The rule's trigger: the pair closes, and the rule is on (angle_rad > 0).
+inline bool RoundaboutTurns(const Vec2& offset, const Vec2& desired_relative_velocity, double angle_rad) {
+  return angle_rad > 0.0 && desired_relative_velocity.dot(UnturnedNormal(offset)) < 0.0;
+}
+
+inline Vec2 RoundaboutNormal(const Vec2& offset, const Vec2& desired_relative_velocity, double angle_rad) {
+  const Vec2 normal = UnturnedNormal(offset);
+  if (!RoundaboutTurns(offset, desired_relative_velocity, angle_rad)) return normal;
   const double speed = desired_relative_velocity.norm();
   const double turning = (normal.x() * desired_relative_velocity.y() - normal.y() * desired_relative_velocity.x());
   // Within 2 degrees of head-on, the sense is a convention: anticlockwise.

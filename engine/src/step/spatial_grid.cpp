@@ -1,4 +1,4 @@
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // The search behind swap_plan.h; see there for what each function promises.
 #include "swap_plan/swap_plan.h"
 
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 
 #include <algorithm>
 #include <cmath>

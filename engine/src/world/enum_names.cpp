@@ -32,6 +32,24 @@ constexpr std::array<EnumName<SolveStatus>, kSolveStatusCount> kSolveStatuses{
      {SolveStatus::kBudgetReached, "budget_reached"},
      {SolveStatus::kFallback, "fallback"},
      {SolveStatus::kFailed, "failed"}}};
+constexpr std::array<EnumName<RequirementSource>, kRequirementSourceCount> kRequirementSources{
+    {{RequirementSource::kLambda, "lambda"},
+     {RequirementSource::kBodies, "bodies"},
+     {RequirementSource::kMargin, "margin"},
+     {RequirementSource::kDirectionLean, "direction_lean"},
+     {RequirementSource::kDirectionFree, "direction_free"},
+     {RequirementSource::kSingleFix, "single_fix"},
+     {RequirementSource::kYoungFilter, "young_filter"}}};
+constexpr std::array<EnumName<ControllerRule>, kControllerRuleCount> kControllerRules{
+    {{ControllerRule::kSingleFix, "single_fix"},
+     {ControllerRule::kYoungFilter, "young_filter"},
+     {ControllerRule::kLandingOrder, "landing_order"},
+     {ControllerRule::kCriticalPath, "critical_path"},
+     {ControllerRule::kSwapLookAhead, "swap_look_ahead"},
+     {ControllerRule::kSwapPlan, "swap_plan"},
+     {ControllerRule::kStallRule, "stall_rule"},
+     {ControllerRule::kSidesUnknown, "sides_unknown"},
+     {ControllerRule::kRoundabout, "roundabout"}}};
 
 template <class Enum>
 const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {
@@ -50,6 +68,8 @@ std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula) { return kChan
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection) { return kDirectionCorrections; }
 std::span<const EnumName<MissionStatus>> NameTable(MissionStatus) { return kMissionStatuses; }
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus) { return kSolveStatuses; }
+std::span<const EnumName<RequirementSource>> NameTable(RequirementSource) { return kRequirementSources; }
+std::span<const EnumName<ControllerRule>> NameTable(ControllerRule) { return kControllerRules; }
 
 const char* AsString(PlannerMethod method) { return NameIn(NameTable(method), method); }
 const char* AsString(SeparationForm form) { return NameIn(NameTable(form), form); }
@@ -59,5 +79,7 @@ const char* AsString(ChanceFormula formula) { return NameIn(NameTable(formula), 
 const char* AsString(DirectionCorrection correction) { return NameIn(NameTable(correction), correction); }
 const char* AsString(MissionStatus status) { return NameIn(NameTable(status), status); }
 const char* AsString(SolveStatus status) { return NameIn(NameTable(status), status); }
+const char* AsString(RequirementSource source) { return NameIn(NameTable(source), source); }
+const char* AsString(ControllerRule rule) { return NameIn(NameTable(rule), rule); }
 
 }  // namespace ecaso

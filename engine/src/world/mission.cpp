@@ -4,7 +4,7 @@
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
 #include "ecaso/paper_variants.h"
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 #include "world/progress_threshold.h"
 
 #include <algorithm>
@@ -111,6 +111,7 @@ class MissionRun {
     lambda_min_ = std::min(lambda_min_, report.lambda_min);
     lambda_max_ = std::max(lambda_max_, report.lambda_max);
     RecordPairs(t, report);
+    RecordRules(t, report);
     CountCollisions(t, report);
     Move(t, report);
     return Progressed(report);
@@ -188,6 +189,11 @@ class MissionRun {
     }
   }
 
+  void RecordRules(double t, const StepReport& report) {
+    if (!s_.output.rules || report.commands.empty()) return;
+    result_.step_rules.push_back({t, report.rules_fired, report.solution.detail.stage});
+  }
+
   void RecordPairs(double t, const StepReport& report) {
     Metrics& metrics = result_.metrics;
     const bool paper_l1 = PaperVariantsOf(s_.planner).l1_separation;
@@ -215,6 +221,7 @@ class MissionRun {
       d.planned_distance = planned;
       d.true_distance = (next_a - next_b).norm();
       d.planned_probability = CollisionProbability(planned, pair.sigma, d.d_th);
+      d.source = pair.source;
       // Binding: planned within 1% above the requirement. A pair planned short of it (a fallback
       // step) is a violation, not a binding constraint.
       d.binding = planned >= pair.required * (1.0 - kViolationTolerance) &&

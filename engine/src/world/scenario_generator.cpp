@@ -1,7 +1,7 @@
 #include "ecaso/scenario_generator.h"
 
 #include "ecaso/mission.h"
-#include "ecaso/spatial_grid.h"
+#include "step/spatial_grid.h"
 #include "ecaso/validation.h"
 
 #include <algorithm>

@@ -35,8 +35,8 @@
 namespace ecaso::internal {
 namespace {
 
-// Faces of the inscribed polygons: speed is lost by at most 1 - cos(pi/64) = 0.12 % off a vertex.
-// 32 faces detoured more (circle-16: 150 m against 121 m with 64, measured).
+// Faces of the inscribed polygons: speed is lost by at most 1 - cos(pi/64) = 0.12 % off a vertex
+// (docs/tuning.md).
 constexpr int kSpeedFaces = 64;
 constexpr int kProgressFaces = 64;  // even, so that v = 2 g is a vertex opposite v = 0
 static_assert(kSpeedFaces == kProgressFaces, "both polygons share one table of face normals");
@@ -79,10 +79,8 @@ constexpr double kOnTheCircle = 1e-2;
 // A pair held where it is (HoldInsidePairsWhereTheyAre) is asked for its distance less this, so
 // that hover keeps its rows with the backoff above to spare, m.
 constexpr double kStayWhereItIs = 1e-8;
-// Only pairs inside their circle by less than this are held where they are, m: pairs deep inside
-// (first fixes 3 m apart against a direction-free 5.29 m) part as the retry without the
-// no-closing rows lets them; holding those too put random-1000 seed 8474995538164525's U0166 and
-// U0694 (3.0 m apart, estimated 3.7 m) on a sideways slide by estimate, 0.42 m apart true.
+// Only pairs inside their circle by less than this are held where they are, m: pairs deeper inside
+// part as the stage without the no-closing rows lets them (docs/tuning.md).
 constexpr double kNearTheCircle = 0.1;
 // Re-linearisations after the first solve; they stop earlier once the objective improves by less
 // than kScpRelativeStall of itself.
@@ -102,18 +100,13 @@ constexpr double kPruningRoom = 1e-6;
 // Rounds of one convex solve that may drop pairs; after them the working set only grows.
 constexpr int kPruningRounds = 20;
 // Components of at least this many columns (64 UAVs) are first re-solved from the rows that were
-// active when they were last solved (SolveLargeOrDense). Below it the dense dual method is fast
-// (every random-K component), and its answers stay the bytes they were.
+// active when they were last solved (SolveLargeOrDense); below it the dense dual method is fast.
 constexpr int kWorkingSetColumns = 128;
-// Slack fallback size guard: the dense method's two n x n factors of a slack problem (one column
-// per pair) would take 2 n^2 doubles; past this many columns (256 MiB) the component hovers.
-// 256 UAVs whose first fixes coincide make 32,640 pairs: 17 GB, and minutes of page faults.
+// Slack fallback size guard: past this many columns the dense method's two n x n factors of a
+// slack problem would pass 256 MiB, and the component hovers.
 constexpr int kMaxDenseSlackColumns = 4096;
-// Row additions and drops of WorkingSetQp after its hot start, per column of the component,
-// before the dense method takes over. A change costs WorkingSetQp a sparse solve, against the
-// dense method's O(n^2) for every row it adds; at 60 changes in all (before the Schur updates)
-// 499 of circle-256's 2,341 hinted solves ran out and were solved again densely, at 2 per
-// column 9 of 2,433.
+// Row changes of WorkingSetQp after its hot start, per column, before the dense method takes
+// over: a change costs it a sparse solve, the dense method O(n^2) a row (docs/tuning.md).
 constexpr int kWorkingSetChangesPerColumn = 2;
 
 class QpPlanner final : public StepPlanner {
@@ -128,8 +121,56 @@ class QpPlanner final : public StepPlanner {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
+    PrepareCluster(problem);
+    const ChainAnswer answer = RunFallbackChain(problem, deadline, solution.iterations);
+    if (!answer.answered) {
+      if (answer.status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
+      return SlackFallback(problem, deadline, solution.iterations);
+    }
+    solution.velocities = current_;
+    solution.objective = StepObjective(problem, solution.velocities);
+    solution.status = SolveStatus::kOptimal;
+    solution.detail = Detail(answer.status, answer.stage);
+    answer_stage_ = answer.stage;
+    if (relinearise_) Relinearise(problem, *answer.planned, deadline, solution);
+    return solution;
+  }
+
+  /// The stages of the fallback chain, in the order tried. Each changes the rows of the one
+  /// before; the first whose QP answers within the exact check is the step's plan.
+  enum class Stage {
+    kLookAheadRows,         ///< every row, pairs outside their circle looking planner.look_ahead ahead
+    kStepHorizon,           ///< the same rows looking one step ahead
+    kWithoutNoClosingRows,  ///< as before the no-closing rows, if that closes no pair near its circle
+    kInsidePairsHeld,       ///< pairs near their circle asked only to stay where they are
+    kSlack,                 ///< every row with a penalised slack: always feasible, may fall short
+    kHover,                 ///< no time left, or too large for the slack method
+  };
+  static const char* StageName(Stage stage) {
+    switch (stage) {
+      case Stage::kLookAheadRows: return "look-ahead rows";
+      case Stage::kStepHorizon: return "step horizon";
+      case Stage::kWithoutNoClosingRows: return "without no-closing rows";
+      case Stage::kInsidePairsHeld: return "inside pairs held";
+      case Stage::kSlack: return "slack";
+      case Stage::kHover: return "hover";
+    }
+    return "?";
+  }
+
+ private:
+  struct ChainAnswer {
+    bool answered = false;
+    QpStatus status = QpStatus::kOptimal;  // of the last stage tried
+    Stage stage = Stage::kLookAheadRows;   // the last stage tried
+    const StepProblem* planned = nullptr;  // the rows actually planned: the step's, or kept_problem_
+  };
+
+  // The workspace for one cluster: polygons, incidence, normals, and the working problem, which
+  // differs from the step's only in its pairs (ConvexSolve sets them).
+  void PrepareCluster(const StepProblem& problem) {
     // qp only: the half-plane form (miqp's warm start) stays as it was.
-    hold_inside_pairs_ = relinearise_;
+    no_closing_rows_ = relinearise_ && settings_.rules.no_closing_rows;
     BuildPolygons(problem);
     BuildIncidence(problem);
     ResetNormals(problem);
@@ -137,60 +178,65 @@ class QpPlanner final : public StepPlanner {
     // does not depend on the clusters solved before it.
     polygon_row_active_.clear();
     pair_row_active_.assign(kRowKindsPerPair * problem.pairs.size(), 0);
-    // The working problem differs from the step's only in its pairs, which ConvexSolve sets.
     working_problem_.tau = problem.tau;
     working_problem_.midpoint_checks = problem.midpoint_checks;
     working_problem_.uavs = problem.uavs;
     working_problem_.greedy = problem.greedy;
-    working_.assign(problem.pairs.size(), 0);
-    QpStatus status = ConvexSolve(problem, false, deadline, solution.iterations);
-    if (status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_)) &&
-        std::any_of(horizons_.begin(), horizons_.end(), [&](double h) { return h > problem.tau; })) {
+  }
+
+  // Tries the stages kLookAheadRows to kInsidePairsHeld in turn, each only while no earlier one
+  // answered and the clock has not run out. Leaves no_closing_rows_ as the last stage set it,
+  // which the slack stage keeps.
+  ChainAnswer RunFallbackChain(const StepProblem& problem, SteadyClock::time_point deadline, int& iterations) {
+    ChainAnswer answer;
+    answer.planned = &problem;
+    auto attempt = [&](Stage stage, const StepProblem& rows) {
+      answer.stage = stage;
+      answer.planned = &rows;
+      working_.assign(problem.pairs.size(), 0);
+      answer.status = ConvexSolve(rows, false, deadline, iterations);
+      answer.answered = answer.status == QpStatus::kOptimal && Accept(rows, current_);
+    };
+    auto go_on = [&] { return !answer.answered && answer.status != QpStatus::kDeadline; };
+    attempt(Stage::kLookAheadRows, problem);
+    if (go_on() && std::any_of(horizons_.begin(), horizons_.end(), [&](double h) { return h > problem.tau; })) {
       std::fill(horizons_.begin(), horizons_.end(), problem.tau);
-      working_.assign(problem.pairs.size(), 0);
-      status = ConvexSolve(problem, false, deadline, solution.iterations);
+      attempt(Stage::kStepHorizon, problem);
     }
-    // The rows actually planned: the step's own, or those of HoldInsidePairsWhereTheyAre.
-    const StepProblem* planned = &problem;
-    if (hold_inside_pairs_ && status != QpStatus::kDeadline && (status != QpStatus::kOptimal || !Accept(problem, current_))) {
-      // The no-closing rows shrink the feasible set; where the crowd then has no answer, the
-      // step is planned as before they existed rather than by the slack fallback, as long as
-      // that answer closes no pair inside its circle all the same.
-      hold_inside_pairs_ = false;
-      working_.assign(problem.pairs.size(), 0);
-      status = ConvexSolve(problem, false, deadline, solution.iterations);
-      const bool answered = status == QpStatus::kOptimal && Accept(problem, current_);
-      if (status != QpStatus::kDeadline && (!answered || !InsidePairsKeepTheirDistance(problem, current_)) &&
-          HoldInsidePairsWhereTheyAre(problem, kept_problem_)) {
-        hold_inside_pairs_ = true;
-        ResetNormals(kept_problem_);
-        std::fill(horizons_.begin(), horizons_.end(), problem.tau);
-        working_.assign(problem.pairs.size(), 0);
-        status = ConvexSolve(kept_problem_, false, deadline, solution.iterations);
-        planned = &kept_problem_;
-      }
-    }
-    if (status != QpStatus::kOptimal || !Accept(*planned, current_)) {
-      if (status == QpStatus::kDeadline) return HoverWithWork(problem, solution.iterations);
-      return SlackFallback(problem, deadline, solution.iterations);
-    }
-    solution.velocities = current_;
-    solution.objective = StepObjective(problem, solution.velocities);
-    solution.status = SolveStatus::kOptimal;
-    solution.detail = Detail(status);
-    double accepted = relinearise_ ? VelocityChange(problem, solution.velocities) : 0.0;
+    if (!no_closing_rows_ || !go_on()) return answer;
+    // The no-closing rows shrink the feasible set; where the crowd then has no answer, the step is
+    // planned as before they existed rather than by the slack fallback, as long as that answer
+    // closes no pair inside its circle all the same.
+    no_closing_rows_ = false;
+    attempt(Stage::kWithoutNoClosingRows, problem);
+    if (answer.status == QpStatus::kDeadline || (answer.answered && InsidePairsKeepTheirDistance(problem, current_)) ||
+        !HoldInsidePairsWhereTheyAre(problem, kept_problem_))
+      return answer;
+    no_closing_rows_ = true;
+    ResetNormals(kept_problem_);
+    std::fill(horizons_.begin(), horizons_.end(), problem.tau);
+    attempt(Stage::kInsidePairsHeld, kept_problem_);
+    return answer;
+  }
+
+  // Sequential convex programming from the accepted answer: each round re-linearises every pair
+  // at the last answer and keeps the new one only while it stays acceptable and lowers the
+  // velocity change.
+  void Relinearise(const StepProblem& problem, const StepProblem& planned, SteadyClock::time_point deadline,
+                   StepSolution& solution) {
+    double accepted = VelocityChange(problem, solution.velocities);
     relinearised_at_.clear();
-    for (int iteration = 0; relinearise_ && iteration < kMaxScpIterations; ++iteration) {
-      Relinearise(*planned, solution.velocities);
-      status = ConvexSolve(*planned, false, deadline, solution.iterations, true);
+    for (int iteration = 0; iteration < kMaxScpIterations; ++iteration) {
+      RelineariseAt(planned, solution.velocities);
+      const QpStatus status = ConvexSolve(planned, false, deadline, solution.iterations, true);
       if (status == QpStatus::kDeadline) {
         solution.status = SolveStatus::kBudgetReached;
-        solution.detail = Detail(status);
+        solution.detail = Detail(status, answer_stage_);
         solution.wall_clock_hit = true;
         break;
       }
-      if (status != QpStatus::kOptimal || !AcceptChange(*planned, solution.velocities, current_)) break;
-      if (!hold_inside_pairs_ && !InsidePairsKeepTheirDistance(problem, current_)) break;
+      if (status != QpStatus::kOptimal || !AcceptChange(planned, solution.velocities, current_)) break;
+      if (!no_closing_rows_ && !InsidePairsKeepTheirDistance(problem, current_)) break;
       const double objective = VelocityChange(problem, current_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -199,10 +245,8 @@ class QpPlanner final : public StepPlanner {
       solution.objective = StepObjective(problem, current_);
       if (improvement <= kScpRelativeStall * objective) break;
     }
-    return solution;
   }
 
- private:
   // Midpoint and end rows alone would let the chord between them dip to sqrt(R^2 - (L/4)^2), L the
   // closing distance (random-64 seed 10: 3.22 m by estimate, 0.96 m true, R = 3.74 m), so every
   // pair that can (on or outside its circle, up to kOnTheCircle of the estimate's drift) keeps
@@ -217,7 +261,7 @@ class QpPlanner final : public StepPlanner {
   // gets the row d . (v_a - v_b) >= 0: |d + s (v_a - v_b) tau|^2 = |d|^2 + 2 s tau d . (v_a - v_b)
   // + s^2 |..|^2, so the means then never come closer than where they started, at any instant.
   bool HoldsInside(const StepProblem& problem, const PairConstraint& pair) const {
-    if (!hold_inside_pairs_ || pair.moves_as_one) return false;
+    if (!no_closing_rows_ || pair.moves_as_one) return false;
     const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
     return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
   }
@@ -794,7 +838,7 @@ class QpPlanner final : public StepPlanner {
   // when applied again, so after the first call of a Solve only the pairs of UAVs whose velocity
   // changed since the last call are updated: late re-linearisations move a few components, and
   // updating every pair of the cluster each time made the whole cost grow with the cluster.
-  void Relinearise(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+  void RelineariseAt(const StepProblem& problem, const std::vector<Vec2>& velocities) {
     normal_changed_.assign(problem.pairs.size(), 0);
     const auto update = [&](std::size_t i) {
       const Vec2 end_before = end_normals_[i], mid_before = mid_normals_[i];
@@ -858,8 +902,8 @@ class QpPlanner final : public StepPlanner {
     return sum;
   }
 
-  static SolverDetail Detail(QpStatus status) {
-    return {static_cast<int>(status), std::string("qp: ") + AsString(status)};
+  static SolverDetail Detail(QpStatus status, Stage stage) {
+    return {static_cast<int>(status), std::string("qp: ") + AsString(status), StageName(stage)};
   }
 
   static bool Accept(const StepProblem& problem, const std::vector<Vec2>& velocities) {
@@ -868,7 +912,7 @@ class QpPlanner final : public StepPlanner {
 
   StepSolution HoverWithWork(const StepProblem& problem, int iterations) {
     StepSolution solution = HoverSolution(problem, SolveStatus::kFallback, true);
-    solution.detail = Detail(QpStatus::kDeadline);
+    solution.detail = Detail(QpStatus::kDeadline, Stage::kHover);
     solution.iterations = iterations;
     return solution;
   }
@@ -883,19 +927,19 @@ class QpPlanner final : public StepPlanner {
     if (status == QpStatus::kDeadline) return HoverWithWork(problem, iterations);
     if (status == QpStatus::kTooLarge) {
       StepSolution hover = HoverSolution(problem, SolveStatus::kFallback, false);
-      hover.detail = Detail(status);
+      hover.detail = Detail(status, Stage::kHover);
       hover.iterations = iterations;
       return hover;
     }
     if (status != QpStatus::kOptimal || MotionViolation(problem, current_) > kFeasibilityTolerance) {
       StepSolution failed = HoverSolution(problem, SolveStatus::kFailed, false);
-      failed.detail = Detail(status);
+      failed.detail = Detail(status, Stage::kSlack);
       failed.iterations = iterations;
       return failed;
     }
     StepSolution solution;
     solution.status = SolveStatus::kFallback;
-    solution.detail = Detail(status);
+    solution.detail = Detail(status, Stage::kSlack);
     solution.velocities = current_;
     solution.objective = StepObjective(problem, solution.velocities);
     solution.iterations = iterations;
@@ -904,7 +948,8 @@ class QpPlanner final : public StepPlanner {
 
   PlannerSettings settings_;
   bool relinearise_ = true;
-  bool hold_inside_pairs_ = true;  // see HoldsInside
+  Stage answer_stage_ = Stage::kLookAheadRows;  // the stage whose answer Relinearise refines
+  bool no_closing_rows_ = true;  // the current stage's: see HoldsInside and RunFallbackChain
   // Workspace kept between steps and clusters.
   DualActiveSetQp qp_;
   WorkingSetQp working_set_qp_;

@@ -1,0 +1,76 @@
+// The controller's state and its step, behind ecaso::Controller: the filters, the rules
+// (docs/method.md, "Rules") and the planner, with every workspace reused from step to step.
+#pragma once
+
+#include "controller/landing_order.h"
+#include "controller/pair_requirement.h"
+#include "controller/rules.h"
+#include "controller/stall_rule.h"
+#include "controller/swap_plan_rule.h"
+#include "ecaso/controller.h"
+#include "step/spatial_grid.h"
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace ecaso::internal {
+
+class ControllerCore {
+ public:
+  ControllerCore(const ControllerSettings& settings, const std::vector<UavSpec>& uavs);
+
+  const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes);
+  void Join(const UavSpec& spec);
+  void Leave(int slot);
+  void Retarget(int slot, const Vec2& target);
+
+  const std::vector<ControlledUav>& uavs() const { return uavs_; }
+  const ControllerSettings& settings() const { return settings_; }
+  int steps_taken() const { return steps_taken_; }
+
+ private:
+  void Filter(const std::vector<std::optional<Vec2>>& fixes);
+  void BuildProblem();
+  void LambdaRange();
+  void ApplyUavRules();
+  void BuildPairs();
+  void Command(const StepSolution& solution);
+  void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
+  PairRequirement Requirement(int slot_a, int slot_b, double estimated_distance) {
+    return requirements_.Of(uncertainty_[static_cast<std::size_t>(slot_a)], uncertainty_[static_cast<std::size_t>(slot_b)],
+                            estimated_distance);
+  }
+
+  ControllerSettings settings_;
+  RuleSet rules_;
+  PairRequirements requirements_;
+  std::unique_ptr<StepPlanner> planner_;
+  std::vector<ControlledUav> uavs_;
+  std::vector<UavUncertainty> uncertainty_;  // per slot, this step's
+  LandingOrder landing_order_;
+  StallRule stall_rule_;
+  SwapPlanRule swap_plan_;
+  int steps_taken_ = 0;
+  double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
+
+  // Workspaces reused every step.
+  StepProblem problem_;
+  StepReport report_;
+  std::vector<int> slot_of_;          // problem index -> slot
+  std::vector<Vec2> own_targets_;     // problem index -> its own target (not a hold point)
+  std::vector<double> bounds_;        // problem index -> upper bound of its pairs' requirements, m
+  std::vector<Eigen::Matrix2d> covariances_;  // problem index -> estimate's position covariance
+  std::vector<Vec2> positions_;
+  std::vector<IndexPair> candidates_;
+  std::vector<PairRequirement> pair_requirements_;  // per problem pair
+  std::vector<Vec2> velocities_;
+  std::vector<bool> young_;  // per slot: the filter is young (UavUncertainty::young_filter)
+  UniformGrid grid_;
+  std::map<std::pair<double, double>, int> classes_;  // (sigma, radius) classes of the lambda range
+  double largest_radius_ = 0.0;  // m, over this step's active UAVs
+  double largest_sigma_ = 0.0;   // m
+};
+
+}  // namespace ecaso::internal

@@ -1,0 +1,83 @@
+#include "controller/pair_requirement.h"
+
+#include "ecaso/direction_lean.h"
+
+#include <boost/math/distributions/normal.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecaso::internal {
+
+UavUncertainty UncertaintyOf(const Eigen::Matrix2d& position_covariance, double gps_sigma, double plan_sigma,
+                             double radius) {
+  const double variance = position_covariance.diagonal().maxCoeff();
+  UavUncertainty u;
+  u.sigma = plan_sigma;
+  u.radius = radius;
+  // An estimate that rests on one fix is as uncertain as the GPS itself (P0 = sigma^2).
+  u.single_fix = variance >= gps_sigma * gps_sigma * (1.0 - 1e-9);
+  u.young_filter = variance >= gps_sigma * gps_sigma / kYoungFilterFixes * (1.0 - 1e-9);
+  return u;
+}
+
+PairRequirements::PairRequirements(const ControllerSettings& settings, const RuleSet& rules)
+    : planner_(settings.planner),
+      epsilon_(settings.epsilon),
+      cache_(settings.planner.chance_formula),
+      quantile_(boost::math::quantile(boost::math::normal(), 1.0 - settings.epsilon)),
+      single_fix_rule_(On(rules, ControllerRule::kSingleFix)),
+      young_filter_rule_(On(rules, ControllerRule::kYoungFilter)) {}
+
+PairRequirement PairRequirements::Of(const UavUncertainty& a, const UavUncertainty& b, double estimated_distance) {
+  PairRequirement out;
+  const double d_th = a.radius + b.radius;
+  const double sigma_rel = std::hypot(a.sigma, b.sigma);
+  out.lambda = cache_.Get(epsilon_, sigma_rel, d_th).lambda;
+  out.sigma = sigma_rel;
+  out.required = std::max(out.lambda, d_th);
+  out.source = out.lambda >= d_th ? RequirementSource::kLambda : RequirementSource::kBodies;
+  auto raise = [&](double to, RequirementSource source) {
+    if (to > out.required) out.source = source;
+    const bool raised = to > out.required;
+    out.required = to;
+    return raised;
+  };
+  if (planner_.method == PlannerMethod::kFixedMargin) {
+    raise(d_th + planner_.margin, RequirementSource::kMargin);
+    out.source = RequirementSource::kMargin;
+    return out;
+  }
+  // Under gps the GPS sigma exceeds the filter's error by far more than the lean (the calibration
+  // sweep measures that margin), so the paper's requirement is kept as it is, except while either
+  // estimate rests on its first fix: its error then IS the GPS error, there is no margin, and the
+  // lean is uncorrected (the single-fix rule).
+  if (planner_.uncertainty == UncertaintySource::kFilter) {
+    if (planner_.direction_correction == DirectionCorrection::kLean)
+      raise(LeanCorrectedDistance(out.required, epsilon_, sigma_rel, d_th, estimated_distance),
+            RequirementSource::kDirectionLean);
+    else if (planner_.direction_correction == DirectionCorrection::kDirectionFree)
+      raise(std::max(out.required, DirectionFreeDistance(epsilon_, sigma_rel, d_th)), RequirementSource::kDirectionFree);
+  } else if (single_fix_rule_ && (a.single_fix || b.single_fix)) {  // gps only
+    out.single_fix = raise(std::max(out.required, DirectionFreeDistance(epsilon_, sigma_rel, d_th)),
+                           RequirementSource::kSingleFix);
+  }
+  // The young-filter rule: qp's rows keep the step's whole chord in the half-plane n.x >= R by
+  // estimate, whose error is constant within the step, so the chord's risk is at most
+  // Phi(-(R - D_th) / sigma_rel): 2.6 % at lambda. The GPS sigma's margin over the filter's own
+  // error covers that once the filter has averaged a few fixes, but not before.
+  if (young_filter_rule_ && (a.young_filter || b.young_filter))
+    out.young_filter = raise(std::max(out.required, d_th + quantile_ * sigma_rel), RequirementSource::kYoungFilter);
+  return out;
+}
+
+double PairRequirements::Bound(const UavUncertainty& a, double largest_radius, double largest_sigma) const {
+  const double d_th = a.radius + largest_radius;
+  const double sigma_rel = std::hypot(a.sigma, largest_sigma);
+  const double bound = planner_.method == PlannerMethod::kFixedMargin
+                           ? d_th + planner_.margin
+                           : std::max(d_th, DirectionFreeDistance(epsilon_, sigma_rel, d_th));
+  return bound * (1.0 + 1e-9) + 1e-9;
+}
+
+}  // namespace ecaso::internal

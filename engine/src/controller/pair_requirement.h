@@ -1,0 +1,63 @@
+// A pair's required separation: the paper's lambda, and the rules that raise it (docs/method.md,
+// "Rules": single fix, young filter; "Direction lean").
+#pragma once
+
+#include "ecaso/chance.h"
+#include "ecaso/controller.h"
+#include "controller/rules.h"
+
+#include <Eigen/Core>
+
+namespace ecaso::internal {
+
+/// The young-filter rule's trigger: a filter that has averaged at most this many fixes (its
+/// error at least half the GPS's).
+inline constexpr double kYoungFilterFixes = 4.0;
+
+/// What the requirement rules know of one UAV this step.
+struct UavUncertainty {
+  double sigma = 0.0;        ///< the plan's per-axis sigma, m
+  double radius = 0.0;       ///< m
+  bool single_fix = true;    ///< the estimate is no better than one GPS fix (P = sigma_gps^2)
+  bool young_filter = true;  ///< the estimate is no better than kYoungFilterFixes averaged fixes
+};
+
+/// Classifies an estimate by the larger variance of its 2x2 position covariance (m^2) against
+/// the GPS's sigma (m).
+UavUncertainty UncertaintyOf(const Eigen::Matrix2d& position_covariance, double gps_sigma, double plan_sigma,
+                             double radius);
+
+struct PairRequirement {
+  double required = 0.0;  ///< m
+  double lambda = 0.0;    ///< m
+  double sigma = 0.0;     ///< relative per-axis sigma, m
+  RequirementSource source = RequirementSource::kLambda;  ///< the last rule that raised `required`
+  bool single_fix = false;    ///< the single-fix rule raised it
+  bool young_filter = false;  ///< the young-filter rule raised it
+};
+
+class PairRequirements {
+ public:
+  PairRequirements(const ControllerSettings& settings, const RuleSet& rules);
+
+  /// The required planned separation of a pair whose estimates are `estimated_distance` apart, m.
+  PairRequirement Of(const UavUncertainty& a, const UavUncertainty& b, double estimated_distance);
+  /// An upper bound of Of(a, x, .).required over every partner x of radius <= largest_radius and
+  /// sigma <= largest_sigma: the direction-free distance bounds lambda (the Rayleigh tail bounds
+  /// the Rice law), and the fixed-margin requirement is exact.
+  double Bound(const UavUncertainty& a, double largest_radius, double largest_sigma) const;
+  /// lambda of a pair of relative sigma `sigma_rel` and bodies `d_th`, m.
+  double Lambda(double sigma_rel, double d_th) { return cache_.Get(epsilon_, sigma_rel, d_th).lambda; }
+  /// Phi^-1(1 - epsilon).
+  double quantile() const { return quantile_; }
+
+ private:
+  PlannerSettings planner_;
+  double epsilon_ = 0.01;
+  SafetyDistanceCache cache_;
+  double quantile_ = 0.0;
+  bool single_fix_rule_ = false;
+  bool young_filter_rule_ = false;
+};
+
+}  // namespace ecaso::internal

@@ -1,0 +1,27 @@
+#include "controller/rules.h"
+
+namespace ecaso::internal {
+
+RuleSet ActiveRules(const ControllerSettings& settings) {
+  const PlannerSettings& p = settings.planner;
+  const RuleSwitches& s = p.rules;
+  const bool planning = p.method != PlannerMethod::kNone;
+  const bool qp = p.method == PlannerMethod::kQp;
+  // paper-q2 reproduces the printed method as it was: without the requirement rules.
+  const bool correct = p.chance_formula == ChanceFormula::kCorrectQ1;
+  RuleSet on{};
+  auto set = [&](ControllerRule rule, bool value) { on[static_cast<std::size_t>(rule)] = value; };
+  set(ControllerRule::kSingleFix, s.single_fix && correct && p.uncertainty == UncertaintySource::kGps &&
+                                      planning && p.method != PlannerMethod::kFixedMargin);
+  set(ControllerRule::kYoungFilter, s.young_filter && correct && qp);
+  set(ControllerRule::kLandingOrder, settings.arrival_priority && planning);
+  set(ControllerRule::kCriticalPath, s.critical_path && qp);
+  set(ControllerRule::kSwapLookAhead, s.swap_look_ahead && qp);
+  set(ControllerRule::kSwapPlan, p.swap_plan && qp);
+  set(ControllerRule::kStallRule, s.stall_rule && qp);
+  set(ControllerRule::kSidesUnknown, s.sides_unknown && qp);
+  set(ControllerRule::kRoundabout, p.roundabout_deg > 0.0 && planning);
+  return on;
+}
+
+}  // namespace ecaso::internal
