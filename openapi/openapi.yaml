@@ -1143,6 +1143,12 @@ components:
               type: boolean
               description: Include per pair-step constraint diagnostics. Default false.
               default: false
+            rules:
+              type: boolean
+              description: >-
+                Include `step_rules` (per step, the controller's rules that fired and the qp stage
+                that answered) and each diagnostic's `requirement`. Default false.
+              default: false
         uavs:
           type: array
           description: The fleet, 1 to the server's `--max-uavs` (default 256) UAVs with unique ids and non-overlapping starts.
@@ -1264,6 +1270,8 @@ components:
             would like to be. It lands such swaps on time and costs distance; false turns out of
             the crowd step by step instead. Default true.
           default: true
+        rules:
+          $ref: '#/components/schemas/RuleSwitches'
         direction_correction:
           type: string
           description: >-
@@ -1365,6 +1373,21 @@ components:
           description: Present when `output.diagnostics` is true.
           items:
             $ref: '#/components/schemas/PairDiagnostic'
+        step_rules:
+          type: array
+          description: Present when `output.rules` is true. One entry per step with an active UAV.
+          items:
+            type: object
+            additionalProperties: false
+            required: [t, rules, stage]
+            properties:
+              t:
+                type: number
+                description: s
+              rules:
+                $ref: '#/components/schemas/RulesFired'
+              stage:
+                $ref: '#/components/schemas/QpStage'
         image_png_base64:
           type: string
           description: Present with `?include=image`. The PNG picture of the paths.
@@ -1415,6 +1438,8 @@ components:
         swap_plan:
           type: boolean
           description: Present for qp only.
+        rules:
+          $ref: '#/components/schemas/RuleSwitches'
         direction_correction:
           type: string
           enum: [lean, direction-free, none]
@@ -1653,6 +1678,70 @@ components:
           description: Collision probability of the planned means, correct Rice law.
         binding:
           type: boolean
+        requirement:
+          $ref: '#/components/schemas/RequirementSource'
+    RuleSwitches:
+      type: object
+      description: >-
+        Switches of the controller's rules (docs/method.md, "Rules"), each on by default; those
+        marked qp act only under method qp. Echoed in results only when one is off. The landing
+        order's switch is `arrival_priority`, the swap plan's `planner.swap_plan`, the roundabout's
+        `planner.roundabout_deg: 0`.
+      additionalProperties: false
+      properties:
+        single_fix:
+          type: boolean
+          description: The direction-free distance while either estimate rests on one GPS fix (`gps`, marcum-q1). Default true.
+          default: true
+        young_filter:
+          type: boolean
+          description: qp, marcum-q1. While either filter has averaged at most 4 fixes, the required distance is at least D_th + Phi^-1(1 - epsilon) s. Default true.
+          default: true
+        critical_path:
+          type: boolean
+          description: qp. UAVs whose straight flight is within a step of the fleet's longest weigh slowing 9 times turning. Default true.
+          default: true
+        swap_look_ahead:
+          type: boolean
+          description: qp. In a symmetric swap without a swap plan, the rows look at least 15 s ahead. Default true.
+          default: true
+        stall_rule:
+          type: boolean
+          description: qp. A UAV that has not gained on its target for 5 steps may step back and turns by 75 degrees. Default true.
+          default: true
+        sides_unknown:
+          type: boolean
+          description: qp. A pair whose estimates cannot tell which side each is on moves as one. Default true.
+          default: true
+        no_closing_rows:
+          type: boolean
+          description: qp. A pair inside its required distance may not close during the step. Default true.
+          default: true
+    RequirementSource:
+      type: string
+      description: >-
+        What set the pair's required separation (docs/method.md, "Rules"): the paper's lambda, the
+        bodies D_th when larger, the fixed margin, the direction correction under `filter`, or the
+        single-fix or young-filter rule. Present with `output.rules` in results, always in session steps.
+      enum: [lambda, bodies, margin, direction_lean, direction_free, single_fix, young_filter]
+    RulesFired:
+      type: object
+      description: >-
+        The controller's rules that fired in the step (docs/method.md, "Rules"), each with the
+        number of UAVs or pairs it acted on (swap_look_ahead: 1); rules that did not fire are left out.
+      propertyNames:
+        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout]
+      additionalProperties:
+        type: integer
+        minimum: 1
+    QpStage:
+      description: >-
+        qp: the stage of its fallback chain that answered the step (docs/method.md, "Fallback
+        chain"); null for the other methods and for a step no solver ran.
+      oneOf:
+        - type: string
+          enum: [look-ahead rows, step horizon, without no-closing rows, inside pairs held, slack, hover]
+        - type: 'null'
     SafetyDistanceRequest:
       type: object
       additionalProperties: false
@@ -1979,7 +2068,7 @@ components:
       type: object
       description: A pair whose separation constraint was in this step's problem.
       additionalProperties: false
-      required: [a, b, lambda, required, sigma, planned_distance]
+      required: [a, b, lambda, required, sigma, planned_distance, requirement]
       properties:
         a:
           type: string
@@ -1997,10 +2086,12 @@ components:
         planned_distance:
           type: number
           description: Separation of the planned means at t + tau, m.
+        requirement:
+          $ref: '#/components/schemas/RequirementSource'
     StepSolver:
       type: object
       additionalProperties: false
-      required: [method, status, objective, gap, nodes, iterations, budget_hit, wall_clock_hit, solve_ms]
+      required: [method, status, objective, gap, nodes, iterations, budget_hit, wall_clock_hit, solve_ms, stage]
       properties:
         method:
           type: string
@@ -2025,10 +2116,12 @@ components:
         solve_ms:
           type: number
           description: Wall time of the solve, ms; the answer's only field that is not reproducible.
+        stage:
+          $ref: '#/components/schemas/QpStage'
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, uavs, pairs, solver, all_arrived]
+      required: [step, t, uavs, pairs, solver, rules, all_arrived]
       properties:
         step:
           type: integer
@@ -2047,6 +2140,8 @@ components:
             $ref: '#/components/schemas/ConflictPair'
         solver:
           $ref: '#/components/schemas/StepSolver'
+        rules:
+          $ref: '#/components/schemas/RulesFired'
         all_arrived:
           type: boolean
     SessionPatch:

@@ -269,6 +269,11 @@ ecaso::Scenario SideBySide(int uavs, int distance_steps, int max_steps, bool tra
 
 ecaso::Scenario SideBySide(int uavs, int steps, bool diagnostics) { return SideBySide(uavs, steps, steps, true, diagnostics); }
 
+ecaso::Scenario WithRules(ecaso::Scenario scenario) {
+  scenario.output.rules = true;
+  return scenario;
+}
+
 // K UAVs on a circle of radius 5 v_max tau, each bound for its antipode, flown straight (none):
 // all of them meet in the middle at t = 5 s, so every pair collides once and the result holds the
 // full kMaxCollisionEvents events, the part of the bound that does not grow with steps.
@@ -294,6 +299,8 @@ std::uint64_t MemoryOf(const ecaso::MissionResult& r) {
              (t.true_pos.capacity() + t.gps.capacity() + t.estimate.capacity() + t.velocity.capacity()) * sizeof(ecaso::Vec2);
   bytes += r.diagnostics.capacity() * sizeof(ecaso::PairDiagnostic) + r.collision_events.capacity() * sizeof(ecaso::CollisionEvent);
   bytes += r.metrics.solver.step_ms.capacity() * sizeof(double);
+  bytes += r.step_rules.capacity() * sizeof(ecaso::StepRules);
+  for (const auto& step : r.step_rules) bytes += step.stage.capacity() > 15 ? step.stage.capacity() + 1 : 0;
   return bytes;
 }
 
@@ -316,6 +323,8 @@ TEST(ResultSize, TheBoundHoldsForEveryOutputOptionAndIsNotLoose) {
       {"4 UAVs, trajectories", SideBySide(4, 600, 600, true, false), true, true, true},
       {"3 UAVs, trajectories and diagnostics", SideBySide(3, 30, 30, true, true), true, false, false},
       {"3 UAVs, diagnostics only", SideBySide(3, 30, 30, false, true), false, false, false},
+      {"3 UAVs, diagnostics and rules", WithRules(SideBySide(3, 30, 30, false, true)), false, false, false},
+      {"4 UAVs, rules only", WithRules(SideBySide(4, 600, 600, false, false)), false, false, false},
       {"4 UAVs, nothing, trajectories kept", SideBySide(4, 600, 600, false, false), true, false, true},
       {"1 UAV, nothing", SideBySide(1, 600, 600, false, false), false, true, true},
       {"4 UAVs, nothing", SideBySide(4, 600, 600, false, false), false, false, false},

@@ -324,6 +324,7 @@ json::Document Session::Answer(const StepReport& report) const {
     entry["required"] = json::Number(p.required);
     entry["sigma"] = json::Number(p.sigma);
     entry["planned_distance"] = json::Number(p.planned_distance);
+    entry["requirement"] = AsString(p.source);
     pairs.push_back(std::move(entry));
   }
   out["pairs"] = std::move(pairs);
@@ -338,7 +339,9 @@ json::Document Session::Answer(const StepReport& report) const {
   solver["budget_hit"] = s.budget_hit;
   solver["wall_clock_hit"] = s.wall_clock_hit;
   solver["solve_ms"] = json::Number(report.solve_ms);
+  solver["stage"] = s.detail.stage.empty() ? json::Document(nullptr) : json::Document(s.detail.stage);
   out["solver"] = std::move(solver);
+  out["rules"] = json::RulesFiredJson(report.rules_fired);
   out["all_arrived"] = controller_.AllArrived();
   return out;
 }

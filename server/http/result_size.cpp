@@ -47,6 +47,7 @@ struct Drivers {
   bool trajectories = false;       // written to the JSON (output.trajectories)
   bool keep_trajectories = false;  // held in memory whatever the output says (a picture needs them)
   bool diagnostics = false;
+  bool rules = false;  // output.rules: a record per step, and each diagnostic's requirement
   bool planned_pairs = false;  // pairs enter the step's problem (every method but none)
   Bytes image_pixels = 0;
 };
@@ -60,6 +61,7 @@ Drivers DriversOf(const Scenario& s, Bytes image_pixels, bool keep_trajectories)
   d.trajectories = s.output.trajectories;
   d.keep_trajectories = keep_trajectories;
   d.diagnostics = s.output.diagnostics;
+  d.rules = s.output.rules;
   d.planned_pairs = s.planner.method != PlannerMethod::kNone;
   d.image_pixels = image_pixels;
   return d;
@@ -80,7 +82,11 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   const Bytes per_outcome = 2 * kItemIndent + 8 + 7 * Field(kItemIndent + 2, 20, std::max(kNumber, d.longest_id));
   const Bytes per_diagnostic = kItemIndent + 2 + 8 * Field(kItemIndent + 2, 21, kNumber) +
                                2 * Field(kItemIndent + 2, 3, d.longest_id) + Field(kItemIndent + 2, 9, 5) +
-                               kItemIndent + 3;
+                               (d.rules ? Field(kItemIndent + 2, 13, 16) : 0) + kItemIndent + 3;
+  // A step's rules: its time, every rule's count one level deeper, and the longest stage name.
+  const Bytes per_step_rules = kItemIndent + 2 + Field(kItemIndent + 2, 3, kNumber) + Field(kItemIndent + 2, 7, 2) +
+                               kControllerRuleCount * Field(kItemIndent + 4, 17, kNumber) + kItemIndent + 3 +
+                               Field(kItemIndent + 2, 7, 27) + kItemIndent + 3;
   const Bytes per_collision = kItemIndent + 2 + 2 * Field(kItemIndent + 2, 10, kNumber) +
                               2 * Field(kItemIndent + 2, 3, d.longest_id) + 16 + Point(kItemIndent + 2) +
                               kItemIndent + 3;
@@ -89,6 +95,7 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   Bytes json = kFixedPart + d.name + Saturating(d.uavs, per_outcome) + collisions * per_collision;
   if (d.trajectories) json = SaturatingSum(json, Saturating(d.uavs, per_trajectory));
   json = SaturatingSum(json, Saturating(diagnostic_pair_steps, per_diagnostic));
+  if (d.rules) json = SaturatingSum(json, Saturating(d.steps, per_step_rules));
   if (d.image_pixels > 0) {
     // An RGBA PNG stored without compression, plus zlib's per-block overhead, in base64.
     const Bytes png = SaturatingSum(Saturating(4, d.image_pixels) + d.image_pixels / 16, 65536);
@@ -107,6 +114,7 @@ ResultSizeEstimate Estimate(const Drivers& d) {
     memory = SaturatingSum(memory, Saturating(d.uavs, per_path));
   }
   memory = SaturatingSum(memory, Saturating(diagnostic_pair_steps, sizeof(PairDiagnostic) + 2 * id_heap));
+  if (d.rules) memory = SaturatingSum(memory, Saturating(d.steps, sizeof(StepRules) + 32));
   memory = SaturatingSum(memory, collisions * (sizeof(CollisionEvent) + 2 * id_heap));
   // Vectors grow by doubling, so capacity may reach twice the size.
   out.memory_bytes = Saturating(memory, 2);
@@ -153,12 +161,14 @@ std::vector<std::string> ChangesThatFit(const Scenario& s, const Drivers& d, Byt
   };
 
   std::vector<std::string> single;
-  Drivers without_trajectories = d, without_diagnostics = d, without_image = d;
+  Drivers without_trajectories = d, without_diagnostics = d, without_rules = d, without_image = d;
   without_trajectories.trajectories = false;
   without_diagnostics.diagnostics = false;
+  without_rules.rules = false;
   without_image.image_pixels = 0;
   if (d.trajectories && Fits(without_trajectories, cap)) single.push_back("turn off output.trajectories");
   if (d.diagnostics && Fits(without_diagnostics, cap)) single.push_back("turn off output.diagnostics");
+  if (d.rules && Fits(without_rules, cap)) single.push_back("turn off output.rules");
   if (d.image_pixels > 0 && Fits(without_image, cap)) single.push_back("leave out the image");
   if (const std::string steps = max_steps_change(d); !steps.empty()) single.push_back(steps);
   if (!single.empty()) return single;
@@ -167,7 +177,8 @@ std::vector<std::string> ChangesThatFit(const Scenario& s, const Drivers& d, Byt
   std::vector<std::string> switches;
   if (d.trajectories) switches.push_back("output.trajectories");
   if (d.diagnostics) switches.push_back("output.diagnostics");
-  lean.trajectories = lean.diagnostics = false;
+  if (d.rules) switches.push_back("output.rules");
+  lean.trajectories = lean.diagnostics = lean.rules = false;
   lean.image_pixels = 0;
   std::string off = switches.empty() ? "" : "turn off " + Join(switches, " and ");
   if (d.image_pixels > 0) off += (off.empty() ? "" : ", ") + std::string("leave out the image");
@@ -199,6 +210,7 @@ std::vector<FieldError> CheckResultSize(const Scenario& s, std::uint64_t cap_byt
   if (s.output.trajectories) what += ", output.trajectories on";
   if (!s.output.trajectories && keep_trajectories) what += ", trajectories kept for a picture";
   if (s.output.diagnostics) what += ", output.diagnostics on";
+  if (s.output.rules) what += ", output.rules on";
   if (image_pixels > 0) what += ", an image";
   std::string sentence = "the result could take up to " + megabytes(estimate.Largest()) + " (" + what + "), above the " +
                          megabytes(cap_bytes) + " limit (" + cap_name + "); to fit, ";
@@ -208,6 +220,7 @@ std::vector<FieldError> CheckResultSize(const Scenario& s, std::uint64_t cap_byt
   std::vector<FieldError> errors = {{"max_steps", "max_steps: " + sentence}, {"uavs", "uavs: " + sentence}};
   if (s.output.trajectories) errors.push_back({"output.trajectories", "output.trajectories: " + sentence});
   if (s.output.diagnostics) errors.push_back({"output.diagnostics", "output.diagnostics: " + sentence});
+  if (s.output.rules) errors.push_back({"output.rules", "output.rules: " + sentence});
   return errors;
 }
 

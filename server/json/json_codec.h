@@ -50,6 +50,10 @@ std::string Dump(const Document& document);
 /// JSON numbers for non-finite doubles would be invalid; the codec writes null instead.
 Document Number(double value);
 
+/// The rules that fired in a step, by name, with how many UAVs or pairs each acted on; rules that
+/// did not fire are left out.
+Document RulesFiredJson(const std::array<int, kControllerRuleCount>& fired);
+
 /// The planner settings as a scenario or session document holds them, keys in the README's
 /// order. `step_time_limit` (s) is written only when given: the documents keep "absent" (10 tau),
 /// the result writes the resolved value.

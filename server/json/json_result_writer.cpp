@@ -78,7 +78,7 @@ Document TrajectoryJson(const Trajectory& t) {
   return out;
 }
 
-Document DiagnosticJson(const PairDiagnostic& d) {
+Document DiagnosticJson(const PairDiagnostic& d, bool with_source) {
   Document out;
   out["t"] = Number(d.t);
   out["a"] = d.a;
@@ -91,12 +91,21 @@ Document DiagnosticJson(const PairDiagnostic& d) {
   out["true_distance"] = Number(d.true_distance);
   out["planned_probability"] = Number(d.planned_probability);
   out["binding"] = d.binding;
+  if (with_source) out["requirement"] = AsString(d.source);
   return out;
 }
 
 }  // namespace
 
 Document Number(double value) { return std::isfinite(value) ? Document(value) : Document(nullptr); }
+
+Document RulesFiredJson(const std::array<int, kControllerRuleCount>& fired) {
+  Document out = Document::object();
+  for (int rule = 0; rule < kControllerRuleCount; ++rule)
+    if (fired[static_cast<std::size_t>(rule)] > 0)
+      out[AsString(static_cast<ControllerRule>(rule))] = fired[static_cast<std::size_t>(rule)];
+  return out;
+}
 
 Document PlannerToJson(const Scenario& s) {
   const PlannerSettings& p = s.planner;
@@ -145,8 +154,16 @@ Document ResultToJson(const MissionResult& r, const Scenario& s) {
   }
   if (s.output.diagnostics) {
     Document diagnostics = Document::array();
-    for (const PairDiagnostic& d : r.diagnostics) diagnostics.push_back(DiagnosticJson(d));
+    for (const PairDiagnostic& d : r.diagnostics) diagnostics.push_back(DiagnosticJson(d, s.output.rules));
     out["diagnostics"] = std::move(diagnostics);
+  }
+  if (s.output.rules) {
+    Document steps = Document::array();
+    for (const StepRules& step : r.step_rules)
+      steps.push_back({{"t", Number(step.t)},
+                       {"rules", RulesFiredJson(step.fired)},
+                       {"stage", step.stage.empty() ? Document(nullptr) : Document(step.stage)}});
+    out["step_rules"] = std::move(steps);
   }
   return out;
 }

@@ -168,7 +168,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
                 {"method", "separation", "miqp_solver", "faces", "uncertainty", "chance_formula", "margin", "step_time_limit",
                  "max_iterations", "node_limit", "tree_iteration_limit", "roundabout_deg", "direction_correction",
-                 "look_ahead", "swap_plan"}))
+                 "look_ahead", "swap_plan", "rules"}))
     return;
   r.Choice(value, "method", "planner", p.method);
   r.Choice(value, "separation", "planner", p.separation);
@@ -184,6 +184,19 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Number(value, "roundabout_deg", "planner", p.roundabout_deg);
   r.Number(value, "look_ahead", "planner", p.look_ahead);
   r.Bool(value, "swap_plan", "planner", p.swap_plan);
+  if (const auto it = value.find("rules"); it != value.end()) {
+    if (r.Object(*it, "planner.rules", {"single_fix", "young_filter", "critical_path", "swap_look_ahead", "stall_rule",
+                                         "sides_unknown", "no_closing_rows"})) {
+      RuleSwitches& s = p.rules;
+      r.Bool(*it, "single_fix", "planner.rules", s.single_fix);
+      r.Bool(*it, "young_filter", "planner.rules", s.young_filter);
+      r.Bool(*it, "critical_path", "planner.rules", s.critical_path);
+      r.Bool(*it, "swap_look_ahead", "planner.rules", s.swap_look_ahead);
+      r.Bool(*it, "stall_rule", "planner.rules", s.stall_rule);
+      r.Bool(*it, "sides_unknown", "planner.rules", s.sides_unknown);
+      r.Bool(*it, "no_closing_rows", "planner.rules", s.no_closing_rows);
+    }
+  }
   r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 
@@ -230,9 +243,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   if (const auto it = document.find("filter"); it != document.end())
     if (r.Object(*it, "filter", {"process_noise"})) r.Number(*it, "process_noise", "filter", s.filter.process_noise);
   if (const auto it = document.find("output"); it != document.end()) {
-    if (r.Object(*it, "output", {"trajectories", "diagnostics"})) {
+    if (r.Object(*it, "output", {"trajectories", "diagnostics", "rules"})) {
       r.Bool(*it, "trajectories", "output", s.output.trajectories);
       r.Bool(*it, "diagnostics", "output", s.output.diagnostics);
+      r.Bool(*it, "rules", "output", s.output.rules);
     }
   }
   const auto uavs = document.find("uavs");

@@ -26,6 +26,14 @@ Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> s
   out["roundabout_deg"] = Number(p.roundabout_deg);
   out["look_ahead"] = Number(p.look_ahead);
   if (p.method == PlannerMethod::kQp) out["swap_plan"] = p.swap_plan;
+  // Written only when a rule is switched off, so that the documents of the defaults stay as they were.
+  if (!(p.rules == RuleSwitches{})) {
+    const RuleSwitches& r = p.rules;
+    out["rules"] = {{"single_fix", r.single_fix},           {"young_filter", r.young_filter},
+                    {"critical_path", r.critical_path},     {"swap_look_ahead", r.swap_look_ahead},
+                    {"stall_rule", r.stall_rule},           {"sides_unknown", r.sides_unknown},
+                    {"no_closing_rows", r.no_closing_rows}};
+  }
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
 }
@@ -44,6 +52,7 @@ Document ScenarioToJson(const Scenario& s) {
   out["planner"] = PlannerSettingsToJson(s.planner, s.planner.step_time_limit);
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
+  if (s.output.rules) out["output"]["rules"] = true;
   Document uavs = Document::array();
   for (const UavSpec& u : s.uavs) {
     Document uav;
