@@ -254,14 +254,27 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
 void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vector<Vec2>* incumbent,
                                       double incumbent_objective, const BranchAndBoundSettings& settings,
                                       BranchAndBoundResult& result) {
-  const int uav_count = program.num_uavs();
-  const int pair_count = program.num_pairs();
   result.outcome = BranchAndBoundOutcome::kNumerical;
   result.improved = false;
   result.nodes = 0;
   result.bound = -kInfinity;
   qp_iterations_ = 0;
+  PrepareStep(program);
+  PushRoot(program, incumbent != nullptr ? incumbent_objective : kInfinity);
+  while (!open_.empty() && !LimitReached(settings, result)) {
+    const OpenNode node = PopBestNode();
+    if (Prunable(node.parent_bound)) {
+      free_slots_.push_back(node.choices);
+      continue;
+    }
+    if (!ExploreNode(program, node, settings.deadline, result)) break;
+  }
+  FinishStatus(result);
+}
 
+void DisjunctiveBranchAndBound::PrepareStep(const StepMiqcp& program) {
+  const int uav_count = program.num_uavs();
+  const int pair_count = program.num_pairs();
   landing_.resize(uav_count);
   greedy_.resize(uav_count);
   cuts_.resize(uav_count);
@@ -282,183 +295,208 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
     for (int face = first; face < first + program.PairFaceCount(pair); ++face)
       if (program.FaceForced(face)) decided_[pair] = 1;
   }
+}
 
-  double best = incumbent != nullptr ? incumbent_objective : kInfinity;
-  auto prunable = [&](double node_bound) {
-    if (!std::isfinite(best)) return node_bound == kInfinity;
-    return node_bound >= best - kPruneTolerance * std::max(1.0, std::abs(best));
-  };
-  // Max-heap order: the lowest bound first, then the deepest, then the oldest.
-  auto later = [](const OpenNode& x, const OpenNode& y) {
-    if (x.parent_bound != y.parent_bound) return x.parent_bound > y.parent_bound;
-    if (x.depth != y.depth) return x.depth < y.depth;
-    return x.sequence > y.sequence;
-  };
+void DisjunctiveBranchAndBound::PushRoot(const StepMiqcp& program, double best) {
+  search_ = {.best = best, .numerical_bound = kInfinity};
   open_.clear();
   free_slots_.clear();
-  int slots = 0;
-  auto take_slot = [&]() {
-    if (!free_slots_.empty()) {
-      const int slot = free_slots_.back();
-      free_slots_.pop_back();
-      return slot;
-    }
-    choice_arena_.resize(static_cast<std::size_t>(slots + 1) * pair_count);
-    return slots++;
-  };
-  int sequence = 0;
-  {
-    const int root = take_slot();
-    std::fill_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(root) * pair_count, pair_count, -1);
-    // A pair with a single allowed face has it in every feasible point: fixed at the root, it
-    // bounds every node instead of costing a one-child branching.
-    for (int pair = 0; pair < pair_count; ++pair) {
-      if (decided_[pair]) continue;
-      int allowed = 0, only = -1;
-      const int first = program.PairFirstFace(pair);
-      for (int face = first; face < first + program.PairFaceCount(pair); ++face)
-        if (program.FaceAllowed(face)) {
-          ++allowed;
-          only = face;
-        }
-      if (allowed == 1) choice_arena_[static_cast<std::size_t>(root) * pair_count + pair] = only;
-    }
-    open_.push_back({-kInfinity, 0, sequence++, root});
-  }
-
-  bool numerical = false;
-  double numerical_bound = kInfinity;
-  bool stopped = false;
-  while (!open_.empty()) {
-    if (result.nodes >= settings.node_limit) {
-      result.outcome = BranchAndBoundOutcome::kNodeLimit;
-      stopped = true;
-      break;
-    }
-    if (SteadyClock::now() >= settings.deadline) {
-      result.outcome = BranchAndBoundOutcome::kDeadline;
-      stopped = true;
-      break;
-    }
-    std::pop_heap(open_.begin(), open_.end(), later);
-    const OpenNode node = open_.back();
-    open_.pop_back();
-    if (prunable(node.parent_bound)) {
-      free_slots_.push_back(node.choices);
-      continue;
-    }
-    const int* choices = choice_arena_.data() + static_cast<std::ptrdiff_t>(node.choices) * pair_count;
-    double node_bound = -kInfinity;
-    const NodeState state = SolveRelaxation(program, choices, settings.deadline, node_bound);
-    ++result.nodes;
-    if (state == NodeState::kDeadline) {
-      // Back on the list, so its bound still counts in the gap.
-      open_.push_back(node);
-      std::push_heap(open_.begin(), open_.end(), later);
-      result.outcome = BranchAndBoundOutcome::kDeadline;
-      stopped = true;
-      break;
-    }
-    if (state == NodeState::kNumerical) {
-      numerical = true;
-      numerical_bound = std::min(numerical_bound, std::max(node.parent_bound, node_bound));
-      free_slots_.push_back(node.choices);
-      continue;
-    }
-    if (state == NodeState::kInfeasible) {
-      free_slots_.push_back(node.choices);
-      continue;
-    }
-    int branch_pair = -1;
-    double worst = kFaceTolerance;
-    for (int pair = 0; pair < pair_count; ++pair) {
-      if (decided_[pair] || choices[pair] >= 0) continue;
-      const double violation = PairViolation(program, pair);
-      if (violation > worst) {
-        worst = violation;
-        branch_pair = pair;
+  const int pair_count = program.num_pairs();
+  const int root = TakeSlot(pair_count);
+  std::fill_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(root) * pair_count, pair_count, -1);
+  // A pair with a single allowed face has it in every feasible point: fixed at the root, it
+  // bounds every node instead of costing a one-child branching.
+  for (int pair = 0; pair < pair_count; ++pair) {
+    if (decided_[pair]) continue;
+    int allowed = 0, only = -1;
+    const int first = program.PairFirstFace(pair);
+    for (int face = first; face < first + program.PairFaceCount(pair); ++face)
+      if (program.FaceAllowed(face)) {
+        ++allowed;
+        only = face;
       }
-    }
-    if (branch_pair < 0) {
-      // Every pair holds some face: feasible for the whole program, and optimal below this node.
-      double objective = 0.0;
-      for (int k = 0; k < uav_count; ++k) objective += program.uav(k).Objective(velocities_[k]);
-      if (objective < best) {
-        best = objective;
-        result.improved = true;
-        result.velocities = velocities_;
-        result.objective = objective;
-      }
-      free_slots_.push_back(node.choices);
-      continue;
-    }
-    // The objective is 2 tau^2-strongly convex and the relaxation's point x* minimises it over a
-    // convex set that holds the node's, so every point of the node costs at least
-    // f(x*) + tau^2 |x - x*|^2. A point must reach a face of each violated pair, and pairs on
-    // disjoint UAVs move disjoint coordinates, so the squared distances of a matching of them
-    // add up; the branching pair comes first, so each child can use its own face's distance.
-    const double relaxation_value = node_bound;
-    const double tau2 = program.tau() * program.tau();
-    uav_used_.assign(uav_count, 0);
-    uav_used_[program.PairFirstUav(branch_pair)] = 1;
-    uav_used_[program.PairSecondUav(branch_pair)] = 1;
-    double others = 0.0;
-    matching_order_.clear();
-    for (int pair = 0; pair < pair_count; ++pair) {
-      if (pair == branch_pair || decided_[pair] || choices[pair] >= 0) continue;
-      const double distance = PairDistance(program, pair);
-      if (distance > 0.0) matching_order_.emplace_back(-distance, pair);
-    }
-    std::sort(matching_order_.begin(), matching_order_.end());
-    for (const auto& [negative_distance, pair] : matching_order_) {
-      const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
-      if (uav_used_[a] || uav_used_[b]) continue;
-      uav_used_[a] = uav_used_[b] = 1;
-      others += negative_distance * negative_distance;
-    }
-    const double branch_distance = PairDistance(program, branch_pair);
-    // A child's set lies inside its parent's; the max also guards against rounding.
-    node_bound = std::max(node.parent_bound,
-                          relaxation_value + kBoundSafety * tau2 * (branch_distance * branch_distance + others));
-    if (prunable(node_bound)) {
-      free_slots_.push_back(node.choices);
-      continue;
-    }
-    child_order_.clear();
-    const int first = program.PairFirstFace(branch_pair);
-    for (int face = first; face < first + program.PairFaceCount(branch_pair); ++face) {
-      if (!program.FaceAllowed(face)) continue;
-      const double distance = FaceDistance(program, branch_pair, face);
-      const double child_bound =
-          std::max(node_bound, relaxation_value + kBoundSafety * tau2 * (distance * distance + others));
-      // Cut off without solving its relaxation.
-      if (!prunable(child_bound)) child_order_.emplace_back(child_bound, face);
-    }
-    std::sort(child_order_.begin(), child_order_.end());
-    const int parent_slot = node.choices;
-    for (const auto& [child_bound, face] : child_order_) {
-      const int slot = take_slot();
-      // take_slot may grow the arena: index it afresh.
-      std::copy_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(parent_slot) * pair_count, pair_count,
-                  choice_arena_.begin() + static_cast<std::ptrdiff_t>(slot) * pair_count);
-      choice_arena_[static_cast<std::size_t>(slot) * pair_count + branch_pair] = face;
-      open_.push_back({child_bound, node.depth + 1, sequence++, slot});
-      std::push_heap(open_.begin(), open_.end(), later);
-    }
-    free_slots_.push_back(parent_slot);
+    if (allowed == 1) choice_arena_[static_cast<std::size_t>(root) * pair_count + pair] = only;
   }
+  open_.push_back({-kInfinity, 0, search_.sequence++, root});
+}
 
-  double open_bound = numerical_bound;
-  for (const OpenNode& node : open_) open_bound = std::min(open_bound, node.parent_bound);
-  if (!stopped && !numerical) {
-    result.outcome = std::isfinite(best) ? BranchAndBoundOutcome::kProvenOptimal : BranchAndBoundOutcome::kInfeasible;
-    result.bound = best;
+bool DisjunctiveBranchAndBound::LimitReached(const BranchAndBoundSettings& settings, BranchAndBoundResult& result) {
+  if (result.nodes >= settings.node_limit) {
+    result.outcome = BranchAndBoundOutcome::kNodeLimit;
+  } else if (SteadyClock::now() >= settings.deadline) {
+    result.outcome = BranchAndBoundOutcome::kDeadline;
   } else {
-    if (!stopped) result.outcome = BranchAndBoundOutcome::kNumerical;
+    return false;
+  }
+  search_.stopped = true;
+  return true;
+}
+
+DisjunctiveBranchAndBound::OpenNode DisjunctiveBranchAndBound::PopBestNode() {
+  std::pop_heap(open_.begin(), open_.end(), Later{});
+  const OpenNode node = open_.back();
+  open_.pop_back();
+  return node;
+}
+
+bool DisjunctiveBranchAndBound::ExploreNode(const StepMiqcp& program, const OpenNode& node,
+                                            SteadyClock::time_point deadline, BranchAndBoundResult& result) {
+  const int* choices = choice_arena_.data() + static_cast<std::ptrdiff_t>(node.choices) * program.num_pairs();
+  double relaxation_value = -kInfinity;
+  const NodeState state = SolveRelaxation(program, choices, deadline, relaxation_value);
+  ++result.nodes;
+  switch (state) {
+    case NodeState::kDeadline:
+      // Back on the list, so its bound still counts in the gap.
+      PushOpen(node);
+      result.outcome = BranchAndBoundOutcome::kDeadline;
+      search_.stopped = true;
+      return false;
+    case NodeState::kNumerical:
+      search_.numerical = true;
+      search_.numerical_bound = std::min(search_.numerical_bound, std::max(node.parent_bound, relaxation_value));
+      break;
+    case NodeState::kInfeasible:
+      break;
+    case NodeState::kPoint: {
+      const int branch_pair = PickBranchPair(program, choices);
+      if (branch_pair < 0) {
+        UpdateIncumbent(program, result);
+      } else {
+        Branch(program, node, choices, branch_pair, relaxation_value);
+      }
+      break;
+    }
+  }
+  // Only now: Branch's children copy their choices from this slot.
+  free_slots_.push_back(node.choices);
+  return true;
+}
+
+int DisjunctiveBranchAndBound::PickBranchPair(const StepMiqcp& program, const int* choices) const {
+  int branch_pair = -1;
+  double worst = kFaceTolerance;
+  for (int pair = 0; pair < program.num_pairs(); ++pair) {
+    if (decided_[pair] || choices[pair] >= 0) continue;
+    const double violation = PairViolation(program, pair);
+    if (violation > worst) {
+      worst = violation;
+      branch_pair = pair;
+    }
+  }
+  return branch_pair;
+}
+
+void DisjunctiveBranchAndBound::UpdateIncumbent(const StepMiqcp& program, BranchAndBoundResult& result) {
+  // Every pair holds some face: feasible for the whole program, and optimal below this node.
+  double objective = 0.0;
+  for (int k = 0; k < program.num_uavs(); ++k) objective += program.uav(k).Objective(velocities_[k]);
+  if (objective < search_.best) {
+    search_.best = objective;
+    result.improved = true;
+    result.velocities = velocities_;
+    result.objective = objective;
+  }
+}
+
+void DisjunctiveBranchAndBound::Branch(const StepMiqcp& program, const OpenNode& node, const int* choices,
+                                       int branch_pair, double relaxation_value) {
+  // The objective is 2 tau^2-strongly convex and the relaxation's point x* minimises it over a
+  // convex set that holds the node's, so every point of the node costs at least
+  // f(x*) + tau^2 |x - x*|^2. A point must reach a face of each violated pair, and pairs on
+  // disjoint UAVs move disjoint coordinates, so the squared distances of a matching of them
+  // add up; the branching pair comes first, so each child can use its own face's distance.
+  const double tau2 = program.tau() * program.tau();
+  const double others = MatchedDistances(program, choices, branch_pair);
+  const double branch_distance = PairDistance(program, branch_pair);
+  // A child's set lies inside its parent's; the max also guards against rounding.
+  const double node_bound = std::max(
+      node.parent_bound, relaxation_value + kBoundSafety * tau2 * (branch_distance * branch_distance + others));
+  if (Prunable(node_bound)) return;
+  child_order_.clear();
+  const int first = program.PairFirstFace(branch_pair);
+  for (int face = first; face < first + program.PairFaceCount(branch_pair); ++face) {
+    if (!program.FaceAllowed(face)) continue;
+    const double distance = FaceDistance(program, branch_pair, face);
+    const double child_bound =
+        std::max(node_bound, relaxation_value + kBoundSafety * tau2 * (distance * distance + others));
+    // Cut off without solving its relaxation.
+    if (!Prunable(child_bound)) child_order_.emplace_back(child_bound, face);
+  }
+  std::sort(child_order_.begin(), child_order_.end());
+  const int pair_count = program.num_pairs();
+  for (const auto& [child_bound, face] : child_order_) {
+    const int slot = TakeSlot(pair_count);
+    // TakeSlot may grow the arena: index it afresh.
+    std::copy_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(node.choices) * pair_count, pair_count,
+                choice_arena_.begin() + static_cast<std::ptrdiff_t>(slot) * pair_count);
+    choice_arena_[static_cast<std::size_t>(slot) * pair_count + branch_pair] = face;
+    PushOpen({child_bound, node.depth + 1, search_.sequence++, slot});
+  }
+}
+
+double DisjunctiveBranchAndBound::MatchedDistances(const StepMiqcp& program, const int* choices, int branch_pair) {
+  uav_used_.assign(program.num_uavs(), 0);
+  uav_used_[program.PairFirstUav(branch_pair)] = 1;
+  uav_used_[program.PairSecondUav(branch_pair)] = 1;
+  matching_order_.clear();
+  for (int pair = 0; pair < program.num_pairs(); ++pair) {
+    if (pair == branch_pair || decided_[pair] || choices[pair] >= 0) continue;
+    const double distance = PairDistance(program, pair);
+    if (distance > 0.0) matching_order_.emplace_back(-distance, pair);
+  }
+  // Greedy, farthest first.
+  std::sort(matching_order_.begin(), matching_order_.end());
+  double others = 0.0;
+  for (const auto& [negative_distance, pair] : matching_order_) {
+    const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
+    if (uav_used_[a] || uav_used_[b]) continue;
+    uav_used_[a] = uav_used_[b] = 1;
+    others += negative_distance * negative_distance;
+  }
+  return others;
+}
+
+void DisjunctiveBranchAndBound::FinishStatus(BranchAndBoundResult& result) const {
+  double open_bound = search_.numerical_bound;
+  for (const OpenNode& node : open_) open_bound = std::min(open_bound, node.parent_bound);
+  if (!search_.stopped && !search_.numerical) {
+    result.outcome =
+        std::isfinite(search_.best) ? BranchAndBoundOutcome::kProvenOptimal : BranchAndBoundOutcome::kInfeasible;
+    result.bound = search_.best;
+  } else {
+    if (!search_.stopped) result.outcome = BranchAndBoundOutcome::kNumerical;
     // Every point better than the incumbent lies below an open or unsolved node.
-    result.bound = std::min(open_bound, best);
+    result.bound = std::min(open_bound, search_.best);
   }
   result.qp_iterations = qp_iterations_;
+}
+
+bool DisjunctiveBranchAndBound::Later::operator()(const OpenNode& x, const OpenNode& y) const {
+  if (x.parent_bound != y.parent_bound) return x.parent_bound > y.parent_bound;
+  if (x.depth != y.depth) return x.depth < y.depth;
+  return x.sequence > y.sequence;
+}
+
+bool DisjunctiveBranchAndBound::Prunable(double node_bound) const {
+  const double best = search_.best;
+  if (!std::isfinite(best)) return node_bound == kInfinity;
+  return node_bound >= best - kPruneTolerance * std::max(1.0, std::abs(best));
+}
+
+int DisjunctiveBranchAndBound::TakeSlot(int pair_count) {
+  if (!free_slots_.empty()) {
+    const int slot = free_slots_.back();
+    free_slots_.pop_back();
+    return slot;
+  }
+  choice_arena_.resize(static_cast<std::size_t>(search_.slots + 1) * pair_count);
+  return search_.slots++;
+}
+
+void DisjunctiveBranchAndBound::PushOpen(const OpenNode& node) {
+  open_.push_back(node);
+  std::push_heap(open_.begin(), open_.end(), Later{});
 }
 
 }  // namespace ecaso::internal

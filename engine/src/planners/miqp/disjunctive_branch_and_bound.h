@@ -89,6 +89,49 @@ class DisjunctiveBranchAndBound {
     int sequence = 0;  ///< creation order: a deterministic last tie-break
     int choices = 0;   ///< offset of its num_pairs face choices in choice_arena_
   };
+  /// Max-heap order of open_: the lowest bound first, then the deepest, then the oldest.
+  struct Later {
+    bool operator()(const OpenNode& x, const OpenNode& y) const;
+  };
+  // One run's search state, reset by PushRoot.
+  struct Search {
+    double best = 0.0;       ///< incumbent objective, m^2 (+infinity when none)
+    int slots = 0;           ///< choice slots the arena holds
+    int sequence = 0;        ///< next OpenNode::sequence
+    bool stopped = false;    ///< a limit ended the search; result.outcome says which
+    bool numerical = false;  ///< some relaxation could not be solved
+    double numerical_bound = 0.0;  ///< least bound over those unsolved nodes, m^2
+  };
+
+  // The steps of Solve, in order.
+  /// Each UAV's landing and greedy velocity, an empty cut pool, and the pairs a forced face decides.
+  void PrepareStep(const StepMiqcp& program);
+  /// Resets the search with incumbent objective `best` and opens the root node.
+  void PushRoot(const StepMiqcp& program, double best);
+  /// Sets result.outcome to kNodeLimit or kDeadline and returns true when one is reached.
+  bool LimitReached(const BranchAndBoundSettings& settings, BranchAndBoundResult& result);
+  OpenNode PopBestNode();
+  /// Solves the node's relaxation, then closes it with a candidate, prunes it or branches on
+  /// it. False when the deadline stopped it; the node is then open again.
+  bool ExploreNode(const StepMiqcp& program, const OpenNode& node, SteadyClock::time_point deadline,
+                   BranchAndBoundResult& result);
+  /// The undecided pair whose best face velocities_ violate most beyond kFaceTolerance, or -1.
+  int PickBranchPair(const StepMiqcp& program, const int* choices) const;
+  /// velocities_ satisfy the whole program: keeps them when they beat the incumbent.
+  void UpdateIncumbent(const StepMiqcp& program, BranchAndBoundResult& result);
+  /// Bounds the node from its relaxation value and opens a child per allowed face of
+  /// branch_pair that the bound does not prune.
+  void Branch(const StepMiqcp& program, const OpenNode& node, const int* choices, int branch_pair,
+              double relaxation_value);
+  /// Sum of squared distances (m/s)^2 to a face over a matching of the other violated pairs on
+  /// UAVs disjoint from branch_pair's and from each other.
+  double MatchedDistances(const StepMiqcp& program, const int* choices, int branch_pair);
+  void FinishStatus(BranchAndBoundResult& result) const;
+
+  bool Prunable(double node_bound) const;
+  /// A free slot of choice_arena_ (which may grow and so move).
+  int TakeSlot(int pair_count);
+  void PushOpen(const OpenNode& node);
 
   NodeState SolveRelaxation(const StepMiqcp& program, const int* choices, SteadyClock::time_point deadline,
                             double& bound);
@@ -131,6 +174,7 @@ class DisjunctiveBranchAndBound {
   std::vector<std::pair<double, int>> child_order_;
   std::vector<std::pair<double, int>> matching_order_;
   std::vector<char> uav_used_;
+  Search search_;
 };
 
 }  // namespace ecaso::internal
