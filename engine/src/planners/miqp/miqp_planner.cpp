@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace ecaso::internal {
 namespace {
@@ -116,41 +117,31 @@ class MiqpPlanner final : public StepPlanner {
     const StepSolution warm = linearized_->Solve(problem, SolveBudget{SecondsUntil(deadline)});
     const bool have_incumbent = warm.status != SolveStatus::kFallback && warm.status != SolveStatus::kFailed &&
                                 SatisfiesProgram(problem, disjunctions_, warm.velocities);
-    double incumbent_objective = std::numeric_limits<double>::infinity();
     if (have_incumbent) {
       incumbent_ = warm.velocities;
-      incumbent_objective = StepObjective(problem, incumbent_);
       miqcp_.SetStart(incumbent_);
     } else {
       miqcp_.SetStart(greedy);
     }
+    return use_bonmin_ ? SolveWithBonminTree(problem, deadline, warm, have_incumbent, greedy_bound)
+                       : SolveWithBranchAndBound(problem, deadline, warm, have_incumbent, greedy_bound);
+  }
 
-    if (!use_bonmin_) return SolveWithBranchAndBound(problem, deadline, warm, have_incumbent, greedy_bound);
-
-    BonminRunSettings run;
-    run.algorithm = algorithm_;
-    run.node_limit = settings_.node_limit;
-    run.iteration_limit = settings_.tree_iteration_limit;
-    run.max_iterations = settings_.max_iterations;
-    run.time_limit_seconds = SecondsUntil(deadline);
+  // Bonmin on the same program from the same incumbent. Its answer passes the same independent
+  // check as every other, and its proof covers only the point it returned.
+  StepSolution SolveWithBonminTree(const StepProblem& problem, SteadyClock::time_point deadline,
+                                   const StepSolution& warm, bool have_incumbent, double greedy_bound) {
+    const double incumbent_objective =
+        have_incumbent ? StepObjective(problem, incumbent_) : std::numeric_limits<double>::infinity();
+    const BonminRunSettings run = BonminRunFor(deadline, have_incumbent, incumbent_objective);
     if (run.time_limit_seconds <= 0.0) {
-      if (!have_incumbent) return HoverSolution(problem, SolveStatus::kFallback, true);
-      StepSolution solution = warm;
-      solution.status = SolveStatus::kBudgetReached;
-      solution.wall_clock_hit = true;
-      solution.gap = RelativeGap(incumbent_objective, greedy_bound);
-      return solution;
+      return AnswerWithoutBonmin(problem, warm, have_incumbent, incumbent_objective, greedy_bound);
     }
-    if (have_incumbent) run.cutoff = incumbent_objective;
     const BonminResult result = SolveWithBonmin(miqcp_, run);
 
-    double candidate_objective = std::numeric_limits<double>::infinity();
-    bool have_candidate = false;
-    if (!result.x.empty()) {
-      miqcp_.ExtractVelocities(result.x.data(), candidate_);
-      have_candidate = SatisfiesProgram(problem, disjunctions_, candidate_);
-      if (have_candidate) candidate_objective = StepObjective(problem, candidate_);
-    }
+    const std::optional<double> checked = CheckedBonminObjective(problem, result);
+    const bool have_candidate = checked.has_value();
+    const double candidate_objective = checked.value_or(std::numeric_limits<double>::infinity());
     const bool use_candidate = have_candidate && candidate_objective <= incumbent_objective;
     const bool have_answer = have_candidate || have_incumbent;
 
@@ -190,6 +181,39 @@ class MiqpPlanner final : public StepPlanner {
       solution.gap = RelativeGap(solution.objective, bound);
     }
     return solution;
+  }
+
+  BonminRunSettings BonminRunFor(SteadyClock::time_point deadline, bool have_incumbent,
+                                 double incumbent_objective) const {
+    BonminRunSettings run;
+    run.algorithm = algorithm_;
+    run.node_limit = settings_.node_limit;
+    run.iteration_limit = settings_.tree_iteration_limit;
+    run.max_iterations = settings_.max_iterations;
+    run.time_limit_seconds = SecondsUntil(deadline);
+    if (have_incumbent) run.cutoff = incumbent_objective;
+    return run;
+  }
+
+  // The clock ran out before Bonmin could start: the incumbent, with the gap to the greedy
+  // bound, or hover when there is none.
+  static StepSolution AnswerWithoutBonmin(const StepProblem& problem, const StepSolution& warm, bool have_incumbent,
+                                          double incumbent_objective, double greedy_bound) {
+    if (!have_incumbent) return HoverSolution(problem, SolveStatus::kFallback, true);
+    StepSolution solution = warm;
+    solution.status = SolveStatus::kBudgetReached;
+    solution.wall_clock_hit = true;
+    solution.gap = RelativeGap(incumbent_objective, greedy_bound);
+    return solution;
+  }
+
+  // Bonmin's point, in candidate_, and its objective if it passes the independent check;
+  // nothing if Bonmin returned none or it fails.
+  std::optional<double> CheckedBonminObjective(const StepProblem& problem, const BonminResult& result) {
+    if (result.x.empty()) return std::nullopt;
+    miqcp_.ExtractVelocities(result.x.data(), candidate_);
+    if (!SatisfiesProgram(problem, disjunctions_, candidate_)) return std::nullopt;
+    return StepObjective(problem, candidate_);
   }
 
   // The slack fallback after a solver that left no answer: the fallback's own code, and the
