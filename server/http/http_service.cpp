@@ -506,17 +506,30 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
 }
 
 HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::MissionJob& job, int client_socket) {
+  if (std::optional<MissionReply> refused = RefusalBeforeFlight(client_socket)) return std::move(*refused);
+  if (std::optional<MissionReply> refused = EnsureWorker(slot)) return std::move(*refused);
+  worker::WorkerProcess& process = *workers_[static_cast<std::size_t>(slot)];
+  KillReason kill_reason = KillReason::kNone;
+  worker::Exchange exchange = RunWatched(process, job, client_socket, kill_reason);
+  MissionReply reply = ReplyFor(slot, std::move(exchange), kill_reason);
+  RecycleOrReplaceWorker(slot);
+  return reply;
+}
+
+HttpService::MissionReply HttpService::AbandonedReply() {
   MissionReply reply;
-  const auto abandoned = [&reply] {
-    reply.status = kClientClosedStatus;
-    reply.kind = kClientClosedProblem;
-    reply.detail = "the client closed its connection; the mission was dropped";
-    return reply;
-  };
+  reply.status = kClientClosedStatus;
+  reply.kind = kClientClosedProblem;
+  reply.detail = "the client closed its connection; the mission was dropped";
+  return reply;
+}
+
+std::optional<HttpService::MissionReply> HttpService::RefusalBeforeFlight(int client_socket) {
   if (PeerHasHungUp(client_socket)) {
     metrics_.ObserveAbandonedMission();
-    return abandoned();
+    return AbandonedReply();
   }
+  MissionReply reply;
   if (ShouldCutMissionsShort()) {
     reply.status = 503;
     reply.kind = kShuttingDownProblem;
@@ -532,6 +545,10 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
     reply.retry_after_s = HeldResultsRetryAfter(config_);
     return reply;
   }
+  return std::nullopt;
+}
+
+std::optional<HttpService::MissionReply> HttpService::EnsureWorker(int slot) {
   auto& process = *workers_[static_cast<std::size_t>(slot)];
   // A worker killed while idle is replaced now, not found dead by the mission handed to it.
   if (process.running() && !process.Alive()) {
@@ -539,19 +556,21 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
     std::fprintf(stderr, "ecaso serve: mission worker of slot %d ended while idle; starting a new one\n", slot);
   }
   if (!process.running()) StartWorker(slot);
-  if (!process.running()) {
-    reply.status = 503;
-    reply.kind = kWorkerLostProblem;
-    reply.detail = "no mission worker could be started; retry later";
-    reply.retry_after_s = 5;
-    return reply;
-  }
+  if (process.running()) return std::nullopt;
+  MissionReply reply;
+  reply.status = 503;
+  reply.kind = kWorkerLostProblem;
+  reply.detail = "no mission worker could be started; retry later";
+  reply.retry_after_s = 5;
+  return reply;
+}
 
+worker::Exchange HttpService::RunWatched(worker::WorkerProcess& process, const worker::MissionJob& job,
+                                         int client_socket, KillReason& kill_reason) {
   const auto started = Clock::now();
   const auto overrun = std::chrono::duration<double>(config_.kill_grace_s);
   const auto mission_kill_at = started + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(config_.mission_timeout_s) + overrun);
-  enum class KillReason { kNone, kDeadline, kShutdown, kAbandoned, kMemory } kill_reason = KillReason::kNone;
   const std::uint64_t memory_cap = static_cast<std::uint64_t>(config_.max_worker_memory_mib) << 20;
   const auto verdict = [&]() {
     if (process.ResidentBytes() > memory_cap) {
@@ -577,7 +596,11 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
   worker::Exchange exchange = process.Run(job, verdict);
   const double elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
   mean_mission_seconds_ = 0.8 * mean_mission_seconds_.load() + 0.2 * elapsed_s;
+  return exchange;
+}
 
+HttpService::MissionReply HttpService::ReplyFor(int slot, worker::Exchange exchange, KillReason kill_reason) {
+  MissionReply reply;
   switch (exchange.status) {
     case worker::ExchangeStatus::kAnswered:
       if (exchange.outcome.ok) {
@@ -594,35 +617,7 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
       }
       break;
     case worker::ExchangeStatus::kKilled:
-      if (kill_reason == KillReason::kAbandoned) {
-        metrics_.ObserveWorkerLoss("abandoned");
-        metrics_.ObserveAbandonedMission();
-        abandoned();
-        break;
-      }
-      metrics_.ObserveWorkerLoss(kill_reason == KillReason::kDeadline ? "deadline"
-                                 : kill_reason == KillReason::kMemory ? "memory"
-                                                                      : "shutdown");
-      if (kill_reason == KillReason::kMemory) {
-        reply.status = 503;
-        reply.kind = kMemoryLimitProblem;
-        reply.detail = "the mission needed more than " + std::to_string(config_.max_worker_memory_mib) +
-                       " MiB (ecaso serve --max-worker-memory) and was stopped; ask for fewer UAVs in conflict or "
-                       "the qp method";
-      } else if (kill_reason == KillReason::kDeadline) {
-        reply.status = 504;
-        char detail[256];
-        std::snprintf(detail, sizeof detail,
-                      "the mission was still inside a planning step %g s after its %g s deadline (ecaso serve "
-                      "--timeout) and was stopped; ask for smaller budgets or fewer UAVs",
-                      config_.kill_grace_s, config_.mission_timeout_s);
-        reply.detail = detail;
-      } else {
-        reply.status = 503;
-        reply.kind = kShuttingDownProblem;
-        reply.detail = "the service is shutting down and the mission did not reach a step boundary within the drain";
-      }
-      break;
+      return ReplyForKill(kill_reason);
     case worker::ExchangeStatus::kDied:
       metrics_.ObserveWorkerLoss("crash");
       std::fprintf(stderr, "ecaso serve: mission worker of slot %d lost during a mission: %s\n", slot,
@@ -633,16 +628,50 @@ HttpService::MissionReply HttpService::FlyOnWorker(int slot, const worker::Missi
       reply.retry_after_s = 1;
       break;
   }
+  return reply;
+}
+
+HttpService::MissionReply HttpService::ReplyForKill(KillReason kill_reason) {
+  if (kill_reason == KillReason::kAbandoned) {
+    metrics_.ObserveWorkerLoss("abandoned");
+    metrics_.ObserveAbandonedMission();
+    return AbandonedReply();
+  }
+  metrics_.ObserveWorkerLoss(kill_reason == KillReason::kDeadline ? "deadline"
+                             : kill_reason == KillReason::kMemory ? "memory"
+                                                                  : "shutdown");
+  MissionReply reply;
+  if (kill_reason == KillReason::kMemory) {
+    reply.status = 503;
+    reply.kind = kMemoryLimitProblem;
+    reply.detail = "the mission needed more than " + std::to_string(config_.max_worker_memory_mib) +
+                   " MiB (ecaso serve --max-worker-memory) and was stopped; ask for fewer UAVs in conflict or "
+                   "the qp method";
+  } else if (kill_reason == KillReason::kDeadline) {
+    reply.status = 504;
+    char detail[256];
+    std::snprintf(detail, sizeof detail,
+                  "the mission was still inside a planning step %g s after its %g s deadline (ecaso serve "
+                  "--timeout) and was stopped; ask for smaller budgets or fewer UAVs",
+                  config_.kill_grace_s, config_.mission_timeout_s);
+    reply.detail = detail;
+  } else {
+    reply.status = 503;
+    reply.kind = kShuttingDownProblem;
+    reply.detail = "the service is shutting down and the mission did not reach a step boundary within the drain";
+  }
+  return reply;
+}
+
+void HttpService::RecycleOrReplaceWorker(int slot) {
+  auto& process = *workers_[static_cast<std::size_t>(slot)];
   if (process.running() && config_.recycle_after > 0 && process.missions_answered() >= config_.recycle_after) {
     process.Retire();
     metrics_.ObserveWorkerLoss("recycled");
   }
   if (!process.running() && !stop_requested_) StartWorker(slot);
-  {
-    std::lock_guard lock(worker_pids_mutex_);
-    worker_pids_[static_cast<std::size_t>(slot)] = process.running() ? process.pid() : -1;
-  }
-  return reply;
+  std::lock_guard lock(worker_pids_mutex_);
+  worker_pids_[static_cast<std::size_t>(slot)] = process.running() ? process.pid() : -1;
 }
 
 }  // namespace ecaso::http

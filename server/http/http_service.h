@@ -130,6 +130,24 @@ class HttpService {
   /// `client_socket` is the requesting connection's (or -1): a mission whose client hangs up,
   /// queued or in flight, is dropped so that it does not hold a worker nobody waits for.
   MissionReply FlyOnWorker(int slot, const worker::MissionJob& job, int client_socket);
+  /// Why the watch of a flying mission killed its worker.
+  enum class KillReason { kNone, kDeadline, kShutdown, kAbandoned, kMemory };
+  // The steps of FlyOnWorker, in order.
+  /// The problem for a mission that must not start (client gone, shutting down, results unread).
+  std::optional<MissionReply> RefusalBeforeFlight(int client_socket);
+  /// Starts the slot's worker if it has none or it died idle; the problem when none would start.
+  std::optional<MissionReply> EnsureWorker(int slot);
+  /// Sends the job and waits for its answer, killing the worker past the deadline, over the
+  /// memory cap, once the client hangs up or the drain is over; kill_reason says which.
+  worker::Exchange RunWatched(worker::WorkerProcess& process, const worker::MissionJob& job, int client_socket,
+                              KillReason& kill_reason);
+  /// The exchange as a reply: the result, or the problem its failure maps to.
+  MissionReply ReplyFor(int slot, worker::Exchange exchange, KillReason kill_reason);
+  /// Retires a worker that has flown --recycle-after missions, restarts a lost one, and
+  /// publishes the slot's pid.
+  void RecycleOrReplaceWorker(int slot);
+  MissionReply ReplyForKill(KillReason kill_reason);
+  static MissionReply AbandonedReply();
   void StartWorker(int slot);
   double SecondsSinceStop() const;  ///< < 0 before Stop()
   bool ShouldCutMissionsShort() const;
