@@ -28,6 +28,28 @@ test('POST /v1/missions 200: the paper scenario completes without collisions', a
   assert.equal(result.trajectories.length, 8);
 });
 
+test('POST /v1/missions 200: output.rules lists each step\'s rules and each pair\'s requirement', async () => {
+  const spec = await loadSpec();
+  const paper = JSON.parse(readExample('paper-8uav.json'));
+  paper.planner = { ...(paper.planner ?? {}), method: 'qp', step_time_limit: 30 };
+  paper.output = { trajectories: false, diagnostics: true, rules: true };
+  const result = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(paper)));
+  assert.equal(result.step_rules.length, result.steps);
+  // Every estimate rests on one fix at the first step.
+  assert.ok(result.step_rules[0].rules.single_fix > 0, JSON.stringify(result.step_rules[0]));
+  assert.ok(result.step_rules.every((s) => typeof s.stage === 'string'));
+  assert.ok(result.diagnostics.some((d) => d.requirement === 'single_fix'));
+
+  // With the pair rules switched off every requirement is lambda, and the echo says so.
+  paper.planner.rules = { single_fix: false, young_filter: false };
+  const plain = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(paper)));
+  assert.equal(plain.planner.rules.single_fix, false);
+  assert.equal(plain.planner.rules.critical_path, true);
+  assert.ok(plain.diagnostics.length > 0);
+  assert.ok(plain.diagnostics.every((d) => d.requirement === 'lambda'), JSON.stringify(plain.diagnostics[0]));
+  assert.ok(plain.step_rules.every((s) => !('single_fix' in s.rules) && !('young_filter' in s.rules)));
+});
+
 test('POST /v1/missions 200: same scenario and seed, same result', async () => {
   const spec = await loadSpec();
   const first = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', headOn));
