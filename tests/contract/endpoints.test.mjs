@@ -30,19 +30,25 @@ test('POST /v1/missions 200: the paper scenario completes without collisions', a
 
 test('POST /v1/missions 200: output.rules lists each step\'s rules and each pair\'s requirement', async () => {
   const spec = await loadSpec();
-  const paper = JSON.parse(readExample('paper-8uav.json'));
-  paper.planner = { ...(paper.planner ?? {}), method: 'qp', step_time_limit: 30 };
-  paper.output = { trajectories: false, diagnostics: true, rules: true };
-  const result = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(paper)));
+  // Head-on, 20 m apart: the pair is in the first step's problem, where both estimates rest on one fix.
+  const uav = (id, start, target) => ({ id, start, target, radius: 0.5, sigma: 1.0, v_max: 5.0 });
+  const headOnPair = {
+    name: 'rules', planner: { method: 'qp', step_time_limit: 30 },
+    output: { trajectories: false, diagnostics: true, rules: true },
+    uavs: [uav('A', [0, 0], [20, 0]), uav('B', [20, 0], [0, 0])],
+  };
+  const result = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(headOnPair)));
   assert.equal(result.step_rules.length, result.steps);
-  // Every estimate rests on one fix at the first step.
-  assert.ok(result.step_rules[0].rules.single_fix > 0, JSON.stringify(result.step_rules[0]));
-  assert.ok(result.step_rules.every((s) => typeof s.stage === 'string'));
-  assert.ok(result.diagnostics.some((d) => d.requirement === 'single_fix'));
+  const first = result.step_rules[0];
+  assert.equal(first.t, 0);
+  assert.equal(first.rules.single_fix, 1, JSON.stringify(first));
+  assert.equal(first.rules.roundabout, 1, JSON.stringify(first));
+  assert.equal(first.stage, 'look-ahead rows');
+  assert.equal(result.diagnostics[0].requirement, 'single_fix');
 
   // With the pair rules switched off every requirement is lambda, and the echo says so.
-  paper.planner.rules = { single_fix: false, young_filter: false };
-  const plain = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(paper)));
+  headOnPair.planner.rules = { single_fix: false, young_filter: false };
+  const plain = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', JSON.stringify(headOnPair)));
   assert.equal(plain.planner.rules.single_fix, false);
   assert.equal(plain.planner.rules.critical_path, true);
   assert.ok(plain.diagnostics.length > 0);
