@@ -19,6 +19,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <string>
 
 namespace {
 
@@ -267,36 +268,46 @@ TEST(QpPlanner, NoTunnellingAtMillimetreSigma) {
   EXPECT_GT(result.metrics.min_clearance, 0.0);
 }
 
-// random-256 seed 10: a pair that starts a step inside its required distance was let
-// slide past the other UAV, meeting R only at t + tau/2 and t + tau, and its means passed
-// sqrt(R^2 - (L/4)^2) = 2.78 m apart in between (0.86 m true). Head-on crossers that start
-// 2.6 to 3.7 m apart, laterally offset, must instead never come closer than where they started,
-// and still meet R at the end of the step. The least distance over the chord is computed here.
-TEST(QpPlanner, PairStartingInsideItsCircleNeverClosesInTheStep) {
-  ecaso::PlannerSettings settings;
-  settings.method = PlannerMethod::kQp;
-  constexpr double kRequired = 3.7362570177765697;
+constexpr double kInsideRequired = 3.7362570177765697;
+
+// Head-on crossers that start 2.6 to 3.7 m apart, inside kInsideRequired, laterally offset: a
+// flies +y, b flies -y, b starts ahead of a by `along` and beside it by `lateral`.
+template <class Visit>
+int ForEachInsideEncounter(Visit visit) {
   int cases = 0;
-  for (double gap = 2.6; gap < kRequired; gap += 0.1) {
+  for (double gap = 2.6; gap < kInsideRequired; gap += 0.1) {
     for (double lateral : {0.3, 1.0, 2.0}) {
       const double along = std::sqrt(gap * gap - lateral * lateral);
       StepProblem problem;
       problem.tau = 1.0;
-      // a flies +y, b flies -y, b starts ahead of a by `along` and beside it by `lateral`.
       problem.uavs.push_back({Vec2(0.0, 0.0), Vec2(0.0, 60.0), 5.0});
       problem.uavs.push_back({Vec2(lateral, along), Vec2(lateral, -60.0), 5.0});
       const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
       const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
-      problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
+      problem.pairs.push_back({0, 1, kInsideRequired, kInsideRequired, std::sqrt(2.0),
                                ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
-      const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
-      ASSERT_EQ(solution.status, ecaso::SolveStatus::kOptimal) << "gap " << gap << " lateral " << lateral;
-      const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
-      EXPECT_GE(LeastOverChord(offset, dv), offset.norm() * (1.0 - 1e-9)) << "gap " << gap << " lateral " << lateral;
-      EXPECT_GE((offset + dv).norm(), kRequired * (1.0 - 1e-9)) << "gap " << gap << " lateral " << lateral;
+      visit(problem, offset, "gap " + std::to_string(gap) + " lateral " + std::to_string(lateral));
       ++cases;
     }
   }
+  return cases;
+}
+
+// random-256 seed 10: a pair that starts a step inside its required distance was let
+// slide past the other UAV, meeting R only at t + tau/2 and t + tau, and its means passed
+// sqrt(R^2 - (L/4)^2) = 2.78 m apart in between (0.86 m true). Such pairs must instead never
+// come closer than where they started, and still meet R at the end of the step. The least
+// distance over the chord is computed here.
+TEST(QpPlanner, PairStartingInsideItsCircleNeverClosesInTheStep) {
+  ecaso::PlannerSettings settings;
+  settings.method = PlannerMethod::kQp;
+  const int cases = ForEachInsideEncounter([&](const StepProblem& problem, const Vec2& offset, const std::string& label) {
+    const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+    ASSERT_EQ(solution.status, ecaso::SolveStatus::kOptimal) << label;
+    const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
+    EXPECT_GE(LeastOverChord(offset, dv), offset.norm() * (1.0 - 1e-9)) << label;
+    EXPECT_GE((offset + dv).norm(), kInsideRequired * (1.0 - 1e-9)) << label;
+  });
   EXPECT_EQ(cases, 36);
 }
 
@@ -307,24 +318,12 @@ TEST(QpPlanner, WithoutTheNoClosingRowsSomeInsidePairsClose) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
   settings.rules.no_closing_rows = false;
-  constexpr double kRequired = 3.7362570177765697;
   int closing = 0;
-  for (double gap = 2.6; gap < kRequired; gap += 0.1) {
-    for (double lateral : {0.3, 1.0, 2.0}) {
-      const double along = std::sqrt(gap * gap - lateral * lateral);
-      StepProblem problem;
-      problem.tau = 1.0;
-      problem.uavs.push_back({Vec2(0.0, 0.0), Vec2(0.0, 60.0), 5.0});
-      problem.uavs.push_back({Vec2(lateral, along), Vec2(lateral, -60.0), 5.0});
-      const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
-      const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
-      problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
-                               ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
-      const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
-      const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
-      closing += LeastOverChord(offset, dv) < offset.norm() * (1.0 - 1e-6);
-    }
-  }
+  ForEachInsideEncounter([&](const StepProblem& problem, const Vec2& offset, const std::string&) {
+    const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+    const Vec2 dv = (solution.velocities[0] - solution.velocities[1]) * problem.tau;
+    closing += LeastOverChord(offset, dv) < offset.norm() * (1.0 - 1e-6);
+  });
   EXPECT_GT(closing, 0);
 }
 
