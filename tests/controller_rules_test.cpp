@@ -106,28 +106,31 @@ TEST(StallRuleUnit, FiresAfterFiveStepsWithoutProgressAndTurnsRightFirst) {
   rule.Join();
   StepProblem problem;
   problem.tau = 1.0;
+  StepGuidance guidance;
   const std::vector<int> slot_of{0};
   const std::vector<Eigen::Matrix2d> covariance{Eigen::Matrix2d::Identity() * 0.01};
   const std::vector<double> waits_within{3.0};
   int fired_at = -1;
   for (int step = 0; step < 8 && fired_at < 0; ++step) {
     problem.uavs = {{Vec2(0.0, 0.0), Vec2(20.0, 0.0), 5.0}};  // the same spot every step
-    if (rule.Apply(problem, slot_of, covariance, waits_within) == 1) fired_at = step;
+    guidance.Reset(problem.uavs.size());
+    if (rule.Apply(problem, guidance, slot_of, covariance, waits_within) == 1) fired_at = step;
   }
   // Step 0 sets the mark; steps 1 to 5 make five without progress.
   EXPECT_EQ(fired_at, StallRule::kDetourAfterSteps);
-  EXPECT_TRUE(problem.uavs[0].may_retreat);
-  EXPECT_DOUBLE_EQ(problem.uavs[0].turn, -75.0 * M_PI / 180.0);
+  EXPECT_TRUE(guidance.uavs[0].may_retreat);
+  EXPECT_DOUBLE_EQ(guidance.uavs[0].turn, -75.0 * M_PI / 180.0);
 
   // Waiting within its requirement of the pad: it may step back but does not turn.
   StallRule waiting;
   waiting.Join();
   for (int step = 0; step <= StallRule::kDetourAfterSteps; ++step) {
     problem.uavs = {{Vec2(0.0, 0.0), Vec2(2.0, 0.0), 5.0}};
-    waiting.Apply(problem, slot_of, covariance, waits_within);
+    guidance.Reset(problem.uavs.size());
+    waiting.Apply(problem, guidance, slot_of, covariance, waits_within);
   }
-  EXPECT_TRUE(problem.uavs[0].may_retreat);
-  EXPECT_EQ(problem.uavs[0].turn, 0.0);
+  EXPECT_TRUE(guidance.uavs[0].may_retreat);
+  EXPECT_EQ(guidance.uavs[0].turn, 0.0);
 }
 
 TEST(CriticalPathRule, WeighsTheLongestFlightsAndDetectsASymmetricSwap) {
@@ -136,19 +139,21 @@ TEST(CriticalPathRule, WeighsTheLongestFlightsAndDetectsASymmetricSwap) {
   // Flight times 10, 9.5, 3 and 2 s: the first two are within a step of the longest.
   for (const double x : {50.0, 47.5, 15.0, 10.0}) problem.uavs.push_back({Vec2(0.0, x), Vec2(0.0, 0.0), 5.0});
   std::vector<Vec2> own(4, Vec2(0.0, 0.0));
-  const CriticalPath::Verdict verdict = CriticalPath::Apply(problem, own, 1.0, true);
+  StepGuidance guidance;
+  guidance.Reset(problem.uavs.size());
+  const CriticalPath::Verdict verdict = CriticalPath::Apply(problem, guidance, own, 1.0, true);
   EXPECT_EQ(verdict.weighted, 2);
   EXPECT_FALSE(verdict.symmetric_swap);
-  EXPECT_EQ(problem.uavs[0].along_track_weight, CriticalPath::kAlongTrackWeight);
-  EXPECT_EQ(problem.uavs[1].along_track_weight, CriticalPath::kAlongTrackWeight);
-  EXPECT_EQ(problem.uavs[2].along_track_weight, 1.0);
+  EXPECT_EQ(guidance.uavs[0].along_track_weight, CriticalPath::kAlongTrackWeight);
+  EXPECT_EQ(guidance.uavs[1].along_track_weight, CriticalPath::kAlongTrackWeight);
+  EXPECT_EQ(guidance.uavs[2].along_track_weight, 1.0);
 
   // Equal flights (a swap): everyone is critical, so nobody is weighted, and it is a swap.
   for (auto& uav : problem.uavs) uav.position = Vec2(0.0, 50.0);
-  const CriticalPath::Verdict swap = CriticalPath::Apply(problem, own, 1.0, true);
+  const CriticalPath::Verdict swap = CriticalPath::Apply(problem, guidance, own, 1.0, true);
   EXPECT_EQ(swap.weighted, 0);
   EXPECT_TRUE(swap.symmetric_swap);
-  for (const auto& uav : problem.uavs) EXPECT_EQ(uav.along_track_weight, 1.0);
+  for (const auto& uav : guidance.uavs) EXPECT_EQ(uav.along_track_weight, 1.0);
 }
 
 TEST(SidesUnknownRule, ClosedFormThreshold) {

@@ -25,6 +25,7 @@ namespace {
 using ecaso::PlannerMethod;
 using ecaso::StepProblem;
 using ecaso::Vec2;
+using ecaso::internal::StepGuidance;
 
 // Every pair within R + `reach` m is a candidate, with lambda at sigma 1 m (R = 3.736 m) and the
 // roundabout-turned normal the controller would give it.
@@ -90,15 +91,15 @@ Vec2 StraightLine(const ecaso::PlanningUav& u, double tau) {
   return to_target / distance * std::min(u.v_max, distance / tau);
 }
 
-// With PlanningUav::along_track_weight w: 1/2 (w (change . e)^2 + (change . e_perp)^2), e the
+// With UavGuidance::along_track_weight w: 1/2 (w (change . e)^2 + (change . e_perp)^2), e the
 // straight line's direction.
-double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
+double VelocityChange(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities) {
   double sum = 0.0;
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
     const Vec2 straight = StraightLine(problem.uavs[k], problem.tau);
     const Vec2 change = velocities[k] - straight;
     const double along = straight.norm() > 0.0 ? change.dot(straight.normalized()) : 0.0;
-    sum += 0.5 * (change.squaredNorm() + (problem.uavs[k].along_track_weight - 1.0) * along * along);
+    sum += 0.5 * (change.squaredNorm() + (guidance.Uav(k).along_track_weight - 1.0) * along * along);
   }
   return sum;
 }
@@ -162,7 +163,7 @@ TEST(QpPlanner, WholeStepSeparationAndMotionLimitsOnLargeCrowds) {
 // The global optimum of one encounter, by brute force: min VelocityChange subject to (5), (7)
 // and the least distance over the whole step's chord >= R (not convex: either side of the other
 // UAV). A grid over both velocities, then a seeded random search, shrinking, from its best points.
-double BruteForceEncounter(const StepProblem& problem) {
+double BruteForceEncounter(const StepProblem& problem, const StepGuidance& guidance) {
   const auto& a = problem.uavs[0];
   const auto& b = problem.uavs[1];
   const Vec2 d = a.position - b.position;
@@ -174,7 +175,7 @@ double BruteForceEncounter(const StepProblem& problem) {
     }
     return LeastOverChord(d, (va - vb) * problem.tau) >= required;
   };
-  auto cost = [&](const Vec2& va, const Vec2& vb) { return VelocityChange(problem, {va, vb}); };
+  auto cost = [&](const Vec2& va, const Vec2& vb) { return VelocityChange(problem, guidance, {va, vb}); };
   struct Point {
     Vec2 va, vb;
     double cost;
@@ -236,17 +237,20 @@ TEST_P(EncountersNearTheBruteForceOptimum, WithinTwoPercent) {
     problem.tau = 1.0;
     problem.uavs.push_back({encounters[e].pa, encounters[e].ta, 5.0});
     problem.uavs.push_back({encounters[e].pb, encounters[e].tb, 5.0});
-    problem.uavs[0].along_track_weight = GetParam();
+    StepGuidance guidance;
+    guidance.Reset(problem.uavs.size());
+    guidance.uavs[0].along_track_weight = GetParam();
     const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
     const std::vector<Vec2> greedy = ecaso::internal::GreedyVelocities(problem);
     problem.pairs.push_back({0, 1, kRequired, kRequired, std::sqrt(2.0),
                              ecaso::internal::RoundaboutNormal(offset, greedy[0] - greedy[1], 20.0 * M_PI / 180.0)});
-    const ecaso::StepSolution qp = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+    const ecaso::StepSolution qp =
+        ecaso::internal::MakeGuidedStepPlanner(settings)->SolveGuided(problem, guidance, ecaso::SolveBudget{60.0});
     ASSERT_EQ(qp.status, ecaso::SolveStatus::kOptimal) << "encounter " << e;
     const Vec2 dv = (qp.velocities[0] - qp.velocities[1]) * problem.tau;
     EXPECT_GE(LeastOverChord(offset, dv), kRequired - 1e-9) << "encounter " << e;
-    const double brute = BruteForceEncounter(problem);
-    const double ours = VelocityChange(problem, qp.velocities);
+    const double brute = BruteForceEncounter(problem, guidance);
+    const double ours = VelocityChange(problem, guidance, qp.velocities);
     // qp's feasible set lies inside the exact one; the search converges to about 1e-4.
     EXPECT_GE(ours, brute * (1.0 - 1e-4) - 1e-6) << "encounter " << e;
     EXPECT_LE(ours, brute * 1.02 + 1e-6) << "encounter " << e << ": brute force " << brute;
@@ -338,10 +342,10 @@ TEST(QpPlanner, WithoutTheNoClosingRowsSomeInsidePairsClose) {
 TEST(QpPlanner, APairThatCannotGetOutOfItsCircleStillNeverCloses) {
   ecaso::PlannerSettings settings;
   settings.method = PlannerMethod::kQp;
+  settings.look_ahead = 3.0;
   constexpr double kRequired = 1.7942576603075810;
   StepProblem problem;
   problem.tau = 1.0;
-  problem.look_ahead = 3.0;
   problem.uavs.push_back({Vec2(207.5865, 43.4921), Vec2(196.4439, 11.2084), 5.0});  // A, passing
   problem.uavs.push_back({Vec2(207.0176, 41.8117), Vec2(207.1243, 42.1657), 5.0});  // B, at its pad
   const Vec2 offset = problem.uavs[0].position - problem.uavs[1].position;
@@ -356,7 +360,7 @@ TEST(QpPlanner, APairThatCannotGetOutOfItsCircleStillNeverCloses) {
   // (the first has no feasible point, the second closes the pair): the fourth stage does.
   EXPECT_EQ(solution.detail.stage, "inside pairs held");
   for (std::size_t k = 0; k < 2; ++k)
-    EXPECT_LE(ecaso::internal::UavMotionViolation(problem, k, solution.velocities[k]), 1e-9);
+    EXPECT_LE(ecaso::internal::UavMotionViolation(problem, ecaso::internal::kNoGuidance, k, solution.velocities[k]), 1e-9);
 }
 
 // The wedge behind the jams of random-512 seed 5 and random-1000 seed 3: C must pass between A
@@ -389,12 +393,16 @@ TEST(QpPlanner, TheStallRuleOpensAWedge) {
   const ecaso::StepSolution jammed = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
   EXPECT_LT(jammed.velocities[0].norm(), 1e-6) << "hover must be C's only answer without the rule";
 
-  problem.uavs[0].may_retreat = true;
-  problem.uavs[0].turn = -75.0 * M_PI / 180.0;
-  const ecaso::StepSolution right = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  StepGuidance stalled;
+  stalled.Reset(problem.uavs.size());
+  stalled.uavs[0].may_retreat = true;
+  stalled.uavs[0].turn = -75.0 * M_PI / 180.0;
+  const ecaso::StepSolution right =
+      ecaso::internal::MakeGuidedStepPlanner(settings)->SolveGuided(problem, stalled, ecaso::SolveBudget{60.0});
   EXPECT_LT(right.velocities[0].norm(), 1e-6) << "the right side must be closed here";
-  problem.uavs[0].turn = 75.0 * M_PI / 180.0;
-  const ecaso::StepSolution solution = ecaso::MakeStepPlanner(settings)->Solve(problem, ecaso::SolveBudget{60.0});
+  stalled.uavs[0].turn = 75.0 * M_PI / 180.0;
+  const ecaso::StepSolution solution =
+      ecaso::internal::MakeGuidedStepPlanner(settings)->SolveGuided(problem, stalled, ecaso::SolveBudget{60.0});
   ASSERT_EQ(solution.status, ecaso::SolveStatus::kOptimal);
   EXPECT_GT(solution.velocities[0].norm(), 1.0);
   EXPECT_LE(solution.velocities[0].norm(), 5.0 * (1.0 + 1e-9));

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 #include <random>
@@ -22,6 +23,7 @@ using ecaso::SolveStatus;
 using ecaso::StepProblem;
 using ecaso::StepSolution;
 using ecaso::Vec2;
+using ecaso::internal::StepGuidance;
 
 constexpr double kRequired = 3.7362570177765697;  // lambda at eps 0.01, s = sqrt(2) m, D_th 1 m
 
@@ -150,6 +152,78 @@ TEST(DecomposingPlanner, ClusterByClusterEqualsTheJointSolveForConvexMethods) {
   EXPECT_GE(clustered, 12 * 2);
 }
 
+// The controller's guidance reaches each cluster with its own UAVs and pairs: the decomposed qp
+// step equals, bit for bit, qp run on each cluster by hand, its sub-problem and sub-guidance built
+// here from a breadth-first search; an isolated UAV flies its guided greedy velocity.
+TEST(DecomposingPlanner, EachClusterGetsItsShareOfTheGuidance) {
+  PlannerSettings qp;
+  qp.method = PlannerMethod::kQp;
+  StepProblem problem = SeveralClusters(4, 3, {2, 0, 1});
+  problem.uavs.push_back({Vec2(-500.0, 0.0), Vec2(-600.0, 0.0), 5.0});
+  const std::size_t n = problem.uavs.size();
+  StepGuidance guidance;
+  guidance.Reset(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    guidance.uavs[k].along_track_weight = k % 3 == 0 ? 9.0 : 1.0;
+    guidance.uavs[k].may_retreat = k % 4 == 1;
+    guidance.uavs[k].turn = k % 5 == 2 ? 0.5 : 0.0;
+  }
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i) guidance.moves_as_one.push_back(i % 3 == 1);
+  ecaso::internal::GreedyVelocities(problem, guidance, guidance.greedy);
+  guidance.greedy[n - 1] = Vec2(0.0, 3.0);
+  guidance.look_ahead = 6.0;
+
+  const StepSolution guided = ecaso::internal::MakeGuidedStepPlanner(qp)->SolveGuided(problem, guidance, kGenerous);
+  EXPECT_EQ(guided.velocities[n - 1], Vec2(0.0, 3.0));
+  const StepSolution plain = ecaso::MakeStepPlanner(qp)->Solve(problem, kGenerous);
+  int changed = 0;
+  for (std::size_t k = 0; k + 1 < n; ++k) changed += guided.velocities[k] != plain.velocities[k];
+  EXPECT_GT(changed, 0) << "the guidance must matter here";
+
+  std::vector<std::vector<int>> adjacent(n);
+  for (const auto& pair : problem.pairs) {
+    adjacent[pair.a].push_back(pair.b);
+    adjacent[pair.b].push_back(pair.a);
+  }
+  std::vector<bool> seen(n, false);
+  int clusters = 0;
+  for (std::size_t first = 0; first < n; ++first) {
+    if (seen[first] || adjacent[first].empty()) continue;
+    std::vector<int> members{static_cast<int>(first)};
+    seen[first] = true;
+    for (std::size_t head = 0; head < members.size(); ++head)
+      for (int v : adjacent[members[head]])
+        if (!seen[v]) seen[v] = true, members.push_back(v);
+    std::sort(members.begin(), members.end());
+    std::vector<int> local(n, -1);
+    StepProblem sub;
+    sub.tau = problem.tau;
+    sub.midpoint_checks = problem.midpoint_checks;
+    StepGuidance sub_guidance;
+    sub_guidance.look_ahead = guidance.look_ahead;
+    for (int k : members) {
+      local[k] = static_cast<int>(sub.uavs.size());
+      sub.uavs.push_back(problem.uavs[k]);
+      sub_guidance.uavs.push_back(guidance.uavs[k]);
+      sub_guidance.greedy.push_back(guidance.greedy[k]);
+    }
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      ecaso::PairConstraint pair = problem.pairs[i];
+      if (local[pair.a] < 0) continue;
+      pair.a = local[pair.a];
+      pair.b = local[pair.b];
+      sub.pairs.push_back(pair);
+      sub_guidance.moves_as_one.push_back(guidance.moves_as_one[i]);
+    }
+    const StepSolution part = ecaso::internal::MakeQpPlanner(qp)->SolveGuided(sub, sub_guidance, kGenerous);
+    for (std::size_t j = 0; j < members.size(); ++j)
+      EXPECT_EQ(guided.velocities[members[j]], part.velocities[j]) << "UAV " << members[j];
+    ++clusters;
+  }
+  EXPECT_EQ(clusters, 3);
+  EXPECT_EQ(guided.clusters, 3);
+}
+
 // The same clusters listed in another order give the same velocities, bit for bit, UAV by UAV.
 TEST(DecomposingPlanner, AnswerDoesNotDependOnClusterOrder) {
   for (PlannerMethod method : {PlannerMethod::kQp, PlannerMethod::kNlp, PlannerMethod::kMiqp}) {
@@ -199,7 +273,7 @@ TEST(ClusterPlanners, ATinyBudgetStopsEverySolverRun) {
     const StepSolution solution = ecaso::internal::MakeClusterPlanner(settings)->Solve(problem, SolveBudget{1e-9});
     EXPECT_TRUE(solution.wall_clock_hit) << ecaso::AsString(method);
     EXPECT_NE(solution.status, SolveStatus::kOptimal) << ecaso::AsString(method);
-    EXPECT_LE(ecaso::MaxViolation(StepProblem{problem.tau, problem.uavs, {}, false, {}, 0.0}, solution.velocities), 1e-6);
+    EXPECT_LE(ecaso::MaxViolation(StepProblem{problem.tau, problem.uavs, {}, false}, solution.velocities), 1e-6);
   }
 }
 

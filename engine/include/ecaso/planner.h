@@ -15,17 +15,6 @@ struct PlanningUav {
   Vec2 position = Vec2::Zero();  ///< estimate, m
   Vec2 target = Vec2::Zero();    ///< m
   double v_max = 0.0;            ///< m/s
-  /// The stall rule (the controller's, docs/method.md "Jams"), set for a UAV that has stopped
-  /// gaining on its target: this step it may end farther from its target (Eq. 5 is lifted) ...
-  bool may_retreat = false;
-  /// ... and its straight-line velocity is turned by this angle, rad (anticlockwise; |turn| <
-  /// pi/2), and shortened so that it still gains on the target (GreedyVelocity). Only qp reads
-  /// either field.
-  double turn = 0.0;
-  /// qp only: the weight of slowing down against turning in the UAV's velocity change (1 =
-  /// isotropic). The controller raises it for UAVs on the mission's critical path (docs/method.md
-  /// "Critical path").
-  double along_track_weight = 1.0;
 };
 
 /// A pair that can conflict this step, with the separation its means must keep at t + tau.
@@ -38,17 +27,7 @@ struct PairConstraint {
   /// Unit separation normal, from b towards a: the current estimated direction, turned by the
   /// roundabout rule. Linearised half-planes use it; polygons align their first face with it.
   Vec2 normal = Vec2::UnitX();
-  /// The estimates cannot yet tell which side of b a is on: |d| < Phi^-1(1 - eps) s_est, s_est
-  /// the relative per-axis sigma of the two estimates themselves (set by the controller, qp only).
-  /// Any relative motion may then be towards the other, so this step the pair moves as one:
-  /// |v_a - v_b| tau <= kAsOneDrift per axis, and d . (v_a - v_b) >= 0 (no drift that closes the
-  /// estimates), in place of its separation rows.
-  bool moves_as_one = false;
 };
-
-/// How far a pair that moves as one (PairConstraint::moves_as_one) may drift apart in a step, per
-/// axis, m: small against D_th, and not 0, so that the QP never holds two opposite rows at once.
-inline constexpr double kAsOneDrift = 0.05;
 
 /// mu = (p_a - p_b) + (v_a - v_b) tau must satisfy |mu| >= required for every pair;
 /// each UAV keeps |v| <= v_max and does not end farther from its target (Eqs. 5, 7).
@@ -58,18 +37,14 @@ inline constexpr double kAsOneDrift = 0.05;
 /// close at up to (v_max_a + v_max_b) tau per step swap sides inside one step ("tunnel")
 /// with both endpoints safe. With the midpoint held too, each half-step chord of length at
 /// most L/2 stays at least sqrt(required^2 - (L/4)^2) from the other mean.
+///
+/// A planner solves the problem as stated. The controller's rules (docs/method.md, "Rules") also
+/// steer its own steps, through guidance internal to the engine.
 struct StepProblem {
   double tau = 1.0;
   std::vector<PlanningUav> uavs;
   std::vector<PairConstraint> pairs;
   bool midpoint_checks = true;
-  /// Each UAV's straight-line velocity towards its target (at most v_max, never overshooting),
-  /// m/s, one per uav: the controller fills it once per step and every cluster and planner run
-  /// reuses it. Empty in a hand-built problem: planners then compute it themselves.
-  std::vector<Vec2> greedy;
-  /// How far qp's separation rows look ahead this step, s (the controller's choice, at least
-  /// planner.look_ahead); 0 in a hand-built problem, which then uses planner.look_ahead.
-  double look_ahead = 0.0;
 };
 
 enum class SolveStatus {

@@ -67,7 +67,7 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
     : settings_(settings),
       rules_(ActiveRules(settings)),
       requirements_(settings, rules_),
-      planner_(MakeStepPlanner(settings.planner)) {
+      planner_(MakeGuidedStepPlanner(settings.planner)) {
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);
 }
@@ -115,7 +115,8 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   } else {
     // The guard bounds the whole step: a swap plan's search (at most kGuardShare of it) counts.
     const Clock::time_point solve_began = Clock::now();
-    report_.solution = planner_->Solve(problem_, SolveBudget{settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_});
+    report_.solution =
+        planner_->SolveGuided(problem_, guidance_, SolveBudget{settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_});
     report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
   }
   Command(report_.solution);
@@ -180,14 +181,12 @@ void ControllerCore::LambdaRange() {
 void ControllerCore::BuildProblem() {
   const PlannerSettings& planner = settings_.planner;
   problem_.tau = settings_.tau;
-  problem_.look_ahead = planner.look_ahead;
   swap_plan_search_ms_ = 0.0;
   // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
   // midpoint rows; the exact and disjunctive forms do (see StepProblem).
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
   problem_.uavs.clear();
   problem_.pairs.clear();
-  problem_.greedy.clear();
   slot_of_.clear();
   own_targets_.clear();
   covariances_.clear();
@@ -202,6 +201,8 @@ void ControllerCore::BuildProblem() {
     largest_radius_ = std::max(largest_radius_, spec.radius);
     largest_sigma_ = std::max(largest_sigma_, uncertainty_[command.slot].sigma);
   }
+  guidance_.Reset(problem_.uavs.size());
+  guidance_.look_ahead = planner.look_ahead;
   LambdaRange();
   if (planner.method == PlannerMethod::kNone) return;
   bounds_.clear();
@@ -224,26 +225,27 @@ void ControllerCore::ApplyUavRules() {
           }));
   }
   if (On(rules_, ControllerRule::kStallRule))
-    Fired(ControllerRule::kStallRule, stall_rule_.Apply(problem_, slot_of_, covariances_, bounds_));
+    Fired(ControllerRule::kStallRule, stall_rule_.Apply(problem_, guidance_, slot_of_, covariances_, bounds_));
   if (On(rules_, ControllerRule::kCriticalPath) || On(rules_, ControllerRule::kSwapLookAhead) ||
       On(rules_, ControllerRule::kSwapPlan)) {
     const CriticalPath::Verdict verdict =
-        CriticalPath::Apply(problem_, own_targets_, settings_.tau, On(rules_, ControllerRule::kCriticalPath));
+        CriticalPath::Apply(problem_, guidance_, own_targets_, settings_.tau, On(rules_, ControllerRule::kCriticalPath));
     Fired(ControllerRule::kCriticalPath, verdict.weighted);
     if (verdict.symmetric_swap) {
       if (On(rules_, ControllerRule::kSwapPlan) && steps_taken_ == 0)
         swap_plan_search_ms_ = swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_);
       if (!swap_plan_.Following(steps_taken_) && On(rules_, ControllerRule::kSwapLookAhead)) {
-        problem_.look_ahead = std::max(problem_.look_ahead, kSwapLookAhead);
+        guidance_.look_ahead = std::max(guidance_.look_ahead, kSwapLookAhead);
         Fired(ControllerRule::kSwapLookAhead, 1);
       }
     }
   }
   // Each UAV's straight-line velocity, once per step: the roundabout rule compares pairs of them,
   // and every cluster and planner run of the step reuses them.
-  GreedyVelocities(problem_, problem_.greedy);
+  GreedyVelocities(problem_, guidance_, guidance_.greedy);
   if (swap_plan_.Following(steps_taken_))
-    Fired(ControllerRule::kSwapPlan, swap_plan_.Follow(problem_, slot_of_, young_, uavs_.size(), settings_.tau, steps_taken_));
+    Fired(ControllerRule::kSwapPlan,
+          swap_plan_.Follow(problem_, guidance_, slot_of_, young_, uavs_.size(), settings_.tau, steps_taken_));
 }
 
 // The pairs that can conflict within the look-ahead, each with its requirement and normal.
@@ -261,9 +263,9 @@ void ControllerCore::BuildPairs() {
     fastest = std::max(fastest, uav.v_max);
     positions_.push_back(uav.position);
   }
-  // qp's rows look problem_.look_ahead ahead, so it needs the pairs that could meet within that
+  // qp's rows look guidance_.look_ahead ahead, so it needs the pairs that could meet within that
   // time, not only within the step.
-  const double look_ahead = planner.method == PlannerMethod::kQp ? std::max(settings_.tau, problem_.look_ahead) : settings_.tau;
+  const double look_ahead = planner.method == PlannerMethod::kQp ? std::max(settings_.tau, guidance_.look_ahead) : settings_.tau;
   cull += 2.0 * fastest * look_ahead * (1.0 + 1e-9);
   grid_.Build(positions_, cull);
   grid_.PairsWithin(cull, candidates_);
@@ -276,16 +278,17 @@ void ControllerCore::BuildPairs() {
     const PairRequirement requirement = Requirement(slot_of_[a], slot_of_[b], offset.norm());
     // Farther apart than the requirement plus both UAVs' reach within look_ahead: no row to hold.
     if (offset.norm() > requirement.required + (ua.v_max + ub.v_max) * look_ahead) continue;
-    const Vec2 desired = problem_.greedy[a] - problem_.greedy[b];
+    const Vec2 desired = guidance_.greedy[a] - guidance_.greedy[b];
     PairConstraint pair{a, b, requirement.required, requirement.lambda, requirement.sigma,
                         RoundaboutNormal(offset, desired, roundabout)};
     Fired(ControllerRule::kRoundabout, RoundaboutTurns(offset, desired, roundabout));
     Fired(ControllerRule::kSingleFix, requirement.single_fix);
     Fired(ControllerRule::kYoungFilter, requirement.young_filter);
-    pair.moves_as_one = On(rules_, ControllerRule::kSidesUnknown) &&
-                        SidesUnknown(covariances_[a], covariances_[b], offset.norm(), requirements_.quantile());
-    Fired(ControllerRule::kSidesUnknown, pair.moves_as_one);
+    const bool moves_as_one = On(rules_, ControllerRule::kSidesUnknown) &&
+                              SidesUnknown(covariances_[a], covariances_[b], offset.norm(), requirements_.quantile());
+    Fired(ControllerRule::kSidesUnknown, moves_as_one);
     problem_.pairs.push_back(pair);
+    guidance_.moves_as_one.push_back(moves_as_one);
     pair_requirements_.push_back(requirement);
   }
 }

@@ -8,6 +8,7 @@
 #include "controller/stall_rule.h"
 #include "controller/swap_plan_rule.h"
 #include "ecaso/controller.h"
+#include "step/planners_internal.h"
 #include "step/spatial_grid.h"
 
 #include <map>
@@ -46,7 +47,7 @@ class ControllerCore {
   ControllerSettings settings_;
   RuleSet rules_;
   PairRequirements requirements_;
-  std::unique_ptr<StepPlanner> planner_;
+  std::unique_ptr<GuidedStepPlanner> planner_;
   std::vector<ControlledUav> uavs_;
   std::vector<UavUncertainty> uncertainty_;  // per slot, this step's
   LandingOrder landing_order_;
@@ -57,6 +58,7 @@ class ControllerCore {
 
   // Workspaces reused every step.
   StepProblem problem_;
+  StepGuidance guidance_;  // what the rules add to problem_
   StepReport report_;
   std::vector<int> slot_of_;          // problem index -> slot
   std::vector<Vec2> own_targets_;     // problem index -> its own target (not a hold point)

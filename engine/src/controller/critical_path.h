@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ecaso/planner.h"
+#include "step/step_guidance.h"
 
 #include <vector>
 
@@ -23,9 +24,11 @@ struct CriticalPath {
     bool symmetric_swap = false;
   };
   /// Straight flights run from each problem UAV's position to its own target (`own_targets`, per
-  /// problem UAV: not a hold point) at v_max. Sets along_track_weight on the critical UAVs when `weigh`, unless most of the fleet is
-  /// critical: then nobody can yield, and weighting all only trades distance for nothing.
-  static Verdict Apply(StepProblem& problem, const std::vector<Vec2>& own_targets, double tau, bool weigh);
+  /// problem UAV: not a hold point) at v_max. Sets along_track_weight in guidance.uavs (one per
+  /// problem UAV) on the critical UAVs when `weigh`, unless most of the fleet is critical: then
+  /// nobody can yield, and weighting all only trades distance for nothing.
+  static Verdict Apply(const StepProblem& problem, StepGuidance& guidance, const std::vector<Vec2>& own_targets,
+                       double tau, bool weigh);
 };
 
 /// The swap look-ahead: in a symmetric swap without a plan a conflict can only be turned out of,

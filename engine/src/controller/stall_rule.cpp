@@ -7,12 +7,12 @@
 
 namespace ecaso::internal {
 
-int StallRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<Eigen::Matrix2d>& covariance,
-                     const std::vector<double>& waits_within) {
+int StallRule::Apply(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+                     const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& waits_within) {
   int marked = 0;
   for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
     Progress& progress = uavs_[static_cast<std::size_t>(slot_of[i])];
-    PlanningUav& planned = problem.uavs[i];
+    const PlanningUav& planned = problem.uavs[i];
     const double distance = (planned.position - planned.target).norm();
     const double threshold = ProgressThreshold(covariance[i]);
     if (!(planned.target == progress.target)) {
@@ -31,11 +31,12 @@ int StallRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
     // required separation of the plan target waits there for whoever is on its pad to leave; a
     // passer farther out also turns, so that it slides round what blocks it, as only one side may
     // be open.
-    planned.may_retreat = true;
+    UavGuidance& guided = guidance.uavs[i];
+    guided.may_retreat = true;
     ++marked;
     if (distance > std::max(threshold, waits_within[i])) {
       const bool left = (progress.steps_without / kDetourAfterSteps) % 2 == 0;
-      planned.turn = (left ? 1.0 : -1.0) * kDetourTurnDeg * M_PI / 180.0;
+      guided.turn = (left ? 1.0 : -1.0) * kDetourTurnDeg * M_PI / 180.0;
     }
     // Its progress counts from where the detour began, so the detour ends once it gains again.
     if (progress.steps_without == kDetourAfterSteps) progress.mark = distance;

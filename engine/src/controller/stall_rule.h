@@ -4,6 +4,7 @@
 #pragma once
 
 #include "ecaso/planner.h"
+#include "step/step_guidance.h"
 
 #include <Eigen/Core>
 
@@ -23,11 +24,11 @@ class StallRule {
   void Join() { uavs_.emplace_back(); }
   void Leave(int slot) { uavs_.erase(uavs_.begin() + slot); }
 
-  /// Marks problem UAV i (slot slot_of[i], estimate covariance covariance[i]) that has stalled:
-  /// may_retreat, and a turn where it is farther from its plan target than max(its progress
-  /// threshold, `waits_within[i]`). Returns how many UAVs it marked.
-  int Apply(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<Eigen::Matrix2d>& covariance,
-            const std::vector<double>& waits_within);
+  /// Marks problem UAV i (slot slot_of[i], estimate covariance covariance[i]) that has stalled, in
+  /// guidance.uavs[i] (one per problem UAV): may_retreat, and a turn where it is farther from its
+  /// plan target than max(its progress threshold, `waits_within[i]`). Returns how many it marked.
+  int Apply(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+            const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& waits_within);
 
  private:
   struct Progress {

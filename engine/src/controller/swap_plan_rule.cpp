@@ -82,8 +82,8 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
   begins_ = step;
 }
 
-int SwapPlanRule::Follow(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<bool>& young,
-                         std::size_t fleet, double tau, int step) const {
+int SwapPlanRule::Follow(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+                         const std::vector<bool>& young, std::size_t fleet, double tau, int step) const {
   const int along = step - begins_;
   const int lead = std::min(kLead, steps_ - along);
   for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
@@ -96,9 +96,9 @@ int SwapPlanRule::Follow(StepProblem& problem, const std::vector<int>& slot_of, 
     const Vec2& from = young[slot] ? plan_[static_cast<std::size_t>(along) * fleet + slot] : uav.position;
     Vec2 velocity = (aim - from) / (lead * tau);
     if (velocity.norm() > uav.v_max) velocity *= uav.v_max / velocity.norm();
-    problem.greedy[i] = velocity;
+    guidance.greedy[i] = velocity;
     // A step's lag has little speed in hand to be made up (kSpeedFraction), so qp turns before it slows.
-    problem.uavs[i].along_track_weight = CriticalPath::kAlongTrackWeight;
+    guidance.uavs[i].along_track_weight = CriticalPath::kAlongTrackWeight;
   }
   return static_cast<int>(problem.uavs.size());
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "ecaso/controller.h"
+#include "step/step_guidance.h"
 
 #include <chrono>
 #include <vector>
@@ -43,11 +44,12 @@ class SwapPlanRule {
   double Plan(const StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
               double lambda, const ControllerSettings& settings, int step);
   bool Following(int step) const { return !plan_.empty() && step - begins_ < steps_; }
-  /// Each UAV's preferred velocity (problem.greedy): towards its plan position kLead steps ahead,
-  /// from its estimate, or from its plan position while its filter is young (`young`, per slot).
-  /// Every UAV of a plan is on its critical path. Returns how many UAVs it steered.
-  int Follow(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<bool>& young, std::size_t fleet,
-             double tau, int step) const;
+  /// Each UAV's preferred velocity (guidance.greedy, one per problem UAV, as guidance.uavs):
+  /// towards its plan position kLead steps ahead, from its estimate, or from its plan position
+  /// while its filter is young (`young`, per slot). Every UAV of a plan is on its critical path.
+  /// Returns how many UAVs it steered.
+  int Follow(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+             const std::vector<bool>& young, std::size_t fleet, double tau, int step) const;
   void Drop() { plan_.clear(); }
 
  private:

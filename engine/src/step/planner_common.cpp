@@ -6,8 +6,6 @@
 
 namespace ecaso {
 
-using internal::GreedyVelocity;
-
 double StepObjective(const StepProblem& problem, const std::vector<Vec2>& velocities) {
   double total = 0.0;
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
@@ -18,19 +16,21 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 }
 
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-  double worst = internal::MotionViolation(problem, velocities);
-  for (const PairConstraint& pair : problem.pairs) worst = std::max(worst, internal::PairViolation(problem, pair, velocities));
-  return worst;
+  return internal::MaxViolation(problem, internal::kNoGuidance, velocities);
 }
 
 std::unique_ptr<StepPlanner> MakeStepPlanner(const PlannerSettings& settings) {
-  if (settings.method == PlannerMethod::kNone) return internal::MakeStraightLinePlanner();
-  return internal::MakeDecomposingPlanner(internal::MakeClusterPlanner(settings));
+  return internal::MakeGuidedStepPlanner(settings);
 }
 
 namespace internal {
 
-std::unique_ptr<StepPlanner> MakeClusterPlanner(const PlannerSettings& settings) {
+std::unique_ptr<GuidedStepPlanner> MakeGuidedStepPlanner(const PlannerSettings& settings) {
+  if (settings.method == PlannerMethod::kNone) return MakeStraightLinePlanner();
+  return MakeDecomposingPlanner(MakeClusterPlanner(settings));
+}
+
+std::unique_ptr<GuidedStepPlanner> MakeClusterPlanner(const PlannerSettings& settings) {
   switch (settings.method) {
     case PlannerMethod::kMiqp: return MakeMiqpPlanner(settings);
     case PlannerMethod::kNone: return MakeStraightLinePlanner();
@@ -64,15 +64,15 @@ SolveStatus WorseStatus(SolveStatus a, SolveStatus b) {
   return static_cast<int>(a) >= static_cast<int>(b) ? a : b;
 }
 
-Vec2 GreedyVelocity(const PlanningUav& uav, double tau) {
+Vec2 GreedyVelocity(const PlanningUav& uav, double turn, double tau) {
   const Vec2 to_target = uav.target - uav.position;
   const double distance = to_target.norm();
   if (distance <= 0.0) return Vec2::Zero();
-  if (uav.turn == 0.0) return to_target * (std::min(uav.v_max, distance / tau) / distance);
+  if (turn == 0.0) return to_target * (std::min(uav.v_max, distance / tau) / distance);
   // Turned by theta, a step of length L ends sqrt(r^2 - 2 r L cos(theta) + L^2) from the target:
   // closer only while L < 2 r cos(theta). L <= r cos(theta) keeps a free UAV spiralling in (to
   // r sin(theta)) instead of circling its target.
-  const double c = std::cos(uav.turn), s = std::sin(uav.turn);
+  const double c = std::cos(turn), s = std::sin(turn);
   const Vec2 straight = to_target * (std::min(uav.v_max, distance * c / tau) / distance);
   return {c * straight.x() - s * straight.y(), s * straight.x() + c * straight.y()};
 }
@@ -90,34 +90,47 @@ Vec2 WithinSpeedLimit(const Vec2& velocity, double v_max) {
   return scaled;
 }
 
-void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities) {
+void GreedyVelocities(const StepProblem& problem, const StepGuidance& guidance, std::vector<Vec2>& velocities) {
   velocities.resize(problem.uavs.size());
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k) velocities[k] = GreedyVelocity(problem.uavs[k], problem.tau);
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+    velocities[k] = GreedyVelocity(problem.uavs[k], guidance.Uav(k).turn, problem.tau);
 }
 
-const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace) {
-  if (problem.greedy.size() == problem.uavs.size()) return problem.greedy;
-  GreedyVelocities(problem, workspace);
+const std::vector<Vec2>& GreedyOf(const StepProblem& problem, const StepGuidance& guidance,
+                                  std::vector<Vec2>& workspace) {
+  if (guidance.greedy.size() == problem.uavs.size()) return guidance.greedy;
+  GreedyVelocities(problem, guidance, workspace);
   return workspace;
 }
 
-double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-  double worst = -INFINITY;
-  for (std::size_t k = 0; k < problem.uavs.size(); ++k) worst = std::max(worst, UavMotionViolation(problem, k, velocities[k]));
+double MaxViolation(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities) {
+  double worst = MotionViolation(problem, guidance, velocities);
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i)
+    worst = std::max(worst, PairViolation(problem, guidance, i, velocities));
   return worst;
 }
 
-double UavMotionViolation(const StepProblem& problem, std::size_t k, const Vec2& velocity) {
+double MotionViolation(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities) {
+  double worst = -INFINITY;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+    worst = std::max(worst, UavMotionViolation(problem, guidance, k, velocities[k]));
+  return worst;
+}
+
+double UavMotionViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t k,
+                          const Vec2& velocity) {
   const PlanningUav& u = problem.uavs[k];
   const Vec2 to_target = u.position - u.target;
   double worst = velocity.norm() - u.v_max;
-  if (!u.may_retreat)
+  if (!guidance.Uav(k).may_retreat)
     worst = std::max(worst, 2.0 * problem.tau * velocity.dot(to_target) + problem.tau * problem.tau * velocity.squaredNorm());
   return worst;
 }
 
-double PairViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities) {
-  if (pair.moves_as_one) return AsOneViolation(problem, pair, velocities);
+double PairViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t i,
+                     const std::vector<Vec2>& velocities) {
+  const PairConstraint& pair = problem.pairs[i];
+  if (guidance.MovesAsOne(i)) return AsOneViolation(problem, pair, velocities);
   double worst = pair.required - RelativeMean(problem, pair, velocities).norm();
   if (problem.midpoint_checks) worst = std::max(worst, pair.required - RelativeMeanAt(problem, pair, velocities, 0.5).norm());
   return worst;
@@ -136,7 +149,7 @@ double Closing(const StepProblem& problem, const PairConstraint& pair, const std
 
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem) {
   std::vector<Vec2> velocities;
-  GreedyVelocities(problem, velocities);
+  GreedyVelocities(problem, kNoGuidance, velocities);
   return velocities;
 }
 
@@ -152,11 +165,11 @@ Vec2 RelativeMeanAt(const StepProblem& problem, const PairConstraint& pair, cons
 
 namespace {
 
-class StraightLinePlanner final : public StepPlanner {
+class StraightLinePlanner final : public GuidedStepPlanner {
  public:
-  StepSolution Solve(const StepProblem& problem, const SolveBudget&) override {
+  StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget&) override {
     StepSolution solution;
-    solution.velocities = GreedyOf(problem, solution.velocities);
+    solution.velocities = GreedyOf(problem, guidance, solution.velocities);
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
   }
@@ -164,7 +177,7 @@ class StraightLinePlanner final : public StepPlanner {
 
 }  // namespace
 
-std::unique_ptr<StepPlanner> MakeStraightLinePlanner() { return std::make_unique<StraightLinePlanner>(); }
+std::unique_ptr<GuidedStepPlanner> MakeStraightLinePlanner() { return std::make_unique<StraightLinePlanner>(); }
 
 }  // namespace internal
 }  // namespace ecaso

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "ecaso/planner.h"
+#include "step/step_guidance.h"
 
 #include <chrono>
 #include <memory>
@@ -16,61 +17,85 @@ SteadyClock::time_point DeadlineFrom(const SolveBudget& budget);
 /// Seconds left until `deadline` (negative once it has passed).
 double SecondsUntil(SteadyClock::time_point deadline);
 
+/// Every planner of the engine: it also takes the controller's guidance of the step. The public
+/// Solve plans a hand-built problem with none.
+class GuidedStepPlanner : public StepPlanner {
+ public:
+  /// `guidance` goes with `problem` (see StepGuidance) and is read only during the call.
+  virtual StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance,
+                                   const SolveBudget& budget) = 0;
+  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) final {
+    return SolveGuided(problem, kNoGuidance, budget);
+  }
+};
+
+/// MakeStepPlanner, with the guided entry the controller calls.
+std::unique_ptr<GuidedStepPlanner> MakeGuidedStepPlanner(const PlannerSettings& settings);
+
 // Cluster planners: each solves the problem it is given as one program, within
 // budget.wall_clock_seconds counted from its own entry. MakeStepPlanner wraps them in the
 // decomposition (MakeDecomposingPlanner), which hands each cluster the time that is left.
+// Only qp acts on the guidance's rules; the others take its greedy velocities alone.
 
 /// Ipopt-backed planners: kNlp (exact |mu|^2 >= R^2, started from the linearised solution),
 /// kLinearized (half-planes n . mu >= R) and kFixedMargin (exact, R = D_th + margin).
-std::unique_ptr<StepPlanner> MakeIpoptPlanner(const PlannerSettings& settings);
+std::unique_ptr<GuidedStepPlanner> MakeIpoptPlanner(const PlannerSettings& settings);
 /// Bonmin B-BB mixed-binary planner (polygon or paper-l1 disjunctions).
-std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings);
+std::unique_ptr<GuidedStepPlanner> MakeMiqpPlanner(const PlannerSettings& settings);
 /// kQp: inscribed-polygon half-plane QP by the dual active-set solver, then sequential convex
 /// re-linearisation (docs/method.md, "qp").
-std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings);
+std::unique_ptr<GuidedStepPlanner> MakeQpPlanner(const PlannerSettings& settings);
 /// The same QP on the pairs' own normals only (no re-linearisation): n . mu >= R at t + tau and
 /// t + tau/2 on each pair's given normal, i.e. face 0 of its polygon. miqp's warm start.
-std::unique_ptr<StepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings);
+std::unique_ptr<GuidedStepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings);
 /// Straight lines: each UAV flies at its best speed towards its target, no avoidance.
-std::unique_ptr<StepPlanner> MakeStraightLinePlanner();
+std::unique_ptr<GuidedStepPlanner> MakeStraightLinePlanner();
 /// The method's cluster planner without the decomposition: one joint program per step.
-std::unique_ptr<StepPlanner> MakeClusterPlanner(const PlannerSettings& settings);
+std::unique_ptr<GuidedStepPlanner> MakeClusterPlanner(const PlannerSettings& settings);
 /// Splits each step into its conflict clusters and solves them one by one with `cluster_planner`
-/// (see StepDecomposition); isolated UAVs take GreedyVelocity. The budget bounds the whole call.
-std::unique_ptr<StepPlanner> MakeDecomposingPlanner(std::unique_ptr<StepPlanner> cluster_planner);
+/// (see StepDecomposition), each with its share of the guidance; isolated UAVs take their greedy
+/// velocity. The budget bounds the whole call.
+std::unique_ptr<GuidedStepPlanner> MakeDecomposingPlanner(std::unique_ptr<GuidedStepPlanner> cluster_planner);
 
 /// The shared fallback when a method fails or is infeasible: linearised half-planes with a
-/// penalised slack per pair (Ipopt). Status kFallback; if even that fails, zero velocities
-/// (hover, always within (5) and (7)) with status kFailed. Never NaN. With no time left it
-/// hovers at once (kFallback, wall_clock_hit).
-StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
-                                    const SolveBudget& budget);
+/// penalised slack per pair (Ipopt), started from the guidance's greedy velocities. Status
+/// kFallback; if even that fails, zero velocities (hover, always within (5) and (7)) with status
+/// kFailed. Never NaN. With no time left it hovers at once (kFallback, wall_clock_hit).
+StepSolution SolveWithSlackFallback(const StepProblem& problem, const StepGuidance& guidance,
+                                    const PlannerSettings& settings, const SolveBudget& budget);
 /// Every UAV hovers: v = 0 satisfies (5) and (7) always. The answer when the clock has run out.
 StepSolution HoverSolution(const StepProblem& problem, SolveStatus status, bool wall_clock_hit);
 /// The worse of two statuses, in the order kOptimal < kBudgetReached < kFallback < kFailed.
 SolveStatus WorseStatus(SolveStatus a, SolveStatus b);
 
 /// The velocity that minimises a UAV's own objective under (5) and (7): towards the target,
-/// at most v_max, never overshooting. m/s.
-Vec2 GreedyVelocity(const PlanningUav& uav, double tau);
-/// GreedyVelocity of every UAV of the problem, in order.
+/// at most v_max, never overshooting, m/s; turned by `turn` (UavGuidance::turn) when it is not 0.
+Vec2 GreedyVelocity(const PlanningUav& uav, double turn, double tau);
+/// GreedyVelocity of every UAV of the problem, in order, unturned.
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem);
-/// The same into a caller's workspace, which keeps its capacity from step to step.
-void GreedyVelocities(const StepProblem& problem, std::vector<Vec2>& velocities);
+/// The same with each UAV's guidance turn, into a caller's workspace, which keeps its capacity
+/// from step to step. Reads guidance.uavs only, so `velocities` may be guidance.greedy.
+void GreedyVelocities(const StepProblem& problem, const StepGuidance& guidance, std::vector<Vec2>& velocities);
 /// `velocity` scaled down to at most v_max, exactly: |result| <= v_max as Eigen computes the norm.
 /// A solver meets |v| <= v_max only to its tolerance (Ipopt commanded up to 5.000000025 m/s at
 /// v_max 5), and v_max / |v| scaling can round an ulp above it, so the scale is nudged down until
 /// the norm is within. Direction is kept; a velocity within v_max, or not finite, is returned as is.
 Vec2 WithinSpeedLimit(const Vec2& velocity, double v_max);
-/// problem.greedy when the controller filled it, else GreedyVelocities computed into `workspace`.
-const std::vector<Vec2>& GreedyOf(const StepProblem& problem, std::vector<Vec2>& workspace);
+/// guidance.greedy when the controller filled it, else GreedyVelocities computed into `workspace`.
+const std::vector<Vec2>& GreedyOf(const StepProblem& problem, const StepGuidance& guidance,
+                                  std::vector<Vec2>& workspace);
+/// MaxViolation under the guidance: (5) is lifted for a UAV that may retreat, and a pair that
+/// moves as one is held to its own rows (AsOneViolation).
+double MaxViolation(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities);
 /// Largest violation of (5) and (7) alone (no pairs); <= 0 means within both.
-double MotionViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
+double MotionViolation(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities);
 /// The same for UAV k alone.
-double UavMotionViolation(const StepProblem& problem, std::size_t k, const Vec2& velocity);
-/// Pair's share of MaxViolation: how far its means come inside `required` at the step's end (and
-/// midpoint, with midpoint_checks), m, or AsOneViolation for a pair that moves as one.
-double PairViolation(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities);
+double UavMotionViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t k,
+                          const Vec2& velocity);
+/// Pair i's share of MaxViolation: how far its means come inside `required` at the step's end
+/// (and midpoint, with midpoint_checks), m, or AsOneViolation for a pair that moves as one.
+double PairViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t i,
+                     const std::vector<Vec2>& velocities);
 /// How far a pair that moves as one breaks its rows in the step, m: its drift beyond kAsOneDrift
 /// on its worse axis, or how far the drift closes its estimates, whichever is more; <= 0 means
 /// its rows hold.

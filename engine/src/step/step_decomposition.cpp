@@ -75,21 +75,33 @@ int StepDecomposition::LargestClusterSize() const {
 void StepDecomposition::Extract(const StepProblem& problem, int cluster, StepProblem& sub) const {
   sub.tau = problem.tau;
   sub.midpoint_checks = problem.midpoint_checks;
-  sub.look_ahead = problem.look_ahead;
   sub.uavs.clear();
   sub.pairs.clear();
-  sub.greedy.clear();
-  const bool with_greedy = problem.greedy.size() == problem.uavs.size();
-  for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i) {
+  for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i)
     sub.uavs.push_back(problem.uavs[cluster_uavs_[i]]);
-    if (with_greedy) sub.greedy.push_back(problem.greedy[cluster_uavs_[i]]);
-  }
   for (int i = cluster_first_pair_[cluster]; i < cluster_first_pair_[cluster + 1]; ++i) {
     PairConstraint pair = problem.pairs[cluster_pairs_[i]];
     pair.a = local_index_[pair.a];
     pair.b = local_index_[pair.b];
     sub.pairs.push_back(pair);
   }
+}
+
+void StepDecomposition::Extract(const StepProblem& problem, const StepGuidance& guidance, int cluster,
+                                StepProblem& sub, StepGuidance& sub_guidance) const {
+  Extract(problem, cluster, sub);
+  sub_guidance.look_ahead = guidance.look_ahead;
+  sub_guidance.uavs.clear();
+  sub_guidance.greedy.clear();
+  sub_guidance.moves_as_one.clear();
+  const bool with_greedy = guidance.greedy.size() == problem.uavs.size();
+  for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i) {
+    if (!guidance.uavs.empty()) sub_guidance.uavs.push_back(guidance.uavs[cluster_uavs_[i]]);
+    if (with_greedy) sub_guidance.greedy.push_back(guidance.greedy[cluster_uavs_[i]]);
+  }
+  if (!guidance.moves_as_one.empty())
+    for (int i = cluster_first_pair_[cluster]; i < cluster_first_pair_[cluster + 1]; ++i)
+      sub_guidance.moves_as_one.push_back(guidance.moves_as_one[cluster_pairs_[i]]);
 }
 
 void StepDecomposition::Scatter(int cluster, const std::vector<Vec2>& cluster_velocities,

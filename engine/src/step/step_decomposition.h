@@ -7,6 +7,7 @@
 #pragma once
 
 #include "ecaso/planner.h"
+#include "step/step_guidance.h"
 
 #include <vector>
 
@@ -27,6 +28,10 @@ class StepDecomposition {
   /// with a and b re-indexed, tau and midpoint_checks as in the whole problem. Reuses sub's
   /// capacity.
   void Extract(const StepProblem& problem, int cluster, StepProblem& sub) const;
+  /// The same with the cluster's share of the guidance, indexed as `sub`: its UAVs' and pairs'
+  /// entries (each vector empty where the whole one is), and look_ahead as in the whole.
+  void Extract(const StepProblem& problem, const StepGuidance& guidance, int cluster, StepProblem& sub,
+               StepGuidance& sub_guidance) const;
   /// Writes a cluster's velocities (indexed as in Extract) into the whole problem's vector.
   void Scatter(int cluster, const std::vector<Vec2>& cluster_velocities, std::vector<Vec2>& velocities) const;
   /// The UAV indices (into the whole problem) of cluster c.

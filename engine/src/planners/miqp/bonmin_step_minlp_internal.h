@@ -59,6 +59,6 @@ BonminResult SolveWithBonmin(const StepMiqcp& miqcp, const BonminRunSettings& se
 
 /// miqp solved by Bonmin with a chosen exact algorithm, whatever settings.miqp_solver says
 /// (MakeMiqpPlanner(settings) follows it: the branch-and-bound by default, Bonmin B-BB if asked).
-std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm);
+std::unique_ptr<GuidedStepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm);
 
 }  // namespace ecaso::internal

@@ -57,7 +57,7 @@ double RelativeGap(double objective, double bound) {
   return (objective - bound) / std::max(std::abs(objective), 1e-9);
 }
 
-class MiqpPlanner final : public StepPlanner {
+class MiqpPlanner final : public GuidedStepPlanner {
  public:
   MiqpPlanner(const PlannerSettings& settings, bool use_bonmin, BonminAlgorithm algorithm)
       : settings_(settings), use_bonmin_(use_bonmin), algorithm_(algorithm) {
@@ -66,9 +66,11 @@ class MiqpPlanner final : public StepPlanner {
     linearized_ = MakeHalfPlaneQpPlanner(settings);
   }
 
-  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+  // Of the guidance, only the greedy velocities shape miqp's own program; the warm start passes
+  // it on as it is.
+  StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) override {
     try {
-      return SolveOrThrow(problem, budget);
+      return SolveOrThrow(problem, guidance, budget);
       // SolveWithBonmin catches all Bonmin throws; what is left is allocation failure or a
       // throwing Ipopt planner, and a step must still get velocities within (5) and (7).
     } catch (const std::exception& error) {
@@ -89,9 +91,9 @@ class MiqpPlanner final : public StepPlanner {
     return solution;
   }
 
-  StepSolution SolveOrThrow(const StepProblem& problem, const SolveBudget& budget) {
+  StepSolution SolveOrThrow(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
-    const std::vector<Vec2>& greedy = GreedyOf(problem, greedy_);
+    const std::vector<Vec2>& greedy = GreedyOf(problem, guidance, greedy_);
     if (problem.pairs.empty()) {
       // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
       StepSolution solution;
@@ -114,7 +116,7 @@ class MiqpPlanner final : public StepPlanner {
 
     // The linearised half-plane is face 0 of the polygon (and implies the L1 form), so its
     // solution, when it has one, is a feasible incumbent.
-    const StepSolution warm = linearized_->Solve(problem, SolveBudget{SecondsUntil(deadline)});
+    const StepSolution warm = linearized_->SolveGuided(problem, guidance, SolveBudget{SecondsUntil(deadline)});
     const bool have_incumbent = warm.status != SolveStatus::kFallback && warm.status != SolveStatus::kFailed &&
                                 SatisfiesProgram(problem, disjunctions_, warm.velocities);
     if (have_incumbent) {
@@ -123,14 +125,15 @@ class MiqpPlanner final : public StepPlanner {
     } else {
       miqcp_.SetStart(greedy);
     }
-    return use_bonmin_ ? SolveWithBonminTree(problem, deadline, warm, have_incumbent, greedy_bound)
-                       : SolveWithBranchAndBound(problem, deadline, warm, have_incumbent, greedy_bound);
+    return use_bonmin_ ? SolveWithBonminTree(problem, guidance, deadline, warm, have_incumbent, greedy_bound)
+                       : SolveWithBranchAndBound(problem, guidance, deadline, warm, have_incumbent, greedy_bound);
   }
 
   // Bonmin on the same program from the same incumbent. Its answer passes the same independent
   // check as every other, and its proof covers only the point it returned.
-  StepSolution SolveWithBonminTree(const StepProblem& problem, SteadyClock::time_point deadline,
-                                   const StepSolution& warm, bool have_incumbent, double greedy_bound) {
+  StepSolution SolveWithBonminTree(const StepProblem& problem, const StepGuidance& guidance,
+                                   SteadyClock::time_point deadline, const StepSolution& warm, bool have_incumbent,
+                                   double greedy_bound) {
     const double incumbent_objective =
         have_incumbent ? StepObjective(problem, incumbent_) : std::numeric_limits<double>::infinity();
     const BonminRunSettings run = BonminRunFor(deadline, have_incumbent, incumbent_objective);
@@ -156,7 +159,7 @@ class MiqpPlanner final : public StepPlanner {
                                   result.outcome == BonminOutcome::kLimitWithoutSolution;
 
     if (!have_answer || !(tree_exhausted || stopped_by_limit)) {
-      return FallbackAfter(problem, deadline, result.nodes, result.time_limit_hit || warm.wall_clock_hit,
+      return FallbackAfter(problem, guidance, deadline, result.nodes, result.time_limit_hit || warm.wall_clock_hit,
                            stopped_by_limit, result.Detail().message);
     }
 
@@ -218,9 +221,9 @@ class MiqpPlanner final : public StepPlanner {
 
   // The slack fallback after a solver that left no answer: the fallback's own code, and the
   // solver's verdict before it.
-  StepSolution FallbackAfter(const StepProblem& problem, SteadyClock::time_point deadline, int nodes,
-                             bool wall_clock_hit, bool budget_hit, const std::string& verdict) const {
-    StepSolution fallback = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
+  StepSolution FallbackAfter(const StepProblem& problem, const StepGuidance& guidance, SteadyClock::time_point deadline,
+                             int nodes, bool wall_clock_hit, bool budget_hit, const std::string& verdict) const {
+    StepSolution fallback = SolveWithSlackFallback(problem, guidance, settings_, SolveBudget{SecondsUntil(deadline)});
     fallback.nodes = nodes;
     fallback.wall_clock_hit = fallback.wall_clock_hit || wall_clock_hit;
     fallback.budget_hit = fallback.budget_hit || budget_hit;
@@ -229,8 +232,9 @@ class MiqpPlanner final : public StepPlanner {
   }
 
   // The engine's own tree: the same program, the same incumbent, node bounds it certifies itself.
-  StepSolution SolveWithBranchAndBound(const StepProblem& problem, SteadyClock::time_point deadline,
-                                       const StepSolution& warm, bool have_incumbent, double greedy_bound) {
+  StepSolution SolveWithBranchAndBound(const StepProblem& problem, const StepGuidance& guidance,
+                                       SteadyClock::time_point deadline, const StepSolution& warm, bool have_incumbent,
+                                       double greedy_bound) {
     const double incumbent_objective =
         have_incumbent ? StepObjective(problem, incumbent_) : std::numeric_limits<double>::infinity();
     BranchAndBoundSettings run;
@@ -248,7 +252,7 @@ class MiqpPlanner final : public StepPlanner {
     const bool stopped_by_limit = outcome == BranchAndBoundOutcome::kNodeLimit;
     const bool deadline_hit = outcome == BranchAndBoundOutcome::kDeadline;
     if (!have_answer) {
-      return FallbackAfter(problem, deadline, tree_result_.nodes, deadline_hit || warm.wall_clock_hit,
+      return FallbackAfter(problem, guidance, deadline, tree_result_.nodes, deadline_hit || warm.wall_clock_hit,
                            stopped_by_limit, detail.message);
     }
 
@@ -278,7 +282,7 @@ class MiqpPlanner final : public StepPlanner {
   BonminAlgorithm algorithm_;
   DisjunctiveBranchAndBound tree_;
   BranchAndBoundResult tree_result_;
-  std::unique_ptr<StepPlanner> linearized_;
+  std::unique_ptr<GuidedStepPlanner> linearized_;
   // Workspace kept between steps so a mission does not reallocate per step.
   StepMiqcp miqcp_;
   std::vector<Disjunction> disjunctions_;
@@ -289,11 +293,11 @@ class MiqpPlanner final : public StepPlanner {
 
 }  // namespace
 
-std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm) {
+std::unique_ptr<GuidedStepPlanner> MakeMiqpPlanner(const PlannerSettings& settings, BonminAlgorithm algorithm) {
   return std::make_unique<MiqpPlanner>(settings, true, algorithm);
 }
 
-std::unique_ptr<StepPlanner> MakeMiqpPlanner(const PlannerSettings& settings) {
+std::unique_ptr<GuidedStepPlanner> MakeMiqpPlanner(const PlannerSettings& settings) {
   return std::make_unique<MiqpPlanner>(settings, settings.miqp_solver == MiqpSolver::kBonmin,
                                        BonminAlgorithm::kBranchAndBound);
 }

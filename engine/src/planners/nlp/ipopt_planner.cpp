@@ -133,7 +133,7 @@ bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& ou
   const bool iteration_budget = run.status == Ipopt::MAXITER_EXCEEDED;
   const bool clock_budget = run.clock_stop;
   if (!(converged || iteration_budget || clock_budget)) return false;
-  if (MaxViolation(problem, run.velocities) > kFeasibilityTolerance) return false;
+  if (MaxViolation(problem, kNoGuidance, run.velocities) > kFeasibilityTolerance) return false;
   out.velocities = run.velocities;
   out.iterations += run.iterations;
   out.budget_hit = out.budget_hit || iteration_budget;
@@ -144,15 +144,17 @@ bool AcceptRun(const IpoptRun& run, const StepProblem& problem, StepSolution& ou
   return true;
 }
 
-class IpoptPlanner final : public StepPlanner {
+class IpoptPlanner final : public GuidedStepPlanner {
  public:
   explicit IpoptPlanner(const PlannerSettings& settings)
       : settings_(settings) {}
 
-  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+  // Of the guidance, only the greedy velocities: the programs hold (5) and every pair's
+  // separation as StepProblem states them, and their answers are checked so.
+  StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) override {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
-    const std::vector<Vec2>& greedy = GreedyOf(problem, greedy_);
+    const std::vector<Vec2>& greedy = GreedyOf(problem, guidance, greedy_);
     if (problem.pairs.empty()) {
       solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
@@ -166,7 +168,7 @@ class IpoptPlanner final : public StepPlanner {
     const bool linear_ok = AcceptRun(linear, problem, linear_solution);
     if (settings_.method == PlannerMethod::kLinearized) {
       if (linear_ok) return linear_solution;
-      return Fallback(problem, deadline, linear.iterations, linear.clock_stop);
+      return Fallback(problem, guidance, deadline, linear.iterations, linear.clock_stop);
     }
     if (linear_ok && SecondsUntil(deadline) <= 0.0) {
       linear_solution.status = SolveStatus::kBudgetReached;
@@ -192,13 +194,14 @@ class IpoptPlanner final : public StepPlanner {
       linear_solution.wall_clock_hit = linear_solution.wall_clock_hit || exact.clock_stop;
       return linear_solution;
     }
-    return Fallback(problem, deadline, linear.iterations + exact.iterations, linear.clock_stop || exact.clock_stop);
+    return Fallback(problem, guidance, deadline, linear.iterations + exact.iterations,
+                    linear.clock_stop || exact.clock_stop);
   }
 
  private:
-  StepSolution Fallback(const StepProblem& problem, SteadyClock::time_point deadline, int iterations_so_far,
-                        bool clock_stopped) {
-    StepSolution solution = SolveWithSlackFallback(problem, settings_, SolveBudget{SecondsUntil(deadline)});
+  StepSolution Fallback(const StepProblem& problem, const StepGuidance& guidance, SteadyClock::time_point deadline,
+                        int iterations_so_far, bool clock_stopped) {
+    StepSolution solution = SolveWithSlackFallback(problem, guidance, settings_, SolveBudget{SecondsUntil(deadline)});
     solution.iterations += iterations_so_far;
     solution.wall_clock_hit = solution.wall_clock_hit || clock_stopped;
     return solution;
@@ -211,12 +214,12 @@ class IpoptPlanner final : public StepPlanner {
 
 }  // namespace
 
-std::unique_ptr<StepPlanner> MakeIpoptPlanner(const PlannerSettings& settings) {
+std::unique_ptr<GuidedStepPlanner> MakeIpoptPlanner(const PlannerSettings& settings) {
   return std::make_unique<IpoptPlanner>(settings);
 }
 
-StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSettings& settings,
-                                    const SolveBudget& budget) {
+StepSolution SolveWithSlackFallback(const StepProblem& problem, const StepGuidance& guidance,
+                                    const PlannerSettings& settings, const SolveBudget& budget) {
   if (budget.wall_clock_seconds <= 0.0) return HoverSolution(problem, SolveStatus::kFallback, true);
   const SteadyClock::time_point deadline = DeadlineFrom(budget);
   StepSolution solution;
@@ -225,10 +228,10 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const PlannerSet
   static thread_local IpoptObjects ipopt;
   static thread_local std::vector<Vec2> greedy;
   const IpoptRun run = RunIpopt(*ipopt.app, *ipopt.nlp, problem, SeparationRow::kHalfPlane, kSlackPenalty,
-                                GreedyOf(problem, greedy), std::max(settings.max_iterations, 500), deadline);
+                                GreedyOf(problem, guidance, greedy), std::max(settings.max_iterations, 500), deadline);
   solution.iterations = run.iterations;
   // The slack relaxes separation only; progress and speed must still hold.
-  const bool usable = run.finite && MotionViolation(problem, run.velocities) <= kFeasibilityTolerance;
+  const bool usable = run.finite && MotionViolation(problem, kNoGuidance, run.velocities) <= kFeasibilityTolerance;
   solution.detail = IpoptDetail(run.status, !run.finite ? "no finite point" : usable ? nullptr : "outside (5) or (7)");
   if (usable) {
     solution.velocities = run.velocities;

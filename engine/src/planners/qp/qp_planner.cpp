@@ -109,14 +109,15 @@ constexpr int kMaxDenseSlackColumns = 4096;
 // over: a change costs it a sparse solve, the dense method O(n^2) a row (docs/tuning.md).
 constexpr int kWorkingSetChangesPerColumn = 2;
 
-class QpPlanner final : public StepPlanner {
+class QpPlanner final : public GuidedStepPlanner {
  public:
   QpPlanner(const PlannerSettings& settings, bool relinearise) : settings_(settings), relinearise_(relinearise) {}
 
-  StepSolution Solve(const StepProblem& problem, const SolveBudget& budget) override {
+  StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) override {
+    guidance_ = &guidance;
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
-    solution.velocities = GreedyOf(problem, solution.velocities);
+    solution.velocities = GreedyOf(problem, guidance, solution.velocities);
     if (problem.pairs.empty()) {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
@@ -167,7 +168,8 @@ class QpPlanner final : public StepPlanner {
   };
 
   // The workspace for one cluster: polygons, incidence, normals, and the working problem, which
-  // differs from the step's only in its pairs (ConvexSolve sets them).
+  // differs from the step's only in its pairs (ConvexSolve sets them). Every problem the cluster's
+  // stages plan (the step's, or kept_problem_) has its UAVs and pairs, so guidance_ indexes all.
   void PrepareCluster(const StepProblem& problem) {
     // qp only: the half-plane form (miqp's warm start) stays as it was.
     no_closing_rows_ = relinearise_ && settings_.rules.no_closing_rows;
@@ -181,7 +183,6 @@ class QpPlanner final : public StepPlanner {
     working_problem_.tau = problem.tau;
     working_problem_.midpoint_checks = problem.midpoint_checks;
     working_problem_.uavs = problem.uavs;
-    working_problem_.greedy = problem.greedy;
   }
 
   // Tries the stages kLookAheadRows to kInsidePairsHeld in turn, each only while no earlier one
@@ -260,8 +261,9 @@ class QpPlanner final : public StepPlanner {
   // apart in between (random-256 seed 10: 2.86 m by estimate, 0.86 m true, R = 3.74 m). It also
   // gets the row d . (v_a - v_b) >= 0: |d + s (v_a - v_b) tau|^2 = |d|^2 + 2 s tau d . (v_a - v_b)
   // + s^2 |..|^2, so the means then never come closer than where they started, at any instant.
-  bool HoldsInside(const StepProblem& problem, const PairConstraint& pair) const {
-    if (!no_closing_rows_ || pair.moves_as_one) return false;
+  // Pair i of the cluster.
+  bool HoldsInside(const StepProblem& problem, const PairConstraint& pair, std::size_t i) const {
+    if (!no_closing_rows_ || guidance_->MovesAsOne(i)) return false;
     const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
     return d.norm() < pair.required + kOnTheCircle && d.norm() > 0.0;
   }
@@ -274,12 +276,13 @@ class QpPlanner final : public StepPlanner {
   // distance becomes its distance now, which makes its rows d . (v_a - v_b) >= 0, and hover meets
   // them. The pair gets out in a later step (by the stall rule if need be); the controller's own
   // report keeps the true requirement. Writes `kept` and returns whether any pair was near.
-  static bool HoldInsidePairsWhereTheyAre(const StepProblem& problem, StepProblem& kept) {
+  bool HoldInsidePairsWhereTheyAre(const StepProblem& problem, StepProblem& kept) const {
     kept = problem;
     bool any = false;
-    for (PairConstraint& pair : kept.pairs) {
+    for (std::size_t i = 0; i < kept.pairs.size(); ++i) {
+      PairConstraint& pair = kept.pairs[i];
       const double distance = (problem.uavs[pair.a].position - problem.uavs[pair.b].position).norm();
-      if (pair.moves_as_one || !NearTheCircle(pair, distance)) continue;
+      if (guidance_->MovesAsOne(i) || !NearTheCircle(pair, distance)) continue;
       pair.required = distance - kStayWhereItIs;
       any = true;
     }
@@ -294,10 +297,11 @@ class QpPlanner final : public StepPlanner {
 
   // Whether every pair near its circle (NearTheCircle) keeps d . (v_a - v_b) >= 0, the no-closing
   // row, within the acceptance tolerance: then its means never come closer than they start.
-  static bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-    for (const PairConstraint& pair : problem.pairs) {
+  bool InsidePairsKeepTheirDistance(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
+    for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+      const PairConstraint& pair = problem.pairs[i];
       const double distance = (problem.uavs[pair.a].position - problem.uavs[pair.b].position).norm();
-      if (pair.moves_as_one || !NearTheCircle(pair, distance)) continue;
+      if (guidance_->MovesAsOne(i) || !NearTheCircle(pair, distance)) continue;
       if (Closing(problem, pair, velocities) > kFeasibilityTolerance) return false;
     }
     return true;
@@ -312,11 +316,12 @@ class QpPlanner final : public StepPlanner {
     return true;
   }
 
-  // How far ahead a pair's row looks, s: planner.look_ahead for a pair outside its circle, but
-  // never past the sooner of the two arrivals (a UAV stops there, so its straight line ends), and
-  // never less than the step. Any h >= tau keeps the step's own chord in the half-plane.
+  // How far ahead a pair's row looks, s: the step's look-ahead (StepGuidance::look_ahead, else
+  // planner.look_ahead) for a pair outside its circle, but never past the sooner of the two
+  // arrivals (a UAV stops there, so its straight line ends), and never less than the step. Any
+  // h >= tau keeps the step's own chord in the half-plane.
   double HorizonOf(const StepProblem& problem, const PairConstraint& pair, double separation) const {
-    const double horizon = problem.look_ahead > 0.0 ? problem.look_ahead : settings_.look_ahead;
+    const double horizon = guidance_->look_ahead > 0.0 ? guidance_->look_ahead : settings_.look_ahead;
     if (!relinearise_ || horizon <= problem.tau || separation < pair.required + kOnTheCircle) return problem.tau;
     const PlanningUav& a = problem.uavs[pair.a];
     const PlanningUav& b = problem.uavs[pair.b];
@@ -362,7 +367,7 @@ class QpPlanner final : public StepPlanner {
   // keeps its answer and only the others are solved again.
   QpStatus ConvexSolve(const StepProblem& problem, bool with_slacks, SteadyClock::time_point deadline,
                        int& iterations, bool from_last_answer = false) {
-    if (!from_last_answer) current_ = GreedyOf(problem, greedy_);
+    if (!from_last_answer) current_ = GreedyOf(problem, *guidance_, greedy_);
     touched_.assign(problem.uavs.size(), 0);
     moved_.clear();
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
@@ -419,8 +424,7 @@ class QpPlanner final : public StepPlanner {
   void PruneSlackPairs(const StepProblem& problem) {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (!working_[i]) continue;
-      const PairConstraint& pair = problem.pairs[i];
-      if (pair.moves_as_one || LeastRowRoom(problem, i) <= kPruningRoom) continue;
+      if (guidance_->MovesAsOne(i) || LeastRowRoom(problem, i) <= kPruningRoom) continue;
       working_[i] = 0;
     }
   }
@@ -433,7 +437,7 @@ class QpPlanner final : public StepPlanner {
     double room = end_normals_[i].dot(AheadMean(problem, i, current_)) - pair.required;
     if (problem.midpoint_checks)
       room = std::min(room, mid_normals_[i].dot(RelativeMeanAt(problem, pair, current_, 0.5)) - pair.required);
-    if (HoldsInside(problem, pair)) room = std::min(room, Opening(problem, pair, current_));
+    if (HoldsInside(problem, pair, i)) room = std::min(room, Opening(problem, pair, current_));
     return room;
   }
 
@@ -442,7 +446,7 @@ class QpPlanner final : public StepPlanner {
   bool AddIfViolated(const StepProblem& problem, std::size_t i) {
     const PairConstraint& pair = problem.pairs[i];
     const bool violated =
-        pair.moves_as_one ? AsOneViolation(problem, pair, current_) > 0.0 : LeastRowRoom(problem, i) < 0.0;
+        guidance_->MovesAsOne(i) ? AsOneViolation(problem, pair, current_) > 0.0 : LeastRowRoom(problem, i) < 0.0;
     if (!violated) return false;
     working_[i] = 1;
     touched_[pair.a] = touched_[pair.b] = 1;
@@ -554,24 +558,25 @@ class QpPlanner final : public StepPlanner {
     const int uav_count = static_cast<int>(problem.uavs.size());
     polygons_.assign(uav_count, UavPolygon{});
     polygon_rows_.clear();
-    const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
+    const std::vector<Vec2>& straight = GreedyOf(problem, *guidance_, greedy_);
     for (int k = 0; k < uav_count; ++k) {
       const PlanningUav& uav = problem.uavs[k];
+      const UavGuidance& guided = guidance_->Uav(static_cast<std::size_t>(k));
       UavPolygon& polygon = polygons_[k];
       polygon.hovers = !((uav.target - uav.position).norm() > kAtTarget);
       if (polygon.hovers) continue;
       const Vec2 g = (uav.target - uav.position) / problem.tau;
       polygon.goal = relinearise_ ? straight[k] : g;
-      // A UAV under the stall rule (PlanningUav::may_retreat) has no progress disc; its speed
+      // A UAV under the stall rule (UavGuidance::may_retreat) has no progress disc; its speed
       // polygon keeps a turned goal on a vertex.
-      const Vec2 facing = uav.turn != 0.0 && relinearise_ ? straight[k] : g;
+      const Vec2 facing = guided.turn != 0.0 && relinearise_ ? straight[k] : g;
       polygon.heading = facing.norm() > 0.0 ? Vec2(facing / facing.norm()) : Vec2(1.0, 0.0);
       polygon.v_max = uav.v_max;
-      polygon.progress_disc = !uav.may_retreat;
+      polygon.progress_disc = !guided.may_retreat;
       polygon.speed_inner = uav.v_max * kFaceNormals[0].x();
       polygon.progress_centre = g;
       polygon.progress_inner = polygon.progress_disc ? g.norm() * kFaceNormals[0].x() : 0.0;
-      const double along = uav.along_track_weight;
+      const double along = guided.along_track_weight;
       if (relinearise_ && along != 1.0 && straight[k].norm() > 0.0) {
         const Vec2 e = straight[k].normalized();
         const Eigen::Matrix2d outer = e * e.transpose();
@@ -716,7 +721,7 @@ class QpPlanner final : public StepPlanner {
     };
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
-      if (pair.moves_as_one) {
+      if (guidance_->MovesAsOne(static_cast<std::size_t>(component_pairs_[static_cast<std::size_t>(i)]))) {
         // +-(v_a - v_b) . e <= kAsOneDrift / tau on both axes; never slackened (hover meets it).
         const std::array<Vec2, 4> axes = {Vec2(1.0, 0.0), Vec2(-1.0, 0.0), Vec2(0.0, 1.0), Vec2(0.0, -1.0)};
         for (int axis = 0; axis < 4; ++axis) {
@@ -745,7 +750,8 @@ class QpPlanner final : public StepPlanner {
     }
     for (int i = 0; i < pair_count; ++i) {
       const PairConstraint& pair = problem.pairs[i];
-      if (HoldsInside(problem, pair) && NoClosingRow(problem, pair, with_slacks ? velocity_columns_ + i : -1, row))
+      if (HoldsInside(problem, pair, static_cast<std::size_t>(component_pairs_[static_cast<std::size_t>(i)])) &&
+          NoClosingRow(problem, pair, with_slacks ? velocity_columns_ + i : -1, row))
         push(i, kNoClosingRow);
     }
     if (any_scaled_)
@@ -866,9 +872,9 @@ class QpPlanner final : public StepPlanner {
     ++scan_stamp_;
     for (std::size_t k = 0; k < after.size(); ++k) {
       if (after[k] == before[k]) continue;
-      if (UavMotionViolation(problem, k, after[k]) > kFeasibilityTolerance) return false;
+      if (UavMotionViolation(problem, *guidance_, k, after[k]) > kFeasibilityTolerance) return false;
       const bool pairs_hold = ForEachUnvisitedPairOf(
-          k, [&](std::size_t i) { return !(PairViolation(problem, problem.pairs[i], after) > kFeasibilityTolerance); });
+          k, [&](std::size_t i) { return !(PairViolation(problem, *guidance_, i, after) > kFeasibilityTolerance); });
       if (!pairs_hold) return false;
     }
     return true;
@@ -895,7 +901,7 @@ class QpPlanner final : public StepPlanner {
 
   // qp's objective (see the top of the file), which the re-linearisations must not raise.
   double VelocityChange(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-    const std::vector<Vec2>& straight = GreedyOf(problem, greedy_);
+    const std::vector<Vec2>& straight = GreedyOf(problem, *guidance_, greedy_);
     double sum = 0.0;
     for (std::size_t k = 0; k < problem.uavs.size(); ++k)
       sum += 0.5 * (polygons_[k].scale * (velocities[k] - straight[k])).squaredNorm();
@@ -906,8 +912,8 @@ class QpPlanner final : public StepPlanner {
     return {static_cast<int>(status), std::string("qp: ") + AsString(status), StageName(stage)};
   }
 
-  static bool Accept(const StepProblem& problem, const std::vector<Vec2>& velocities) {
-    return MaxViolation(problem, velocities) <= kFeasibilityTolerance;
+  bool Accept(const StepProblem& problem, const std::vector<Vec2>& velocities) const {
+    return MaxViolation(problem, *guidance_, velocities) <= kFeasibilityTolerance;
   }
 
   StepSolution HoverWithWork(const StepProblem& problem, int iterations) {
@@ -931,7 +937,7 @@ class QpPlanner final : public StepPlanner {
       hover.iterations = iterations;
       return hover;
     }
-    if (status != QpStatus::kOptimal || MotionViolation(problem, current_) > kFeasibilityTolerance) {
+    if (status != QpStatus::kOptimal || MotionViolation(problem, *guidance_, current_) > kFeasibilityTolerance) {
       StepSolution failed = HoverSolution(problem, SolveStatus::kFailed, false);
       failed.detail = Detail(status, Stage::kSlack);
       failed.iterations = iterations;
@@ -948,6 +954,7 @@ class QpPlanner final : public StepPlanner {
 
   PlannerSettings settings_;
   bool relinearise_ = true;
+  const StepGuidance* guidance_ = &kNoGuidance;  // the running SolveGuided's, for the cluster it plans
   Stage answer_stage_ = Stage::kLookAheadRows;  // the stage whose answer Relinearise refines
   bool no_closing_rows_ = true;  // the current stage's: see HoldsInside and RunFallbackChain
   // Workspace kept between steps and clusters.
@@ -992,16 +999,16 @@ class QpPlanner final : public StepPlanner {
   std::vector<Vec2> component_velocities_;
   std::vector<Vec2> current_;
   std::vector<Vec2> relinearised_at_;  // the velocities of the last Relinearise; empty before the first
-  std::vector<Vec2> greedy_;  // only for a problem without StepProblem::greedy
+  std::vector<Vec2> greedy_;  // only for guidance without StepGuidance::greedy
 };
 
 }  // namespace
 
-std::unique_ptr<StepPlanner> MakeQpPlanner(const PlannerSettings& settings) {
+std::unique_ptr<GuidedStepPlanner> MakeQpPlanner(const PlannerSettings& settings) {
   return std::make_unique<QpPlanner>(settings, true);
 }
 
-std::unique_ptr<StepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings) {
+std::unique_ptr<GuidedStepPlanner> MakeHalfPlaneQpPlanner(const PlannerSettings& settings) {
   return std::make_unique<QpPlanner>(settings, false);
 }
 
