@@ -1,6 +1,7 @@
 // The HTTP service in process: a real server on an ephemeral port, real sockets, httplib's client.
 #include "ecaso/chance.h"
 #include "ecaso/mission.h"
+#include "http_guarded_server.h"
 #include "http_mission_queue.h"
 #include "base64.h"
 #include "content_negotiation.h"
@@ -16,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -324,6 +327,32 @@ TEST(HttpServiceTest, AdvertisedKeepAliveIsTheConfiguredOne) {
     ASSERT_TRUE(result);
     EXPECT_EQ(result->get_header_value("Keep-Alive"), "timeout=" + std::to_string(seconds) + ", max=1000");
   }
+}
+
+// httplib writes a response's headers and its body in two sends. Under Nagle the body waits for
+// the ACK of the headers, which the client delays (40 ms on Linux) on every request after a
+// kept-open connection's first: each accepted connection must have Nagle off.
+TEST(HttpServiceTest, KeptOpenConnectionsSendWithoutNagle) {
+  GuardedServer server(ConnectionLimits{});
+  server.Get("/nodelay", [](const httplib::Request&, httplib::Response& response) {
+    int on = 0;
+    socklen_t length = sizeof on;
+    const bool read = ::getsockopt(GuardedServer::CurrentSocket(), IPPROTO_TCP, TCP_NODELAY, &on, &length) == 0;
+    response.set_content(!read ? "unknown" : on ? "on" : "off", "text/plain");
+  });
+  std::string error;
+  const int port = server.BindAndListen("127.0.0.1", 0, 16, error);
+  ASSERT_GT(port, 0) << error;
+  std::thread serving([&] { server.listen_after_bind(); });
+  httplib::Client client("127.0.0.1", port);
+  client.set_keep_alive(true);
+  for (int request = 0; request < 2; ++request) {
+    const auto result = client.Get("/nodelay");
+    ASSERT_TRUE(result);
+    EXPECT_EQ(result->body, "on") << "request " << request << " of one connection";
+  }
+  server.stop();
+  serving.join();
 }
 
 TEST(HttpServiceTest, WallTimeBudgetGives200WithStatusTimeout) {

@@ -5,6 +5,7 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/epoll.h>
 #include <sys/eventfd.h>
@@ -543,6 +544,10 @@ bool PeerHasHungUp(int socket) {
 bool GuardedServer::process_and_close_socket(socket_t sock) {
   ConnectionQueue* const queue = queue_.load();
   if (t_accept_action == AcceptAction::kPark && queue != nullptr) {
+    // httplib writes a response's headers and its body in two sends. Under Nagle the body waits
+    // for the ACK of the headers, which the client delays (40 ms on Linux) on a kept-open connection.
+    const int yes = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
     queue->Park(sock, keep_alive_max_count_);
     return true;
   }

@@ -15,6 +15,9 @@
 // - a request's line, headers and body must arrive within `request_timeout` of its first byte
 //   (else 408 and the connection closes);
 // - a response must be written within `write_timeout` of its first byte;
+// - every accepted connection has Nagle off (TCP_NODELAY): httplib writes the headers and the
+//   body in two sends, and under Nagle the body would wait for the client's delayed ACK (40 ms)
+//   on every request after a kept-open connection's first;
 // - headers may take at most `max_header_bytes` (a request line that does not end within them is
 //   414), and a body at most `max_body_bytes` plus chunk framing (`BodyBytesAllowed`), whatever its
 //   transfer encoding; then the read stops and the request is answered 413;
