@@ -1801,25 +1801,25 @@ components:
           $ref: '#/components/schemas/SessionPoint'
         radius:
           type: number
-          description: Body radius r, m, in (0, 1e6]. Default 0.5.
+          description: Body radius r, m, in (0, 1e6], as a scenario's UAV. Default 0.5.
           exclusiveMinimum: 0
           maximum: 1000000
           default: 0.5
         sigma:
           type: number
-          description: GPS standard deviation per axis, m, in (0, 1e6]. Default 1.
-          exclusiveMinimum: 0
+          description: GPS standard deviation per axis, m, in [1e-9, 1e6], as a scenario's UAV. Default 1.
+          minimum: 1.0e-9
           maximum: 1000000
           default: 1.0
         v_max:
           type: number
-          description: Speed limit, m/s, in (0, 1e6]. Default 5.
+          description: Speed limit, m/s, in (0, 1000], as a scenario's UAV. Default 5.
           exclusiveMinimum: 0
-          maximum: 1000000
+          maximum: 1000
           default: 5.0
     SessionCreate:
       type: object
-      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default.
+      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default, and each is checked as a scenario's.
       additionalProperties: false
       required: [uavs]
       properties:
@@ -1829,19 +1829,21 @@ components:
           default: scenario
         epsilon:
           type: number
-          description: Allowed collision probability per pair and step, in (0, 1). Default 0.01.
-          exclusiveMinimum: 0
+          description: Allowed collision probability per pair and step, in [1e-12, 1). Default 0.01.
+          minimum: 1.0e-12
           exclusiveMaximum: 1
           default: 0.01
         tau:
           type: number
-          description: Step, s, > 0. Default 1.
-          exclusiveMinimum: 0
+          description: Step, s, in [0.001, 3600]. Default 1.
+          minimum: 0.001
+          maximum: 3600
           default: 1.0
         arrival_tolerance:
           type: number
-          description: A UAV whose planned end of step is this close to its target has arrived, m, >= 0. Default 0.1.
+          description: A UAV whose planned end of step is this close to its target has arrived, m, in [0, 1e6]. Default 0.1.
           minimum: 0
+          maximum: 1000000
           default: 0.1
         planner:
           $ref: '#/components/schemas/PlannerSettings'
@@ -1860,8 +1862,9 @@ components:
       properties:
         process_noise:
           type: number
-          description: Process noise q, (m/s^2)^2, >= 0; Q = q G G^T. Default 0 (the paper's).
+          description: Process noise q, (m/s^2)^2, in [0, 1e6]; Q = q G G^T. Default 0 (the paper's).
           minimum: 0
+          maximum: 1000000
           default: 0.0
     SessionUavState:
       type: object

@@ -76,6 +76,8 @@ ecaso_add_test(hostile_input_test ecaso_http ecaso_test_support)
 ecaso_add_test(http_server_test ecaso_http ecaso_test_http)
 ecaso_add_test(http_overload_test ecaso_http ecaso_test_http)
 ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
+# The OpenAPI bounds of scenario and session fields against the readers' checks.
+ecaso_add_test(openapi_bounds_test ecaso_http)
 ecaso_add_test(session_worker_test ecaso_http ecaso_test_http)
 ecaso_add_test(mission_worker_protocol_test ecaso_http)
 

@@ -40,54 +40,27 @@ class Fields {
     return true;
   }
 
-  // A finite [x, y] within kMaxCoordinateMetres.
-  std::optional<Vec2> Point(const Json& value, const std::string& path) {
+  // An [x, y] of two numbers, m.
+  std::optional<Vec2> Pair(const Json& value, const std::string& path) {
     if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number()) {
       Fail(path, "must be an array of two numbers [x, y] in m");
       return std::nullopt;
     }
-    const Vec2 p(value[0].get<double>(), value[1].get<double>());
-    if (!p.allFinite() || std::abs(p.x()) > kMaxCoordinateMetres || std::abs(p.y()) > kMaxCoordinateMetres) {
-      Fail(path, "must have finite coordinates of at most " + Format(kMaxCoordinateMetres) + " m in magnitude");
+    return Vec2(value[0].get<double>(), value[1].get<double>());
+  }
+
+  // A fix: a finite [x, y] within the coordinate bound of a scenario's positions.
+  std::optional<Vec2> Point(const Json& value, const std::string& path) {
+    const std::optional<Vec2> p = Pair(value, path);
+    if (p && (!p->allFinite() || std::abs(p->x()) > kMaxCoordinate || std::abs(p->y()) > kMaxCoordinate)) {
+      Fail(path, "must have finite coordinates of at most " + Format(kMaxCoordinate) + " m in magnitude");
       return std::nullopt;
     }
     return p;
   }
 
-  void Quantity(const Json& object, const char* key, const std::string& path, double& out) {
-    const auto it = object.find(key);
-    if (it == object.end()) return;
-    const std::string at = path + "." + key;
-    if (!it->is_number()) return Fail(at, "must be a number (got " + TypeName(*it) + ")");
-    const double value = it->get<double>();
-    if (!(value > 0.0) || !(value <= kMaxUavQuantity))
-      return Fail(at, "must be > 0 and at most " + Format(kMaxUavQuantity) + " (got " + it->dump() + ")");
-    out = value;
-  }
-
-  // A UAV of a create or join document; ids must be non-empty and not in `taken`.
-  std::optional<UavSpec> Uav(const Json& value, const std::string& at, std::set<std::string>& taken) {
-    const std::size_t before = errors_.size();
-    if (!Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max"})) return std::nullopt;
-    UavSpec u;
-    const auto id = value.find("id");
-    if (id == value.end()) Fail(at + ".id", "is required");
-    else if (!id->is_string() || id->get<std::string>().empty()) Fail(at + ".id", "must be a non-empty string");
-    else if (!taken.insert(id->get<std::string>()).second)
-      Fail(at + ".id", "must be unique (" + Quoted(id->get<std::string>()) + " is already used)");
-    else u.id = id->get<std::string>();
-    // Optional: the first fix initialises the filter. A declared start lets a symmetric swap
-    // fly a swap plan from it (docs/method.md, "Swap plan"), and a scenario's UAV list can be
-    // sent as it is.
-    if (const auto start = value.find("start"); start != value.end())
-      if (const std::optional<Vec2> p = Point(*start, at + ".start")) u.start = *p;
-    if (const auto target = value.find("target"); target == value.end()) Fail(at + ".target", "is required");
-    else if (const std::optional<Vec2> p = Point(*target, at + ".target")) u.target = *p;
-    Quantity(value, "radius", at, u.radius);
-    Quantity(value, "sigma", at, u.sigma);
-    Quantity(value, "v_max", at, u.v_max);
-    if (errors_.size() != before) return std::nullopt;
-    return u;
+  void Add(std::vector<FieldError> errors) {
+    for (FieldError& error : errors) errors_.push_back(std::move(error));
   }
 
  private:
@@ -125,48 +98,11 @@ const char* AsString(StepOutcome outcome) {
 
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs) {
   SessionSpecParse out;
-  Fields fields(out.errors);
-  if (!fields.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter", "uavs"}))
-    return out;
-  // The shared settings pass the scenario reader, with one placeholder UAV whose errors are
-  // not the client's; the session's own UAVs are read below.
-  Json settings = Json::object();
-  for (const char* key : {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter"})
-    if (const auto it = document.find(key); it != document.end()) settings[key] = *it;
-  // Its target lies just beyond arrival_tolerance, and it may fly fast and long, so that no rule on
-  // the distance to cover (more than the tolerance, reachable within max_steps) can fail for it.
-  double tolerance = 0.1;
-  if (const auto it = document.find("arrival_tolerance");
-      it != document.end() && it->is_number() && std::isfinite(it->get<double>()) && it->get<double>() >= 0.0)
-    tolerance = std::min(it->get<double>(), 1e6);
-  settings["max_steps"] = 100000;
-  settings["uavs"] = Json::array({{{"id", "placeholder"},
-                                   {"start", {0.0, 0.0}},
-                                   {"target", {tolerance * (1.0 + 1e-9) + 1e-6, 0.0}},
-                                   {"v_max", 1000.0}}});
-  json::ScenarioParse scenario = json::ParseScenario(settings);
-  for (FieldError& error : scenario.errors)
-    if (error.path.rfind("uavs", 0) != 0) out.errors.push_back(std::move(error));
-
-  std::vector<UavSpec> uavs;
-  const auto list = document.find("uavs");
-  if (list == document.end()) {
-    fields.Fail("uavs", "is required");
-  } else if (!list->is_array() || list->empty()) {
-    fields.Fail("uavs", "must be a non-empty array of UAV objects");
-  } else if (static_cast<long long>(list->size()) > max_uavs) {
-    fields.Fail("uavs", "must list at most " + std::to_string(max_uavs) + " UAVs (got " + std::to_string(list->size()) + ")");
-  } else {
-    std::set<std::string> ids;
-    for (std::size_t i = 0; i < list->size(); ++i)
-      if (auto u = fields.Uav((*list)[i], "uavs[" + std::to_string(i) + "]", ids)) uavs.push_back(std::move(*u));
-  }
-  if (!out.errors.empty() || !scenario.scenario) return out;
-  SessionSpec spec;
-  spec.name = scenario.scenario->name;
-  spec.settings = ControllerSettingsOf(*scenario.scenario);
-  spec.uavs = std::move(uavs);
-  out.spec = std::move(spec);
+  ValidationLimits limits;
+  limits.max_uavs = max_uavs;
+  json::ScenarioParse scenario = json::ParseScenario(document, limits, ValidationScope::kSession);
+  out.errors = std::move(scenario.errors);
+  if (scenario.scenario) out.spec = SessionSpecOf(*scenario.scenario);
   return out;
 }
 
@@ -373,8 +309,19 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
   if (const auto it = body.find("join"); it != body.end()) {
     if (!it->is_array()) fields.Fail("join", "must be an array of UAV objects (got " + TypeName(*it) + ")");
     else
-      for (std::size_t i = 0; i < it->size(); ++i)
-        if (auto u = fields.Uav((*it)[i], "join[" + std::to_string(i) + "]", taken)) joining.push_back(std::move(*u));
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string at = "join[" + std::to_string(i) + "]";
+        const Json& uav = (*it)[i];
+        json::UavParse parsed = json::ParseSessionUav(uav, at);
+        fields.Add(std::move(parsed.errors));
+        const auto id = uav.is_object() ? uav.find("id") : uav.end();
+        if (id != uav.end() && id->is_string() && !id->get<std::string>().empty() &&
+            !taken.insert(id->get<std::string>()).second) {
+          fields.Fail(at + ".id", "must be unique (" + Quoted(id->get<std::string>()) + " is already used)");
+          continue;
+        }
+        if (parsed.uav) joining.push_back(std::move(*parsed.uav));
+      }
     const long long after = static_cast<long long>(uavs.size() - leaving.size()) + (it->is_array() ? it->size() : 0);
     if (after > max_uavs_)
       fields.Fail("join", "would give the session " + std::to_string(after) + " UAVs; the limit is " + std::to_string(max_uavs_));
@@ -399,8 +346,15 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
         const auto target = entry.find("target");
         std::optional<Vec2> p;
         if (target == entry.end()) fields.Fail(at + ".target", "is required");
-        else p = fields.Point(*target, at + ".target");
-        if (p && !name.empty()) targets.emplace_back(name, *p);
+        else p = fields.Pair(*target, at + ".target");
+        const int slot = name.empty() ? -1 : controller_.FindSlot(name);
+        if (!p || slot < 0 || leaving.count(name)) continue;
+        // The UAV with its new target passes the one check of a UAV spec.
+        UavSpec moved = uavs[static_cast<std::size_t>(slot)].spec;
+        moved.target = *p;
+        std::vector<FieldError> errors = ValidateUav(moved, at);
+        if (errors.empty()) targets.emplace_back(name, *p);
+        fields.Add(std::move(errors));
       }
     }
   }

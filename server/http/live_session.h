@@ -22,11 +22,6 @@
 
 namespace ecaso::live {
 
-/// Largest coordinate a fix or target may have, m: far beyond any operating area.
-inline constexpr double kMaxCoordinateMetres = 1e7;
-/// Largest radius, sigma or speed a session UAV may have (m, m, m/s).
-inline constexpr double kMaxUavQuantity = 1e6;
-
 struct SessionSpec {
   std::string name = "session";
   ControllerSettings settings;
@@ -38,7 +33,8 @@ struct SessionSpecParse {
   std::vector<FieldError> errors;   ///< every problem, each naming its field
 };
 
-/// Reads a create document. The settings go through the scenario reader's own checks.
+/// Reads a create document: the scenario reader and Validate, in their session scope, so that a
+/// session's settings and UAVs meet the bounds a mission's do.
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs);
 
 /// The create document of a spec: reading it back gives the same spec, bit for bit.

@@ -26,7 +26,20 @@ struct ScenarioParse {
 };
 
 /// Reads a scenario document. Every key but "uavs" has a default; unknown keys are errors.
-ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits = {});
+/// Under ValidationScope::kSession it reads a live session's create document instead: the keys a
+/// session shares with a scenario (no seed, max_steps, area or output), UAV starts optional, and
+/// Validate's session checks.
+ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits = {},
+                            ValidationScope scope = ValidationScope::kMission);
+
+struct UavParse {
+  std::optional<UavSpec> uav;      ///< set only when `errors` is empty
+  std::vector<FieldError> errors;  ///< unknown keys, wrong types, then ValidateUav()
+};
+
+/// Reads one UAV object of a live session (a joining one), as a session's create reads each:
+/// start optional, the fields checked by ValidateUav. `path` names it in errors ("join[0]").
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path);
 
 /// The one entry point from text to Scenario (CLI files, HTTP bodies, mission workers, tests).
 /// Parses text through ParseJsonBounded first; a text that is not a document gives one error with

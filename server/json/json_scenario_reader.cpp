@@ -187,14 +187,14 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 
-void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u) {
+void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
   if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
   if (!value.contains("id")) r.Fail(at + ".id", "is required");
   r.String(value, "id", at, u.id);
-  r.Point(value, "start", at, u.start, true);
+  r.Point(value, "start", at, u.start, scope == ValidationScope::kMission);
   r.Point(value, "target", at, u.target, true);
   r.Number(value, "radius", at, u.radius);
   r.Number(value, "sigma", at, u.sigma);
@@ -203,13 +203,16 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u) {
 
 }  // namespace
 
-ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits) {
+ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimits& limits, ValidationScope scope) {
   ScenarioParse out;
   Reader r(out.errors);
   Scenario s;
-  if (!r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps", "arrival_priority",
-                               "area", "planner", "filter", "output", "uavs"}))
-    return out;
+  // A session has no world: no seed, step limit, area or output of its own.
+  const bool read = scope == ValidationScope::kMission
+                        ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
+                                                  "arrival_priority", "area", "planner", "filter", "output", "uavs"})
+                        : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter", "uavs"});
+  if (!read) return out;
   r.String(document, "name", "", s.name);
   r.Number(document, "epsilon", "", s.epsilon);
   r.Number(document, "tau", "", s.tau);
@@ -245,13 +248,26 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
                        std::to_string(uavs->size()) + ")");
   } else {
     s.uavs.resize(uavs->size());
-    for (std::size_t i = 0; i < uavs->size(); ++i) ReadUav(r, (*uavs)[i], "uavs[" + std::to_string(i) + "]", s.uavs[i]);
+    for (std::size_t i = 0; i < uavs->size(); ++i)
+      ReadUav(r, (*uavs)[i], "uavs[" + std::to_string(i) + "]", s.uavs[i], scope);
   }
   r.Close();
   // Semantic checks on what parsed; a field already reported for its type is not reported twice.
-  for (FieldError& error : Validate(s, limits, [&r](const std::string& path) { return r.HasFailed(path); }))
+  for (FieldError& error : Validate(s, limits, [&r](const std::string& path) { return r.HasFailed(path); }, scope))
     out.errors.push_back(std::move(error));
   if (out.errors.empty()) out.scenario = std::move(s);
+  return out;
+}
+
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path) {
+  UavParse out;
+  Reader r(out.errors);
+  UavSpec u;
+  ReadUav(r, value, path, u, ValidationScope::kSession);
+  r.Close();
+  for (FieldError& error : ValidateUav(u, path, [&r](const std::string& at) { return r.HasFailed(at); }))
+    out.errors.push_back(std::move(error));
+  if (out.errors.empty()) out.uav = std::move(u);
   return out;
 }
 

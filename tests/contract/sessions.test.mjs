@@ -143,6 +143,28 @@ test('bad creates and bad patches name every field', async () => {
   assert.equal((await request(base, 'DELETE', at)).status, 204);
 });
 
+test('a session\'s UAVs and settings are held to a mission\'s bounds', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const uav = { id: 'A', target: [10, 0] };
+  const cases = [
+    [{ uavs: [{ ...uav, sigma: 1e-100 }] }, ['uavs[0].sigma']],
+    [{ uavs: [{ ...uav, v_max: 2000 }] }, ['uavs[0].v_max']],
+    [{ tau: 1e-4, uavs: [uav] }, ['tau']],
+    [{ tau: 3601, uavs: [uav] }, ['tau']],
+    [{ epsilon: 1e-13, uavs: [uav] }, ['epsilon']],
+    [{ filter: { process_noise: 2e6 }, uavs: [uav] }, ['filter.process_noise']],
+  ];
+  for (const [body, paths] of cases) {
+    await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', body), 422, paths);
+  }
+  const { id } = await create(spec, base);
+  await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', `/v1/sessions/${id}`, {
+    join: [{ id: 'C', target: [1, 1], sigma: 1e-100, v_max: 2000 }], targets: [{ id: 'A', target: [2e7, 0] }],
+  }), 422, ['join[0].sigma', 'join[0].v_max', 'targets[0].target[0]']);
+  assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+});
+
 test('unknown sessions and wrong methods', async () => {
   const spec = await loadSpec();
   const base = baseUrl();

@@ -65,6 +65,14 @@ class CappedErrors {
   std::unordered_map<std::string, std::size_t> index_;  // kind name -> kinds_ index
 };
 
+/// What a scenario stands for. kMission: a flight of the simulated world. kSession: a live
+/// session's fleet and settings (its create document), which has no world: its UAVs' starts are
+/// optional (the first fix initialises each filter, and an absent start is (0, 0)), so the checks
+/// that need true starts (start against target, reachability within max_steps, overlapping
+/// starts) are not made. Every other check, each UAV's own fields and every shared setting, is
+/// the same for both.
+enum class ValidationScope { kMission, kSession };
+
 /// Every problem in the scenario, not just the first, at most kMaxErrorsPerKind of each kind.
 /// Empty means valid. O(K log K) in the fleet size K.
 std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimits& limits = {});
@@ -72,7 +80,15 @@ std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimit
 /// The same, without the errors at paths `already_reported` says the caller has reported (a
 /// field that failed to parse): they are dropped before the cap counts them.
 std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimits& limits,
-                                 const std::function<bool(const std::string& path)>& already_reported);
+                                 const std::function<bool(const std::string& path)>& already_reported,
+                                 ValidationScope scope = ValidationScope::kMission);
+
+/// One UAV's own fields, as Validate checks each of a scenario's: a non-empty id; start and target
+/// within +-kMaxCoordinate m; radius in (0, kMaxLength]; sigma in [kMinSigma, kMaxLength]; v_max in
+/// (0, kMaxSpeed]. A live session checks its joining UAVs and its new targets with it. `path` is
+/// the UAV's JSON path ("uavs[3]", "join[0]"); errors at paths `already_reported` names are left out.
+std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
+                                    const std::function<bool(const std::string& path)>& already_reported = {});
 
 /// The inputs of one pair's safety distance on their own (POST /v1/safety-distance and
 /// ecaso safety-distance), each under the bound a scenario puts on it: epsilon as Validate's,

@@ -208,6 +208,23 @@ void CheckStartOverlaps(const std::vector<UavSpec>& uavs, std::vector<FieldError
   errors.push_back({"uavs", message + ")"});
 }
 
+struct UavChecked {
+  bool start = false, target = false, speed = false;  // each finite and within its bounds
+};
+
+// A UAV's own fields; `ids` (when given) collects the ids seen so far, to refuse a repeat.
+UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std::set<std::string>* ids) {
+  if (u.id.empty()) check.Fail(at + ".id", "must be a non-empty string");
+  else if (ids && !ids->insert(u.id).second) check.Fail(at + ".id", "must be unique (" + QuotedId(u.id) + " repeats)");
+  UavChecked ok;
+  ok.start = check.FinitePoint(at + ".start", u.start);
+  ok.target = check.FinitePoint(at + ".target", u.target);
+  check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
+  check.Sigma(at + ".sigma", u.sigma);
+  ok.speed = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
+  return ok;
+}
+
 }  // namespace
 
 void CappedErrors::Add(FieldError error) {
@@ -232,7 +249,8 @@ void CappedErrors::Close() {
 std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limits) { return Validate(s, limits, {}); }
 
 std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limits,
-                                 const std::function<bool(const std::string& path)>& already_reported) {
+                                 const std::function<bool(const std::string& path)>& already_reported,
+                                 ValidationScope scope) {
   std::vector<FieldError> errors;
   CappedErrors capped(errors);
   Checker check(capped, &already_reported);
@@ -280,13 +298,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   for (std::size_t i = 0; i < s.uavs.size(); ++i) {
     const UavSpec& u = s.uavs[i];
     const std::string at = "uavs[" + std::to_string(i) + "]";
-    if (u.id.empty()) check.Fail(at + ".id", "must be a non-empty string");
-    else if (!ids.insert(u.id).second) check.Fail(at + ".id", "must be unique (" + QuotedId(u.id) + " repeats)");
-    const bool start_ok = check.FinitePoint(at + ".start", u.start);
-    const bool target_ok = check.FinitePoint(at + ".target", u.target);
-    check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
-    check.Sigma(at + ".sigma", u.sigma);
-    const bool speed_ok = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
+    const auto [start_ok, target_ok, speed_ok] = CheckUav(check, u, at, &ids);
+    if (scope == ValidationScope::kSession) continue;
     if (area_ok && start_ok && !Inside(*s.area, u.start)) check.Fail(at + ".start", "must lie inside area");
     if (area_ok && target_ok && !Inside(*s.area, u.target)) check.Fail(at + ".target", "must lie inside area");
     if (start_ok && target_ok && (u.start - u.target).norm() <= s.arrival_tolerance)
@@ -304,7 +317,17 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     }
   }
 
-  CheckStartOverlaps(s.uavs, errors);
+  if (scope == ValidationScope::kMission) CheckStartOverlaps(s.uavs, errors);
+  capped.Close();
+  return errors;
+}
+
+std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
+                                    const std::function<bool(const std::string& path)>& already_reported) {
+  std::vector<FieldError> errors;
+  CappedErrors capped(errors);
+  Checker check(capped, &already_reported);
+  CheckUav(check, uav, path, nullptr);
   capped.Close();
   return errors;
 }
