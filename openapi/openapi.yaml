@@ -279,7 +279,7 @@ paths:
         - `ecaso_sessions_active`, `ecaso_sessions_created_total`,
           `ecaso_sessions_ended_total{reason="deleted"|"expired"|"lost"}`, `ecaso_sessions_rejected_total`:
           live control sessions.
-        - `ecaso_session_steps_total{outcome="answered"|"replayed"|"out_of_order"|"invalid"|"busy"}`:
+        - `ecaso_session_steps_total{outcome="answered"|"replayed"|"out_of_order"|"already_answered"|"invalid"|"busy"}`:
           session step requests.
       responses:
         '200':
@@ -467,7 +467,9 @@ paths:
       summary: This step's GPS fixes in, every active UAV's commanded velocity out.
       description: |
         `step` must be the next number (0 first). Resending the last step with the same body
-        gets the same answer again, so a retry is safe; any other number gets 409.
+        gets the same answer again, so a retry is safe; the last step with another body gets 409
+        `urn:ecaso:problem:step-already-answered` (nothing is applied), and any other number 409
+        `urn:ecaso:problem:conflict`.
 
         Each fix updates its UAV's filter. A UAV without a fix this step is predicted without an
         update (`fix: false`): its estimate moves by its last command and its position variance
@@ -516,7 +518,7 @@ paths:
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
         '409':
-          $ref: '#/components/responses/StepOutOfOrder'
+          $ref: '#/components/responses/StepConflict'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
         '415':
@@ -940,8 +942,11 @@ components:
                 errors:
                   - path: id
                     message: session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a" does not exist
-    StepOutOfOrder:
-      description: The step number is not the next one (nor an identical resend of the last one).
+    StepConflict:
+      description: |
+        The step was not applied; `type` says why.
+        - `urn:ecaso:problem:step-already-answered`: the last step, resent with a body other than the one it was answered for. Resend that body for the same answer, or send the next step.
+        - `urn:ecaso:problem:conflict`: the step number is neither the next one nor the last one.
       content:
         application/problem+json:
           schema:
@@ -956,6 +961,15 @@ components:
                 errors:
                   - path: step
                     message: step must be the next step, 1 (got 2)
+            resentWithAnotherBody:
+              value:
+                type: urn:ecaso:problem:step-already-answered
+                title: Step already answered
+                status: 409
+                detail: 'step 9 was already answered, and this body differs from the one it answered: resend that body to get the same answer again, or send step 10 next'
+                errors:
+                  - path: step
+                    message: step was already answered for a different body; only an identical resend is answered again, and the next step is 10
     TooManySessions:
       description: The server has `--max-sessions` sessions open. `Retry-After` is the seconds until the least recently used one expires.
       headers:

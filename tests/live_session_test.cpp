@@ -77,8 +77,12 @@ TEST(LiveSession, StepsMustComeInOrderAndAnIdenticalResendGetsTheSameAnswer) {
   EXPECT_EQ(again.outcome, live::StepOutcome::kReplayed);
   EXPECT_EQ(again.document, answered.document);
   EXPECT_EQ(session.next_step(), 1);
-  // Step 0 with another body, step 2 and step 5 are all out of order.
-  EXPECT_EQ(session.Step({{"step", 0}, {"fixes", {Fix("A", 1.0, 0.0)}}}).outcome, live::StepOutcome::kOutOfOrder);
+  // Step 0 with another body was answered already; step 2 is out of order. Neither is applied.
+  const live::StepAnswer resent = session.Step({{"step", 0}, {"fixes", {Fix("A", 1.0, 0.0)}}});
+  EXPECT_EQ(resent.outcome, live::StepOutcome::kAlreadyAnswered);
+  ASSERT_EQ(resent.errors.size(), 1u);
+  EXPECT_EQ(resent.errors[0].path, "step");
+  EXPECT_NE(resent.errors[0].message.find("already answered for a different body"), std::string::npos) << resent.errors[0].message;
   EXPECT_EQ(session.Step({{"step", 2}, {"fixes", Json::array()}}).outcome, live::StepOutcome::kOutOfOrder);
   EXPECT_EQ(session.next_step(), 1);
 }

@@ -67,7 +67,7 @@ int Replay(const ReplayOptions& options) {
       continue;
     }
     const live::StepAnswer answer = session->Step(document);
-    if (answer.outcome == live::StepOutcome::kOutOfOrder || answer.outcome == live::StepOutcome::kInvalid) {
+    if (answer.outcome != live::StepOutcome::kAnswered && answer.outcome != live::StepOutcome::kReplayed) {
       PrintErrors(where, answer.errors);
       return 2;
     }

@@ -33,6 +33,9 @@ inline constexpr int kClientClosedStatus = 499;
 /// 503: the results held for clients still reading them reached --max-held-responses.
 inline constexpr ProblemKind kResultsUnreadProblem = {"urn:ecaso:problem:results-unread",
                                                       "Too many results still being read"};
+/// 409: the last step resent with a body other than the one it was answered for.
+inline constexpr ProblemKind kStepAlreadyAnsweredProblem = {"urn:ecaso:problem:step-already-answered",
+                                                            "Step already answered"};
 inline constexpr ProblemKind kTooManyConnectionsProblem = {"urn:ecaso:problem:too-many-connections",
                                                            "Too many connections"};
 

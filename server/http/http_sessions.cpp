@@ -84,8 +84,7 @@ std::string SessionMetrics::Exposition(int active) const {
   Header(out, "ecaso_sessions_rejected_total", "counter", "Session creations refused with 429 at the session limit.");
   out << "ecaso_sessions_rejected_total " << rejected_ << '\n';
   Header(out, "ecaso_session_steps_total", "counter", "Session step requests, by outcome.");
-  for (const live::StepOutcome outcome : {live::StepOutcome::kAnswered, live::StepOutcome::kReplayed,
-                                          live::StepOutcome::kOutOfOrder, live::StepOutcome::kInvalid})
+  for (const live::StepOutcome outcome : live::kStepOutcomes)
     out << "ecaso_session_steps_total{outcome=\"" << live::AsString(outcome) << "\"} "
         << steps_[static_cast<int>(outcome)] << '\n';
   out << "ecaso_session_steps_total{outcome=\"busy\"} " << steps_busy_ << '\n';
@@ -337,8 +336,7 @@ void HttpSessions::Step(const httplib::Request& request, httplib::Response& resp
   if (!reply.ok) return;
   Touch(*entry);
   const worker::MissionOutcome& answer = reply.outcome;
-  for (const live::StepOutcome outcome : {live::StepOutcome::kAnswered, live::StepOutcome::kReplayed,
-                                          live::StepOutcome::kOutOfOrder, live::StepOutcome::kInvalid}) {
+  for (const live::StepOutcome outcome : live::kStepOutcomes) {
     if (answer.session_outcome != live::AsString(outcome)) continue;
     metrics_.Step(outcome);
     switch (outcome) {
@@ -353,6 +351,14 @@ void HttpSessions::Step(const httplib::Request& request, httplib::Response& resp
         return;
       case live::StepOutcome::kInvalid:
         WriteProblem(response, 422, "the step is invalid; every problem is listed in errors", answer.session_errors);
+        return;
+      case live::StepOutcome::kAlreadyAnswered:
+        WriteProblem(response, kStepAlreadyAnsweredProblem, 409,
+                     "step " + std::to_string(answer.session_next_step - 1) +
+                         " was already answered, and this body differs from the one it answered: resend that body "
+                         "to get the same answer again, or send step " +
+                         std::to_string(answer.session_next_step) + " next",
+                     answer.session_errors);
         return;
     }
   }

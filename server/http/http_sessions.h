@@ -25,6 +25,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -59,7 +60,7 @@ class SessionMetrics {
  private:
   std::atomic<std::uint64_t> created_{0}, rejected_{0}, steps_busy_{0};
   std::atomic<std::uint64_t> ended_[3] = {};
-  std::atomic<std::uint64_t> steps_[4] = {};
+  std::atomic<std::uint64_t> steps_[std::size(live::kStepOutcomes)] = {};
 };
 
 class HttpSessions {

@@ -92,6 +92,7 @@ const char* AsString(StepOutcome outcome) {
     case StepOutcome::kReplayed: return "replayed";
     case StepOutcome::kOutOfOrder: return "out_of_order";
     case StepOutcome::kInvalid: return "invalid";
+    case StepOutcome::kAlreadyAnswered: return "already_answered";
   }
   return "unknown";
 }
@@ -170,13 +171,15 @@ StepAnswer Session::Step(const nlohmann::json& body) {
     return answer;
   }
   if (step && *step != next_step()) {
-    answer.outcome = StepOutcome::kOutOfOrder;
     answer.errors.clear();
     const std::string expected = std::to_string(next_step());
-    if (*step == next_step() - 1)
+    if (*step == next_step() - 1) {
+      answer.outcome = StepOutcome::kAlreadyAnswered;
       fields.Fail("step", "was already answered for a different body; only an identical resend is answered again, and the next step is " + expected);
-    else
+    } else {
+      answer.outcome = StepOutcome::kOutOfOrder;
       fields.Fail("step", "must be the next step, " + expected + " (got " + std::to_string(*step) + ")");
+    }
     return answer;
   }
 

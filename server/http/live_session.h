@@ -54,17 +54,20 @@ std::string JsonLine(const json::Document& document);
 json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes);
 
 enum class StepOutcome {
-  kAnswered,    ///< a new step was planned
-  kReplayed,    ///< the last step resent with the same body: the same answer again
-  kOutOfOrder,  ///< any other step number (HTTP 409)
-  kInvalid,     ///< the body has bad fields (HTTP 422)
+  kAnswered,         ///< a new step was planned
+  kReplayed,         ///< the last step resent with the same body: the same answer again
+  kOutOfOrder,       ///< a step number neither the next nor the last (HTTP 409)
+  kInvalid,          ///< the body has bad fields (HTTP 422)
+  kAlreadyAnswered,  ///< the last step resent with a different body (HTTP 409, a problem type of its own)
 };
+inline constexpr StepOutcome kStepOutcomes[] = {StepOutcome::kAnswered, StepOutcome::kReplayed, StepOutcome::kOutOfOrder,
+                                                StepOutcome::kInvalid, StepOutcome::kAlreadyAnswered};
 const char* AsString(StepOutcome outcome);
 
 struct StepAnswer {
   StepOutcome outcome = StepOutcome::kAnswered;
   json::Document document;          ///< kAnswered, kReplayed: the step's answer
-  std::vector<FieldError> errors;   ///< kOutOfOrder, kInvalid
+  std::vector<FieldError> errors;   ///< kOutOfOrder, kInvalid, kAlreadyAnswered
   int next_step = 0;                ///< the step number the session expects next
 };
 

@@ -57,10 +57,16 @@ test('a session: create, step, retry, patch, get, delete', async () => {
   // An identical resend gets the same answer; other step numbers get 409.
   const again = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0));
   assert.deepEqual(again, answer);
-  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+  // The last step resent with another body: answered already, and said so.
+  const resent = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
     await request(base, 'POST', `${at}/steps`, { ...fixes0, fixes: [{ id: 'A', position: [1, 0] }] }), 409, ['step']);
-  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+  assert.equal(resent.type, 'urn:ecaso:problem:step-already-answered');
+  assert.match(resent.detail, /^step 0 was already answered, and this body differs/);
+  assert.match(resent.detail, /send step 1 next/);
+  const skipped = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
     await request(base, 'POST', `${at}/steps`, { step: 3, fixes: [] }), 409, ['step']);
+  assert.equal(skipped.type, 'urn:ecaso:problem:conflict');
+  assert.match(skipped.detail, /out of order: the session expects step 1/);
 
   // B misses its fix: predicted only.
   const second = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
@@ -261,5 +267,6 @@ test('session counters are exposed', async () => {
   }
   assert.match(metrics, /^ecaso_session_steps_total\{outcome="answered"\} [1-9]/m);
   assert.match(metrics, /^ecaso_session_steps_total\{outcome="out_of_order"\} [1-9]/m);
+  assert.match(metrics, /^ecaso_session_steps_total\{outcome="already_answered"\} [1-9]/m);
   assert.match(metrics, /^ecaso_http_requests_total\{route="\/v1\/sessions\/\{id\}\/steps",method="POST",status="200"\} [1-9]/m);
 });
