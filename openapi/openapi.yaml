@@ -308,8 +308,10 @@ paths:
         A ground controller's loop, step by step: every tau the client sends each UAV's GPS fix
         and gets back each UAV's commanded velocity. The body is the fleet (the scenario's UAV
         specs without true starts: each UAV's first fix initialises its Kalman filter) and the
-        scenario's epsilon, tau, arrival tolerance, planner and filter settings, with the
-        scenario's defaults (planner `qp`, process noise 0).
+        scenario's epsilon, tau, arrival tolerance, stall steps, arrival priority, planner and
+        filter settings, with the scenario's defaults (planner `qp`, process noise 0), each
+        checked as a scenario's. Every answer's `status` says whether the fleet is `flying`, has
+        `completed`, or is in a `deadlock` by the stall rule that ends a mission.
 
         Sessions live in the server's memory only: a restart loses them, and requests for them
         then get 404. A session without a request for the server's idle TTL (`--session-ttl`,
@@ -1859,6 +1861,16 @@ components:
           minimum: 0
           maximum: 1000000
           default: 0.1
+        stall_steps:
+          type: integer
+          description: Steps in which no UAV arrived and none got closer to its target (by its estimate) than its last mark by more than max(0.5 m, 3 sigma of the estimate), before the answers' `status` says `deadlock`, as a mission's would, 1 to 1000000. The session goes on; progress (a new target, say) clears it. Default 20.
+          minimum: 1
+          maximum: 1000000
+          default: 20
+        arrival_priority:
+          type: boolean
+          description: As a scenario's. When two targets lie closer than the pair's required separation plus 1 m, the lower-indexed UAV lands first and the other holds at that distance from its target until it has; false lets both hover short of their targets (a jam the stall detector reports). Default true.
+          default: true
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -1915,7 +1927,7 @@ components:
     SessionState:
       type: object
       additionalProperties: false
-      required: [id, name, next_step, epsilon, tau, arrival_tolerance, planner, filter, uavs, all_arrived, idle_ttl_s]
+      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, planner, filter, uavs, all_arrived, status, stalled_steps, idle_ttl_s]
       properties:
         id:
           type: string
@@ -1934,6 +1946,10 @@ components:
         arrival_tolerance:
           type: number
           description: m.
+        stall_steps:
+          type: integer
+        arrival_priority:
+          type: boolean
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -1944,6 +1960,10 @@ components:
             $ref: '#/components/schemas/SessionUavState'
         all_arrived:
           type: boolean
+        status:
+          $ref: '#/components/schemas/SessionStatus'
+        stalled_steps:
+          $ref: '#/components/schemas/StalledSteps'
         idle_ttl_s:
           type: number
           description: The session is deleted after this long without a request, s.
@@ -2045,7 +2065,7 @@ components:
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, uavs, pairs, solver, all_arrived]
+      required: [step, t, uavs, pairs, solver, all_arrived, status, stalled_steps]
       properties:
         step:
           type: integer
@@ -2066,6 +2086,23 @@ components:
           $ref: '#/components/schemas/StepSolver'
         all_arrived:
           type: boolean
+        status:
+          $ref: '#/components/schemas/SessionStatus'
+        stalled_steps:
+          $ref: '#/components/schemas/StalledSteps'
+    SessionStatus:
+      type: string
+      description: >-
+        The fleet as a mission's `status` would call it. `completed`: every UAV has arrived.
+        `deadlock`: the last `stall_steps` steps in a row saw no UAV arrive and none get closer to
+        its target (by its estimate) than its last mark by more than max(0.5 m, 3 sigma of the
+        estimate), the rule that ends a mission with status `deadlock`. A session goes on: its next
+        progress (a new target, say) makes it `flying` again. `flying` otherwise.
+      enum: [flying, completed, deadlock]
+    StalledSteps:
+      type: integer
+      description: Steps in a row without progress by the stall rule, 0 after a step with progress; `status` is `deadlock` from `stall_steps` on.
+      minimum: 0
     SessionPatch:
       type: object
       additionalProperties: false

@@ -112,10 +112,12 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
     ASSERT_TRUE(spec.enums.count(key)) << key << " has no enum in the spec";
     for (const NameSet& listed : spec.enums.at(key)) EXPECT_EQ(listed, names) << key;
   }
-  // `status` is the mission's status in a result, the step's (plus `idle`) in a session step,
-  // and `ok` in the health answer.
+  // `status` is the mission's status in a result, the step's (plus `idle`) in a session step's
+  // solver, and `ok` in the health answer; a session's own (SessionStatus) has the mission's names
+  // for a fleet that arrived or jammed, and `flying`.
   NameSet step_status = TableNames<SolveStatus>();
   step_status.insert("idle");
+  const NameSet session_status = {"flying", AsString(MissionStatus::kCompleted), AsString(MissionStatus::kDeadlock)};
   bool saw_mission = false, saw_step = false;
   ASSERT_TRUE(spec.enums.count("status"));
   for (const NameSet& listed : spec.enums.at("status")) {
@@ -127,6 +129,8 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
   }
   EXPECT_TRUE(saw_mission);
   EXPECT_TRUE(saw_step);
+  ASSERT_TRUE(spec.enums.count("SessionStatus"));
+  for (const NameSet& listed : spec.enums.at("SessionStatus")) EXPECT_EQ(listed, session_status);
   // metrics.solver.status_counts has one key per step status.
   ASSERT_TRUE(spec.required.count("status_counts"));
   for (const NameSet& listed : spec.required.at("status_counts")) EXPECT_EQ(listed, TableNames<SolveStatus>());

@@ -2,6 +2,7 @@
 // loop. A simulated mission's fixes, recorded with `ecaso run --record-fixes`, replayed through
 // `ecaso replay` and through the HTTP session API, must give the simulation's velocities and
 // estimates exactly: the world and a session drive the same Controller.
+#include "ecaso/mission.h"
 #include "http_service.h"
 #include "live_session.h"
 #include "test_files.h"
@@ -132,6 +133,46 @@ TEST(LiveSession, UavsJoinLeaveAndChangeTargets) {
   EXPECT_TRUE(step.document["uavs"][0]["arrived"].get<bool>());
   // C flies towards (-50, 0) at its default 5 m/s.
   EXPECT_DOUBLE_EQ(step.document["uavs"][1]["velocity"][0].get<double>(), -5.0);
+}
+
+// A mission's stall detector, in a session: the shared-pad jam (arrival_priority false) that ends a
+// mission as `deadlock` after its last step, fed to a session fix by fix, makes the answer to that
+// step say "deadlock" and no earlier one. New targets are progress: the next answer flies again.
+TEST(LiveSession, AJamIsADeadlockAtTheStepAMissionEndsWithOne) {
+  const char* const uavs = R"("uavs": [{"id": "A", "start": [0, 0], "target": [20, 0]}, {"id": "B", "start": [40, 0], "target": [20, 0]}])";
+  const json::ScenarioParse mission = json::ParseScenario(Json::parse(
+      std::string(R"({"max_steps": 200, "arrival_priority": false, "stall_steps": 5, "output": {"trajectories": false}, )") + uavs + "}"));
+  ASSERT_TRUE(mission.scenario);
+  std::vector<Json> bodies;
+  MissionControl control;
+  control.observe_fixes = [&](int step, const std::vector<std::optional<Vec2>>& fixes) {
+    bodies.push_back(Json::parse(live::FixLogStep(step, mission.scenario->uavs, fixes).dump()));
+  };
+  const MissionResult result = RunMission(*mission.scenario, control);
+  ASSERT_EQ(result.status, MissionStatus::kDeadlock);
+  ASSERT_EQ(bodies.size(), static_cast<std::size_t>(result.steps));
+
+  live::Session session = MakeSession(std::string(R"({"arrival_priority": false, "stall_steps": 5, )") + uavs + "}");
+  Json last;
+  for (std::size_t step = 0; step < bodies.size(); ++step) {
+    const live::StepAnswer answer = session.Step(bodies[step]);
+    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered) << step;
+    EXPECT_EQ(answer.document["status"], step + 1 == bodies.size() ? "deadlock" : "flying") << "step " << step;
+    last = answer.document;
+  }
+  EXPECT_EQ(last["stalled_steps"], 5);
+  EXPECT_EQ(session.State()["status"], "deadlock");
+  EXPECT_EQ(session.State()["stall_steps"], 5);
+  EXPECT_EQ(session.State()["arrival_priority"], false);
+
+  ASSERT_TRUE(session.Patch(Json::parse(R"({"targets": [{"id": "A", "target": [-20, 0]}, {"id": "B", "target": [60, 0]}]})"))
+                  .errors.empty());
+  Json fixes = Json::array();
+  for (const Json& uav : last["uavs"]) fixes.push_back({{"id", uav["id"]}, {"position", uav["estimate"]}});
+  const live::StepAnswer moved = session.Step({{"step", bodies.size()}, {"fixes", fixes}});
+  ASSERT_EQ(moved.outcome, live::StepOutcome::kAnswered);
+  EXPECT_EQ(moved.document["status"], "flying");
+  EXPECT_EQ(moved.document["stalled_steps"], 0);
 }
 
 TEST(LiveSession, TheCreateDocumentNamesEveryBadField) {

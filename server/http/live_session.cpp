@@ -1,9 +1,13 @@
 #include "live_session.h"
 
 #include "json_bounded.h"
+#include "world/progress_threshold.h"  // the progress rule of the mission's stall detector
+
+#include "ecaso/result.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -113,6 +117,8 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["epsilon"] = spec.settings.epsilon;
   out["tau"] = spec.settings.tau;
   out["arrival_tolerance"] = spec.settings.arrival_tolerance;
+  out["stall_steps"] = spec.stall_steps;
+  out["arrival_priority"] = spec.settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(spec.settings.planner, spec.settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
   json::Document uavs = json::Document::array();
@@ -125,6 +131,7 @@ SessionSpec SessionSpecOf(const Scenario& scenario) {
   SessionSpec spec;
   spec.name = scenario.name;
   spec.settings = ControllerSettingsOf(scenario);
+  spec.stall_steps = scenario.stall_steps;
   spec.uavs = scenario.uavs;
   return spec;
 }
@@ -151,7 +158,12 @@ json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std:
 }
 
 Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
-    : id_(std::move(id)), name_(spec.name), max_uavs_(max_uavs), controller_(spec.settings, spec.uavs) {}
+    : id_(std::move(id)),
+      name_(spec.name),
+      max_uavs_(max_uavs),
+      controller_(spec.settings, spec.uavs),
+      stall_steps_(spec.stall_steps),
+      progress_marks_(spec.uavs.size(), std::numeric_limits<double>::infinity()) {}
 
 StepAnswer Session::Step(const nlohmann::json& body) {
   StepAnswer answer;
@@ -230,6 +242,7 @@ StepAnswer Session::Step(const nlohmann::json& body) {
   }
   const StepReport& report = controller_.Step(fixes_);
   last_body_ = body;
+  CountStall(report);
   last_answer_ = Answer(report);
   answer.outcome = StepOutcome::kAnswered;
   answer.document = last_answer_;
@@ -279,7 +292,28 @@ json::Document Session::Answer(const StepReport& report) const {
   solver["solve_ms"] = json::Number(report.solve_ms);
   out["solver"] = std::move(solver);
   out["all_arrived"] = controller_.AllArrived();
+  out["status"] = Status();
+  out["stalled_steps"] = stalled_steps_;
   return out;
+}
+
+void Session::CountStall(const StepReport& report) {
+  const std::vector<ControlledUav>& uavs = controller_.uavs();
+  bool progressed = report.commands.empty();  // no UAV flying: nothing is stuck
+  for (const UavCommand& command : report.commands) {
+    double& mark = progress_marks_[static_cast<std::size_t>(command.slot)];
+    const double distance = (command.estimate - uavs[command.slot].spec.target).norm();
+    if (command.arrived || distance < mark - internal::ProgressThreshold(command.covariance)) {
+      mark = distance;
+      progressed = true;
+    }
+  }
+  stalled_steps_ = progressed ? 0 : stalled_steps_ + 1;
+}
+
+const char* Session::Status() const {
+  if (controller_.AllArrived()) return AsString(MissionStatus::kCompleted);
+  return stalled_steps_ >= stall_steps_ ? AsString(MissionStatus::kDeadlock) : "flying";
 }
 
 PatchAnswer Session::Patch(const nlohmann::json& body) {
@@ -362,9 +396,22 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     }
   }
   if (!answer.errors.empty()) return answer;
-  for (const std::string& id : leaving) controller_.Leave(controller_.FindSlot(id));
-  for (const UavSpec& u : joining) controller_.Join(u);
-  for (const auto& [id, target] : targets) controller_.Retarget(controller_.FindSlot(id), target);
+  // A joining UAV, or one with a new target, has no mark yet: its next command is progress.
+  const double unmarked = std::numeric_limits<double>::infinity();
+  for (const std::string& id : leaving) {
+    const int slot = controller_.FindSlot(id);
+    controller_.Leave(slot);
+    progress_marks_.erase(progress_marks_.begin() + slot);
+  }
+  for (const UavSpec& u : joining) {
+    controller_.Join(u);
+    progress_marks_.push_back(unmarked);
+  }
+  for (const auto& [id, target] : targets) {
+    const int slot = controller_.FindSlot(id);
+    controller_.Retarget(slot, target);
+    progress_marks_[static_cast<std::size_t>(slot)] = unmarked;
+  }
   return answer;
 }
 
@@ -377,6 +424,8 @@ json::Document Session::State() const {
   out["epsilon"] = settings.epsilon;
   out["tau"] = settings.tau;
   out["arrival_tolerance"] = settings.arrival_tolerance;
+  out["stall_steps"] = stall_steps_;
+  out["arrival_priority"] = settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(settings.planner, settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
   json::Document list = json::Document::array();
@@ -395,6 +444,8 @@ json::Document Session::State() const {
   }
   out["uavs"] = std::move(list);
   out["all_arrived"] = controller_.AllArrived();
+  out["status"] = Status();
+  out["stalled_steps"] = stalled_steps_;
   return out;
 }
 

@@ -3,8 +3,8 @@
 //
 // Documents (field by field in openapi/openapi.yaml, SessionCreate, StepRequest, StepAnswer,
 // SessionPatch, SessionState):
-//   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "planner"?, "filter"?,
-//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"? (ignored)}]}
+//   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
+//            "planner"?, "filter"?, "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?}]}
 //   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...]}
 // Units are SI: m, s, m/s.
@@ -25,6 +25,7 @@ namespace ecaso::live {
 struct SessionSpec {
   std::string name = "session";
   ControllerSettings settings;
+  int stall_steps = 20;  ///< see Scenario::stall_steps: the answers say `deadlock` after as many steps
   std::vector<UavSpec> uavs;
 };
 
@@ -92,12 +93,20 @@ class Session {
 
  private:
   json::Document Answer(const StepReport& report) const;
+  /// The mission's stall detector (RunMission), step by step: `deadlock` once stall_steps steps
+  /// in a row saw no UAV arrive and none get closer to its target, by its estimate, than its mark
+  /// by more than internal::ProgressThreshold. A mission ends there; a session goes on saying so.
+  void CountStall(const StepReport& report);
+  const char* Status() const;
 
   std::string id_;
   std::string name_;
   int max_uavs_;
   Controller controller_;
   std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
+  int stall_steps_;
+  std::vector<double> progress_marks_;  // per slot: the least distance to its target so far, m
+  int stalled_steps_ = 0;
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;
 };

@@ -211,7 +211,8 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   const bool read = scope == ValidationScope::kMission
                         ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
                                                   "arrival_priority", "area", "planner", "filter", "output", "uavs"})
-                        : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter", "uavs"});
+                        : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
+                                                  "planner", "filter", "uavs"});
   if (!read) return out;
   r.String(document, "name", "", s.name);
   r.Number(document, "epsilon", "", s.epsilon);

@@ -171,6 +171,32 @@ test('a session\'s UAVs and settings are held to a mission\'s bounds', async () 
   assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
 });
 
+test('stall_steps and arrival_priority are a session\'s too, and a jam is reported as a deadlock', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  // At 1 mm/s the UAV cannot gain the 0.5 m that counts as progress: after its first step (its
+  // first mark) every step is a stalled one.
+  const state = await create(spec, base, { stall_steps: 2, arrival_priority: false, uavs: [{ id: 'A', target: [10, 0], v_max: 0.001 }] });
+  assert.deepEqual([state.stall_steps, state.arrival_priority, state.status, state.stalled_steps], [2, false, 'flying', 0]);
+  const at = `/v1/sessions/${state.id}`;
+  const seen = [];
+  for (let step = 0; step < 3; step++) {
+    const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+      await request(base, 'POST', `${at}/steps`, { step, fixes: [{ id: 'A', position: [0, 0] }] }));
+    seen.push([answer.status, answer.stalled_steps]);
+  }
+  assert.deepEqual(seen, [['flying', 0], ['flying', 1], ['deadlock', 2]]);
+  const jammed = await checkResponse(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at));
+  assert.equal(jammed.status, 'deadlock');
+  // A new target is progress.
+  await checkResponse(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, { targets: [{ id: 'A', target: [0, 10] }] }));
+  const moved = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 3, fixes: [{ id: 'A', position: [0, 0] }] }));
+  assert.deepEqual([moved.status, moved.stalled_steps], ['flying', 0]);
+  await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', { stall_steps: 0, uavs: [{ id: 'A', target: [1, 1] }] }), 422, ['stall_steps']);
+  assert.equal((await request(base, 'DELETE', at)).status, 204);
+});
+
 test('unknown sessions and wrong methods', async () => {
   const spec = await loadSpec();
   const base = baseUrl();
