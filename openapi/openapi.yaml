@@ -279,7 +279,7 @@ paths:
         - `ecaso_sessions_active`, `ecaso_sessions_created_total`,
           `ecaso_sessions_ended_total{reason="deleted"|"expired"|"lost"}`, `ecaso_sessions_rejected_total`:
           live control sessions.
-        - `ecaso_session_steps_total{outcome="answered"|"replayed"|"out_of_order"|"invalid"|"busy"}`:
+        - `ecaso_session_steps_total{outcome="answered"|"replayed"|"out_of_order"|"already_answered"|"invalid"|"busy"}`:
           session step requests.
       responses:
         '200':
@@ -308,8 +308,10 @@ paths:
         A ground controller's loop, step by step: every tau the client sends each UAV's GPS fix
         and gets back each UAV's commanded velocity. The body is the fleet (the scenario's UAV
         specs without true starts: each UAV's first fix initialises its Kalman filter) and the
-        scenario's epsilon, tau, arrival tolerance, planner and filter settings, with the
-        scenario's defaults (planner `qp`, process noise 0).
+        scenario's epsilon, tau, arrival tolerance, stall steps, arrival priority, planner and
+        filter settings, with the scenario's defaults (planner `qp`, process noise 0), each
+        checked as a scenario's. Every answer's `status` says whether the fleet is `flying`, has
+        `completed`, or is in a `deadlock` by the stall rule that ends a mission.
 
         Sessions live in the server's memory only: a restart loses them, and requests for them
         then get 404. A session without a request for the server's idle TTL (`--session-ttl`,
@@ -467,7 +469,9 @@ paths:
       summary: This step's GPS fixes in, every active UAV's commanded velocity out.
       description: |
         `step` must be the next number (0 first). Resending the last step with the same body
-        gets the same answer again, so a retry is safe; any other number gets 409.
+        gets the same answer again, so a retry is safe; the last step with another body gets 409
+        `urn:ecaso:problem:step-already-answered` (nothing is applied), and any other number 409
+        `urn:ecaso:problem:conflict`.
 
         Each fix updates its UAV's filter. A UAV without a fix this step is predicted without an
         update (`fix: false`): its estimate moves by its last command and its position variance
@@ -516,7 +520,7 @@ paths:
         '405':
           $ref: '#/components/responses/MethodNotAllowed'
         '409':
-          $ref: '#/components/responses/StepOutOfOrder'
+          $ref: '#/components/responses/StepConflict'
         '413':
           $ref: '#/components/responses/PayloadTooLarge'
         '415':
@@ -940,8 +944,11 @@ components:
                 errors:
                   - path: id
                     message: session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a" does not exist
-    StepOutOfOrder:
-      description: The step number is not the next one (nor an identical resend of the last one).
+    StepConflict:
+      description: |
+        The step was not applied; `type` says why.
+        - `urn:ecaso:problem:step-already-answered`: the last step, resent with a body other than the one it was answered for. Resend that body for the same answer, or send the next step.
+        - `urn:ecaso:problem:conflict`: the step number is neither the next one nor the last one.
       content:
         application/problem+json:
           schema:
@@ -956,6 +963,15 @@ components:
                 errors:
                   - path: step
                     message: step must be the next step, 1 (got 2)
+            resentWithAnotherBody:
+              value:
+                type: urn:ecaso:problem:step-already-answered
+                title: Step already answered
+                status: 409
+                detail: 'step 9 was already answered, and this body differs from the one it answered: resend that body to get the same answer again, or send step 10 next'
+                errors:
+                  - path: step
+                    message: step was already answered for a different body; only an identical resend is answered again, and the next step is 10
     TooManySessions:
       description: The server has `--max-sessions` sessions open. `Retry-After` is the seconds until the least recently used one expires.
       headers:
@@ -1890,25 +1906,25 @@ components:
           $ref: '#/components/schemas/SessionPoint'
         radius:
           type: number
-          description: Body radius r, m, in (0, 1e6]. Default 0.5.
+          description: Body radius r, m, in (0, 1e6], as a scenario's UAV. Default 0.5.
           exclusiveMinimum: 0
           maximum: 1000000
           default: 0.5
         sigma:
           type: number
-          description: GPS standard deviation per axis, m, in (0, 1e6]. Default 1.
-          exclusiveMinimum: 0
+          description: GPS standard deviation per axis, m, in [1e-9, 1e6], as a scenario's UAV. Default 1.
+          minimum: 1.0e-9
           maximum: 1000000
           default: 1.0
         v_max:
           type: number
-          description: Speed limit, m/s, in (0, 1e6]. Default 5.
+          description: Speed limit, m/s, in (0, 1000], as a scenario's UAV. Default 5.
           exclusiveMinimum: 0
-          maximum: 1000000
+          maximum: 1000
           default: 5.0
     SessionCreate:
       type: object
-      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default.
+      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default, and each is checked as a scenario's.
       additionalProperties: false
       required: [uavs]
       properties:
@@ -1918,20 +1934,32 @@ components:
           default: scenario
         epsilon:
           type: number
-          description: Allowed collision probability per pair and step, in (0, 1). Default 0.01.
-          exclusiveMinimum: 0
+          description: Allowed collision probability per pair and step, in [1e-12, 1). Default 0.01.
+          minimum: 1.0e-12
           exclusiveMaximum: 1
           default: 0.01
         tau:
           type: number
-          description: Step, s, > 0. Default 1.
-          exclusiveMinimum: 0
+          description: Step, s, in [0.001, 3600]. Default 1.
+          minimum: 0.001
+          maximum: 3600
           default: 1.0
         arrival_tolerance:
           type: number
-          description: A UAV whose planned end of step is this close to its target has arrived, m, >= 0. Default 0.1.
+          description: A UAV whose planned end of step is this close to its target has arrived, m, in [0, 1e6]. Default 0.1.
           minimum: 0
+          maximum: 1000000
           default: 0.1
+        stall_steps:
+          type: integer
+          description: Steps in which no UAV arrived and none got closer to its target (by its estimate) than its last mark by more than max(0.5 m, 3 sigma of the estimate), before the answers' `status` says `deadlock`, as a mission's would, 1 to 1000000. The session goes on; progress (a new target, say) clears it. Default 20.
+          minimum: 1
+          maximum: 1000000
+          default: 20
+        arrival_priority:
+          type: boolean
+          description: As a scenario's. When two targets lie closer than the pair's required separation plus 1 m, the lower-indexed UAV lands first and the other holds at that distance from its target until it has; false lets both hover short of their targets (a jam the stall detector reports). Default true.
+          default: true
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -1949,8 +1977,9 @@ components:
       properties:
         process_noise:
           type: number
-          description: Process noise q, (m/s^2)^2, >= 0; Q = q G G^T. Default 0 (the paper's).
+          description: Process noise q, (m/s^2)^2, in [0, 1e6]; Q = q G G^T. Default 0 (the paper's).
           minimum: 0
+          maximum: 1000000
           default: 0.0
     SessionUavState:
       type: object
@@ -1987,7 +2016,7 @@ components:
     SessionState:
       type: object
       additionalProperties: false
-      required: [id, name, next_step, epsilon, tau, arrival_tolerance, planner, filter, uavs, all_arrived, idle_ttl_s]
+      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, planner, filter, uavs, all_arrived, status, stalled_steps, idle_ttl_s]
       properties:
         id:
           type: string
@@ -2006,6 +2035,10 @@ components:
         arrival_tolerance:
           type: number
           description: m.
+        stall_steps:
+          type: integer
+        arrival_priority:
+          type: boolean
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -2016,6 +2049,10 @@ components:
             $ref: '#/components/schemas/SessionUavState'
         all_arrived:
           type: boolean
+        status:
+          $ref: '#/components/schemas/SessionStatus'
+        stalled_steps:
+          $ref: '#/components/schemas/StalledSteps'
         idle_ttl_s:
           type: number
           description: The session is deleted after this long without a request, s.
@@ -2121,7 +2158,7 @@ components:
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, uavs, pairs, solver, rules, all_arrived]
+      required: [step, t, uavs, pairs, solver, rules, all_arrived, status, stalled_steps]
       properties:
         step:
           type: integer
@@ -2144,6 +2181,23 @@ components:
           $ref: '#/components/schemas/RulesFired'
         all_arrived:
           type: boolean
+        status:
+          $ref: '#/components/schemas/SessionStatus'
+        stalled_steps:
+          $ref: '#/components/schemas/StalledSteps'
+    SessionStatus:
+      type: string
+      description: >-
+        The fleet as a mission's `status` would call it. `completed`: every UAV has arrived.
+        `deadlock`: the last `stall_steps` steps in a row saw no UAV arrive and none get closer to
+        its target (by its estimate) than its last mark by more than max(0.5 m, 3 sigma of the
+        estimate), the rule that ends a mission with status `deadlock`. A session goes on: its next
+        progress (a new target, say) makes it `flying` again. `flying` otherwise.
+      enum: [flying, completed, deadlock]
+    StalledSteps:
+      type: integer
+      description: Steps in a row without progress by the stall rule, 0 after a step with progress; `status` is `deadlock` from `stall_steps` on.
+      minimum: 0
     SessionPatch:
       type: object
       additionalProperties: false

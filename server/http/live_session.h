@@ -3,8 +3,8 @@
 //
 // Documents (field by field in openapi/openapi.yaml, SessionCreate, StepRequest, StepAnswer,
 // SessionPatch, SessionState):
-//   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "planner"?, "filter"?,
-//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"? (ignored)}]}
+//   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
+//            "planner"?, "filter"?, "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?}]}
 //   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...]}
 // Units are SI: m, s, m/s.
@@ -22,14 +22,10 @@
 
 namespace ecaso::live {
 
-/// Largest coordinate a fix or target may have, m: far beyond any operating area.
-inline constexpr double kMaxCoordinateMetres = 1e7;
-/// Largest radius, sigma or speed a session UAV may have (m, m, m/s).
-inline constexpr double kMaxUavQuantity = 1e6;
-
 struct SessionSpec {
   std::string name = "session";
   ControllerSettings settings;
+  int stall_steps = 20;  ///< see Scenario::stall_steps: the answers say `deadlock` after as many steps
   std::vector<UavSpec> uavs;
 };
 
@@ -38,7 +34,8 @@ struct SessionSpecParse {
   std::vector<FieldError> errors;   ///< every problem, each naming its field
 };
 
-/// Reads a create document. The settings go through the scenario reader's own checks.
+/// Reads a create document: the scenario reader and Validate, in their session scope, so that a
+/// session's settings and UAVs meet the bounds a mission's do.
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs);
 
 /// The create document of a spec: reading it back gives the same spec, bit for bit.
@@ -58,17 +55,20 @@ std::string JsonLine(const json::Document& document);
 json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes);
 
 enum class StepOutcome {
-  kAnswered,    ///< a new step was planned
-  kReplayed,    ///< the last step resent with the same body: the same answer again
-  kOutOfOrder,  ///< any other step number (HTTP 409)
-  kInvalid,     ///< the body has bad fields (HTTP 422)
+  kAnswered,         ///< a new step was planned
+  kReplayed,         ///< the last step resent with the same body: the same answer again
+  kOutOfOrder,       ///< a step number neither the next nor the last (HTTP 409)
+  kInvalid,          ///< the body has bad fields (HTTP 422)
+  kAlreadyAnswered,  ///< the last step resent with a different body (HTTP 409, a problem type of its own)
 };
+inline constexpr StepOutcome kStepOutcomes[] = {StepOutcome::kAnswered, StepOutcome::kReplayed, StepOutcome::kOutOfOrder,
+                                                StepOutcome::kInvalid, StepOutcome::kAlreadyAnswered};
 const char* AsString(StepOutcome outcome);
 
 struct StepAnswer {
   StepOutcome outcome = StepOutcome::kAnswered;
   json::Document document;          ///< kAnswered, kReplayed: the step's answer
-  std::vector<FieldError> errors;   ///< kOutOfOrder, kInvalid
+  std::vector<FieldError> errors;   ///< kOutOfOrder, kInvalid, kAlreadyAnswered
   int next_step = 0;                ///< the step number the session expects next
 };
 
@@ -93,12 +93,20 @@ class Session {
 
  private:
   json::Document Answer(const StepReport& report) const;
+  /// The mission's stall detector (RunMission), step by step: `deadlock` once stall_steps steps
+  /// in a row saw no UAV arrive and none get closer to its target, by its estimate, than its mark
+  /// by more than internal::ProgressThreshold. A mission ends there; a session goes on saying so.
+  void CountStall(const StepReport& report);
+  const char* Status() const;
 
   std::string id_;
   std::string name_;
   int max_uavs_;
   Controller controller_;
   std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
+  int stall_steps_;
+  std::vector<double> progress_marks_;  // per slot: the least distance to its target so far, m
+  int stalled_steps_ = 0;
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;
 };

@@ -57,10 +57,16 @@ test('a session: create, step, retry, patch, get, delete', async () => {
   // An identical resend gets the same answer; other step numbers get 409.
   const again = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0));
   assert.deepEqual(again, answer);
-  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+  // The last step resent with another body: answered already, and said so.
+  const resent = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
     await request(base, 'POST', `${at}/steps`, { ...fixes0, fixes: [{ id: 'A', position: [1, 0] }] }), 409, ['step']);
-  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
+  assert.equal(resent.type, 'urn:ecaso:problem:step-already-answered');
+  assert.match(resent.detail, /^step 0 was already answered, and this body differs/);
+  assert.match(resent.detail, /send step 1 next/);
+  const skipped = await expectProblem(spec, '/v1/sessions/{id}/steps', 'post',
     await request(base, 'POST', `${at}/steps`, { step: 3, fixes: [] }), 409, ['step']);
+  assert.equal(skipped.type, 'urn:ecaso:problem:conflict');
+  assert.match(skipped.detail, /out of order: the session expects step 1/);
 
   // B misses its fix: predicted only.
   const second = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
@@ -140,6 +146,54 @@ test('bad creates and bad patches name every field', async () => {
     ['rename', '(document)']);
   const state = await checkResponse(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at));
   assert.deepEqual(state.uavs.map((u) => u.id), ['A', 'B'], 'a rejected patch changes nothing');
+  assert.equal((await request(base, 'DELETE', at)).status, 204);
+});
+
+test('a session\'s UAVs and settings are held to a mission\'s bounds', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const uav = { id: 'A', target: [10, 0] };
+  const cases = [
+    [{ uavs: [{ ...uav, sigma: 1e-100 }] }, ['uavs[0].sigma']],
+    [{ uavs: [{ ...uav, v_max: 2000 }] }, ['uavs[0].v_max']],
+    [{ tau: 1e-4, uavs: [uav] }, ['tau']],
+    [{ tau: 3601, uavs: [uav] }, ['tau']],
+    [{ epsilon: 1e-13, uavs: [uav] }, ['epsilon']],
+    [{ filter: { process_noise: 2e6 }, uavs: [uav] }, ['filter.process_noise']],
+  ];
+  for (const [body, paths] of cases) {
+    await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', body), 422, paths);
+  }
+  const { id } = await create(spec, base);
+  await expectProblem(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', `/v1/sessions/${id}`, {
+    join: [{ id: 'C', target: [1, 1], sigma: 1e-100, v_max: 2000 }], targets: [{ id: 'A', target: [2e7, 0] }],
+  }), 422, ['join[0].sigma', 'join[0].v_max', 'targets[0].target[0]']);
+  assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+});
+
+test('stall_steps and arrival_priority are a session\'s too, and a jam is reported as a deadlock', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  // At 1 mm/s the UAV cannot gain the 0.5 m that counts as progress: after its first step (its
+  // first mark) every step is a stalled one.
+  const state = await create(spec, base, { stall_steps: 2, arrival_priority: false, uavs: [{ id: 'A', target: [10, 0], v_max: 0.001 }] });
+  assert.deepEqual([state.stall_steps, state.arrival_priority, state.status, state.stalled_steps], [2, false, 'flying', 0]);
+  const at = `/v1/sessions/${state.id}`;
+  const seen = [];
+  for (let step = 0; step < 3; step++) {
+    const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+      await request(base, 'POST', `${at}/steps`, { step, fixes: [{ id: 'A', position: [0, 0] }] }));
+    seen.push([answer.status, answer.stalled_steps]);
+  }
+  assert.deepEqual(seen, [['flying', 0], ['flying', 1], ['deadlock', 2]]);
+  const jammed = await checkResponse(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at));
+  assert.equal(jammed.status, 'deadlock');
+  // A new target is progress.
+  await checkResponse(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, { targets: [{ id: 'A', target: [0, 10] }] }));
+  const moved = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 3, fixes: [{ id: 'A', position: [0, 0] }] }));
+  assert.deepEqual([moved.status, moved.stalled_steps], ['flying', 0]);
+  await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', { stall_steps: 0, uavs: [{ id: 'A', target: [1, 1] }] }), 422, ['stall_steps']);
   assert.equal((await request(base, 'DELETE', at)).status, 204);
 });
 
@@ -239,5 +293,6 @@ test('session counters are exposed', async () => {
   }
   assert.match(metrics, /^ecaso_session_steps_total\{outcome="answered"\} [1-9]/m);
   assert.match(metrics, /^ecaso_session_steps_total\{outcome="out_of_order"\} [1-9]/m);
+  assert.match(metrics, /^ecaso_session_steps_total\{outcome="already_answered"\} [1-9]/m);
   assert.match(metrics, /^ecaso_http_requests_total\{route="\/v1\/sessions\/\{id\}\/steps",method="POST",status="200"\} [1-9]/m);
 });
