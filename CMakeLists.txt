@@ -37,6 +37,8 @@ if(ECASO_BUILD_SERVER)
   pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
   pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+  # Debian's libgeographiclib-dev ships a pkg-config file and no CMake package config.
+  pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
   find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 endif()
 

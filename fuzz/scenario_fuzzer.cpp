@@ -23,6 +23,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (estimate.json_bytes == 0 || estimate.memory_bytes == 0) __builtin_trap();
     (void)ecaso::json::CheckResultSize(*parse.scenario, ecaso::json::kDefaultMaxResponseBytes, "--max-response");
     (void)ecaso::json::Dump(ecaso::json::PlannerToJson(*parse.scenario));
+    // A geodetic scenario's positions map back to [lon, lat] in range.
+    if (parse.frame) {
+      const ecaso::json::GeoProjection projection(*parse.frame);
+      for (const ecaso::UavSpec& uav : parse.scenario->uavs) {
+        const ecaso::Vec2 back = projection.ToLonLat(uav.start);
+        if (!ecaso::json::LonLatProblem(back.x(), back.y()).empty()) __builtin_trap();
+      }
+    }
   }
   return 0;
 }

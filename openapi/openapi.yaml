@@ -79,6 +79,12 @@ paths:
         offscreen; `?include=image` keeps the JSON and adds the same picture as
         `image_png_base64`. The render query parameters shape the picture in both cases.
 
+        A scenario with `frame` gives its positions as [lon, lat] in degrees; the mission flies
+        in local east-north metres and its result gives positions in [lon, lat] again (distances
+        and velocities stay m and m/s). Such a scenario may ask for `Accept:
+        application/geo+json`: an RFC 7946 FeatureCollection of the true paths and collisions.
+        A scenario without `frame` that asks for it gets 406, as GeoJSON coordinates are WGS84.
+
         Missions fly in parallel in worker processes (`--mission-workers`, default the number of
         cores), taken from a bounded first-in first-out queue (server option `--queue`, default
         16, counting missions flying and waiting); when it is full the answer is 503 with
@@ -100,8 +106,9 @@ paths:
           required: false
           description: |
             `application/json` (the default when absent) for the result document, `image/png` for
-            the picture. Among equal q-values an explicitly named type beats a wildcard, and JSON
-            beats PNG. An Accept that allows neither gets 406.
+            the picture, `application/geo+json` for a GeoJSON FeatureCollection (scenarios with
+            `frame` only; 406 otherwise). Among equal q-values an explicitly named type beats a
+            wildcard, and JSON beats PNG, which beats GeoJSON. An Accept that allows none gets 406.
           schema:
             type: string
             default: application/json
@@ -133,6 +140,9 @@ paths:
                 type: string
                 contentMediaType: image/png
                 description: An 8-bit RGB PNG of the paths, `width` x `height` pixels.
+            application/geo+json:
+              schema:
+                $ref: '#/components/schemas/MissionGeoJson'
         '400':
           $ref: '#/components/responses/MalformedJson'
         '404':
@@ -779,7 +789,9 @@ components:
                   - path: Content-Type
                     message: Content-Type must be application/json (got "text/plain")
     NotAcceptable:
-      description: The `Accept` header allows neither `application/json` nor `image/png`.
+      description: >-
+        The `Accept` header allows none of `application/json`, `image/png` and
+        `application/geo+json`, or asks for `application/geo+json` for a scenario without `frame`.
       content:
         application/problem+json:
           schema:
@@ -790,10 +802,10 @@ components:
                 type: urn:ecaso:problem:not-acceptable
                 title: Not acceptable
                 status: 406
-                detail: the mission result is available as application/json or image/png
+                detail: the mission result is available as application/json, image/png or application/geo+json
                 errors:
                   - path: Accept
-                    message: Accept must allow application/json or image/png (got "text/html")
+                    message: Accept must allow application/json, image/png or application/geo+json (got "text/html")
     NotFound:
       description: No resource at this path.
       content:
@@ -1033,7 +1045,10 @@ components:
   schemas:
     Point:
       type: array
-      description: A scenario position [x, y], m, each coordinate within +-1e7.
+      description: >-
+        A scenario position [x, y], m, each coordinate within +-1e7; in a scenario with `frame`,
+        [lon, lat] in degrees (lon in [-180, 180], lat in [-90, 90]) at most 100 km from
+        frame.origin, else 422 naming the field.
       prefixItems:
         - type: number
           minimum: -10000000
@@ -1047,7 +1062,7 @@ components:
       examples:
         - [0, 100]
     NullablePoint:
-      description: A position [x, y], m; a coordinate is null only if it was not finite.
+      description: A position [x, y], m, or [lon, lat], degrees, when the scenario gave `frame`; a coordinate is null only if it was not finite.
       type: array
       prefixItems:
         - type: [number, 'null']
@@ -1112,8 +1127,10 @@ components:
           type: boolean
           description: When two targets lie closer than the pair's required separation plus 1 m, the lower-indexed UAV lands first and the other holds at that distance from its target until it has; false lets both hover short of their targets (a jam the stall detector ends). Default true.
           default: true
+        frame:
+          $ref: '#/components/schemas/GeoFrame'
         area:
-          description: Optional operating area, m; when given, every start and target must lie inside it and max must exceed min on both axes. Default none.
+          description: Optional operating area, m (with `frame`, the [lon, lat] box between its south-west and north-east corners); when given, every start and target must lie inside it and max must exceed min on both axes. Default none.
           oneOf:
             - $ref: '#/components/schemas/Area'
             - type: 'null'
@@ -1156,6 +1173,81 @@ components:
           maxItems: 256
           items:
             $ref: '#/components/schemas/Uav'
+    GeoFrame:
+      type: object
+      description: >-
+        Optional. With it every position of the scenario (uavs[].start, uavs[].target, area) is
+        [lon, lat] in degrees (WGS84, GeoJSON order), at most 100 km from the origin; the mission
+        flies in the plane tangent to the ellipsoid at the origin (east, north, m), and the result
+        gives positions in [lon, lat] again. Live sessions refuse it (422).
+      additionalProperties: false
+      required: [origin]
+      properties:
+        origin:
+          type: array
+          description: '[lon, lat] in degrees, lon in [-180, 180], lat in [-90, 90].'
+          prefixItems:
+            - type: number
+              minimum: -180
+              maximum: 180
+            - type: number
+              minimum: -90
+              maximum: 90
+          minItems: 2
+          maxItems: 2
+          items: false
+          examples:
+            - [8.5417, 47.3769]
+    MissionGeoJson:
+      type: object
+      description: >-
+        An RFC 7946 FeatureCollection in [lon, lat]: one LineString per UAV (its true path, its
+        outcome as properties, kind "trajectory") and one Point per collision (kind "collision"),
+        with the mission's name, status, steps, mission_time, epsilon, frame and metrics as
+        foreign members.
+      required: [type, features, name, status, steps, mission_time, epsilon, frame, metrics]
+      properties:
+        type:
+          const: FeatureCollection
+        name:
+          type: string
+        status:
+          type: string
+          enum: [completed, max_steps, deadlock, timeout]
+        steps:
+          type: integer
+          minimum: 0
+        mission_time:
+          type: number
+          minimum: 0
+        epsilon:
+          type: number
+        frame:
+          $ref: '#/components/schemas/GeoFrame'
+        metrics:
+          $ref: '#/components/schemas/Metrics'
+        features:
+          type: array
+          items:
+            type: object
+            required: [type, geometry, properties]
+            properties:
+              type:
+                const: Feature
+              geometry:
+                type: object
+                required: [type, coordinates]
+                properties:
+                  type:
+                    enum: [LineString, Point]
+                  coordinates:
+                    type: array
+              properties:
+                type: object
+                required: [kind]
+                properties:
+                  kind:
+                    enum: [trajectory, collision]
     Area:
       type: object
       description: Axis-aligned bounds, m.
@@ -1344,6 +1436,9 @@ components:
         seed:
           type: integer
           minimum: 0
+        frame:
+          description: The scenario's frame, present only when it gave one; positions are then [lon, lat].
+          $ref: '#/components/schemas/GeoFrame'
         planner:
           $ref: '#/components/schemas/EffectivePlanner'
         metrics:
@@ -1908,7 +2003,9 @@ components:
           default: 5.0
     SessionCreate:
       type: object
-      description: The fleet and the scenario's control settings; every key but `uavs` has the scenario's default.
+      description: >-
+        The fleet and the scenario's control settings; every key but `uavs` has the scenario's
+        default. Sessions work in local metres: `frame` is refused with 422.
       additionalProperties: false
       required: [uavs]
       properties:

@@ -69,6 +69,8 @@ target_include_directories(render_test PRIVATE ${ECASO_RENDER_SRC})
 
 # JSON room.
 ecaso_add_test(validation_test ecaso_json)
+# Geodesic (a class the frame does not use) measures the frame's errors independently.
+ecaso_add_test(geo_frame_test ecaso_json PkgConfig::GEOGRAPHICLIB)
 ecaso_add_test(scenario_command_test ecaso_json ecaso_test_support)
 # Hostile input reaches the JSON room and the result-size guard of the HTTP room.
 ecaso_add_test(hostile_input_test ecaso_http ecaso_test_support)

@@ -107,6 +107,26 @@ TEST(Cli, MalformedJsonAndMissingFilesExitTwo) {
   EXPECT_EQ(Shell(Binary() + " run " + Example("paper-8uav.json") + " --method magic").exit_code, 2);
 }
 
+// GeoJSON's coordinates are WGS84 (RFC 7946): a geodetic scenario gets one LineString per UAV
+// starting at its [lon, lat]; a scenario in metres is refused.
+TEST(Cli, FormatGeojsonNeedsAGeodeticScenario) {
+  const Outcome run = Shell(Binary() + " run " + Example("geodetic-8uav.json") + " --method linearized --format geojson -o - 2>/dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto geo = nlohmann::json::parse(run.output);
+  const auto scenario = nlohmann::json::parse(ReadFile(Example("geodetic-8uav.json")));
+  EXPECT_EQ(geo["type"], "FeatureCollection");
+  ASSERT_GE(geo["features"].size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(geo["features"][i]["geometry"]["type"], "LineString");
+    const auto first = geo["features"][i]["geometry"]["coordinates"][0];
+    EXPECT_NEAR(first[0].get<double>(), scenario["uavs"][i]["start"][0].get<double>(), 1e-9);
+    EXPECT_NEAR(first[1].get<double>(), scenario["uavs"][i]["start"][1].get<double>(), 1e-9);
+  }
+  const Outcome plain = Shell(Binary() + " run " + Example("two-uav-head-on.json") + " --format geojson");
+  EXPECT_EQ(plain.exit_code, 2);
+  EXPECT_NE(plain.output.find("--format geojson needs a geodetic scenario"), std::string::npos) << plain.output;
+}
+
 TEST(Cli, SafetyDistanceMatchesTheErrataValue) {
   const Outcome run = Shell(Binary() + " safety-distance --epsilon 0.01 --sigma 1 --d-th 1 --json");
   ASSERT_EQ(run.exit_code, 0) << run.output;

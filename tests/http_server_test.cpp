@@ -583,6 +583,11 @@ TEST(HttpRequestsTest, AcceptNegotiation) {
   EXPECT_EQ(NegotiateMissionRepresentation("image/png;q=0, */*"), MissionRepresentation::kJson);
   EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kNotAcceptable);
   EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0"), MissionRepresentation::kNotAcceptable);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/geo+json"), MissionRepresentation::kGeoJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/*"), MissionRepresentation::kJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/geo+json, application/*"), MissionRepresentation::kGeoJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0.5, application/geo+json"), MissionRepresentation::kGeoJson);
+  EXPECT_EQ(NegotiateMissionRepresentation("application/geo+json, application/json"), MissionRepresentation::kJson);
 }
 
 TEST(HttpRequestsTest, JsonMediaTypes) {

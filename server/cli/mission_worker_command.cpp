@@ -48,7 +48,7 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   control.wall_time_limit = job.wall_time_limit_s;
   control.should_stop = [] { return g_stop_requested != 0; };
   // A picture needs the paths; JSON alone holds them only when output.trajectories asks.
-  control.keep_trajectories = job.want_png || job.include_image;
+  control.keep_trajectories = job.want_png || job.include_image || job.want_geojson;
   const MissionResult result = RunMission(scenario, control);
 
   outcome.mission_status = AsString(result.status);
@@ -59,8 +59,11 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
     const std::vector<unsigned char> png = render::RenderValidatedMissionPng(scenario, result, query.query.render);
     outcome.body.assign(png.begin(), png.end());
     outcome.content_type = "image/png";
+  } else if (job.want_geojson && parsed.frame) {
+    outcome.body = json::Dump(json::ResultToGeoJson(result, scenario, *parsed.frame));
+    outcome.content_type = "application/geo+json";
   } else {
-    json::Document document = json::ResultToJson(result, scenario);
+    json::Document document = json::ResultToJson(result, scenario, parsed.frame);
     if (job.include_image) {
       document["image_png_base64"] = http::Base64Encode(render::RenderValidatedMissionPng(scenario, result, query.query.render));
     }

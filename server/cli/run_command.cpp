@@ -1,5 +1,5 @@
-// ecaso run SCENARIO.json [-o RESULT.json] [--method M] [--seed N] [--png PATH] [--record-fixes LOG.jsonl]
-//           [--max-output BYTES]
+// ecaso run SCENARIO.json [-o RESULT.json] [--format json|geojson] [--method M] [--seed N] [--png PATH]
+//           [--record-fixes LOG.jsonl] [--max-output BYTES]
 #include "cli_io.h"
 #include "commands.h"
 #include "ecaso/enum_names.h"
@@ -25,6 +25,7 @@ namespace {
 struct RunOptions {
   std::string scenario_path;
   std::string output_path;
+  std::string format = "json";
   std::string method;
   std::optional<std::uint64_t> seed;
   std::string png_path;
@@ -51,17 +52,24 @@ int Run(const RunOptions& options) {
   if (parse.scenario) {
     // The PNG is drawn from the same result, so --png keeps the trajectories in memory; the file
     // itself is not capped.
-    parse.errors = json::CheckResultSize(*parse.scenario, options.max_output_bytes, "--max-output", 0,
-                                         !options.png_path.empty());
+    Scenario sized = *parse.scenario;
+    if (options.format == "geojson") sized.output = OutputSettings{true, false};  // the true paths, always
+    parse.errors = json::CheckResultSize(sized, options.max_output_bytes, "--max-output", 0, !options.png_path.empty());
     if (!parse.errors.empty()) parse.scenario.reset();
   }
   if (!parse.scenario) {
     for (const FieldError& e : parse.errors) std::cerr << "error: " << e.message << "\n";
     return 2;
   }
+  const bool geojson = options.format == "geojson";
+  if (geojson && !parse.frame) {
+    std::cerr << "error: --format geojson needs a geodetic scenario: GeoJSON is WGS84 [lon, lat] (RFC 7946), so the "
+                 "scenario must give frame.origin and its positions in [lon, lat]\n";
+    return 2;
+  }
   const Scenario& scenario = *parse.scenario;
   MissionControl control;
-  control.keep_trajectories = !options.png_path.empty();
+  control.keep_trajectories = !options.png_path.empty() || geojson;
   std::ofstream fix_log;
   if (!options.record_fixes_path.empty()) {
     fix_log.open(options.record_fixes_path, std::ios::binary | std::ios::trunc);
@@ -85,7 +93,9 @@ int Run(const RunOptions& options) {
 
   const bool json_to_stdout = options.output_path.empty() || options.output_path == "-";
   std::ostream& summary = json_to_stdout ? std::cerr : std::cout;
-  if (!WriteOutput(json_to_stdout ? "-" : options.output_path, json::Dump(json::ResultToJson(result, scenario)), error)) {
+  const json::Document document =
+      geojson ? json::ResultToGeoJson(result, scenario, *parse.frame) : json::ResultToJson(result, scenario, parse.frame);
+  if (!WriteOutput(json_to_stdout ? "-" : options.output_path, json::Dump(document), error)) {
     std::cerr << "error: " << error << "\n";
     return 1;
   }
@@ -110,6 +120,11 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
   run->add_option("scenario", options->scenario_path, "Scenario JSON file, or - for stdin")->required();
   run->add_option("-o,--output", options->output_path,
                   "Result JSON file, or - for stdout (default: stdout, with the summary on stderr)");
+  run->add_option("--format", options->format,
+                  "json: the result document; geojson: an RFC 7946 FeatureCollection of the paths and collisions "
+                  "(geodetic scenarios only)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"json", "geojson"}));
   run->add_option("--method", options->method, "Override planner.method")
       ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   run->add_option("--seed", options->seed, "Override the scenario's seed")

@@ -79,12 +79,18 @@ MissionRepresentation NegotiateMissionRepresentation(std::string_view accept) {
   if (Trim(accept).empty()) return MissionRepresentation::kJson;
   const auto ranges = ParseAccept(accept);
   if (ranges.empty()) return MissionRepresentation::kJson;
-  const auto [json_q, json_named] = Preference(ranges, "application/json");
-  const auto [png_q, png_named] = Preference(ranges, "image/png");
-  if (json_q <= 0.0 && png_q <= 0.0) return MissionRepresentation::kNotAcceptable;
-  if (png_q > json_q) return MissionRepresentation::kPng;
-  if (png_q == json_q && png_named && !json_named) return MissionRepresentation::kPng;
-  return MissionRepresentation::kJson;
+  // In order of preference among equals: the first of the best (q, named) wins.
+  const std::pair<MissionRepresentation, std::pair<double, bool>> offers[] = {
+      {MissionRepresentation::kJson, Preference(ranges, "application/json")},
+      {MissionRepresentation::kPng, Preference(ranges, "image/png")},
+      {MissionRepresentation::kGeoJson, Preference(ranges, "application/geo+json")}};
+  const auto* best = &offers[0];
+  for (const auto& offer : offers)
+    if (offer.second.first > best->second.first ||
+        (offer.second.first == best->second.first && offer.second.second && !best->second.second))
+      best = &offer;
+  if (best->second.first <= 0.0) return MissionRepresentation::kNotAcceptable;
+  return best->first;
 }
 
 bool IsJsonMediaType(std::string_view content_type) {

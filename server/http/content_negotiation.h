@@ -7,9 +7,9 @@
 namespace ecaso::http {
 
 /// What the client's Accept header lets the mission endpoint answer with.
-enum class MissionRepresentation { kJson, kPng, kNotAcceptable };
+enum class MissionRepresentation { kJson, kPng, kGeoJson, kNotAcceptable };
 /// Absent or empty Accept means JSON. Among equal q-values an explicitly named type beats a
-/// wildcard, and JSON beats PNG.
+/// wildcard, and JSON beats PNG, which beats GeoJSON (application/geo+json).
 MissionRepresentation NegotiateMissionRepresentation(std::string_view accept);
 
 /// True for application/json and any application/*+json, with or without parameters.

@@ -414,8 +414,8 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   }
   const MissionRepresentation representation = NegotiateMissionRepresentation(request.get_header_value("Accept"));
   if (representation == MissionRepresentation::kNotAcceptable) {
-    WriteProblem(response, 406, "the mission result is available as application/json or image/png",
-                 {{"Accept", "Accept must allow application/json or image/png (got \"" +
+    WriteProblem(response, 406, "the mission result is available as application/json, image/png or application/geo+json",
+                 {{"Accept", "Accept must allow application/json, image/png or application/geo+json (got \"" +
                                  request.get_header_value("Accept") + "\")"}});
     return;
   }
@@ -426,12 +426,20 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
                  parsed.errors);
     return;
   }
+  if (representation == MissionRepresentation::kGeoJson && parsed.scenario && !parsed.frame) {
+    WriteProblem(response, 406, "application/geo+json needs a geodetic scenario",
+                 {{"Accept", "application/geo+json is WGS84 [lon, lat] (RFC 7946): the scenario must give "
+                             "frame.origin and its positions in [lon, lat], or ask for application/json"}});
+    return;
+  }
   MissionQueryParse query = ParseMissionQuery(request.params);
   if (parsed.scenario && query.errors.empty()) {
     // Refused up front: the response could be far larger than the 1 MiB request.
     Scenario sized = *parsed.scenario;
     const bool png_only = representation == MissionRepresentation::kPng;
     if (png_only) sized.output = OutputSettings{false, false};
+    // GeoJSON holds the true paths only: sized as the JSON with every trajectory, an upper bound.
+    if (representation == MissionRepresentation::kGeoJson) sized.output = OutputSettings{true, false};
     const bool image = png_only || query.query.include_image;
     const auto pixels = image ? static_cast<std::uint64_t>(query.query.render.width) * query.query.render.height : 0;
     parsed.errors = json::CheckResultSize(sized, config_.max_response_bytes, "--max-response", pixels, image);
@@ -462,7 +470,8 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   job.scenario_text = request.body;
   job.wall_time_limit_s = config_.mission_timeout_s;
   job.want_png = representation == MissionRepresentation::kPng;
-  job.include_image = !job.want_png && query.query.include_image;
+  job.want_geojson = representation == MissionRepresentation::kGeoJson;
+  job.include_image = representation == MissionRepresentation::kJson && query.query.include_image;
   job.query.assign(request.params.begin(), request.params.end());
   auto reply = std::make_shared<std::promise<MissionReply>>();
   std::future<MissionReply> reply_future = reply->get_future();

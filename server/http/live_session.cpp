@@ -126,8 +126,10 @@ const char* AsString(StepOutcome outcome) {
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs) {
   SessionSpecParse out;
   Fields fields(out.errors);
-  if (!fields.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter", "uavs"}))
+  if (!fields.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "planner", "filter", "uavs", "frame"}))
     return out;
+  if (document.contains("frame"))
+    fields.Fail("frame", "is not supported by live sessions: send fixes and targets in local metres");
   // The shared settings pass the scenario reader, with one placeholder UAV whose errors are
   // not the client's; the session's own UAVs are read below.
   Json settings = Json::object();

@@ -80,6 +80,7 @@ std::string EncodeJob(const MissionJob& job) {
   const Json head = {{"wall_time_limit_s", job.wall_time_limit_s},
                      {"want_png", job.want_png},
                      {"include_image", job.include_image},
+                     {"want_geojson", job.want_geojson},
                      {"query", query},
                      {"session_call", job.session_call},
                      {"session_id", job.session_id},
@@ -97,6 +98,7 @@ std::optional<MissionJob> DecodeJob(const std::string& head_text, std::string pa
     job.wall_time_limit_s = head.at("wall_time_limit_s").get<double>();
     job.want_png = head.at("want_png").get<bool>();
     job.include_image = head.at("include_image").get<bool>();
+    job.want_geojson = head.at("want_geojson").get<bool>();
     for (const auto& pair : head.at("query")) job.query.emplace_back(pair.at(0).get<std::string>(), pair.at(1).get<std::string>());
     job.session_call = head.at("session_call").get<std::string>();
     job.session_id = head.at("session_id").get<std::string>();

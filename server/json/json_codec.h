@@ -4,6 +4,7 @@
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 #include "ecaso/validation.h"
+#include "geo_frame.h"
 #include "json_bounded.h"
 
 #include <nlohmann/json.hpp>
@@ -23,6 +24,9 @@ struct ScenarioParse {
   bool malformed_json = false;       ///< the text was not JSON at all (HTTP 400 rather than 422)
   /// Why the text was not read as a document (kNone when it was and the field checks ran).
   JsonFailure json_failure = JsonFailure::kNone;
+  /// Set when the document gave `frame`: its positions were [lon, lat] and `scenario` holds them
+  /// in the local east-north metres of this origin.
+  std::optional<GeoFrame> frame;
 };
 
 /// Reads a scenario document. Every key but "uavs" has a default; unknown keys are errors.
@@ -38,7 +42,13 @@ ScenarioParse ParseScenarioText(const std::string& text, const ValidationLimits&
                                 const nlohmann::json& overrides = nullptr);
 
 /// The result document (openapi/openapi.yaml, MissionResult). Honours scenario.output for trajectories/diagnostics.
-Document ResultToJson(const MissionResult& result, const Scenario& scenario);
+/// With a frame, positions are written back as [lon, lat] and the frame is echoed.
+Document ResultToJson(const MissionResult& result, const Scenario& scenario,
+                      const std::optional<GeoFrame>& frame = std::nullopt);
+
+/// The result as an RFC 7946 FeatureCollection in the frame's [lon, lat]: one LineString per UAV
+/// (its true path, its outcome as properties) and one Point per collision. Needs the trajectories.
+Document ResultToGeoJson(const MissionResult& result, const Scenario& scenario, const GeoFrame& frame);
 
 /// The scenario document ParseScenario() reads back to an equal Scenario (every setting
 /// written out, doubles at round-trip precision). Used by `ecaso scenario`.

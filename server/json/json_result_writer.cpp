@@ -10,9 +10,14 @@ namespace {
 
 Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
 
-Document Points(const std::vector<Vec2>& points) {
+// A position in the scenario's own frame: [lon, lat] when it gave one, else metres.
+Document Position(const Vec2& p, const GeoProjection* projection) {
+  return Point(projection ? projection->ToLonLat(p) : p);
+}
+
+Document Points(const std::vector<Vec2>& points, const GeoProjection* projection = nullptr) {
   Document out = Document::array();
-  for (const Vec2& p : points) out.push_back(Point(p));
+  for (const Vec2& p : points) out.push_back(Position(p, projection));
   return out;
 }
 
@@ -65,16 +70,16 @@ Document UavJson(const UavOutcome& u) {
   return out;
 }
 
-Document TrajectoryJson(const Trajectory& t) {
+Document TrajectoryJson(const Trajectory& t, const GeoProjection* projection) {
   Document out;
   out["id"] = t.id;
   Document times = Document::array();
   for (double time : t.t) times.push_back(Number(time));
   out["t"] = std::move(times);
-  out["true"] = Points(t.true_pos);
-  out["gps"] = Points(t.gps);
-  out["estimate"] = Points(t.estimate);
-  out["velocity"] = Points(t.velocity);
+  out["true"] = Points(t.true_pos, projection);
+  out["gps"] = Points(t.gps, projection);
+  out["estimate"] = Points(t.estimate, projection);
+  out["velocity"] = Points(t.velocity);  // m/s east-north in either frame
   return out;
 }
 
@@ -121,7 +126,10 @@ Document PlannerToJson(const Scenario& s) {
   return out;
 }
 
-Document ResultToJson(const MissionResult& r, const Scenario& s) {
+Document ResultToJson(const MissionResult& r, const Scenario& s, const std::optional<GeoFrame>& frame) {
+  std::optional<GeoProjection> plane;
+  if (frame) plane.emplace(*frame);
+  const GeoProjection* projection = plane ? &*plane : nullptr;
   Document out;
   out["name"] = r.name;
   out["status"] = AsString(r.status);
@@ -130,6 +138,7 @@ Document ResultToJson(const MissionResult& r, const Scenario& s) {
   out["epsilon"] = Number(s.epsilon);
   out["tau"] = Number(s.tau);
   out["seed"] = s.seed;
+  if (frame) out["frame"] = {{"origin", Point(Vec2(frame->lon, frame->lat))}};
   out["planner"] = PlannerToJson(s);
   out["metrics"] = MetricsJson(r.metrics);
   Document uavs = Document::array();
@@ -137,19 +146,19 @@ Document ResultToJson(const MissionResult& r, const Scenario& s) {
   out["uavs"] = std::move(uavs);
   Document collisions = Document::array();
   for (const CollisionEvent& c : r.collision_events)
-    collisions.push_back({{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position", Point(c.position)},
+    collisions.push_back({{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position", Position(c.position, projection)},
                           {"distance", Number(c.distance)}});
   out["collisions"] = std::move(collisions);
   if (r.closest_approach) {
     const ClosestApproach& c = *r.closest_approach;
-    out["closest_approach"] = {{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position_a", Point(c.position_a)},
-                               {"position_b", Point(c.position_b)}, {"distance", Number(c.distance)}};
+    out["closest_approach"] = {{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position_a", Position(c.position_a, projection)},
+                               {"position_b", Position(c.position_b, projection)}, {"distance", Number(c.distance)}};
   } else {
     out["closest_approach"] = nullptr;
   }
   if (s.output.trajectories) {
     Document trajectories = Document::array();
-    for (const Trajectory& t : r.trajectories) trajectories.push_back(TrajectoryJson(t));
+    for (const Trajectory& t : r.trajectories) trajectories.push_back(TrajectoryJson(t, projection));
     out["trajectories"] = std::move(trajectories);
   }
   if (s.output.diagnostics) {
@@ -165,6 +174,39 @@ Document ResultToJson(const MissionResult& r, const Scenario& s) {
                        {"stage", step.stage.empty() ? Document(nullptr) : Document(step.stage)}});
     out["step_rules"] = std::move(steps);
   }
+  return out;
+}
+
+Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFrame& frame) {
+  const GeoProjection projection(frame);
+  Document features = Document::array();
+  for (std::size_t i = 0; i < r.trajectories.size(); ++i) {
+    const Trajectory& t = r.trajectories[i];
+    Document coordinates = Points(t.true_pos, &projection);
+    // A LineString needs two positions (RFC 7946 3.1.4).
+    if (coordinates.size() == 1) coordinates.push_back(coordinates.front());
+    Document properties = i < r.uavs.size() ? UavJson(r.uavs[i]) : Document{{"id", t.id}};
+    properties["kind"] = "trajectory";
+    features.push_back({{"type", "Feature"},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(coordinates)}}},
+                        {"properties", std::move(properties)}});
+  }
+  for (const CollisionEvent& c : r.collision_events)
+    features.push_back({{"type", "Feature"},
+                        {"geometry", {{"type", "Point"}, {"coordinates", Position(c.position, &projection)}}},
+                        {"properties",
+                         {{"kind", "collision"}, {"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"distance", Number(c.distance)}}}});
+  Document out;
+  out["type"] = "FeatureCollection";
+  // Foreign members (RFC 7946 6.1): what the mission was and how it went, as in the JSON result.
+  out["name"] = r.name;
+  out["status"] = AsString(r.status);
+  out["steps"] = r.steps;
+  out["mission_time"] = Number(r.mission_time);
+  out["epsilon"] = Number(s.epsilon);
+  out["frame"] = {{"origin", Point(Vec2(frame.lon, frame.lat))}};
+  out["metrics"] = MetricsJson(r.metrics);
+  out["features"] = std::move(features);
   return out;
 }
 

@@ -138,10 +138,29 @@ class Reader {
     }
     if (!value->is_array() || value->size() != 2 || !(*value)[0].is_number() || !(*value)[1].is_number()) {
       out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-      return Fail(at, "must be an array of two numbers [x, y] in m");
+      return Fail(at, projection_ ? "must be an array of two numbers [lon, lat] in degrees"
+                              : "must be an array of two numbers [x, y] in m");
     }
-    out = Vec2((*value)[0].get<double>(), (*value)[1].get<double>());
+    if (!projection_) {
+      out = Vec2((*value)[0].get<double>(), (*value)[1].get<double>());
+      return;
+    }
+    const double lon = (*value)[0].get<double>(), lat = (*value)[1].get<double>();
+    if (const std::string problem = LonLatProblem(lon, lat); !problem.empty()) {
+      out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+      return Fail(at, problem);
+    }
+    out = projection_->ToLocal(lon, lat);
+    if (const double distance = out.norm(); !(distance <= kMaxFrameDistance)) {
+      out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+      return Fail(at, "lies " + std::to_string(std::llround(distance / 1000.0)) +
+                          " km from frame.origin; at most " + std::to_string(std::llround(kMaxFrameDistance / 1000.0)) +
+                          " km is allowed, as the local plane's error grows with distance");
+    }
   }
+
+  /// Positions read after this are [lon, lat] in degrees, converted to the frame's local metres.
+  void UseProjection(const GeoProjection* projection) { projection_ = projection; }
 
   // The names come from the enum's one table (ecaso/enum_names.h).
   template <typename Enum>
@@ -162,7 +181,27 @@ class Reader {
  private:
   CappedErrors errors_;
   std::set<std::string> failed_paths_;
+  const GeoProjection* projection_ = nullptr;
 };
+
+std::optional<GeoFrame> ReadFrame(Reader& r, const json& value) {
+  if (!r.Object(value, "frame", {"origin"})) return std::nullopt;
+  const auto origin = value.find("origin");
+  if (origin == value.end()) {
+    r.Fail("frame.origin", "is required");
+    return std::nullopt;
+  }
+  if (!origin->is_array() || origin->size() != 2 || !(*origin)[0].is_number() || !(*origin)[1].is_number()) {
+    r.Fail("frame.origin", "must be an array of two numbers [lon, lat] in degrees");
+    return std::nullopt;
+  }
+  const GeoFrame frame{(*origin)[0].get<double>(), (*origin)[1].get<double>()};
+  if (const std::string problem = LonLatProblem(frame.lon, frame.lat); !problem.empty()) {
+    r.Fail("frame.origin", problem);
+    return std::nullopt;
+  }
+  return frame;
+}
 
 void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   if (!r.Object(value, "planner",
@@ -221,8 +260,17 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   Reader r(out.errors);
   Scenario s;
   if (!r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps", "arrival_priority",
-                               "area", "planner", "filter", "output", "uavs"}))
+                               "area", "planner", "filter", "output", "uavs", "frame"}))
     return out;
+  std::optional<GeoProjection> projection;
+  if (const auto it = document.find("frame"); it != document.end() && !it->is_null()) {
+    out.frame = ReadFrame(r, *it);
+    if (out.frame) projection.emplace(*out.frame);
+  }
+  // Without a valid origin, [lon, lat] positions cannot be read as metres: they are not checked.
+  const bool frame_failed = document.contains("frame") && !document.at("frame").is_null() && !out.frame;
+  if (projection) r.UseProjection(&*projection);
+  std::optional<Area> geo_area;  // the [lon, lat] box of a geodetic scenario's area
   r.String(document, "name", "", s.name);
   r.Number(document, "epsilon", "", s.epsilon);
   r.Number(document, "tau", "", s.tau);
@@ -236,6 +284,17 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       Area area;
       r.Point(*it, "min", "area", area.min, true);
       r.Point(*it, "max", "area", area.max, true);
+      if (projection && !r.HasFailed("area")) {
+        // The area is the [lon, lat] box; the engine gets an east-north rectangle around it.
+        const Vec2 min((*it)["min"][0].get<double>(), (*it)["min"][1].get<double>());
+        const Vec2 max((*it)["max"][0].get<double>(), (*it)["max"][1].get<double>());
+        if (max.x() > min.x() && max.y() > min.y()) {
+          geo_area = Area{min, max};
+          area = projection->BoundsOf(min, max);
+        } else {
+          r.Fail("area.max", "must exceed area.min in lon and in lat");
+        }
+      }
       if (!r.HasFailed("area")) s.area = area;
     }
   }
@@ -260,11 +319,26 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   } else {
     s.uavs.resize(uavs->size());
     for (std::size_t i = 0; i < uavs->size(); ++i) ReadUav(r, (*uavs)[i], "uavs[" + std::to_string(i) + "]", s.uavs[i]);
+    if (geo_area) {
+      // 1e-9 degrees (0.1 mm) covers the round trip's rounding, so a point on the box's edge is inside.
+      const auto inside = [&](const Vec2& local) {
+        const Vec2 p = projection->ToLonLat(local);
+        return (p.array() >= geo_area->min.array() - 1e-9).all() && (p.array() <= geo_area->max.array() + 1e-9).all();
+      };
+      for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+        const std::string at = "uavs[" + std::to_string(i) + "]";
+        if (s.uavs[i].start.allFinite() && !inside(s.uavs[i].start)) r.Fail(at + ".start", "must lie inside area");
+        if (s.uavs[i].target.allFinite() && !inside(s.uavs[i].target)) r.Fail(at + ".target", "must lie inside area");
+      }
+    }
   }
   r.Close();
   // Semantic checks on what parsed; a field already reported for its type is not reported twice.
-  for (FieldError& error : Validate(s, limits, [&r](const std::string& path) { return r.HasFailed(path); }))
-    out.errors.push_back(std::move(error));
+  // Positions are not metres without a valid origin, so they wait until it is fixed.
+  if (!frame_failed) {
+    for (FieldError& error : Validate(s, limits, [&r](const std::string& path) { return r.HasFailed(path); }))
+      out.errors.push_back(std::move(error));
+  }
   if (out.errors.empty()) out.scenario = std::move(s);
   return out;
 }
