@@ -100,6 +100,13 @@ TEST(GeoFrame, BadFramesAndPositionsNameTheirField) {
   const auto far = Offset({8.5417, 47.3769}, 0.0, 150000.0);
   bad["uavs"][0]["target"] = {far[0], far[1]};
   EXPECT_TRUE(Names(ecaso::json::ParseScenario(bad), "uavs[0].target", "150 km from frame.origin"));
+
+  // An area with a corner missing or malformed is named, not read as a box.
+  bad = Geodetic();
+  bad["area"] = {{"max", {9.0, 48.0}}};
+  EXPECT_TRUE(Names(ecaso::json::ParseScenario(bad), "area.min", "is required"));
+  bad["area"] = {{"min", {8.0, "47"}}, {"max", {9.0, 48.0}}};
+  EXPECT_TRUE(Names(ecaso::json::ParseScenario(bad), "area.min", "[lon, lat]"));
 }
 
 // The mission flies in metres: its straight distance is the geodesic one, and its paths come back

@@ -292,7 +292,8 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       Area area;
       r.Point(*it, "min", "area", area.min, true);
       r.Point(*it, "max", "area", area.max, true);
-      if (projection && !r.HasFailed("area")) {
+      // A corner that failed (absent, malformed, out of range) is NaN: there is no box to read then.
+      if (projection && area.min.allFinite() && area.max.allFinite()) {
         // The area is the [lon, lat] box; the engine gets an east-north rectangle around it.
         const Vec2 min((*it)["min"][0].get<double>(), (*it)["min"][1].get<double>());
         const Vec2 max((*it)["max"][0].get<double>(), (*it)["max"][1].get<double>());
