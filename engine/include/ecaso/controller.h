@@ -138,7 +138,10 @@ class Controller {
   void Retarget(int slot, const Vec2& target);
 
   int FindSlot(const std::string& id) const;  ///< -1 when absent
-  bool NeedsFix(int slot) const { return uavs()[slot].active && !uavs()[slot].initialized; }
+  bool NeedsFix(int slot) const {
+    const ControlledUav& uav = uavs()[static_cast<std::size_t>(slot)];
+    return uav.active && !uav.initialized;
+  }
   const std::vector<ControlledUav>& uavs() const;
   const ControllerSettings& settings() const;
   int steps_taken() const;
