@@ -26,6 +26,7 @@ add_library(ecaso_engine STATIC
   src/step/planner_common.cpp
   src/planners/qp/qp_planner.cpp
   src/world/scenario_generator.cpp
+  src/world/stall_detector.cpp
   src/solvers/solver_lock.cpp
   src/step/spatial_grid.cpp
   src/step/step_decomposition.cpp

@@ -31,9 +31,6 @@ add_library(ecaso_http STATIC
   session_worker.cpp
   ${ECASO_OPENAPI_CPP})
 target_include_directories(ecaso_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# A session says `deadlock` by the progress rule of the mission's stall detector, one inline
-# definition in the engine's world room; no other file here sees the engine's sources.
-set_source_files_properties(live_session.cpp PROPERTIES INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR}/engine/src)
 target_compile_definitions(ecaso_http PUBLIC ECASO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(ecaso_http PUBLIC ecaso_json ecaso_engine ecaso_render PkgConfig::HTTPLIB Threads::Threads)
 if(COMMAND ecaso_warnings)

@@ -1,7 +1,6 @@
 #include "live_session.h"
 
 #include "json_bounded.h"
-#include "world/progress_threshold.h"  // the progress rule of the mission's stall detector
 
 #include "ecaso/result.h"
 
@@ -163,7 +162,7 @@ Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
       max_uavs_(max_uavs),
       controller_(spec.settings, spec.uavs),
       stall_steps_(spec.stall_steps),
-      progress_marks_(spec.uavs.size(), std::numeric_limits<double>::infinity()) {}
+      stall_detector_(spec.uavs.size()) {}
 
 StepAnswer Session::Step(const nlohmann::json& body) {
   StepAnswer answer;
@@ -301,16 +300,8 @@ json::Document Session::Answer(const StepReport& report) const {
 }
 
 void Session::CountStall(const StepReport& report) {
-  const std::vector<ControlledUav>& uavs = controller_.uavs();
-  bool progressed = report.commands.empty();  // no UAV flying: nothing is stuck
-  for (const UavCommand& command : report.commands) {
-    double& mark = progress_marks_[static_cast<std::size_t>(command.slot)];
-    const double distance = (command.estimate - uavs[command.slot].spec.target).norm();
-    if (command.arrived || distance < mark - internal::ProgressThreshold(command.covariance)) {
-      mark = distance;
-      progressed = true;
-    }
-  }
+  // No UAV flying: nothing is stuck.
+  const bool progressed = report.commands.empty() || stall_detector_.Progressed(report, controller_.uavs());
   stalled_steps_ = progressed ? 0 : stalled_steps_ + 1;
 }
 
@@ -400,20 +391,19 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
   }
   if (!answer.errors.empty()) return answer;
   // A joining UAV, or one with a new target, has no mark yet: its next command is progress.
-  const double unmarked = std::numeric_limits<double>::infinity();
   for (const std::string& id : leaving) {
     const int slot = controller_.FindSlot(id);
     controller_.Leave(slot);
-    progress_marks_.erase(progress_marks_.begin() + slot);
+    stall_detector_.Leave(slot);
   }
   for (const UavSpec& u : joining) {
     controller_.Join(u);
-    progress_marks_.push_back(unmarked);
+    stall_detector_.Join();
   }
   for (const auto& [id, target] : targets) {
     const int slot = controller_.FindSlot(id);
     controller_.Retarget(slot, target);
-    progress_marks_[static_cast<std::size_t>(slot)] = unmarked;
+    stall_detector_.Unmark(slot);
   }
   return answer;
 }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "ecaso/controller.h"
+#include "ecaso/stall_detector.h"
 #include "ecaso/validation.h"
 #include "json_codec.h"
 
@@ -93,9 +94,8 @@ class Session {
 
  private:
   json::Document Answer(const StepReport& report) const;
-  /// The mission's stall detector (RunMission), step by step: `deadlock` once stall_steps steps
-  /// in a row saw no UAV arrive and none get closer to its target, by its estimate, than its mark
-  /// by more than internal::ProgressThreshold. A mission ends there; a session goes on saying so.
+  /// The mission's StallDetector, step by step: `deadlock` once stall_steps steps in a row made
+  /// no progress. A mission ends there; a session goes on saying so.
   void CountStall(const StepReport& report);
   const char* Status() const;
 
@@ -105,7 +105,7 @@ class Session {
   Controller controller_;
   std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
   int stall_steps_;
-  std::vector<double> progress_marks_;  // per slot: the least distance to its target so far, m
+  StallDetector stall_detector_;
   int stalled_steps_ = 0;
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;

@@ -12,5 +12,6 @@
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 #include "ecaso/scenario_generator.h"
+#include "ecaso/stall_detector.h"
 #include "ecaso/validation.h"
 #include "ecaso/version.h"

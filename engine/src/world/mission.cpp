@@ -5,7 +5,7 @@
 #include "ecaso/controller.h"
 #include "ecaso/paper_variants.h"
 #include "step/spatial_grid.h"
-#include "world/progress_threshold.h"
+#include "ecaso/stall_detector.h"
 
 #include <algorithm>
 #include <chrono>
@@ -47,7 +47,6 @@ class MissionRun {
     truth_.reserve(count);
     for (const UavSpec& u : s_.uavs) truth_.push_back(u.start);
     fixes_.assign(count, std::nullopt);
-    progress_mark_.assign(count, std::numeric_limits<double>::infinity());
     result_.name = s_.name;
     result_.uavs.resize(count);
     if (record_paths_) result_.trajectories.resize(count);
@@ -114,21 +113,7 @@ class MissionRun {
     RecordRules(t, report);
     CountCollisions(t, report);
     Move(t, report);
-    return Progressed(report);
-  }
-
-  bool Progressed(const StepReport& report) {
-    bool progressed = false;
-    for (const UavCommand& command : report.commands) {
-      const int k = command.slot;
-      const double distance = (command.estimate - s_.uavs[k].target).norm();
-      const double threshold = internal::ProgressThreshold(command.covariance);
-      if (command.arrived || distance < progress_mark_[k] - threshold) {
-        progress_mark_[k] = distance;
-        progressed = true;
-      }
-    }
-    return progressed;
+    return stall_detector_.Progressed(report, controller_.uavs());
   }
 
   // The RNG draws x then y for each active UAV in scenario order, as the results depend on it.
@@ -347,7 +332,7 @@ class MissionRun {
   std::vector<Vec2> truth_;
   std::vector<std::optional<Vec2>> fixes_;  // per UAV, this step's draw; empty once arrived
   std::vector<double> solve_ms_;
-  std::vector<double> progress_mark_;  // per UAV, estimated distance to target at its last progress, m
+  StallDetector stall_detector_{s_.uavs.size()};
   // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.
   std::vector<Vec2> positions_;
   UniformGrid world_grid_;
