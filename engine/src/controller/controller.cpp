@@ -77,7 +77,6 @@ void ControllerCore::Join(const UavSpec& spec) {
   uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, settings_.filter.process_noise), false, true,
                    Vec2::Zero()});
   uncertainty_.push_back({0.0, spec.radius, true, true});
-  young_.push_back(true);
   landing_order_.Join();
   stall_rule_.Join();
 }
@@ -86,7 +85,6 @@ void ControllerCore::Leave(int slot) {
   swap_plan_.Drop();
   uavs_.erase(uavs_.begin() + slot);
   uncertainty_.erase(uncertainty_.begin() + slot);
-  young_.erase(young_.begin() + slot);
   landing_order_.Leave(slot);
   stall_rule_.Leave(slot);
 }
@@ -143,7 +141,6 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes) {
                                   ? std::sqrt(uav.filter.PredictedPositionVariance())
                                   : uav.spec.sigma;
     uncertainty_[k] = UncertaintyOf(uav.filter.covariance().topLeftCorner<2, 2>(), uav.spec.sigma, plan_sigma, uav.spec.radius);
-    young_[k] = uncertainty_[k].young_filter;
   }
   report_.commands.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
@@ -245,7 +242,7 @@ void ControllerCore::ApplyUavRules() {
   GreedyVelocities(problem_, guidance_, guidance_.greedy);
   if (swap_plan_.Following(steps_taken_))
     Fired(ControllerRule::kSwapPlan,
-          swap_plan_.Follow(problem_, guidance_, slot_of_, young_, uavs_.size(), settings_.tau, steps_taken_));
+          swap_plan_.Follow(problem_, guidance_, slot_of_, uncertainty_, uavs_.size(), settings_.tau, steps_taken_));
 }
 
 // The pairs that can conflict within the look-ahead, each with its requirement and normal.

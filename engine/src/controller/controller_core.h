@@ -68,7 +68,6 @@ class ControllerCore {
   std::vector<IndexPair> candidates_;
   std::vector<PairRequirement> pair_requirements_;  // per problem pair
   std::vector<Vec2> velocities_;
-  std::vector<bool> young_;  // per slot: the filter is young (UavUncertainty::young_filter)
   UniformGrid grid_;
   std::map<std::pair<double, double>, int> classes_;  // (sigma, radius) classes of the lambda range
   double largest_radius_ = 0.0;  // m, over this step's active UAVs

@@ -83,7 +83,7 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
 }
 
 int SwapPlanRule::Follow(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
-                         const std::vector<bool>& young, std::size_t fleet, double tau, int step) const {
+                         const std::vector<UavUncertainty>& uncertainty, std::size_t fleet, double tau, int step) const {
   const int along = step - begins_;
   const int lead = std::min(kLead, steps_ - along);
   for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
@@ -93,7 +93,7 @@ int SwapPlanRule::Follow(const StepProblem& problem, StepGuidance& guidance, con
     // While its filter is young an estimate's error is the GPS's, and steering it onto the plan
     // would steer the UAV off it by that error. It flies the plan's own velocity instead, which
     // keeps the plan's separation from the declared starts.
-    const Vec2& from = young[slot] ? plan_[static_cast<std::size_t>(along) * fleet + slot] : uav.position;
+    const Vec2& from = uncertainty[slot].young_filter ? plan_[static_cast<std::size_t>(along) * fleet + slot] : uav.position;
     Vec2 velocity = (aim - from) / (lead * tau);
     if (velocity.norm() > uav.v_max) velocity *= uav.v_max / velocity.norm();
     guidance.greedy[i] = velocity;

@@ -5,6 +5,7 @@
 // keep to it.
 #pragma once
 
+#include "controller/pair_requirement.h"
 #include "ecaso/controller.h"
 #include "step/step_guidance.h"
 
@@ -46,10 +47,10 @@ class SwapPlanRule {
   bool Following(int step) const { return !plan_.empty() && step - begins_ < steps_; }
   /// Each UAV's preferred velocity (guidance.greedy, one per problem UAV, as guidance.uavs):
   /// towards its plan position kLead steps ahead, from its estimate, or from its plan position
-  /// while its filter is young (`young`, per slot). Every UAV of a plan is on its critical path.
+  /// while its filter is young (`uncertainty`, per slot). Every UAV of a plan is on its critical path.
   /// Returns how many UAVs it steered.
   int Follow(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
-             const std::vector<bool>& young, std::size_t fleet, double tau, int step) const;
+             const std::vector<UavUncertainty>& uncertainty, std::size_t fleet, double tau, int step) const;
   void Drop() { plan_.clear(); }
 
  private:
