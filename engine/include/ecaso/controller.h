@@ -27,6 +27,8 @@ struct ControllerSettings {
   bool arrival_priority = true;    ///< see Scenario::arrival_priority
   PlannerSettings planner;
   FilterSettings filter;
+  std::vector<Obstacle> obstacles;  ///< see Scenario::obstacles
+  double obstacle_epsilon = 0.01;   ///< Scenario::ObstacleEpsilon()
 
   /// The guard each step's solve gets: the explicit step_time_limit, else 10 tau times
   /// StepGuardScale() (1 but in a sanitizer build), s.
@@ -44,6 +46,9 @@ struct UavCommand {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< filter position covariance, m^2
   bool had_fix = false;                 ///< false: predicted without an update
   bool arrived = false;                 ///< the planned end is within arrival_tolerance of the target
+  int next_waypoint = 0;                ///< index of the waypoint it flies to; waypoints.size() once all are passed
+  bool escaping = false;                ///< its estimate is inside an obstacle's keep-out region: it leaves by the shortest way
+  bool unreachable = false;             ///< no route around the obstacles reaches its next waypoint or target
 };
 
 /// What set a pair's required separation (ConflictPair::required): the paper's lambda, or the
@@ -134,6 +139,9 @@ class Controller {
   void Join(const UavSpec& spec);
   /// Removes a slot; later slots move down by one.
   void Leave(int slot);
+  /// Replaces the obstacles (a live session's restriction coming or going): routes are planned
+  /// again from each UAV's estimate at its next step.
+  void SetObstacles(const std::vector<Obstacle>& obstacles);
   /// Changes a target. An arrived UAV becomes active again, its filter restarted by its next fix.
   void Retarget(int slot, const Vec2& target);
 

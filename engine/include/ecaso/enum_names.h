@@ -28,6 +28,8 @@ std::span<const EnumName<MiqpSolver>> NameTable(MiqpSolver);
 std::span<const EnumName<UncertaintySource>> NameTable(UncertaintySource);
 std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula);
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection);
+std::span<const EnumName<OnArrival>> NameTable(OnArrival);
+std::span<const EnumName<ObstacleShape>> NameTable(ObstacleShape);
 std::span<const EnumName<MissionStatus>> NameTable(MissionStatus);
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus);
 std::span<const EnumName<RequirementSource>> NameTable(RequirementSource);

@@ -29,6 +29,26 @@ struct PairConstraint {
   Vec2 normal = Vec2::UnitX();
 };
 
+/// A UAV's keep-out half-plane this step, set by an obstacle near it: its planned end must keep
+/// normal . (p + v tau) >= offset. The start holds it too (or the UAV is leaving the obstacle), and
+/// a half-plane is convex, so the whole step does: no tunnelling (docs/method.md, "Obstacles").
+struct ObstacleRow {
+  int uav = 0;       ///< index into StepProblem::uavs
+  int obstacle = 0;  ///< index into the scenario's obstacles
+  Vec2 normal = Vec2::UnitX();  ///< unit, pointing away from the obstacle
+  double offset = 0.0;          ///< m
+  /// miqp: the faces of a convex obstacle's keep-out polygon (StepProblem::obstacle_faces), of
+  /// which the UAV may keep any one at both ends of the step in place of this row; 0: none.
+  int first_face = 0;
+  int face_count = 0;
+};
+
+/// One face of a convex obstacle's keep-out polygon: normal . x >= offset keeps the body out.
+struct ObstacleFace {
+  Vec2 normal = Vec2::UnitX();
+  double offset = 0.0;
+};
+
 /// mu = (p_a - p_b) + (v_a - v_b) tau must satisfy |mu| >= required for every pair;
 /// each UAV keeps |v| <= v_max and does not end farther from its target (Eqs. 5, 7).
 ///
@@ -45,6 +65,8 @@ struct StepProblem {
   std::vector<PlanningUav> uavs;
   std::vector<PairConstraint> pairs;
   bool midpoint_checks = true;
+  std::vector<ObstacleRow> obstacle_rows;
+  std::vector<ObstacleFace> obstacle_faces;
 };
 
 enum class SolveStatus {
@@ -111,7 +133,8 @@ std::unique_ptr<StepPlanner> MakeStepPlanner(const PlannerSettings& settings);
 /// Objective of a candidate: sum over UAVs of |p + v tau - T|^2.
 double StepObjective(const StepProblem& problem, const std::vector<Vec2>& velocities);
 
-/// Largest violation of (5), (7) and the exact separation |mu| >= required; <= 0 means feasible.
+/// Largest violation of (5), (7), the exact separation |mu| >= required and the obstacle rows;
+/// <= 0 means feasible.
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
 
 }  // namespace ecaso

@@ -46,6 +46,13 @@ struct Metrics {
   double min_clearance = 0.0;   ///< least of centre distance minus r_k + r_l, m
   double extra_distance = 0.0;  ///< sum of path length minus straight distance, m
   double straight_distance = 0.0;
+  int incursions = 0;  ///< UAV-obstacle-steps whose body entered the obstacle's keep-out region
+  /// Least distance from a body to an obstacle's keep-out region (buffer included) in continuous
+  /// time, m; negative inside. Set when the scenario has obstacles.
+  std::optional<double> min_obstacle_clearance;
+  /// Sum of each UAV's route through its waypoints around the obstacles, m: the baseline of
+  /// extra_distance in place of straight_distance, set when a UAV has waypoints or obstacles exist.
+  std::optional<double> route_distance;
   int chance_violations = 0;  ///< pair-steps where the planned separation fell short of the requirement
   std::optional<double> safety_distance;  ///< lambda when equal for every pair
   /// paper-l1 only: worst relative shortfall (1 - |mu| / lambda) over separation constraints.
@@ -62,6 +69,8 @@ struct UavOutcome {
   double straight_distance = 0.0;
   double extra_distance = 0.0;
   double final_error = 0.0;  ///< |true final position - target|, m
+  std::optional<double> route_distance;  ///< see Metrics::route_distance
+  int waypoints_passed = 0;
 };
 
 struct Trajectory {
@@ -106,6 +115,15 @@ struct CollisionEvent {
   double distance = 0.0;
 };
 
+/// An incursion: a UAV-obstacle-step whose body entered the obstacle's keep-out region.
+struct IncursionEvent {
+  double t = 0.0;  ///< time of the least clearance, s
+  std::string uav;
+  std::string obstacle;
+  Vec2 position = Vec2::Zero();  ///< the UAV's centre then
+  double clearance = 0.0;        ///< m, negative
+};
+
 struct ClosestApproach {
   double t = 0.0;
   std::string a;
@@ -132,6 +150,7 @@ struct MissionResult {
   std::vector<PairDiagnostic> diagnostics;  ///< filled when output.diagnostics
   std::vector<StepRules> step_rules;  ///< one per step with an active UAV, when output.rules
   std::vector<CollisionEvent> collision_events;  ///< the first kMaxCollisionEvents collisions
+  std::vector<IncursionEvent> incursion_events;  ///< the first kMaxCollisionEvents incursions
   std::optional<ClosestApproach> closest_approach;
 };
 

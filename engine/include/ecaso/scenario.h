@@ -13,6 +13,17 @@ namespace ecaso {
 
 using Vec2 = Eigen::Vector2d;
 
+/// A point a UAV must pass, in order, before its target: within `tolerance` of `position`.
+struct Waypoint {
+  Vec2 position = Vec2::Zero();  ///< m
+  double tolerance = 1.0;        ///< pass radius, m (> 0)
+  bool operator==(const Waypoint&) const = default;
+};
+
+/// What a UAV does at its target. kLeave: it leaves the airspace (the paper's; the others no
+/// longer avoid it). kHover: it stays there, and the others keep clear of it.
+enum class OnArrival { kLeave, kHover };
+
 struct UavSpec {
   std::string id;
   Vec2 start = Vec2::Zero();   ///< true start position, m
@@ -20,6 +31,28 @@ struct UavSpec {
   double radius = 0.5;         ///< body radius r, m (> 0)
   double sigma = 1.0;          ///< GPS standard deviation per axis, m (> 0)
   double v_max = 5.0;          ///< speed limit, m/s (> 0)
+  std::vector<Waypoint> waypoints;  ///< passed in order before the target
+  OnArrival on_arrival = OnArrival::kLeave;
+};
+
+/// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
+using Ring = std::vector<Vec2>;
+
+enum class ObstacleShape { kPolygon, kCircle };
+
+/// A region no UAV body may enter, in the scenario's frame: a building footprint or a no-fly
+/// zone, grown by its buffer (docs/method.md, "Obstacles").
+struct Obstacle {
+  std::string name;  ///< unique; carried into results and pictures
+  ObstacleShape shape = ObstacleShape::kPolygon;
+  Ring outer;                  ///< kPolygon: a simple ring of at least 3 vertices, m
+  std::vector<Ring> holes;     ///< kPolygon: free areas inside it, each a simple ring inside outer
+  Vec2 center = Vec2::Zero();  ///< kCircle, m
+  double radius = 0.0;         ///< kCircle, m (> 0)
+  double buffer = 0.0;         ///< keep-out margin around it, m (>= 0)
+  /// Vertical limits (ED-269's lower and upper), m: carried for altitude, unused in the plane.
+  std::optional<double> lower;
+  std::optional<double> upper;
 };
 
 /// Axis-aligned bounds of the operating area, m.
@@ -60,6 +93,8 @@ const char* AsString(MiqpSolver solver);
 const char* AsString(UncertaintySource source);
 const char* AsString(ChanceFormula formula);
 const char* AsString(DirectionCorrection correction);
+const char* AsString(OnArrival on_arrival);
+const char* AsString(ObstacleShape shape);
 
 /// Switches of the controller's rules (docs/method.md, "Rules"), each on by default. A rule also
 /// needs its method: those marked qp act only under method qp. The landing order's switch is
@@ -146,7 +181,11 @@ struct Scenario {
   FilterSettings filter;
   OutputSettings output;
   std::vector<UavSpec> uavs;
+  std::vector<Obstacle> obstacles;
+  /// Allowed probability that a UAV's body touches one obstacle within a step; absent: epsilon.
+  std::optional<double> obstacle_epsilon;
 
+  double ObstacleEpsilon() const { return obstacle_epsilon.value_or(epsilon); }
   /// The explicit step_time_limit, else 10 tau, s: what the scenario asks for, as results report it
   /// and the service's cap checks it. The guard the controller applies stretches the default by
   /// StepGuardScale() (ControllerSettings::StepTimeLimit), which is the build's doing, so a sanitizer

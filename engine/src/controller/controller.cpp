@@ -32,6 +32,8 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.arrival_priority = scenario.arrival_priority;
   settings.planner = scenario.planner;
   settings.filter = scenario.filter;
+  settings.obstacles = scenario.obstacles;
+  settings.obstacle_epsilon = scenario.ObstacleEpsilon();
   return settings;
 }
 
@@ -45,6 +47,7 @@ const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
 void Controller::Leave(int slot) { core_->Leave(slot); }
 void Controller::Retarget(int slot, const Vec2& target) { core_->Retarget(slot, target); }
+void Controller::SetObstacles(const std::vector<Obstacle>& obstacles) { core_->SetObstacles(obstacles); }
 const std::vector<ControlledUav>& Controller::uavs() const { return core_->uavs(); }
 const ControllerSettings& Controller::settings() const { return core_->settings(); }
 int Controller::steps_taken() const { return core_->steps_taken(); }

@@ -26,6 +26,7 @@ class ControllerCore {
   void Join(const UavSpec& spec);
   void Leave(int slot);
   void Retarget(int slot, const Vec2& target);
+  void SetObstacles(const std::vector<Obstacle>& obstacles) { settings_.obstacles = obstacles; }
 
   const std::vector<ControlledUav>& uavs() const { return uavs_; }
   const ControllerSettings& settings() const { return settings_; }

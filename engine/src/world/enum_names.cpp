@@ -23,6 +23,9 @@ constexpr std::array<EnumName<DirectionCorrection>, 3> kDirectionCorrections{
     {{DirectionCorrection::kLean, "lean"},
      {DirectionCorrection::kDirectionFree, "direction-free"},
      {DirectionCorrection::kNone, "none"}}};
+constexpr std::array<EnumName<OnArrival>, 2> kOnArrivals{{{OnArrival::kLeave, "leave"}, {OnArrival::kHover, "hover"}}};
+constexpr std::array<EnumName<ObstacleShape>, 2> kObstacleShapes{
+    {{ObstacleShape::kPolygon, "polygon"}, {ObstacleShape::kCircle, "circle"}}};
 constexpr std::array<EnumName<MissionStatus>, 4> kMissionStatuses{{{MissionStatus::kCompleted, "completed"},
                                                                    {MissionStatus::kMaxSteps, "max_steps"},
                                                                    {MissionStatus::kDeadlock, "deadlock"},
@@ -66,6 +69,8 @@ std::span<const EnumName<MiqpSolver>> NameTable(MiqpSolver) { return kMiqpSolver
 std::span<const EnumName<UncertaintySource>> NameTable(UncertaintySource) { return kUncertainties; }
 std::span<const EnumName<ChanceFormula>> NameTable(ChanceFormula) { return kChanceFormulas; }
 std::span<const EnumName<DirectionCorrection>> NameTable(DirectionCorrection) { return kDirectionCorrections; }
+std::span<const EnumName<OnArrival>> NameTable(OnArrival) { return kOnArrivals; }
+std::span<const EnumName<ObstacleShape>> NameTable(ObstacleShape) { return kObstacleShapes; }
 std::span<const EnumName<MissionStatus>> NameTable(MissionStatus) { return kMissionStatuses; }
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus) { return kSolveStatuses; }
 std::span<const EnumName<RequirementSource>> NameTable(RequirementSource) { return kRequirementSources; }
@@ -77,6 +82,8 @@ const char* AsString(MiqpSolver solver) { return NameIn(NameTable(solver), solve
 const char* AsString(UncertaintySource source) { return NameIn(NameTable(source), source); }
 const char* AsString(ChanceFormula formula) { return NameIn(NameTable(formula), formula); }
 const char* AsString(DirectionCorrection correction) { return NameIn(NameTable(correction), correction); }
+const char* AsString(OnArrival on_arrival) { return NameIn(NameTable(on_arrival), on_arrival); }
+const char* AsString(ObstacleShape shape) { return NameIn(NameTable(shape), shape); }
 const char* AsString(MissionStatus status) { return NameIn(NameTable(status), status); }
 const char* AsString(SolveStatus status) { return NameIn(NameTable(status), status); }
 const char* AsString(RequirementSource source) { return NameIn(NameTable(source), source); }

@@ -1,0 +1,36 @@
+// Shortest routes around the obstacles: a visibility graph over the corners of the obstacles
+// grown by a clearance (Boost.Geometry), searched with Boost.Graph.
+#pragma once
+
+#include "ecaso/scenario.h"
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace ecaso::internal {
+
+class RouteMap {
+ public:
+  /// Requires obstacles that Validate() accepts; `clearance` (m, >= 0) is kept beyond each
+  /// obstacle's buffer.
+  RouteMap(const std::vector<Obstacle>& obstacles, double clearance);
+  ~RouteMap();
+  RouteMap(RouteMap&&) noexcept;
+  RouteMap& operator=(RouteMap&&) noexcept;
+
+  /// The shortest polyline from `from` to `to`, both included, whose segments keep the clearance
+  /// beyond every buffer, or nullopt when none exists (a point enclosed by obstacles). An end
+  /// closer than the clearance (but outside the buffer) leaves or joins the graph by its
+  /// shortest way.
+  std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to) const;
+  /// Whether the segment [a, b] keeps the clearance beyond every buffer.
+  bool Clear(const Vec2& a, const Vec2& b) const;
+  double clearance() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ecaso::internal
