@@ -30,11 +30,15 @@ inline constexpr double kMaxCoordinate = 1e7;      ///< m: |x|, |y| of starts, t
 inline constexpr double kMaxSpeed = 1e3;           ///< m/s: v_max
 inline constexpr double kMaxLookAhead = 30.0;       ///< s: planner.look_ahead
 inline constexpr double kMaxProcessNoise = 1e6;    ///< (m/s^2)^2
+inline constexpr int kMaxRingVertices = 10000;     ///< vertices of one obstacle ring
+inline constexpr int kMaxWaypoints = 1000;         ///< per UAV
 
 /// Hard limits that an embedding service may tighten.
 struct ValidationLimits {
   int max_uavs = 100000;  ///< the engine scales to 10,000; the HTTP service sets its own
   int max_steps = 100000;
+  int max_obstacles = 100000;
+  int max_obstacle_vertices = 1000000;  ///< summed over every ring of every obstacle
 };
 
 /// Most errors of one kind listed; the rest are counted in one closing error, so a fleet of 5,000
