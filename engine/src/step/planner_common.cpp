@@ -107,7 +107,22 @@ double MaxViolation(const StepProblem& problem, const StepGuidance& guidance, co
   double worst = MotionViolation(problem, guidance, velocities);
   for (std::size_t i = 0; i < problem.pairs.size(); ++i)
     worst = std::max(worst, PairViolation(problem, guidance, i, velocities));
+  for (std::size_t i = 0; i < problem.obstacle_rows.size(); ++i)
+    worst = std::max(worst, ObstacleRowViolation(problem, i, velocities[static_cast<std::size_t>(problem.obstacle_rows[i].uav)]));
   return worst;
+}
+
+double ObstacleRowViolation(const StepProblem& problem, std::size_t i, const Vec2& velocity) {
+  const ObstacleRow& row = problem.obstacle_rows[i];
+  const Vec2& p = problem.uavs[static_cast<std::size_t>(row.uav)].position;
+  const Vec2 end = p + velocity * problem.tau;
+  double violation = row.offset - row.normal.dot(end);
+  // A face kept at both ends keeps the whole step out of a convex obstacle too.
+  for (int f = 0; f < row.face_count; ++f) {
+    const ObstacleFace& face = problem.obstacle_faces[static_cast<std::size_t>(row.first_face + f)];
+    violation = std::min(violation, std::max(face.offset - face.normal.dot(p), face.offset - face.normal.dot(end)));
+  }
+  return violation;
 }
 
 double MotionViolation(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities) {

@@ -92,6 +92,9 @@ double MotionViolation(const StepProblem& problem, const StepGuidance& guidance,
 /// The same for UAV k alone.
 double UavMotionViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t k,
                           const Vec2& velocity);
+/// Keep-out row i's share of MaxViolation, m: how far the UAV's end comes inside its half-plane,
+/// or less when one of its faces (miqp) holds at both ends of the step.
+double ObstacleRowViolation(const StepProblem& problem, std::size_t i, const Vec2& velocity);
 /// Pair i's share of MaxViolation: how far its means come inside `required` at the step's end
 /// (and midpoint, with midpoint_checks), m, or AsOneViolation for a pair that moves as one.
 double PairViolation(const StepProblem& problem, const StepGuidance& guidance, std::size_t i,

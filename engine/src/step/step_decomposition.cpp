@@ -30,6 +30,8 @@ void StepDecomposition::Build(const StepProblem& problem) {
     // The smaller index becomes the root, so roots do not depend on the order of the pairs.
     if (ra != rb) parent_[std::max(ra, rb)] = std::min(ra, rb);
   }
+  // A UAV with keep-out rows is a cluster even without pairs: the closed form ignores the rows.
+  for (const ObstacleRow& row : problem.obstacle_rows) ++degree[row.uav];
   cluster_of_root_.assign(uav_count, -1);
   cluster_of_uav_.assign(uav_count, -1);
   isolated_.clear();
@@ -63,6 +65,13 @@ void StepDecomposition::Build(const StepProblem& problem) {
   cluster_pairs_.resize(pair_count);
   fill_.assign(cluster_first_pair_.begin(), cluster_first_pair_.end() - 1);
   for (int i = 0; i < pair_count; ++i) cluster_pairs_[fill_[cluster_of_uav_[problem.pairs[i].a]]++] = i;
+  const int row_count = static_cast<int>(problem.obstacle_rows.size());
+  cluster_first_row_.assign(clusters + 1, 0);
+  for (const ObstacleRow& row : problem.obstacle_rows) ++cluster_first_row_[cluster_of_uav_[row.uav] + 1];
+  std::partial_sum(cluster_first_row_.begin(), cluster_first_row_.end(), cluster_first_row_.begin());
+  cluster_rows_.resize(row_count);
+  fill_.assign(cluster_first_row_.begin(), cluster_first_row_.end() - 1);
+  for (int i = 0; i < row_count; ++i) cluster_rows_[fill_[cluster_of_uav_[problem.obstacle_rows[i].uav]]++] = i;
 }
 
 int StepDecomposition::LargestClusterSize() const {
@@ -84,6 +93,16 @@ void StepDecomposition::Extract(const StepProblem& problem, int cluster, StepPro
     pair.a = local_index_[pair.a];
     pair.b = local_index_[pair.b];
     sub.pairs.push_back(pair);
+  }
+  sub.obstacle_rows.clear();
+  sub.obstacle_faces.clear();
+  for (int i = cluster_first_row_[cluster]; i < cluster_first_row_[cluster + 1]; ++i) {
+    ObstacleRow row = problem.obstacle_rows[cluster_rows_[i]];
+    row.uav = local_index_[row.uav];
+    const int first = static_cast<int>(sub.obstacle_faces.size());
+    for (int f = 0; f < row.face_count; ++f) sub.obstacle_faces.push_back(problem.obstacle_faces[row.first_face + f]);
+    row.first_face = first;
+    sub.obstacle_rows.push_back(row);
   }
 }
 

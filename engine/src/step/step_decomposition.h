@@ -16,16 +16,16 @@ namespace ecaso::internal {
 class StepDecomposition {
  public:
   /// Union-find over problem.pairs. Clusters are numbered by their smallest UAV index, and list
-  /// their UAVs and pairs in increasing index order, so the split does not depend on pair order.
+  /// their UAVs, pairs and keep-out rows in increasing index order, so the split does not depend on pair order.
   void Build(const StepProblem& problem);
 
   int cluster_count() const { return static_cast<int>(cluster_first_uav_.size()) - 1; }
-  /// UAVs in no pair, in increasing index order.
+  /// UAVs in no pair and with no keep-out row, in increasing index order.
   const std::vector<int>& isolated() const { return isolated_; }
   int LargestClusterSize() const;
 
   /// Cluster c as a problem of its own: its UAVs re-indexed 0.. in increasing order, its pairs
-  /// with a and b re-indexed, tau and midpoint_checks as in the whole problem. Reuses sub's
+  /// with a and b re-indexed, its keep-out rows with their UAV and faces re-indexed, tau and midpoint_checks as in the whole problem. Reuses sub's
   /// capacity.
   void Extract(const StepProblem& problem, int cluster, StepProblem& sub) const;
   /// The same with the cluster's share of the guidance, indexed as `sub`: its UAVs' and pairs'
@@ -51,6 +51,8 @@ class StepDecomposition {
   std::vector<int> cluster_first_uav_;
   std::vector<int> cluster_pairs_;
   std::vector<int> cluster_first_pair_;
+  std::vector<int> cluster_rows_;  // obstacle rows, concatenated cluster by cluster
+  std::vector<int> cluster_first_row_;
   std::vector<int> cluster_of_uav_;
   std::vector<int> fill_;
   std::vector<int> isolated_;
