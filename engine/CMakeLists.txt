@@ -5,8 +5,10 @@ add_library(ecaso_engine STATIC
   src/chance/chance.cpp
   src/controller/controller.cpp
   src/controller/critical_path.cpp
+  src/controller/keep_out_rule.cpp
   src/controller/landing_order.cpp
   src/controller/pair_requirement.cpp
+  src/controller/route_rule.cpp
   src/controller/rules.cpp
   src/controller/stall_rule.cpp
   src/controller/swap_plan_rule.cpp

@@ -77,8 +77,11 @@ enum class ControllerRule {
   kStallRule,      ///< UAVs, qp: may step back, and turn, after stalling
   kSidesUnknown,   ///< pairs, qp: moved as one while the estimates cannot tell the sides
   kRoundabout,     ///< pairs: the separation normal turned for a closing pair
+  kRoute,          ///< UAVs: pointed at the next vertex of their route around the obstacles
+  kKeepOut,        ///< UAVs: given keep-out rows by obstacles near them
+  kEscape,         ///< UAVs: leaving an obstacle's keep-out region by the shortest way
 };
-inline constexpr int kControllerRuleCount = 9;
+inline constexpr int kControllerRuleCount = 12;
 const char* AsString(ControllerRule rule);
 
 /// A pair whose separation constraint was in this step's problem.
@@ -115,6 +118,7 @@ struct ControlledUav {
   bool initialized = false;   ///< a first fix has been taken
   bool active = true;         ///< false once arrived (until a new target)
   Vec2 last_velocity = Vec2::Zero();
+  bool holding = false;       ///< arrived with on_arrival hover: it stays in the airspace at its target
 };
 
 namespace internal {

@@ -61,7 +61,7 @@ int Controller::FindSlot(const std::string& id) const {
 
 bool Controller::AllArrived() const {
   const std::vector<ControlledUav>& all = uavs();
-  return std::none_of(all.begin(), all.end(), [](const ControlledUav& u) { return u.active; });
+  return std::none_of(all.begin(), all.end(), [](const ControlledUav& u) { return u.active && !u.holding; });
 }
 
 namespace internal {
@@ -70,9 +70,25 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
     : settings_(settings),
       rules_(ActiveRules(settings)),
       requirements_(settings, rules_),
-      planner_(MakeGuidedStepPlanner(settings.planner)) {
+      planner_(MakeGuidedStepPlanner(settings.planner)),
+      routes_(settings.obstacle_epsilon),
+      keep_out_(settings.obstacle_epsilon) {
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);
+  if (!settings_.obstacles.empty()) SetObstacles(settings_.obstacles);
+}
+
+void ControllerCore::SetObstacles(const std::vector<Obstacle>& obstacles) {
+  swap_plan_.Drop();
+  settings_.obstacles = obstacles;
+  routes_.SetObstacles(obstacles);
+  keep_out_.Reset(routes_.map());
+  UpdateAirspace();
+}
+
+void ControllerCore::UpdateAirspace() {
+  airspace_ = !settings_.obstacles.empty() ||
+              std::any_of(uavs_.begin(), uavs_.end(), [](const ControlledUav& u) { return !u.spec.waypoints.empty(); });
 }
 
 void ControllerCore::Join(const UavSpec& spec) {
@@ -82,6 +98,8 @@ void ControllerCore::Join(const UavSpec& spec) {
   uncertainty_.push_back({0.0, spec.radius, true, true});
   landing_order_.Join();
   stall_rule_.Join();
+  routes_.Join();
+  if (!spec.waypoints.empty()) airspace_ = true;
 }
 
 void ControllerCore::Leave(int slot) {
@@ -90,12 +108,16 @@ void ControllerCore::Leave(int slot) {
   uncertainty_.erase(uncertainty_.begin() + slot);
   landing_order_.Leave(slot);
   stall_rule_.Leave(slot);
+  routes_.Leave(slot);
+  UpdateAirspace();
 }
 
 void ControllerCore::Retarget(int slot, const Vec2& target) {
   swap_plan_.Drop();
   ControlledUav& uav = uavs_[slot];
   uav.spec.target = target;
+  uav.holding = false;
+  routes_.Invalidate(slot);
   if (uav.initialized) landing_order_.SetKey(slot, StraightFlightTime(uav.spec, uav.filter.Position()));
   if (!uav.active) {
     // The filter was not tracking the UAV while it was parked: start it again from a fix.
@@ -187,6 +209,9 @@ void ControllerCore::BuildProblem() {
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
   problem_.uavs.clear();
   problem_.pairs.clear();
+  problem_.obstacle_rows.clear();
+  problem_.obstacle_faces.clear();
+  escaping_.assign(report_.commands.size(), 0);
   slot_of_.clear();
   own_targets_.clear();
   covariances_.clear();
@@ -224,6 +249,7 @@ void ControllerCore::ApplyUavRules() {
             return Requirement(slot_of_[a], slot_of_[b], distance).required;
           }));
   }
+  if (airspace_) ApplyAirspaceRules();
   if (On(rules_, ControllerRule::kStallRule))
     Fired(ControllerRule::kStallRule, stall_rule_.Apply(problem_, guidance_, slot_of_, covariances_, bounds_));
   if (On(rules_, ControllerRule::kCriticalPath) || On(rules_, ControllerRule::kSwapLookAhead) ||
@@ -232,7 +258,7 @@ void ControllerCore::ApplyUavRules() {
         CriticalPath::Apply(problem_, guidance_, own_targets_, settings_.tau, On(rules_, ControllerRule::kCriticalPath));
     Fired(ControllerRule::kCriticalPath, verdict.weighted);
     if (verdict.symmetric_swap) {
-      if (On(rules_, ControllerRule::kSwapPlan) && steps_taken_ == 0)
+      if (On(rules_, ControllerRule::kSwapPlan) && steps_taken_ == 0 && !airspace_)
         swap_plan_search_ms_ = swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_);
       if (!swap_plan_.Following(steps_taken_) && On(rules_, ControllerRule::kSwapLookAhead)) {
         guidance_.look_ahead = std::max(guidance_.look_ahead, kSwapLookAhead);
@@ -246,6 +272,29 @@ void ControllerCore::ApplyUavRules() {
   if (swap_plan_.Following(steps_taken_))
     Fired(ControllerRule::kSwapPlan,
           swap_plan_.Follow(problem_, guidance_, slot_of_, uncertainty_, uavs_.size(), settings_.tau, steps_taken_));
+}
+
+// Waypoints and routes set each UAV's goal for the step (after the landing order, whose hold
+// points they route to), then the obstacles near it add its keep-out rows: a UAV they push out
+// of a margin may end the step farther from its goal, and one inside a keep-out region heads out.
+void ControllerCore::ApplyAirspaceRules() {
+  if (On(rules_, ControllerRule::kRoute)) Fired(ControllerRule::kRoute, routes_.Apply(problem_, slot_of_, uavs_, settings_.tau));
+  if (!On(rules_, ControllerRule::kKeepOut) || routes_.map().empty()) return;
+  const bool faces = settings_.planner.method == PlannerMethod::kMiqp;
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    PlanningUav& uav = problem_.uavs[i];
+    const int slot = slot_of_[i];
+    const KeepOutUav keep_out{uav.position, uncertainty_[static_cast<std::size_t>(slot)].sigma,
+                              uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
+    const KeepOutOutcome outcome = keep_out_.Apply(routes_.map(), static_cast<int>(i), keep_out, settings_.tau, faces, problem_);
+    Fired(ControllerRule::kKeepOut, outcome.rows > 0);
+    if (outcome.pushed) guidance_.uavs[i].may_retreat = true;
+    if (outcome.escaping && On(rules_, ControllerRule::kEscape)) {
+      uav.target = uav.position + outcome.escape_direction * (uav.v_max * settings_.tau);
+      escaping_[i] = 1;
+      Fired(ControllerRule::kEscape, 1);
+    }
+  }
 }
 
 // The pairs that can conflict within the look-ahead, each with its requirement and normal.
@@ -315,10 +364,19 @@ void ControllerCore::Command(const StepSolution& solution) {
     uav.last_velocity = velocities_[i];
     const PlanningUav& planned = problem_.uavs[i];
     const Vec2 step = velocities_[i] * settings_.tau;
+    const Vec2 end = planned.position + step;
+    command.escaping = escaping_[static_cast<std::size_t>(i)] != 0;
+    if (airspace_) {
+      routes_.PassAt(command.slot, uav.spec, end);
+      command.next_waypoint = routes_.next_waypoint(command.slot);
+      command.unreachable = routes_.unreachable(command.slot);
+      if (!routes_.WaypointsDone(command.slot, uav.spec)) continue;
+    }
     // The UAV's own target, not a hold point it was sent to (LandingOrder).
-    if ((planned.position + step - uav.spec.target).norm() <= settings_.arrival_tolerance) {
-      uav.active = false;
+    if ((end - uav.spec.target).norm() <= settings_.arrival_tolerance && !uav.holding) {
       command.arrived = true;
+      if (uav.spec.on_arrival == OnArrival::kHover) uav.holding = true;
+      else uav.active = false;
     }
   }
 }

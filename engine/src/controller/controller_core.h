@@ -2,8 +2,10 @@
 // (docs/method.md, "Rules") and the planner, with every workspace reused from step to step.
 #pragma once
 
+#include "controller/keep_out_rule.h"
 #include "controller/landing_order.h"
 #include "controller/pair_requirement.h"
+#include "controller/route_rule.h"
 #include "controller/rules.h"
 #include "controller/stall_rule.h"
 #include "controller/swap_plan_rule.h"
@@ -26,7 +28,7 @@ class ControllerCore {
   void Join(const UavSpec& spec);
   void Leave(int slot);
   void Retarget(int slot, const Vec2& target);
-  void SetObstacles(const std::vector<Obstacle>& obstacles) { settings_.obstacles = obstacles; }
+  void SetObstacles(const std::vector<Obstacle>& obstacles);
 
   const std::vector<ControlledUav>& uavs() const { return uavs_; }
   const ControllerSettings& settings() const { return settings_; }
@@ -37,6 +39,8 @@ class ControllerCore {
   void BuildProblem();
   void LambdaRange();
   void ApplyUavRules();
+  void ApplyAirspaceRules();
+  void UpdateAirspace();
   void BuildPairs();
   void Command(const StepSolution& solution);
   void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
@@ -54,6 +58,9 @@ class ControllerCore {
   LandingOrder landing_order_;
   StallRule stall_rule_;
   SwapPlanRule swap_plan_;
+  RouteRule routes_;
+  KeepOutRule keep_out_;
+  bool airspace_ = false;  // obstacles, or a UAV with waypoints: the airspace's rules run
   int steps_taken_ = 0;
   double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
 
@@ -69,6 +76,7 @@ class ControllerCore {
   std::vector<IndexPair> candidates_;
   std::vector<PairRequirement> pair_requirements_;  // per problem pair
   std::vector<Vec2> velocities_;
+  std::vector<char> escaping_;  // problem index -> leaving a keep-out region this step
   UniformGrid grid_;
   std::map<std::pair<double, double>, int> classes_;  // (sigma, radius) classes of the lambda range
   double largest_radius_ = 0.0;  // m, over this step's active UAVs

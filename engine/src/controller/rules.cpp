@@ -21,6 +21,10 @@ RuleSet ActiveRules(const ControllerSettings& settings) {
   set(ControllerRule::kStallRule, s.stall_rule && qp);
   set(ControllerRule::kSidesUnknown, s.sides_unknown && qp);
   set(ControllerRule::kRoundabout, p.roundabout_deg > 0.0 && planning);
+  // The airspace's rules have no switch: without them an obstacle or a waypoint is not kept.
+  set(ControllerRule::kRoute, planning);
+  set(ControllerRule::kKeepOut, planning);
+  set(ControllerRule::kEscape, planning);
   return on;
 }
 

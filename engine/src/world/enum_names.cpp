@@ -52,7 +52,10 @@ constexpr std::array<EnumName<ControllerRule>, kControllerRuleCount> kController
      {ControllerRule::kSwapPlan, "swap_plan"},
      {ControllerRule::kStallRule, "stall_rule"},
      {ControllerRule::kSidesUnknown, "sides_unknown"},
-     {ControllerRule::kRoundabout, "roundabout"}}};
+     {ControllerRule::kRoundabout, "roundabout"},
+     {ControllerRule::kRoute, "route"},
+     {ControllerRule::kKeepOut, "keep_out"},
+     {ControllerRule::kEscape, "escape"}}};
 
 template <class Enum>
 const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {

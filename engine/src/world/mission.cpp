@@ -1,5 +1,7 @@
 #include "ecaso/mission.h"
 
+#include "airspace/obstacle_map.h"
+#include "airspace/route_map.h"
 #include "world/closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
@@ -11,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
 
@@ -63,6 +67,9 @@ class MissionRun {
     result_.metrics.min_separation = std::numeric_limits<double>::infinity();
     result_.metrics.min_clearance = std::numeric_limits<double>::infinity();
     result_.metrics.solver.method = s_.planner.method;
+    airspace_ = !s_.obstacles.empty() ||
+                std::any_of(s_.uavs.begin(), s_.uavs.end(), [](const UavSpec& u) { return !u.waypoints.empty(); });
+    if (airspace_) RouteBaselines();
   }
 
   MissionResult Fly(const FixObserver& observe_fixes) {
@@ -112,6 +119,7 @@ class MissionRun {
     RecordPairs(t, report);
     RecordRules(t, report);
     CountCollisions(t, report);
+    if (!s_.obstacles.empty()) CountIncursions(t, report);
     Move(t, report);
     return stall_detector_.Progressed(report, controller_.uavs());
   }
@@ -166,6 +174,7 @@ class MissionRun {
         outcome.arrived = true;
         outcome.arrival_time = t + s_.tau;
       }
+      outcome.waypoints_passed = command.next_waypoint;
       if (!record_paths_) continue;
       Trajectory& path = result_.trajectories[k];
       path.velocity.push_back(command.velocity);
@@ -303,12 +312,71 @@ class MissionRun {
     }
   }
 
+  // Each UAV's shortest route from its start through its waypoints to its target, around the
+  // obstacles with its body's clearance: the baseline its extra distance is measured over.
+  void RouteBaselines() {
+    if (!s_.obstacles.empty()) obstacle_map_ = internal::ObstacleMap(s_.obstacles);
+    std::map<double, std::unique_ptr<internal::RouteMap>> maps;  // by radius
+    double total = 0.0;
+    for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
+      const UavSpec& u = s_.uavs[k];
+      std::vector<Vec2> points{u.start};
+      for (const Waypoint& w : u.waypoints) points.push_back(w.position);
+      points.push_back(u.target);
+      double length = 0.0;
+      for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+        double leg = (points[i + 1] - points[i]).norm();
+        if (!s_.obstacles.empty()) {
+          std::unique_ptr<internal::RouteMap>& map = maps[u.radius];
+          if (!map) map = std::make_unique<internal::RouteMap>(s_.obstacles, u.radius);
+          if (const std::optional<std::vector<Vec2>> route = map->Route(points[i], points[i + 1])) {
+            leg = 0.0;
+            for (std::size_t j = 0; j + 1 < route->size(); ++j) leg += ((*route)[j + 1] - (*route)[j]).norm();
+          }
+        }
+        length += leg;
+      }
+      result_.uavs[k].route_distance = length;
+      total += length;
+    }
+    result_.metrics.route_distance = total;
+    if (!s_.obstacles.empty()) result_.metrics.min_obstacle_clearance = std::numeric_limits<double>::infinity();
+  }
+
+  // Each UAV's true step against the obstacles whose boxes it comes near: the least clearance of
+  // its body to each keep-out region over the step. One incursion per contact, as collisions.
+  void CountIncursions(double t, const StepReport& report) {
+    Metrics& metrics = result_.metrics;
+    for (const UavCommand& command : report.commands) {
+      const int k = command.slot;
+      const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
+      const Vec2 a = truth_[k];
+      const Vec2 b = a + command.velocity * s_.tau;
+      obstacle_map_.Candidates(a, b, u.radius, obstacle_candidates_);
+      for (const int o : obstacle_candidates_) {
+        const double keep_out = obstacle_map_.obstacle(o).buffer + u.radius;
+        const double clearance = obstacle_map_.SegmentClearance(o, a, b) - keep_out;
+        metrics.min_obstacle_clearance = std::min(*metrics.min_obstacle_clearance, clearance);
+        if (clearance >= 0.0) continue;
+        const bool inside_already = t > 0.0 && obstacle_map_.SignedDistance(o, a) - keep_out < 0.0;
+        if (inside_already) continue;
+        ++metrics.incursions;
+        if (result_.incursion_events.size() >= static_cast<std::size_t>(kMaxCollisionEvents)) continue;
+        const bool end_deeper = obstacle_map_.SignedDistance(o, b) < obstacle_map_.SignedDistance(o, a);
+        result_.incursion_events.push_back(
+            {end_deeper ? t + s_.tau : t, u.id, obstacle_map_.obstacle(o).name, end_deeper ? b : a, clearance});
+      }
+    }
+  }
+
   void Finish() {
     Metrics& metrics = result_.metrics;
     result_.mission_time = result_.steps * s_.tau;
+    if (metrics.min_obstacle_clearance && !std::isfinite(*metrics.min_obstacle_clearance))
+      metrics.min_obstacle_clearance.reset();
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       UavOutcome& outcome = result_.uavs[k];
-      outcome.extra_distance = outcome.path_length - outcome.straight_distance;
+      outcome.extra_distance = outcome.path_length - outcome.route_distance.value_or(outcome.straight_distance);
       outcome.final_error = (truth_[k] - s_.uavs[k].target).norm();
       metrics.extra_distance += outcome.extra_distance;
       metrics.straight_distance += outcome.straight_distance;
@@ -342,6 +410,9 @@ class MissionRun {
   double gps_error2_ = 0.0, filter_error2_ = 0.0;
   long long estimates_ = 0;
   MissionResult result_;
+  bool airspace_ = false;  // obstacles or waypoints: routes are the baseline
+  internal::ObstacleMap obstacle_map_;
+  std::vector<int> obstacle_candidates_;
 };
 
 }  // namespace

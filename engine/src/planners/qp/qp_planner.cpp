@@ -118,7 +118,7 @@ class QpPlanner final : public GuidedStepPlanner {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
     solution.velocities = GreedyOf(problem, guidance, solution.velocities);
-    if (problem.pairs.empty()) {
+    if (problem.pairs.empty() && problem.obstacle_rows.empty()) {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
@@ -369,6 +369,15 @@ class QpPlanner final : public GuidedStepPlanner {
                        int& iterations, bool from_last_answer = false) {
     if (!from_last_answer) current_ = GreedyOf(problem, *guidance_, greedy_);
     touched_.assign(problem.uavs.size(), 0);
+    // A UAV whose straight velocity breaks a keep-out row is solved with its rows from the start,
+    // pairs or not; every later answer meets them, so the set only has to be found once.
+    if (!from_last_answer) {
+      keep_out_working_.assign(problem.uavs.size(), 0);
+      for (std::size_t r = 0; r < problem.obstacle_rows.size(); ++r) {
+        const std::size_t k = static_cast<std::size_t>(problem.obstacle_rows[r].uav);
+        if (ObstacleRowViolation(problem, r, current_[k]) > 0.0) keep_out_working_[k] = touched_[k] = 1;
+      }
+    }
     moved_.clear();
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       if (!working_[i] || (from_last_answer && !normal_changed_[i])) continue;
@@ -381,6 +390,9 @@ class QpPlanner final : public GuidedStepPlanner {
     int round = 0;
     for (;;) {
       working_problem_.pairs.clear();
+      working_problem_.obstacle_rows.clear();
+      for (std::size_t k = 0; k < keep_out_working_.size(); ++k)
+        if (keep_out_working_[k]) working_problem_.obstacle_rows.push_back(ObstacleRow{static_cast<int>(k)});
       working_index_.clear();
       for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
         if (!working_[i]) continue;
@@ -547,6 +559,10 @@ class QpPlanner final : public GuidedStepPlanner {
     // are not one run of consecutive faces.
     FaceGap speed_gap;
     FaceGap progress_gap;
+    // Its keep-out rows (StepProblem::obstacle_rows) in keep_out_rows_, appended after the
+    // progress polygon's.
+    int keep_out_first = 0;
+    int keep_out_count = 0;
   };
 
   // The goal and scale of every UAV of the problem; each one's rows of (5) and (7) are built by
@@ -558,6 +574,7 @@ class QpPlanner final : public GuidedStepPlanner {
     const int uav_count = static_cast<int>(problem.uavs.size());
     polygons_.assign(uav_count, UavPolygon{});
     polygon_rows_.clear();
+    BuildKeepOutRows(problem);
     const std::vector<Vec2>& straight = GreedyOf(problem, *guidance_, greedy_);
     for (int k = 0; k < uav_count; ++k) {
       const PlanningUav& uav = problem.uavs[k];
@@ -584,6 +601,31 @@ class QpPlanner final : public GuidedStepPlanner {
         polygon.scale_inverse = Eigen::Matrix2d::Identity() + (1.0 / std::sqrt(along) - 1.0) * outer;
         polygon.scaled = true;
       }
+    }
+  }
+
+  // Each UAV's keep-out rows n . v >= (offset - n . p) / tau, grouped by UAV (a counting sort keeps
+  // the problem's order within each).
+  void BuildKeepOutRows(const StepProblem& problem) {
+    keep_out_rows_.clear();
+    const std::size_t row_count = problem.obstacle_rows.size();
+    if (row_count == 0) return;
+    for (const ObstacleRow& row : problem.obstacle_rows) ++polygons_[static_cast<std::size_t>(row.uav)].keep_out_count;
+    int first = 0;
+    for (UavPolygon& polygon : polygons_) {
+      polygon.keep_out_first = first;
+      first += polygon.keep_out_count;
+    }
+    keep_out_rows_.resize(row_count);
+    keep_out_fill_.assign(polygons_.size(), 0);
+    for (const ObstacleRow& row : problem.obstacle_rows) {
+      const std::size_t k = static_cast<std::size_t>(row.uav);
+      const Vec2& p = problem.uavs[k].position;
+      QpRow qp_row;
+      qp_row.Add(0, row.normal.x());
+      qp_row.Add(1, row.normal.y());
+      qp_row.rhs = (row.offset - row.normal.dot(p)) / problem.tau;
+      keep_out_rows_[static_cast<std::size_t>(polygons_[k].keep_out_first + keep_out_fill_[k]++)] = qp_row;
     }
   }
 
@@ -618,6 +660,10 @@ class QpPlanner final : public GuidedStepPlanner {
         AddUavRow(0, -normal, -progress_apothem - normal.dot(g), polygon_rows_);
       }
     }
+    const int progress_end = static_cast<int>(polygon_rows_.size());
+    for (int r = 0; r < polygon.keep_out_count; ++r)
+      polygon_rows_.push_back(keep_out_rows_[static_cast<std::size_t>(polygon.keep_out_first + r)]);
+    polygon.keep_out_count = static_cast<int>(polygon_rows_.size()) - progress_end;
     polygon.row_count = static_cast<int>(polygon_rows_.size()) - polygon.first_row;
     if (polygon.scaled)
       for (int r = polygon.first_row; r < polygon.first_row + polygon.row_count; ++r) ScaleUavRow(polygon, polygon_rows_[r]);
@@ -677,7 +723,7 @@ class QpPlanner final : public GuidedStepPlanner {
       const FaceGap& p = polygon.progress_gap;
       const QpRowGroup speed{first, polygon.speed_rows, column_[k], polygon.scale_inverse, Vec2::Zero(),
                              polygon.speed_inner, s.faces, polygon.heading, s.begin, s.end};
-      const QpRowGroup progress{first + polygon.speed_rows, polygon.row_count - polygon.speed_rows, column_[k],
+      const QpRowGroup progress{first + polygon.speed_rows, polygon.row_count - polygon.speed_rows - polygon.keep_out_count, column_[k],
                                 polygon.scale_inverse, polygon.progress_centre, polygon.progress_inner,
                                 p.faces, -polygon.heading, p.begin, p.end};
       if (speed.count > 0) row_groups_.push_back(speed);
@@ -986,6 +1032,9 @@ class QpPlanner final : public GuidedStepPlanner {
   Eigen::VectorXd x_;
   std::vector<UavPolygon> polygons_;  // per UAV of the Solve's problem
   std::vector<QpRow> polygon_rows_;
+  std::vector<QpRow> keep_out_rows_;  // per UAV's keep_out_first.., unscaled, on columns 0 and 1
+  std::vector<int> keep_out_fill_;
+  std::vector<char> keep_out_working_;  // per UAV: its keep-out rows are in the convex program
   std::vector<Eigen::Matrix2d> column_scale_inverse_;  // per UAV of the component with columns
   bool any_scaled_ = false;
   std::vector<QpRowGroup> row_groups_;  // the polygons of rows_'s first rows (SetUp's), for the solver's scan

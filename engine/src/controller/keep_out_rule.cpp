@@ -1,0 +1,134 @@
+#include "controller/keep_out_rule.h"
+
+#include <boost/math/distributions/normal.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ecaso::internal {
+namespace {
+
+// Two nearest points closer than this are one row: a convex corner is the nearest point of both
+// of its edges.
+constexpr double kSamePoint = 1e-9;
+
+}  // namespace
+
+void KeepOutRule::Reset(const ObstacleMap& map) {
+  largest_buffer_ = 0.0;
+  for (int k = 0; k < map.size(); ++k) largest_buffer_ = std::max(largest_buffer_, map.obstacle(k).buffer);
+}
+
+double KeepOutRule::Quantile(int m) {
+  if (m < 1) m = 1;
+  while (static_cast<int>(quantiles_.size()) < m) {
+    const double share = epsilon_ / static_cast<double>(quantiles_.size() + 1);
+    quantiles_.push_back(boost::math::quantile(boost::math::complement(boost::math::normal(), share)));
+  }
+  return quantiles_[static_cast<std::size_t>(m - 1)];
+}
+
+// The unit normal pointing out of obstacle k at p's nearest boundary point: away from it outside
+// the obstacle, towards it inside. At a point on the boundary itself, the signed distance's
+// gradient says which way is out.
+Vec2 KeepOutRule::OutwardNormal(const ObstacleMap& map, int obstacle, const Vec2& p, const Vec2& nearest) const {
+  const double inside = map.SignedDistance(obstacle, p) < 0.0 ? -1.0 : 1.0;
+  const Vec2 away = p - nearest;
+  if (away.norm() > kSamePoint) return inside * away / away.norm();
+  const double h = 1e-6;
+  const Vec2 gradient(map.SignedDistance(obstacle, p + Vec2(h, 0)) - map.SignedDistance(obstacle, p - Vec2(h, 0)),
+                      map.SignedDistance(obstacle, p + Vec2(0, h)) - map.SignedDistance(obstacle, p - Vec2(0, h)));
+  return gradient.norm() > 0.0 ? Vec2(gradient / gradient.norm()) : Vec2::UnitX();
+}
+
+void KeepOutRule::AddRow(int index, int obstacle, const Vec2& normal, double offset, const KeepOutUav& uav,
+                         double tau, StepProblem& problem, KeepOutOutcome& outcome) const {
+  const double start = normal.dot(uav.position);
+  const double reach = uav.v_max * tau;
+  // Out of reach this step: the row cannot bind.
+  if (start - reach >= offset) return;
+  if (start < offset) {
+    offset = std::min(offset, start + kEscapeShare * reach);
+    outcome.pushed = true;
+  }
+  ObstacleRow row;
+  row.uav = index;
+  row.obstacle = obstacle;
+  row.normal = normal;
+  row.offset = offset;
+  problem.obstacle_rows.push_back(row);
+  ++outcome.rows;
+}
+
+KeepOutOutcome KeepOutRule::Apply(const ObstacleMap& map, int index, const KeepOutUav& uav, double tau, bool faces,
+                                  StepProblem& problem) {
+  KeepOutOutcome outcome;
+  if (map.empty()) return outcome;
+  const Vec2& p = uav.position;
+  const double range = uav.v_max * tau + uav.radius + largest_buffer_ + std::max(kQuerySigmas, Quantile(16)) * uav.sigma;
+  map.Near(p, range, nearby_);
+  for (std::size_t first = 0; first < nearby_.size();) {
+    const int k = nearby_[first].obstacle;
+    std::size_t last = first;
+    while (last < nearby_.size() && nearby_[last].obstacle == k) ++last;
+    const Obstacle& obstacle = map.obstacle(k);
+    // The obstacle's boundary point nearest the estimate.
+    std::size_t nearest = first;
+    for (std::size_t j = first; j < last; ++j)
+      if (nearby_[j].distance < nearby_[nearest].distance) nearest = j;
+    const double signed_distance = map.SignedDistance(k, p);
+    if (signed_distance < obstacle.buffer) {
+      // Inside the keep-out region: leave it by the shortest way.
+      const Vec2 out = OutwardNormal(map, k, p, nearby_[nearest].nearest);
+      ObstacleRow row;
+      row.uav = index;
+      row.obstacle = k;
+      row.normal = out;
+      row.offset = out.dot(p) + kEscapeShare * uav.v_max * tau;
+      problem.obstacle_rows.push_back(row);
+      ++outcome.rows;
+      outcome.pushed = true;
+      if (!outcome.escaping) outcome.escape_direction = out;
+      outcome.escaping = true;
+      first = last;
+      continue;
+    }
+    const double margin = uav.radius + obstacle.buffer;
+    if (map.Convex(k)) {
+      const Vec2& q = nearby_[nearest].nearest;
+      const Vec2 n = OutwardNormal(map, k, p, q);
+      const int rows_before = outcome.rows;
+      AddRow(index, k, n, n.dot(q) + margin + Quantile(1) * uav.sigma, uav, tau, problem, outcome);
+      const Ring& ring = map.ConvexRing(k);
+      if (faces && outcome.rows > rows_before && !ring.empty()) {
+        // Any one face held at both ends keeps the step out: the face chosen is a function of
+        // the estimate, so each face carries the whole eps.
+        ObstacleRow& row = problem.obstacle_rows.back();
+        row.first_face = static_cast<int>(problem.obstacle_faces.size());
+        for (std::size_t v = 0; v < ring.size(); ++v) {
+          const Vec2 edge = ring[(v + 1) % ring.size()] - ring[v];
+          if (!(edge.norm() > 0.0)) continue;
+          const Vec2 normal = Vec2(edge.y(), -edge.x()) / edge.norm();  // outward of an anticlockwise ring
+          problem.obstacle_faces.push_back({normal, normal.dot(ring[v]) + margin + Quantile(1) * uav.sigma});
+        }
+        row.face_count = static_cast<int>(problem.obstacle_faces.size()) - row.first_face;
+      }
+    } else {
+      distinct_.clear();
+      for (std::size_t j = first; j < last; ++j) {
+        const Vec2& q = nearby_[j].nearest;
+        if (std::none_of(distinct_.begin(), distinct_.end(), [&](const Vec2& seen) { return (seen - q).norm() <= kSamePoint; }))
+          distinct_.push_back(q);
+      }
+      const double z = Quantile(static_cast<int>(distinct_.size()));
+      for (const Vec2& q : distinct_) {
+        const Vec2 n = OutwardNormal(map, k, p, q);
+        AddRow(index, k, n, n.dot(q) + margin + z * uav.sigma, uav, tau, problem, outcome);
+      }
+    }
+    first = last;
+  }
+  return outcome;
+}
+
+}  // namespace ecaso::internal
