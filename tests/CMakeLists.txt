@@ -47,6 +47,8 @@ ecaso_add_test(qp_solver_test ecaso_engine PkgConfig::IPOPT)
 ecaso_add_test(scenario_generator_test ecaso_engine)
 ecaso_add_test(spatial_grid_test ecaso_engine)
 ecaso_add_test(controller_rules_test ecaso_engine)
+ecaso_add_test(obstacle_calibration_test ecaso_engine)
+ecaso_add_test(airspace_mission_test ecaso_engine)
 ecaso_add_test(step_decomposition_test ecaso_engine)
 ecaso_add_test(swap_plan_test ecaso_engine)
 # The shared step model of the Ipopt and Bonmin adapters, without a solver.
@@ -57,7 +59,8 @@ ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(fleet_test ecaso_engine ecaso_test_scenarios)
 foreach(test miqp_planner_test planner_test qp_solver_test step_rows_test spatial_grid_test controller_rules_test
-             step_decomposition_test swap_plan_test mission_test qp_planner_test fleet_test)
+             step_decomposition_test swap_plan_test mission_test qp_planner_test fleet_test
+             obstacle_calibration_test airspace_mission_test)
   target_include_directories(${test} PRIVATE ${ECASO_ENGINE_SRC})
 endforeach()
 
