@@ -22,6 +22,7 @@ struct ScenarioOptions {
   double sigma = 1.0;
   std::string method = AsString(PlannerSettings{}.method);
   std::string output_path = "-";
+  int obstacles = 0;
 };
 
 int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
@@ -30,6 +31,7 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
   settings.uavs = o.uavs;
   settings.seed = o.seed;
   settings.sigma = o.sigma;
+  settings.obstacles = o.obstacles;
   // CLI11 admits only the table's names, so the lookup cannot miss.
   settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerSettings{}.method);
   const GeneratedScenario generated = GenerateScenario(settings);
@@ -83,6 +85,9 @@ void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
   AddCommonOptions(random, *random_options);
   random->add_option("--seed", random_options->seed, "Seeds the layout and the scenario's GPS noise (default 1)")
       ->check(kSeed);
+  random->add_option("--obstacles", random_options->obstacles,
+                     "Rectangular blocks 6 to 14 m a side in the square, >= 6 m apart, UAVs >= 6 m clear of them (default 0)")
+      ->check(http::IntegerIn(0, kMaxGeneratedObstacles));
   random->callback([random_options, &exit_code] { exit_code = Generate(GeneratedLayout::kRandom, *random_options); });
 
   auto circle_options = std::make_shared<ScenarioOptions>();

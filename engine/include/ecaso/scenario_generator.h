@@ -26,7 +26,14 @@ struct GeneratorSettings {
   std::uint64_t seed = 1;  ///< random layout and the mission's GPS noise (Scenario::seed)
   double sigma = 1.0;      ///< every UAV's GPS sigma, m (> 0)
   PlannerMethod method = PlannerSettings{}.method;  ///< the scenario default
+  /// kRandom only: this many rectangular blocks in the square (6 to 14 m a side, any heading,
+  /// at least kGeneratedObstacleGap apart), drawn before the UAVs, whose starts and targets then
+  /// keep kGeneratedObstacleGap from every block; 0 to kMaxGeneratedObstacles.
+  int obstacles = 0;
 };
+
+inline constexpr int kMaxGeneratedObstacles = 10000;
+inline constexpr double kGeneratedObstacleGap = 6.0;  ///< m: the narrowest street between blocks
 
 inline constexpr int kMaxGeneratedUavs = 100000;
 inline constexpr double kGeneratedSpacing = 3.0;  ///< least start-start and target-target distance, m

@@ -87,11 +87,53 @@ int FittedMaxSteps(const Scenario& s) {
   return static_cast<int>(std::min(steps, static_cast<double>(ValidationLimits{}.max_steps)));
 }
 
+// A block is kept by its bounding circle: blocks whose circles stay kGeneratedObstacleGap apart
+// leave streets between them, so no free point is ever enclosed.
+struct Block {
+  Vec2 centre;
+  double bound;  // bounding circle's radius, m
+};
+
+std::optional<std::vector<Block>> Blocks(const GeneratorSettings& settings, double side, Scenario& s) {
+  std::vector<Block> blocks;
+  // Its own stream: the UAVs' draws do not depend on how many blocks were rejected.
+  std::mt19937_64 rng(settings.seed ^ 0x9e3779b97f4a7c15ULL);
+  for (int k = 0; k < settings.obstacles; ++k) {
+    for (int draws = 0;; ++draws) {
+      if (draws > kMaxDraws) return std::nullopt;
+      const double w = 6.0 + 8.0 * Uniform01(rng), h = 6.0 + 8.0 * Uniform01(rng);
+      const double heading = M_PI * Uniform01(rng);
+      const Vec2 centre(side * Uniform01(rng), side * Uniform01(rng));
+      const Block block{centre, 0.5 * std::hypot(w, h)};
+      const bool clear = std::all_of(blocks.begin(), blocks.end(), [&](const Block& other) {
+        return (other.centre - centre).norm() >= other.bound + block.bound + kGeneratedObstacleGap;
+      });
+      if (!clear) continue;
+      blocks.push_back(block);
+      Obstacle o;
+      o.name = "block-" + std::to_string(k);
+      const Vec2 along(std::cos(heading), std::sin(heading)), across(-std::sin(heading), std::cos(heading));
+      for (const auto& [a, b] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}})
+        o.outer.push_back(centre + 0.5 * w * a * along + 0.5 * h * b * across);
+      s.obstacles.push_back(std::move(o));
+      break;
+    }
+  }
+  return blocks;
+}
+
 std::optional<Scenario> Random(const GeneratorSettings& settings) {
   const int count = settings.uavs;
   const double side = RandomSquareSide(count);
-  Scenario s = Base(settings, "random-" + std::to_string(count) + "-seed-" + std::to_string(settings.seed));
+  const std::string blocks_name = settings.obstacles > 0 ? "-obstacles-" + std::to_string(settings.obstacles) : "";
+  Scenario s = Base(settings, "random-" + std::to_string(count) + blocks_name + "-seed-" + std::to_string(settings.seed));
   s.area = Area{Vec2::Zero(), Vec2(side, side)};
+  const std::optional<std::vector<Block>> blocks = Blocks(settings, side, s);
+  if (!blocks) return std::nullopt;
+  auto off_blocks = [&](const Vec2& p) {
+    return std::all_of(blocks->begin(), blocks->end(),
+                       [&](const Block& b) { return (b.centre - p).norm() >= b.bound + kGeneratedObstacleGap; });
+  };
   std::mt19937_64 rng(settings.seed);
   auto draw = [&] {
     const double x = side * Uniform01(rng);
@@ -101,7 +143,7 @@ std::optional<Scenario> Random(const GeneratorSettings& settings) {
   for (int k = 0; k < count; ++k) {
     int draws = 0;
     Vec2 p = draw();
-    while (!starts.FarFromAccepted(p)) {
+    while (!starts.FarFromAccepted(p) || !off_blocks(p)) {
       if (++draws > kMaxDraws) return std::nullopt;
       p = draw();
     }
@@ -111,7 +153,7 @@ std::optional<Scenario> Random(const GeneratorSettings& settings) {
     const Vec2& start = starts.Accepted()[static_cast<std::size_t>(k)];
     int draws = 0;
     Vec2 p = draw();
-    while ((p - start).norm() < side / 3.0 || !targets.FarFromAccepted(p)) {
+    while ((p - start).norm() < side / 3.0 || !targets.FarFromAccepted(p) || !off_blocks(p)) {
       if (++draws > kMaxDraws) return std::nullopt;
       p = draw();
     }
@@ -122,6 +164,8 @@ std::optional<Scenario> Random(const GeneratorSettings& settings) {
     s.uavs[static_cast<std::size_t>(k)].target = targets.Accepted()[static_cast<std::size_t>(k)];
   }
   s.max_steps = FittedMaxSteps(s);
+  // Routes round blocks are longer than the straight bound FittedMaxSteps allows for.
+  if (settings.obstacles > 0) s.max_steps = std::min(2 * s.max_steps, ValidationLimits{}.max_steps);
   return s;
 }
 
@@ -167,6 +211,12 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
     std::ostringstream text;
     text << "sigma must be a finite number > 0 (got " << settings.sigma << ")";
     out.error = text.str();
+    return out;
+  }
+  if (settings.obstacles < 0 || settings.obstacles > kMaxGeneratedObstacles ||
+      (settings.obstacles > 0 && settings.layout != GeneratedLayout::kRandom)) {
+    out.error = "obstacles must be between 0 and " + std::to_string(kMaxGeneratedObstacles) +
+                ", and only in the random layout (got " + std::to_string(settings.obstacles) + ")";
     return out;
   }
   if (settings.layout == GeneratedLayout::kCircle) {
