@@ -33,7 +33,8 @@ add_library(ecaso_engine STATIC
   src/planners/miqp/step_miqcp.cpp
   src/step/step_rows.cpp
   src/swap_plan/swap_plan.cpp
-  src/world/validation.cpp)
+  src/world/validation.cpp
+  src/airspace/obstacle_map.cpp)
 add_library(ecaso::engine ALIAS ecaso_engine)
 set_target_properties(ecaso_engine PROPERTIES EXPORT_NAME engine)
 target_include_directories(ecaso_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

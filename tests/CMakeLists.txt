@@ -49,6 +49,8 @@ ecaso_add_test(spatial_grid_test ecaso_engine)
 ecaso_add_test(controller_rules_test ecaso_engine)
 ecaso_add_test(step_decomposition_test ecaso_engine)
 ecaso_add_test(swap_plan_test ecaso_engine)
+ecaso_add_test(obstacle_map_test ecaso_engine)
+ecaso_add_test(obstacle_validation_test ecaso_engine)
 # The shared step model of the Ipopt and Bonmin adapters, without a solver.
 ecaso_add_test(step_rows_test ecaso_engine)
 # The enum name tables against openapi/openapi.yaml's enum lists.
@@ -56,7 +58,7 @@ ecaso_add_test(enum_names_test ecaso_engine)
 ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(fleet_test ecaso_engine ecaso_test_scenarios)
-foreach(test miqp_planner_test planner_test qp_solver_test step_rows_test spatial_grid_test controller_rules_test
+foreach(test obstacle_map_test miqp_planner_test planner_test qp_solver_test step_rows_test spatial_grid_test controller_rules_test
              step_decomposition_test swap_plan_test mission_test qp_planner_test fleet_test)
   target_include_directories(${test} PRIVATE ${ECASO_ENGINE_SRC})
 endforeach()
