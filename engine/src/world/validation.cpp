@@ -1,7 +1,16 @@
 #include "ecaso/validation.h"
 
+#include "airspace/obstacle_map.h"
+
+#include <boost/geometry/algorithms/correct.hpp>
+// GCC 12 sees a false maybe-uninitialized in is_valid's rescale policy once it is inlined.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <boost/geometry/algorithms/is_valid.hpp>
+#pragma GCC diagnostic pop
 #include <boost/geometry/geometries/box.hpp>
 #include <boost/geometry/geometries/point.hpp>
+#include <boost/geometry/geometries/polygon.hpp>
 #include <boost/geometry/index/rtree.hpp>
 
 #include <algorithm>
@@ -209,7 +218,8 @@ void CheckStartOverlaps(const std::vector<UavSpec>& uavs, std::vector<FieldError
 }
 
 struct UavChecked {
-  bool start = false, target = false, speed = false;  // each finite and within its bounds
+  bool start = false, target = false, speed = false, radius = false;  // each finite and within its bounds
+  std::vector<bool> waypoints;                                          // each position's
 };
 
 // A UAV's own fields; `ids` (when given) collects the ids seen so far, to refuse a repeat.
@@ -219,11 +229,195 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   UavChecked ok;
   ok.start = check.FinitePoint(at + ".start", u.start);
   ok.target = check.FinitePoint(at + ".target", u.target);
-  check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
+  ok.radius = check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
   check.Sigma(at + ".sigma", u.sigma);
   ok.speed = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
+  if (u.waypoints.size() > static_cast<std::size_t>(kMaxWaypoints))
+    check.Fail(at + ".waypoints", "must list at most " + std::to_string(kMaxWaypoints) + " waypoints (got " +
+                                      std::to_string(u.waypoints.size()) + ")");
+  ok.waypoints.assign(u.waypoints.size(), false);
+  for (std::size_t j = 0; j < u.waypoints.size() && j < static_cast<std::size_t>(kMaxWaypoints); ++j) {
+    const std::string w = at + ".waypoints[" + std::to_string(j) + "]";
+    ok.waypoints[j] = check.FinitePoint(w + ".position", u.waypoints[j].position);
+    check.PositiveAtMost(w + ".tolerance", u.waypoints[j].tolerance, 0.0, kMaxLength, "m");
+  }
   return ok;
 }
+
+// Obstacles: names, shapes and caps. Returns, for each obstacle, whether its geometry is sound,
+// so that the UAVs' points are checked against those only.
+using GeoPoint = bg::model::point<double, 2, bg::cs::cartesian>;
+using GeoPolygon = bg::model::polygon<GeoPoint>;
+using GeoRing = GeoPolygon::ring_type;
+
+GeoRing GeoRingOf(const Ring& ring) {
+  GeoRing out;
+  out.reserve(ring.size() + 1);
+  for (const Vec2& v : ring) out.emplace_back(v.x(), v.y());
+  return out;
+}
+
+// Why Boost.Geometry finds the polygon invalid (orientation and closure set first), or "".
+std::string Invalidity(GeoPolygon polygon) {
+  bg::correct(polygon);
+  std::string why;
+  if (bg::is_valid(polygon, why)) return {};
+  return why;
+}
+
+bool CheckRing(Checker& check, const Ring& ring, const std::string& at) {
+  if (ring.size() > static_cast<std::size_t>(kMaxRingVertices)) {
+    check.Fail(at, "must have at most " + std::to_string(kMaxRingVertices) + " vertices (got " + std::to_string(ring.size()) + ")");
+    return false;
+  }
+  bool ok = true;
+  for (std::size_t i = 0; i < ring.size(); ++i) ok &= check.FinitePoint(at + "[" + std::to_string(i) + "]", ring[i]);
+  if (!ok) return false;
+  std::vector<std::pair<double, double>> distinct;
+  distinct.reserve(ring.size());
+  for (const Vec2& v : ring) distinct.emplace_back(v.x(), v.y());
+  std::sort(distinct.begin(), distinct.end());
+  const auto count = std::unique(distinct.begin(), distinct.end()) - distinct.begin();
+  if (count < 3) {
+    check.Fail(at, "must have at least 3 distinct vertices (got " + std::to_string(count) + ")");
+    return false;
+  }
+  double area2 = 0.0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Vec2& a = ring[i];
+    const Vec2& b = ring[(i + 1) % ring.size()];
+    area2 += a.x() * b.y() - b.x() * a.y();
+  }
+  // Collinear vertices enclose nothing; a crossing ring's lobes may also cancel to zero area, but
+  // the crossing is its fault.
+  const Vec2& v0 = ring.front();
+  const Vec2& v1 = *std::find_if(ring.begin(), ring.end(), [&](const Vec2& v) { return v != v0; });
+  const bool collinear = std::all_of(ring.begin(), ring.end(), [&](const Vec2& v) {
+    return (v1 - v0).x() * (v - v0).y() - (v1 - v0).y() * (v - v0).x() == 0.0;
+  });
+  GeoPolygon alone;
+  alone.outer() = GeoRingOf(ring);
+  if (const std::string why = collinear ? std::string() : Invalidity(alone); !why.empty()) {
+    check.Fail(at, "must be a simple ring (not self-intersecting): " + why);
+    return false;
+  }
+  if (collinear || !(area2 != 0.0)) {
+    check.Fail(at, "must enclose a non-zero area (got " + std::to_string(count) + " distinct collinear vertices)");
+    return false;
+  }
+  return true;
+}
+
+// Holes checked one by one against the outer ring, to name the one at fault, up to this many.
+constexpr std::size_t kHolesDiagnosed = 100;
+
+bool CheckObstacleShape(Checker& check, const Obstacle& o, const std::string& at) {
+  if (o.shape == ObstacleShape::kCircle) {
+    const bool center = check.FinitePoint(at + ".circle.center", o.center);
+    return check.PositiveAtMost(at + ".circle.radius", o.radius, 0.0, kMaxLength, "m") && center;
+  }
+  bool rings = CheckRing(check, o.outer, at + ".polygon");
+  for (std::size_t h = 0; h < o.holes.size(); ++h)
+    rings &= CheckRing(check, o.holes[h], at + ".holes[" + std::to_string(h) + "]");
+  if (!rings || o.holes.empty()) return rings;
+  GeoPolygon whole;
+  whole.outer() = GeoRingOf(o.outer);
+  for (const Ring& hole : o.holes) whole.inners().push_back(GeoRingOf(hole));
+  const std::string why = Invalidity(whole);
+  if (why.empty()) return true;
+  // Name the hole that is outside the outer ring or crosses it; else the holes cross each other.
+  for (std::size_t h = 0; h < o.holes.size() && h < kHolesDiagnosed; ++h) {
+    GeoPolygon pair;
+    pair.outer() = whole.outer();
+    pair.inners().push_back(GeoRingOf(o.holes[h]));
+    if (const std::string alone = Invalidity(pair); !alone.empty()) {
+      check.Fail(at + ".holes[" + std::to_string(h) + "]", "must lie inside polygon without crossing it: " + alone);
+      return false;
+    }
+  }
+  check.Fail(at + ".holes", "must lie inside polygon without crossing it or each other: " + why);
+  return false;
+}
+
+std::vector<bool> CheckObstacles(Checker& check, const Scenario& s, const ValidationLimits& limits) {
+  std::vector<bool> sound(s.obstacles.size(), false);
+  if (s.obstacle_epsilon) check.Epsilon("obstacle_epsilon", *s.obstacle_epsilon);
+  long long vertices = 0;
+  for (const Obstacle& o : s.obstacles) {
+    if (o.shape != ObstacleShape::kPolygon) continue;
+    vertices += static_cast<long long>(o.outer.size());
+    for (const Ring& hole : o.holes) vertices += static_cast<long long>(hole.size());
+  }
+  bool capped = false;
+  if (static_cast<long long>(s.obstacles.size()) > limits.max_obstacles) {
+    check.Fail("obstacles", "must list at most " + std::to_string(limits.max_obstacles) + " obstacles (got " +
+                                std::to_string(s.obstacles.size()) + ")");
+    capped = true;
+  }
+  if (vertices > limits.max_obstacle_vertices) {
+    check.Fail("obstacles", "must have at most " + std::to_string(limits.max_obstacle_vertices) +
+                                " vertices over all rings (got " + std::to_string(vertices) + ")");
+    capped = true;
+  }
+  // Past a cap the geometry is not examined: its cost is what the cap bounds.
+  if (capped) return sound;
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    const Obstacle& o = s.obstacles[k];
+    const std::string at = "obstacles[" + std::to_string(k) + "]";
+    if (o.name.empty()) check.Fail(at + ".name", "must be a non-empty string");
+    else if (!names.insert(o.name).second) check.Fail(at + ".name", "must be unique (" + QuotedId(o.name) + " repeats)");
+    bool ok = CheckObstacleShape(check, o, at);
+    check.NonNegative(at + ".buffer", o.buffer);
+    check.AtMost(at + ".buffer", o.buffer, kMaxLength, "m");
+    ok &= std::isfinite(o.buffer) && o.buffer >= 0.0 && o.buffer <= kMaxLength;
+    const bool lower = !o.lower || check.Finite(at + ".lower", *o.lower);
+    const bool upper = !o.upper || check.Finite(at + ".upper", *o.upper);
+    if (o.lower && o.upper && lower && upper && !(*o.lower < *o.upper))
+      check.Fail(at + ".upper", "must exceed lower (got lower " + Format(*o.lower) + ", upper " + Format(*o.upper) + ")");
+    sound[k] = ok;
+  }
+  return sound;
+}
+
+// A name as the obstacle messages quote it.
+std::string Quoted(const std::string& name) {
+  std::string q = QuotedId(name);
+  q.front() = '\'';
+  q.back() = '\'';
+  return q;
+}
+
+// The UAV points (start, target, waypoints) inside an obstacle grown by its buffer plus the UAV's
+// radius: one error per point and obstacle. The map of the sound obstacles makes each point
+// O(log n) plus the obstacles whose boxes hold it.
+class ObstacleClearance {
+ public:
+  ObstacleClearance(const Scenario& s, const std::vector<bool>& sound) {
+    std::vector<Obstacle> kept;
+    for (std::size_t k = 0; k < sound.size(); ++k)
+      if (sound[k]) kept.push_back(s.obstacles[k]), index_.push_back(static_cast<int>(k));
+    if (!kept.empty()) map_ = internal::ObstacleMap(kept);
+  }
+
+  void Check(Checker& check, const Scenario& s, const UavSpec& u, const std::string& path, const Vec2& p) {
+    if (map_.empty()) return;
+    map_.Candidates(p, p, u.radius, candidates_);
+    for (int k : candidates_) {
+      const Obstacle& o = map_.obstacle(k);
+      if (!(map_.SignedDistance(k, p) < o.buffer + u.radius)) continue;
+      check.Fail(path, "(" + Format(p.x()) + ", " + Format(p.y()) + ") of UAV " + Quoted(u.id) + " is inside obstacle " +
+                           Quoted(s.obstacles[static_cast<std::size_t>(index_[static_cast<std::size_t>(k)])].name) +
+                           " (grown by its " + Format(o.buffer) + " m buffer and the UAV's " + Format(u.radius) +
+                           " m radius)");
+    }
+  }
+
+ private:
+  internal::ObstacleMap map_;
+  std::vector<int> index_;  // map index -> scenario index
+  std::vector<int> candidates_;
+};
 
 }  // namespace
 
@@ -294,15 +488,30 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     check.Fail("uavs", "must list at most " + std::to_string(limits.max_uavs) + " UAVs (got " +
                            std::to_string(s.uavs.size()) + ")");
 
+  const std::vector<bool> sound = CheckObstacles(check, s, limits);
+  ObstacleClearance clearance(s, sound);
+
   std::set<std::string> ids;
   for (std::size_t i = 0; i < s.uavs.size(); ++i) {
     const UavSpec& u = s.uavs[i];
     const std::string at = "uavs[" + std::to_string(i) + "]";
-    const auto [start_ok, target_ok, speed_ok] = CheckUav(check, u, at, &ids);
+    const UavChecked checked = CheckUav(check, u, at, &ids);
+    const bool start_ok = checked.start, target_ok = checked.target, speed_ok = checked.speed;
+    if (checked.radius) {
+      if (scope == ValidationScope::kMission && start_ok) clearance.Check(check, s, u, at + ".start", u.start);
+      if (target_ok) clearance.Check(check, s, u, at + ".target", u.target);
+      for (std::size_t j = 0; j < checked.waypoints.size(); ++j)
+        if (checked.waypoints[j])
+          clearance.Check(check, s, u, at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position);
+    }
     if (scope == ValidationScope::kSession) continue;
     if (area_ok && start_ok && !Inside(*s.area, u.start)) check.Fail(at + ".start", "must lie inside area");
     if (area_ok && target_ok && !Inside(*s.area, u.target)) check.Fail(at + ".target", "must lie inside area");
-    if (start_ok && target_ok && (u.start - u.target).norm() <= s.arrival_tolerance)
+    for (std::size_t j = 0; j < checked.waypoints.size(); ++j)
+      if (area_ok && checked.waypoints[j] && !Inside(*s.area, u.waypoints[j].position))
+        check.Fail(at + ".waypoints[" + std::to_string(j) + "].position", "must lie inside area");
+    // A hovering UAV may hold where it starts (a formation change); one that leaves must fly.
+    if (start_ok && target_ok && u.on_arrival == OnArrival::kLeave && (u.start - u.target).norm() <= s.arrival_tolerance)
       check.Fail(at + ".target", "must differ from start by more than arrival_tolerance");
     // Flying straight at v_max is the fastest way there; if even that needs more than max_steps,
     // the mission cannot complete, and that is known before it flies.
