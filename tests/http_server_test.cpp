@@ -756,5 +756,18 @@ TEST(ServeConfigTest, DefaultsAreValidAndEachBadOptionIsNamed) {
   EXPECT_EQ(ValidateServeConfig(unset).size(), 1u) << "a service without a worker binary cannot fly missions";
 }
 
+TEST(ServeConfigTest, ObstacleCapsAreNamedWithTheirRanges) {
+  ServeConfig config;
+  config.worker_executable = ECASO_BINARY;
+  EXPECT_EQ(config.max_obstacles, 2000);
+  EXPECT_EQ(config.max_obstacle_vertices, 200000);
+  config.max_obstacles = -1;
+  config.max_obstacle_vertices = 1000001;
+  const auto errors = ValidateServeConfig(config);
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_NE(errors[0].find("--max-obstacles must be in [0, 100000] (got -1)"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("--max-obstacle-vertices must be in [0, 1000000] (got 1000001)"), std::string::npos) << errors[1];
+}
+
 }  // namespace
 }  // namespace ecaso::http

@@ -85,6 +85,16 @@ MissionBudgetCaps BudgetCapsOf(const ServeConfig& config) {
           config.max_ipopt_iterations};
 }
 
+// The scenario caps a mission is validated under on this service.
+ValidationLimits ScenarioLimitsOf(const ServeConfig& config) {
+  ValidationLimits limits;
+  limits.max_uavs = config.max_uavs;
+  limits.max_steps = config.max_steps;
+  limits.max_obstacles = config.max_obstacles;
+  limits.max_obstacle_vertices = config.max_obstacle_vertices;
+  return limits;
+}
+
 std::int64_t NowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
@@ -145,6 +155,8 @@ HttpService::HttpService(ServeConfig config) : config_(std::move(config)), serve
   session_limits.max_sessions = config_.max_sessions;
   session_limits.idle_ttl_s = config_.session_ttl_s;
   session_limits.max_uavs = config_.max_uavs;
+  session_limits.max_obstacles = config_.max_obstacles;
+  session_limits.max_obstacle_vertices = config_.max_obstacle_vertices;
   session_limits.max_concurrent_steps = std::max(1, config_.threads - config_.queue_capacity - 2);
   session_limits.budget_caps = BudgetCapsOf(config_);
   session_limits.worker_executable = config_.worker_executable;
@@ -419,7 +431,7 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
                                  request.get_header_value("Accept") + "\")"}});
     return;
   }
-  json::ScenarioParse parsed = json::ParseScenarioText(request.body, ValidationLimits{config_.max_uavs, config_.max_steps});
+  json::ScenarioParse parsed = json::ParseScenarioText(request.body, ScenarioLimitsOf(config_));
   if (parsed.json_failure != json::JsonFailure::kNone) {
     const bool malformed = parsed.json_failure == json::JsonFailure::kMalformed;
     WriteProblem(response, malformed ? 400 : 422, malformed ? "the body is not valid JSON" : "the scenario has invalid values",

@@ -58,6 +58,8 @@ struct ServeConfig {
   int recycle_after = 500;                  ///< missions per worker process before it is replaced; 0 never
   int max_uavs = 256;                       ///< per scenario
   int max_steps = 20000;                    ///< upper bound on a scenario's max_steps
+  int max_obstacles = 2000;                 ///< per scenario or session
+  int max_obstacle_vertices = 200000;       ///< per scenario or session, over every obstacle ring
   double max_step_time_limit_s = 30.0;      ///< upper bound on planner.step_time_limit (explicit or 10 tau)
   int max_node_limit = 1000;                ///< upper bound on planner.node_limit
   int max_tree_iteration_limit = 10000;     ///< upper bound on planner.tree_iteration_limit

@@ -263,7 +263,11 @@ HttpSessions::Reply HttpSessions::Call(Entry& entry, const char* call, const std
 void HttpSessions::Create(const httplib::Request& request, httplib::Response& response) {
   const std::optional<nlohmann::json> body = ReadBody(request, response);
   if (!body) return;
-  live::SessionSpecParse parsed = live::ParseSessionSpec(*body, limits_.max_uavs);
+  ValidationLimits validation;
+  validation.max_uavs = limits_.max_uavs;
+  validation.max_obstacles = limits_.max_obstacles;
+  validation.max_obstacle_vertices = limits_.max_obstacle_vertices;
+  live::SessionSpecParse parsed = live::ParseSessionSpec(*body, validation);
   if (parsed.spec) {
     const ControllerSettings& settings = parsed.spec->settings;
     parsed.errors = MissionBudgetErrors(settings.planner, settings.tau, limits_.budget_caps);

@@ -37,6 +37,8 @@ struct SessionLimits {
   int max_sessions = 64;          ///< open at once; past it POST /v1/sessions gets 429 with Retry-After
   double idle_ttl_s = 300.0;      ///< a session unused this long is deleted
   int max_uavs = 256;             ///< per session, counting joins
+  int max_obstacles = 2000;       ///< per session
+  int max_obstacle_vertices = 200000;  ///< per session, over every obstacle ring
   int max_concurrent_steps = 6;   ///< steps in flight at once over all sessions; past it 503
   MissionBudgetCaps budget_caps;  ///< the solver budgets a session may ask for, as for a mission
   std::string worker_executable;  ///< run as `EXECUTABLE worker` for each session

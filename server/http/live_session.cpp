@@ -101,9 +101,13 @@ const char* AsString(StepOutcome outcome) {
 }
 
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs) {
-  SessionSpecParse out;
   ValidationLimits limits;
   limits.max_uavs = max_uavs;
+  return ParseSessionSpec(document, limits);
+}
+
+SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const ValidationLimits& limits) {
+  SessionSpecParse out;
   json::ScenarioParse scenario = json::ParseScenario(document, limits, ValidationScope::kSession);
   out.errors = std::move(scenario.errors);
   if (scenario.scenario) out.spec = SessionSpecOf(*scenario.scenario);

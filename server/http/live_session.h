@@ -38,6 +38,8 @@ struct SessionSpecParse {
 /// Reads a create document: the scenario reader and Validate, in their session scope, so that a
 /// session's settings and UAVs meet the bounds a mission's do.
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs);
+/// The same under the service's caps (UAVs, obstacles and their vertices).
+SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const ValidationLimits& limits);
 
 /// The create document of a spec: reading it back gives the same spec, bit for bit.
 json::Document SessionSpecToJson(const SessionSpec& spec);

@@ -72,6 +72,11 @@ std::vector<ServeOption> BuildTable() {
                          &ServeConfig::recycle_after, 0, 1000000));
   table.push_back(Ranged("--max-uavs", "Most UAVs a scenario may have", &ServeConfig::max_uavs, 1, 1024));
   table.push_back(Ranged("--max-steps", "Largest max_steps a scenario may ask for", &ServeConfig::max_steps, 1, 100000));
+  table.push_back(Ranged("--max-obstacles", "Most obstacles a scenario or session may have (zones included)",
+                         &ServeConfig::max_obstacles, 0, 100000));
+  table.push_back(Ranged("--max-obstacle-vertices",
+                         "Most polygon vertices a scenario or session may have, over every obstacle ring",
+                         &ServeConfig::max_obstacle_vertices, 0, 1000000));
   table.push_back(Ranged("--max-step-time", "Largest planner.step_time_limit a scenario may ask for (or default to), s",
                          &ServeConfig::max_step_time_limit_s, 0.001, 3600.0));
   table.push_back(Ranged("--max-node-limit", "Largest planner.node_limit a scenario may ask for",
