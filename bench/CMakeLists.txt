@@ -5,6 +5,7 @@ add_executable(ecaso_bench
   fleet_step_bench.cpp
   fleet_steps.cpp
   miqp_bench.cpp
+  obstacle_map_bench.cpp
   planner_bench.cpp
   qp_library_bench.cpp
   render_bench.cpp
