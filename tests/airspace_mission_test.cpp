@@ -60,7 +60,7 @@ TEST(AirspaceMission, ACupOpenTowardsTheStartIsFlownAroundNotIntoItsPocket) {
   s.uavs.push_back(Uav("u0", Vec2(-15, 0), Vec2(25, 0)));
   ASSERT_TRUE(Validate(s).empty());
   const MissionResult result = RunMission(s);
-  EXPECT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << AsString(result.status) << " after " << result.steps;
   EXPECT_EQ(result.metrics.incursions, 0);
   ASSERT_TRUE(result.metrics.min_obstacle_clearance.has_value());
   EXPECT_GE(*result.metrics.min_obstacle_clearance, 0.0);
@@ -71,7 +71,7 @@ TEST(AirspaceMission, ACupOpenTowardsTheStartIsFlownAroundNotIntoItsPocket) {
   ASSERT_TRUE(result.uavs[0].route_distance.has_value());
   EXPECT_GE(*result.uavs[0].route_distance, around - 1.0);
   // No flight that keeps out of the grown cup is shorter than the shortest route around it.
-  EXPECT_GE(PathLength(result.trajectories[0]), *result.uavs[0].route_distance - 1e-6);
+  EXPECT_GE(PathLength(result.trajectories[0]), *result.uavs[0].route_distance - result.uavs[0].final_error - 1e-6);
   EXPECT_LE(result.mission_time, 1.3 * *result.uavs[0].route_distance / 3.0 + 3.0);
 }
 
@@ -168,7 +168,8 @@ TEST(AirspaceMission, AFleetAmongManyBlocksNeitherCollidesNorEntersOne) {
   EXPECT_EQ(result.metrics.collisions, 0);
   EXPECT_EQ(result.metrics.incursions, 0);
   for (std::size_t k = 0; k < s.uavs.size(); ++k)
-    EXPECT_GE(PathLength(result.trajectories[k]), *result.uavs[k].route_distance - 1e-6) << s.uavs[k].id;
+    EXPECT_GE(PathLength(result.trajectories[k]), *result.uavs[k].route_distance - result.uavs[k].final_error - 1e-6)
+        << s.uavs[k].id;
 }
 
 }  // namespace

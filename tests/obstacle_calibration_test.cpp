@@ -8,6 +8,7 @@
 #include "ecaso/kalman.h"
 #include "ecaso/planner.h"
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include <cmath>

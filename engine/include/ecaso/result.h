@@ -48,7 +48,7 @@ struct Metrics {
   double straight_distance = 0.0;
   int incursions = 0;  ///< UAV-obstacle-steps whose body entered the obstacle's keep-out region
   /// Least distance from a body to an obstacle's keep-out region (buffer included) in continuous
-  /// time, m; negative inside. Set when the scenario has obstacles.
+  /// time, m; negative inside. Set when a body came within 10 m of a keep-out region.
   std::optional<double> min_obstacle_clearance;
   /// Sum of each UAV's route through its waypoints around the obstacles, m: the baseline of
   /// extra_distance in place of straight_distance, set when a UAV has waypoints or obstacles exist.

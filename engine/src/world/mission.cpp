@@ -27,6 +27,9 @@ using Clock = std::chrono::steady_clock;
 // its last mark by more than ProgressThreshold.
 constexpr double kBindingFraction = 0.01;
 constexpr double kViolationTolerance = 1e-6;
+// min_obstacle_clearance looks this far from each body, m: nearer clearances are the ones that
+// matter, and a wider look would visit most obstacles every step.
+constexpr double kClearanceHorizon = 10.0;
 
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
@@ -352,7 +355,7 @@ class MissionRun {
       const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
       const Vec2 a = truth_[k];
       const Vec2 b = a + command.velocity * s_.tau;
-      obstacle_map_.Candidates(a, b, u.radius, obstacle_candidates_);
+      obstacle_map_.Candidates(a, b, u.radius + kClearanceHorizon, obstacle_candidates_);
       for (const int o : obstacle_candidates_) {
         const double keep_out = obstacle_map_.obstacle(o).buffer + u.radius;
         const double clearance = obstacle_map_.SegmentClearance(o, a, b) - keep_out;
