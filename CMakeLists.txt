@@ -40,6 +40,8 @@ if(ECASO_BUILD_SERVER)
   # Debian's libgeographiclib-dev ships a pkg-config file and no CMake package config.
   pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
   find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+  # GLU's tessellator fills the mission picture's obstacles (polygons with holes) on the CPU.
+  pkg_check_modules(GLU REQUIRED IMPORTED_TARGET glu)
 endif()
 
 include(GNUInstallDirs)

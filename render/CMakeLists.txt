@@ -12,7 +12,9 @@ add_library(ecaso_render STATIC
   src/mission_scene.cpp
   src/mission_text.cpp
   src/mission_theme.cpp
-  src/plot_figure.cpp)
+  src/obstacle_geometry.cpp
+  src/plot_figure.cpp
+  src/polygon_fill.cpp)
 add_library(ecaso::render ALIAS ecaso_render)
 set_target_properties(ecaso_render PROPERTIES EXPORT_NAME render)
 target_include_directories(ecaso_render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -42,6 +44,6 @@ message(STATUS "render: labels in ${ECASO_FONT_PATH}")
 
 target_compile_definitions(ecaso_render PRIVATE GL_GLEXT_PROTOTYPES ECASO_FONT_PATH="${ECASO_FONT_PATH}")
 target_link_libraries(ecaso_render PUBLIC ecaso_engine
-                                   PRIVATE ${OSMESA_LIBRARY} PkgConfig::FREETYPE PkgConfig::LIBPNG
+                                   PRIVATE ${OSMESA_LIBRARY} PkgConfig::GLU PkgConfig::FREETYPE PkgConfig::LIBPNG
                                            PkgConfig::PLPLOT Threads::Threads)
 ecaso_warnings(ecaso_render)

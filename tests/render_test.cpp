@@ -3,6 +3,7 @@
 #include "ecaso/render/mission_caption.h"
 #include "ecaso/render/mission_layout.h"
 #include "ecaso/render/mission_png.h"
+#include "polygon_fill.h"
 
 #include <gtest/gtest.h>
 #include <png.h>
@@ -33,6 +34,9 @@ constexpr Rgb kLightBackground{255, 255, 255};
 constexpr Rgb kDarkBackground{24, 26, 31};
 // The collision red on the light background (ColorBrewer Set1 red), outside the palette.
 constexpr Rgb kCollisionRed{228, 26, 28};
+// Obstacles on the light background, documented in mission_png.h.
+constexpr Rgb kObstacleFill{184, 190, 201};
+constexpr Rgb kObstacleBuffer{226, 220, 210};
 
 // Fully covered pixels of an opaque stroke keep the exact colour after the MSAA resolve;
 // edge pixels blend with what lies below and fall outside this tolerance.
@@ -272,6 +276,90 @@ TEST(MissionLayoutTest, WorldBoxWithoutAreaPadsTheBoundingBox) {
   EXPECT_NEAR(box.min.y(), -2.0, 1e-12);
   EXPECT_NEAR(box.max.x(), 42.0, 1e-12);
   EXPECT_NEAR(box.max.y(), 8.0, 1e-12);
+}
+
+Obstacle MakeRectangle(const std::string& name, const Vec2& min, const Vec2& max, double buffer = 0.0) {
+  Obstacle obstacle;
+  obstacle.name = name;
+  obstacle.outer = {min, {max.x(), min.y()}, max, {min.x(), max.y()}};
+  obstacle.buffer = buffer;
+  return obstacle;
+}
+
+Obstacle MakeCircle(const std::string& name, const Vec2& center, double radius, double buffer = 0.0) {
+  Obstacle obstacle;
+  obstacle.name = name;
+  obstacle.shape = ObstacleShape::kCircle;
+  obstacle.center = center;
+  obstacle.radius = radius;
+  obstacle.buffer = buffer;
+  return obstacle;
+}
+
+TEST(MissionLayoutTest, WorldBoxTakesInNearObstaclesAndLeavesFarOnes) {
+  Scenario scenario;
+  scenario.uavs = {MakeUav("A", {0, 0}, {40, 0})};
+  // Points span [0, 40] x [0, 0]: obstacles within 25% of 40 m = 10 m join. The block's
+  // buffered box [4, 16] x [2, 9] does; the mast at y = 95..105 does not.
+  scenario.obstacles = {MakeRectangle("block", {5, 3}, {15, 8}, 1.0), MakeCircle("mast", {20, 100}, 5.0)};
+  const WorldBox box = ComputeWorldBox(scenario, MissionResult{});
+  // [0, 40] x [0, 9], padded by 5% of 40 m.
+  EXPECT_NEAR(box.min.x(), -2.0, 1e-12);
+  EXPECT_NEAR(box.min.y(), -2.0, 1e-12);
+  EXPECT_NEAR(box.max.x(), 42.0, 1e-12);
+  EXPECT_NEAR(box.max.y(), 11.0, 1e-12);
+}
+
+TEST(MissionLayoutTest, WorldBoxTakesInOnlyTheNearPartOfAHugeZone) {
+  Scenario scenario;
+  scenario.uavs = {MakeUav("A", {0, 0}, {40, 0})};
+  scenario.obstacles = {MakeRectangle("zone", {-5000, -5000}, {-5, 5000})};
+  // The zone's part within 10 m of [0, 40] x [0, 0] is [-10, -5] x [-10, 10]: the box becomes
+  // [-10, 40] x [-10, 10], padded by 5% of 50 m.
+  const WorldBox box = ComputeWorldBox(scenario, MissionResult{});
+  EXPECT_NEAR(box.min.x(), -12.5, 1e-12);
+  EXPECT_NEAR(box.min.y(), -12.5, 1e-12);
+  EXPECT_NEAR(box.max.x(), 42.5, 1e-12);
+  EXPECT_NEAR(box.max.y(), 12.5, 1e-12);
+}
+
+TEST(MissionLayoutTest, WorldBoxTakesInWaypoints) {
+  Scenario scenario;
+  scenario.uavs = {MakeUav("A", {0, 0}, {40, 0})};
+  scenario.uavs[0].waypoints = {Waypoint{Vec2(20, 20), 1.0}};
+  const WorldBox box = ComputeWorldBox(scenario, MissionResult{});
+  EXPECT_NEAR(box.max.y(), 22.0, 1e-12);
+  EXPECT_NEAR(box.min.y(), -2.0, 1e-12);
+}
+
+double ShoelaceArea(const std::vector<Vec2>& ring) {
+  double twice = 0.0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Vec2& a = ring[i];
+    const Vec2& b = ring[(i + 1) % ring.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return std::abs(twice) / 2.0;
+}
+
+TEST(PolygonFillTest, TrianglesCoverTheRingLessItsHole) {
+  // A U (non-convex, clockwise) with a square hole in its base (anticlockwise).
+  const std::vector<Vec2> u = {{0, 0}, {0, 30}, {10, 30}, {10, 10}, {20, 10}, {20, 30}, {30, 30}, {30, 0}};
+  const std::vector<Vec2> hole = {{12, 3}, {18, 3}, {18, 7}, {12, 7}};
+  const std::vector<Vec2> triangles = TessellateEvenOdd({u, hole});
+  ASSERT_EQ(triangles.size() % 3, 0u);
+  double area = 0.0;
+  for (std::size_t i = 0; i < triangles.size(); i += 3) {
+    area += ShoelaceArea({triangles[i], triangles[i + 1], triangles[i + 2]});
+    // No triangle reaches into the notch or the hole: its centroid lies in neither.
+    const Vec2 centroid = (triangles[i] + triangles[i + 1] + triangles[i + 2]) / 3.0;
+    EXPECT_FALSE(centroid.x() > 10 && centroid.x() < 20 && centroid.y() > 10) << centroid.transpose();
+    EXPECT_FALSE(centroid.x() > 12 && centroid.x() < 18 && centroid.y() > 3 && centroid.y() < 7)
+        << centroid.transpose();
+  }
+  // 30 x 30 less the 10 x 20 notch less the 6 x 4 hole.
+  EXPECT_NEAR(area, 900.0 - 200.0 - 24.0, 1e-9);
+  EXPECT_TRUE(TessellateEvenOdd({{{0, 0}, {1, 1}}}).empty());
 }
 
 TEST(MissionLayoutTest, WorldBoxOfOnePointHasAtLeastAMetreOfPadding) {
@@ -642,6 +730,158 @@ TEST_F(MissionPngTest, MissionWithoutTrajectoriesOrNamesRenders) {
   // Starts still show: A's start ring is blue.
   const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), 1024, 1024);
   EXPECT_TRUE(image.HasColourNear(WorldToPixel(layout, mission.scenario.uavs[0].start), 9, kBlue));
+}
+
+/// The lane mission with a U-shaped block (a hole in its base, a 2 m buffer) between lanes A
+/// and B, and a round mast with a 3 m buffer between B and C.
+LaneMission MakeObstacleMission() {
+  LaneMission mission = MakeLaneMission();
+  Obstacle block;
+  block.name = "block";
+  block.outer = {{20, 25}, {20, 45}, {35, 45}, {35, 33}, {45, 33}, {45, 45}, {60, 45}, {60, 25}};
+  block.holes = {{{25, 26}, {32, 26}, {32, 32}, {25, 32}}};
+  block.buffer = 2.0;
+  mission.scenario.obstacles = {block, MakeCircle("mast", {70, 65}, 5.0, 3.0)};
+  return mission;
+}
+
+Rgb PixelAt(const DecodedImage& image, const MissionLayout& layout, const Vec2& world) {
+  const Vec2 pixel = WorldToPixel(layout, world);
+  return image.At(static_cast<int>(pixel.x()), static_cast<int>(pixel.y()));
+}
+
+TEST_F(MissionPngTest, ObstaclesAreFilledWithTheirHolesAndNotchesOpen) {
+  const LaneMission mission = MakeObstacleMission();
+  const RenderOptions options;
+  const DecodedImage image = Render(mission, options);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), options.width, options.height);
+  // Inside the U's arms and base, clear of its name.
+  for (const Vec2& inside : {Vec2(22, 43), Vec2(57, 43), Vec2(22, 27), Vec2(50, 27)}) {
+    EXPECT_TRUE(Near(PixelAt(image, layout, inside), kObstacleFill)) << inside.transpose();
+  }
+  // The hole's middle and the notch's middle (more than the 2 m buffer from every edge) are open.
+  for (const Vec2& open : {Vec2(40, 41), Vec2(28.5, 29)}) {
+    const Rgb pixel = PixelAt(image, layout, open);
+    EXPECT_FALSE(Near(pixel, kObstacleFill)) << open.transpose();
+    EXPECT_FALSE(Near(pixel, kObstacleBuffer)) << open.transpose();
+  }
+  // 1 m out of the U's left edge and 1 m into its notch: the buffer band.
+  EXPECT_TRUE(Near(PixelAt(image, layout, {19, 37}), kObstacleBuffer));
+  EXPECT_TRUE(Near(PixelAt(image, layout, {36, 40}), kObstacleBuffer));
+  // 3 m out of the U's left edge: beyond the buffer.
+  EXPECT_FALSE(Near(PixelAt(image, layout, {17, 37}), kObstacleBuffer));
+  // The mast: filled within 5 m, banded from 5 to 8 m, open beyond.
+  EXPECT_TRUE(Near(PixelAt(image, layout, {70, 62}), kObstacleFill));
+  EXPECT_TRUE(Near(PixelAt(image, layout, {70 + 6.5 / std::sqrt(2.0), 65 - 6.5 / std::sqrt(2.0)}), kObstacleBuffer));
+  EXPECT_FALSE(Near(PixelAt(image, layout, {79, 65}), kObstacleBuffer));
+  // Paths are drawn over obstacles: a lane through the mast keeps its colour.
+  LaneMission crossed = mission;
+  crossed.scenario.obstacles[1].center = Vec2(50, 80);
+  const DecodedImage over = Render(crossed, options);
+  EXPECT_TRUE(Near(PixelAt(over, layout, {46, 80}), kBluishGreen));
+}
+
+/// Pixels darker than any obstacle colour or the area: only text (and paths, kept away) is.
+int TextPixelsIn(const DecodedImage& image, const Vec2& top_left, const Vec2& bottom_right) {
+  int count = 0;
+  for (int y = static_cast<int>(top_left.y()); y <= static_cast<int>(bottom_right.y()); ++y) {
+    for (int x = static_cast<int>(top_left.x()); x <= static_cast<int>(bottom_right.x()); ++x) {
+      const Rgb pixel = image.At(x, y);
+      count += pixel.r + pixel.g + pixel.b < 250;
+    }
+  }
+  return count;
+}
+
+TEST_F(MissionPngTest, ObstacleNamesAppearOnlyWhereTheyFit) {
+  LaneMission mission = MakeLaneMission();
+  // A 20 m square (150 px) holds its name; 30 squares of 1 m (8 px) hold none, and with more
+  // than 24 obstacles they get no name beside them either.
+  mission.scenario.obstacles = {MakeRectangle("large", {40, 55}, {60, 75})};
+  for (int k = 0; k < 30; ++k) {
+    const double x = 12.0 + 2.5 * k;
+    mission.scenario.obstacles.push_back(MakeRectangle("small" + std::to_string(k), {x, 35}, {x + 1.0, 36}));
+  }
+  const RenderOptions options;
+  const DecodedImage image = Render(mission, options);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), options.width, options.height);
+  EXPECT_GT(TextPixelsIn(image, WorldToPixel(layout, {41, 74}), WorldToPixel(layout, {59, 56})), 20);
+  // Between lanes A (y = 20) and B (y = 50), around the small squares.
+  EXPECT_EQ(TextPixelsIn(image, WorldToPixel(layout, {5, 46}), WorldToPixel(layout, {95, 24})), 0);
+}
+
+TEST_F(MissionPngTest, WaypointsAreMarkedWithTheirTolerance) {
+  LaneMission mission = MakeLaneMission();
+  // A's waypoint off its lane, with a 4 m (30 px) pass circle; C's with 0.1 m (under 1 px).
+  mission.scenario.uavs[0].waypoints = {Waypoint{Vec2(50, 35), 4.0}};
+  mission.scenario.uavs[2].waypoints = {Waypoint{Vec2(30, 65), 0.1}};
+  LaneMission bare = MakeLaneMission();
+  const RenderOptions options;
+  const DecodedImage marked = Render(mission, options);
+  const DecodedImage unmarked = Render(bare, options);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), options.width, options.height);
+  EXPECT_TRUE(Near(PixelAt(marked, layout, {50, 35}), kBlue));
+  EXPECT_FALSE(unmarked.HasColourNear(WorldToPixel(layout, {50, 35}), 3, kBlue));
+  EXPECT_TRUE(Near(PixelAt(marked, layout, {30, 65}), kBluishGreen));
+  // On A's pass circle, 4 m to the right: a blue tint; none without the waypoint.
+  const auto bluest = [&](const DecodedImage& image) {
+    const Vec2 centre = WorldToPixel(layout, {54, 35});
+    int tint = -255;
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        const Rgb pixel = image.At(static_cast<int>(centre.x()) + dx, static_cast<int>(centre.y()) + dy);
+        tint = std::max(tint, pixel.b - pixel.r);
+      }
+    }
+    return tint;
+  };
+  EXPECT_GT(bluest(marked), 60);
+  EXPECT_LT(bluest(unmarked), 10);
+  // C's 0.1 m circle is not drawn: 2 m out, the area is untouched.
+  EXPECT_TRUE(Near(PixelAt(marked, layout, {32, 65}), PixelAt(unmarked, layout, {32, 65}), 0));
+}
+
+TEST_F(MissionPngTest, NorthArrowOnlyWhenGeodeticAndScaleBarAlways) {
+  const LaneMission mission = MakeLaneMission();
+  RenderOptions local;
+  RenderOptions geodetic;
+  geodetic.geodetic = true;
+  const DecodedImage local_image = Render(mission, local);
+  const DecodedImage geodetic_image = Render(mission, geodetic);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), local.width, local.height);
+  const double left = layout.plot_left + layout.plot_width + 20.0 * layout.scale;
+  const double bottom = layout.plot_top + layout.plot_height;
+  const Vec2 arrow_top_left(left, bottom - 100.0 * layout.scale);
+  const Vec2 arrow_bottom_right(left + 24.0 * layout.scale, bottom - 46.0 * layout.scale);
+  EXPECT_GT(TextPixelsIn(geodetic_image, arrow_top_left, arrow_bottom_right), 40);
+  EXPECT_EQ(TextPixelsIn(local_image, arrow_top_left, arrow_bottom_right), 0);
+  // The scale bar's left end, at the plot's bottom, is in both.
+  const Vec2 bar_top_left(left, bottom - 8.0 * layout.scale);
+  const Vec2 bar_bottom_right(left + 8.0 * layout.scale, bottom);
+  EXPECT_GT(TextPixelsIn(local_image, bar_top_left, bar_bottom_right), 8);
+  EXPECT_GT(TextPixelsIn(geodetic_image, bar_top_left, bar_bottom_right), 8);
+}
+
+TEST_F(MissionPngTest, ObstaclesFarOutsideTheAreaStayOutOfTheMargins) {
+  LaneMission mission = MakeLaneMission();
+  // A zone reaching far past the plot's left edge, over the whole height; the area is fixed.
+  mission.scenario.obstacles = {MakeRectangle("west", {-500, -500}, {5, 500}, 5.0)};
+  const RenderOptions options;
+  const DecodedImage image = Render(mission, options);
+  const DecodedImage bare = Render(MakeLaneMission(), options);
+  const MissionLayout layout =
+      ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), options.width, options.height);
+  // The left margin (tick labels) is the same pixel for pixel as without the zone.
+  int changed = 0;
+  for (int y = static_cast<int>(layout.plot_top); y < static_cast<int>(layout.plot_top + layout.plot_height); ++y) {
+    for (int x = 0; x < static_cast<int>(layout.plot_left) - 2; ++x) changed += !Near(image.At(x, y), bare.At(x, y), 0);
+  }
+  EXPECT_EQ(changed, 0);
+  EXPECT_TRUE(Near(PixelAt(image, layout, {0, 10}), kObstacleFill));
 }
 
 TEST_F(MissionPngTest, NonFinitePointsAreSkipped) {

@@ -1,6 +1,8 @@
 // Tessellation of strokes, discs and glyph quads, and their submission to GL.
 #include "mission_canvas.h"
 
+#include "polygon_fill.h"
+
 #include <GL/gl.h>
 
 #include <algorithm>
@@ -39,12 +41,26 @@ void Canvas::PushText(float x, float y, float u, float v, Rgba colour) {
 }
 
 void Canvas::Extend(BatchKind kind, std::size_t count) {
-  if (!batches_.empty() && batches_.back().kind == kind) {
+  if (!batches_.empty() && batches_.back().kind == kind && batches_.back().clip == clip_) {
     batches_.back().count += count;
     return;
   }
   const std::size_t size = kind == BatchKind::kSolid ? solid_.size() : text_.size();
-  batches_.push_back({kind, size - count, count});
+  batches_.push_back({kind, size - count, count, clip_});
+}
+
+void Canvas::SetClip(std::optional<std::array<double, 4>> rectangle) {
+  if (!rectangle) {
+    clip_.reset();
+    return;
+  }
+  const auto [left, top, right, bottom] = *rectangle;
+  const int x0 = std::clamp(static_cast<int>(std::floor(left)), 0, width_);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(right)), x0, width_);
+  const int y0 = std::clamp(static_cast<int>(std::floor(top)), 0, height_);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(bottom)), y0, height_);
+  // GL counts rows from the bottom.
+  clip_ = ClipBox{x0, height_ - y1, x1 - x0, y1 - y0};
 }
 
 void Canvas::Clear(Rgba colour) {
@@ -182,6 +198,13 @@ void Canvas::Cross(const Vec2& centre, double arm_length, double width, Rgba col
   Segment(centre + Vec2(-d, d), centre + Vec2(d, -d), width, colour);
 }
 
+void Canvas::FillPolygon(const std::vector<std::vector<Vec2>>& rings, Rgba colour) {
+  const std::vector<Vec2> triangles = TessellateEvenOdd(rings);
+  for (std::size_t i = 0; i + 2 < triangles.size(); i += 3) {
+    Triangle(triangles[i], triangles[i + 1], triangles[i + 2], colour);
+  }
+}
+
 double Canvas::TextWidth(std::string_view text, int pixel_size, FontWeight weight) {
   return fonts_.Advance(weight, pixel_size, DecodeUtf8(text));
 }
@@ -224,6 +247,7 @@ void Canvas::Flush() {
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
   glDisable(GL_DEPTH_TEST);
+  glDisable(GL_SCISSOR_TEST);
   glDisable(GL_CULL_FACE);
   glEnable(GL_MULTISAMPLE);
   glEnable(GL_BLEND);
@@ -232,6 +256,12 @@ void Canvas::Flush() {
   glEnableClientState(GL_VERTEX_ARRAY);
   glEnableClientState(GL_COLOR_ARRAY);
   for (const Batch& batch : batches_) {
+    if (batch.clip) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor((*batch.clip)[0], (*batch.clip)[1], (*batch.clip)[2], (*batch.clip)[3]);
+    } else {
+      glDisable(GL_SCISSOR_TEST);
+    }
     if (batch.kind == BatchKind::kSolid) {
       glDisable(GL_TEXTURE_2D);
       glDisableClientState(GL_TEXTURE_COORD_ARRAY);
@@ -253,6 +283,7 @@ void Canvas::Flush() {
   glDisableClientState(GL_COLOR_ARRAY);
   glDisableClientState(GL_VERTEX_ARRAY);
   glDisable(GL_TEXTURE_2D);
+  glDisable(GL_SCISSOR_TEST);
   solid_.clear();
   text_.clear();
   batches_.clear();

@@ -6,6 +6,7 @@
 
 #include "ecaso/scenario.h"
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -54,6 +55,11 @@ class Canvas {
   void Arrowhead(const Vec2& tip, const Vec2& direction, double length, double half_width, Rgba colour);
   /// An X of two strokes, each arm_length from the centre.
   void Cross(const Vec2& centre, double arm_length, double width, Rgba colour);
+  /// Fills the points inside an odd number of the rings (an outer ring and its holes).
+  void FillPolygon(const std::vector<std::vector<Vec2>>& rings, Rgba colour);
+  /// Shapes and text submitted from now on are cut to the whole pixels of this rectangle
+  /// (left, top, right, bottom, rounded outwards); nullopt draws everywhere again.
+  void SetClip(std::optional<std::array<double, 4>> rectangle);
 
   /// Draws UTF-8 text with its baseline at y; returns its advance width, px.
   double Text(double x, double baseline_y, std::string_view text, int pixel_size, Rgba colour,
@@ -74,10 +80,13 @@ class Canvas {
     std::uint8_t r, g, b, a;
   };
   enum class BatchKind { kSolid, kText };
+  /// A GL scissor box: x, y (from the bottom), width, height, px.
+  using ClipBox = std::array<int, 4>;
   struct Batch {
     BatchKind kind;
     std::size_t first;  // into solid_ or text_
     std::size_t count;
+    std::optional<ClipBox> clip;
   };
 
   void Quad(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d, Rgba colour);
@@ -94,6 +103,7 @@ class Canvas {
   std::vector<TextVertex> text_;
   std::vector<Batch> batches_;
   std::optional<Rgba> pending_clear_;
+  std::optional<ClipBox> clip_;
 };
 
 }  // namespace ecaso::render

@@ -24,6 +24,20 @@ struct BoundsAccumulator {
 
 }  // namespace
 
+std::optional<WorldBox> ObstacleBox(const Obstacle& obstacle) {
+  const double grow = std::isfinite(obstacle.buffer) ? std::max(obstacle.buffer, 0.0) : 0.0;
+  BoundsAccumulator bounds;
+  if (obstacle.shape == ObstacleShape::kCircle) {
+    if (!std::isfinite(obstacle.radius)) return std::nullopt;
+    bounds.Add(obstacle.center - Vec2::Constant(obstacle.radius));
+    bounds.Add(obstacle.center + Vec2::Constant(obstacle.radius));
+  } else {
+    for (const Vec2& vertex : obstacle.outer) bounds.Add(vertex);
+  }
+  if (bounds.empty) return std::nullopt;
+  return WorldBox{bounds.min - Vec2::Constant(grow), bounds.max + Vec2::Constant(grow)};
+}
+
 WorldBox ComputeWorldBox(const Scenario& scenario, const MissionResult& result) {
   if (scenario.area && scenario.area->min.allFinite() && scenario.area->max.allFinite() &&
       (scenario.area->max - scenario.area->min).minCoeff() > 0.0) {
@@ -33,11 +47,28 @@ WorldBox ComputeWorldBox(const Scenario& scenario, const MissionResult& result) 
   for (const UavSpec& uav : scenario.uavs) {
     bounds.Add(uav.start);
     bounds.Add(uav.target);
+    for (const Waypoint& waypoint : uav.waypoints) bounds.Add(waypoint.position);
   }
   for (const Trajectory& trajectory : result.trajectories) {
     for (const Vec2& point : trajectory.true_pos) bounds.Add(point);
   }
   if (bounds.empty) return {Vec2(-1.0, -1.0), Vec2(1.0, 1.0)};
+  if (!scenario.obstacles.empty()) {
+    const double reach = std::max(kObstacleReach * (bounds.max - bounds.min).maxCoeff(), 1.0);
+    const Vec2 near_min = bounds.min - Vec2::Constant(reach);
+    const Vec2 near_max = bounds.max + Vec2::Constant(reach);
+    BoundsAccumulator widened = bounds;
+    for (const Obstacle& obstacle : scenario.obstacles) {
+      const std::optional<WorldBox> box = ObstacleBox(obstacle);
+      if (!box) continue;
+      const Vec2 low = box->min.cwiseMax(near_min);
+      const Vec2 high = box->max.cwiseMin(near_max);
+      if ((high - low).minCoeff() < 0.0) continue;
+      widened.Add(low);
+      widened.Add(high);
+    }
+    bounds = widened;
+  }
   const double larger_side = (bounds.max - bounds.min).maxCoeff();
   const double padding = std::max(kBoundsPadding * larger_side, 1.0);
   return {bounds.min - Vec2::Constant(padding), bounds.max + Vec2::Constant(padding)};

@@ -4,8 +4,10 @@
 
 #include "ecaso/render/mission_caption.h"
 #include "mission_theme.h"
+#include "obstacle_geometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -18,7 +20,8 @@ namespace {
 struct Pens {
   double path_width, estimate_width, dash, dash_gap, gps_radius, start_radius, start_thickness, cross_arm,
       cross_width, body_outline, arrow_length, arrow_half_width, arrow_spacing, grid_width, frame_width,
-      collision_thickness, collision_min_radius, closest_width, safety_width;
+      collision_thickness, collision_min_radius, closest_width, safety_width, obstacle_outline, waypoint_half,
+      waypoint_halo, waypoint_ring, north_shaft, north_head_length, north_head_half;
   int title_px, subtitle_px, tick_px, label_px, legend_px, caption_px;
 };
 
@@ -46,6 +49,13 @@ Pens PensFor(double s) {
   pens.collision_min_radius = px(11.0, 3.0);
   pens.closest_width = px(1.6, 0.8);
   pens.safety_width = px(1.5, 0.8);
+  pens.obstacle_outline = px(1.2, 0.6);
+  pens.waypoint_half = px(5.5, 2.0);
+  pens.waypoint_halo = px(1.5, 0.5);
+  pens.waypoint_ring = px(1.2, 0.6);
+  pens.north_shaft = px(2.4, 1.0);
+  pens.north_head_length = px(14.0, 4.0);
+  pens.north_head_half = px(7.0, 2.0);
   pens.title_px = font(24);
   pens.subtitle_px = font(15);
   pens.tick_px = font(13);
@@ -80,6 +90,11 @@ std::string TickLabel(double value, double step) {
   return FormatFixed(value, decimals);
 }
 
+// The north arrow's extent above the plot's bottom at 1024 px (mission_png.h); the legend keeps
+// clear of the top.
+constexpr double kNorthArrowTop = 100.0;
+constexpr double kNorthArrowBottom = 46.0;
+
 struct PixelRect {
   double left, top, right, bottom;
   bool Overlaps(const PixelRect& other) const {
@@ -112,13 +127,16 @@ class MissionPainter {
   void Paint() {
     canvas_.Clear(theme_.background);
     PaintArea();
+    PaintObstacles();
     if (options_.show_gps) PaintGpsFixes();
     if (options_.show_estimates) PaintEstimates();
     PaintPaths();
+    PaintWaypoints();
     PaintMarkers();
     if (options_.show_safety) PaintSafetyCircles();
     PaintClosestApproach();
     PaintCollisions();
+    PaintObstacleLabels();
     PaintTitle();
     PaintLegend();
     PaintCaption();
@@ -203,6 +221,168 @@ class MissionPainter {
       const std::string label = TickLabel(ys[i], step) + (i + 1 == ys.size() ? " m" : "");
       canvas_.Text(layout_.plot_left - tick_length - label_gap, py + canvas_.CapHeight(pens_.tick_px) / 2.0, label,
                    pens_.tick_px, theme_.muted_text, TextAlign::kRight);
+    }
+  }
+
+  bool HasWaypoints() const {
+    return std::any_of(scenario_.uavs.begin(), scenario_.uavs.end(),
+                       [](const UavSpec& uav) { return !uav.waypoints.empty(); });
+  }
+
+  /// A closed ring's outline: a stroke along every edge, the closing one included, with round joins.
+  void ClosedOutline(const std::vector<Vec2>& ring, double width, Rgba colour) {
+    if (ring.size() < 2) return;
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+      canvas_.Segment(ring[i], ring[(i + 1) % ring.size()], width, colour);
+      canvas_.Disc(ring[i], width / 2.0, colour);
+    }
+  }
+
+  /// Three passes over the obstacles in view, so that no buffer band covers another obstacle:
+  /// the bands (each edge stroked 2 buffers wide with round joins is the polygon grown by its
+  /// buffer, less the polygon), then the fills, then the outlines. Cut to the plot rectangle.
+  void PaintObstacles() {
+    if (scenario_.obstacles.empty()) return;
+    const double ppm = layout_.pixels_per_metre;
+    for (std::size_t k = 0; k < scenario_.obstacles.size(); ++k) {
+      const std::optional<WorldBox> box = ObstacleBox(scenario_.obstacles[k]);
+      if (!box || (box->max - layout_.view.min).minCoeff() < 0.0 || (layout_.view.max - box->min).minCoeff() < 0.0) {
+        continue;
+      }
+      const Obstacle& obstacle = scenario_.obstacles[k];
+      std::vector<std::vector<Vec2>> rings;
+      if (obstacle.shape == ObstacleShape::kPolygon) {
+        rings.push_back(ToPixels(obstacle.outer));
+        for (const Ring& hole : obstacle.holes) rings.push_back(ToPixels(hole));
+      }
+      visible_obstacles_.push_back({k, std::move(rings)});
+    }
+    canvas_.SetClip(std::array<double, 4>{layout_.plot_left, layout_.plot_top, PlotRight(), PlotBottom()});
+    for (const VisibleObstacle& visible : visible_obstacles_) {
+      const Obstacle& obstacle = scenario_.obstacles[visible.index];
+      const double band = obstacle.buffer * ppm;
+      if (!(band >= 0.5) || !std::isfinite(band)) continue;
+      if (obstacle.shape == ObstacleShape::kCircle) {
+        canvas_.Disc(Px(obstacle.center), (obstacle.radius + obstacle.buffer) * ppm, theme_.obstacle_buffer);
+        continue;
+      }
+      for (const std::vector<Vec2>& ring : visible.rings) {
+        for (std::size_t i = 0; i < ring.size(); ++i) {
+          canvas_.Segment(ring[i], ring[(i + 1) % ring.size()], 2.0 * band, theme_.obstacle_buffer);
+          canvas_.Disc(ring[i], band, theme_.obstacle_buffer);
+        }
+      }
+    }
+    for (const VisibleObstacle& visible : visible_obstacles_) {
+      const Obstacle& obstacle = scenario_.obstacles[visible.index];
+      if (obstacle.shape == ObstacleShape::kCircle) {
+        canvas_.Disc(Px(obstacle.center), obstacle.radius * ppm, theme_.obstacle_fill);
+      } else {
+        canvas_.FillPolygon(visible.rings, theme_.obstacle_fill);
+      }
+    }
+    for (const VisibleObstacle& visible : visible_obstacles_) {
+      const Obstacle& obstacle = scenario_.obstacles[visible.index];
+      if (obstacle.shape == ObstacleShape::kCircle) {
+        canvas_.Ring(Px(obstacle.center), obstacle.radius * ppm, pens_.obstacle_outline, theme_.obstacle_outline);
+      } else {
+        for (const std::vector<Vec2>& ring : visible.rings) {
+          ClosedOutline(ring, pens_.obstacle_outline, theme_.obstacle_outline);
+        }
+      }
+    }
+    canvas_.SetClip(std::nullopt);
+  }
+
+  Vec2 PixelToWorld(const Vec2& pixel) const {
+    return {layout_.view.min.x() + (pixel.x() - layout_.plot_left) / layout_.pixels_per_metre,
+            layout_.view.max.y() - (pixel.y() - layout_.plot_top) / layout_.pixels_per_metre};
+  }
+
+  bool InsidePlot(const PixelRect& box) const {
+    return box.left >= layout_.plot_left && box.top >= layout_.plot_top && box.right <= PlotRight() &&
+           box.bottom <= PlotBottom();
+  }
+
+  bool IsFree(const PixelRect& box) const {
+    return InsidePlot(box) && std::none_of(placed_labels_.begin(), placed_labels_.end(),
+                                           [&](const PixelRect& other) { return other.Overlaps(box); });
+  }
+
+  /// Names inside their obstacles where they fit; then, for a few obstacles only, beside the
+  /// others on a label box. Collision and closest-approach labels were placed first and win.
+  void PaintObstacleLabels() {
+    constexpr std::size_t kMaxBesideLabels = 24;
+    if (visible_obstacles_.empty()) return;
+    const double cap = canvas_.CapHeight(pens_.label_px);
+    const double pad = 3.0 * S();
+    const double box_height = cap + 2.0 * pad + 0.3 * cap;
+    std::vector<std::size_t> unplaced;
+    for (std::size_t v = 0; v < visible_obstacles_.size(); ++v) {
+      const Obstacle& obstacle = scenario_.obstacles[visible_obstacles_[v].index];
+      if (obstacle.name.empty()) continue;
+      const double box_width = canvas_.TextWidth(obstacle.name, pens_.label_px) + 2.0 * pad;
+      bool placed = false;
+      for (const Vec2& point : InteriorPoints(obstacle)) {
+        const Vec2 centre = Px(point);
+        const PixelRect box{centre.x() - box_width / 2.0, centre.y() - box_height / 2.0, centre.x() + box_width / 2.0,
+                            centre.y() + box_height / 2.0};
+        if (!IsFree(box)) continue;
+        const Vec2 world_min = PixelToWorld({box.left, box.bottom});
+        const Vec2 world_max = PixelToWorld({box.right, box.top});
+        if (!CoversBox(obstacle, world_min, world_max)) continue;
+        placed_labels_.push_back(box);
+        canvas_.Text(box.left + pad, box.top + pad + cap, obstacle.name, pens_.label_px, theme_.obstacle_text);
+        placed = true;
+        break;
+      }
+      if (!placed) unplaced.push_back(v);
+    }
+    if (scenario_.obstacles.size() > kMaxBesideLabels) return;
+    for (const std::size_t v : unplaced) {
+      const Obstacle& obstacle = scenario_.obstacles[visible_obstacles_[v].index];
+      const std::optional<WorldBox> world = ObstacleBox(obstacle);
+      if (!world) continue;
+      const Vec2 top_left = Px({world->min.x(), world->max.y()});
+      const Vec2 bottom_right = Px({world->max.x(), world->min.y()});
+      const double middle_x = (top_left.x() + bottom_right.x()) / 2.0;
+      const double middle_y = (top_left.y() + bottom_right.y()) / 2.0;
+      const double box_width = canvas_.TextWidth(obstacle.name, pens_.label_px) + 2.0 * pad;
+      const double gap = 3.0 * S();
+      const std::array<Vec2, 4> corners = {{{middle_x - box_width / 2.0, top_left.y() - gap - box_height},
+                                            {middle_x - box_width / 2.0, bottom_right.y() + gap},
+                                            {bottom_right.x() + gap, middle_y - box_height / 2.0},
+                                            {top_left.x() - gap - box_width, middle_y - box_height / 2.0}}};
+      for (const Vec2& corner : corners) {
+        const PixelRect box{corner.x(), corner.y(), corner.x() + box_width, corner.y() + box_height};
+        if (!IsFree(box)) continue;
+        placed_labels_.push_back(box);
+        canvas_.Rect(box.left, box.top, box.right, box.bottom, theme_.label_box);
+        canvas_.Text(box.left + pad, box.top + pad + cap, obstacle.name, pens_.label_px, theme_.obstacle_text);
+        break;
+      }
+    }
+  }
+
+  void Diamond(const Vec2& centre, double half, Rgba colour) {
+    canvas_.Triangle(centre + Vec2(0, -half), centre + Vec2(half, 0), centre + Vec2(0, half), colour);
+    canvas_.Triangle(centre + Vec2(0, -half), centre + Vec2(0, half), centre + Vec2(-half, 0), colour);
+  }
+
+  void PaintWaypoints() {
+    for (const UavView& uav : uavs_) {
+      if (uav.spec == nullptr) continue;
+      for (const Waypoint& waypoint : uav.spec->waypoints) {
+        if (!waypoint.position.allFinite()) continue;
+        const Vec2 centre = Px(waypoint.position);
+        const double tolerance = waypoint.tolerance * layout_.pixels_per_metre;
+        if (tolerance > pens_.waypoint_half + pens_.waypoint_halo && std::isfinite(tolerance)) {
+          canvas_.Ring(centre, tolerance, pens_.waypoint_ring, WithAlpha(uav.colour, 0.6));
+        }
+        // A halo in the background colour keeps the diamond apart from its own path.
+        Diamond(centre, pens_.waypoint_half + pens_.waypoint_halo, theme_.background);
+        Diamond(centre, pens_.waypoint_half, uav.colour);
+      }
     }
   }
 
@@ -438,9 +618,11 @@ class MissionPainter {
     y += row;
 
     // Below the UAVs: a key of the symbols, then the scale bar at the plot's bottom.
+    const bool has_obstacles = !scenario_.obstacles.empty();
+    const bool has_waypoints = HasWaypoints();
     const int key_rows = 4 + (options_.show_estimates ? 1 : 0) + (options_.show_gps ? 1 : 0) +
-                         (options_.show_safety ? 1 : 0) + 1;
-    const double scale_bar_height = 40.0 * S();
+                         (options_.show_safety ? 1 : 0) + 1 + (has_waypoints ? 1 : 0) + (has_obstacles ? 1 : 0);
+    const double scale_bar_height = (options_.geodetic ? kNorthArrowTop : 40.0) * S();
     const double uav_space = PlotBottom() - scale_bar_height - (key_rows + 1) * row - y;
     const auto fitting_rows = static_cast<std::size_t>(std::max(0.0, std::floor(uav_space / row)));
     const std::size_t shown =
@@ -470,6 +652,12 @@ class MissionPainter {
     };
     key_row("start", [&](const Vec2& c) { canvas_.Ring(c, pens_.start_radius * 0.8, pens_.start_thickness, key); });
     key_row("target", [&](const Vec2& c) { canvas_.Cross(c, pens_.cross_arm * 0.8, pens_.cross_width, key); });
+    if (has_waypoints) {
+      key_row("waypoint", [&](const Vec2& c) {
+        canvas_.Ring(c, pens_.waypoint_half * 1.7, pens_.waypoint_ring, WithAlpha(key, 0.6));
+        Diamond(c, pens_.waypoint_half, key);
+      });
+    }
     key_row("true path", [&](const Vec2& c) {
       canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.path_width, key);
       canvas_.Arrowhead(c + Vec2(swatch / 2.0, 0), Vec2(1, 0), pens_.arrow_length * 0.8, pens_.arrow_half_width * 0.8,
@@ -492,12 +680,33 @@ class MissionPainter {
     key_row("closest", [&](const Vec2& c) {
       canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width, theme_.closest);
     });
+    if (has_obstacles) {
+      key_row("obstacle, buffer", [&](const Vec2& c) {
+        const double half = swatch / 2.0;
+        const double inner = half * 0.55;
+        canvas_.Rect(c.x() - half, c.y() - cap * 0.7, c.x() + half, c.y() + cap * 0.7, theme_.obstacle_buffer);
+        canvas_.Rect(c.x() - inner, c.y() - cap * 0.4, c.x() + inner, c.y() + cap * 0.4, theme_.obstacle_fill);
+        canvas_.RectOutline(c.x() - inner, c.y() - cap * 0.4, c.x() + inner, c.y() + cap * 0.4, pens_.obstacle_outline,
+                            theme_.obstacle_outline);
+      });
+    }
     if (options_.show_safety) {
       key_row("λ circle", [&](const Vec2& c) {
         canvas_.DashedRing(c, pens_.collision_min_radius * 0.7, pens_.safety_width, 3.0 * S(), 2.0 * S(), theme_.safety);
       });
     }
     PaintScaleBar(left, right);
+    if (options_.geodetic) PaintNorthArrow(left);
+  }
+
+  /// An arrow up the page with an N over it: +y is north in the east-north frame.
+  void PaintNorthArrow(double left) {
+    const double x = left + 10.0 * S();
+    const double tip = PlotBottom() - 80.0 * S();
+    const double tail = PlotBottom() - kNorthArrowBottom * S();
+    canvas_.Segment({x, tail}, {x, tip + pens_.north_head_length * 0.5}, pens_.north_shaft, theme_.text);
+    canvas_.Arrowhead({x, tip}, Vec2(0.0, -1.0), pens_.north_head_length, pens_.north_head_half, theme_.text);
+    canvas_.Text(x, tip - 4.0 * S(), "N", pens_.legend_px, theme_.text, TextAlign::kCentre, FontWeight::kBold);
   }
 
   void PaintScaleBar(double left, double right) {
@@ -510,8 +719,11 @@ class MissionPainter {
     canvas_.Segment({left, bar_y - tick}, {left, bar_y + pens_.frame_width}, pens_.frame_width * 1.5, theme_.text);
     canvas_.Segment({left + pixels, bar_y - tick}, {left + pixels, bar_y + pens_.frame_width}, pens_.frame_width * 1.5,
                     theme_.text);
-    canvas_.Text(left + pixels / 2.0, bar_y - tick - 4.0 * S(), FormatShort(metres) + " m", pens_.legend_px,
-                 theme_.text, TextAlign::kCentre);
+    // Geodetic pictures cover kilometres; local ones keep their metres.
+    const std::string length =
+        options_.geodetic && metres >= 1000.0 ? FormatShort(metres / 1000.0) + " km" : FormatShort(metres) + " m";
+    canvas_.Text(left + pixels / 2.0, bar_y - tick - 4.0 * S(), length, pens_.legend_px, theme_.text,
+                 TextAlign::kCentre);
   }
 
   void PaintCaption() {
@@ -562,6 +774,11 @@ class MissionPainter {
   std::vector<UavView> uavs_;
   std::unordered_map<std::string, std::size_t> index_by_id_;
   std::vector<PixelRect> placed_labels_;
+  struct VisibleObstacle {
+    std::size_t index;                        ///< into scenario.obstacles
+    std::vector<std::vector<Vec2>> rings;     ///< polygon: outer then holes, px
+  };
+  std::vector<VisibleObstacle> visible_obstacles_;
   std::string closest_label_;
   Vec2 closest_anchor_ = Vec2::Zero();
   std::string safety_label_;

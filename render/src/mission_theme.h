@@ -21,6 +21,10 @@ struct Theme {
   Rgba collision;
   Rgba closest;
   Rgba safety;
+  Rgba obstacle_fill;     ///< an obstacle itself (opaque)
+  Rgba obstacle_buffer;   ///< the band its buffer adds around it (opaque, between area and fill)
+  Rgba obstacle_outline;
+  Rgba obstacle_text;     ///< its name
 };
 
 const Theme& ThemeFor(Background background);

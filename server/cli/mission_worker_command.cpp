@@ -44,6 +44,8 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
     return outcome;
   }
   const Scenario& scenario = *parsed.scenario;
+  render::RenderOptions render_options = query.query.render;
+  render_options.geodetic = parsed.frame.has_value();
   MissionControl control;
   control.wall_time_limit = job.wall_time_limit_s;
   control.should_stop = [] { return g_stop_requested != 0; };
@@ -56,7 +58,7 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   outcome.solves = result.metrics.solver.solves;
   outcome.failures = result.metrics.solver.failures;
   if (job.want_png) {
-    const std::vector<unsigned char> png = render::RenderValidatedMissionPng(scenario, result, query.query.render);
+    const std::vector<unsigned char> png = render::RenderValidatedMissionPng(scenario, result, render_options);
     outcome.body.assign(png.begin(), png.end());
     outcome.content_type = "image/png";
   } else if (job.want_geojson && parsed.frame) {
@@ -65,7 +67,7 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   } else {
     json::Document document = json::ResultToJson(result, scenario, parsed.frame);
     if (job.include_image) {
-      document["image_png_base64"] = http::Base64Encode(render::RenderValidatedMissionPng(scenario, result, query.query.render));
+      document["image_png_base64"] = http::Base64Encode(render::RenderValidatedMissionPng(scenario, result, render_options));
     }
     outcome.body = json::Dump(document);
     outcome.content_type = "application/json";

@@ -102,7 +102,9 @@ int Run(const RunOptions& options) {
   PrintMissionSummary(summary, scenario, result);
   if (!json_to_stdout) summary << "result: " << options.output_path << "\n";
   if (!options.png_path.empty()) {
-    const std::vector<unsigned char> png = render::RenderMissionPng(scenario, result, render::RenderOptions{});
+    render::RenderOptions render_options;
+    render_options.geodetic = parse.frame.has_value();
+    const std::vector<unsigned char> png = render::RenderMissionPng(scenario, result, render_options);
     if (!WriteOutput(options.png_path, std::string(png.begin(), png.end()), error)) {
       std::cerr << "error: " << error << "\n";
       return 1;

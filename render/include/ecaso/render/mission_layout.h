@@ -1,7 +1,10 @@
 // Where the mission picture puts things: a pure mapping from metres to pixels.
 //
-// The world box is scenario.area when set; otherwise the bounding box of every start, target
-// and true path point, padded on each side by 5% of its larger side (at least 1 m). The view
+// The world box is scenario.area when set; otherwise the bounding box of every start, target,
+// waypoint and true path point, widened to take in the obstacles near them: the part of each
+// obstacle's buffered bounding box that lies within 25% of that box's larger side (at least
+// 1 m) of it. Far-off obstacles stay out. That box is padded on each side by 5% of its larger
+// side (at least 1 m). The view
 // is the world box padded on each side by 4% of its larger side, so markers on the area's edge
 // stay inside the frame. With s = min(width, height) / 1024, the margins are 64 s px on the left
 // (tick labels), 136 s px on the right (legend), 60 s px on top (title) and 120 s px at the
@@ -12,6 +15,8 @@
 
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
+
+#include <optional>
 
 namespace ecaso::render {
 
@@ -40,8 +45,13 @@ inline constexpr double kMarginTop = 60.0;
 inline constexpr double kMarginBottom = 120.0;
 inline constexpr double kViewPadding = 0.04;   ///< of the world box's larger side, each side
 inline constexpr double kBoundsPadding = 0.05; ///< of the bounding box's larger side, each side
+inline constexpr double kObstacleReach = 0.25; ///< how far out obstacles join the box, of its larger side
 
-/// scenario.area, or the padded bounding box of starts, targets and true paths.
+/// The bounding box of an obstacle grown by its buffer; nullopt when it has no finite extent.
+std::optional<WorldBox> ObstacleBox(const Obstacle& obstacle);
+
+/// scenario.area, or the padded bounding box of starts, targets, waypoints, true paths and the
+/// obstacles near them.
 WorldBox ComputeWorldBox(const Scenario& scenario, const MissionResult& result);
 
 MissionLayout ComputeMissionLayout(const WorldBox& world, int width, int height);

@@ -3,6 +3,19 @@
 // Drawn with OSMesa (llvmpipe, no display) into a 4x multisampled framebuffer, text from
 // FreeType with DejaVu Sans, encoded with libpng. Geometry is in metres at a true aspect
 // ratio; mission_layout.h documents how metres map to pixels.
+//
+// Obstacle colours, light / dark background: fill (184, 190, 201) / (84, 91, 105), buffer band
+// (226, 220, 210) / (58, 54, 50), names (36, 40, 48) / (232, 234, 238).
+//
+// Layers, bottom up: the area and grid; the obstacles (each grown by its buffer as a lighter
+// band, then the obstacle itself filled, holes left open, and outlined), cut to the plot;
+// GPS fixes, estimates, true paths; each waypoint as a diamond in its UAV's colour, with its
+// pass tolerance as a thin ring when that ring is wider than the diamond; starts, targets and
+// the rest; labels. An obstacle's name is written inside it when the text fits there, else,
+// with at most 24 obstacles, beside it; names never cover other labels. The legend column
+// (from 20 px right of the plot) ends with the scale bar (1, 2 or 5 times a power of ten, at
+// most 100 px) at the plot's bottom, and, when geodetic, a north arrow (+y is north) above it,
+// in the column's leftmost 24 px, 46 to 100 px above the plot's bottom (px at 1024, times s).
 #pragma once
 
 #include "ecaso/result.h"
@@ -25,6 +38,10 @@ struct RenderOptions {
   bool show_estimates = true;  ///< filter estimates as a thin dashed line
   bool show_safety = false;    ///< lambda circles around the pair at the closest approach
   Background background = Background::kLight;
+  /// The scenario's positions came in as [lon, lat] (frame.origin) and are here in the local
+  /// east-north metres: the picture adds a north arrow above the scale bar, and the scale bar
+  /// reads in km from 1 km on. Set by the caller from the scenario's frame, not a user option.
+  bool geodetic = false;
 };
 
 inline constexpr int kMinImageSide = 16;
