@@ -548,6 +548,28 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   EXPECT_EQ(body["image_png_base64"].get<std::string>(), Base64Encode(bytes)) << "same picture, same bytes";
 }
 
+TEST(HttpServiceTest, GeodeticScenarioPngIsRenderedAsGeodetic) {
+  RunningService running({});
+  auto client = running.Client();
+  const std::string text = ReadExample("geodetic-8uav.json");
+  const auto png = client.Post("/v1/missions?width=320&height=240", {{"Accept", "image/png"}}, text, "application/json");
+  ASSERT_TRUE(png);
+  ASSERT_EQ(png->status, 200) << png->body;
+  // The same mission flown and drawn here: only the geodetic picture (north arrow) matches.
+  const json::ScenarioParse parse = json::ParseScenarioText(text);
+  ASSERT_TRUE(parse.scenario && parse.frame);
+  MissionControl control;
+  control.keep_trajectories = true;
+  const MissionResult result = RunMission(*parse.scenario, control);
+  render::RenderOptions options;
+  options.width = 320;
+  options.height = 240;
+  const auto as_string = [](const std::vector<unsigned char>& bytes) { return std::string(bytes.begin(), bytes.end()); };
+  EXPECT_NE(png->body, as_string(render::RenderMissionPng(*parse.scenario, result, options)));
+  options.geodetic = true;
+  EXPECT_EQ(png->body, as_string(render::RenderMissionPng(*parse.scenario, result, options)));
+}
+
 TEST(HttpRequestsTest, Base64MatchesRfc4648Vectors) {
   const auto encode = [](const std::string& text) {
     return Base64Encode(std::vector<unsigned char>(text.begin(), text.end()));

@@ -681,7 +681,7 @@ class MissionPainter {
       canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width, theme_.closest);
     });
     if (has_obstacles) {
-      key_row("obstacle, buffer", [&](const Vec2& c) {
+      key_row("obstacle", [&](const Vec2& c) {
         const double half = swatch / 2.0;
         const double inner = half * 0.55;
         canvas_.Rect(c.x() - half, c.y() - cap * 0.7, c.x() + half, c.y() + cap * 0.7, theme_.obstacle_buffer);
