@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -94,6 +95,8 @@ std::string TickLabel(double value, double step) {
 // clear of the top.
 constexpr double kNorthArrowTop = 100.0;
 constexpr double kNorthArrowBottom = 46.0;
+// Obstacle rings are drawn with the vertices that move them by less than this dropped, px.
+constexpr double kRingTolerancePx = 0.25;
 
 struct PixelRect {
   double left, top, right, bottom;
@@ -229,12 +232,38 @@ class MissionPainter {
                        [](const UavSpec& uav) { return !uav.waypoints.empty(); });
   }
 
-  /// A closed ring's outline: a stroke along every edge, the closing one included, with round joins.
-  void ClosedOutline(const std::vector<Vec2>& ring, double width, Rgba colour) {
-    if (ring.size() < 2) return;
-    for (std::size_t i = 0; i < ring.size(); ++i) {
-      canvas_.Segment(ring[i], ring[(i + 1) % ring.size()], width, colour);
-      canvas_.Disc(ring[i], width / 2.0, colour);
+  /// Fills the wedge a stroke of this half-width leaves open on the outer side of a turn from
+  /// `incoming` to `outgoing` at `corner`: a round join that costs only the turn's angle.
+  void RoundJoin(const Vec2& corner, const Vec2& incoming, const Vec2& outgoing, double half_width, Rgba colour) {
+    const double turn = std::remainder(std::atan2(outgoing.y(), outgoing.x()) - std::atan2(incoming.y(), incoming.x()),
+                                       2.0 * std::numbers::pi);
+    if (!(std::abs(turn) > 0.0)) return;
+    const Vec2 unit = incoming.normalized();
+    // The outer side is the one the path turns away from.
+    const Vec2 start = turn > 0.0 ? Vec2(unit.y(), -unit.x()) : Vec2(-unit.y(), unit.x());
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(turn) * half_width / 2.5)));
+    Vec2 previous = corner + start * half_width;
+    for (int k = 1; k <= pieces; ++k) {
+      const double angle = turn * k / pieces;
+      const Vec2 rotated(start.x() * std::cos(angle) - start.y() * std::sin(angle),
+                         start.x() * std::sin(angle) + start.y() * std::cos(angle));
+      const Vec2 next = corner + rotated * half_width;
+      canvas_.Triangle(corner, previous, next, colour);
+      previous = next;
+    }
+  }
+
+  /// A closed ring stroked along every edge, the closing one included, with round joins.
+  void ClosedStroke(const std::vector<Vec2>& ring, double width, Rgba colour) {
+    const std::size_t n = ring.size();
+    if (n < 2) return;
+    for (std::size_t i = 0; i < n; ++i) canvas_.Segment(ring[i], ring[(i + 1) % n], width, colour);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 incoming = ring[i] - ring[(i + n - 1) % n];
+      const Vec2 outgoing = ring[(i + 1) % n] - ring[i];
+      if (incoming.squaredNorm() > 0.0 && outgoing.squaredNorm() > 0.0) {
+        RoundJoin(ring[i], incoming, outgoing, width / 2.0, colour);
+      }
     }
   }
 
@@ -252,8 +281,8 @@ class MissionPainter {
       const Obstacle& obstacle = scenario_.obstacles[k];
       std::vector<std::vector<Vec2>> rings;
       if (obstacle.shape == ObstacleShape::kPolygon) {
-        rings.push_back(ToPixels(obstacle.outer));
-        for (const Ring& hole : obstacle.holes) rings.push_back(ToPixels(hole));
+        rings.push_back(SimplifyRing(ToPixels(obstacle.outer), kRingTolerancePx));
+        for (const Ring& hole : obstacle.holes) rings.push_back(SimplifyRing(ToPixels(hole), kRingTolerancePx));
       }
       visible_obstacles_.push_back({k, std::move(rings)});
     }
@@ -266,12 +295,7 @@ class MissionPainter {
         canvas_.Disc(Px(obstacle.center), (obstacle.radius + obstacle.buffer) * ppm, theme_.obstacle_buffer);
         continue;
       }
-      for (const std::vector<Vec2>& ring : visible.rings) {
-        for (std::size_t i = 0; i < ring.size(); ++i) {
-          canvas_.Segment(ring[i], ring[(i + 1) % ring.size()], 2.0 * band, theme_.obstacle_buffer);
-          canvas_.Disc(ring[i], band, theme_.obstacle_buffer);
-        }
-      }
+      for (const std::vector<Vec2>& ring : visible.rings) ClosedStroke(ring, 2.0 * band, theme_.obstacle_buffer);
     }
     for (const VisibleObstacle& visible : visible_obstacles_) {
       const Obstacle& obstacle = scenario_.obstacles[visible.index];
@@ -287,7 +311,7 @@ class MissionPainter {
         canvas_.Ring(Px(obstacle.center), obstacle.radius * ppm, pens_.obstacle_outline, theme_.obstacle_outline);
       } else {
         for (const std::vector<Vec2>& ring : visible.rings) {
-          ClosedOutline(ring, pens_.obstacle_outline, theme_.obstacle_outline);
+          ClosedStroke(ring, pens_.obstacle_outline, theme_.obstacle_outline);
         }
       }
     }

@@ -5,11 +5,15 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/geometry.hpp>
 #include <boost/geometry/algorithms/point_on_surface.hpp>
+#include <boost/geometry/geometries/linestring.hpp>
+#include <boost/geometry/geometries/multi_linestring.hpp>
 #include <boost/geometry/geometries/point_xy.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 #pragma GCC diagnostic pop
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace ecaso::render {
 namespace {
@@ -65,6 +69,27 @@ std::vector<Vec2> InteriorPoints(const Obstacle& obstacle) {
     bg::envelope(polygon, envelope);
     add_if_inside(Point((envelope.min_corner().x() + envelope.max_corner().x()) / 2.0,
                         (envelope.min_corner().y() + envelope.max_corner().y()) / 2.0));
+    // The middles of the longest pieces of a few horizontal lines across it: roomy places in a
+    // ring or a U, whose centroid falls in the hole or the notch.
+    std::vector<std::pair<double, Point>> middles;
+    const double low = envelope.min_corner().y();
+    const double high = envelope.max_corner().y();
+    for (const double fraction : {0.5, 0.35, 0.65, 0.2, 0.8}) {
+      const double y = low + fraction * (high - low);
+      const bg::model::linestring<Point> line{{envelope.min_corner().x() - 1.0, y},
+                                              {envelope.max_corner().x() + 1.0, y}};
+      bg::model::multi_linestring<bg::model::linestring<Point>> pieces;
+      bg::intersection(line, polygon, pieces);
+      for (const auto& piece : pieces) {
+        if (piece.size() < 2) continue;
+        const Point& a = piece.front();
+        const Point& b = piece.back();
+        middles.emplace_back(std::abs(b.x() - a.x()), Point((a.x() + b.x()) / 2.0, y));
+      }
+    }
+    std::stable_sort(middles.begin(), middles.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t i = 0; i < std::min<std::size_t>(middles.size(), 4); ++i) add_if_inside(middles[i].second);
     Point surface;
     bg::point_on_surface(polygon, surface);
     add_if_inside(surface);
@@ -92,6 +117,21 @@ bool CoversBox(const Obstacle& obstacle, const Vec2& min, const Vec2& max) {
   } catch (const bg::exception&) {
     return false;
   }
+}
+
+std::vector<Vec2> SimplifyRing(const std::vector<Vec2>& ring, double tolerance) {
+  bg::model::linestring<Point> closed;
+  for (const Vec2& vertex : ring) {
+    if (vertex.allFinite()) closed.emplace_back(vertex.x(), vertex.y());
+  }
+  if (closed.size() < 4) return ring;
+  closed.push_back(closed.front());
+  bg::model::linestring<Point> simplified;
+  bg::simplify(closed, simplified, tolerance);
+  std::vector<Vec2> out;
+  out.reserve(simplified.size());
+  for (std::size_t i = 0; i + 1 < simplified.size(); ++i) out.emplace_back(simplified[i].x(), simplified[i].y());
+  return out;
 }
 
 }  // namespace ecaso::render
