@@ -90,6 +90,7 @@ struct ObstacleMap::Impl {
     const Vec2 outside = (lo - p).cwiseMax(p - hi).cwiseMax(Vec2::Zero());
     const double farthest = (p - lo).cwiseAbs().cwiseMax((p - hi).cwiseAbs()).norm();
     double r = std::max(outside.norm(), edge_scale[static_cast<std::size_t>(k)]);
+    if (!(r > 0.0)) r = farthest;
     for (;;) {
       double best = kInf;
       const Box query = BoxAround(p, p, r);
@@ -122,6 +123,7 @@ struct ObstacleMap::Impl {
 
   double Signed(int k, const Vec2& p) const {
     const Obstacle& o = obstacles[static_cast<std::size_t>(k)];
+    if (!p.allFinite()) return std::numeric_limits<double>::quiet_NaN();  // the search would not end
     if (o.shape == ObstacleShape::kCircle) return (p - o.center).norm() - o.radius;
     const double d = BoundaryDistance(k, p);
     return InsidePolygon(k, p) ? -d : d;
