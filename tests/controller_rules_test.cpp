@@ -202,8 +202,8 @@ TEST(ActiveRulesTable, QpOnlyRulesAreOffForOtherMethodsAndEverySwitchWorks) {
 // requirement is lambda.
 TEST(ControllerRulesFired, AHeadOnFirstStepReportsItsRules) {
   std::vector<UavSpec> uavs(2);
-  uavs[0] = {"A", Vec2(-20.0, 0.0), Vec2(20.0, 0.0), 0.5, 1.0, 5.0};
-  uavs[1] = {"B", Vec2(20.0, 0.0), Vec2(-20.0, 0.0), 0.5, 1.0, 5.0};
+  uavs[0] = {"A", Vec2(-20.0, 0.0), Vec2(20.0, 0.0), 0.5, 1.0, 5.0, {}, ecaso::OnArrival::kLeave};
+  uavs[1] = {"B", Vec2(20.0, 0.0), Vec2(-20.0, 0.0), 0.5, 1.0, 5.0, {}, ecaso::OnArrival::kLeave};
   const std::vector<std::optional<Vec2>> fixes{Vec2(-20.0, 0.0), Vec2(20.0, 0.0)};
   Controller controller(QpSettings(), uavs);
   const StepReport& report = controller.Step(fixes);
@@ -240,7 +240,7 @@ TEST(ControllerRulesFired, ASymmetricSwapWithoutAPlanLooksFurtherAhead) {
   std::vector<std::optional<Vec2>> fixes;
   for (int k = 0; k < 4; ++k) {
     const Vec2 at(30.0 * std::cos(M_PI * k / 2.0), 30.0 * std::sin(M_PI * k / 2.0));
-    uavs.push_back({"U" + std::to_string(k), at, -at, 0.5, 1.0, 5.0});
+    uavs.push_back({"U" + std::to_string(k), at, -at, 0.5, 1.0, 5.0, {}, ecaso::OnArrival::kLeave});
     fixes.push_back(at);
   }
   auto look_ahead_fired = [&](const ControllerSettings& settings) {

@@ -94,7 +94,7 @@ ecaso::Scenario PressedPair(ecaso::UncertaintySource source, ecaso::DirectionCor
   s.planner.uncertainty = source;
   s.planner.direction_correction = correction;
   s.output.diagnostics = true;
-  s.uavs = {{"A", {0.0, -0.6}, {60.0, 3.0}, 0.5, 0.5, 5.0}, {"B", {0.0, 0.6}, {60.0, -3.0}, 0.5, 0.5, 5.0}};
+  s.uavs = {{"A", {0.0, -0.6}, {60.0, 3.0}, 0.5, 0.5, 5.0, {}, ecaso::OnArrival::kLeave}, {"B", {0.0, 0.6}, {60.0, -3.0}, 0.5, 0.5, 5.0, {}, ecaso::OnArrival::kLeave}};
   return s;
 }
 

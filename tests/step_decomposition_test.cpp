@@ -273,7 +273,7 @@ TEST(ClusterPlanners, ATinyBudgetStopsEverySolverRun) {
     const StepSolution solution = ecaso::internal::MakeClusterPlanner(settings)->Solve(problem, SolveBudget{1e-9});
     EXPECT_TRUE(solution.wall_clock_hit) << ecaso::AsString(method);
     EXPECT_NE(solution.status, SolveStatus::kOptimal) << ecaso::AsString(method);
-    EXPECT_LE(ecaso::MaxViolation(StepProblem{problem.tau, problem.uavs, {}, false}, solution.velocities), 1e-6);
+    EXPECT_LE(ecaso::MaxViolation(StepProblem{problem.tau, problem.uavs, {}, false, {}, {}}, solution.velocities), 1e-6);
   }
 }
 
