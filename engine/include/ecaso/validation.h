@@ -78,7 +78,8 @@ class CappedErrors {
 enum class ValidationScope { kMission, kSession };
 
 /// Every problem in the scenario, not just the first, at most kMaxErrorsPerKind of each kind.
-/// Empty means valid. O(K log K) in the fleet size K.
+/// Empty means valid. O(K log K) in the fleet size K, plus O(V log V) in the obstacles' vertices V:
+/// each start, target and waypoint is checked against the obstacles through an R-tree.
 std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimits& limits = {});
 
 /// The same, without the errors at paths `already_reported` says the caller has reported (a
@@ -89,7 +90,8 @@ std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimit
 
 /// One UAV's own fields, as Validate checks each of a scenario's: a non-empty id; start and target
 /// within +-kMaxCoordinate m; radius in (0, kMaxLength]; sigma in [kMinSigma, kMaxLength]; v_max in
-/// (0, kMaxSpeed]. A live session checks its joining UAVs and its new targets with it. `path` is
+/// (0, kMaxSpeed]; at most kMaxWaypoints waypoints, each position within +-kMaxCoordinate m and
+/// tolerance in (0, kMaxLength]. A live session checks its joining UAVs and its new targets with it. `path` is
 /// the UAV's JSON path ("uavs[3]", "join[0]"); errors at paths `already_reported` names are left out.
 std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
                                     const std::function<bool(const std::string& path)>& already_reported = {});

@@ -244,8 +244,6 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   return ok;
 }
 
-// Obstacles: names, shapes and caps. Returns, for each obstacle, whether its geometry is sound,
-// so that the UAVs' points are checked against those only.
 using GeoPoint = bg::model::point<double, 2, bg::cs::cartesian>;
 using GeoPolygon = bg::model::polygon<GeoPoint>;
 using GeoRing = GeoPolygon::ring_type;
@@ -339,6 +337,8 @@ bool CheckObstacleShape(Checker& check, const Obstacle& o, const std::string& at
   return false;
 }
 
+// Obstacles: names, shapes and caps. Returns, for each obstacle, whether its geometry is sound,
+// so that the UAVs' points are checked against those only.
 std::vector<bool> CheckObstacles(Checker& check, const Scenario& s, const ValidationLimits& limits) {
   std::vector<bool> sound(s.obstacles.size(), false);
   if (s.obstacle_epsilon) check.Epsilon("obstacle_epsilon", *s.obstacle_epsilon);
