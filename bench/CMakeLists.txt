@@ -8,6 +8,7 @@ add_executable(ecaso_bench
   planner_bench.cpp
   qp_library_bench.cpp
   render_bench.cpp
+  route_map_bench.cpp
   swap_plan_bench.cpp)
 target_include_directories(ecaso_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 # planner_bench reads the examples through the JSON room.

@@ -1,5 +1,6 @@
 # The engine: math, filter, planners and mission loop. No I/O, no JSON. Installed as ecaso::engine.
 add_library(ecaso_engine STATIC
+  src/airspace/route_map.cpp
   src/planners/miqp/bonmin_outcome.cpp
   src/world/build_options.cpp
   src/chance/chance.cpp

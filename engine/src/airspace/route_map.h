@@ -27,6 +27,9 @@ class RouteMap {
   /// Whether the segment [a, b] keeps the clearance beyond every buffer.
   bool Clear(const Vec2& a, const Vec2& b) const;
   double clearance() const;
+  /// The index of the obstacle whose grown boundary is nearest p (the one that encloses a point
+  /// with no route out); -1 without obstacles.
+  int NearestObstacle(const Vec2& p) const;
 
  private:
   struct Impl;
