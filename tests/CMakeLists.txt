@@ -56,8 +56,10 @@ ecaso_add_test(enum_names_test ecaso_engine)
 ecaso_add_test(mission_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(qp_planner_test ecaso_engine ecaso_test_scenarios)
 ecaso_add_test(fleet_test ecaso_engine ecaso_test_scenarios)
+# Routes around the obstacles, and the reachability check of validation.
+ecaso_add_test(route_map_test ecaso_engine)
 foreach(test miqp_planner_test planner_test qp_solver_test step_rows_test spatial_grid_test controller_rules_test
-             step_decomposition_test swap_plan_test mission_test qp_planner_test fleet_test)
+             step_decomposition_test swap_plan_test mission_test qp_planner_test fleet_test route_map_test)
   target_include_directories(${test} PRIVATE ${ECASO_ENGINE_SRC})
 endforeach()
 

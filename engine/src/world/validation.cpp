@@ -1,11 +1,14 @@
 #include "ecaso/validation.h"
 
+#include "airspace/route_map.h"
+
 #include <boost/geometry/geometries/box.hpp>
 #include <boost/geometry/geometries/point.hpp>
 #include <boost/geometry/index/rtree.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -225,6 +228,71 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   return ok;
 }
 
+
+// Obstacles RouteMap can be built from: the obstacle checks report anything else by name.
+bool RoutableObstacles(const std::vector<Obstacle>& obstacles) {
+  const auto point_ok = [](const Vec2& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCoordinate; };
+  const auto ring_ok = [&](const Ring& r) { return r.size() >= 3 && std::all_of(r.begin(), r.end(), point_ok); };
+  return std::all_of(obstacles.begin(), obstacles.end(), [&](const Obstacle& o) {
+    if (!(std::isfinite(o.buffer) && o.buffer >= 0.0 && o.buffer <= kMaxLength)) return false;
+    if (o.shape == ObstacleShape::kCircle) return point_ok(o.center) && o.radius > 0.0 && o.radius <= kMaxLength;
+    return ring_ok(o.outer) && std::all_of(o.holes.begin(), o.holes.end(), ring_ok);
+  });
+}
+
+// Every target and waypoint must be reachable from the point before it (mission: from the start;
+// session, whose start is optional: from the first waypoint on) around the obstacles, with the
+// UAV's radius as clearance. One RouteMap per distinct radius. A point already reported (inside
+// an obstacle, say) is left to that error.
+void CheckReachability(const Scenario& s, ValidationScope scope, const std::vector<FieldError>& reported,
+                       const std::function<bool(const std::string&)>& already_reported, Checker& check) {
+  if (s.obstacles.empty() || !RoutableObstacles(s.obstacles)) return;
+  std::set<std::string> skip;
+  for (const FieldError& e : reported) {
+    if (e.path.rfind("obstacles", 0) == 0) return;
+    skip.insert(e.path);
+  }
+  const auto usable = [&](const std::string& path, const Vec2& p) {
+    return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCoordinate && !skip.count(path) &&
+           !(already_reported && already_reported(path));
+  };
+  // A point beyond every obstacle: what cannot reach it is enclosed.
+  Vec2 far = Vec2::Constant(-kMaxCoordinate);
+  for (const Obstacle& o : s.obstacles) {  // miter joins reach at most 3 times the growth out
+    if (o.shape == ObstacleShape::kCircle) far = far.cwiseMax(o.center + Vec2::Constant(2.0 * (o.radius + o.buffer)));
+    for (const Vec2& v : o.outer) far = far.cwiseMax(v + Vec2::Constant(4.0 * o.buffer));
+  }
+  std::map<double, internal::RouteMap> maps;
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    const UavSpec& u = s.uavs[i];
+    if (!(u.radius > 0.0 && u.radius <= kMaxLength)) continue;
+    const std::string at = "uavs[" + std::to_string(i) + "]";
+    std::vector<std::pair<std::string, Vec2>> chain;
+    if (scope == ValidationScope::kMission) chain.emplace_back(at + ".start", u.start);
+    for (std::size_t j = 0; j < u.waypoints.size(); ++j)
+      chain.emplace_back(at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position);
+    chain.emplace_back(at + ".target", u.target);
+    if (chain.size() < 2 || !std::all_of(chain.begin(), chain.end(), [&](const auto& c) { return usable(c.first, c.second); }))
+      continue;
+    auto map = maps.find(u.radius);
+    if (map == maps.end()) map = maps.emplace(u.radius, internal::RouteMap(s.obstacles, u.radius)).first;
+    const Vec2 outside = far + Vec2::Constant(4.0 * u.radius + 1.0);
+    for (std::size_t k = 1; k < chain.size(); ++k) {
+      const auto& [from_path, from] = chain[k - 1];
+      const auto& [to_path, to] = chain[k];
+      if (map->second.Route(from, to)) continue;
+      const bool to_enclosed = !map->second.Route(to, outside);
+      const Vec2& enclosed = to_enclosed ? to : from;
+      const int nearest = map->second.NearestObstacle(enclosed);
+      const std::string name = nearest < 0 ? "?" : QuotedId(s.obstacles[static_cast<std::size_t>(nearest)].name);
+      check.Fail(to_path, "of UAV " + QuotedId(u.id) + " cannot be reached" +
+                              (to_enclosed ? ": obstacle " + name + " encloses it"
+                                           : " from " + from_path + ": obstacle " + name + " encloses " + from_path));
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 void CappedErrors::Add(FieldError error) {
@@ -318,6 +386,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   }
 
   if (scope == ValidationScope::kMission) CheckStartOverlaps(s.uavs, errors);
+  CheckReachability(s, scope, errors, already_reported, check);
   capped.Close();
   return errors;
 }
