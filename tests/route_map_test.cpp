@@ -364,3 +364,15 @@ TEST(RouteValidation, EnclosedWaypointAndEnclosedStart) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RouteValidation, ASelfIntersectingObstacleIsLeftToTheObstacleChecks) {
+  ecaso::Scenario s = Courtyard();
+  s.obstacles.push_back(Polygon("bowtie", {{60, 0}, {70, 10}, {70, 0}, {60, 10}}, 0.0));
+  s.obstacles.push_back(Polygon("spike", {{80, 0}, {90, 0}, {80, 0.0}, {85, 5}}, 0.0));
+  s.uavs[0].target = {1, 1};
+  EXPECT_NO_THROW(ecaso::Validate(s, {}));
+}
+
+}  // namespace

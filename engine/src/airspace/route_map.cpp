@@ -135,7 +135,13 @@ MultiPolygon UnionOf(std::vector<MultiPolygon> shapes) {
       std::vector<MultiPolygon> next;
       for (std::size_t i = 0; i + 1 < parts.size(); i += 2) {
         MultiPolygon joined;
-        bg::union_(parts[i], parts[i + 1], joined);
+        try {
+          bg::union_(parts[i], parts[i + 1], joined);
+        } catch (const bg::exception&) {
+          // Overlay refused the pair (rounding): both kept, their nodes inside each other dropped later.
+          joined = parts[i];
+          joined.insert(joined.end(), parts[i + 1].begin(), parts[i + 1].end());
+        }
         next.push_back(std::move(joined));
       }
       if (parts.size() % 2 == 1) next.push_back(std::move(parts.back()));

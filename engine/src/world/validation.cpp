@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <set>
 #include <sstream>
@@ -275,7 +276,13 @@ void CheckReachability(const Scenario& s, ValidationScope scope, const std::vect
     if (chain.size() < 2 || !std::all_of(chain.begin(), chain.end(), [&](const auto& c) { return usable(c.first, c.second); }))
       continue;
     auto map = maps.find(u.radius);
-    if (map == maps.end()) map = maps.emplace(u.radius, internal::RouteMap(s.obstacles, u.radius)).first;
+    if (map == maps.end()) {
+      try {
+        map = maps.emplace(u.radius, internal::RouteMap(s.obstacles, u.radius)).first;
+      } catch (const std::exception&) {
+        return;  // geometry Boost refuses (a self-intersecting ring): the obstacle checks name it
+      }
+    }
     const Vec2 outside = far + Vec2::Constant(4.0 * u.radius + 1.0);
     for (std::size_t k = 1; k < chain.size(); ++k) {
       const auto& [from_path, from] = chain[k - 1];
