@@ -16,6 +16,12 @@ constexpr double kFeasibilityTolerance = kRowTolerance;  // step_rows.h
 // Linear cost per metre of separation shortfall in the fallback: large against any step's
 // objective (at most a few hundred m^2), so the fallback gives up distance before safety.
 constexpr double kSlackPenalty = 1e4;
+// The same per metre of keep-out shortfall, a hundred times a pair's. It is an exact penalty:
+// wherever the rows can hold (hover meets each row whose start holds; a UAV leaving an obstacle
+// meets its row by moving along n) the optimum holds them, as hard rows would, while a
+// shortfall that (5) or v_max forces still leaves an answer that gets as far out as it can,
+// where hard rows would fail to hover inside. And the fallback gives up separation first.
+constexpr double kObstacleSlackPenalty = 1e6;
 
 Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeApplication() {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -104,7 +110,7 @@ IpoptRun RunIpopt(Ipopt::IpoptApplication& app, StepNlp& nlp, const StepProblem&
                   double slack_penalty, const std::vector<Vec2>& start, int max_iterations,
                   SteadyClock::time_point deadline) {
   IpoptRun run;
-  nlp.Configure(&problem, row, slack_penalty, start);
+  nlp.Configure(&problem, row, slack_penalty, start, slack_penalty > 0.0 ? kObstacleSlackPenalty : 0.0);
   nlp.SetDeadline(deadline);
   auto options = app.Options();
   options->SetIntegerValue("max_iter", max_iterations);
@@ -149,13 +155,13 @@ class IpoptPlanner final : public GuidedStepPlanner {
   explicit IpoptPlanner(const PlannerSettings& settings)
       : settings_(settings) {}
 
-  // Of the guidance, only the greedy velocities: the programs hold (5) and every pair's
-  // separation as StepProblem states them, and their answers are checked so.
+  // Of the guidance, only the greedy velocities: the programs hold (5), every pair's separation
+  // and every keep-out row as StepProblem states them, and their answers are checked so.
   StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) override {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     StepSolution solution;
     const std::vector<Vec2>& greedy = GreedyOf(problem, guidance, greedy_);
-    if (problem.pairs.empty()) {
+    if (problem.pairs.empty() && problem.obstacle_rows.empty()) {
       solution.velocities = greedy;
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
@@ -230,7 +236,7 @@ StepSolution SolveWithSlackFallback(const StepProblem& problem, const StepGuidan
   const IpoptRun run = RunIpopt(*ipopt.app, *ipopt.nlp, problem, SeparationRow::kHalfPlane, kSlackPenalty,
                                 GreedyOf(problem, guidance, greedy), std::max(settings.max_iterations, 500), deadline);
   solution.iterations = run.iterations;
-  // The slack relaxes separation only; progress and speed must still hold.
+  // The slacks relax separation and keep-out only; progress and speed must still hold.
   const bool usable = run.finite && MotionViolation(problem, kNoGuidance, run.velocities) <= kFeasibilityTolerance;
   solution.detail = IpoptDetail(run.status, !run.finite ? "no finite point" : usable ? nullptr : "outside (5) or (7)");
   if (usable) {

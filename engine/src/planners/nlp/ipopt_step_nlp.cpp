@@ -8,13 +8,14 @@ using Ipopt::Index;
 using Ipopt::Number;
 
 void StepNlp::Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
-                        const std::vector<Vec2>& start) {
+                        const std::vector<Vec2>& start, double obstacle_slack_penalty) {
   problem_ = problem;
   row_ = row;
   slack_penalty_ = slack_penalty;
+  obstacle_slack_penalty_ = obstacle_slack_penalty;
   rows_.clear();
   for (const PlanningUav& uav : problem->uavs) rows_.emplace_back(uav, problem->tau, ProgressScaling::kSquared);
-  start_.assign(2 * problem->uavs.size() + slack_count(), 0.0);
+  start_.assign(2 * problem->uavs.size() + slack_count() + keep_out_slack_count(), 0.0);
   for (std::size_t k = 0; k < start.size(); ++k) {
     start_[2 * k] = start[k].x();
     start_[2 * k + 1] = start[k].y();
@@ -32,9 +33,9 @@ Vec2 StepNlp::Mu(const Number* x, const PairConstraint& pair, double fraction) c
 }
 
 bool StepNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) {
-  n = 2 * uav_count() + slack_count();
-  m = 2 * uav_count() + separation_rows();
-  nnz_jac_g = 4 * uav_count() + 4 * separation_rows() + slack_count();
+  n = 2 * uav_count() + slack_count() + keep_out_slack_count();
+  m = 2 * uav_count() + separation_rows() + keep_out_count();
+  nnz_jac_g = 4 * uav_count() + 4 * separation_rows() + slack_count() + 2 * keep_out_count() + keep_out_slack_count();
   nnz_h_lag = 2 * uav_count() + 2 * exact_rows();
   index_style = TNLP::C_STYLE;
   return true;
@@ -60,6 +61,13 @@ bool StepNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_
     g_l[2 * K + r] = row_ == SeparationRow::kExact ? required * required : required;
     g_u[2 * K + r] = kSolverInfinity;
   }
+  for (int q = 0; q < keep_out_count(); ++q) {
+    const ObstacleRow& keep_out = problem_->obstacle_rows[q];
+    const int column = first_keep_out_slack() + q;
+    if (q < keep_out_slack_count()) x_l[column] = 0.0, x_u[column] = kSolverInfinity;
+    g_l[first_keep_out_row() + q] = keep_out.offset - keep_out.normal.dot(problem_->uavs[keep_out.uav].position);
+    g_u[first_keep_out_row() + q] = kSolverInfinity;
+  }
   return true;
 }
 
@@ -72,6 +80,7 @@ bool StepNlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
   double total = 0.0;
   for (int k = 0; k < uav_count(); ++k) total += rows_[k].Objective(Velocity(x, k));
   for (int j = 0; j < slack_count(); ++j) total += slack_penalty_ * x[2 * uav_count() + j];
+  for (int q = 0; q < keep_out_slack_count(); ++q) total += obstacle_slack_penalty_ * x[first_keep_out_slack() + q];
   obj_value = total;
   return true;
 }
@@ -83,6 +92,7 @@ bool StepNlp::eval_grad_f(Index, const Number* x, bool, Number* grad_f) {
     grad_f[2 * k + 1] = gradient.y();
   }
   for (int j = 0; j < slack_count(); ++j) grad_f[2 * uav_count() + j] = slack_penalty_;
+  for (int q = 0; q < keep_out_slack_count(); ++q) grad_f[first_keep_out_slack() + q] = obstacle_slack_penalty_;
   return true;
 }
 
@@ -98,6 +108,12 @@ bool StepNlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
     const Vec2 mu = Mu(x, pair, RowFraction(r));
     g[2 * K + r] = row_ == SeparationRow::kExact ? mu.squaredNorm() : pair.normal.dot(mu);
     if (slack_count() > 0) g[2 * K + r] += x[2 * K + r];
+  }
+  for (int q = 0; q < keep_out_count(); ++q) {
+    const ObstacleRow& keep_out = problem_->obstacle_rows[q];
+    double& row = g[first_keep_out_row() + q];
+    row = problem_->tau * keep_out.normal.dot(Velocity(x, keep_out.uav));
+    if (q < keep_out_slack_count()) row += x[first_keep_out_slack() + q];
   }
   return true;
 }
@@ -116,6 +132,12 @@ bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow
         for (int axis = 0; axis < 2; ++axis) iRow[e] = 2 * K + r, jCol[e] = 2 * uav + axis, ++e;
     }
     for (int j = 0; j < slack_count(); ++j) iRow[e] = 2 * K + j, jCol[e] = 2 * K + j, ++e;
+    for (int q = 0; q < keep_out_count(); ++q) {
+      const int uav = problem_->obstacle_rows[q].uav;
+      for (int axis = 0; axis < 2; ++axis) iRow[e] = first_keep_out_row() + q, jCol[e] = 2 * uav + axis, ++e;
+    }
+    for (int q = 0; q < keep_out_slack_count(); ++q)
+      iRow[e] = first_keep_out_row() + q, jCol[e] = first_keep_out_slack() + q, ++e;
     return true;
   }
   for (int k = 0; k < K; ++k) {
@@ -138,6 +160,12 @@ bool StepNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow
     values[e++] = -d.y();
   }
   for (int j = 0; j < slack_count(); ++j) values[e++] = 1.0;
+  for (int q = 0; q < keep_out_count(); ++q) {
+    const Vec2& normal = problem_->obstacle_rows[q].normal;
+    values[e++] = tau * normal.x();
+    values[e++] = tau * normal.y();
+  }
+  for (int q = 0; q < keep_out_slack_count(); ++q) values[e++] = 1.0;
   return true;
 }
 

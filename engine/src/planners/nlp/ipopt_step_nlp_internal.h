@@ -2,9 +2,12 @@
 // objective, progress and speed rows come from the shared step model (step_rows.h, with
 // ProgressScaling::kSquared); only the separation rows are written here.
 //
-// Variables: x = [v_0x, v_0y, ..., v_(K-1)y, s_0 ... s_(P-1)] (slacks only in slack mode), m/s, m.
+// Variables: x = [v_0x, v_0y, ..., v_(K-1)y, s_0 ... s_(P-1), o_0 ... o_(Q-1)] (slacks only in
+// slack mode: s per pair, o per keep-out row), m/s, m.
 // Constraints, in order: K progress rows (Eq. 5), K speed rows (Eq. 7), P separation rows at
-// t + tau, then (with StepProblem::midpoint_checks, no slack) P more at t + tau/2.
+// t + tau, then (with StepProblem::midpoint_checks, no slack) P more at t + tau/2, then Q keep-out
+// rows tau n . v (+ o) >= offset - n . p (StepProblem::obstacle_rows; their faces are ignored:
+// the row alone is a valid, conservative constraint, and linear, so it holds over the whole step).
 // A separation row is either exact, |mu|^2 >= R^2 (non-convex), or a half-plane n . mu (+ s) >= R.
 #pragma once
 
@@ -23,9 +26,10 @@ enum class SeparationRow { kExact, kHalfPlane };
 class StepNlp final : public Ipopt::TNLP {
  public:
   /// Re-targets the adapter at a new problem without reallocating when sizes allow.
-  /// slack_penalty > 0 adds one slack per pair (half-plane rows only), costing penalty * s.
+  /// slack_penalty > 0 adds one slack per pair (half-plane rows only), costing penalty * s, and
+  /// one per keep-out row, costing obstacle_slack_penalty * o.
   void Configure(const StepProblem* problem, SeparationRow row, double slack_penalty,
-                 const std::vector<Vec2>& start);
+                 const std::vector<Vec2>& start, double obstacle_slack_penalty = 0.0);
 
   /// Ipopt stops (USER_REQUESTED_STOP) at the first iteration that ends past this instant:
   /// its own max_cpu_time measures CPU time, which under load runs slower than the wall clock.
@@ -62,7 +66,12 @@ class StepNlp final : public Ipopt::TNLP {
  private:
   int uav_count() const { return static_cast<int>(problem_->uavs.size()); }
   int pair_count() const { return static_cast<int>(problem_->pairs.size()); }
+  int keep_out_count() const { return static_cast<int>(problem_->obstacle_rows.size()); }
   int slack_count() const { return slack_penalty_ > 0.0 ? pair_count() : 0; }
+  int keep_out_slack_count() const { return slack_penalty_ > 0.0 ? keep_out_count() : 0; }
+  /// The first keep-out row, and the first keep-out slack column.
+  int first_keep_out_row() const { return 2 * uav_count() + separation_rows(); }
+  int first_keep_out_slack() const { return 2 * uav_count() + slack_count(); }
   /// Separation rows: every pair at the step's end, then (with midpoint checks) at its middle.
   int separation_rows() const { return with_midpoints() ? 2 * pair_count() : pair_count(); }
   bool with_midpoints() const { return problem_->midpoint_checks && slack_count() == 0; }
@@ -76,6 +85,7 @@ class StepNlp final : public Ipopt::TNLP {
   std::vector<UavRows> rows_;  // one per UAV, rebuilt by Configure
   SeparationRow row_ = SeparationRow::kHalfPlane;
   double slack_penalty_ = 0.0;
+  double obstacle_slack_penalty_ = 0.0;
   std::vector<double> start_;
   std::vector<double> solution_;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
