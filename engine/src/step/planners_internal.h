@@ -58,7 +58,8 @@ std::unique_ptr<GuidedStepPlanner> MakeClusterPlanner(const PlannerSettings& set
 std::unique_ptr<GuidedStepPlanner> MakeDecomposingPlanner(std::unique_ptr<GuidedStepPlanner> cluster_planner);
 
 /// The shared fallback when a method fails or is infeasible: linearised half-planes with a
-/// penalised slack per pair (Ipopt), started from the guidance's greedy velocities. Status
+/// penalised slack per pair and per keep-out row, the latter's 100 times dearer (Ipopt),
+/// started from the guidance's greedy velocities. Status
 /// kFallback; if even that fails, zero velocities (hover, always within (5) and (7)) with status
 /// kFailed. Never NaN. With no time left it hovers at once (kFallback, wall_clock_hit).
 StepSolution SolveWithSlackFallback(const StepProblem& problem, const StepGuidance& guidance,

@@ -85,12 +85,11 @@ void DisjunctiveBranchAndBound::AddCutRow(int uav, int cut_index) {
 }
 
 double DisjunctiveBranchAndBound::FaceShortfall(const StepMiqcp& program, int pair, int face) const {
-  const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
-  const Vec2 relative_position = program.uav(a).position() - program.uav(b).position();
-  const Vec2 relative_step = (velocities_[a] - velocities_[b]) * program.tau();
+  const Vec2 relative_position = program.PairOffset(pair);
+  const Vec2 relative_step = program.PairStep(pair, velocities_);
   const Vec2& normal = program.FaceNormal(face);
   double shortfall = program.FaceRhs(face) - normal.dot(relative_position + relative_step);
-  if (program.midpoints())
+  if (program.PairMidpoints(pair))
     shortfall = std::max(shortfall, program.FaceRhs(face) - normal.dot(relative_position + 0.5 * relative_step));
   return shortfall;
 }
@@ -100,13 +99,13 @@ double DisjunctiveBranchAndBound::FaceDistance(const StepMiqcp& program, int pai
   // f tau n . (v_a - v_b) >= rhs' - n . (p_a - p_b), whose gradient has norm f tau |n| sqrt(free),
   // free the number of its UAVs that may move.
   const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
-  const double free = static_cast<double>(!program.Pinned(a)) + static_cast<double>(!program.Pinned(b));
-  const Vec2 relative_position = program.uav(a).position() - program.uav(b).position();
-  const Vec2 relative_step = (velocities_[a] - velocities_[b]) * program.tau();
+  const double free = static_cast<double>(!program.Pinned(a)) + static_cast<double>(b >= 0 && !program.Pinned(b));
+  const Vec2 relative_position = program.PairOffset(pair);
+  const Vec2 relative_step = program.PairStep(pair, velocities_);
   const Vec2& normal = program.FaceNormal(face);
   double distance = 0.0;
   for (const double fraction : {1.0, 0.5}) {
-    if (fraction == 0.5 && !program.midpoints()) continue;
+    if (fraction == 0.5 && !program.PairMidpoints(pair)) continue;
     const double shortfall = program.FaceRhs(face) - normal.dot(relative_position + fraction * relative_step);
     if (shortfall <= 0.0) continue;
     if (free == 0.0) return kInfinity;
@@ -138,7 +137,7 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
                                                                                 SteadyClock::time_point deadline,
                                                                                 double& bound) {
   const int uav_count = program.num_uavs();
-  const int pair_count = program.num_pairs();
+  const int pair_count = program.num_groups();
   const double tau = program.tau();
   bound = -kInfinity;
   ++node_stamp_;
@@ -148,10 +147,16 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
   for (int pair = 0; pair < pair_count; ++pair) {
     if (choices[pair] < 0) continue;
     for (const int k : {program.PairFirstUav(pair), program.PairSecondUav(pair)}) {
-      if (program.Pinned(k) || column_[k] >= 0) continue;
+      if (k < 0 || program.Pinned(k) || column_[k] >= 0) continue;
       column_[k] = 2 * static_cast<int>(qp_uavs_.size());
       qp_uavs_.push_back(k);
     }
+  }
+  for (int plain = 0; plain < program.num_plain_rows(); ++plain) {
+    const int k = program.PlainRowUav(plain);
+    if (program.Pinned(k) || column_[k] >= 0) continue;
+    column_[k] = 2 * static_cast<int>(qp_uavs_.size());
+    qp_uavs_.push_back(k);
   }
   // UAVs outside the QP keep their greedy velocity, their exact optimum with no face rows.
   velocities_ = greedy_;
@@ -162,16 +167,16 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
     if (face < 0) continue;
     const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
     const Vec2& normal = program.FaceNormal(face);
-    const double reach = program.FaceRhs(face) - normal.dot(program.uav(a).position() - program.uav(b).position());
+    const double reach = program.FaceRhs(face) - normal.dot(program.PairOffset(pair));
     for (const double fraction : {1.0, 0.5}) {
-      if (fraction == 0.5 && !program.midpoints()) continue;
+      if (fraction == 0.5 && !program.PairMidpoints(pair)) continue;
       // n . (v_a - v_b) f tau >= rhs' - n . (p_a - p_b)
       QpRow row;
       if (column_[a] >= 0) {
         row.Add(column_[a], fraction * tau * normal.x());
         row.Add(column_[a] + 1, fraction * tau * normal.y());
       }
-      if (column_[b] >= 0) {
+      if (b >= 0 && column_[b] >= 0) {
         row.Add(column_[b], -fraction * tau * normal.x());
         row.Add(column_[b] + 1, -fraction * tau * normal.y());
       }
@@ -184,6 +189,22 @@ DisjunctiveBranchAndBound::NodeState DisjunctiveBranchAndBound::SolveRelaxation(
       rows_.push_back(row);
       row_cut_.push_back({-1, -1});
     }
+  }
+  // Keep-out rows without faces to choose from: in every node.
+  for (int plain = 0; plain < program.num_plain_rows(); ++plain) {
+    const int k = program.PlainRowUav(plain);
+    const Vec2& normal = program.PlainRowNormal(plain);
+    const double reach = program.PlainRowRhs(plain) - normal.dot(program.uav(k).position());
+    if (column_[k] < 0) {
+      if (reach > kFaceTolerance) return NodeState::kInfeasible;
+      continue;
+    }
+    QpRow row;
+    row.Add(column_[k], tau * normal.x());
+    row.Add(column_[k] + 1, tau * normal.y());
+    row.rhs = reach;
+    rows_.push_back(row);
+    row_cut_.push_back({-1, -1});
   }
 
   const int n = 2 * static_cast<int>(qp_uavs_.size());
@@ -274,7 +295,7 @@ void DisjunctiveBranchAndBound::Solve(const StepMiqcp& program, const std::vecto
 
 void DisjunctiveBranchAndBound::PrepareStep(const StepMiqcp& program) {
   const int uav_count = program.num_uavs();
-  const int pair_count = program.num_pairs();
+  const int pair_count = program.num_groups();
   landing_.resize(uav_count);
   greedy_.resize(uav_count);
   cuts_.resize(uav_count);
@@ -301,7 +322,7 @@ void DisjunctiveBranchAndBound::PushRoot(const StepMiqcp& program, double best) 
   search_ = {.best = best, .numerical_bound = kInfinity};
   open_.clear();
   free_slots_.clear();
-  const int pair_count = program.num_pairs();
+  const int pair_count = program.num_groups();
   const int root = TakeSlot(pair_count);
   std::fill_n(choice_arena_.begin() + static_cast<std::ptrdiff_t>(root) * pair_count, pair_count, -1);
   // A pair with a single allowed face has it in every feasible point: fixed at the root, it
@@ -341,7 +362,7 @@ DisjunctiveBranchAndBound::OpenNode DisjunctiveBranchAndBound::PopBestNode() {
 
 bool DisjunctiveBranchAndBound::ExploreNode(const StepMiqcp& program, const OpenNode& node,
                                             SteadyClock::time_point deadline, BranchAndBoundResult& result) {
-  const int* choices = choice_arena_.data() + static_cast<std::ptrdiff_t>(node.choices) * program.num_pairs();
+  const int* choices = choice_arena_.data() + static_cast<std::ptrdiff_t>(node.choices) * program.num_groups();
   double relaxation_value = -kInfinity;
   const NodeState state = SolveRelaxation(program, choices, deadline, relaxation_value);
   ++result.nodes;
@@ -376,7 +397,7 @@ bool DisjunctiveBranchAndBound::ExploreNode(const StepMiqcp& program, const Open
 int DisjunctiveBranchAndBound::PickBranchPair(const StepMiqcp& program, const int* choices) const {
   int branch_pair = -1;
   double worst = kFaceTolerance;
-  for (int pair = 0; pair < program.num_pairs(); ++pair) {
+  for (int pair = 0; pair < program.num_groups(); ++pair) {
     if (decided_[pair] || choices[pair] >= 0) continue;
     const double violation = PairViolation(program, pair);
     if (violation > worst) {
@@ -424,7 +445,7 @@ void DisjunctiveBranchAndBound::Branch(const StepMiqcp& program, const OpenNode&
     if (!Prunable(child_bound)) child_order_.emplace_back(child_bound, face);
   }
   std::sort(child_order_.begin(), child_order_.end());
-  const int pair_count = program.num_pairs();
+  const int pair_count = program.num_groups();
   for (const auto& [child_bound, face] : child_order_) {
     const int slot = TakeSlot(pair_count);
     // TakeSlot may grow the arena: index it afresh.
@@ -437,10 +458,14 @@ void DisjunctiveBranchAndBound::Branch(const StepMiqcp& program, const OpenNode&
 
 double DisjunctiveBranchAndBound::MatchedDistances(const StepMiqcp& program, const int* choices, int branch_pair) {
   uav_used_.assign(program.num_uavs(), 0);
-  uav_used_[program.PairFirstUav(branch_pair)] = 1;
-  uav_used_[program.PairSecondUav(branch_pair)] = 1;
+  auto use = [&](int k) {
+    if (k >= 0) uav_used_[k] = 1;
+  };
+  auto used = [&](int k) { return k >= 0 && uav_used_[k] != 0; };
+  use(program.PairFirstUav(branch_pair));
+  use(program.PairSecondUav(branch_pair));
   matching_order_.clear();
-  for (int pair = 0; pair < program.num_pairs(); ++pair) {
+  for (int pair = 0; pair < program.num_groups(); ++pair) {
     if (pair == branch_pair || decided_[pair] || choices[pair] >= 0) continue;
     const double distance = PairDistance(program, pair);
     if (distance > 0.0) matching_order_.emplace_back(-distance, pair);
@@ -450,8 +475,9 @@ double DisjunctiveBranchAndBound::MatchedDistances(const StepMiqcp& program, con
   double others = 0.0;
   for (const auto& [negative_distance, pair] : matching_order_) {
     const int a = program.PairFirstUav(pair), b = program.PairSecondUav(pair);
-    if (uav_used_[a] || uav_used_[b]) continue;
-    uav_used_[a] = uav_used_[b] = 1;
+    if (used(a) || used(b)) continue;
+    use(a);
+    use(b);
     others += negative_distance * negative_distance;
   }
   return others;

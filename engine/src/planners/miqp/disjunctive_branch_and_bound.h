@@ -2,8 +2,8 @@
 // disjunctions themselves rather than on big-M binaries: miqp's default solver.
 //
 // A node fixes one face for some pairs. Its relaxation keeps only those faces (the other pairs
-// are dropped, so its optimum bounds every point below the node from beneath) together with
-// the two discs per UAV (speed, Eq. 7: |v| <= v_max; progress, Eq. 5: |v - g| <= |g|, with
+// are dropped, so its optimum bounds every point below the node from beneath) and the plain
+// keep-out rows, together with the two discs per UAV (speed, Eq. 7: |v| <= v_max; progress, Eq. 5: |v - g| <= |g|, with
 // g = (T - p) / tau). In v the objective sum |p + v tau - T|^2 is tau^2 sum |v - g|^2, so the
 // relaxation is a projection of g onto a convex set. It is solved by outer approximation: the
 // discs are replaced by tangent cuts, the projection QP onto that polygon is solved exactly by
@@ -15,6 +15,8 @@
 // also a point within kDiscTolerance of the discs, i.e. the node's optimum. Tangent cuts are
 // valid at every node of the step: a node starts from the cuts that held its UAVs' last optima.
 //
+// A keep-out row with faces is a disjunction like a pair's ("pair" below means either; see
+// step_miqcp.h), its rows on one UAV's end only.
 // A node whose point satisfies some allowed face of every pair (within kFaceTolerance of the
 // program's rows) is feasible for the whole program and closes with a candidate; otherwise it
 // branches on the pair whose best face is violated most, one child per allowed face, nearest

@@ -25,8 +25,9 @@ bool AllFinite(const std::vector<Vec2>& velocities) {
   return std::all_of(velocities.begin(), velocities.end(), [](const Vec2& v) { return v.allFinite(); });
 }
 
-// Independent of the solver's own bookkeeping: (5), (7) and at least one face per pair, held at
-// the end of the step and, with midpoint checks, at its middle too.
+// Independent of the solver's own bookkeeping: (5), (7), at least one face per pair, held at
+// the end of the step and, with midpoint checks, at its middle too, and every keep-out row (or
+// one of its faces at both ends).
 bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>& disjunctions,
                       const std::vector<Vec2>& velocities) {
   if (velocities.size() != problem.uavs.size() || !AllFinite(velocities)) return false;
@@ -49,6 +50,10 @@ bool SatisfiesProgram(const StepProblem& problem, const std::vector<Disjunction>
         });
     if (!some_face_holds) return false;
   }
+  for (std::size_t i = 0; i < problem.obstacle_rows.size(); ++i)
+    if (ObstacleRowViolation(problem, i, velocities[static_cast<std::size_t>(problem.obstacle_rows[i].uav)]) >
+        kFeasibilityTolerance)
+      return false;
   return true;
 }
 
@@ -94,7 +99,7 @@ class MiqpPlanner final : public GuidedStepPlanner {
   StepSolution SolveOrThrow(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) {
     const SteadyClock::time_point deadline = DeadlineFrom(budget);
     const std::vector<Vec2>& greedy = GreedyOf(problem, guidance, greedy_);
-    if (problem.pairs.empty()) {
+    if (problem.pairs.empty() && problem.obstacle_rows.empty()) {
       // Without pairs the program separates by UAV, and each UAV's greedy velocity is its optimum.
       StepSolution solution;
       solution.status = SolveStatus::kOptimal;
@@ -102,8 +107,8 @@ class MiqpPlanner final : public GuidedStepPlanner {
       solution.objective = StepObjective(problem, solution.velocities);
       return solution;
     }
-    // Every constraint only removes points, so the unconstrained-by-pairs optimum bounds the
-    // program from below even when Bonmin has no bound to give.
+    // Every constraint only removes points, so the optimum without pairs or keep-out rows bounds
+    // the program from below even when Bonmin has no bound to give.
     const double greedy_bound = StepObjective(problem, greedy);
 
     disjunctions_.resize(problem.pairs.size());

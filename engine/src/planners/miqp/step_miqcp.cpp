@@ -6,12 +6,66 @@
 
 namespace ecaso::internal {
 
+namespace {
+
+// The back-off of a keep-out row or face from Ipopt's tolerance: kRowTolerance, but never more
+// than the start's own margin, so that hover still meets every row whose start holds.
+double KeepOutBackOff(const Vec2& normal, double offset, const Vec2& position) {
+  return std::clamp(normal.dot(position) - offset, 0.0, kRowTolerance);
+}
+
+}  // namespace
+
+Vec2 StepMiqcp::PairOffset(int pair) const {
+  const Pair& group = pairs_[pair];
+  return group.b >= 0 ? Vec2(uavs_[group.a].position() - uavs_[group.b].position()) : uavs_[group.a].position();
+}
+
+Vec2 StepMiqcp::PairStep(int pair, const std::vector<Vec2>& velocities) const {
+  const Pair& group = pairs_[pair];
+  return group.b >= 0 ? Vec2((velocities[group.a] - velocities[group.b]) * tau_) : Vec2(velocities[group.a] * tau_);
+}
+
+double StepMiqcp::PairSpeed(int pair) const {
+  const Pair& group = pairs_[pair];
+  return uavs_[group.a].v_max() + (group.b >= 0 ? uavs_[group.b].v_max() : 0.0);
+}
+
+void StepMiqcp::AddKeepOut(const StepProblem& problem, const ObstacleRow& row) {
+  const Vec2& position = uavs_[row.uav].position();
+  const double row_back_off = KeepOutBackOff(row.normal, row.offset, position);
+  auto eligible = [&](const ObstacleFace& face) { return face.normal.dot(position) >= face.offset; };
+  int eligible_faces = 0;
+  for (int f = 0; f < row.face_count; ++f)
+    eligible_faces += eligible(problem.obstacle_faces[static_cast<std::size_t>(row.first_face + f)]) ? 1 : 0;
+  if (eligible_faces == 0) {
+    plain_rows_.push_back({row.uav, row.normal, row.offset + row_back_off});
+    return;
+  }
+  const int group = num_groups();
+  pairs_.push_back({row.uav, -1, num_faces(), 1 + eligible_faces});
+  // With |v| <= v_max, n . (p + v tau) >= n . p - |n| v_max tau: the least M that makes the row
+  // vacuous at b = 0.
+  const double reach = uavs_[row.uav].v_max() * tau_;
+  auto add = [&](const Vec2& normal, double offset, double back_off) {
+    const double big_m = std::max(0.0, offset + back_off - normal.dot(position) + normal.norm() * reach);
+    faces_.push_back({group, normal, offset, big_m, 0.0, back_off});
+  };
+  // The row itself first, as a pair's face 0 is its own normal.
+  add(row.normal, row.offset, row_back_off);
+  for (int f = 0; f < row.face_count; ++f) {
+    const ObstacleFace& face = problem.obstacle_faces[static_cast<std::size_t>(row.first_face + f)];
+    if (eligible(face)) add(face.normal, face.offset, KeepOutBackOff(face.normal, face.offset, position));
+  }
+}
+
 void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>& disjunctions) {
   tau_ = problem.tau;
   midpoints_ = problem.midpoint_checks;
   uavs_.clear();
   pairs_.clear();
   faces_.clear();
+  plain_rows_.clear();
   for (const PlanningUav& uav : problem.uavs) uavs_.emplace_back(uav, tau_, ProgressScaling::kPerDistance);
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
     const PairConstraint& pair = problem.pairs[i];
@@ -31,6 +85,9 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
                         midpoints_ ? least_big_m(0.5) : 0.0});
     }
   }
+  pair_count_ = num_groups();
+  pair_face_count_ = num_faces();
+  for (const ObstacleRow& row : problem.obstacle_rows) AddKeepOut(problem, row);
 
   const int n = num_variables();
   const int m = num_constraints();
@@ -49,27 +106,26 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
   }
   for (int f = 0; f < num_faces(); ++f) {
     const Face& face = faces_[f];
-    const Pair& pair = pairs_[face.pair];
-    const Vec2 relative_position = uavs_[pair.a].position() - uavs_[pair.b].position();
-    const double lowest_reach =
-        face.normal.dot(relative_position) + face.normal.norm() * (uavs_[pair.a].v_max() + uavs_[pair.b].v_max()) * tau_;
-    constraint_lower_[FaceRow(f)] = face.rhs + kRowTolerance - face.big_m - face.normal.dot(relative_position);
+    const Vec2 relative_position = PairOffset(face.pair);
+    const double rhs = face.rhs + face.back_off;
+    const double lowest_reach = face.normal.dot(relative_position) + face.normal.norm() * PairSpeed(face.pair) * tau_;
+    constraint_lower_[FaceRow(f)] = rhs - face.big_m - face.normal.dot(relative_position);
     // A face no velocities within the speed limits can reach is fixed off: fewer binaries to
     // branch on, same feasible set.
-    if (lowest_reach < face.rhs + kRowTolerance) variable_upper_[BinaryColumn(f)] = 0.0;
-    if (midpoints_) {
-      constraint_lower_[MidpointFaceRow(f)] =
-          face.rhs + kRowTolerance - face.big_m_midpoint - face.normal.dot(relative_position);
-      const double lowest_reach_midpoint = face.normal.dot(relative_position) +
-                                           face.normal.norm() * (uavs_[pair.a].v_max() + uavs_[pair.b].v_max()) * tau_ / 2.0;
-      if (lowest_reach_midpoint < face.rhs + kRowTolerance) variable_upper_[BinaryColumn(f)] = 0.0;
+    if (lowest_reach < rhs) variable_upper_[BinaryColumn(f)] = 0.0;
+    if (midpoints_ && f < pair_face_count_) {
+      constraint_lower_[MidpointFaceRow(f)] = rhs - face.big_m_midpoint - face.normal.dot(relative_position);
+      const double lowest_reach_midpoint =
+          face.normal.dot(relative_position) + face.normal.norm() * PairSpeed(face.pair) * tau_ / 2.0;
+      if (lowest_reach_midpoint < rhs) variable_upper_[BinaryColumn(f)] = 0.0;
     }
   }
-  for (int p = 0; p < num_pairs(); ++p) {
-    // Exactly one face is chosen; any feasible point can pick one of the faces it satisfies,
-    // and the equality gives a tighter relaxation than sum >= 1.
+  for (int p = 0; p < num_groups(); ++p) {
+    // Exactly one face of a pair is chosen; any feasible point can pick one of the faces it
+    // satisfies, and the equality gives a tighter relaxation than sum >= 1. A keep-out's cover
+    // is the paper's sum >= 1.
     constraint_lower_[CoverRow(p)] = 1.0;
-    constraint_upper_[CoverRow(p)] = 1.0;
+    if (p < num_pairs()) constraint_upper_[CoverRow(p)] = 1.0;
     const Pair& pair = pairs_[p];
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
       if (faces_[f].big_m == 0.0 && faces_[f].big_m_midpoint == 0.0) {
@@ -78,6 +134,10 @@ void StepMiqcp::Load(const StepProblem& problem, const std::vector<Disjunction>&
         break;
       }
     }
+  }
+  for (int r = 0; r < num_plain_rows(); ++r) {
+    const PlainRow& row = plain_rows_[r];
+    constraint_lower_[PlainRowIndex(r)] = row.rhs - row.normal.dot(uavs_[row.uav].position());
   }
 
   start_.assign(n, 0.0);
@@ -90,15 +150,19 @@ void StepMiqcp::SetStart(const std::vector<Vec2>& velocities) {
     for (int axis = 0; axis < 2; ++axis)
       start_[2 * k + axis] = std::clamp(velocities[k][axis], variable_lower_[2 * k + axis], variable_upper_[2 * k + axis]);
   }
-  for (const Pair& pair : pairs_) {
-    const Vec2 relative_position = uavs_[pair.a].position() - uavs_[pair.b].position();
-    const Vec2 relative_step = (velocities[pair.a] - velocities[pair.b]) * tau_;
+  for (int p = 0; p < num_groups(); ++p) {
+    const Pair& pair = pairs_[p];
+    const Vec2 relative_position = PairOffset(p);
+    const Vec2 relative_step = PairStep(p, velocities);
     const Vec2 mu = relative_position + relative_step;
     const Vec2 mu_midpoint = relative_position + 0.5 * relative_step;
+    const bool midpoints = PairMidpoints(p);
     // How well a face holds: at the end, and with midpoint rows at the midpoint too.
+    // A pair's faces share their rhs; a keep-out's do not.
     auto margin = [&](int f) {
-      const double end = faces_[f].normal.dot(mu);
-      return midpoints_ ? std::min(end, faces_[f].normal.dot(mu_midpoint)) : end;
+      const double rhs = pair.b >= 0 ? 0.0 : faces_[f].rhs;
+      const double end = faces_[f].normal.dot(mu) - rhs;
+      return midpoints ? std::min(end, faces_[f].normal.dot(mu_midpoint) - rhs) : end;
     };
     int best = -1;
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) {
@@ -148,8 +212,13 @@ double StepMiqcp::Constraint(int row, const double* x) const {
     const FaceRowTerms face_row = DecodeFaceRow(row);
     const Face& face = faces_[face_row.face];
     const Pair& pair = pairs_[face.pair];
-    const Vec2 relative_velocity(x[2 * pair.a] - x[2 * pair.b], x[2 * pair.a + 1] - x[2 * pair.b + 1]);
+    Vec2 relative_velocity(x[2 * pair.a], x[2 * pair.a + 1]);
+    if (pair.b >= 0) relative_velocity -= Vec2(x[2 * pair.b], x[2 * pair.b + 1]);
     return face_row.step * face.normal.dot(relative_velocity) - face_row.big_m * x[BinaryColumn(face_row.face)];
+  }
+  if (row >= PlainRowIndex(0)) {
+    const PlainRow& plain = plain_rows_[row - PlainRowIndex(0)];
+    return tau_ * plain.normal.dot(Vec2(x[2 * plain.uav], x[2 * plain.uav + 1]));
   }
   const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
   double sum = 0.0;
@@ -187,9 +256,15 @@ int StepMiqcp::RowGradient(int row, const double* x, int* columns, double* value
     const Pair& pair = pairs_[face.pair];
     put(2 * pair.a, face_row.step * face.normal.x());
     put(2 * pair.a + 1, face_row.step * face.normal.y());
-    put(2 * pair.b, -face_row.step * face.normal.x());
-    put(2 * pair.b + 1, -face_row.step * face.normal.y());
+    if (pair.b >= 0) {
+      put(2 * pair.b, -face_row.step * face.normal.x());
+      put(2 * pair.b + 1, -face_row.step * face.normal.y());
+    }
     put(BinaryColumn(face_row.face), -face_row.big_m);
+  } else if (row >= PlainRowIndex(0)) {
+    const PlainRow& plain = plain_rows_[row - PlainRowIndex(0)];
+    put(2 * plain.uav, tau_ * plain.normal.x());
+    put(2 * plain.uav + 1, tau_ * plain.normal.y());
   } else {
     const Pair& pair = pairs_[row - 2 * k_count - num_face_rows()];
     for (int f = pair.first_face; f < pair.first_face + pair.face_count; ++f) put(BinaryColumn(f), 1.0);
