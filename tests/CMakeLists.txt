@@ -81,6 +81,8 @@ ecaso_add_test(http_overload_test ecaso_http ecaso_test_http)
 ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
 # The OpenAPI bounds of scenario and session fields against the readers' checks.
 ecaso_add_test(openapi_bounds_test ecaso_http)
+# Obstacles, waypoints and zones read and written; Geodesic measures the zones independently.
+ecaso_add_test(airspace_json_test ecaso_http PkgConfig::GEOGRAPHICLIB)
 ecaso_add_test(session_worker_test ecaso_http ecaso_test_http)
 ecaso_add_test(mission_worker_protocol_test ecaso_http)
 

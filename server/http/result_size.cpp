@@ -50,6 +50,9 @@ struct Drivers {
   bool rules = false;  // output.rules: a record per step, and each diagnostic's requirement
   bool planned_pairs = false;  // pairs enter the step's problem (every method but none)
   Bytes image_pixels = 0;
+  bool airspace = false;   // obstacles or waypoints: the route fields and the incursion events
+  Bytes obstacles = 0;
+  Bytes longest_obstacle = 2;  // quoted name
 };
 
 Drivers DriversOf(const Scenario& s, Bytes image_pixels, bool keep_trajectories) {
@@ -64,6 +67,10 @@ Drivers DriversOf(const Scenario& s, Bytes image_pixels, bool keep_trajectories)
   d.rules = s.output.rules;
   d.planned_pairs = s.planner.method != PlannerMethod::kNone;
   d.image_pixels = image_pixels;
+  d.obstacles = s.obstacles.size();
+  d.airspace = !s.obstacles.empty();
+  for (const UavSpec& u : s.uavs) d.airspace = d.airspace || !u.waypoints.empty();
+  for (const Obstacle& o : s.obstacles) d.longest_obstacle = std::max(d.longest_obstacle, QuotedLength(o.name));
   return d;
 }
 
@@ -72,14 +79,16 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   // Diagnostics: every pair that is close enough to be in the step's problem; at worst all of them.
   const Bytes diagnostic_pair_steps = d.diagnostics && d.planned_pairs ? Saturating(pairs, d.steps) : 0;
   const Bytes collisions = std::min<Bytes>(Saturating(pairs, d.steps), kMaxCollisionEvents);
+  const Bytes incursions = std::min<Bytes>(Saturating(Saturating(d.uavs, d.obstacles), d.steps), kMaxCollisionEvents);
 
   // Per UAV and step: one time and four points (true, gps, estimate, velocity); one more time and
   // true position at the start.
   const Bytes per_uav_step = Line(kTrajectoryIndent, kNumber) + 4 * Point(kTrajectoryIndent);
   const Bytes per_trajectory = 256 + d.longest_id + Line(kTrajectoryIndent, kNumber) + Point(kTrajectoryIndent) +
                                Saturating(d.steps, per_uav_step);
-  // Per UAV outcome: seven fields at depth 3.
-  const Bytes per_outcome = 2 * kItemIndent + 8 + 7 * Field(kItemIndent + 2, 20, std::max(kNumber, d.longest_id));
+  // Per UAV outcome: seven fields at depth 3, two more with airspace.
+  const Bytes per_outcome =
+      2 * kItemIndent + 8 + (d.airspace ? 9 : 7) * Field(kItemIndent + 2, 20, std::max(kNumber, d.longest_id));
   const Bytes per_diagnostic = kItemIndent + 2 + 8 * Field(kItemIndent + 2, 21, kNumber) +
                                2 * Field(kItemIndent + 2, 3, d.longest_id) + Field(kItemIndent + 2, 9, 5) +
                                (d.rules ? Field(kItemIndent + 2, 13, 16) : 0) + kItemIndent + 3;
@@ -90,9 +99,13 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   const Bytes per_collision = kItemIndent + 2 + 2 * Field(kItemIndent + 2, 10, kNumber) +
                               2 * Field(kItemIndent + 2, 3, d.longest_id) + 16 + Point(kItemIndent + 2) +
                               kItemIndent + 3;
+  const Bytes per_incursion = kItemIndent + 2 + 2 * Field(kItemIndent + 2, 10, kNumber) +
+                              Field(kItemIndent + 2, 5, d.longest_id) + Field(kItemIndent + 2, 10, d.longest_obstacle) +
+                              16 + Point(kItemIndent + 2) + kItemIndent + 3;
 
   ResultSizeEstimate out;
   Bytes json = kFixedPart + d.name + Saturating(d.uavs, per_outcome) + collisions * per_collision;
+  if (d.airspace) json = SaturatingSum(json, incursions * per_incursion);
   if (d.trajectories) json = SaturatingSum(json, Saturating(d.uavs, per_trajectory));
   json = SaturatingSum(json, Saturating(diagnostic_pair_steps, per_diagnostic));
   if (d.rules) json = SaturatingSum(json, Saturating(d.steps, per_step_rules));
@@ -116,6 +129,7 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   memory = SaturatingSum(memory, Saturating(diagnostic_pair_steps, sizeof(PairDiagnostic) + 2 * id_heap));
   if (d.rules) memory = SaturatingSum(memory, Saturating(d.steps, sizeof(StepRules) + 32));
   memory = SaturatingSum(memory, collisions * (sizeof(CollisionEvent) + 2 * id_heap));
+  if (d.obstacles > 0) memory = SaturatingSum(memory, incursions * (sizeof(IncursionEvent) + id_heap + d.longest_obstacle));
   // Vectors grow by doubling, so capacity may reach twice the size.
   out.memory_bytes = Saturating(memory, 2);
   return out;

@@ -45,6 +45,18 @@ struct UavParse {
 /// start optional, the fields checked by ValidateUav. `path` names it in errors ("join[0]").
 UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path);
 
+struct ObstacleParse {
+  std::optional<Obstacle> obstacle;  ///< set only when `errors` is empty
+  std::vector<FieldError> errors;    ///< unknown keys and wrong types; the geometry is Validate's
+};
+
+/// Reads one obstacle object in local metres, as a scenario's `obstacles[k]` is read (a live
+/// session's added ones). `path` names it in errors ("obstacles.add[0]").
+ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path);
+
+/// An obstacle as a scenario document holds it (ParseObstacle reads it back).
+Document ObstacleToJson(const Obstacle& obstacle);
+
 /// The one entry point from text to Scenario (CLI files, HTTP bodies, mission workers, tests).
 /// Parses text through ParseJsonBounded first; a text that is not a document gives one error with
 /// the parser's path and position, and `json_failure` says why. `overrides` (an object, or null

@@ -4,6 +4,7 @@
 #include "ecaso/paper_variants.h"
 
 #include <cmath>
+#include <numbers>
 
 namespace ecaso::json {
 namespace {
@@ -43,13 +44,27 @@ Document SolverJson(const SolverStats& s) {
   return out;
 }
 
-Document MetricsJson(const Metrics& m) {
+// The airspace's result fields are written only for a scenario that has some, so that the results
+// of the others keep their bytes.
+bool HasAirspace(const Scenario& s) {
+  if (!s.obstacles.empty()) return true;
+  for (const UavSpec& u : s.uavs)
+    if (!u.waypoints.empty()) return true;
+  return false;
+}
+
+Document MetricsJson(const Metrics& m, bool airspace) {
   Document out;
   out["collisions"] = m.collisions;
   out["min_separation"] = Number(m.min_separation);
   out["min_clearance"] = Number(m.min_clearance);
   out["extra_distance"] = Number(m.extra_distance);
   out["straight_distance"] = Number(m.straight_distance);
+  if (airspace) {
+    out["incursions"] = m.incursions;
+    out["min_obstacle_clearance"] = Optional(m.min_obstacle_clearance);
+    out["route_distance"] = Optional(m.route_distance);
+  }
   out["chance_violations"] = m.chance_violations;
   out["safety_distance"] = Optional(m.safety_distance);
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
@@ -58,7 +73,7 @@ Document MetricsJson(const Metrics& m) {
   return out;
 }
 
-Document UavJson(const UavOutcome& u) {
+Document UavJson(const UavOutcome& u, bool airspace) {
   Document out;
   out["id"] = u.id;
   out["arrived"] = u.arrived;
@@ -67,7 +82,60 @@ Document UavJson(const UavOutcome& u) {
   out["straight_distance"] = Number(u.straight_distance);
   out["extra_distance"] = Number(u.extra_distance);
   out["final_error"] = Number(u.final_error);
+  if (airspace) {
+    out["route_distance"] = Optional(u.route_distance);
+    out["waypoints_passed"] = u.waypoints_passed;
+  }
   return out;
+}
+
+Document IncursionJson(const IncursionEvent& e, const GeoProjection* projection) {
+  return {{"t", Number(e.t)}, {"uav", e.uav}, {"obstacle", e.obstacle}, {"position", Position(e.position, projection)},
+          {"clearance", Number(e.clearance)}};
+}
+
+// A closed GeoJSON ring in [lon, lat], anticlockwise for an outer ring and clockwise for a hole
+// (RFC 7946 3.1.6, the right-hand rule).
+Document GeoRing(const Ring& ring, const GeoProjection& projection, bool outer) {
+  double area = 0.0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    const Vec2& a = ring[i];
+    const Vec2& b = ring[(i + 1) % ring.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  const bool reverse = (area > 0.0) != outer;
+  Document out = Document::array();
+  for (std::size_t i = 0; i < ring.size(); ++i) out.push_back(Position(ring[reverse ? ring.size() - 1 - i : i], &projection));
+  if (!ring.empty()) out.push_back(out.front());
+  return out;
+}
+
+// Each obstacle as a Polygon Feature; a circle as a 64-gon through points of the circle.
+Document ObstacleFeature(const Obstacle& o, const GeoProjection& projection) {
+  constexpr int kCircleSides = 64;
+  Document rings = Document::array();
+  if (o.shape == ObstacleShape::kCircle) {
+    Ring ring;
+    for (int k = 0; k < kCircleSides; ++k) {
+      const double angle = 2.0 * std::numbers::pi * static_cast<double>(k) / kCircleSides;
+      ring.push_back(o.center + o.radius * Vec2(std::cos(angle), std::sin(angle)));
+    }
+    rings.push_back(GeoRing(ring, projection, true));
+  } else {
+    rings.push_back(GeoRing(o.outer, projection, true));
+    for (const Ring& hole : o.holes) rings.push_back(GeoRing(hole, projection, false));
+  }
+  Document properties;
+  properties["kind"] = "obstacle";
+  properties["name"] = o.name;
+  properties["shape"] = AsString(o.shape);
+  properties["buffer"] = Number(o.buffer);
+  if (o.shape == ObstacleShape::kCircle) properties["radius"] = Number(o.radius);
+  if (o.lower) properties["lower"] = Number(*o.lower);
+  if (o.upper) properties["upper"] = Number(*o.upper);
+  return {{"type", "Feature"},
+          {"geometry", {{"type", "Polygon"}, {"coordinates", std::move(rings)}}},
+          {"properties", std::move(properties)}};
 }
 
 Document TrajectoryJson(const Trajectory& t, const GeoProjection* projection) {
@@ -140,15 +208,21 @@ Document ResultToJson(const MissionResult& r, const Scenario& s, const std::opti
   out["seed"] = s.seed;
   if (frame) out["frame"] = {{"origin", Point(Vec2(frame->lon, frame->lat))}};
   out["planner"] = PlannerToJson(s);
-  out["metrics"] = MetricsJson(r.metrics);
+  const bool airspace = HasAirspace(s);
+  out["metrics"] = MetricsJson(r.metrics, airspace);
   Document uavs = Document::array();
-  for (const UavOutcome& u : r.uavs) uavs.push_back(UavJson(u));
+  for (const UavOutcome& u : r.uavs) uavs.push_back(UavJson(u, airspace));
   out["uavs"] = std::move(uavs);
   Document collisions = Document::array();
   for (const CollisionEvent& c : r.collision_events)
     collisions.push_back({{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position", Position(c.position, projection)},
                           {"distance", Number(c.distance)}});
   out["collisions"] = std::move(collisions);
+  if (airspace) {
+    Document incursions = Document::array();
+    for (const IncursionEvent& e : r.incursion_events) incursions.push_back(IncursionJson(e, projection));
+    out["incursion_events"] = std::move(incursions);
+  }
   if (r.closest_approach) {
     const ClosestApproach& c = *r.closest_approach;
     out["closest_approach"] = {{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position_a", Position(c.position_a, projection)},
@@ -179,13 +253,16 @@ Document ResultToJson(const MissionResult& r, const Scenario& s, const std::opti
 
 Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFrame& frame) {
   const GeoProjection projection(frame);
+  const bool airspace = HasAirspace(s);
   Document features = Document::array();
+  // The obstacles first, so that a tool drawing in order puts the paths over them.
+  for (const Obstacle& o : s.obstacles) features.push_back(ObstacleFeature(o, projection));
   for (std::size_t i = 0; i < r.trajectories.size(); ++i) {
     const Trajectory& t = r.trajectories[i];
     Document coordinates = Points(t.true_pos, &projection);
     // A LineString needs two positions (RFC 7946 3.1.4).
     if (coordinates.size() == 1) coordinates.push_back(coordinates.front());
-    Document properties = i < r.uavs.size() ? UavJson(r.uavs[i]) : Document{{"id", t.id}};
+    Document properties = i < r.uavs.size() ? UavJson(r.uavs[i], airspace) : Document{{"id", t.id}};
     properties["kind"] = "trajectory";
     features.push_back({{"type", "Feature"},
                         {"geometry", {{"type", "LineString"}, {"coordinates", std::move(coordinates)}}},
@@ -196,6 +273,12 @@ Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFra
                         {"geometry", {{"type", "Point"}, {"coordinates", Position(c.position, &projection)}}},
                         {"properties",
                          {{"kind", "collision"}, {"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"distance", Number(c.distance)}}}});
+  for (const IncursionEvent& e : r.incursion_events)
+    features.push_back({{"type", "Feature"},
+                        {"geometry", {{"type", "Point"}, {"coordinates", Position(e.position, &projection)}}},
+                        {"properties",
+                         {{"kind", "incursion"}, {"uav", e.uav}, {"obstacle", e.obstacle}, {"t", Number(e.t)},
+                          {"clearance", Number(e.clearance)}}}});
   Document out;
   out["type"] = "FeatureCollection";
   // Foreign members (RFC 7946 6.1): what the mission was and how it went, as in the JSON result.
@@ -205,7 +288,7 @@ Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFra
   out["mission_time"] = Number(r.mission_time);
   out["epsilon"] = Number(s.epsilon);
   out["frame"] = {{"origin", Point(Vec2(frame.lon, frame.lat))}};
-  out["metrics"] = MetricsJson(r.metrics);
+  out["metrics"] = MetricsJson(r.metrics, airspace);
   out["features"] = std::move(features);
   return out;
 }

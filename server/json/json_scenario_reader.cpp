@@ -1,9 +1,11 @@
 // Scenario JSON -> Scenario, collecting every problem with its JSON path.
 #include "json_codec.h"
 #include "json_bounded.h"
+#include "obstacle_paths.h"
 
 #include "ecaso/enum_names.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -136,7 +138,16 @@ class Reader {
       }
       return;
     }
-    if (!value->is_array() || value->size() != 2 || !(*value)[0].is_number() || !(*value)[1].is_number()) {
+    PointValue(*value, at, out);
+  }
+
+  /// One position at `at`. `with_altitude`: a GeoJSON position, whose optional third number
+  /// (altitude, RFC 7946 3.1.1) is ignored.
+  void PointValue(const json& value_ref, const std::string& at, Vec2& out, bool with_altitude = false) {
+    const json* value = &value_ref;
+    const bool sized = value->is_array() && (value->size() == 2 || (with_altitude && value->size() == 3));
+    if (!sized || !(*value)[0].is_number() || !(*value)[1].is_number() ||
+        (value->size() == 3 && !(*value)[2].is_number())) {
       out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
       return Fail(at, projection_ ? "must be an array of two numbers [lon, lat] in degrees"
                               : "must be an array of two numbers [x, y] in m");
@@ -240,7 +251,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
-  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max"})) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
@@ -251,6 +262,290 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
   r.Number(value, "radius", at, u.radius);
   r.Number(value, "sigma", at, u.sigma);
   r.Number(value, "v_max", at, u.v_max);
+  if (const auto it = value.find("waypoints"); it != value.end()) {
+    const std::string list = at + ".waypoints";
+    if (!it->is_array()) {
+      r.Fail(list, "must be an array of waypoint objects (got " + TypeName(*it) + ")");
+    } else {
+      u.waypoints.resize(it->size());
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string w = list + "[" + std::to_string(i) + "]";
+        Waypoint& waypoint = u.waypoints[i];
+        if (!r.Object((*it)[i], w, {"position", "tolerance"})) {
+          waypoint.position = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+          continue;
+        }
+        r.Point((*it)[i], "position", w, waypoint.position, true);
+        r.Number((*it)[i], "tolerance", w, waypoint.tolerance);
+      }
+    }
+  }
+  r.Choice(value, "on_arrival", at, u.on_arrival);
+}
+
+const json* Member(const json& object, const char* key) {
+  if (!object.is_object()) return nullptr;
+  const auto it = object.find(key);
+  return it == object.end() || it->is_null() ? nullptr : &*it;
+}
+
+// A ring of positions; a closing vertex equal to the first is dropped, so vertex i keeps its index.
+void ReadRing(Reader& r, const json& value, const std::string& at, Ring& out, bool geojson) {
+  if (!value.is_array()) {
+    r.Fail(at, "must be an array of positions (got " + TypeName(value) + ")");
+    return;
+  }
+  out.resize(value.size());
+  for (std::size_t i = 0; i < value.size(); ++i)
+    r.PointValue(value[i], at + "[" + std::to_string(i) + "]", out[i], geojson);
+  if (out.size() >= 2 && out.front() == out.back()) out.pop_back();
+}
+
+void ReadRings(Reader& r, const json& value, const std::string& at, std::vector<Ring>& out, bool geojson) {
+  if (!value.is_array()) {
+    r.Fail(at, "must be an array of rings (got " + TypeName(value) + ")");
+    return;
+  }
+  out.resize(value.size());
+  for (std::size_t i = 0; i < value.size(); ++i) ReadRing(r, value[i], at + "[" + std::to_string(i) + "]", out[i], geojson);
+}
+
+void ReadObstacle(Reader& r, const json& value, const std::string& at, Obstacle& o) {
+  if (!r.Object(value, at, {"name", "polygon", "holes", "circle", "buffer", "lower", "upper"})) return;
+  if (!value.contains("name")) r.Fail(at + ".name", "is required");
+  r.String(value, "name", at, o.name);
+  const bool polygon = value.contains("polygon"), circle = value.contains("circle");
+  if (polygon == circle) {
+    r.Fail(at, "must have exactly one of polygon, circle");
+  } else if (polygon) {
+    o.shape = ObstacleShape::kPolygon;
+    ReadRing(r, value.at("polygon"), at + ".polygon", o.outer, false);
+    if (const auto it = value.find("holes"); it != value.end()) ReadRings(r, *it, at + ".holes", o.holes, false);
+  } else {
+    o.shape = ObstacleShape::kCircle;
+    if (value.contains("holes")) r.Fail(at + ".holes", "is allowed only with polygon");
+    const json& c = value.at("circle");
+    if (r.Object(c, at + ".circle", {"center", "radius"})) {
+      r.Point(c, "center", at + ".circle", o.center, true);
+      if (!c.contains("radius")) r.Fail(at + ".circle.radius", "is required");
+      r.Number(c, "radius", at + ".circle", o.radius);
+    }
+  }
+  r.Number(value, "buffer", at, o.buffer);
+  r.OptionalNumber(value, "lower", at, o.lower);
+  r.OptionalNumber(value, "upper", at, o.upper);
+}
+
+std::string ZoneName(Reader& r, const json* name, const std::string& at, std::size_t index) {
+  if (name) {
+    if (name->is_string()) return name->get<std::string>();
+    r.Fail(at, "must be a string (got " + TypeName(*name) + ")");
+  }
+  return "zone-" + std::to_string(index);
+}
+
+// Pieces of one zone feature that share its name: "<name>#<k>" from k = 1 when there are several.
+void NamePieces(std::vector<Obstacle>& out, std::size_t first, const std::string& name) {
+  const std::size_t pieces = out.size() - first;
+  for (std::size_t k = 0; k < pieces; ++k) out[first + k].name = pieces == 1 ? name : name + "#" + std::to_string(k + 1);
+}
+
+// A GeoJSON polygon's rings: the first is the outer ring, the others its holes.
+void PolygonZone(Reader& r, const json& rings, const std::string& at, const std::string& base, const std::string& suffix,
+                 Obstacle& o, ObstacleSource& source) {
+  o.shape = ObstacleShape::kPolygon;
+  std::vector<Ring> all;
+  ReadRings(r, rings, at, all, true);
+  if (rings.is_array() && rings.empty()) r.Fail(at, "must hold at least the outer ring");
+  if (!all.empty()) {
+    o.outer = std::move(all.front());
+    o.holes.assign(std::make_move_iterator(all.begin() + 1), std::make_move_iterator(all.end()));
+  }
+  source.base = base;
+  source.suffixes.emplace_back(".polygon", suffix + "[0]");
+  for (std::size_t h = 0; h < o.holes.size(); ++h)
+    source.suffixes.emplace_back(".holes[" + std::to_string(h) + "]", suffix + "[" + std::to_string(h + 1) + "]");
+  source.suffixes.emplace_back(".holes", suffix);
+}
+
+void ReadGeoJsonZones(Reader& r, const json& features, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const std::string at = "zones.features[" + std::to_string(i) + "]";
+    const json& f = features[i];
+    if (!f.is_object()) {
+      r.Fail(at, "must be a GeoJSON Feature object (got " + TypeName(f) + ")");
+      continue;
+    }
+    const json* type = Member(f, "type");
+    if (!type || *type != "Feature") {
+      r.Fail(at + ".type", type ? "must be \"Feature\" (got " + Excerpt(*type) + ")" : "is required (\"Feature\")");
+      continue;
+    }
+    const json* properties = Member(f, "properties");
+    if (properties && !properties->is_object()) {
+      r.Fail(at + ".properties", "must be an object or null (got " + TypeName(*properties) + ")");
+      properties = nullptr;
+    }
+    const json empty = json::object();
+    const json& props = properties ? *properties : empty;
+    const std::string name = ZoneName(r, Member(props, "name"), at + ".properties.name", i);
+    double buffer = 0.0;
+    r.Number(props, "buffer", at + ".properties", buffer);
+    const json* geometry = Member(f, "geometry");
+    if (!geometry || !geometry->is_object()) {
+      r.Fail(at + ".geometry", "must be a Polygon, MultiPolygon or Point geometry (got " +
+                                   (geometry ? TypeName(*geometry) : std::string("null")) + ")");
+      continue;
+    }
+    const std::string g = at + ".geometry";
+    const json* kind = Member(*geometry, "type");
+    const json* coordinates = Member(*geometry, "coordinates");
+    const bool known = kind && (*kind == "Polygon" || *kind == "MultiPolygon" || *kind == "Point");
+    if (!known) {
+      r.Fail(g + ".type", "must be one of \"Polygon\", \"MultiPolygon\", \"Point\" (got " +
+                              (kind ? Excerpt(*kind) : std::string("nothing")) + ")");
+      continue;
+    }
+    if (!coordinates) {
+      r.Fail(g + ".coordinates", "is required");
+      continue;
+    }
+    const std::size_t first = out.size();
+    const auto add = [&] {
+      out.emplace_back();
+      out.back().buffer = buffer;
+      sources.emplace_back();
+      sources.back().base = at;
+      sources.back().suffixes = {{".name", ".properties.name"}, {".buffer", ".properties.buffer"}};
+      return std::size_t{out.size() - 1};
+    };
+    if (*kind == "Polygon") {
+      const std::size_t k = add();
+      PolygonZone(r, *coordinates, g + ".coordinates", at, ".geometry.coordinates", out[k], sources[k]);
+    } else if (*kind == "MultiPolygon") {
+      if (!coordinates->is_array()) {
+        r.Fail(g + ".coordinates", "must be an array of polygons (got " + TypeName(*coordinates) + ")");
+        continue;
+      }
+      if (coordinates->empty()) r.Fail(g + ".coordinates", "must hold at least one polygon");
+      for (std::size_t p = 0; p < coordinates->size(); ++p) {
+        const std::size_t k = add();
+        const std::string suffix = ".geometry.coordinates[" + std::to_string(p) + "]";
+        PolygonZone(r, (*coordinates)[p], at + suffix, at, suffix, out[k], sources[k]);
+      }
+    } else {
+      const std::size_t k = add();
+      Obstacle& o = out[k];
+      o.shape = ObstacleShape::kCircle;
+      r.PointValue(*coordinates, g + ".coordinates", o.center, true);
+      if (!Member(props, "radius")) r.Fail(at + ".properties.radius", "is required for a Point zone (its radius, m)");
+      else r.Number(props, "radius", at + ".properties", o.radius);
+      sources[k].suffixes.emplace_back(".circle.center", ".geometry.coordinates");
+      sources[k].suffixes.emplace_back(".circle.radius", ".properties.radius");
+    }
+    NamePieces(out, first, name);
+  }
+}
+
+// ED-269's lengths: metres or feet.
+std::optional<double> UomScale(Reader& r, const json& geometry, const std::string& at) {
+  const json* uom = Member(geometry, "uomDimensions");
+  if (!uom) return 1.0;
+  if (*uom == "M") return 1.0;
+  if (*uom == "FT") return 0.3048;
+  r.Fail(at + ".uomDimensions", "must be \"M\" or \"FT\" (got " + Excerpt(*uom) + ")");
+  return std::nullopt;
+}
+
+void ReadEd269Zones(Reader& r, const json& features, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    const std::string at = "zones.features[" + std::to_string(i) + "]";
+    const json& f = features[i];
+    if (!f.is_object()) {
+      r.Fail(at, "must be an ED-269 zone object (got " + TypeName(f) + ")");
+      continue;
+    }
+    const json* name_value = Member(f, "name");
+    if (!name_value) name_value = Member(f, "identifier");
+    const std::string name = ZoneName(r, name_value, at + (Member(f, "name") ? ".name" : ".identifier"), i);
+    const json* geometry = Member(f, "geometry");
+    if (!geometry || !geometry->is_array()) {
+      r.Fail(at + ".geometry", geometry ? "must be an array of ED-269 geometry objects (got " + TypeName(*geometry) + ")"
+                                        : "is required");
+      continue;
+    }
+    if (geometry->empty()) r.Fail(at + ".geometry", "must hold at least one geometry");
+    const std::size_t first = out.size();
+    for (std::size_t j = 0; j < geometry->size(); ++j) {
+      const std::string g = at + ".geometry[" + std::to_string(j) + "]";
+      const json& item = (*geometry)[j];
+      if (!item.is_object()) {
+        r.Fail(g, "must be an ED-269 geometry object (got " + TypeName(item) + ")");
+        continue;
+      }
+      const std::optional<double> scale = UomScale(r, item, g);
+      const json* projection = Member(item, "horizontalProjection");
+      if (!projection || !projection->is_object()) {
+        r.Fail(g + ".horizontalProjection", projection ? "must be an object (got " + TypeName(*projection) + ")" : "is required");
+        continue;
+      }
+      const std::string h = g + ".horizontalProjection";
+      const json* kind = Member(*projection, "type");
+      if (!kind || (*kind != "Polygon" && *kind != "Circle")) {
+        r.Fail(h + ".type", "must be \"Polygon\" or \"Circle\" (got " + (kind ? Excerpt(*kind) : std::string("nothing")) + ")");
+        continue;
+      }
+      out.emplace_back();
+      sources.emplace_back();
+      Obstacle& o = out.back();
+      ObstacleSource& source = sources.back();
+      source.base = at;
+      source.fallback = g.substr(at.size());
+      source.suffixes = {{".name", Member(f, "name") || !Member(f, "identifier") ? ".name" : ".identifier"}};
+      for (const char* limit : {"lowerLimit", "upperLimit"}) {
+        std::optional<double> metres;
+        r.OptionalNumber(item, limit, g, metres);
+        if (metres && scale) (limit[0] == 'l' ? o.lower : o.upper) = *metres * *scale;
+      }
+      if (*kind == "Polygon") {
+        const json* coordinates = Member(*projection, "coordinates");
+        if (!coordinates) {
+          r.Fail(h + ".coordinates", "is required");
+          continue;
+        }
+        PolygonZone(r, *coordinates, h + ".coordinates", at, h.substr(at.size()) + ".coordinates", o, source);
+      } else {
+        o.shape = ObstacleShape::kCircle;
+        r.Point(*projection, "center", h, o.center, true);
+        if (!Member(*projection, "radius")) r.Fail(h + ".radius", "is required");
+        r.Number(*projection, "radius", h, o.radius);
+        if (scale) o.radius *= *scale;
+        source.suffixes.emplace_back(".circle.center", h.substr(at.size()) + ".center");
+        source.suffixes.emplace_back(".circle.radius", h.substr(at.size()) + ".radius");
+      }
+    }
+    NamePieces(out, first, name);
+  }
+}
+
+// Zones: an RFC 7946 FeatureCollection, or an ED-269 document (features with a geometry array).
+void ReadZones(Reader& r, const json& zones, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+  if (!zones.is_object()) {
+    r.Fail("zones", "must be a GeoJSON FeatureCollection or an ED-269 document (got " + TypeName(zones) + ")");
+    return;
+  }
+  const json* type = Member(zones, "type");
+  const json* features = Member(zones, "features");
+  if (type && *type != "FeatureCollection") {
+    r.Fail("zones.type", "must be \"FeatureCollection\" (got " + Excerpt(*type) + ")");
+    return;
+  }
+  if (!features || !features->is_array()) {
+    r.Fail("zones.features", features ? "must be an array (got " + TypeName(*features) + ")" : "is required");
+    return;
+  }
+  if (type) ReadGeoJsonZones(r, *features, out, sources);
+  else ReadEd269Zones(r, *features, out, sources);
 }
 
 }  // namespace
@@ -262,9 +557,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   // A session has no world: no seed, step limit, area or output of its own, and works in metres.
   const bool read = scope == ValidationScope::kMission
                         ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
-                                                  "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame"})
+                                                  "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame",
+                                                  "obstacles", "obstacle_epsilon", "zones"})
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
-                                                  "planner", "filter", "uavs", "frame"});
+                                                  "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones"});
   if (!read) return out;
   if (scope == ValidationScope::kSession && document.contains("frame")) {
     r.Fail("frame", "is not supported by live sessions: send fixes and targets in local metres");
@@ -342,12 +638,42 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       }
     }
   }
+  r.OptionalNumber(document, "obstacle_epsilon", "", s.obstacle_epsilon);
+  if (const auto it = document.find("obstacles"); it != document.end() && !it->is_null()) {
+    if (!it->is_array()) {
+      r.Fail("obstacles", "must be an array of obstacle objects (got " + TypeName(*it) + ")");
+    } else {
+      s.obstacles.resize(it->size());
+      for (std::size_t i = 0; i < it->size(); ++i) ReadObstacle(r, (*it)[i], "obstacles[" + std::to_string(i) + "]", s.obstacles[i]);
+    }
+  }
+  // Zones follow the scenario's own obstacles; `sources` names each in the input.
+  const std::size_t own_obstacles = s.obstacles.size();
+  std::vector<ObstacleSource> sources;
+  if (const auto it = document.find("zones"); it != document.end() && !it->is_null()) {
+    if (!document.contains("frame") || document.at("frame").is_null()) {
+      r.Fail("zones", scope == ValidationScope::kSession
+                          ? "needs frame.origin, which live sessions do not support: send obstacles in local metres"
+                          : "needs frame.origin: zones are in [lon, lat] degrees");
+    } else if (!frame_failed) {
+      std::vector<Obstacle> zones;
+      ReadZones(r, *it, zones, sources);
+      for (Obstacle& zone : zones) s.obstacles.push_back(std::move(zone));
+    }
+  }
   r.Close();
   // Semantic checks on what parsed; a field already reported for its type is not reported twice.
   // Positions are not metres without a valid origin, so they wait until it is fixed.
   if (!frame_failed) {
-    for (FieldError& error : Validate(s, limits, [&r](const std::string& path) { return r.HasFailed(path); }, scope))
+    const auto input_path = [&](const std::string& text) {
+      return sources.empty() ? text : InputPaths(text, own_obstacles, sources);
+    };
+    for (FieldError& error :
+         Validate(s, limits, [&](const std::string& path) { return r.HasFailed(input_path(path)); }, scope)) {
+      error.path = input_path(error.path);
+      error.message = input_path(error.message);
       out.errors.push_back(std::move(error));
+    }
   }
   if (out.errors.empty()) out.scenario = std::move(s);
   return out;
@@ -362,6 +688,16 @@ UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path) {
   for (FieldError& error : ValidateUav(u, path, [&r](const std::string& at) { return r.HasFailed(at); }))
     out.errors.push_back(std::move(error));
   if (out.errors.empty()) out.uav = std::move(u);
+  return out;
+}
+
+ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path) {
+  ObstacleParse out;
+  Reader r(out.errors);
+  Obstacle o;
+  ReadObstacle(r, value, path, o);
+  r.Close();
+  if (out.errors.empty()) out.obstacle = std::move(o);
   return out;
 }
 

@@ -6,7 +6,32 @@ namespace {
 
 Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
 
+Document RingJson(const Ring& ring) {
+  Document out = Document::array();
+  for (const Vec2& p : ring) out.push_back(Point(p));
+  return out;
+}
+
 }  // namespace
+
+Document ObstacleToJson(const Obstacle& o) {
+  Document out;
+  out["name"] = o.name;
+  if (o.shape == ObstacleShape::kCircle) {
+    out["circle"] = {{"center", Point(o.center)}, {"radius", Number(o.radius)}};
+  } else {
+    out["polygon"] = RingJson(o.outer);
+    if (!o.holes.empty()) {
+      Document holes = Document::array();
+      for (const Ring& hole : o.holes) holes.push_back(RingJson(hole));
+      out["holes"] = std::move(holes);
+    }
+  }
+  out["buffer"] = Number(o.buffer);
+  if (o.lower) out["lower"] = Number(*o.lower);
+  if (o.upper) out["upper"] = Number(*o.upper);
+  return out;
+}
 
 Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> step_time_limit) {
   Document out;
@@ -49,6 +74,13 @@ Document ScenarioToJson(const Scenario& s) {
   out["stall_steps"] = s.stall_steps;
   out["arrival_priority"] = s.arrival_priority;
   if (s.area) out["area"] = {{"min", Point(s.area->min)}, {"max", Point(s.area->max)}};
+  // The airspace keys only when given, so that documents without them keep their bytes.
+  if (s.obstacle_epsilon) out["obstacle_epsilon"] = Number(*s.obstacle_epsilon);
+  if (!s.obstacles.empty()) {
+    Document obstacles = Document::array();
+    for (const Obstacle& o : s.obstacles) obstacles.push_back(ObstacleToJson(o));
+    out["obstacles"] = std::move(obstacles);
+  }
   out["planner"] = PlannerSettingsToJson(s.planner, s.planner.step_time_limit);
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
@@ -62,6 +94,13 @@ Document ScenarioToJson(const Scenario& s) {
     uav["radius"] = Number(u.radius);
     uav["sigma"] = Number(u.sigma);
     uav["v_max"] = Number(u.v_max);
+    if (!u.waypoints.empty()) {
+      Document waypoints = Document::array();
+      for (const Waypoint& w : u.waypoints)
+        waypoints.push_back({{"position", Point(w.position)}, {"tolerance", Number(w.tolerance)}});
+      uav["waypoints"] = std::move(waypoints);
+    }
+    if (u.on_arrival != OnArrival::kLeave) uav["on_arrival"] = AsString(u.on_arrival);
     uavs.push_back(std::move(uav));
   }
   out["uavs"] = std::move(uavs);
