@@ -411,13 +411,15 @@ paths:
       operationId: patchSession
       parameters:
         - $ref: '#/components/parameters/SessionId'
-      summary: UAVs join or leave; targets change.
+      summary: UAVs join or leave; targets change; obstacles come and go.
       description: |
         All or nothing: every field is checked first and a 422 changes nothing. `leave` goes
         first, so a joining UAV may reuse the id of one leaving in the same patch. A joining UAV
         waits for its first fix (state `awaiting_first_fix`), which the next step must include.
         A new target for an arrived UAV makes it fly again; its filter restarts from its next
-        fix, which the next step must then include.
+        fix, which the next step must then include. `obstacles` removes, then adds (a
+        temporary restriction): a UAV caught inside a new one leaves it by the shortest way out,
+        and its answers say `escaping`.
       requestBody:
         required: true
         content:
@@ -434,6 +436,14 @@ paths:
                   targets:
                     - id: A
                       target: [0, 60]
+              restriction:
+                value:
+                  obstacles:
+                    add:
+                      - name: TFR-1
+                        circle: {center: [30, 0], radius: 8}
+                        buffer: 2
+                    remove: [crane]
       responses:
         '200':
           description: The session after the patch.
@@ -1145,6 +1155,18 @@ components:
           default: true
         frame:
           $ref: '#/components/schemas/GeoFrame'
+        obstacle_epsilon:
+          $ref: '#/components/schemas/ObstacleEpsilon'
+        obstacles:
+          type: array
+          description: >-
+            Buildings and no-fly zones no UAV body may enter, in the scenario's frame, with unique
+            names (over obstacles and zones). At most the server's obstacle cap, and 10000 vertices
+            per ring. Default none.
+          items:
+            $ref: '#/components/schemas/Obstacle'
+        zones:
+          $ref: '#/components/schemas/Zones'
         area:
           description: Optional operating area, m (with `frame`, the [lon, lat] box between its south-west and north-east corners); when given, every start and target must lie inside it and max must exceed min on both axes. Default none.
           oneOf:
@@ -1218,7 +1240,9 @@ components:
       type: object
       description: >-
         An RFC 7946 FeatureCollection in [lon, lat]: one LineString per UAV (its true path, its
-        outcome as properties, kind "trajectory") and one Point per collision (kind "collision"),
+        outcome as properties, kind "trajectory"), one Polygon per obstacle or zone (kind
+        "obstacle", its name; a circle as a 64-gon), one Point per collision (kind "collision") and
+        one per incursion (kind "incursion": uav, obstacle, t, clearance),
         with the mission's name, status, steps, mission_time, epsilon, frame and metrics as
         foreign members.
       required: [type, features, name, status, steps, mission_time, epsilon, frame, metrics]
@@ -1255,7 +1279,7 @@ components:
                 required: [type, coordinates]
                 properties:
                   type:
-                    enum: [LineString, Point]
+                    enum: [LineString, Point, Polygon]
                   coordinates:
                     type: array
               properties:
@@ -1263,7 +1287,10 @@ components:
                 required: [kind]
                 properties:
                   kind:
-                    enum: [trajectory, collision]
+                    enum: [trajectory, collision, obstacle, incursion]
+                  shape:
+                    description: kind obstacle only.
+                    enum: [polygon, circle]
     Area:
       type: object
       description: Axis-aligned bounds, m.
@@ -1425,6 +1452,206 @@ components:
           exclusiveMinimum: 0
           maximum: 1000
           default: 5.0
+        waypoints:
+          $ref: '#/components/schemas/Waypoints'
+        on_arrival:
+          $ref: '#/components/schemas/OnArrival'
+    Waypoints:
+      type: array
+      description: Points the UAV must pass, in order, before its target; at most 1000. Default none.
+      maxItems: 1000
+      items:
+        $ref: '#/components/schemas/Waypoint'
+    Waypoint:
+      type: object
+      additionalProperties: false
+      required: [position]
+      properties:
+        position:
+          $ref: '#/components/schemas/Point'
+        tolerance:
+          type: number
+          description: Pass radius, m, in (0, 1e6]. Default 1.
+          exclusiveMinimum: 0
+          maximum: 1000000
+          default: 1.0
+    OnArrival:
+      type: string
+      description: At its target the UAV leaves the airspace (`leave`, the paper's) or stays there as a hovering body the others avoid (`hover`; its target may then equal its start). Default leave.
+      enum: [leave, hover]
+      default: leave
+    ObstacleEpsilon:
+      type: number
+      description: Allowed probability that a UAV's body touches one obstacle within a step, in [1e-12, 1). Default epsilon.
+      minimum: 1.0e-12
+      exclusiveMaximum: 1
+    Ring:
+      type: array
+      description: >-
+        A simple ring of 3 to 10000 vertices (either orientation; a closing vertex equal to the
+        first may be given, the 10001st item, and is dropped), each a Point in the scenario's frame.
+      minItems: 3
+      maxItems: 10001
+      items:
+        $ref: '#/components/schemas/Point'
+    Obstacle:
+      type: object
+      description: A named polygon (holes allowed) or circle, grown by its buffer. Exactly one of polygon, circle. A start, target or waypoint inside it (buffer included) is a 422 naming the UAV and the obstacle.
+      additionalProperties: false
+      required: [name]
+      properties:
+        name:
+          type: string
+          description: Unique over obstacles and zones; carried into the results.
+          minLength: 1
+        polygon:
+          $ref: '#/components/schemas/Ring'
+        holes:
+          type: array
+          description: Free areas inside the polygon, each a simple ring inside it. Polygon only.
+          items:
+            $ref: '#/components/schemas/Ring'
+        circle:
+          type: object
+          additionalProperties: false
+          required: [center, radius]
+          properties:
+            center:
+              $ref: '#/components/schemas/Point'
+            radius:
+              type: number
+              description: m, in (0, 1e6].
+              exclusiveMinimum: 0
+              maximum: 1000000
+        buffer:
+          type: number
+          description: Keep-out margin around it, m, in [0, 1e6]. Default 0.
+          minimum: 0
+          maximum: 1000000
+          default: 0
+        lower:
+          type: number
+          description: Lower vertical limit, m; carried, unused in the plane.
+        upper:
+          type: number
+          description: Upper vertical limit, m; carried, unused in the plane.
+    Zones:
+      description: >-
+        Only with `frame` (else 422 naming `zones`): no-fly zones in [lon, lat], either an RFC 7946
+        FeatureCollection or an EUROCAE ED-269 document. They become obstacles after the
+        scenario's own `obstacles`, in document order, and errors name them by their path here
+        (`zones.features[2].geometry.coordinates[0][1]`).
+      oneOf:
+        - $ref: '#/components/schemas/GeoJsonZones'
+        - $ref: '#/components/schemas/Ed269Zones'
+    GeoJsonZones:
+      type: object
+      description: >-
+        Polygon and MultiPolygon features (a MultiPolygon gives one obstacle per polygon, named
+        "<name>#<k>" from k = 1; the first ring is the outer one, the others holes; a position's
+        third number, altitude, is ignored) and Point features with properties.radius. Other
+        members are ignored.
+      required: [type, features]
+      properties:
+        type:
+          const: FeatureCollection
+        features:
+          type: array
+          items:
+            type: object
+            required: [type, geometry]
+            properties:
+              type:
+                const: Feature
+              geometry:
+                type: object
+                required: [type, coordinates]
+                properties:
+                  type:
+                    description: Any other type is a 422 naming geometry.type.
+                    enum: [Polygon, MultiPolygon, Point]
+                  coordinates:
+                    type: array
+              properties:
+                type: [object, 'null']
+                properties:
+                  name:
+                    type: string
+                    description: Default "zone-<index>".
+                  radius:
+                    type: number
+                    description: Point only, and required for it, m, in (0, 1e6].
+                    exclusiveMinimum: 0
+                    maximum: 1000000
+                  buffer:
+                    type: number
+                    description: m, in [0, 1e6]. Default 0.
+                    minimum: 0
+                    maximum: 1000000
+    Ed269Zones:
+      type: object
+      description: >-
+        An ED-269 UAS geographical zone document. Each feature's geometries become obstacles named
+        by its `name`, else its `identifier` (else "zone-<index>"; "<name>#<k>" when it has
+        several); lower and upper limits are kept, in metres. Other members are ignored.
+      required: [features]
+      properties:
+        features:
+          type: array
+          items:
+            type: object
+            required: [geometry]
+            properties:
+              identifier:
+                type: string
+              name:
+                type: string
+              geometry:
+                type: array
+                minItems: 1
+                items:
+                  type: object
+                  required: [horizontalProjection]
+                  properties:
+                    uomDimensions:
+                      description: Unit of the limits and of a circle's radius; default M. Any other is a 422.
+                      enum: [M, FT]
+                    lowerLimit:
+                      type: number
+                    upperLimit:
+                      type: number
+                    horizontalProjection:
+                      type: object
+                      required: [type]
+                      properties:
+                        type:
+                          enum: [Polygon, Circle]
+                        coordinates:
+                          type: array
+                          description: 'Polygon only: rings of [lon, lat], the first the outer one.'
+                        center:
+                          $ref: '#/components/schemas/Point'
+                        radius:
+                          type: number
+                          description: Circle, in uomDimensions.
+                          exclusiveMinimum: 0
+    Incursion:
+      type: object
+      additionalProperties: false
+      required: [t, uav, obstacle, position, clearance]
+      properties:
+        t:
+          type: number
+          description: Time of the least clearance, s.
+        uav:
+          type: string
+        obstacle:
+          type: string
+        position:
+          $ref: '#/components/schemas/NullablePoint'
+        clearance:
+          type: number
+          description: Distance from the body to the keep-out region, m, negative inside.
     MissionResult:
       type: object
       description: The flown mission. Units m, s, m/s; solver times ms.
@@ -1469,6 +1696,12 @@ components:
           maxItems: 1000
           items:
             $ref: '#/components/schemas/Collision'
+        incursion_events:
+          type: array
+          description: Present when the scenario has obstacles or waypoints. Each UAV-obstacle-step whose body entered the obstacle's keep-out region; the first 1000 (metrics.incursions counts all).
+          maxItems: 1000
+          items:
+            $ref: '#/components/schemas/Incursion'
         closest_approach:
           description: The mission's least true centre distance; null with one UAV.
           oneOf:
@@ -1579,6 +1812,16 @@ components:
         straight_distance:
           type: number
           description: Sum of start-to-target distances, m.
+        incursions:
+          type: integer
+          minimum: 0
+          description: Present when the scenario has obstacles or waypoints. UAV-obstacle-steps whose body entered an obstacle's keep-out region.
+        min_obstacle_clearance:
+          type: [number, 'null']
+          description: Present with incursions. Least distance from a body to a keep-out region in continuous time, m, negative inside; null without obstacles.
+        route_distance:
+          type: [number, 'null']
+          description: Present with incursions. Sum of the routes through the waypoints around the obstacles, m, the baseline of extra_distance.
         chance_violations:
           type: integer
           minimum: 0
@@ -1685,6 +1928,13 @@ components:
         final_error:
           type: number
           description: '|true final position - target|, m'
+        route_distance:
+          type: [number, 'null']
+          description: Present when the scenario has obstacles or waypoints. The route through its waypoints around the obstacles, m.
+        waypoints_passed:
+          type: integer
+          minimum: 0
+          description: Present with route_distance. Waypoints passed, in order.
     Collision:
       type: object
       additionalProperties: false
@@ -2017,6 +2267,10 @@ components:
           exclusiveMinimum: 0
           maximum: 1000
           default: 5.0
+        waypoints:
+          $ref: '#/components/schemas/Waypoints'
+        on_arrival:
+          $ref: '#/components/schemas/OnArrival'
     SessionCreate:
       type: object
       description: >-
@@ -2062,6 +2316,15 @@ components:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
           $ref: '#/components/schemas/SessionFilter'
+        obstacle_epsilon:
+          $ref: '#/components/schemas/ObstacleEpsilon'
+        obstacles:
+          type: array
+          description: >-
+            The session's obstacles in local metres, checked as a scenario's (`zones` need a frame,
+            which sessions refuse: 422). PATCH adds and removes them mid-flight. Default none.
+          items:
+            $ref: '#/components/schemas/Obstacle'
         uavs:
           type: array
           description: 1 to the server's `--max-uavs` (default 256) UAVs.
@@ -2111,6 +2374,10 @@ components:
         last_velocity:
           description: The last commanded velocity, m/s ([0, 0] before the first step).
           $ref: '#/components/schemas/Point'
+        waypoints:
+          $ref: '#/components/schemas/Waypoints'
+        on_arrival:
+          $ref: '#/components/schemas/OnArrival'
     SessionState:
       type: object
       additionalProperties: false
@@ -2141,6 +2408,14 @@ components:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
           $ref: '#/components/schemas/SessionFilter'
+        obstacle_epsilon:
+          type: number
+          description: Present when the session has obstacles or waypoints; the resolved value.
+        obstacles:
+          type: array
+          description: Present with obstacle_epsilon. The session's obstacles now, as PATCH left them.
+          items:
+            $ref: '#/components/schemas/Obstacle'
         uavs:
           type: array
           items:
@@ -2199,6 +2474,16 @@ components:
         arrived:
           type: boolean
           description: This command ends the step within arrival_tolerance of the target; the UAV then leaves the plan.
+        next_waypoint:
+          type: integer
+          minimum: 0
+          description: Present when the session has obstacles or waypoints. Index of the waypoint it flies to; the number of its waypoints once all are passed.
+        escaping:
+          type: boolean
+          description: Present with next_waypoint. Its estimate is inside an obstacle's keep-out region (one added mid-flight, say), and it leaves by the shortest way out.
+        unreachable:
+          type: boolean
+          description: Present with next_waypoint. No route around the obstacles reaches its next waypoint or target.
     ConflictPair:
       type: object
       description: A pair whose separation constraint was in this step's problem.
@@ -2321,6 +2606,23 @@ components:
                 type: string
               target:
                 $ref: '#/components/schemas/SessionPoint'
+        obstacles:
+          type: object
+          description: >-
+            Obstacles removed (by name; an unknown name is a 422 naming it) and added, in local
+            metres; the new list is checked as a create's (unique names, geometry), and errors
+            name an added one by its place (`obstacles.add[0].polygon[2]`).
+          additionalProperties: false
+          minProperties: 1
+          properties:
+            add:
+              type: array
+              items:
+                $ref: '#/components/schemas/Obstacle'
+            remove:
+              type: array
+              items:
+                type: string
   examples:
     PaperScenario:
       summary: The paper's Fig. 2 layout, 8 UAVs crossing a 100 m square

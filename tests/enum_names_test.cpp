@@ -43,6 +43,8 @@ TEST(EnumNames, EveryTableRoundTrips) {
   ExpectRoundTrip<UncertaintySource>();
   ExpectRoundTrip<ChanceFormula>();
   ExpectRoundTrip<DirectionCorrection>();
+  ExpectRoundTrip<OnArrival>();
+  ExpectRoundTrip<ObstacleShape>();
   ExpectRoundTrip<MissionStatus>();
   ExpectRoundTrip<SolveStatus>();
   ExpectRoundTrip<RequirementSource>();
@@ -56,6 +58,8 @@ TEST(EnumNames, TablesCoverEveryValue) {
   for (int v = 0; v < 6; ++v) EXPECT_STRNE(AsString(static_cast<PlannerMethod>(v)), "unknown") << v;
   for (int v = 0; v < 3; ++v) EXPECT_STRNE(AsString(static_cast<DirectionCorrection>(v)), "unknown") << v;
   for (int v = 0; v < 4; ++v) EXPECT_STRNE(AsString(static_cast<MissionStatus>(v)), "unknown") << v;
+  for (int v = 0; v < 2; ++v) EXPECT_STRNE(AsString(static_cast<OnArrival>(v)), "unknown") << v;
+  for (int v = 0; v < 2; ++v) EXPECT_STRNE(AsString(static_cast<ObstacleShape>(v)), "unknown") << v;
   for (int v = 0; v < kSolveStatusCount; ++v) EXPECT_STRNE(AsString(static_cast<SolveStatus>(v)), "unknown") << v;
   for (int v = 0; v < kRequirementSourceCount; ++v) EXPECT_STRNE(AsString(static_cast<RequirementSource>(v)), "unknown") << v;
   for (int v = 0; v < kControllerRuleCount; ++v) EXPECT_STRNE(AsString(static_cast<ControllerRule>(v)), "unknown") << v;
@@ -113,6 +117,8 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
       {"direction_correction", TableNames<DirectionCorrection>()},
       {"RequirementSource", TableNames<RequirementSource>()},
       {"propertyNames", TableNames<ControllerRule>()},
+      {"OnArrival", TableNames<OnArrival>()},
+      {"shape", TableNames<ObstacleShape>()},
   };
   for (const auto& [key, names] : expected) {
     ASSERT_TRUE(spec.enums.count(key)) << key << " has no enum in the spec";
