@@ -1,6 +1,7 @@
 #include "live_session.h"
 
 #include "json_bounded.h"
+#include "obstacle_paths.h"
 
 #include "ecaso/result.h"
 
@@ -84,6 +85,19 @@ json::Document UavToJson(const UavSpec& u) {
   out["radius"] = u.radius;
   out["sigma"] = u.sigma;
   out["v_max"] = u.v_max;
+  // The route keys only when given, so that the documents of sessions without them keep their bytes.
+  if (!u.waypoints.empty()) {
+    json::Document waypoints = json::Document::array();
+    for (const Waypoint& w : u.waypoints) waypoints.push_back({{"position", Point(w.position)}, {"tolerance", w.tolerance}});
+    out["waypoints"] = std::move(waypoints);
+  }
+  if (u.on_arrival != OnArrival::kLeave) out["on_arrival"] = AsString(u.on_arrival);
+  return out;
+}
+
+json::Document ObstaclesToJson(const std::vector<Obstacle>& obstacles) {
+  json::Document out = json::Document::array();
+  for (const Obstacle& o : obstacles) out.push_back(json::ObstacleToJson(o));
   return out;
 }
 
@@ -120,6 +134,8 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["arrival_priority"] = spec.settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(spec.settings.planner, spec.settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
+  if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
+  if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
   json::Document uavs = json::Document::array();
   for (const UavSpec& u : spec.uavs) uavs.push_back(UavToJson(u));
   out["uavs"] = std::move(uavs);
@@ -254,6 +270,7 @@ json::Document Session::Answer(const StepReport& report) const {
   json::Document out;
   out["step"] = report.step;
   out["t"] = report.step * controller_.settings().tau;
+  const bool airspace = HasAirspace();
   json::Document commands = json::Document::array();
   for (const UavCommand& c : report.commands) {
     json::Document entry;
@@ -263,6 +280,11 @@ json::Document Session::Answer(const StepReport& report) const {
     entry["covariance"] = Covariance(c.covariance);
     entry["fix"] = c.had_fix;
     entry["arrived"] = c.arrived;
+    if (airspace) {
+      entry["next_waypoint"] = c.next_waypoint;
+      entry["escaping"] = c.escaping;
+      entry["unreachable"] = c.unreachable;
+    }
     commands.push_back(std::move(entry));
   }
   out["uavs"] = std::move(commands);
@@ -310,14 +332,88 @@ const char* Session::Status() const {
   return stalled_steps_ >= stall_steps_ ? AsString(MissionStatus::kDeadlock) : "flying";
 }
 
+bool Session::HasAirspace() const {
+  if (!controller_.settings().obstacles.empty()) return true;
+  for (const ControlledUav& u : controller_.uavs())
+    if (!u.spec.waypoints.empty()) return true;
+  return false;
+}
+
+std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const {
+  Fields fields(errors);
+  const std::size_t before = errors.size();
+  if (!fields.Object(change, "obstacles", {"add", "remove"})) return std::nullopt;
+  const std::vector<Obstacle>& current = controller_.settings().obstacles;
+  std::set<std::string> removed;
+  if (const auto it = change.find("remove"); it != change.end()) {
+    if (!it->is_array()) fields.Fail("obstacles.remove", "must be an array of obstacle names (got " + TypeName(*it) + ")");
+    else
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string at = "obstacles.remove[" + std::to_string(i) + "]";
+        const Json& name = (*it)[i];
+        const bool known = name.is_string() && std::any_of(current.begin(), current.end(), [&](const Obstacle& o) {
+                             return o.name == name.get<std::string>();
+                           });
+        if (!name.is_string()) fields.Fail(at, "must be an obstacle name string (got " + TypeName(name) + ")");
+        else if (!known) fields.Fail(at, "names no obstacle of this session (got " + Quoted(name.get<std::string>()) + ")");
+        else if (!removed.insert(name.get<std::string>()).second) fields.Fail(at, "repeats " + Quoted(name.get<std::string>()));
+      }
+  }
+  std::vector<Obstacle> next;
+  for (const Obstacle& o : current)
+    if (!removed.count(o.name)) next.push_back(o);
+  // Validate names the new list's obstacles by index: the kept ones keep theirs, the added ones
+  // are named by their place in `add`.
+  const std::size_t kept = next.size();
+  std::vector<json::ObstacleSource> sources;
+  if (const auto it = change.find("add"); it != change.end()) {
+    if (!it->is_array()) {
+      fields.Fail("obstacles.add", "must be an array of obstacle objects (got " + TypeName(*it) + ")");
+    } else {
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string at = "obstacles.add[" + std::to_string(i) + "]";
+        json::ObstacleParse parsed = json::ParseObstacle((*it)[i], at);
+        fields.Add(std::move(parsed.errors));
+        next.push_back(parsed.obstacle ? std::move(*parsed.obstacle) : Obstacle{});
+        sources.push_back({at, "", {}});
+      }
+    }
+  }
+  if (errors.size() > before) return std::nullopt;
+  // The same checks as a create's: the session's settings, UAVs and the new obstacles together.
+  Scenario scenario;
+  const ControllerSettings& settings = controller_.settings();
+  scenario.epsilon = settings.epsilon;
+  scenario.tau = settings.tau;
+  scenario.arrival_tolerance = settings.arrival_tolerance;
+  scenario.arrival_priority = settings.arrival_priority;
+  scenario.planner = settings.planner;
+  scenario.filter = settings.filter;
+  scenario.stall_steps = stall_steps_;
+  scenario.obstacle_epsilon = settings.obstacle_epsilon;
+  for (const ControlledUav& u : controller_.uavs()) scenario.uavs.push_back(u.spec);
+  scenario.obstacles = next;
+  ValidationLimits limits;
+  limits.max_uavs = std::max(max_uavs_, static_cast<int>(scenario.uavs.size()));
+  for (FieldError& error : Validate(scenario, limits, {}, ValidationScope::kSession)) {
+    error.path = json::InputPaths(error.path, kept, sources);
+    error.message = json::InputPaths(error.message, kept, sources);
+    errors.push_back(std::move(error));
+  }
+  if (errors.size() > before) return std::nullopt;
+  return next;
+}
+
 PatchAnswer Session::Patch(const nlohmann::json& body) {
   PatchAnswer answer;
   Fields fields(answer.errors);
-  if (!fields.Object(body, "", {"join", "leave", "targets"})) return answer;
-  if (!body.contains("join") && !body.contains("leave") && !body.contains("targets")) {
-    fields.Fail("(document)", "must contain at least one of join, leave, targets");
+  if (!fields.Object(body, "", {"join", "leave", "targets", "obstacles"})) return answer;
+  if (!body.contains("join") && !body.contains("leave") && !body.contains("targets") && !body.contains("obstacles")) {
+    fields.Fail("(document)", "must contain at least one of join, leave, targets, obstacles");
     return answer;
   }
+  std::optional<std::vector<Obstacle>> obstacles;
+  if (const auto it = body.find("obstacles"); it != body.end()) obstacles = PatchedObstacles(*it, answer.errors);
   const std::vector<ControlledUav>& uavs = controller_.uavs();
   std::set<std::string> leaving;
   if (const auto it = body.find("leave"); it != body.end()) {
@@ -390,6 +486,7 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     }
   }
   if (!answer.errors.empty()) return answer;
+  if (obstacles) controller_.SetObstacles(*obstacles);
   // A joining UAV, or one with a new target, has no mark yet: its next command is progress.
   for (const std::string& id : leaving) {
     const int slot = controller_.FindSlot(id);
@@ -421,6 +518,10 @@ json::Document Session::State() const {
   out["arrival_priority"] = settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(settings.planner, settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
+  if (HasAirspace()) {
+    out["obstacle_epsilon"] = settings.obstacle_epsilon;
+    out["obstacles"] = ObstaclesToJson(settings.obstacles);
+  }
   json::Document list = json::Document::array();
   for (const ControlledUav& u : controller_.uavs()) {
     json::Document entry = UavToJson(u.spec);

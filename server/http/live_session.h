@@ -4,9 +4,11 @@
 // Documents (field by field in openapi/openapi.yaml, SessionCreate, StepRequest, StepAnswer,
 // SessionPatch, SessionState):
 //   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
-//            "planner"?, "filter"?, "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?}]}
+//            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?,
+//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?}]}
 //   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
-//   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...]}
+//   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...],
+//            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]}}
 // Units are SI: m, s, m/s.
 #pragma once
 
@@ -94,6 +96,11 @@ class Session {
 
  private:
   json::Document Answer(const StepReport& report) const;
+  /// Obstacles or waypoints: the answers and the state carry their fields.
+  bool HasAirspace() const;
+  /// The obstacle list a patch's {"add", "remove"} gives, checked as a create's would be;
+  /// nullopt with `errors` appended when it is refused.
+  std::optional<std::vector<Obstacle>> PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const;
   /// The mission's StallDetector, step by step: `deadlock` once stall_steps steps in a row made
   /// no progress. A mission ends there; a session goes on saying so.
   void CountStall(const StepReport& report);
