@@ -138,6 +138,61 @@ TEST(LiveSession, UavsJoinLeaveAndChangeTargets) {
 // A mission's stall detector, in a session: the shared-pad jam (arrival_priority false) that ends a
 // mission as `deadlock` after its last step, fed to a session fix by fix, makes the answer to that
 // step say "deadlock" and no earlier one. New targets are progress: the next answer flies again.
+TEST(LiveSession, ObstaclesComeAtCreateAndChangeByPatch) {
+  live::Session session = MakeSession(R"({"planner": {"method": "none"}, "obstacle_epsilon": 0.001,
+      "obstacles": [{"name": "B1", "polygon": [[20, 10], [40, 10], [40, 30], [20, 30]]},
+                    {"name": "mast", "circle": {"center": [30, -15], "radius": 3}}],
+      "uavs": [{"id": "A", "target": [60, 0], "waypoints": [{"position": [30, 2]}]}]})");
+  const auto names = [&] {
+    std::vector<std::string> out;
+    const json::Document state = session.State();
+    for (const auto& o : state["obstacles"]) out.push_back(o["name"].get<std::string>());
+    return out;
+  };
+  EXPECT_EQ(names(), (std::vector<std::string>{"B1", "mast"}));
+  EXPECT_EQ(session.State()["obstacle_epsilon"], 0.001);
+  const live::StepAnswer step = session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0)}}});
+  ASSERT_EQ(step.outcome, live::StepOutcome::kAnswered);
+  EXPECT_TRUE(step.document["uavs"][0].contains("next_waypoint"));
+  EXPECT_TRUE(step.document["uavs"][0].contains("escaping"));
+  EXPECT_TRUE(step.document["uavs"][0].contains("unreachable"));
+
+  // Remove then add, in one patch; a refused patch changes nothing, the rest of it included.
+  EXPECT_TRUE(session.Patch(Json::parse(R"({"obstacles": {"remove": ["mast"],
+      "add": [{"name": "TFR", "circle": {"center": [10, 40], "radius": 5}, "buffer": 2}]}})")).errors.empty());
+  EXPECT_EQ(names(), (std::vector<std::string>{"B1", "TFR"}));
+  const live::PatchAnswer refused = session.Patch(Json::parse(R"({"targets": [{"id": "A", "target": [0, 60]}],
+      "obstacles": {"remove": ["mast"], "add": [{"name": "X", "circle": {"center": [0, 50]}}]}})"));
+  std::vector<std::string> paths;
+  for (const FieldError& e : refused.errors) paths.push_back(e.path);
+  EXPECT_EQ(paths, (std::vector<std::string>{"obstacles.remove[0]", "obstacles.add[0].circle.radius"}));
+  EXPECT_EQ(names(), (std::vector<std::string>{"B1", "TFR"}));
+  EXPECT_EQ(session.State()["uavs"][0]["target"], Json::parse("[60.0, 0.0]"));
+
+  // The fix log's create document reads back to the same obstacles.
+  const live::SessionSpecParse parsed = live::ParseSessionSpec(Json::parse(R"({"obstacle_epsilon": 0.001,
+      "obstacles": [{"name": "B1", "polygon": [[20, 10], [40, 10], [40, 30]], "holes": [[[25, 12], [30, 12], [30, 15]]], "buffer": 1}],
+      "uavs": [{"id": "A", "target": [60, 0], "on_arrival": "hover"}]})"), 64);
+  ASSERT_TRUE(parsed.spec);
+  const live::SessionSpecParse again = live::ParseSessionSpec(Json::parse(live::SessionSpecToJson(*parsed.spec).dump()), 64);
+  ASSERT_TRUE(again.spec);
+  ASSERT_EQ(again.spec->settings.obstacles.size(), 1u);
+  EXPECT_EQ(again.spec->settings.obstacles[0].outer, parsed.spec->settings.obstacles[0].outer);
+  EXPECT_EQ(again.spec->settings.obstacles[0].holes, parsed.spec->settings.obstacles[0].holes);
+  EXPECT_EQ(again.spec->settings.obstacle_epsilon, 0.001);
+  EXPECT_EQ(again.spec->uavs[0].on_arrival, OnArrival::kHover);
+}
+
+TEST(LiveSession, ASessionWithoutAirspaceAnswersAsBefore) {
+  live::Session session = MakeSession(R"({"planner": {"method": "none"}, "uavs": [{"id": "A", "target": [60, 0]}]})");
+  const live::StepAnswer step = session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0)}}});
+  ASSERT_EQ(step.outcome, live::StepOutcome::kAnswered);
+  EXPECT_FALSE(step.document["uavs"][0].contains("next_waypoint"));
+  EXPECT_FALSE(session.State().contains("obstacles"));
+  EXPECT_FALSE(live::SessionSpecToJson(live::ParseSessionSpec(Json::parse(R"({"uavs": [{"id": "A", "target": [60, 0]}]})"), 64).spec.value())
+                   .contains("obstacle_epsilon"));
+}
+
 TEST(LiveSession, AJamIsADeadlockAtTheStepAMissionEndsWithOne) {
   const char* const uavs = R"("uavs": [{"id": "A", "start": [0, 0], "target": [20, 0]}, {"id": "B", "start": [40, 0], "target": [20, 0]}])";
   const json::ScenarioParse mission = json::ParseScenario(Json::parse(
