@@ -39,6 +39,8 @@ if(ECASO_BUILD_SERVER)
   pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
   # Debian's libgeographiclib-dev ships a pkg-config file and no CMake package config.
   pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+  # The live sessions' crash-safe store (libsqlite3-dev).
+  pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
   find_library(OSMESA_LIBRARY OSMesa REQUIRED)
 endif()
 

@@ -8,10 +8,13 @@ add_executable(ecaso_bench
   planner_bench.cpp
   qp_library_bench.cpp
   render_bench.cpp
+  session_store_bench.cpp
   swap_plan_bench.cpp)
 target_include_directories(ecaso_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 # planner_bench reads the examples through the JSON room.
 target_link_libraries(ecaso_bench PRIVATE ecaso_engine ecaso_render ecaso_json benchmark::benchmark_main)
+# session_store_bench: the live session and its store, from the HTTP room.
+target_link_libraries(ecaso_bench PRIVATE ecaso_http)
 target_compile_definitions(ecaso_bench PRIVATE ECASO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Clp (coinor-libclp-dev, installed with Bonmin) only for the packaged-QP comparison.
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)

@@ -3,12 +3,20 @@
 
 Standard library only:
     examples/ground_controller.py [--url http://127.0.0.1:8080] [--seed 7] [SCENARIO.json]
+    examples/ground_controller.py --ecaso build/ecaso --restart-at 20    (a service restart mid-flight)
 
 The script keeps its own world: the true positions (starting at the scenario's starts), its
 own GPS noise (Gaussian, the scenario's sigma per axis, from its own seeded RNG) and its own
 integration of each commanded velocity over tau. Each step it sends every flying UAV's fix to
 POST /v1/sessions/{id}/steps and flies the velocities it gets back. A UAV the service reports
 as arrived lands and leaves the airspace.
+
+While the service is unreachable the fleet does what the README asks of a UAV: each holds its
+last command for the answer's command_valid_for (tau: it runs out just as the next fixes are
+taken) and then hovers, and the controller resends the same step body, which is idempotent,
+until the service answers. With --ecaso the script runs its own `ecaso serve` on a session
+store, and --restart-at STEP kills it with SIGKILL just before that step and starts it again on
+the same store: the same session id carries on, from the step it was at.
 
 Collisions are counted by the script itself in continuous time: over each step every pair of
 flying UAVs moves in straight lines, so the closest approach has a closed form.
@@ -22,7 +30,13 @@ import json
 import math
 import os
 import random
+import shutil
+import signal
+import socket
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -38,8 +52,12 @@ class Rejected(Exception):
         self.problem = problem
 
 
-def call(base, method, path, document=None, timeout_s=120.0, attempts=20):
-    """One request; 503 and lost connections are retried (a step resend is safe)."""
+OUTAGE = {"seconds": 0.0, "resends": 0}  # time the service was unreachable, and resends meanwhile
+
+
+def call(base, method, path, document=None, timeout_s=120.0, attempts=60):
+    """One request; 503 and lost connections are retried (a step resend is safe). While the
+    service is unreachable the UAVs hover: the caller flies nothing until an answer comes."""
     data = None if document is None else json.dumps(document).encode("utf-8")
     for attempt in range(attempts):
         request = urllib.request.Request(base + path, data=data, method=method,
@@ -58,6 +76,8 @@ def call(base, method, path, document=None, timeout_s=120.0, attempts=20):
         except (urllib.error.URLError, ConnectionError, TimeoutError):
             if attempt + 1 == attempts:
                 raise
+            OUTAGE["resends"] += 1
+            OUTAGE["seconds"] += 0.5
             time.sleep(0.5)
     raise RuntimeError("unreachable")
 
@@ -71,7 +91,47 @@ def closest_approach(pa, va, pb, vb, tau):
     return math.hypot(px + vx * t, py + vy * t)
 
 
-def fly(base, scenario, seed, max_steps):
+class OwnService:
+    """`ecaso serve` on a free port and a session store of its own, which can be killed -9 and
+    started again on the same port and store (the service coming back after a crash)."""
+
+    def __init__(self, binary):
+        self.binary = binary
+        self.dir = tempfile.mkdtemp(prefix="ground-controller-")
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            self.port = s.getsockname()[1]
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.process = None
+        self.start()
+
+    def start(self):
+        self.process = subprocess.Popen(
+            [self.binary, "serve", "--port", str(self.port), "--no-access-log",
+             "--session-store", os.path.join(self.dir, "sessions.db")],
+            stdout=subprocess.DEVNULL, stderr=open(os.path.join(self.dir, "serve.log"), "a"))
+        for _ in range(150):
+            try:
+                urllib.request.urlopen(self.url + "/v1/health", timeout=1).read()
+                return
+            except (urllib.error.URLError, ConnectionError):
+                time.sleep(0.1)
+        raise SystemExit(f"{self.binary} serve did not come up on {self.url}")
+
+    def crash_and_restart(self, down_s=1.0):
+        """SIGKILL now; the service is back `down_s` later, while the controller retries."""
+        self.process.send_signal(signal.SIGKILL)
+        self.process.wait()
+        threading.Timer(down_s, self.start).start()
+
+    def stop(self):
+        if self.process and self.process.poll() is None:
+            self.process.terminate()
+            self.process.wait(timeout=10)
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def fly(base, scenario, seed, max_steps, restart_at=None, service=None):
     tau = scenario.get("tau", 1.0)
     uavs = {u["id"]: u for u in scenario["uavs"]}
     session = {k: scenario[k] for k in SESSION_KEYS if k in scenario}
@@ -94,7 +154,14 @@ def fly(base, scenario, seed, max_steps):
                 sigma = uavs[i].get("sigma", 1.0)
                 fixes.append({"id": i, "position": [truth[i][0] + rng.gauss(0.0, sigma),
                                                     truth[i][1] + rng.gauss(0.0, sigma)]})
+            if step == restart_at and service:
+                service.crash_and_restart()
+                print(f"restart: the service was killed (SIGKILL) before step {step} of session {location}")
+            # Resent as it is until answered; meanwhile the UAVs hover where these fixes were taken.
             _, _, answer = call(base, "POST", location + "/steps", {"step": step, "fixes": fixes})
+            if step == restart_at and service:
+                print(f"restart: the same session answered step {step} after {OUTAGE['seconds']:.1f} s of hover "
+                      f"({OUTAGE['resends']} resends)")
             steps = step + 1
             velocity = {}
             for command in answer["uavs"]:
@@ -135,14 +202,21 @@ def main():
     parser.add_argument("--seed", type=int, default=7, help="seed of this script's own GPS noise")
     parser.add_argument("--method", help="override the scenario's planner.method")
     parser.add_argument("--max-steps", type=int, default=300)
+    parser.add_argument("--ecaso", help="run this ecaso binary's own service (on a session store) instead of --url")
+    parser.add_argument("--restart-at", type=int, help="with --ecaso: kill -9 and restart the service before this step")
     parser.add_argument("scenario", nargs="?", default=os.path.join(HERE, "paper-8uav.json"))
     args = parser.parse_args()
     with open(args.scenario, encoding="utf-8") as f:
         scenario = json.load(f)
     if args.method:
         scenario.setdefault("planner", {})["method"] = args.method
+    if args.restart_at is not None and not args.ecaso:
+        parser.error("--restart-at needs --ecaso (the script must own the service to restart it)")
+    service = OwnService(args.ecaso) if args.ecaso else None
+    if service:
+        args.url = service.url
     try:
-        outcome = fly(args.url.rstrip("/"), scenario, args.seed, args.max_steps)
+        outcome = fly(args.url.rstrip("/"), scenario, args.seed, args.max_steps, args.restart_at, service)
     except Rejected as rejected:
         print(f"error: the service answered {rejected}", file=sys.stderr)
         for e in rejected.problem.get("errors", []):
@@ -151,6 +225,9 @@ def main():
     except (urllib.error.URLError, ConnectionError, TimeoutError) as error:
         print(f"error: cannot reach {args.url}: {error}", file=sys.stderr)
         return 1
+    finally:
+        if service:
+            service.stop()
     name = scenario.get("name", "scenario")
     print(f"{name}: {outcome['arrived']}/{outcome['uavs']} arrived after {outcome['steps']} steps")
     print(f"  collisions          {outcome['collisions']}")

@@ -323,8 +323,12 @@ paths:
         checked as a scenario's. Every answer's `status` says whether the fleet is `flying`, has
         `completed`, or is in a `deadlock` by the stall rule that ends a mission.
 
-        Sessions live in the server's memory only: a restart loses them, and requests for them
-        then get 404. A session without a request for the server's idle TTL (`--session-ttl`,
+        Sessions survive a restart or a crash of the service: each accepted create, step and
+        patch is committed to the session store (`--session-store`, default `ecaso-sessions.db`)
+        before it is answered, and the first request naming a session after a restart rebuilds
+        it by replaying its log, so its later answers are those of an uninterrupted run (that
+        request waits for the replay). With `--session-store none` sessions live in memory only
+        and a restart loses them (requests for them then get 404). A session without a request for the server's idle TTL (`--session-ttl`,
         default 300 s) is deleted. At most `--max-sessions` (default 64) are open at once;
         beyond that the answer is 429 with `Retry-After`, the seconds until the least recently
         used session expires.
@@ -941,7 +945,7 @@ components:
                   - path: fixes[2].id
                     message: 'fixes[2].id repeats fixes[0] ("A"): one fix per UAV and step'
     SessionNotFound:
-      description: No such session. It was deleted, expired after the idle TTL, or the service restarted (sessions are kept in memory only).
+      description: No such session. It was deleted, expired after the idle TTL, its worker was lost, or the service restarted without a session store (`--session-store none`).
       content:
         application/problem+json:
           schema:
@@ -952,7 +956,7 @@ components:
                 type: urn:ecaso:problem:not-found
                 title: Not found
                 status: 404
-                detail: 'no session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a": it was deleted, it expired after 300 s without a request, or the service restarted (sessions are kept in memory only); create a new one with POST /v1/sessions'
+                detail: 'no session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a": it was deleted, it expired after 300 s without a request, or its worker was lost; create a new one with POST /v1/sessions'
                 errors:
                   - path: id
                     message: session "6f1c0e2a9b7d4c3e8a5f0d1b2c3e4f5a" does not exist
@@ -1009,6 +1013,7 @@ components:
         - `urn:ecaso:problem:queue-full`: too many session steps are being planned at once. Retry after `Retry-After` seconds.
         - `urn:ecaso:problem:memory-limit`: the session's worker grew past `--max-worker-memory` and was stopped; the session ended.
         - `urn:ecaso:problem:worker-lost`: the session's worker ended unexpectedly; the session ended.
+        - `urn:ecaso:problem:session-store`: the session store could not commit the step. Resend it after `Retry-After` seconds; the session carries on from its last committed step.
       headers:
         Retry-After:
           $ref: '#/components/headers/SessionRetryAfter'
@@ -1026,9 +1031,10 @@ components:
                 errors: []
     SessionWorkerUnavailable:
       description: |
-        The call was not applied and the session ended with its worker; `type` says why.
+        The call was not applied; `type` says why (all but `session-store` end the session with its worker).
         - `urn:ecaso:problem:memory-limit`: the worker grew past `--max-worker-memory` (default 2048 MiB).
-        - `urn:ecaso:problem:worker-lost`: the worker ended unexpectedly, or none could be started (then `Retry-After`).
+        - `urn:ecaso:problem:worker-lost`: the worker ended unexpectedly, none could be started (then `Retry-After`), or a stored session could not be rebuilt.
+        - `urn:ecaso:problem:session-store`: the session store could not commit the call (then `Retry-After`); for a create or a patch, nothing was applied, and the session carries on from its last committed call.
       content:
         application/problem+json:
           schema:
@@ -2256,7 +2262,7 @@ components:
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, uavs, pairs, solver, rules, all_arrived, status, stalled_steps]
+      required: [step, t, command_valid_for, uavs, pairs, solver, rules, all_arrived, status, stalled_steps]
       properties:
         step:
           type: integer
@@ -2264,6 +2270,13 @@ components:
         t:
           type: number
           description: step * tau, s.
+        command_valid_for:
+          type: number
+          exclusiveMinimum: 0
+          description: >-
+            How long each command of this answer stays valid, s: tau, the step the plan was made
+            for. A UAV that has no newer command by then hovers (velocity 0) and keeps resending
+            the step (a resend with the same body is answered again, also after a restart).
         uavs:
           type: array
           description: Every UAV active at the start of the step, in the session's order.

@@ -82,6 +82,8 @@ ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
 # The OpenAPI bounds of scenario and session fields against the readers' checks.
 ecaso_add_test(openapi_bounds_test ecaso_http)
 ecaso_add_test(session_worker_test ecaso_http ecaso_test_http)
+# The session store: its log round trip, its bound (removal) and its one-owner lock.
+ecaso_add_test(session_store_test ecaso_http)
 ecaso_add_test(mission_worker_protocol_test ecaso_http)
 
 # Sweep room.

@@ -277,7 +277,7 @@ TEST(Cli, ServeAsPidOneFliesAMissionThroughItsWorker) {
     GTEST_SKIP() << "PID namespaces are not permitted here";
   const std::string log = testing::TempDir() + "/serve_pid1.log";
   const Outcome started = Shell("unshare --pid --kill-child=SIGTERM --mount-proc " + Binary() +
-                                " serve --port 0 >" + log + " 2>&1 & echo $!");
+                                " serve --session-store none --port 0 >" + log + " 2>&1 & echo $!");
   const std::string unshare_pid = started.output.substr(0, started.output.find('\n'));
   // unshare --fork ignores SIGTERM while it waits for its child, so a plain kill left the server
   // running after every run; SIGKILL it, and --kill-child hands the server its SIGTERM.

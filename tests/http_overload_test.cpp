@@ -629,7 +629,7 @@ TEST(ServeProcessTest, SigtermDuringALongMissionAnswersItAndExitsZero) {
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, log_pipe[1], STDERR_FILENO);
   posix_spawn_file_actions_addclose(&actions, log_pipe[0]);
-  std::vector<std::string> args = {ECASO_BINARY, "serve", "--port", "0", "--mission-workers", "1",
+  std::vector<std::string> args = {ECASO_BINARY, "serve", "--port", "0", "--session-store", "none", "--mission-workers", "1",
                                    "--shutdown-grace", "0.5", "--kill-grace", "1", "--no-access-log"};
   std::vector<char*> argv;
   for (auto& arg : args) argv.push_back(arg.data());

@@ -140,7 +140,7 @@ TEST(HttpServiceTest, ASecondServerOnATakenPortFailsNamingThePort) {
   // The binary exits non-zero with that message instead of saying it listens (`timeout` bounds
   // the wait if it did listen).
   const test::ShellOutcome outcome =
-      test::RunShell("timeout 20 " + test::EcasoBinary() + " serve --mission-workers 1 --no-access-log --port " +
+      test::RunShell("timeout 20 " + test::EcasoBinary() + " serve --session-store none --mission-workers 1 --no-access-log --port " +
                      port + " 2>&1");
   EXPECT_EQ(outcome.exit_code, 1) << outcome.output;
   EXPECT_NE(Lowercase(outcome.output).find("address already in use"), std::string::npos) << outcome.output;

@@ -43,6 +43,11 @@ int Serve(http::ServeConfig config) {
   }
 
   auto service = std::make_unique<http::HttpService>(config);
+  if (!service->startup_error().empty()) {
+    std::fprintf(stderr, "ecaso serve: %s (choose another --session-store, or none)\n",
+                 service->startup_error().c_str());
+    return 1;
+  }
   const int port = service->Bind();
   if (port < 0) {
     // "cannot listen on 127.0.0.1:8080: Address already in use": a port another server holds is

@@ -28,11 +28,12 @@ add_library(ecaso_http STATIC
   result_size.cpp
   safety_distance_request.cpp
   serve_options.cpp
+  session_store.cpp
   session_worker.cpp
   ${ECASO_OPENAPI_CPP})
 target_include_directories(ecaso_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(ecaso_http PUBLIC ECASO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(ecaso_http PUBLIC ecaso_json ecaso_engine ecaso_render PkgConfig::HTTPLIB Threads::Threads)
+target_link_libraries(ecaso_http PUBLIC ecaso_json ecaso_engine ecaso_render PkgConfig::HTTPLIB PkgConfig::SQLITE3 Threads::Threads)
 if(COMMAND ecaso_warnings)
   ecaso_warnings(ecaso_http)
 endif()

@@ -36,6 +36,8 @@ inline constexpr ProblemKind kResultsUnreadProblem = {"urn:ecaso:problem:results
 /// 409: the last step resent with a body other than the one it was answered for.
 inline constexpr ProblemKind kStepAlreadyAnsweredProblem = {"urn:ecaso:problem:step-already-answered",
                                                             "Step already answered"};
+/// 503: the session store did not commit a call, which was therefore not applied.
+inline constexpr ProblemKind kSessionStoreProblem = {"urn:ecaso:problem:session-store", "Session store write failed"};
 inline constexpr ProblemKind kTooManyConnectionsProblem = {"urn:ecaso:problem:too-many-connections",
                                                            "Too many connections"};
 

@@ -79,6 +79,10 @@ struct ServeConfig {
   bool access_log = true;                   ///< one line per request on stderr
   int max_sessions = 64;                    ///< live control sessions open at once, a worker process each; more get 429
   double session_ttl_s = 300.0;             ///< a session without a request this long is deleted
+  /// The crash-safe session store's file (session_store.h); empty or "none": sessions live in
+  /// memory only. Empty here, so that embedders and tests opt in; `ecaso serve` defaults to
+  /// kDefaultSessionStore in its working directory.
+  std::string session_store;
   /// The binary run as `EXECUTABLE worker` for each worker process. `ecaso serve` sets
   /// "/proc/self/exe" (itself); an embedding program (a test) names the ecaso binary.
   std::string worker_executable;
@@ -98,6 +102,8 @@ class HttpService {
   /// bind_error() saying why ("cannot listen on 127.0.0.1:8080: Address already in use").
   int Bind();
   const std::string& bind_error() const { return bind_error_; }
+  /// Why the service cannot start before it binds (the session store would not open); empty when it can.
+  const std::string& startup_error() const { return sessions_->store_error(); }
   /// Serves until Stop(); returns false when it could not listen. Call after a successful Bind.
   bool Run();
   /// Stops accepting, waits for requests in flight, then returns once Run() has returned or

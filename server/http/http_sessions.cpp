@@ -81,6 +81,9 @@ std::string SessionMetrics::Exposition(int active) const {
          "Live control sessions ended, by reason (lost: its worker was killed at a limit or died).");
   const char* const reasons[] = {"deleted", "expired", "lost"};
   for (int i = 0; i < 3; ++i) out << "ecaso_sessions_ended_total{reason=\"" << reasons[i] << "\"} " << ended_[i] << '\n';
+  Header(out, "ecaso_sessions_restored_total", "counter",
+         "Sessions rebuilt from the session store by replaying their log (after a restart).");
+  out << "ecaso_sessions_restored_total " << restored_ << '\n';
   Header(out, "ecaso_sessions_rejected_total", "counter", "Session creations refused with 429 at the session limit.");
   out << "ecaso_sessions_rejected_total " << rejected_ << '\n';
   Header(out, "ecaso_session_steps_total", "counter", "Session step requests, by outcome.");
@@ -99,7 +102,43 @@ const char* SessionRouteLabel(const std::string& path) {
   return nullptr;
 }
 
-HttpSessions::HttpSessions(SessionLimits limits) : limits_(limits) {}
+HttpSessions::HttpSessions(SessionLimits limits) : limits_(std::move(limits)) {
+  if (limits_.store_path.empty()) return;
+  store_ = SessionStore::Open(limits_.store_path, store_error_);
+  if (!store_) return;
+  std::string error;
+  const std::vector<StoredSessionHead> stored = store_->Sessions(error);
+  if (!error.empty()) {
+    store_error_ = "cannot read the session store " + limits_.store_path + ": " + error;
+    store_.reset();
+    return;
+  }
+  // Each stored session waits, without a worker, for its next request; its idle time goes on
+  // from its last stored use, so one idle past the TTL is removed now.
+  const Clock::time_point now = Clock::now();
+  const double now_unix =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  std::lock_guard lock(mutex_);
+  for (const StoredSessionHead& head : stored) {
+    auto entry = std::make_shared<Entry>();
+    entry->id = head.id;
+    entry->dormant = true;
+    const double idle_s = std::clamp(now_unix - head.last_used_unix, 0.0, limits_.idle_ttl_s);
+    entry->last_used = now - std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(idle_s));
+    sessions_.emplace(head.id, std::move(entry));
+  }
+  PurgeExpired();
+  if (!sessions_.empty())
+    std::fprintf(stderr, "ecaso serve: %zu sessions in the session store %s are carried on\n", sessions_.size(),
+                 limits_.store_path.c_str());
+}
+
+void HttpSessions::RemoveStored(const std::string& id) {
+  std::string error;
+  if (store_ && !store_->Remove(id, error))
+    std::fprintf(stderr, "ecaso serve: could not remove session %s from the session store: %s\n", id.c_str(),
+                 error.c_str());
+}
 
 void HttpSessions::Install(httplib::Server& server) {
   using Request = httplib::Request;
@@ -156,6 +195,7 @@ void HttpSessions::PurgeExpired() {
     const double idle_s = std::chrono::duration<double>(now - it->second->last_used).count();
     // A session with a request in flight is in use, however long that request takes.
     if (idle_s >= limits_.idle_ttl_s && it->second.use_count() == 1) {
+      RemoveStored(it->first);
       it = sessions_.erase(it);
       metrics_.Ended(SessionEnd::kExpired);
     } else {
@@ -183,8 +223,10 @@ std::shared_ptr<HttpSessions::Entry> HttpSessions::Find(const std::string& id, h
   const std::string printable = PrintableId(id);
   WriteProblem(response, 404,
                "no session \"" + printable + "\": it was deleted, it expired after " + ttl +
-                   " s without a request, or the service restarted (sessions are kept in memory only); "
-                   "create a new one with POST /v1/sessions",
+                   " s without a request, " +
+                   (store_ ? std::string("or its worker was lost")
+                           : std::string("its worker was lost, or the service restarted (it keeps sessions in memory only)")) +
+                   "; create a new one with POST /v1/sessions",
                {{"id", "session \"" + printable + "\" does not exist"}});
   return nullptr;
 }
@@ -200,13 +242,85 @@ void HttpSessions::Forget(Entry& entry, SessionEnd why) {
   std::lock_guard lock(mutex_);
   if (const auto it = sessions_.find(entry.id); it != sessions_.end() && it->second.get() == &entry) {
     sessions_.erase(it);
+    RemoveStored(entry.id);
     metrics_.Ended(why);
   }
+}
+
+bool HttpSessions::Restore(Entry& entry, httplib::Response& response) {
+  const Clock::time_point started = Clock::now();
+  std::string error;
+  std::optional<StoredSession> stored = store_ ? store_->Load(entry.id, error) : std::nullopt;
+  std::optional<live::SessionSpec> spec;
+  if (stored) {
+    const json::JsonParse create = json::ParseJsonBounded(stored->create_body);
+    if (create.document) spec = live::ParseSessionSpec(*create.document, stored->max_uavs).spec;
+    if (!spec) error = "its stored create document is no longer a valid session";
+  }
+  if (!spec) {
+    std::fprintf(stderr, "ecaso serve: session %s cannot be rebuilt from the session store: %s\n", entry.id.c_str(),
+                 error.c_str());
+    Forget(entry, SessionEnd::kLost);
+    WriteProblem(response, kWorkerLostProblem, 503,
+                 "the session could not be rebuilt from the session store, and it ended; create a new session");
+    return false;
+  }
+  entry.max_uavs = stored->max_uavs;
+  entry.call_limit_s = spec->settings.StepTimeLimit() + limits_.kill_grace_s;
+  if (!entry.process.Spawn(limits_.worker_executable, error)) {
+    std::fprintf(stderr, "ecaso serve: no worker to rebuild session %s: %s\n", entry.id.c_str(), error.c_str());
+    response.set_header("Retry-After", "5");
+    WriteProblem(response, kWorkerLostProblem, 503,
+                 "no session worker could be started to carry the session on; retry later (nothing was applied)");
+    return false;
+  }
+  entry.dormant = false;
+  if (!Call(entry, worker::session_call::kCreate, stored->create_body, response, entry.id).ok) return false;
+  for (const StoredEvent& event : stored->events) {
+    const bool step = event.kind == StoredEventKind::kStep;
+    const Reply reply = Call(entry, step ? worker::session_call::kStep : worker::session_call::kPatch, event.body, response);
+    if (!reply.ok) return false;
+    const bool applied = step ? reply.outcome.session_outcome == live::AsString(live::StepOutcome::kAnswered)
+                              : reply.outcome.session_errors.empty();
+    if (!applied) {
+      std::fprintf(stderr, "ecaso serve: session %s: a stored %s was not accepted on replay\n", entry.id.c_str(),
+                   step ? "step" : "patch");
+      entry.process.Kill();
+      Forget(entry, SessionEnd::kLost);
+      WriteProblem(response, kWorkerLostProblem, 503,
+                   "the session could not be rebuilt from the session store, and it ended; create a new session");
+      return false;
+    }
+  }
+  metrics_.Restored();
+  std::fprintf(stderr, "ecaso serve: session %s rebuilt from the session store (%zu calls replayed in %.3f s)\n",
+               entry.id.c_str(), stored->events.size(),
+               std::chrono::duration<double>(Clock::now() - started).count());
+  return true;
+}
+
+bool HttpSessions::Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& answer,
+                          httplib::Response& response) {
+  if (!store_) return true;
+  std::string error;
+  const bool ok = kind == StoredEventKind::kStep ? store_->AppendStep(entry.id, body, answer, error)
+                                                 : store_->AppendPatch(entry.id, body, error);
+  if (ok) return true;
+  std::fprintf(stderr, "ecaso serve: session %s: the session store did not commit: %s\n", entry.id.c_str(),
+               error.c_str());
+  // The worker is ahead of the store: drop it, so that the session resumes from what was stored.
+  entry.process.Kill();
+  entry.dormant = true;
+  response.set_header("Retry-After", "1");
+  WriteProblem(response, kSessionStoreProblem, 503,
+               "the session store could not record this call, so it was not applied; resend it");
+  return false;
 }
 
 HttpSessions::Reply HttpSessions::Call(Entry& entry, const char* call, const std::string& body,
                                        httplib::Response& response, const std::string& create_id) {
   Reply reply;
+  if (entry.dormant && !Restore(entry, response)) return reply;
   if (!entry.process.running()) {
     Forget(entry, SessionEnd::kLost);
     WriteProblem(response, kWorkerLostProblem, 503,
@@ -217,7 +331,7 @@ HttpSessions::Reply HttpSessions::Call(Entry& entry, const char* call, const std
   job.session_call = call;
   job.scenario_text = body;
   job.session_id = create_id;
-  job.session_max_uavs = limits_.max_uavs;
+  job.session_max_uavs = entry.max_uavs;
   enum class Kill { kNone, kDeadline, kMemory } kill = Kill::kNone;
   const double limit_s = entry.call_limit_s + (create_id.empty() ? 0.0 : kWorkerStartSeconds);
   const auto kill_at =
@@ -273,6 +387,7 @@ void HttpSessions::Create(const httplib::Request& request, httplib::Response& re
     return;
   }
   auto entry = std::make_shared<Entry>();
+  entry->max_uavs = limits_.max_uavs;
   entry->call_limit_s = parsed.spec->settings.StepTimeLimit() + limits_.kill_grace_s;
   // Held until the worker holds the session: other requests for this id wait for it.
   std::unique_lock session_lock(entry->mutex);
@@ -308,6 +423,14 @@ void HttpSessions::Create(const httplib::Request& request, httplib::Response& re
   }
   const Reply reply = Call(*entry, worker::session_call::kCreate, request.body, response, entry->id);
   if (!reply.ok) return;
+  if (store_ && !store_->Create(entry->id, request.body, entry->max_uavs, error)) {
+    std::fprintf(stderr, "ecaso serve: the session store did not record a new session: %s\n", error.c_str());
+    entry->process.Kill();
+    Forget(*entry, SessionEnd::kLost);
+    response.set_header("Retry-After", "1");
+    WriteProblem(response, kSessionStoreProblem, 503, "the session store could not record the new session; retry");
+    return;
+  }
   metrics_.Created();
   response.status = 201;
   response.set_header("Location", "/v1/sessions/" + entry->id);
@@ -332,8 +455,14 @@ void HttpSessions::Step(const httplib::Request& request, httplib::Response& resp
   {
     std::lock_guard session_lock(entry->mutex);
     reply = Call(*entry, worker::session_call::kStep, request.body, response);
+    if (!reply.ok) return;
+    if (reply.outcome.session_outcome == live::AsString(live::StepOutcome::kAnswered) &&
+        !Commit(*entry, StoredEventKind::kStep, request.body, reply.outcome.body, response))
+      return;
+    // A resend gets the answer the client was sent, also when its session was rebuilt since.
+    if (std::string error; store_ && reply.outcome.session_outcome == live::AsString(live::StepOutcome::kReplayed))
+      if (std::optional<std::string> stored = store_->LastAnswer(entry->id, error)) reply.outcome.body = std::move(*stored);
   }
-  if (!reply.ok) return;
   Touch(*entry);
   const worker::MissionOutcome& answer = reply.outcome;
   for (const live::StepOutcome outcome : live::kStepOutcomes) {
@@ -386,6 +515,7 @@ void HttpSessions::Patch(const httplib::Request& request, httplib::Response& res
                  reply.outcome.session_errors);
     return;
   }
+  if (!Commit(*entry, StoredEventKind::kPatch, request.body, {}, response)) return;
   response.set_content(StateWithTtl(reply.outcome.body), kJsonContentType);
 }
 
@@ -399,6 +529,7 @@ void HttpSessions::Delete(const httplib::Request& request, httplib::Response& re
       WriteProblem(response, 404, "the session was deleted by a concurrent request", {{"id", "session was deleted"}});
       return;
     }
+    RemoveStored(entry->id);
   }
   metrics_.Ended(SessionEnd::kDeleted);
   response.status = 204;

@@ -1,6 +1,8 @@
 // The HTTP session API: POST /v1/sessions, POST /v1/sessions/{id}/steps, GET, PATCH and DELETE
-// /v1/sessions/{id}. Sessions live in memory only: a restart loses them, and a client then gets
-// 404 with a problem document naming the session.
+// /v1/sessions/{id}. With a session store (session_store.h) every accepted create, step and patch
+// is committed before it is answered, and a session the process does not hold in a worker (after
+// a restart, or a failed write) is rebuilt by replaying its log in a fresh worker when a request
+// names it. Without one, a restart loses every session, and a client then gets 404.
 //
 // Each session lives in its own worker process (`ecaso worker`, session_worker.h), spawned at
 // create and killed at delete or expiry, so its solvers never share a process with another
@@ -19,6 +21,7 @@
 #include "live_session.h"
 #include "mission_budget_caps.h"
 #include "mission_worker_process.h"
+#include "session_store.h"
 
 #include <httplib.h>
 
@@ -42,6 +45,7 @@ struct SessionLimits {
   std::string worker_executable;  ///< run as `EXECUTABLE worker` for each session
   double kill_grace_s = 2.0;      ///< a call still running this long past its step_time_limit is killed
   std::uint64_t max_worker_memory_bytes = 0;  ///< a worker over this resident size is killed; 0: no cap
+  std::string store_path;         ///< the session store's file; empty: sessions live in memory only
 };
 
 /// Why a session ended, for the metrics.
@@ -53,12 +57,13 @@ class SessionMetrics {
   void Created() { ++created_; }
   void Ended(SessionEnd why) { ++ended_[static_cast<int>(why)]; }
   void Rejected() { ++rejected_; }
+  void Restored() { ++restored_; }
   void Step(live::StepOutcome outcome) { ++steps_[static_cast<int>(outcome)]; }
   void StepBusy() { ++steps_busy_; }
   std::string Exposition(int active) const;
 
  private:
-  std::atomic<std::uint64_t> created_{0}, rejected_{0}, steps_busy_{0};
+  std::atomic<std::uint64_t> created_{0}, rejected_{0}, steps_busy_{0}, restored_{0};
   std::atomic<std::uint64_t> ended_[3] = {};
   std::atomic<std::uint64_t> steps_[std::size(live::kStepOutcomes)] = {};
 };
@@ -66,6 +71,9 @@ class SessionMetrics {
 class HttpSessions {
  public:
   explicit HttpSessions(SessionLimits limits);
+  /// Why the session store could not be opened (the service must not start); empty when it was,
+  /// or when there is none.
+  const std::string& store_error() const { return store_error_; }
 
   /// Registers the session routes (and their 405s) on `server`.
   void Install(httplib::Server& server);
@@ -76,6 +84,9 @@ class HttpSessions {
   struct Entry {
     std::string id;
     double call_limit_s = 0.0;  ///< step_time_limit + kill_grace_s
+    int max_uavs = 0;           ///< the --max-uavs the session was created under
+    /// In the store but not in a worker: the next call first rebuilds it. Guarded by `mutex`.
+    bool dormant = false;
     std::mutex mutex;           // one request of a session at a time; guards process
     worker::WorkerProcess process;
     std::chrono::steady_clock::time_point last_used;  // guarded by HttpSessions::mutex_
@@ -104,11 +115,22 @@ class HttpSessions {
   Reply Call(Entry& entry, const char* call, const std::string& body, httplib::Response& response,
              const std::string& create_id = {});
   void Forget(Entry& entry, SessionEnd why);
+  /// Rebuilds a dormant session in a fresh worker from its stored log (the caller holds
+  /// entry.mutex); false with the problem written when it cannot.
+  bool Restore(Entry& entry, httplib::Response& response);
+  /// Commits an accepted call before it is answered. When the write fails, the worker is stopped
+  /// (the session is rebuilt from the store at its next request, without this call) and 503 is
+  /// written.
+  bool Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& answer,
+              httplib::Response& response);
+  void RemoveStored(const std::string& id);
   std::string StateWithTtl(const std::string& state) const;
   std::string NewId();
 
   SessionLimits limits_;
   SessionMetrics metrics_;
+  std::unique_ptr<SessionStore> store_;  // null: no store
+  std::string store_error_;
   std::mutex mutex_;  // guards sessions_ and every Entry::last_used
   std::map<std::string, std::shared_ptr<Entry>> sessions_;
   std::atomic<int> steps_in_flight_{0};

@@ -254,6 +254,8 @@ json::Document Session::Answer(const StepReport& report) const {
   json::Document out;
   out["step"] = report.step;
   out["t"] = report.step * controller_.settings().tau;
+  // The plan holds for one step: a UAV that gets no newer command hovers after this long.
+  out["command_valid_for"] = controller_.settings().tau;
   json::Document commands = json::Document::array();
   for (const UavCommand& c : report.commands) {
     json::Document entry;

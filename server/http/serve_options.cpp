@@ -119,6 +119,19 @@ std::vector<ServeOption> BuildTable() {
                          &ServeConfig::max_sessions, 1, 1024));
   table.push_back(Ranged("--session-ttl", "A session without a request for this long is deleted, s",
                          &ServeConfig::session_ttl_s, 0.01, 86400.0));
+  ServeOption store;
+  store.flag = "--session-store";
+  store.help = "SQLite file that keeps every live session across restarts (each step committed before it is "
+               "answered); none keeps sessions in memory only";
+  store.add = [help = store.help](CLI::App& command, ServeConfig& config) {
+    config.session_store = kDefaultSessionStore;
+    command.add_option("--session-store", config.session_store, help)->capture_default_str();
+  };
+  store.check = [](const ServeConfig& config) -> std::optional<std::string> {
+    if (config.session_store.find('\0') != std::string::npos) return "--session-store must be a file path or none";
+    return std::nullopt;
+  };
+  table.push_back(store);
   ServeOption access_log;
   access_log.flag = "--no-access-log";
   access_log.help = "Do not log one line per request on stderr";

@@ -101,10 +101,15 @@ export async function post(urlPath, body, { contentType = 'application/json', he
   return fetch(baseUrl() + urlPath, { method: 'POST', body, headers: allHeaders });
 }
 
-/** Starts `ecaso serve --port 0 ...args` and resolves once it prints its port. */
+/**
+ * Starts `ecaso serve --port 0 ...args` and resolves once it prints its port. Without a
+ * --session-store in args it keeps sessions in memory (`none`), so that servers started at once
+ * never share the default store file.
+ */
 export function startServer(args = []) {
   const binary = requiredEnv('ECASO_BINARY');
-  const child = spawn(binary, ['serve', '--port', '0', '--no-access-log', ...args], { stdio: ['ignore', 'ignore', 'pipe'] });
+  const store = args.includes('--session-store') ? [] : ['--session-store', 'none'];
+  const child = spawn(binary, ['serve', '--port', '0', '--no-access-log', ...store, ...args], { stdio: ['ignore', 'ignore', 'pipe'] });
   let stderr = '';
   return new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error(`server did not start: ${stderr}`)), 15000);

@@ -1,0 +1,88 @@
+// The crash-safe store of live sessions (`ecaso serve --session-store PATH`), an SQLite file.
+//
+// Event sourcing: a session's Controller is deterministic given its inputs, so the store keeps
+// each session's create document and every accepted request that changed it (step bodies and
+// applied PATCHes), in order, plus the last step's answer as it was sent. Replaying them in a
+// fresh session worker rebuilds the session, whose later answers are then those of a run that
+// never stopped; a resend of the last step gets the stored answer. Each append is committed
+// (WAL, synchronous=FULL: durable against a power loss, not only a kill) before the answer is
+// sent, so an answer a client saw is never lost.
+//
+// One process owns a store: the file is held with SQLite's exclusive locking mode, and a
+// second server on it fails to start. Not for concurrent processes; thread-safe within one.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace ecaso::http {
+
+/// `--session-store none` turns the store off.
+inline constexpr const char* kNoSessionStore = "none";
+inline constexpr const char* kDefaultSessionStore = "ecaso-sessions.db";
+
+enum class StoredEventKind { kStep = 1, kPatch = 2 };
+
+struct StoredEvent {
+  StoredEventKind kind = StoredEventKind::kStep;
+  std::string body;  ///< the request body exactly as the client sent it
+};
+
+/// What a session is rebuilt from.
+struct StoredSession {
+  std::string id;
+  std::string create_body;
+  int max_uavs = 0;            ///< the --max-uavs it was created under (joins are checked against it)
+  double last_used_unix = 0;   ///< wall clock, s: its create or its last step or patch
+  std::vector<StoredEvent> events;
+  std::optional<std::string> last_answer;  ///< the last step's answer, bytes as sent
+};
+
+/// A stored session's id and when it was last used, for expiry.
+struct StoredSessionHead {
+  std::string id;
+  double last_used_unix = 0;
+};
+
+class SessionStore {
+ public:
+  /// Opens (creating when absent) the store at `path`; nullptr with `error` saying why (a file
+  /// that is not a store, another process holding it, a directory that cannot be written).
+  static std::unique_ptr<SessionStore> Open(const std::string& path, std::string& error);
+  ~SessionStore();
+  SessionStore(const SessionStore&) = delete;
+  SessionStore& operator=(const SessionStore&) = delete;
+
+  // Each write is one committed transaction; false with `error` when it did not commit.
+  bool Create(const std::string& id, const std::string& create_body, int max_uavs, std::string& error);
+  bool AppendStep(const std::string& id, const std::string& body, const std::string& answer, std::string& error);
+  bool AppendPatch(const std::string& id, const std::string& body, std::string& error);
+  /// Removes a session and its events (ended, expired or lost).
+  bool Remove(const std::string& id, std::string& error);
+
+  std::vector<StoredSessionHead> Sessions(std::string& error);
+  std::optional<StoredSession> Load(const std::string& id, std::string& error);
+  std::optional<std::string> LastAnswer(const std::string& id, std::string& error);
+
+  const std::string& path() const { return path_; }
+
+ private:
+  SessionStore() = default;
+  bool Exec(const char* sql, std::string& error);
+  bool Append(const std::string& id, StoredEventKind kind, const std::string& body, const std::string* answer,
+              std::string& error);
+  sqlite3_stmt* Prepared(int which, const char* sql, std::string& error);
+
+  std::string path_;
+  std::mutex mutex_;  // one transaction at a time on the one connection
+  sqlite3* db_ = nullptr;
+  std::vector<sqlite3_stmt*> statements_;
+};
+
+}  // namespace ecaso::http

@@ -1,0 +1,210 @@
+// Sessions that survive a restart: a session driven through a server that is killed with SIGKILL
+// at a seeded step and restarted on the same session store answers every step as an
+// uninterrupted run does, byte for byte (but for the wall-clock solver.solve_ms).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+import { checkResponse, loadSpec, requiredEnv, startServer } from './helpers.mjs';
+
+const json = 'application/json';
+
+function request(base, method, urlPath, body) {
+  const headers = body === undefined ? {} : { 'content-type': json };
+  return fetch(base + urlPath, { method, headers, body: body === undefined ? undefined : JSON.stringify(body) });
+}
+
+// mulberry32: a seeded generator, so that the fixes and the kill step are the same every run.
+function rng(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+function gaussian(next) {
+  return Math.sqrt(-2 * Math.log(1 - next())) * Math.cos(2 * Math.PI * next());
+}
+
+// Four UAVs crossing at (20, 0), so that the chance constraints bind; E joins and A is
+// re-targeted mid-flight, so that the log holds patches as well as steps.
+const session = {
+  tau: 1.0,
+  uavs: [
+    { id: 'A', target: [40, 0], sigma: 0.3 },
+    { id: 'B', target: [0, 0], sigma: 0.3 },
+    { id: 'C', target: [20, 20], sigma: 0.3 },
+    { id: 'D', target: [20, -20], sigma: 0.3 },
+  ],
+};
+const starts = { A: [0, 0], B: [40, 0], C: [20, -20], D: [20, 20], E: [0, 12] };
+const patches = {
+  4: { join: [{ id: 'E', target: [40, 12], sigma: 0.3 }] },
+  9: { targets: [{ id: 'A', target: [36, 6] }] },
+};
+const steps = 24;
+
+// The wall-clock field is the only one that differs between runs.
+const deterministic = (text) => text.replace(/"solve_ms":[^,}]*/g, '"solve_ms":0');
+
+async function stepText(base, id, body) {
+  const response = await request(base, 'POST', `/v1/sessions/${id}/steps`, body);
+  const text = await response.text();
+  assert.equal(response.status, 200, text);
+  return text;
+}
+
+async function patchSession(base, id, body) {
+  const response = await request(base, 'PATCH', `/v1/sessions/${id}`, body);
+  const text = await response.text();
+  assert.equal(response.status, 200, text);
+}
+
+async function createSession(base) {
+  const response = await request(base, 'POST', '/v1/sessions', session);
+  const state = await response.json();
+  assert.equal(response.status, 201, JSON.stringify(state));
+  return state.id;
+}
+
+// The uninterrupted run: an external simulator flies the fleet from the answers (truth moves by
+// the command, fixes are truth plus seeded noise) and records every request it sent.
+async function uninterrupted(base) {
+  const id = await createSession(base);
+  const next = rng(28);
+  const truth = {};
+  for (const u of session.uavs) truth[u.id] = [...starts[u.id]];
+  const actions = [];
+  const answers = [];
+  for (let step = 0; step < steps; ++step) {
+    if (patches[step]) {
+      await patchSession(base, id, patches[step]);
+      actions.push({ patch: patches[step] });
+      for (const u of patches[step].join ?? []) truth[u.id] = [...starts[u.id]];
+    }
+    const fixes = Object.entries(truth).map(([uav, p]) => ({
+      id: uav,
+      position: [p[0] + 0.3 * gaussian(next), p[1] + 0.3 * gaussian(next)],
+    }));
+    const body = { step, fixes };
+    const text = await stepText(base, id, body);
+    actions.push({ step: body });
+    answers.push(text);
+    for (const u of JSON.parse(text).uavs) {
+      truth[u.id][0] += u.velocity[0] * session.tau;
+      truth[u.id][1] += u.velocity[1] * session.tau;
+    }
+  }
+  const state = await (await request(base, 'GET', `/v1/sessions/${id}`)).text();
+  return { actions, answers, state: state.replaceAll(id, 'ID') };
+}
+
+function killHard(server) {
+  return new Promise((done) => {
+    server.child.once('exit', () => done());
+    server.child.kill('SIGKILL');
+  });
+}
+
+test('a session carries on after kill -9 and a restart on the same store, answering as an uninterrupted run', async () => {
+  const spec = await loadSpec();
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
+  try {
+    const reference = await startServer(['--session-store', path.join(dir, 'reference.db')]);
+    const expected = await uninterrupted(reference.url);
+    await reference.stop();
+
+    // The kill comes after a seeded step's answer, past the first patch.
+    const killAfter = 5 + Math.floor(rng(2026)() * (steps - 7));
+    const store = path.join(dir, 'sessions.db');
+    let server = await startServer(['--session-store', store]);
+    const id = await createSession(server.url);
+    const got = [];
+    let lastBody;
+    for (const action of expected.actions) {
+      if (action.patch) {
+        await patchSession(server.url, id, action.patch);
+        continue;
+      }
+      const text = await stepText(server.url, id, action.step);
+      got.push(text);
+      lastBody = action.step;
+      if (action.step.step !== killAfter) continue;
+
+      await killHard(server);
+      server = await startServer(['--session-store', store]);
+      // The answer a client may have lost in the crash is its stored bytes, solve_ms and all.
+      assert.equal(await stepText(server.url, id, lastBody), text, 'a resend after the restart gets the stored answer');
+      const resent = await request(server.url, 'POST', `/v1/sessions/${id}/steps`, { ...lastBody, fixes: [] });
+      const problem = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', resent);
+      assert.equal(resent.status, 409);
+      assert.equal(problem.type, 'urn:ecaso:problem:step-already-answered');
+      const skipped = await request(server.url, 'POST', `/v1/sessions/${id}/steps`, { step: killAfter + 2, fixes: [] });
+      assert.equal(skipped.status, 409);
+      assert.match((await skipped.json()).detail, new RegExp(`expects step ${killAfter + 1}$`));
+    }
+    assert.equal(got.length, expected.answers.length);
+    for (let k = 0; k < got.length; ++k)
+      assert.equal(deterministic(got[k]), deterministic(expected.answers[k]), `step ${k} (killed after step ${killAfter})`);
+    const state = await (await request(server.url, 'GET', `/v1/sessions/${id}`)).text();
+    assert.equal(state.replaceAll(id, 'ID'), expected.state);
+    const metrics = await (await fetch(`${server.url}/metrics`)).text();
+    assert.match(metrics, /^ecaso_sessions_restored_total 1$/m);
+    const answer = JSON.parse(got.at(-1));
+    await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+      new Response(got.at(-1), { status: 200, headers: { 'content-type': json } }));
+    assert.equal(answer.command_valid_for, session.tau);
+
+    // An ended session leaves the store: after another restart its id is unknown.
+    assert.equal((await request(server.url, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+    await killHard(server);
+    server = await startServer(['--session-store', store]);
+    assert.equal((await request(server.url, 'GET', `/v1/sessions/${id}`)).status, 404);
+    await server.stop();
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('a stored session idle past --session-ttl is removed at the restart', async () => {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
+  try {
+    const store = path.join(dir, 'sessions.db');
+    const args = ['--session-store', store, '--session-ttl', '2'];
+    let server = await startServer(args);
+    const id = await createSession(server.url);
+    await stepText(server.url, id, { step: 0, fixes: Object.entries(starts).slice(0, 4).map(([uav, p]) => ({ id: uav, position: p })) });
+    await killHard(server);
+    await new Promise((r) => setTimeout(r, 2300));
+    server = await startServer(args);
+    assert.equal((await request(server.url, 'GET', `/v1/sessions/${id}`)).status, 404);
+    await server.stop();
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('a second server on a store in use exits 1 naming it', async () => {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
+  try {
+    const store = path.join(dir, 'sessions.db');
+    const first = await startServer(['--session-store', store]);
+    const second = spawn(requiredEnv('ECASO_BINARY'), ['serve', '--port', '0', '--session-store', store], { stdio: ['ignore', 'ignore', 'pipe'] });
+    let stderr = '';
+    second.stderr.on('data', (chunk) => { stderr += chunk; });
+    const code = await new Promise((done) => second.once('exit', (c) => done(c)));
+    assert.equal(code, 1, stderr);
+    assert.match(stderr, /session store .*sessions\.db is in use by another process/);
+    assert.ok(existsSync(store));
+    await first.stop();
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
