@@ -30,7 +30,7 @@ class SessionStoreTest : public testing::Test {
 TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
   std::string error;
   {
-    auto store = SessionStore::Open(path_, error);
+    auto store = SessionStore::Open(path_, true, error);
     ASSERT_TRUE(store) << error;
     ASSERT_TRUE(store->Create("s1", R"({"uavs": []})", 16, error)) << error;
     ASSERT_TRUE(store->Create("s2", "{}", 8, error)) << error;
@@ -40,7 +40,7 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
     ASSERT_TRUE(store->AppendStep("s1", std::string("{\"step\": 1}\0x", 13), "answer 1", error)) << error;
     EXPECT_FALSE(store->AppendStep("nobody", "{}", "x", error)) << "a step of an unknown session";
   }
-  auto store = SessionStore::Open(path_, error);
+  auto store = SessionStore::Open(path_, true, error);
   ASSERT_TRUE(store) << error;
   const auto heads = store->Sessions(error);
   ASSERT_EQ(heads.size(), 2u);
@@ -80,21 +80,21 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
 
 TEST_F(SessionStoreTest, OneOwnerAtATime) {
   std::string error;
-  auto first = SessionStore::Open(path_, error);
+  auto first = SessionStore::Open(path_, true, error);
   ASSERT_TRUE(first) << error;
-  auto second = SessionStore::Open(path_, error);
+  auto second = SessionStore::Open(path_, true, error);
   EXPECT_FALSE(second);
   EXPECT_NE(error.find("is in use by another process"), std::string::npos) << error;
   first.reset();
-  EXPECT_TRUE(SessionStore::Open(path_, error)) << error;
+  EXPECT_TRUE(SessionStore::Open(path_, true, error)) << error;
 }
 
 TEST_F(SessionStoreTest, AFileThatIsNotAStoreIsNamed) {
   std::ofstream(path_) << "not a database, but long enough to be read as one's header ...........................";
   std::string error;
-  EXPECT_FALSE(SessionStore::Open(path_, error));
+  EXPECT_FALSE(SessionStore::Open(path_, true, error));
   EXPECT_NE(error.find(path_), std::string::npos) << error;
-  EXPECT_FALSE(SessionStore::Open(testing::TempDir() + "/no/such/dir/s.db", error));
+  EXPECT_FALSE(SessionStore::Open(testing::TempDir() + "/no/such/dir/s.db", true, error));
   EXPECT_NE(error.find("no/such/dir"), std::string::npos) << error;
 }
 

@@ -151,6 +151,7 @@ HttpService::HttpService(ServeConfig config) : config_(std::move(config)), serve
   session_limits.kill_grace_s = config_.kill_grace_s;
   session_limits.max_worker_memory_bytes = static_cast<std::uint64_t>(config_.max_worker_memory_mib) << 20;
   if (config_.session_store != kNoSessionStore) session_limits.store_path = config_.session_store;
+  session_limits.store_full_sync = config_.session_store_sync != "normal";
   sessions_ = std::make_unique<HttpSessions>(session_limits);
   InstallRoutes();
 }

@@ -104,7 +104,7 @@ const char* SessionRouteLabel(const std::string& path) {
 
 HttpSessions::HttpSessions(SessionLimits limits) : limits_(std::move(limits)) {
   if (limits_.store_path.empty()) return;
-  store_ = SessionStore::Open(limits_.store_path, store_error_);
+  store_ = SessionStore::Open(limits_.store_path, limits_.store_full_sync, store_error_);
   if (!store_) return;
   std::string error;
   const std::vector<StoredSessionHead> stored = store_->Sessions(error);
@@ -118,7 +118,7 @@ HttpSessions::HttpSessions(SessionLimits limits) : limits_(std::move(limits)) {
   const Clock::time_point now = Clock::now();
   const double now_unix =
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  std::lock_guard lock(mutex_);
+  std::lock_guard sessions_lock(mutex_);
   for (const StoredSessionHead& head : stored) {
     auto entry = std::make_shared<Entry>();
     entry->id = head.id;
@@ -128,9 +128,31 @@ HttpSessions::HttpSessions(SessionLimits limits) : limits_(std::move(limits)) {
     sessions_.emplace(head.id, std::move(entry));
   }
   PurgeExpired();
-  if (!sessions_.empty())
-    std::fprintf(stderr, "ecaso serve: %zu sessions in the session store %s are carried on\n", sessions_.size(),
-                 limits_.store_path.c_str());
+  if (sessions_.empty()) return;
+  std::fprintf(stderr, "ecaso serve: %zu sessions in the session store %s are carried on\n", sessions_.size(),
+               limits_.store_path.c_str());
+  std::vector<std::pair<Clock::time_point, std::string>> order;
+  for (const auto& [id, entry] : sessions_) order.emplace_back(entry->last_used, id);
+  std::sort(order.rbegin(), order.rend());
+  restorer_ = std::thread([this, order] {
+    for (const auto& [unused, id] : order) {
+      if (stopping_) return;
+      std::shared_ptr<Entry> entry;
+      {
+        std::lock_guard find_lock(mutex_);
+        if (const auto it = sessions_.find(id); it != sessions_.end()) entry = it->second;
+      }
+      if (!entry) continue;
+      std::lock_guard session_lock(entry->mutex);
+      httplib::Response unused_response;
+      if (entry->dormant) Restore(*entry, unused_response);
+    }
+  });
+}
+
+HttpSessions::~HttpSessions() {
+  stopping_ = true;
+  if (restorer_.joinable()) restorer_.join();
 }
 
 void HttpSessions::RemoveStored(const std::string& id) {
@@ -277,6 +299,12 @@ bool HttpSessions::Restore(Entry& entry, httplib::Response& response) {
   entry.dormant = false;
   if (!Call(entry, worker::session_call::kCreate, stored->create_body, response, entry.id).ok) return false;
   for (const StoredEvent& event : stored->events) {
+    if (stopping_) {
+      entry.process.Kill();
+      entry.dormant = true;
+      WriteProblem(response, kShuttingDownProblem, 503, "the service is shutting down");
+      return false;
+    }
     const bool step = event.kind == StoredEventKind::kStep;
     const Reply reply = Call(entry, step ? worker::session_call::kStep : worker::session_call::kPatch, event.body, response);
     if (!reply.ok) return false;

@@ -33,6 +33,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 namespace ecaso::http {
 
@@ -46,6 +47,7 @@ struct SessionLimits {
   double kill_grace_s = 2.0;      ///< a call still running this long past its step_time_limit is killed
   std::uint64_t max_worker_memory_bytes = 0;  ///< a worker over this resident size is killed; 0: no cap
   std::string store_path;         ///< the session store's file; empty: sessions live in memory only
+  bool store_full_sync = true;    ///< synchronous=FULL (an fsync per commit), else NORMAL
 };
 
 /// Why a session ended, for the metrics.
@@ -71,6 +73,8 @@ class SessionMetrics {
 class HttpSessions {
  public:
   explicit HttpSessions(SessionLimits limits);
+  /// Stops rebuilding stored sessions (one being replayed stays dormant) and waits for that.
+  ~HttpSessions();
   /// Why the session store could not be opened (the service must not start); empty when it was,
   /// or when there is none.
   const std::string& store_error() const { return store_error_; }
@@ -134,6 +138,10 @@ class HttpSessions {
   std::mutex mutex_;  // guards sessions_ and every Entry::last_used
   std::map<std::string, std::shared_ptr<Entry>> sessions_;
   std::atomic<int> steps_in_flight_{0};
+  /// Rebuilds the stored sessions one by one after a start, most recently used first, so that
+  /// their replay overlaps the clients' outage; a request for one not rebuilt yet does it itself.
+  std::thread restorer_;
+  std::atomic<bool> stopping_{false};
 };
 
 /// The metrics label of a session path ("/v1/sessions/{id}" and so on), or nullptr for others.

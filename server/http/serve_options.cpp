@@ -132,6 +132,20 @@ std::vector<ServeOption> BuildTable() {
     return std::nullopt;
   };
   table.push_back(store);
+  ServeOption sync;
+  sync.flag = "--session-store-sync";
+  sync.help = "full: each commit is synced to disk (an answer survives a power loss); normal: it survives a "
+              "kill of the service only, and costs less where fsync is slow";
+  sync.add = [help = sync.help](CLI::App& command, ServeConfig& config) {
+    command.add_option("--session-store-sync", config.session_store_sync, help)
+        ->capture_default_str()
+        ->check(CLI::IsMember({"full", "normal"}));
+  };
+  sync.check = [](const ServeConfig& config) -> std::optional<std::string> {
+    if (config.session_store_sync == "full" || config.session_store_sync == "normal") return std::nullopt;
+    return "--session-store-sync must be full or normal (got " + config.session_store_sync + ")";
+  };
+  table.push_back(sync);
   ServeOption access_log;
   access_log.flag = "--no-access-log";
   access_log.help = "Do not log one line per request on stderr";

@@ -57,7 +57,7 @@ bool Bind(sqlite3_stmt* s, int at, const std::string& text) {
 
 }  // namespace
 
-std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, std::string& error) {
+std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, bool full_sync, std::string& error) {
   std::unique_ptr<SessionStore> store(new SessionStore());
   store->path_ = path;
   store->statements_.assign(kStatementCount, nullptr);
@@ -78,7 +78,7 @@ std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, std::s
   // Exclusive locking before WAL: the WAL index then lives in this process's memory (no -shm
   // file), and the write lock taken below is held until close, so a second server cannot share it.
   // synchronous=FULL syncs the WAL at each commit: a committed step survives a power loss, not
-  // only a SIGKILL (NORMAL would lose the last commits on a power loss).
+  // only a SIGKILL. NORMAL syncs only at checkpoints: a power loss may undo the last commits.
   if (!store->Exec("PRAGMA locking_mode=EXCLUSIVE", error)) return nullptr;
   {
     sqlite3_stmt* mode = nullptr;
@@ -97,7 +97,10 @@ std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, std::s
       return nullptr;
     }
   }
-  if (!store->Exec("PRAGMA synchronous=FULL", error)) return nullptr;
+  if (!store->Exec(full_sync ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL", error)) return nullptr;
+  // A checkpoint leaves the WAL file at the size of the largest commit (a 1,000-UAV answer is
+  // megabytes); this trims it back after each one.
+  if (!store->Exec("PRAGMA journal_size_limit=8388608", error)) return nullptr;
   if (!store->Exec("BEGIN EXCLUSIVE", error)) {
     if (!held_elsewhere()) error = "cannot lock the session store " + path + ": " + error;
     return nullptr;

@@ -5,8 +5,9 @@
 // applied PATCHes), in order, plus the last step's answer as it was sent. Replaying them in a
 // fresh session worker rebuilds the session, whose later answers are then those of a run that
 // never stopped; a resend of the last step gets the stored answer. Each append is committed
-// (WAL, synchronous=FULL: durable against a power loss, not only a kill) before the answer is
-// sent, so an answer a client saw is never lost.
+// before the answer is sent, so an answer a client saw is never lost: WAL with synchronous=FULL
+// by default (an fsync per commit: durable against a power loss as well as a kill), or NORMAL
+// (durable against a kill of the service only) where fsync is slow.
 //
 // One process owns a store: the file is held with SQLite's exclusive locking mode, and a
 // second server on it fails to start. Not for concurrent processes; thread-safe within one.
@@ -54,7 +55,8 @@ class SessionStore {
  public:
   /// Opens (creating when absent) the store at `path`; nullptr with `error` saying why (a file
   /// that is not a store, another process holding it, a directory that cannot be written).
-  static std::unique_ptr<SessionStore> Open(const std::string& path, std::string& error);
+  /// `full_sync`: synchronous=FULL, else NORMAL.
+  static std::unique_ptr<SessionStore> Open(const std::string& path, bool full_sync, std::string& error);
   ~SessionStore();
   SessionStore(const SessionStore&) = delete;
   SessionStore& operator=(const SessionStore&) = delete;

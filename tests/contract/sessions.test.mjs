@@ -92,7 +92,7 @@ test('a session: create, step, retry, patch, get, delete', async () => {
   const deleted = await request(base, 'DELETE', at);
   assert.equal(deleted.status, 204);
   const gone = await expectProblem(spec, '/v1/sessions/{id}', 'get', await request(base, 'GET', at), 404, ['id']);
-  assert.match(gone.detail, /restarted/);
+  assert.match(gone.detail, /it was deleted, it expired after 300 s without a request/);
   await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0), 404, ['id']);
   await expectProblem(spec, '/v1/sessions/{id}', 'delete', await request(base, 'DELETE', at), 404, ['id']);
 });
