@@ -147,11 +147,17 @@ HttpSessions::HttpSessions(SessionLimits limits) : limits_(std::move(limits)) {
       httplib::Response unused_response;
       if (entry->dormant) Restore(*entry, unused_response);
     }
+    std::unique_lock wait(restorer_mutex_);
+    restorer_stop_.wait(wait, [this] { return stopping_.load(); });
   });
 }
 
 HttpSessions::~HttpSessions() {
-  stopping_ = true;
+  {
+    std::lock_guard lock(restorer_mutex_);
+    stopping_ = true;
+  }
+  restorer_stop_.notify_all();
   if (restorer_.joinable()) restorer_.join();
 }
 

@@ -27,6 +27,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <iterator>
 #include <map>
@@ -140,8 +141,12 @@ class HttpSessions {
   std::atomic<int> steps_in_flight_{0};
   /// Rebuilds the stored sessions one by one after a start, most recently used first, so that
   /// their replay overlaps the clients' outage; a request for one not rebuilt yet does it itself.
+  /// It then lives on until the destructor: a worker dies with the thread that spawned it
+  /// (PR_SET_PDEATHSIG).
   std::thread restorer_;
   std::atomic<bool> stopping_{false};
+  std::mutex restorer_mutex_;
+  std::condition_variable restorer_stop_;
 };
 
 /// The metrics label of a session path ("/v1/sessions/{id}" and so on), or nullptr for others.
