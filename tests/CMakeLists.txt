@@ -93,6 +93,8 @@ ecaso_add_test(openapi_bounds_test ecaso_http)
 # Obstacles, waypoints and zones read and written; Geodesic measures the zones independently.
 ecaso_add_test(airspace_json_test ecaso_http PkgConfig::GEOGRAPHICLIB)
 ecaso_add_test(session_worker_test ecaso_http ecaso_test_http)
+# The session store: its log round trip, its bound (removal) and its one-owner lock.
+ecaso_add_test(session_store_test ecaso_http)
 ecaso_add_test(mission_worker_protocol_test ecaso_http)
 
 # Sweep room.

@@ -275,6 +275,8 @@ json::Document Session::Answer(const StepReport& report) const {
   out["step"] = report.step;
   out["t"] = report.step * controller_.settings().tau;
   const bool airspace = HasAirspace();
+  // The plan holds for one step: a UAV that gets no newer command hovers after this long.
+  out["command_valid_for"] = controller_.settings().tau;
   json::Document commands = json::Document::array();
   for (const UavCommand& c : report.commands) {
     json::Document entry;

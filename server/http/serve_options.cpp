@@ -124,6 +124,33 @@ std::vector<ServeOption> BuildTable() {
                          &ServeConfig::max_sessions, 1, 1024));
   table.push_back(Ranged("--session-ttl", "A session without a request for this long is deleted, s",
                          &ServeConfig::session_ttl_s, 0.01, 86400.0));
+  ServeOption store;
+  store.flag = "--session-store";
+  store.help = "SQLite file that keeps every live session across restarts (each step committed before it is "
+               "answered); none keeps sessions in memory only";
+  store.add = [help = store.help](CLI::App& command, ServeConfig& config) {
+    config.session_store = kDefaultSessionStore;
+    command.add_option("--session-store", config.session_store, help)->capture_default_str();
+  };
+  store.check = [](const ServeConfig& config) -> std::optional<std::string> {
+    if (config.session_store.find('\0') != std::string::npos) return "--session-store must be a file path or none";
+    return std::nullopt;
+  };
+  table.push_back(store);
+  ServeOption sync;
+  sync.flag = "--session-store-sync";
+  sync.help = "full: each commit is synced to disk (an answer survives a power loss); normal: it survives a "
+              "kill of the service only, and costs less where fsync is slow";
+  sync.add = [help = sync.help](CLI::App& command, ServeConfig& config) {
+    command.add_option("--session-store-sync", config.session_store_sync, help)
+        ->capture_default_str()
+        ->check(CLI::IsMember({"full", "normal"}));
+  };
+  sync.check = [](const ServeConfig& config) -> std::optional<std::string> {
+    if (config.session_store_sync == "full" || config.session_store_sync == "normal") return std::nullopt;
+    return "--session-store-sync must be full or normal (got " + config.session_store_sync + ")";
+  };
+  table.push_back(sync);
   ServeOption access_log;
   access_log.flag = "--no-access-log";
   access_log.help = "Do not log one line per request on stderr";
