@@ -2097,7 +2097,7 @@ components:
         The controller's rules that fired in the step (docs/method.md, "Rules"), each with the
         number of UAVs or pairs it acted on (swap_look_ahead: 1); rules that did not fire are left out.
       propertyNames:
-        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout]
+        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape]
       additionalProperties:
         type: integer
         minimum: 1

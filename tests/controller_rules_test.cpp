@@ -193,7 +193,15 @@ TEST(ActiveRulesTable, QpOnlyRulesAreOffForOtherMethodsAndEverySwitchWorks) {
   off.planner.roundabout_deg = 0.0;
   off.planner.rules = {false, false, false, false, false, false, true};
   const RuleSet none = ActiveRules(off);
-  for (int r = 0; r < kControllerRuleCount; ++r) EXPECT_FALSE(none[r]) << AsString(static_cast<ControllerRule>(r));
+  // The airspace's rules have no switch: an obstacle or a waypoint is always kept.
+  const auto airspace = [](int r) {
+    const ControllerRule rule = static_cast<ControllerRule>(r);
+    return rule == ControllerRule::kRoute || rule == ControllerRule::kKeepOut || rule == ControllerRule::kEscape;
+  };
+  for (int r = 0; r < kControllerRuleCount; ++r) EXPECT_EQ(none[r], airspace(r)) << AsString(static_cast<ControllerRule>(r));
+  off.planner.method = PlannerMethod::kNone;
+  const RuleSet straight = ActiveRules(off);
+  for (int r = 0; r < kControllerRuleCount; ++r) EXPECT_FALSE(straight[r]) << AsString(static_cast<ControllerRule>(r));
 }
 
 // A head-on pair's first step, through the whole controller: both estimates rest on one fix, so

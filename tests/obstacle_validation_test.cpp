@@ -252,7 +252,10 @@ TEST(ObstacleValidation, PointsInsideAnObstacleNameTheUavAndTheObstacle) {
   message = OnlyError(s, "uavs[0].waypoints[0].position", {}, ValidationScope::kSession);
   EXPECT_NE(message.find("'H'"), std::string::npos) << message;
   s.obstacles[0].holes = {{{25, 15}, {35, 15}, {35, 25}, {25, 25}}};
-  EXPECT_TRUE(ecaso::Validate(s).empty());
+  // Not inside: the hole is free, though enclosed, so the only error is that it cannot be reached.
+  message = OnlyError(s, "uavs[0].waypoints[0].position");
+  EXPECT_EQ(message.find("inside"), std::string::npos) << message;
+  EXPECT_NE(message.find("encloses"), std::string::npos) << message;
 }
 
 TEST(ObstacleValidation, AnInvalidObstacleIsNotUsedForTheInsideChecks) {
