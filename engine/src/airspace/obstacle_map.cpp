@@ -1,7 +1,7 @@
 #include "airspace/obstacle_map.h"
 
-#include <boost/geometry/geometries/box.hpp>
-#include <boost/geometry/geometries/point.hpp>
+#include "airspace/geometry.h"
+
 #include <boost/geometry/index/rtree.hpp>
 #include <boost/iterator/function_output_iterator.hpp>
 
@@ -16,8 +16,8 @@ namespace {
 
 namespace bg = boost::geometry;
 namespace bgi = boost::geometry::index;
-using Point = bg::model::point<double, 2, bg::cs::cartesian>;
-using Box = bg::model::box<Point>;
+using geometry::Box;
+using geometry::Point;
 using Entry = std::pair<Box, int>;
 using Tree = bgi::rtree<Entry, bgi::rstar<16>>;
 

@@ -1,15 +1,12 @@
 #include "airspace/route_map.h"
 
+#include "airspace/geometry.h"
+
 // g++ reports Boost.Geometry's multi-polygon envelope state as maybe uninitialized at -O2 and
 // above, inside boost/geometry/algorithms/detail/expand/indexed.hpp: a false positive.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 #include <boost/geometry.hpp>
-#include <boost/geometry/geometries/box.hpp>
-#include <boost/geometry/geometries/multi_polygon.hpp>
-#include <boost/geometry/geometries/point.hpp>
-#include <boost/geometry/geometries/polygon.hpp>
-#include <boost/geometry/geometries/segment.hpp>
 #include <boost/geometry/index/rtree.hpp>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/dijkstra_shortest_paths.hpp>
@@ -27,11 +24,11 @@ namespace {
 
 namespace bg = boost::geometry;
 namespace bgi = boost::geometry::index;
-using Point = bg::model::point<double, 2, bg::cs::cartesian>;
-using Box = bg::model::box<Point>;
-using Segment = bg::model::segment<Point>;
-using Polygon = bg::model::polygon<Point>;
-using MultiPolygon = bg::model::multi_polygon<Polygon>;
+using geometry::Box;
+using geometry::MultiPolygon;
+using geometry::Point;
+using geometry::Polygon;
+using geometry::Segment;
 using EdgeValue = std::pair<Segment, int>;  // an edge and its obstacle
 using BoxValue = std::pair<Box, int>;
 using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS, boost::no_property,

@@ -1,5 +1,6 @@
 #include "ecaso/validation.h"
 
+#include "airspace/geometry.h"
 #include "airspace/obstacle_map.h"
 
 #include <boost/geometry/algorithms/correct.hpp>
@@ -128,8 +129,8 @@ constexpr long long kOverlapTestBudget = 20000000;
 
 namespace bg = boost::geometry;
 namespace bgi = boost::geometry::index;
-using RtreePoint = bg::model::point<double, 2, bg::cs::cartesian>;
-using RtreeBox = bg::model::box<RtreePoint>;
+using RtreePoint = internal::geometry::Point;
+using RtreeBox = internal::geometry::Box;
 using RtreeEntry = std::pair<RtreeBox, int>;
 
 struct Site {
@@ -248,8 +249,8 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   return ok;
 }
 
-using GeoPoint = bg::model::point<double, 2, bg::cs::cartesian>;
-using GeoPolygon = bg::model::polygon<GeoPoint>;
+using GeoPoint = internal::geometry::Point;
+using GeoPolygon = internal::geometry::Polygon;
 using GeoRing = GeoPolygon::ring_type;
 
 GeoRing GeoRingOf(const Ring& ring) {
