@@ -167,7 +167,7 @@ TEST(LiveSession, ObstaclesComeAtCreateAndChangeByPatch) {
   for (const FieldError& e : refused.errors) paths.push_back(e.path);
   EXPECT_EQ(paths, (std::vector<std::string>{"obstacles.remove[0]", "obstacles.add[0].circle.radius"}));
   EXPECT_EQ(names(), (std::vector<std::string>{"B1", "TFR"}));
-  EXPECT_EQ(session.State()["uavs"][0]["target"], Json::parse("[60.0, 0.0]"));
+  EXPECT_EQ(session.State()["uavs"][0]["target"].dump(), "[60.0,0.0]");
 
   // The fix log's create document reads back to the same obstacles.
   const live::SessionSpecParse parsed = live::ParseSessionSpec(Json::parse(R"({"obstacle_epsilon": 0.001,
