@@ -231,7 +231,7 @@ TEST(AirspaceJson, ResultsCarryTheAirspaceOnlyWhenTheScenarioHasSome) {
   EXPECT_EQ(with["uavs"][0]["waypoints_passed"], 1);
   ASSERT_EQ(with["incursion_events"].size(), 1u);
   EXPECT_EQ(with["incursion_events"][0]["obstacle"], "B1");
-  EXPECT_EQ(with["incursion_events"][0]["position"], json::parse("[0.0, 111.178]"));
+  EXPECT_EQ(with["incursion_events"][0]["position"].dump(), "[0.0,111.178]");
 
   // In a geodetic scenario, the incursion is [lon, lat] (1e-9 degrees is 0.1 mm).
   const j::GeoFrame frame{kLon, kLat};
