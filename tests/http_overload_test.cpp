@@ -372,6 +372,9 @@ TEST(HttpOverloadTest, IdleConnectionsTakeNoThreadAndTheOldestIsShedAtTheLimit) 
     if (i < 4) {
       SendAll(idle.back(), "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n");
       EXPECT_EQ(ReadOneResponse(idle.back(), std::chrono::milliseconds(5000)).rfind("HTTP/1.1 200", 0), 0u);
+      // The server files the connection as idle after its write, which can trail the client's read
+      // under load: without the pause a later connection may be filed first and be the one shed.
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
   }
   EXPECT_TRUE(HealthAnswers(running.port())) << "idle connections must not hold the threads health needs";
