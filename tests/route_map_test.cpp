@@ -152,7 +152,7 @@ bool OutsideConvex(const Vec2& p, const Vec2& q, const Ring& poly) {
 }
 
 TEST(RouteMap, MatchesBruteForceOnSmallRandomScenes) {
-  std::mt19937 rng(2024);
+  std::mt19937 rng(31);
   std::uniform_real_distribution<double> at(0.0, 100.0), half(4.0, 20.0), turn(0.0, std::numbers::pi);
   const double buffer = 0.5, clearance = 1.0;
   int compared = 0;

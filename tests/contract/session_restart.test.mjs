@@ -122,7 +122,7 @@ test('a session carries on after kill -9 and a restart on the same store, answer
     await reference.stop();
 
     // The kill comes after a seeded step's answer, past the first patch.
-    const killAfter = 5 + Math.floor(rng(2026)() * (steps - 7));
+    const killAfter = 5 + Math.floor(rng(7)() * (steps - 7));
     const store = path.join(dir, 'sessions.db');
     let server = await startServer(['--session-store', store]);
     const id = await createSession(server.url);
