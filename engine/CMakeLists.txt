@@ -4,6 +4,7 @@ add_library(ecaso_engine STATIC
   src/planners/miqp/bonmin_outcome.cpp
   src/world/build_options.cpp
   src/chance/chance.cpp
+  src/chance/chance3d.cpp
   src/controller/controller.cpp
   src/controller/critical_path.cpp
   src/controller/keep_out_rule.cpp

@@ -39,6 +39,9 @@ set(ECASO_RENDER_SRC ${PROJECT_SOURCE_DIR}/render/src)
 
 # Engine: the math, planners and mission loop, no JSON.
 ecaso_add_test(chance_test ecaso_engine)
+# The 3D collision probability and safety distances (engine/src/chance/chance3d.h).
+ecaso_add_test(chance3d_test ecaso_engine)
+target_include_directories(chance3d_test PRIVATE ${ECASO_ENGINE_SRC})
 ecaso_add_test(direction_lean_test ecaso_engine)
 ecaso_add_test(kalman_test ecaso_engine)
 ecaso_add_test(miqp_planner_test ecaso_engine)
