@@ -1,5 +1,6 @@
 # Google Benchmark suite: one binary, ecaso_bench.
 add_executable(ecaso_bench
+  chance3d_bench.cpp
   controller_bench.cpp
   fleet_bench.cpp
   fleet_step_bench.cpp
@@ -28,3 +29,9 @@ add_executable(ecaso_swap_plan_search swap_plan_search.cpp)
 target_include_directories(ecaso_swap_plan_search PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(ecaso_swap_plan_search PRIVATE ecaso_engine ecaso_json CLI11::CLI11)
 ecaso_warnings(ecaso_swap_plan_search)
+
+# The 3D chance constraint against 10^7-sample Monte Carlo (docs/method.md, "3D chance constraint").
+add_executable(ecaso_chance3d_monte_carlo chance3d_monte_carlo.cpp)
+target_include_directories(ecaso_chance3d_monte_carlo PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(ecaso_chance3d_monte_carlo PRIVATE ecaso_engine)
+ecaso_warnings(ecaso_chance3d_monte_carlo)
