@@ -83,8 +83,8 @@ SafetyDistance3 CylinderVerticalGap(double epsilon, RelativeSigma3 sigma, Cylind
 /// SphereSafetyDistance tabulated over the elevation for one (epsilon, sigma, d_th): exact roots at
 /// kNodes Chebyshev nodes in u = cos(2 elevation) (the distance is a smooth even function of it,
 /// and the nodes are uniform in elevation), interpolated by the barycentric formula. Within 1e-8
-/// relative of the direct root for s_v / s_h from 0.5 to 4 (17 nodes gave 7e-5 at 4). Building
-/// costs kNodes roots (bench/chance3d_bench.cpp); At() is a few hundred ns.
+/// relative of the direct root for s_v / s_h from 0.5 to 4. Building costs kNodes roots and the
+/// worst direction (bench/chance3d_bench.cpp); At() costs tens of ns.
 class SphereSafetyTable {
  public:
   static constexpr int kNodes = 33;
