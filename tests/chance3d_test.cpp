@@ -230,6 +230,31 @@ TEST(SphereSafetyTable, InterpolatesTheDirectRootsAndIsCached) {
   EXPECT_EQ(first.At(0.7), ecaso::SphereSafetyTable(0.01, {0.5, 0.75}, 1.0).At(0.7));
 }
 
+TEST(SphereSafetyTable, TheTangentPlaneAtTheBoundaryHoldsEpsilon) {
+  // The unsafe body is convex, so its tangent plane keeps every point beyond it at risk <= eps;
+  // the plane perpendicular to the offset does not where the body is not a sphere.
+  const RelativeSigma3 s{0.5, 1.0};
+  const double eps = 0.01;
+  const ecaso::SphereSafetyTable table(eps, s, 1.0);
+  bool radial_plane_unsafe = false;
+  for (double elevation : {0.0, 0.3, 0.8, 1.2, kPi / 2.0, -0.8}) {
+    const double r = table.At(elevation);
+    const double b_h = r * std::cos(elevation), b_v = r * std::sin(elevation);
+    EXPECT_NEAR(SphereOtherOrder(b_h, b_v, s, 1.0), eps, 1e-6 * eps);
+    const auto [n_h, n_v] = table.Normal(elevation);
+    EXPECT_NEAR(std::hypot(n_h, n_v), 1.0, 1e-12);
+    for (double a : {-1.5, -0.7, -0.2, 0.2, 0.7, 1.5}) {
+      // Along the plane within the vertical section, and across it (the lateral horizontal axis).
+      const double p_h = b_h - a * n_v, p_v = b_v + a * n_h;
+      EXPECT_LE(SphereOtherOrder(std::abs(p_h), p_v, s, 1.0), eps * (1.0 + 1e-6)) << "elevation " << elevation << " a " << a;
+      EXPECT_LE(SphereOtherOrder(std::hypot(b_h, a), b_v, s, 1.0), eps * (1.0 + 1e-6)) << "elevation " << elevation;
+      const double q_h = b_h - a * std::sin(elevation), q_v = b_v + a * std::cos(elevation);
+      radial_plane_unsafe = radial_plane_unsafe || SphereOtherOrder(std::abs(q_h), q_v, s, 1.0) > 1.05 * eps;
+    }
+  }
+  EXPECT_TRUE(radial_plane_unsafe);
+}
+
 TEST(SphereLeanProofDistance, TheErrorLengthTailIsTheChiThreeTailWhereSigmasAreEqual) {
   const double s = 0.8;
   for (double r : {0.2, 1.0, 2.5, 4.0}) {

@@ -328,6 +328,19 @@ double SphereSafetyTable::At(double elevation) const {
   return numerator / denominator;
 }
 
+std::array<double, 2> SphereSafetyTable::Normal(double elevation) const {
+  const double c = std::cos(elevation), s = std::sin(elevation);
+  if (!has_root_) return {c, s};
+  // The boundary r(e) (cos e, sin e) has the tangent r' (cos, sin) + r (-sin, cos); the normal is
+  // that turned outwards. r' by a central difference of the (analytic) interpolant.
+  constexpr double kStep = 1e-5;
+  const double r = At(elevation);
+  const double dr = (At(elevation + kStep) - At(elevation - kStep)) / (2.0 * kStep);
+  const double n_h = r * c + dr * s, n_v = r * s - dr * c;
+  const double length = std::hypot(n_h, n_v);
+  return {n_h / length, n_v / length};
+}
+
 const SphereSafetyTable& SphereSafetyCache::Get(double epsilon, RelativeSigma3 sigma, double d_th) {
   const auto key = std::make_tuple(epsilon, sigma.horizontal, sigma.vertical, d_th);
   auto it = cache_.find(key);

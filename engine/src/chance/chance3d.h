@@ -91,6 +91,11 @@ class SphereSafetyTable {
   SphereSafetyTable(double epsilon, RelativeSigma3 sigma, double d_th);
   /// Interpolated SphereSafetyDistance(...).distance at `elevation`; 0 without a root.
   double At(double elevation) const;
+  /// Unit outward normal (n_h, n_v) of the unsafe body {risk > epsilon} at its boundary point
+  /// At(elevation) * (cos, sin)(elevation); n_h lies along the horizontal offset. The body is convex
+  /// (the risk is log-concave), so the half-space n . mu >= n . boundary holds epsilon everywhere:
+  /// the separating plane of a 3D planner. Radial, (cos, sin)(elevation), without a root.
+  std::array<double, 2> Normal(double elevation) const;
   bool has_root() const { return has_root_; }
   double p_at_zero() const { return p_at_zero_; }
   /// SphereSafetyDistanceAllDirections, computed once at construction.
