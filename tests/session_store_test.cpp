@@ -1,5 +1,7 @@
 // The session store on its own: what is appended comes back in order after the store is closed
 // and opened again, a removed session is gone, and one process at a time owns a store file.
+#include "json_bounded.h"
+#include "live_session.h"
 #include "session_store.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +10,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
 
 namespace ecaso::http {
@@ -96,6 +99,82 @@ TEST_F(SessionStoreTest, AFileThatIsNotAStoreIsNamed) {
   EXPECT_NE(error.find(path_), std::string::npos) << error;
   EXPECT_FALSE(SessionStore::Open(testing::TempDir() + "/no/such/dir/s.db", true, error));
   EXPECT_NE(error.find("no/such/dir"), std::string::npos) << error;
+}
+
+// A geodetic session with a zone, its create, steps and zone patches logged as the service logs
+// them; rebuilt from the reopened store by replaying the log, it answers on as the session that
+// was never interrupted, byte for byte (but for the wall-clock solve_ms).
+TEST_F(SessionStoreTest, AGeodeticSessionWithZonesIsRebuiltFromItsLog) {
+  const std::string create = R"({"frame": {"origin": [2.35, 48.85]}, "planner": {"method": "qp"},
+      "uavs": [{"id": "A", "target": [2.3511, 48.85], "sigma": 0.3}, {"id": "B", "target": [2.35, 48.8503], "sigma": 0.3}],
+      "zones": {"features": [{"identifier": "Z1", "name": "school", "geometry": [{"uomDimensions": "M",
+        "horizontalProjection": {"type": "Circle", "center": [2.3502, 48.8502], "radius": 4}}]}]}})";
+  const auto step = [](int k) {
+    const double east = 1.3e-4 * k;  // about 9.5 m a step
+    return "{\"step\": " + std::to_string(k) + ", \"fixes\": [{\"id\": \"A\", \"position\": [" + std::to_string(2.35 + east) +
+           ", 48.85]}, {\"id\": \"B\", \"position\": [2.3506, " + std::to_string(48.85 + 0.3 * east) + "]}]}";
+  };
+  const std::string add_zone = R"({"zones": {"add": {"type": "FeatureCollection", "features": [{"type": "Feature",
+      "properties": {"name": "tfr", "radius": 5}, "geometry": {"type": "Point", "coordinates": [2.35026, 48.85]}}]}}})";
+  const std::string remove_zone = R"({"zones": {"remove": ["school"]}})";
+  const auto parse = [](const std::string& text) { return json::ParseJsonBounded(text).document.value(); };
+  const auto text = [](json::Document answer) {
+    answer["solver"].erase("solve_ms");
+    return json::Dump(answer);
+  };
+  const auto open = [&] {
+    const live::SessionSpecParse spec = live::ParseSessionSpec(parse(create), 16);
+    EXPECT_TRUE(spec.spec) << (spec.errors.empty() ? "" : spec.errors[0].message);
+    return std::make_unique<live::Session>("g1", spec.spec.value(), 16);
+  };
+
+  std::string error;
+  auto uninterrupted = open();
+  std::vector<json::Document> answers;
+  {
+    auto store = SessionStore::Open(path_, true, error);
+    ASSERT_TRUE(store) << error;
+    ASSERT_TRUE(store->Create("g1", create, 16, error)) << error;
+    for (int k = 0; k < 5; ++k) {
+      if (k == 2) {
+        ASSERT_TRUE(uninterrupted->Patch(parse(add_zone)).errors.empty());
+        ASSERT_TRUE(store->AppendPatch("g1", add_zone, error)) << error;
+      }
+      const live::StepAnswer answer = uninterrupted->Step(parse(step(k)));
+      ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered) << (answer.errors.empty() ? "" : answer.errors[0].message);
+      answers.push_back(answer.document);
+      ASSERT_TRUE(store->AppendStep("g1", step(k), json::Dump(answer.document), error)) << error;
+    }
+  }
+  auto store = SessionStore::Open(path_, true, error);
+  ASSERT_TRUE(store) << error;
+  const auto stored = store->Load("g1", error);
+  ASSERT_TRUE(stored) << error;
+  EXPECT_EQ(stored->create_body, create);
+  const live::SessionSpecParse spec = live::ParseSessionSpec(parse(stored->create_body), stored->max_uavs);
+  ASSERT_TRUE(spec.spec);
+  live::Session rebuilt("g1", *spec.spec, stored->max_uavs);
+  std::vector<std::string> replayed;
+  for (const StoredEvent& event : stored->events) {
+    if (event.kind == StoredEventKind::kPatch) {
+      ASSERT_TRUE(rebuilt.Patch(parse(event.body)).errors.empty());
+    } else {
+      const live::StepAnswer answer = rebuilt.Step(parse(event.body));
+      ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+      replayed.push_back(text(answer.document));
+    }
+  }
+  ASSERT_EQ(replayed.size(), answers.size());
+  for (std::size_t k = 0; k < answers.size(); ++k) EXPECT_EQ(replayed[k], text(answers[k])) << "step " << k;
+  // The patched zone acted on the log: A, flying into it, escapes.
+  EXPECT_TRUE(answers[2]["uavs"][0]["escaping"].get<bool>());
+  EXPECT_EQ(*stored->last_answer, json::Dump(answers.back()));
+  // Both carry on alike: a zone removed, the next step, the state.
+  ASSERT_TRUE(uninterrupted->Patch(parse(remove_zone)).errors.empty());
+  ASSERT_TRUE(rebuilt.Patch(parse(remove_zone)).errors.empty());
+  EXPECT_EQ(text(rebuilt.Step(parse(step(5))).document), text(uninterrupted->Step(parse(step(5))).document));
+  EXPECT_EQ(json::Dump(rebuilt.State()), json::Dump(uninterrupted->State()));
+  EXPECT_EQ(rebuilt.State()["zones"].dump(), R"(["tfr"])");
 }
 
 }  // namespace

@@ -31,7 +31,9 @@ std::string Format(double value) {
 // Field checks for the session documents; each failure names its path.
 class Fields {
  public:
-  explicit Fields(std::vector<FieldError>& errors) : errors_(errors) {}
+  // With `projection` (a geodetic session) positions are [lon, lat], read by the scenario's reader.
+  explicit Fields(std::vector<FieldError>& errors, const json::GeoProjection* projection = nullptr)
+      : errors_(errors), projection_(projection) {}
 
   void Fail(const std::string& path, const std::string& what) { errors_.push_back({path, path + " " + what}); }
 
@@ -44,8 +46,9 @@ class Fields {
     return true;
   }
 
-  // An [x, y] of two numbers, m.
+  // An [x, y] of two numbers, m; or a [lon, lat] within the frame's range, as local metres.
   std::optional<Vec2> Pair(const Json& value, const std::string& path) {
+    if (projection_) return json::ParsePosition(value, path, projection_, errors_);
     if (!value.is_array() || value.size() != 2 || !value[0].is_number() || !value[1].is_number()) {
       Fail(path, "must be an array of two numbers [x, y] in m");
       return std::nullopt;
@@ -56,6 +59,7 @@ class Fields {
   // A fix: a finite [x, y] within the coordinate bound of a scenario's positions.
   std::optional<Vec2> Point(const Json& value, const std::string& path) {
     const std::optional<Vec2> p = Pair(value, path);
+    if (projection_) return p;  // within kMaxFrameDistance of the origin
     if (p && (!p->allFinite() || std::abs(p->x()) > kMaxCoordinate || std::abs(p->y()) > kMaxCoordinate)) {
       Fail(path, "must have finite coordinates of at most " + Format(kMaxCoordinate) + " m in magnitude");
       return std::nullopt;
@@ -69,6 +73,7 @@ class Fields {
 
  private:
   std::vector<FieldError>& errors_;
+  const json::GeoProjection* projection_;
 };
 
 json::Document Point(const Vec2& p) { return json::Document::array({json::Number(p.x()), json::Number(p.y())}); }
@@ -78,26 +83,27 @@ json::Document Covariance(const Eigen::Matrix2d& c) {
                                 json::Document::array({json::Number(c(1, 0)), json::Number(c(1, 1))})});
 }
 
-json::Document UavToJson(const UavSpec& u) {
+json::Document UavToJson(const UavSpec& u, const json::GeoProjection* projection = nullptr) {
   json::Document out;
   out["id"] = u.id;
-  out["target"] = Point(u.target);
+  out["target"] = json::PositionToJson(u.target, projection);
   out["radius"] = u.radius;
   out["sigma"] = u.sigma;
   out["v_max"] = u.v_max;
   // The route keys only when given, so that the documents of sessions without them keep their bytes.
   if (!u.waypoints.empty()) {
     json::Document waypoints = json::Document::array();
-    for (const Waypoint& w : u.waypoints) waypoints.push_back({{"position", Point(w.position)}, {"tolerance", w.tolerance}});
+    for (const Waypoint& w : u.waypoints)
+      waypoints.push_back({{"position", json::PositionToJson(w.position, projection)}, {"tolerance", w.tolerance}});
     out["waypoints"] = std::move(waypoints);
   }
   if (u.on_arrival != OnArrival::kLeave) out["on_arrival"] = AsString(u.on_arrival);
   return out;
 }
 
-json::Document ObstaclesToJson(const std::vector<Obstacle>& obstacles) {
+json::Document ObstaclesToJson(const std::vector<Obstacle>& obstacles, const json::GeoProjection* projection = nullptr) {
   json::Document out = json::Document::array();
-  for (const Obstacle& o : obstacles) out.push_back(json::ObstacleToJson(o));
+  for (const Obstacle& o : obstacles) out.push_back(json::ObstacleToJson(o, projection));
   return out;
 }
 
@@ -124,7 +130,11 @@ SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const Validati
   SessionSpecParse out;
   json::ScenarioParse scenario = json::ParseScenario(document, limits, ValidationScope::kSession);
   out.errors = std::move(scenario.errors);
-  if (scenario.scenario) out.spec = SessionSpecOf(*scenario.scenario);
+  if (scenario.scenario) {
+    out.spec = SessionSpecOf(*scenario.scenario);
+    out.spec->frame = scenario.frame;
+    out.spec->obstacle_zones = std::move(scenario.obstacle_zones);
+  }
   return out;
 }
 
@@ -182,12 +192,19 @@ Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
       max_uavs_(max_uavs),
       controller_(spec.settings, spec.uavs),
       stall_steps_(spec.stall_steps),
-      stall_detector_(spec.uavs.size()) {}
+      stall_detector_(spec.uavs.size()),
+      frame_(spec.frame),
+      projection_(spec.frame ? std::make_unique<json::GeoProjection>(*spec.frame) : nullptr),
+      obstacle_zones_(spec.obstacle_zones) {
+  obstacle_zones_.resize(spec.settings.obstacles.size());
+}
+
+json::Document Session::Position(const Vec2& p) const { return json::PositionToJson(p, projection_.get()); }
 
 StepAnswer Session::Step(const nlohmann::json& body) {
   StepAnswer answer;
   answer.next_step = next_step();
-  Fields fields(answer.errors);
+  Fields fields(answer.errors, projection_.get());
   std::optional<long long> step;
   if (fields.Object(body, "", {"step", "fixes"})) {
     const auto it = body.find("step");
@@ -282,7 +299,7 @@ json::Document Session::Answer(const StepReport& report) const {
     json::Document entry;
     entry["id"] = uavs[c.slot].spec.id;
     entry["velocity"] = Point(c.velocity);
-    entry["estimate"] = Point(c.estimate);
+    entry["estimate"] = Position(c.estimate);
     entry["covariance"] = Covariance(c.covariance);
     entry["fix"] = c.had_fix;
     entry["arrived"] = c.arrived;
@@ -345,44 +362,92 @@ bool Session::HasAirspace() const {
   return false;
 }
 
-std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const {
+std::optional<Session::Airspace> Session::PatchedAirspace(const nlohmann::json& body, std::vector<FieldError>& errors) const {
   Fields fields(errors);
   const std::size_t before = errors.size();
-  if (!fields.Object(change, "obstacles", {"add", "remove"})) return std::nullopt;
+  const auto member = [](const Json* object, const char* key) -> const Json* {
+    if (!object || !object->is_object()) return nullptr;
+    const auto it = object->find(key);
+    return it == object->end() ? nullptr : &*it;
+  };
+  const Json* obstacles_change = member(&body, "obstacles");
+  const Json* zones_change = member(&body, "zones");
+  if (obstacles_change) fields.Object(*obstacles_change, "obstacles", {"add", "remove"});
+  if (zones_change && !projection_) {
+    fields.Fail("zones", "needs frame.origin: zones are in [lon, lat] degrees, and this session was created without frame");
+    zones_change = nullptr;
+  }
+  if (zones_change) fields.Object(*zones_change, "zones", {"add", "remove"});
   const std::vector<Obstacle>& current = controller_.settings().obstacles;
-  std::set<std::string> removed;
-  if (const auto it = change.find("remove"); it != change.end()) {
+  const auto zone_of = [&](const std::string& name) -> const std::string* {
+    for (std::size_t k = 0; k < current.size(); ++k)
+      if (current[k].name == name) return &obstacle_zones_[k];
+    return nullptr;
+  };
+  std::set<std::string> removed;  // obstacle names
+  if (const Json* it = member(obstacles_change, "remove")) {
     if (!it->is_array()) fields.Fail("obstacles.remove", "must be an array of obstacle names (got " + TypeName(*it) + ")");
     else
       for (std::size_t i = 0; i < it->size(); ++i) {
         const std::string at = "obstacles.remove[" + std::to_string(i) + "]";
         const Json& name = (*it)[i];
-        const bool known = name.is_string() && std::any_of(current.begin(), current.end(), [&](const Obstacle& o) {
-                             return o.name == name.get<std::string>();
-                           });
+        const std::string* zone = name.is_string() ? zone_of(name.get<std::string>()) : nullptr;
         if (!name.is_string()) fields.Fail(at, "must be an obstacle name string (got " + TypeName(name) + ")");
-        else if (!known) fields.Fail(at, "names no obstacle of this session (got " + Quoted(name.get<std::string>()) + ")");
+        else if (!zone) fields.Fail(at, "names no obstacle of this session (got " + Quoted(name.get<std::string>()) + ")");
+        else if (!zone->empty())
+          fields.Fail(at, "names a piece of zone " + Quoted(*zone) + " (got " + Quoted(name.get<std::string>()) +
+                              "): remove the zone with zones.remove");
         else if (!removed.insert(name.get<std::string>()).second) fields.Fail(at, "repeats " + Quoted(name.get<std::string>()));
       }
   }
-  std::vector<Obstacle> next;
-  for (const Obstacle& o : current)
-    if (!removed.count(o.name)) next.push_back(o);
+  if (const Json* it = member(zones_change, "remove")) {
+    std::set<std::string> zones_removed;
+    if (!it->is_array()) fields.Fail("zones.remove", "must be an array of zone names (got " + TypeName(*it) + ")");
+    else
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string at = "zones.remove[" + std::to_string(i) + "]";
+        const Json& name = (*it)[i];
+        const bool known = name.is_string() && !name.get<std::string>().empty() &&
+                           std::find(obstacle_zones_.begin(), obstacle_zones_.end(), name.get<std::string>()) != obstacle_zones_.end();
+        if (!name.is_string()) fields.Fail(at, "must be a zone name string (got " + TypeName(name) + ")");
+        else if (!known) fields.Fail(at, "names no zone of this session (got " + Quoted(name.get<std::string>()) + ")");
+        else if (!zones_removed.insert(name.get<std::string>()).second) fields.Fail(at, "repeats " + Quoted(name.get<std::string>()));
+        else
+          for (std::size_t k = 0; k < current.size(); ++k)
+            if (obstacle_zones_[k] == name.get<std::string>()) removed.insert(current[k].name);
+      }
+  }
+  Airspace next;
+  for (std::size_t k = 0; k < current.size(); ++k)
+    if (!removed.count(current[k].name)) {
+      next.obstacles.push_back(current[k]);
+      next.zones.push_back(obstacle_zones_[k]);
+    }
   // Validate names the new list's obstacles by index: the kept ones keep theirs, the added ones
-  // are named by their place in `add`.
-  const std::size_t kept = next.size();
+  // are named by their place in `obstacles.add`, and a zone's by its own path in `zones.add`.
+  const std::size_t kept = next.obstacles.size();
   std::vector<json::ObstacleSource> sources;
-  if (const auto it = change.find("add"); it != change.end()) {
+  if (const Json* it = member(obstacles_change, "add")) {
     if (!it->is_array()) {
       fields.Fail("obstacles.add", "must be an array of obstacle objects (got " + TypeName(*it) + ")");
     } else {
       for (std::size_t i = 0; i < it->size(); ++i) {
         const std::string at = "obstacles.add[" + std::to_string(i) + "]";
-        json::ObstacleParse parsed = json::ParseObstacle((*it)[i], at);
+        json::ObstacleParse parsed = json::ParseObstacle((*it)[i], at, projection_.get());
         fields.Add(std::move(parsed.errors));
-        next.push_back(parsed.obstacle ? std::move(*parsed.obstacle) : Obstacle{});
+        next.obstacles.push_back(parsed.obstacle ? std::move(*parsed.obstacle) : Obstacle{});
+        next.zones.emplace_back();
         sources.push_back({at, "", {}});
       }
+    }
+  }
+  if (const Json* it = member(zones_change, "add")) {
+    json::ZonesParse parsed = json::ParseZones(*it, "zones.add", *projection_);
+    fields.Add(std::move(parsed.errors));
+    for (std::size_t k = 0; k < parsed.obstacles.size(); ++k) {
+      next.obstacles.push_back(std::move(parsed.obstacles[k]));
+      next.zones.push_back(std::move(parsed.zone_names[k]));
+      sources.push_back(std::move(parsed.sources[k]));
     }
   }
   if (errors.size() > before) return std::nullopt;
@@ -398,7 +463,7 @@ std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::j
   scenario.stall_steps = stall_steps_;
   scenario.obstacle_epsilon = settings.obstacle_epsilon;
   for (const ControlledUav& u : controller_.uavs()) scenario.uavs.push_back(u.spec);
-  scenario.obstacles = next;
+  scenario.obstacles = next.obstacles;
   ValidationLimits limits;
   limits.max_uavs = std::max(max_uavs_, static_cast<int>(scenario.uavs.size()));
   for (FieldError& error : Validate(scenario, limits, {}, ValidationScope::kSession)) {
@@ -412,14 +477,15 @@ std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::j
 
 PatchAnswer Session::Patch(const nlohmann::json& body) {
   PatchAnswer answer;
-  Fields fields(answer.errors);
-  if (!fields.Object(body, "", {"join", "leave", "targets", "obstacles"})) return answer;
-  if (!body.contains("join") && !body.contains("leave") && !body.contains("targets") && !body.contains("obstacles")) {
-    fields.Fail("(document)", "must contain at least one of join, leave, targets, obstacles");
+  Fields fields(answer.errors, projection_.get());
+  if (!fields.Object(body, "", {"join", "leave", "targets", "obstacles", "zones"})) return answer;
+  if (!body.contains("join") && !body.contains("leave") && !body.contains("targets") && !body.contains("obstacles") &&
+      !body.contains("zones")) {
+    fields.Fail("(document)", "must contain at least one of join, leave, targets, obstacles, zones");
     return answer;
   }
-  std::optional<std::vector<Obstacle>> obstacles;
-  if (const auto it = body.find("obstacles"); it != body.end()) obstacles = PatchedObstacles(*it, answer.errors);
+  std::optional<Airspace> airspace;
+  if (body.contains("obstacles") || body.contains("zones")) airspace = PatchedAirspace(body, answer.errors);
   const std::vector<ControlledUav>& uavs = controller_.uavs();
   std::set<std::string> leaving;
   if (const auto it = body.find("leave"); it != body.end()) {
@@ -445,7 +511,7 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
       for (std::size_t i = 0; i < it->size(); ++i) {
         const std::string at = "join[" + std::to_string(i) + "]";
         const Json& uav = (*it)[i];
-        json::UavParse parsed = json::ParseSessionUav(uav, at);
+        json::UavParse parsed = json::ParseSessionUav(uav, at, projection_.get());
         fields.Add(std::move(parsed.errors));
         const auto id = uav.is_object() ? uav.find("id") : uav.end();
         if (id != uav.end() && id->is_string() && !id->get<std::string>().empty() &&
@@ -492,7 +558,10 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     }
   }
   if (!answer.errors.empty()) return answer;
-  if (obstacles) controller_.SetObstacles(*obstacles);
+  if (airspace) {
+    controller_.SetObstacles(airspace->obstacles);
+    obstacle_zones_ = std::move(airspace->zones);
+  }
   // A joining UAV, or one with a new target, has no mark yet: its next command is progress.
   for (const std::string& id : leaving) {
     const int slot = controller_.FindSlot(id);
@@ -516,6 +585,7 @@ json::Document Session::State() const {
   json::Document out;
   out["id"] = id_;
   out["name"] = name_;
+  if (frame_) out["frame"] = {{"origin", Point(Vec2(frame_->lon, frame_->lat))}};
   out["next_step"] = next_step();
   out["epsilon"] = settings.epsilon;
   out["tau"] = settings.tau;
@@ -526,14 +596,22 @@ json::Document Session::State() const {
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;
-    out["obstacles"] = ObstaclesToJson(settings.obstacles);
+    out["obstacles"] = ObstaclesToJson(settings.obstacles, projection_.get());
+  }
+  if (frame_) {
+    // The active zones by name, each once, in the order of their first obstacle.
+    json::Document zones = json::Document::array();
+    std::set<std::string> listed;
+    for (const std::string& zone : obstacle_zones_)
+      if (!zone.empty() && listed.insert(zone).second) zones.push_back(zone);
+    out["zones"] = std::move(zones);
   }
   json::Document list = json::Document::array();
   for (const ControlledUav& u : controller_.uavs()) {
-    json::Document entry = UavToJson(u.spec);
+    json::Document entry = UavToJson(u.spec, projection_.get());
     entry["state"] = !u.active ? "arrived" : u.initialized ? "flying" : "awaiting_first_fix";
     if (u.initialized) {
-      entry["estimate"] = Point(u.filter.Position());
+      entry["estimate"] = Position(u.filter.Position());
       entry["covariance"] = Covariance(u.filter.covariance().topLeftCorner<2, 2>());
     } else {
       entry["estimate"] = nullptr;

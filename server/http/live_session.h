@@ -4,12 +4,14 @@
 // Documents (field by field in openapi/openapi.yaml, SessionCreate, StepRequest, StepAnswer,
 // SessionPatch, SessionState):
 //   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
-//            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?,
+//            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?, "frame"?, "zones"?,
 //            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?}]}
 //   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...],
-//            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]}}
-// Units are SI: m, s, m/s.
+//            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]},
+//            "zones"?: {"add"?: <FeatureCollection or ED-269>, "remove"?: ["zone name", ...]}}
+// Units are SI: m, s, m/s. With `frame` every position in and out is [lon, lat] in degrees
+// (read and written by the scenario's code, json_codec.h); velocities stay m/s east-north.
 #pragma once
 
 #include "ecaso/controller.h"
@@ -19,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +33,10 @@ struct SessionSpec {
   ControllerSettings settings;
   int stall_steps = 20;  ///< see Scenario::stall_steps: the answers say `deadlock` after as many steps
   std::vector<UavSpec> uavs;
+  /// A geodetic session's origin: `uavs` and the obstacles hold local metres of it.
+  std::optional<json::GeoFrame> frame;
+  /// Per obstacle of settings.obstacles, the zone it came from; empty for an obstacle (or none).
+  std::vector<std::string> obstacle_zones;
 };
 
 struct SessionSpecParse {
@@ -43,7 +50,9 @@ SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs);
 /// The same under the service's caps (UAVs, obstacles and their vertices).
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const ValidationLimits& limits);
 
-/// The create document of a spec: reading it back gives the same spec, bit for bit.
+/// The create document of a spec: reading it back gives the same controller, bit for bit. It is
+/// in the engine's local metres (a geodetic spec's frame and zone names are not written), so a
+/// fix log of a geodetic mission replays in metres.
 json::Document SessionSpecToJson(const SessionSpec& spec);
 
 /// The session spec of a scenario (its starts are dropped).
@@ -100,9 +109,15 @@ class Session {
   json::Document Answer(const StepReport& report) const;
   /// Obstacles or waypoints: the answers and the state carry their fields.
   bool HasAirspace() const;
-  /// The obstacle list a patch's {"add", "remove"} gives, checked as a create's would be;
-  /// nullopt with `errors` appended when it is refused.
-  std::optional<std::vector<Obstacle>> PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const;
+  struct Airspace {
+    std::vector<Obstacle> obstacles;
+    std::vector<std::string> zones;  ///< per obstacle, as SessionSpec::obstacle_zones
+  };
+  /// The obstacle list a patch's `obstacles` and `zones` ({"add", "remove"} each) give, checked
+  /// as a create's would be; nullopt with `errors` appended when it is refused.
+  std::optional<Airspace> PatchedAirspace(const nlohmann::json& body, std::vector<FieldError>& errors) const;
+  /// A local position as this session writes it: [lon, lat] in a geodetic session.
+  json::Document Position(const Vec2& p) const;
   /// The mission's StallDetector, step by step: `deadlock` once stall_steps steps in a row made
   /// no progress. A mission ends there; a session goes on saying so.
   void CountStall(const StepReport& report);
@@ -116,6 +131,9 @@ class Session {
   int stall_steps_;
   StallDetector stall_detector_;
   int stalled_steps_ = 0;
+  std::optional<json::GeoFrame> frame_;
+  std::unique_ptr<json::GeoProjection> projection_;  // set with frame_
+  std::vector<std::string> obstacle_zones_;          // per controller obstacle, its zone or ""
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;
 };

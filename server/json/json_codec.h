@@ -6,6 +6,7 @@
 #include "ecaso/validation.h"
 #include "geo_frame.h"
 #include "json_bounded.h"
+#include "obstacle_paths.h"
 
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,9 @@ struct ScenarioParse {
   /// Set when the document gave `frame`: its positions were [lon, lat] and `scenario` holds them
   /// in the local east-north metres of this origin.
   std::optional<GeoFrame> frame;
+  /// With zones: one entry per obstacle of `scenario`, the name of the zone it came from (a
+  /// MultiPolygon's pieces share theirs), empty for the document's own `obstacles`.
+  std::vector<std::string> obstacle_zones;
 };
 
 /// Reads a scenario document. Every key but "uavs" has a default; unknown keys are errors.
@@ -43,7 +47,17 @@ struct UavParse {
 
 /// Reads one UAV object of a live session (a joining one), as a session's create reads each:
 /// start optional, the fields checked by ValidateUav. `path` names it in errors ("join[0]").
-UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path);
+/// With `projection` (a session's frame) its positions are [lon, lat], read as a scenario's are.
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const GeoProjection* projection = nullptr);
+
+/// One position at `path`, read as a scenario's are: [x, y] m without `projection` (the bounds
+/// are then Validate's), else [lon, lat] degrees checked for range and distance from the origin
+/// and returned in the frame's local metres. nullopt with `errors` appended when refused.
+std::optional<Vec2> ParsePosition(const nlohmann::json& value, const std::string& path, const GeoProjection* projection,
+                                  std::vector<FieldError>& errors);
+
+/// A local position as the documents write it: [lon, lat] with `projection`, else [x, y] m.
+Document PositionToJson(const Vec2& position, const GeoProjection* projection);
 
 struct ObstacleParse {
   std::optional<Obstacle> obstacle;  ///< set only when `errors` is empty
@@ -52,10 +66,23 @@ struct ObstacleParse {
 
 /// Reads one obstacle object in local metres, as a scenario's `obstacles[k]` is read (a live
 /// session's added ones). `path` names it in errors ("obstacles.add[0]").
-ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path);
+/// With `projection` its positions are [lon, lat].
+ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path, const GeoProjection* projection = nullptr);
 
-/// An obstacle as a scenario document holds it (ParseObstacle reads it back).
-Document ObstacleToJson(const Obstacle& obstacle);
+struct ZonesParse {
+  std::vector<Obstacle> obstacles;       ///< in document order; set only when `errors` is empty
+  std::vector<std::string> zone_names;   ///< per obstacle, the zone it came from
+  std::vector<ObstacleSource> sources;   ///< per obstacle, its input path (for InputPaths)
+  std::vector<FieldError> errors;        ///< unknown shapes, wrong types; the geometry is Validate's
+};
+
+/// Reads a `zones` value (a GeoJSON FeatureCollection or an ED-269 document) as a scenario's
+/// `zones` is read; `path` names it in errors ("zones.add" gives "zones.add.features[2]...").
+ZonesParse ParseZones(const nlohmann::json& zones, const std::string& path, const GeoProjection& projection);
+
+/// An obstacle as a scenario document holds it (ParseObstacle reads it back); with `projection`
+/// its positions are written as [lon, lat].
+Document ObstacleToJson(const Obstacle& obstacle, const GeoProjection* projection = nullptr);
 
 /// The one entry point from text to Scenario (CLI files, HTTP bodies, mission workers, tests).
 /// Parses text through ParseJsonBounded first; a text that is not a document gives one error with

@@ -12,9 +12,7 @@ namespace {
 Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
 
 // A position in the scenario's own frame: [lon, lat] when it gave one, else metres.
-Document Position(const Vec2& p, const GeoProjection* projection) {
-  return Point(projection ? projection->ToLonLat(p) : p);
-}
+Document Position(const Vec2& p, const GeoProjection* projection) { return PositionToJson(p, projection); }
 
 Document Points(const std::vector<Vec2>& points, const GeoProjection* projection = nullptr) {
   Document out = Document::array();

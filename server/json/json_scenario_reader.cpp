@@ -345,9 +345,11 @@ std::string ZoneName(Reader& r, const json* name, const std::string& at, std::si
 }
 
 // Pieces of one zone feature that share its name: "<name>#<k>" from k = 1 when there are several.
-void NamePieces(std::vector<Obstacle>& out, std::size_t first, const std::string& name) {
+// `zone_names` gets the feature's own name for each piece.
+void NamePieces(std::vector<Obstacle>& out, std::size_t first, const std::string& name, std::vector<std::string>& zone_names) {
   const std::size_t pieces = out.size() - first;
   for (std::size_t k = 0; k < pieces; ++k) out[first + k].name = pieces == 1 ? name : name + "#" + std::to_string(k + 1);
+  zone_names.resize(out.size(), name);
 }
 
 // A GeoJSON polygon's rings: the first is the outer ring, the others its holes.
@@ -368,9 +370,10 @@ void PolygonZone(Reader& r, const json& rings, const std::string& at, const std:
   source.suffixes.emplace_back(".holes", suffix);
 }
 
-void ReadGeoJsonZones(Reader& r, const json& features, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+void ReadGeoJsonZones(Reader& r, const json& features, const std::string& path, std::vector<Obstacle>& out,
+                      std::vector<ObstacleSource>& sources, std::vector<std::string>& zone_names) {
   for (std::size_t i = 0; i < features.size(); ++i) {
-    const std::string at = "zones.features[" + std::to_string(i) + "]";
+    const std::string at = path + ".features[" + std::to_string(i) + "]";
     const json& f = features[i];
     if (!f.is_object()) {
       r.Fail(at, "must be a GeoJSON Feature object (got " + TypeName(f) + ")");
@@ -443,7 +446,7 @@ void ReadGeoJsonZones(Reader& r, const json& features, std::vector<Obstacle>& ou
       sources[k].suffixes.emplace_back(".circle.center", ".geometry.coordinates");
       sources[k].suffixes.emplace_back(".circle.radius", ".properties.radius");
     }
-    NamePieces(out, first, name);
+    NamePieces(out, first, name, zone_names);
   }
 }
 
@@ -457,9 +460,10 @@ std::optional<double> UomScale(Reader& r, const json& geometry, const std::strin
   return std::nullopt;
 }
 
-void ReadEd269Zones(Reader& r, const json& features, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+void ReadEd269Zones(Reader& r, const json& features, const std::string& path, std::vector<Obstacle>& out,
+                    std::vector<ObstacleSource>& sources, std::vector<std::string>& zone_names) {
   for (std::size_t i = 0; i < features.size(); ++i) {
-    const std::string at = "zones.features[" + std::to_string(i) + "]";
+    const std::string at = path + ".features[" + std::to_string(i) + "]";
     const json& f = features[i];
     if (!f.is_object()) {
       r.Fail(at, "must be an ED-269 zone object (got " + TypeName(f) + ")");
@@ -524,28 +528,29 @@ void ReadEd269Zones(Reader& r, const json& features, std::vector<Obstacle>& out,
         source.suffixes.emplace_back(".circle.radius", h.substr(at.size()) + ".radius");
       }
     }
-    NamePieces(out, first, name);
+    NamePieces(out, first, name, zone_names);
   }
 }
 
 // Zones: an RFC 7946 FeatureCollection, or an ED-269 document (features with a geometry array).
-void ReadZones(Reader& r, const json& zones, std::vector<Obstacle>& out, std::vector<ObstacleSource>& sources) {
+void ReadZones(Reader& r, const json& zones, const std::string& path, std::vector<Obstacle>& out,
+               std::vector<ObstacleSource>& sources, std::vector<std::string>& zone_names) {
   if (!zones.is_object()) {
-    r.Fail("zones", "must be a GeoJSON FeatureCollection or an ED-269 document (got " + TypeName(zones) + ")");
+    r.Fail(path, "must be a GeoJSON FeatureCollection or an ED-269 document (got " + TypeName(zones) + ")");
     return;
   }
   const json* type = Member(zones, "type");
   const json* features = Member(zones, "features");
   if (type && *type != "FeatureCollection") {
-    r.Fail("zones.type", "must be \"FeatureCollection\" (got " + Excerpt(*type) + ")");
+    r.Fail(path + ".type", "must be \"FeatureCollection\" (got " + Excerpt(*type) + ")");
     return;
   }
   if (!features || !features->is_array()) {
-    r.Fail("zones.features", features ? "must be an array (got " + TypeName(*features) + ")" : "is required");
+    r.Fail(path + ".features", features ? "must be an array (got " + TypeName(*features) + ")" : "is required");
     return;
   }
-  if (type) ReadGeoJsonZones(r, *features, out, sources);
-  else ReadEd269Zones(r, *features, out, sources);
+  if (type) ReadGeoJsonZones(r, *features, path, out, sources, zone_names);
+  else ReadEd269Zones(r, *features, path, out, sources, zone_names);
 }
 
 }  // namespace
@@ -562,10 +567,6 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
                                                   "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones"});
   if (!read) return out;
-  if (scope == ValidationScope::kSession && document.contains("frame")) {
-    r.Fail("frame", "is not supported by live sessions: send fixes and targets in local metres");
-    return out;
-  }
   std::optional<GeoProjection> projection;
   if (const auto it = document.find("frame"); it != document.end() && !it->is_null()) {
     out.frame = ReadFrame(r, *it);
@@ -652,13 +653,16 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   std::vector<ObstacleSource> sources;
   if (const auto it = document.find("zones"); it != document.end() && !it->is_null()) {
     if (!document.contains("frame") || document.at("frame").is_null()) {
-      r.Fail("zones", scope == ValidationScope::kSession
-                          ? "needs frame.origin, which live sessions do not support: send obstacles in local metres"
-                          : "needs frame.origin: zones are in [lon, lat] degrees");
+      r.Fail("zones", "needs frame.origin: zones are in [lon, lat] degrees");
     } else if (!frame_failed) {
       std::vector<Obstacle> zones;
-      ReadZones(r, *it, zones, sources);
+      std::vector<std::string> zone_names;
+      ReadZones(r, *it, "zones", zones, sources, zone_names);
       for (Obstacle& zone : zones) s.obstacles.push_back(std::move(zone));
+      if (!zone_names.empty()) {
+        out.obstacle_zones.assign(own_obstacles, std::string());
+        out.obstacle_zones.insert(out.obstacle_zones.end(), zone_names.begin(), zone_names.end());
+      }
     }
   }
   r.Close();
@@ -676,12 +680,14 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
     }
   }
   if (out.errors.empty()) out.scenario = std::move(s);
+  else out.obstacle_zones.clear();
   return out;
 }
 
-UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path) {
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const GeoProjection* projection) {
   UavParse out;
   Reader r(out.errors);
+  r.UseProjection(projection);
   UavSpec u;
   ReadUav(r, value, path, u, ValidationScope::kSession);
   r.Close();
@@ -691,13 +697,44 @@ UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path) {
   return out;
 }
 
-ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path) {
+ObstacleParse ParseObstacle(const nlohmann::json& value, const std::string& path, const GeoProjection* projection) {
   ObstacleParse out;
   Reader r(out.errors);
+  r.UseProjection(projection);
   Obstacle o;
   ReadObstacle(r, value, path, o);
   r.Close();
   if (out.errors.empty()) out.obstacle = std::move(o);
+  return out;
+}
+
+std::optional<Vec2> ParsePosition(const nlohmann::json& value, const std::string& path, const GeoProjection* projection,
+                                  std::vector<FieldError>& errors) {
+  std::vector<FieldError> found;
+  Vec2 out;
+  {
+    Reader r(found);
+    r.UseProjection(projection);
+    r.PointValue(value, path, out);
+    r.Close();
+  }
+  if (found.empty()) return out;
+  for (FieldError& error : found) errors.push_back(std::move(error));
+  return std::nullopt;
+}
+
+ZonesParse ParseZones(const nlohmann::json& zones, const std::string& path, const GeoProjection& projection) {
+  ZonesParse out;
+  {
+    Reader r(out.errors);
+    r.UseProjection(&projection);
+    ReadZones(r, zones, path, out.obstacles, out.sources, out.zone_names);
+    r.Close();
+  }
+  if (!out.errors.empty()) {
+    out.obstacles.clear();
+    out.zone_names.clear();
+  }
   return out;
 }
 

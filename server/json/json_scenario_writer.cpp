@@ -6,24 +6,28 @@ namespace {
 
 Document Point(const Vec2& p) { return Document::array({Number(p.x()), Number(p.y())}); }
 
-Document RingJson(const Ring& ring) {
+Document RingJson(const Ring& ring, const GeoProjection* projection) {
   Document out = Document::array();
-  for (const Vec2& p : ring) out.push_back(Point(p));
+  for (const Vec2& p : ring) out.push_back(PositionToJson(p, projection));
   return out;
 }
 
 }  // namespace
 
-Document ObstacleToJson(const Obstacle& o) {
+Document PositionToJson(const Vec2& p, const GeoProjection* projection) {
+  return Point(projection ? projection->ToLonLat(p) : p);
+}
+
+Document ObstacleToJson(const Obstacle& o, const GeoProjection* projection) {
   Document out;
   out["name"] = o.name;
   if (o.shape == ObstacleShape::kCircle) {
-    out["circle"] = {{"center", Point(o.center)}, {"radius", Number(o.radius)}};
+    out["circle"] = {{"center", PositionToJson(o.center, projection)}, {"radius", Number(o.radius)}};
   } else {
-    out["polygon"] = RingJson(o.outer);
+    out["polygon"] = RingJson(o.outer, projection);
     if (!o.holes.empty()) {
       Document holes = Document::array();
-      for (const Ring& hole : o.holes) holes.push_back(RingJson(hole));
+      for (const Ring& hole : o.holes) holes.push_back(RingJson(hole, projection));
       out["holes"] = std::move(holes);
     }
   }
