@@ -1223,7 +1223,9 @@ components:
         Optional. With it every position of the scenario (uavs[].start, uavs[].target, area) is
         [lon, lat] in degrees (WGS84, GeoJSON order), at most 100 km from the origin; the mission
         flies in the plane tangent to the ellipsoid at the origin (east, north, m), and the result
-        gives positions in [lon, lat] again. Live sessions refuse it (422).
+        gives positions in [lon, lat] again. A live session takes it too: every position in and
+        out of it (targets, waypoints, fixes, estimates, obstacles) is then [lon, lat], through the
+        same conversion; velocities stay m/s east-north and covariances m^2.
       additionalProperties: false
       required: [origin]
       properties:
@@ -2215,7 +2217,10 @@ components:
             $ref: '#/components/schemas/FieldError'
     SessionPoint:
       type: array
-      description: A position [x, y], m, each coordinate at most 1e7 in magnitude.
+      description: >-
+        A position [x, y], m, each coordinate at most 1e7 in magnitude; in a session with `frame`,
+        [lon, lat] in degrees (lon in [-180, 180], lat in [-90, 90]) at most 100 km from
+        frame.origin, else 422 naming the field.
       prefixItems:
         - type: number
           minimum: -10000000
@@ -2281,8 +2286,9 @@ components:
       type: object
       description: >-
         The fleet and the scenario's control settings; every key but `uavs` has the scenario's
-        default, and each is checked as a scenario's. Sessions work in local metres: `frame` is
-        refused with 422.
+        default, and each is checked as a scenario's. With `frame` every position in and out of
+        the session is [lon, lat] in degrees (velocities stay m/s east-north), and `zones` may be
+        given.
       additionalProperties: false
       required: [uavs]
       properties:
@@ -2324,13 +2330,17 @@ components:
           $ref: '#/components/schemas/SessionFilter'
         obstacle_epsilon:
           $ref: '#/components/schemas/ObstacleEpsilon'
+        frame:
+          $ref: '#/components/schemas/GeoFrame'
         obstacles:
           type: array
           description: >-
-            The session's obstacles in local metres, checked as a scenario's (`zones` need a frame,
-            which sessions refuse: 422). PATCH adds and removes them mid-flight. Default none.
+            The session's obstacles in its frame, checked as a scenario's. PATCH adds and removes
+            them mid-flight. Default none.
           items:
             $ref: '#/components/schemas/Obstacle'
+        zones:
+          $ref: '#/components/schemas/Zones'
         uavs:
           type: array
           description: 1 to the server's `--max-uavs` (default 256) UAVs.
@@ -2368,7 +2378,7 @@ components:
           description: '`awaiting_first_fix` (the next step must include its fix), `flying`, or `arrived` (out of the plan until a new target).'
           enum: [awaiting_first_fix, flying, arrived]
         estimate:
-          description: The filter's position, m; null before the first fix.
+          description: The filter's position, in the session's frame; null before the first fix.
           oneOf:
             - $ref: '#/components/schemas/Point'
             - type: 'null'
@@ -2378,7 +2388,7 @@ components:
             - $ref: '#/components/schemas/PositionCovariance'
             - type: 'null'
         last_velocity:
-          description: The last commanded velocity, m/s ([0, 0] before the first step).
+          description: The last commanded velocity, m/s east-north in either frame ([0, 0] before the first step).
           $ref: '#/components/schemas/Point'
         waypoints:
           $ref: '#/components/schemas/Waypoints'
@@ -2414,14 +2424,23 @@ components:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
           $ref: '#/components/schemas/SessionFilter'
+        frame:
+          $ref: '#/components/schemas/GeoFrame'
         obstacle_epsilon:
           type: number
           description: Present when the session has obstacles or waypoints; the resolved value.
         obstacles:
           type: array
-          description: Present with obstacle_epsilon. The session's obstacles now, as PATCH left them.
+          description: >-
+            Present with obstacle_epsilon. The session's obstacles now, as PATCH left them, in its
+            frame; a zone's pieces are among them, under their obstacle names.
           items:
             $ref: '#/components/schemas/Obstacle'
+        zones:
+          type: array
+          description: Present with `frame`. The names of the zones now active (what `zones.remove` takes), in order.
+          items:
+            type: string
         uavs:
           type: array
           items:
@@ -2467,10 +2486,10 @@ components:
         id:
           type: string
         velocity:
-          description: Commanded velocity over the next tau, m/s; always finite, within v_max.
+          description: Commanded velocity over the next tau, m/s east-north in either frame; always finite, within v_max.
           $ref: '#/components/schemas/Point'
         estimate:
-          description: The filter's position after this step's fix (or prediction), m.
+          description: The filter's position after this step's fix (or prediction), in the session's frame.
           $ref: '#/components/schemas/Point'
         covariance:
           $ref: '#/components/schemas/PositionCovariance'
@@ -2622,9 +2641,10 @@ components:
         obstacles:
           type: object
           description: >-
-            Obstacles removed (by name; an unknown name is a 422 naming it) and added, in local
-            metres; the new list is checked as a create's (unique names, geometry), and errors
-            name an added one by its place (`obstacles.add[0].polygon[2]`).
+            Obstacles removed (by name; an unknown name, or a zone's piece, is a 422 naming it) and
+            added, in the session's frame; the new list is checked as a create's (unique names
+            over obstacles and zones, geometry), and errors name an added one by its place
+            (`obstacles.add[0].polygon[2]`).
           additionalProperties: false
           minProperties: 1
           properties:
@@ -2632,6 +2652,23 @@ components:
               type: array
               items:
                 $ref: '#/components/schemas/Obstacle'
+            remove:
+              type: array
+              items:
+                type: string
+        zones:
+          type: object
+          description: >-
+            Only in a session with `frame` (else 422 naming `zones`). Zones removed by their name
+            (a MultiPolygon's or multi-geometry zone's pieces all go; an unknown name is a 422
+            naming it) and added, as a create's `zones`; added zones follow the obstacles in the
+            session's list, and errors name them by their own path
+            (`zones.add.features[0].geometry.coordinates[0][3]`).
+          additionalProperties: false
+          minProperties: 1
+          properties:
+            add:
+              $ref: '#/components/schemas/Zones'
             remove:
               type: array
               items:

@@ -7,7 +7,7 @@ import { createRequire } from 'node:module';
 
 import Ajv from 'ajv';
 
-import { checkResponse, loadSpec, post, readExample, baseUrl } from './helpers.mjs';
+import { checkResponse, loadSpec, post, readExample } from './helpers.mjs';
 
 const require = createRequire(import.meta.url);
 const featureCollection = JSON.parse(readFileSync(require.resolve('geojson-schema/FeatureCollection.json'), 'utf8'));
@@ -98,17 +98,4 @@ test('POST /v1/missions 422: every frame error names its field', async () => {
     const problem = await checkResponse(spec, '/v1/missions', 'post', response);
     assert.deepEqual(problem.errors.map((e) => e.path), paths, `${name}: ${JSON.stringify(problem.errors)}`);
   }
-});
-
-test('POST /v1/sessions 422: sessions refuse frame', async () => {
-  const spec = await loadSpec();
-  const response = await fetch(`${baseUrl()}/v1/sessions`, {
-    method: 'POST',
-    headers: { 'content-type': 'application/json' },
-    body: JSON.stringify({ frame: { origin }, uavs: [{ id: 'A', target: [60, 0] }] }),
-  });
-  assert.equal(response.status, 422);
-  const problem = await checkResponse(spec, '/v1/sessions', 'post', response);
-  assert.deepEqual(problem.errors.map((e) => e.path), ['frame']);
-  assert.match(problem.errors[0].message, /local metres/);
 });

@@ -9,6 +9,7 @@ import os from 'node:os';
 import path from 'node:path';
 
 import { checkResponse, loadSpec, requiredEnv, startServer } from './helpers.mjs';
+import { lonLat, origin } from './local_frame.mjs';
 
 const json = 'application/json';
 
@@ -34,20 +35,44 @@ function gaussian(next) {
 }
 
 // Four UAVs crossing at (20, 0), so that the chance constraints bind; E joins and A is
-// re-targeted mid-flight, so that the log holds patches as well as steps.
-const session = {
-  tau: 1.0,
-  uavs: [
-    { id: 'A', target: [40, 0], sigma: 0.3 },
-    { id: 'B', target: [0, 0], sigma: 0.3 },
-    { id: 'C', target: [20, 20], sigma: 0.3 },
-    { id: 'D', target: [20, -20], sigma: 0.3 },
-  ],
+// re-targeted mid-flight, so that the log holds patches as well as steps. The simulator's truth
+// is in metres; `position` is what a fix or target of the session is.
+const metresFleet = {
+  position: (p) => p,
+  session: {
+    tau: 1.0,
+    uavs: [
+      { id: 'A', target: [40, 0], sigma: 0.3 },
+      { id: 'B', target: [0, 0], sigma: 0.3 },
+      { id: 'C', target: [20, 20], sigma: 0.3 },
+      { id: 'D', target: [20, -20], sigma: 0.3 },
+    ],
+  },
+  starts: { A: [0, 0], B: [40, 0], C: [20, -20], D: [20, 20], E: [0, 12] },
+  patches: {
+    4: { join: [{ id: 'E', target: [40, 12], sigma: 0.3 }] },
+    9: { targets: [{ id: 'A', target: [36, 6] }] },
+  },
 };
-const starts = { A: [0, 0], B: [40, 0], C: [20, -20], D: [20, 20], E: [0, 12] };
-const patches = {
-  4: { join: [{ id: 'E', target: [40, 12], sigma: 0.3 }] },
-  9: { targets: [{ id: 'A', target: [36, 6] }] },
+// The same crossing over a real site: [lon, lat] everywhere, an obstacle and an ED-269 zone at
+// create, a zone patched on A's way (and one removed) mid-flight.
+const geodeticFleet = {
+  position: lonLat,
+  session: {
+    ...metresFleet.session,
+    frame: { origin },
+    uavs: metresFleet.session.uavs.map((u) => ({ ...u, target: lonLat(u.target) })),
+    obstacles: [{ name: 'mast', circle: { center: lonLat([-10, 20]), radius: 2 } }],
+    zones: { features: [{ identifier: 'Z-1', name: 'school', geometry: [{ uomDimensions: 'FT', lowerLimit: 0, upperLimit: 200,
+      horizontalProjection: { type: 'Circle', center: lonLat([50, -15]), radius: 20 } }] }] },
+  },
+  starts: metresFleet.starts,
+  patches: {
+    4: { join: [{ id: 'E', target: lonLat([40, 12]), sigma: 0.3 }],
+      zones: { add: { type: 'FeatureCollection', features: [{ type: 'Feature', properties: { name: 'tfr', radius: 3 },
+        geometry: { type: 'Point', coordinates: lonLat([30, 6]) } }] } } },
+    9: { targets: [{ id: 'A', target: lonLat([36, 8]) }], zones: { remove: ['school'] } },
+  },
 };
 const steps = 24;
 
@@ -67,7 +92,7 @@ async function patchSession(base, id, body) {
   assert.equal(response.status, 200, text);
 }
 
-async function createSession(base) {
+async function createSession(base, session) {
   const response = await request(base, 'POST', '/v1/sessions', session);
   const state = await response.json();
   assert.equal(response.status, 201, JSON.stringify(state));
@@ -76,8 +101,8 @@ async function createSession(base) {
 
 // The uninterrupted run: an external simulator flies the fleet from the answers (truth moves by
 // the command, fixes are truth plus seeded noise) and records every request it sent.
-async function uninterrupted(base) {
-  const id = await createSession(base);
+async function uninterrupted(base, { session, starts, patches, position }) {
+  const id = await createSession(base, session);
   const next = rng(28);
   const truth = {};
   for (const u of session.uavs) truth[u.id] = [...starts[u.id]];
@@ -91,7 +116,7 @@ async function uninterrupted(base) {
     }
     const fixes = Object.entries(truth).map(([uav, p]) => ({
       id: uav,
-      position: [p[0] + 0.3 * gaussian(next), p[1] + 0.3 * gaussian(next)],
+      position: position([p[0] + 0.3 * gaussian(next), p[1] + 0.3 * gaussian(next)]),
     }));
     const body = { step, fixes };
     const text = await stepText(base, id, body);
@@ -113,19 +138,20 @@ function killHard(server) {
   });
 }
 
-test('a session carries on after kill -9 and a restart on the same store, answering as an uninterrupted run', async () => {
+async function restartRun(fleet) {
+  const { session } = fleet;
   const spec = await loadSpec();
   const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
   try {
     const reference = await startServer(['--session-store', path.join(dir, 'reference.db')]);
-    const expected = await uninterrupted(reference.url);
+    const expected = await uninterrupted(reference.url, fleet);
     await reference.stop();
 
     // The kill comes after a seeded step's answer, past the first patch.
     const killAfter = 5 + Math.floor(rng(7)() * (steps - 7));
     const store = path.join(dir, 'sessions.db');
     let server = await startServer(['--session-store', store]);
-    const id = await createSession(server.url);
+    const id = await createSession(server.url, session);
     const got = [];
     let lastBody;
     for (const action of expected.actions) {
@@ -168,9 +194,22 @@ test('a session carries on after kill -9 and a restart on the same store, answer
     server = await startServer(['--session-store', store]);
     assert.equal((await request(server.url, 'GET', `/v1/sessions/${id}`)).status, 404);
     await server.stop();
+    return JSON.parse(expected.state);
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
+}
+
+test('a session carries on after kill -9 and a restart on the same store, answering as an uninterrupted run', async () => {
+  await restartRun(metresFleet);
+});
+
+test('a geodetic session with zones carries on after kill -9 and a restart, answering as an uninterrupted run', async () => {
+  const state = await restartRun(geodeticFleet);
+  // The store's create and patch events held the frame and the zones.
+  assert.deepEqual(state.frame, { origin });
+  assert.deepEqual(state.zones, ['tfr']);
+  assert.deepEqual(state.obstacles.map((o) => o.name), ['mast', 'tfr']);
 });
 
 test('a stored session idle past --session-ttl is removed at the restart', async () => {
@@ -179,8 +218,8 @@ test('a stored session idle past --session-ttl is removed at the restart', async
     const store = path.join(dir, 'sessions.db');
     const args = ['--session-store', store, '--session-ttl', '2'];
     let server = await startServer(args);
-    const id = await createSession(server.url);
-    await stepText(server.url, id, { step: 0, fixes: Object.entries(starts).slice(0, 4).map(([uav, p]) => ({ id: uav, position: p })) });
+    const id = await createSession(server.url, metresFleet.session);
+    await stepText(server.url, id, { step: 0, fixes: Object.entries(metresFleet.starts).slice(0, 4).map(([uav, p]) => ({ id: uav, position: p })) });
     await killHard(server);
     await new Promise((r) => setTimeout(r, 2300));
     server = await startServer(args);
