@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ecaso {
 namespace {
@@ -73,6 +75,36 @@ TEST(AirspaceMission, ACupOpenTowardsTheStartIsFlownAroundNotIntoItsPocket) {
   // No flight that keeps out of the grown cup is shorter than the shortest route around it.
   EXPECT_GE(PathLength(result.trajectories[0]), *result.uavs[0].route_distance - result.uavs[0].final_error - 1e-6);
   EXPECT_LE(result.mission_time, 1.3 * *result.uavs[0].route_distance / 3.0 + 3.0);
+}
+
+TEST(AirspaceMission, ASecondUavTakesTheOtherSideOfABlockItsLeaderRoutesRound) {
+  // Both UAVs' shortest routes pass over the square, the second's by well under a metre
+  // (2 (hypot(20 - H, H + 0.2) - hypot(20 - H, H - 0.2)) with H about 6.6 m): the corners the
+  // first (the farther flight, planned first) loads send the second under it, so the two do not
+  // meet at one corner.
+  Scenario s = Base("spread");
+  s.obstacles.push_back(Polygon("sq", {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}));
+  s.uavs.push_back(Uav("a", Vec2(-24, 2), Vec2(24, 2)));
+  s.uavs.push_back(Uav("b", Vec2(-20, 0.2), Vec2(20, 0.2)));
+  ASSERT_TRUE(Validate(s).empty());
+  const MissionResult result = RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << AsString(result.status);
+  EXPECT_EQ(result.metrics.incursions, 0);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  const auto lowest = [](const Trajectory& path) {
+    double y = std::numeric_limits<double>::infinity();
+    for (const Vec2& p : path.true_pos) y = std::min(y, p.y());
+    return y;
+  };
+  const auto highest = [](const Trajectory& path) {
+    double y = -std::numeric_limits<double>::infinity();
+    for (const Vec2& p : path.true_pos) y = std::max(y, p.y());
+    return y;
+  };
+  EXPECT_GT(highest(result.trajectories[0]), 5.5);
+  EXPECT_GT(lowest(result.trajectories[0]), -1.0);
+  EXPECT_LT(lowest(result.trajectories[1]), -5.5);
+  EXPECT_LT(highest(result.trajectories[1]), 1.5);
 }
 
 TEST(AirspaceMission, WaypointsArePassedInOrderAndMakeTheBaseline) {

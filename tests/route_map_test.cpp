@@ -113,6 +113,28 @@ TEST(RouteMap, AroundASquareTheClosedForm) {
   EXPECT_NEAR(Length(*route), 2.0 * std::hypot(L - H, H) + 2.0 * H, 1e-6);
 }
 
+TEST(RouteMap, CornerCostsTakeTheRouteRoundTheOtherSide) {
+  // From (-L, y0) to (L, y0) round the square grown to half side H: over the top is shorter by
+  // gap = 2 (hypot(L - H, H + y0) - hypot(L - H, H - y0)); a cost on the two top corners that
+  // exceeds it sends the route under, through the two bottom corners, and one below it does not.
+  const double h = 5.0, buffer = 1.0, clearance = 0.5, L = 20.0, y0 = 1.0, H = h + buffer + clearance;
+  const double gap = 2.0 * (std::hypot(L - H, H + y0) - std::hypot(L - H, H - y0));
+  const RouteMap map({Box("sq", {-h, -h}, {h, h}, buffer)}, clearance);
+  ASSERT_EQ(map.corner_count(), 4);
+  for (const double share : {0.4, 0.6}) {
+    std::vector<double> cost(4, 0.0);
+    for (int c = 0; c < 4; ++c)
+      if (map.corner(c).y() > 0.0) cost[static_cast<std::size_t>(c)] = share * gap;
+    std::vector<int> corners;
+    const auto route = map.Route({-L, y0}, {L, y0}, cost, &corners);
+    ASSERT_TRUE(route);
+    ASSERT_EQ(corners.size(), 2u);
+    const double side = share < 0.5 ? H : -H;
+    for (const int c : corners) EXPECT_NEAR(map.corner(c).y(), side, 1e-6) << share;
+    EXPECT_NEAR(Length(*route), 2.0 * std::hypot(L - H, H - (share < 0.5 ? y0 : -y0)) + 2.0 * H, 1e-6);
+  }
+}
+
 TEST(RouteMap, AroundACircleBetweenTheTangentArcAndItsPolygon) {
   Obstacle mast;
   mast.name = "mast";

@@ -24,6 +24,13 @@ class RouteMap {
   /// closer than the clearance (but outside the buffer) leaves or joins the graph by its
   /// shortest way.
   std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to) const;
+  /// The same, with node_cost[v] m (>= 0; empty: none) added for each corner v the route passes,
+  /// and those corners' indices in `corners` (when given), in order.
+  std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to, const std::vector<double>& node_cost,
+                                         std::vector<int>* corners) const;
+  /// The graph's corners: the range of the indices Route reports.
+  int corner_count() const;
+  Vec2 corner(int index) const;
   /// Whether the segment [a, b] keeps the clearance beyond every buffer.
   bool Clear(const Vec2& a, const Vec2& b) const;
   double clearance() const;

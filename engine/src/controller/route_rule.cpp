@@ -2,6 +2,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ecaso::internal {
@@ -13,12 +14,18 @@ void RouteRule::SetObstacles(const std::vector<Obstacle>& obstacles) {
   obstacles_ = obstacles;
   map_ = ObstacleMap(obstacles_);
   route_maps_.clear();
+  corner_cost_.clear();
+  for (SlotRoute& s : slots_) s.corner_of.clear();
   for (std::size_t slot = 0; slot < slots_.size(); ++slot) Invalidate(static_cast<int>(slot));
 }
 
 void RouteRule::Join() { slots_.emplace_back(); }
 
-void RouteRule::Leave(int slot) { slots_.erase(slots_.begin() + slot); }
+void RouteRule::Leave(int slot) {
+  SlotRoute& s = slots_[static_cast<std::size_t>(slot)];
+  Release(s, s.vertex);
+  slots_.erase(slots_.begin() + slot);
+}
 
 void RouteRule::Invalidate(int slot) {
   SlotRoute& s = slots_[static_cast<std::size_t>(slot)];
@@ -26,19 +33,36 @@ void RouteRule::Invalidate(int slot) {
   s.unreachable = false;
 }
 
+void RouteRule::Release(SlotRoute& s, std::size_t from, std::size_t to) {
+  const auto costs = corner_cost_.find(s.map_key);
+  for (std::size_t v = from; v < std::min(to, s.corner_of.size()); ++v) {
+    if (s.corner_of[v] < 0) continue;
+    if (costs != corner_cost_.end()) {
+      double& cost = costs->second[static_cast<std::size_t>(s.corner_of[v])];
+      cost = std::max(0.0, cost - kCornerLoadCost);
+    }
+    s.corner_of[v] = -1;
+  }
+}
+
 // The keep-out margin of GPS uncertainty (the larger) at a corner of kRouteRows rows, and then
 // some: one map serves every UAV of the same radius and sigma.
-const RouteMap& RouteRule::MapFor(const UavSpec& spec) {
-  const double clearance = spec.radius + quantile_ * spec.sigma + kRouteMargin;
-  const long long key = std::llround(clearance * 1000.0);
+long long RouteRule::KeyFor(const UavSpec& spec) const {
+  return std::llround((spec.radius + quantile_ * spec.sigma + kRouteMargin) * 1000.0);
+}
+
+const RouteMap& RouteRule::MapFor(long long key) {
   std::unique_ptr<RouteMap>& map = route_maps_[key];
-  if (!map) map = std::make_unique<RouteMap>(obstacles_, static_cast<double>(key) / 1000.0);
+  if (!map) {
+    map = std::make_unique<RouteMap>(obstacles_, static_cast<double>(key) / 1000.0);
+    corner_cost_[key].assign(static_cast<std::size_t>(map->corner_count()), 0.0);
+  }
   return *map;
 }
 
 int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
                      double tau) {
-  int steered = 0;
+  to_plan_.clear();
   for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
     const int slot = slot_of[i];
     SlotRoute& s = slots_[static_cast<std::size_t>(slot)];
@@ -58,23 +82,56 @@ int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
     s.goal = goal;
     uav.target = goal;
     if (map_.empty()) continue;
-    const RouteMap& routes = MapFor(spec);
+    const RouteMap& routes = MapFor(KeyFor(spec));
     ++s.steps_since_plan;
     const bool lost = s.planned && s.vertex < s.route.size() && s.steps_since_plan >= kReplanSteps &&
                       !routes.Clear(uav.position, s.route[s.vertex]);
     if (!s.planned || lost) {
-      std::optional<std::vector<Vec2>> route = routes.Route(uav.position, goal);
-      s.unreachable = !route.has_value();
-      s.route = route ? std::move(*route) : std::vector<Vec2>{uav.position, goal};
-      s.vertex = 1;
-      s.planned = true;
-      s.steps_since_plan = 0;
+      Release(s, s.vertex);
+      to_plan_.push_back(i);
     }
+  }
+  if (map_.empty()) return 0;
+  // The farthest plan first: the flights with the least time to spare take the unloaded corners.
+  std::stable_sort(to_plan_.begin(), to_plan_.end(), [&](std::size_t a, std::size_t b) {
+    return (problem.uavs[a].position - problem.uavs[a].target).squaredNorm() >
+           (problem.uavs[b].position - problem.uavs[b].target).squaredNorm();
+  });
+  for (const std::size_t i : to_plan_) {
+    SlotRoute& s = slots_[static_cast<std::size_t>(slot_of[i])];
+    const long long key = KeyFor(uavs[static_cast<std::size_t>(slot_of[i])].spec);
+    const RouteMap& routes = MapFor(key);
+    const PlanningUav& uav = problem.uavs[i];
+    std::vector<double>& costs = corner_cost_[key];
+    std::optional<std::vector<Vec2>> route = routes.Route(uav.position, s.goal, costs, &corners_);
+    s.unreachable = !route.has_value();
+    s.route = route ? std::move(*route) : std::vector<Vec2>{uav.position, s.goal};
+    s.vertex = 1;
+    s.planned = true;
+    s.steps_since_plan = 0;
+    s.map_key = key;
+    // Each corner the route passes loads it for the routes planned after this one.
+    s.corner_of.assign(s.route.size(), -1);
+    std::size_t at = 1;
+    for (const int c : corners_) {
+      while (at < s.route.size() && !(s.route[at] == routes.corner(c))) ++at;
+      if (at == s.route.size()) break;
+      s.corner_of[at] = c;
+      costs[static_cast<std::size_t>(c)] += kCornerLoadCost;
+    }
+  }
+  int steered = 0;
+  for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
+    SlotRoute& s = slots_[static_cast<std::size_t>(slot_of[i])];
+    const RouteMap& routes = MapFor(s.map_key);
+    PlanningUav& uav = problem.uavs[i];
     // Past a vertex within a step's reach, or one from which the next is in sight.
     const double reach = uav.v_max * tau;
     while (s.vertex + 1 < s.route.size() &&
-           ((uav.position - s.route[s.vertex]).norm() <= reach || routes.Clear(uav.position, s.route[s.vertex + 1])))
+           ((uav.position - s.route[s.vertex]).norm() <= reach || routes.Clear(uav.position, s.route[s.vertex + 1]))) {
+      Release(s, s.vertex, s.vertex + 1);
       ++s.vertex;
+    }
     if (s.vertex < s.route.size()) uav.target = s.route[s.vertex];
     if (s.vertex + 1 < s.route.size()) ++steered;
   }

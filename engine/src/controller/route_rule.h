@@ -20,6 +20,10 @@ inline constexpr int kRouteRows = 4;
 /// A UAV that no longer sees its next route vertex plans again from where it is, at most once
 /// in this many steps.
 inline constexpr int kReplanSteps = 10;
+/// Each route still to pass a corner makes that corner cost this many metres more to the routes
+/// planned after it, so that a fleet spreads over streets and alternatives a few metres longer
+/// instead of crowding one corner.
+inline constexpr double kCornerLoadCost = 1.0;
 
 class RouteRule {
  public:
@@ -58,14 +62,22 @@ class RouteRule {
     bool planned = false;
     bool unreachable = false;
     int steps_since_plan = 0;
+    long long map_key = 0;
+    std::vector<int> corner_of;  // per route vertex, its corner in the map, -1 for none
   };
-  const RouteMap& MapFor(const UavSpec& spec);
+  long long KeyFor(const UavSpec& spec) const;
+  const RouteMap& MapFor(long long key);
+  /// The corners of `s`'s route vertices [from, to) no longer load their map.
+  void Release(SlotRoute& s, std::size_t from, std::size_t to = static_cast<std::size_t>(-1));
 
   double quantile_;
   ObstacleMap map_;
   std::map<long long, std::unique_ptr<RouteMap>> route_maps_;  // by clearance, in mm
+  std::map<long long, std::vector<double>> corner_cost_;       // per map: kCornerLoadCost x routes due at each corner
   std::vector<Obstacle> obstacles_;
   std::vector<SlotRoute> slots_;
+  std::vector<int> corners_;         // scratch: a planned route's corners
+  std::vector<std::size_t> to_plan_;  // scratch: the step's UAVs whose route is planned again
 };
 
 }  // namespace ecaso::internal
