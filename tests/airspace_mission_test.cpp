@@ -107,6 +107,34 @@ TEST(AirspaceMission, ASecondUavTakesTheOtherSideOfABlockItsLeaderRoutesRound) {
   EXPECT_LT(highest(result.trajectories[1]), 1.5);
 }
 
+TEST(AirspaceMission, AUavFlyingAgainstAnotherRoutesRoundTheOtherSide) {
+  // b's route over the square is 2 (hypot(20 - H, H + 2.3) - hypot(20 - H, H - 2.3)) = 4.0 m
+  // shorter than under it (H = 5 + 0.5 + Phi^-1(1 - 0.01/4) 0.3 + 0.25): more than the 2 m the
+  // two top corners cost it when a (planned first) passes them the same way, less than the 10 m
+  // they cost it when a passes them the other way.
+  const double h = 5.0 + 0.5 + 2.807 * 0.3 + 0.25;
+  const double gap = 2.0 * (std::hypot(20.0 - h, h + 2.3) - std::hypot(20.0 - h, h - 2.3));
+  ASSERT_GT(gap, 2.0 * 1.0 + 0.5);
+  ASSERT_LT(gap, 2.0 * 5.0 - 0.5);
+  for (const bool against : {false, true}) {
+    Scenario s = Base(against ? "against" : "along");
+    s.obstacles.push_back(Polygon("sq", {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}));
+    s.uavs.push_back(Uav("a", Vec2(-24, 2.3), Vec2(24, 2.3)));
+    s.uavs.push_back(against ? Uav("b", Vec2(20, 2.3), Vec2(-20, 2.3)) : Uav("b", Vec2(-20, 2.3), Vec2(20, 2.3)));
+    ASSERT_TRUE(Validate(s).empty());
+    const MissionResult result = RunMission(s);
+    EXPECT_EQ(result.status, MissionStatus::kCompleted) << AsString(result.status);
+    EXPECT_EQ(result.metrics.incursions, 0);
+    EXPECT_EQ(result.metrics.collisions, 0);
+    double lowest_a = 0.0, lowest_b = 0.0;
+    for (const Vec2& p : result.trajectories[0].true_pos) lowest_a = std::min(lowest_a, p.y());
+    for (const Vec2& p : result.trajectories[1].true_pos) lowest_b = std::min(lowest_b, p.y());
+    EXPECT_GT(lowest_a, -1.0) << against;
+    if (against) EXPECT_LT(lowest_b, -5.5);
+    else EXPECT_GT(lowest_b, -1.0);
+  }
+}
+
 TEST(AirspaceMission, WaypointsArePassedInOrderAndMakeTheBaseline) {
   Scenario s = Base("waypoints");
   UavSpec u = Uav("u0", Vec2(0, 0), Vec2(40, 0), 0.05);

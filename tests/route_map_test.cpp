@@ -122,9 +122,7 @@ TEST(RouteMap, CornerCostsTakeTheRouteRoundTheOtherSide) {
   const RouteMap map({Box("sq", {-h, -h}, {h, h}, buffer)}, clearance);
   ASSERT_EQ(map.corner_count(), 4);
   for (const double share : {0.4, 0.6}) {
-    std::vector<double> cost(4, 0.0);
-    for (int c = 0; c < 4; ++c)
-      if (map.corner(c).y() > 0.0) cost[static_cast<std::size_t>(c)] = share * gap;
+    const RouteMap::CornerCost cost = [&](int, int to) { return map.corner(to).y() > 0.0 ? share * gap : 0.0; };
     std::vector<int> corners;
     const auto route = map.Route({-L, y0}, {L, y0}, cost, &corners);
     ASSERT_TRUE(route);

@@ -397,14 +397,14 @@ int RouteMap::corner_count() const { return static_cast<int>(impl_->nodes.size()
 Vec2 RouteMap::corner(int index) const { return impl_->nodes[static_cast<std::size_t>(index)].at; }
 
 std::optional<std::vector<Vec2>> RouteMap::Route(const Vec2& from, const Vec2& to) const {
-  return Route(from, to, {}, nullptr);
+  return Route(from, to, CornerCost{}, nullptr);
 }
 
-std::optional<std::vector<Vec2>> RouteMap::Route(const Vec2& from, const Vec2& to, const std::vector<double>& node_cost,
+std::optional<std::vector<Vec2>> RouteMap::Route(const Vec2& from, const Vec2& to, const CornerCost& corner_cost,
                                                  std::vector<int>* corners) const {
   const Impl& m = *impl_;
   if (corners) corners->clear();
-  const auto cost = [&](std::size_t v) { return v < node_cost.size() ? node_cost[v] : 0.0; };
+  const auto cost = [&](long u, std::size_t v) { return corner_cost ? corner_cost(static_cast<int>(u), static_cast<int>(v)) : 0.0; };
   std::vector<Vec2> head{from}, tail{to};
   Vec2 a = from, b = to;
   if (m.InsideTest(a)) head.push_back(a = m.Exit(a));
@@ -435,13 +435,13 @@ std::optional<std::vector<Vec2>> RouteMap::Route(const Vec2& from, const Vec2& t
   for (const auto& [v, d] : ends) is_end[static_cast<std::size_t>(v)] = 1;
   std::vector<std::size_t> starts;
   for (const auto& [v, d] : sources) {
-    distance[static_cast<std::size_t>(v)] = d + potential[static_cast<std::size_t>(v)] + cost(static_cast<std::size_t>(v));
+    distance[static_cast<std::size_t>(v)] = d + potential[static_cast<std::size_t>(v)] + cost(-1, static_cast<std::size_t>(v));
     starts.push_back(static_cast<std::size_t>(v));
   }
   const auto length = boost::get(boost::edge_weight, m.graph);
   const auto weight = boost::make_function_property_map<Graph::edge_descriptor, double>([&](const Graph::edge_descriptor& e) {
     return std::max(0.0, boost::get(length, e) - potential[boost::source(e, m.graph)] + potential[boost::target(e, m.graph)]) +
-           cost(boost::target(e, m.graph));
+           cost(static_cast<long>(boost::source(e, m.graph)), boost::target(e, m.graph));
   });
   StopAtTarget visitor;
   visitor.ends = &is_end;

@@ -4,6 +4,7 @@
 
 #include "ecaso/scenario.h"
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -24,9 +25,11 @@ class RouteMap {
   /// closer than the clearance (but outside the buffer) leaves or joins the graph by its
   /// shortest way.
   std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to) const;
-  /// The same, with node_cost[v] m (>= 0; empty: none) added for each corner v the route passes,
-  /// and those corners' indices in `corners` (when given), in order.
-  std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to, const std::vector<double>& node_cost,
+  /// The cost (m, >= 0) of reaching corner `to` from corner `from` (-1: from the route's start).
+  using CornerCost = std::function<double(int from, int to)>;
+  /// The same, with corner_cost added for each corner the route passes (none when empty), and
+  /// those corners' indices in `corners` (when given), in order.
+  std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to, const CornerCost& corner_cost,
                                          std::vector<int>* corners) const;
   /// The graph's corners: the range of the indices Route reports.
   int corner_count() const;

@@ -14,8 +14,12 @@ void RouteRule::SetObstacles(const std::vector<Obstacle>& obstacles) {
   obstacles_ = obstacles;
   map_ = ObstacleMap(obstacles_);
   route_maps_.clear();
-  corner_cost_.clear();
-  for (SlotRoute& s : slots_) s.corner_of.clear();
+  corner_passes_.clear();
+  corner_near_.clear();
+  for (SlotRoute& s : slots_) {
+    s.corner_of.clear();
+    s.heading.clear();
+  }
   for (std::size_t slot = 0; slot < slots_.size(); ++slot) Invalidate(static_cast<int>(slot));
 }
 
@@ -34,12 +38,13 @@ void RouteRule::Invalidate(int slot) {
 }
 
 void RouteRule::Release(SlotRoute& s, std::size_t from, std::size_t to) {
-  const auto costs = corner_cost_.find(s.map_key);
+  const auto passes = corner_passes_.find(s.map_key);
   for (std::size_t v = from; v < std::min(to, s.corner_of.size()); ++v) {
     if (s.corner_of[v] < 0) continue;
-    if (costs != corner_cost_.end()) {
-      double& cost = costs->second[static_cast<std::size_t>(s.corner_of[v])];
-      cost = std::max(0.0, cost - kCornerLoadCost);
+    if (passes != corner_passes_.end()) {
+      std::vector<Vec2>& headings = passes->second[static_cast<std::size_t>(s.corner_of[v])];
+      const auto it = std::find(headings.begin(), headings.end(), s.heading[v]);
+      if (it != headings.end()) headings.erase(it);
     }
     s.corner_of[v] = -1;
   }
@@ -55,7 +60,20 @@ const RouteMap& RouteRule::MapFor(long long key) {
   std::unique_ptr<RouteMap>& map = route_maps_[key];
   if (!map) {
     map = std::make_unique<RouteMap>(obstacles_, static_cast<double>(key) / 1000.0);
-    corner_cost_[key].assign(static_cast<std::size_t>(map->corner_count()), 0.0);
+    corner_passes_[key].assign(static_cast<std::size_t>(map->corner_count()), {});
+    std::vector<std::vector<int>>& near = corner_near_[key];
+    const int n = map->corner_count();
+    near.assign(static_cast<std::size_t>(n), {});
+    std::vector<int> by_x(static_cast<std::size_t>(n));
+    for (int c = 0; c < n; ++c) by_x[static_cast<std::size_t>(c)] = c;
+    std::sort(by_x.begin(), by_x.end(), [&](int a, int b) { return map->corner(a).x() < map->corner(b).x(); });
+    for (std::size_t i = 0; i < by_x.size(); ++i)
+      for (std::size_t j = i; j < by_x.size() && map->corner(by_x[j]).x() - map->corner(by_x[i]).x() <= kCornerNeighbourhood; ++j)
+        if ((map->corner(by_x[i]) - map->corner(by_x[j])).norm() <= kCornerNeighbourhood) {
+          near[static_cast<std::size_t>(by_x[i])].push_back(by_x[j]);
+          if (j != i) near[static_cast<std::size_t>(by_x[j])].push_back(by_x[i]);
+        }
+    for (std::vector<int>& list : near) std::sort(list.begin(), list.end());
   }
   return *map;
 }
@@ -102,22 +120,37 @@ int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
     const long long key = KeyFor(uavs[static_cast<std::size_t>(slot_of[i])].spec);
     const RouteMap& routes = MapFor(key);
     const PlanningUav& uav = problem.uavs[i];
-    std::vector<double>& costs = corner_cost_[key];
-    std::optional<std::vector<Vec2>> route = routes.Route(uav.position, s.goal, costs, &corners_);
+    std::vector<std::vector<Vec2>>& passes = corner_passes_[key];
+    const std::vector<std::vector<int>>& near = corner_near_[key];
+    // Each route planned before that passes a corner near `to` costs: more when it flew the
+    // other way.
+    const auto cost = [&](int from, int to) {
+      const Vec2 d = routes.corner(to) - (from < 0 ? uav.position : routes.corner(from));
+      double sum = 0.0;
+      for (const int n : near[static_cast<std::size_t>(to)])
+        for (const Vec2& heading : passes[static_cast<std::size_t>(n)])
+          sum += d.dot(heading) < -0.5 * d.norm() ? kOpposedLoadCost : kCornerLoadCost;
+      return sum;
+    };
+    std::optional<std::vector<Vec2>> route = routes.Route(uav.position, s.goal, cost, &corners_);
     s.unreachable = !route.has_value();
     s.route = route ? std::move(*route) : std::vector<Vec2>{uav.position, s.goal};
     s.vertex = 1;
     s.planned = true;
     s.steps_since_plan = 0;
     s.map_key = key;
-    // Each corner the route passes loads it for the routes planned after this one.
+    // Each corner the route passes loads it, with the heading it arrives in, for the routes
+    // planned after this one.
     s.corner_of.assign(s.route.size(), -1);
+    s.heading.assign(s.route.size(), Vec2::Zero());
     std::size_t at = 1;
     for (const int c : corners_) {
       while (at < s.route.size() && !(s.route[at] == routes.corner(c))) ++at;
       if (at == s.route.size()) break;
+      const Vec2 in = s.route[at] - s.route[at - 1];
       s.corner_of[at] = c;
-      costs[static_cast<std::size_t>(c)] += kCornerLoadCost;
+      s.heading[at] = in.norm() > 0.0 ? Vec2(in / in.norm()) : Vec2::Zero();
+      passes[static_cast<std::size_t>(c)].push_back(s.heading[at]);
     }
   }
   int steered = 0;

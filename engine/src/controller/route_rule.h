@@ -20,10 +20,15 @@ inline constexpr int kRouteRows = 4;
 /// A UAV that no longer sees its next route vertex plans again from where it is, at most once
 /// in this many steps.
 inline constexpr int kReplanSteps = 10;
-/// Each route still to pass a corner makes that corner cost this many metres more to the routes
-/// planned after it, so that a fleet spreads over streets and alternatives a few metres longer
-/// instead of crowding one corner.
+/// Each route still to pass a corner makes the corners within kCornerNeighbourhood of it cost
+/// this many metres more to the routes planned after it, so that a fleet spreads over streets and
+/// alternatives a few metres longer instead of crowding one corner; kOpposedLoadCost instead when
+/// the later route would arrive against it (headings more than 120 degrees apart), so that
+/// opposite flows take different streets rather than meet head-on in one.
 inline constexpr double kCornerLoadCost = 1.0;
+inline constexpr double kOpposedLoadCost = 5.0;
+/// A crossing's corners share their load: a street crossing is up to 20 m wide.
+inline constexpr double kCornerNeighbourhood = 12.0;
 
 class RouteRule {
  public:
@@ -64,6 +69,7 @@ class RouteRule {
     int steps_since_plan = 0;
     long long map_key = 0;
     std::vector<int> corner_of;  // per route vertex, its corner in the map, -1 for none
+    std::vector<Vec2> heading;   // per route vertex, the unit direction the route arrives in
   };
   long long KeyFor(const UavSpec& spec) const;
   const RouteMap& MapFor(long long key);
@@ -73,7 +79,8 @@ class RouteRule {
   double quantile_;
   ObstacleMap map_;
   std::map<long long, std::unique_ptr<RouteMap>> route_maps_;  // by clearance, in mm
-  std::map<long long, std::vector<double>> corner_cost_;       // per map: kCornerLoadCost x routes due at each corner
+  std::map<long long, std::vector<std::vector<int>>> corner_near_;    // per map and corner: the corners within kCornerNeighbourhood
+  std::map<long long, std::vector<std::vector<Vec2>>> corner_passes_;  // per map and corner: the headings of the routes due there
   std::vector<Obstacle> obstacles_;
   std::vector<SlotRoute> slots_;
   std::vector<int> corners_;         // scratch: a planned route's corners
