@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ecaso {
 namespace {
@@ -73,6 +75,64 @@ TEST(AirspaceMission, ACupOpenTowardsTheStartIsFlownAroundNotIntoItsPocket) {
   // No flight that keeps out of the grown cup is shorter than the shortest route around it.
   EXPECT_GE(PathLength(result.trajectories[0]), *result.uavs[0].route_distance - result.uavs[0].final_error - 1e-6);
   EXPECT_LE(result.mission_time, 1.3 * *result.uavs[0].route_distance / 3.0 + 3.0);
+}
+
+TEST(AirspaceMission, ASecondUavTakesTheOtherSideOfABlockItsLeaderRoutesRound) {
+  // Both UAVs' shortest routes pass over the square, the second's by well under a metre
+  // (2 (hypot(20 - H, H + 0.2) - hypot(20 - H, H - 0.2)) with H about 6.6 m): the corners the
+  // first (the farther flight, planned first) loads send the second under it, so the two do not
+  // meet at one corner.
+  Scenario s = Base("spread");
+  s.obstacles.push_back(Polygon("sq", {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}));
+  s.uavs.push_back(Uav("a", Vec2(-24, 2), Vec2(24, 2)));
+  s.uavs.push_back(Uav("b", Vec2(-20, 0.2), Vec2(20, 0.2)));
+  ASSERT_TRUE(Validate(s).empty());
+  const MissionResult result = RunMission(s);
+  EXPECT_EQ(result.status, MissionStatus::kCompleted) << AsString(result.status);
+  EXPECT_EQ(result.metrics.incursions, 0);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  const auto lowest = [](const Trajectory& path) {
+    double y = std::numeric_limits<double>::infinity();
+    for (const Vec2& p : path.true_pos) y = std::min(y, p.y());
+    return y;
+  };
+  const auto highest = [](const Trajectory& path) {
+    double y = -std::numeric_limits<double>::infinity();
+    for (const Vec2& p : path.true_pos) y = std::max(y, p.y());
+    return y;
+  };
+  EXPECT_GT(highest(result.trajectories[0]), 5.5);
+  EXPECT_GT(lowest(result.trajectories[0]), -1.0);
+  EXPECT_LT(lowest(result.trajectories[1]), -5.5);
+  EXPECT_LT(highest(result.trajectories[1]), 1.5);
+}
+
+TEST(AirspaceMission, AUavFlyingAgainstAnotherRoutesRoundTheOtherSide) {
+  // b's route over the square is 2 (hypot(20 - H, H + 2.3) - hypot(20 - H, H - 2.3)) = 4.0 m
+  // shorter than under it (H = 5 + 0.5 + Phi^-1(1 - 0.01/4) 0.3 + 0.25): more than the 2 m the
+  // two top corners cost it when a (planned first) passes them the same way, less than the 10 m
+  // they cost it when a passes them the other way.
+  const double h = 5.0 + 0.5 + 2.807 * 0.3 + 0.25;
+  const double gap = 2.0 * (std::hypot(20.0 - h, h + 2.3) - std::hypot(20.0 - h, h - 2.3));
+  ASSERT_GT(gap, 2.0 * 1.0 + 0.5);
+  ASSERT_LT(gap, 2.0 * 5.0 - 0.5);
+  for (const bool against : {false, true}) {
+    Scenario s = Base(against ? "against" : "along");
+    s.obstacles.push_back(Polygon("sq", {{-5, -5}, {5, -5}, {5, 5}, {-5, 5}}));
+    s.uavs.push_back(Uav("a", Vec2(-24, 2.3), Vec2(24, 2.3)));
+    s.uavs.push_back(against ? Uav("b", Vec2(20, 2.3), Vec2(-20, 2.3)) : Uav("b", Vec2(-20, 2.3), Vec2(20, 2.3)));
+    ASSERT_TRUE(Validate(s).empty());
+    const MissionResult result = RunMission(s);
+    EXPECT_EQ(result.status, MissionStatus::kCompleted) << AsString(result.status);
+    EXPECT_EQ(result.metrics.incursions, 0);
+    EXPECT_EQ(result.metrics.collisions, 0);
+    double lowest_a = 0.0, lowest_b = 0.0;
+    for (const Vec2& p : result.trajectories[0].true_pos) lowest_a = std::min(lowest_a, p.y());
+    for (const Vec2& p : result.trajectories[1].true_pos) lowest_b = std::min(lowest_b, p.y());
+    EXPECT_GT(lowest_a, -1.0) << against;
+    if (against) EXPECT_LT(lowest_b, -5.5);
+    else EXPECT_GT(lowest_b, -1.0);
+  }
 }
 
 TEST(AirspaceMission, WaypointsArePassedInOrderAndMakeTheBaseline) {

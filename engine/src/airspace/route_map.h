@@ -4,6 +4,7 @@
 
 #include "ecaso/scenario.h"
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -24,6 +25,15 @@ class RouteMap {
   /// closer than the clearance (but outside the buffer) leaves or joins the graph by its
   /// shortest way.
   std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to) const;
+  /// The cost (m, >= 0) of reaching corner `to` from corner `from` (-1: from the route's start).
+  using CornerCost = std::function<double(int from, int to)>;
+  /// The same, with corner_cost added for each corner the route passes (none when empty), and
+  /// those corners' indices in `corners` (when given), in order.
+  std::optional<std::vector<Vec2>> Route(const Vec2& from, const Vec2& to, const CornerCost& corner_cost,
+                                         std::vector<int>* corners) const;
+  /// The graph's corners: the range of the indices Route reports.
+  int corner_count() const;
+  Vec2 corner(int index) const;
   /// Whether the segment [a, b] keeps the clearance beyond every buffer.
   bool Clear(const Vec2& a, const Vec2& b) const;
   double clearance() const;
