@@ -16,6 +16,9 @@ option(ECASO_BUILD_SERVER "Build the render library, the ecaso binary and everyt
 option(ECASO_WITH_BONMIN "Build miqp's Bonmin solver (miqp_solver \"bonmin\")" ON)
 option(ECASO_BUILD_TESTS "Build the GoogleTest suite (needs ECASO_BUILD_SERVER)" ON)
 option(ECASO_BUILD_BENCH "Build the Google Benchmark suite (needs ECASO_BUILD_SERVER)" ON)
+# The replay page's test in headless Chromium (node, npm ci's playwright-core, /usr/bin/chromium):
+# on by default, and then it fails, not skips, where Chromium is missing.
+option(ECASO_BROWSER_TESTS "Test the replay page in headless Chromium" ON)
 if(NOT ECASO_BUILD_SERVER)
   set(ECASO_BUILD_TESTS OFF)
   set(ECASO_BUILD_BENCH OFF)
@@ -44,6 +47,8 @@ if(ECASO_BUILD_SERVER)
   find_library(OSMESA_LIBRARY OSMesa REQUIRED)
   # GLU's tessellator fills the mission picture's obstacles (polygons with holes) on the CPU.
   pkg_check_modules(GLU REQUIRED IMPORTED_TARGET glu)
+  # The mission animation's GIF encoder (libgif-dev).
+  pkg_check_modules(GIFLIB REQUIRED IMPORTED_TARGET libgif)
 endif()
 
 include(GNUInstallDirs)

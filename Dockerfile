@@ -22,7 +22,7 @@ WORKDIR /src
 COPY scripts/install-deps scripts/install-deps
 RUN scripts/install-deps --build && rm -rf /var/lib/apt/lists/*
 COPY . .
-RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DECASO_BUILD_BENCH=OFF \
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DECASO_BUILD_BENCH=OFF -DECASO_BROWSER_TESTS=OFF \
  && cmake --build build -j2
 RUN ctest --test-dir build --output-on-failure
 # The Debian packages that own every shared library build/ecaso loads (ldd: direct and indirect).

@@ -1,5 +1,6 @@
 # Google Benchmark suite: one binary, ecaso_bench.
 add_executable(ecaso_bench
+  animation_bench.cpp
   controller_bench.cpp
   fleet_bench.cpp
   fleet_step_bench.cpp

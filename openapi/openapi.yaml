@@ -101,14 +101,26 @@ paths:
         - $ref: '#/components/parameters/ShowEstimates'
         - $ref: '#/components/parameters/ShowSafety'
         - $ref: '#/components/parameters/Background'
+        - $ref: '#/components/parameters/View'
+        - $ref: '#/components/parameters/Focus'
+        - $ref: '#/components/parameters/Window'
+        - $ref: '#/components/parameters/Frames'
+        - $ref: '#/components/parameters/FrameMs'
+        - $ref: '#/components/parameters/Trail'
         - name: Accept
           in: header
           required: false
           description: |
             `application/json` (the default when absent) for the result document, `image/png` for
             the picture, `application/geo+json` for a GeoJSON FeatureCollection (scenarios with
-            `frame` only; 406 otherwise). Among equal q-values an explicitly named type beats a
-            wildcard, and JSON beats PNG, which beats GeoJSON. An Accept that allows none gets 406.
+            `frame` only; 406 otherwise), `image/gif` for the animation (frame by frame: UAVs as dots
+            with half their required distance as a ring, trails, the time, close pairs lit; `width`
+            and `height` at most 2048; refused with 422 naming `frames` when its worst-case bytes,
+            12 bits a pixel a frame, exceed `--max-response`). Among equal q-values an explicitly
+            named type beats a wildcard, and JSON beats PNG, which beats GeoJSON, which beats GIF.
+            `text/html` gives a self-contained replay page (inline script, no network request: a
+            canvas player with play, pause, slider, speed and hover). An Accept that allows none
+            gets 406.
           schema:
             type: string
             default: application/json
@@ -143,6 +155,15 @@ paths:
             application/geo+json:
               schema:
                 $ref: '#/components/schemas/MissionGeoJson'
+            image/gif:
+              schema:
+                type: string
+                contentMediaType: image/gif
+                description: An animated GIF of the mission, one frame per step up to `frames`, `width` x `height` pixels.
+            text/html:
+              schema:
+                type: string
+                description: The replay page, UTF-8, self-contained.
         '400':
           $ref: '#/components/responses/MalformedJson'
         '404':
@@ -636,6 +657,72 @@ components:
         enum: [light, dark]
         default: light
       example: dark
+    View:
+      name: view
+      in: query
+      required: false
+      description: |
+        `detail` draws each UAV in its own colour with a legend entry; `fleet` draws thin paths
+        coloured by extra distance with a colour bar, and the near misses (pairs closer than their
+        required distance), collisions and incursions on top; `auto` is fleet from 32 UAVs on, or
+        when focus or window is given. Default auto.
+      schema:
+        type: string
+        enum: [auto, detail, fleet]
+        default: auto
+      example: fleet
+    Frames:
+      name: frames
+      in: query
+      required: false
+      description: Accept image/gif only. At most this many frames; longer missions are sampled evenly. Default 600.
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 3000
+        default: 600
+      example: 200
+    FrameMs:
+      name: frame_ms
+      in: query
+      required: false
+      description: Accept image/gif only. Milliseconds per frame (stored in 10 ms units). Default 100.
+      schema:
+        type: integer
+        minimum: 20
+        maximum: 5000
+        default: 100
+      example: 50
+    Trail:
+      name: trail
+      in: query
+      required: false
+      description: Accept image/gif only. Steps of trail behind each UAV. Default 8.
+      schema:
+        type: integer
+        minimum: 0
+        maximum: 100
+        default: 8
+      example: 8
+    Focus:
+      name: focus
+      in: query
+      required: false
+      description: Fleet view only. The id of a UAV of the scenario; it and its neighbours are drawn in colour, the rest faded.
+      schema:
+        type: string
+        minLength: 1
+        maxLength: 256
+      example: u17
+    Window:
+      name: window
+      in: query
+      required: false
+      description: Fleet view only. `T0,T1` in seconds, 0 <= T0 < T1; only the paths and conflicts between them are drawn.
+      schema:
+        type: string
+        pattern: '^[^,]+,[^,]+$'
+      example: '10,40'
   headers:
     SessionRetryAfter:
       description: Seconds before a retry is worth it, >= 1.
@@ -808,7 +895,7 @@ components:
                     message: Content-Type must be application/json (got "text/plain")
     NotAcceptable:
       description: >-
-        The `Accept` header allows none of `application/json`, `image/png` and
+        The `Accept` header allows none of `application/json`, `image/png`, `image/gif`, `text/html` and
         `application/geo+json`, or asks for `application/geo+json` for a scenario without `frame`.
       content:
         application/problem+json:

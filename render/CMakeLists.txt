@@ -1,8 +1,11 @@
-# Pictures: the offscreen-rendered mission PNG (OSMesa) and the experiment plots (PLplot).
+# Pictures: the offscreen-rendered mission PNG and GIF (OSMesa) and the experiment plots (PLplot).
 # Installed as ecaso::render.
 add_library(ecaso_render STATIC
   src/legend_placement.cpp
+  src/fleet_conflicts.cpp
+  src/mission_animation.cpp
   src/mission_canvas.cpp
+  src/mission_html.cpp
   src/mission_caption.cpp
   src/mission_gl_context.cpp
   src/mission_layout.cpp
@@ -44,6 +47,8 @@ message(STATUS "render: labels in ${ECASO_FONT_PATH}")
 
 target_compile_definitions(ecaso_render PRIVATE GL_GLEXT_PROTOTYPES ECASO_FONT_PATH="${ECASO_FONT_PATH}")
 target_link_libraries(ecaso_render PUBLIC ecaso_engine
-                                   PRIVATE ${OSMESA_LIBRARY} PkgConfig::GLU PkgConfig::FREETYPE PkgConfig::LIBPNG
+                                   PRIVATE ${OSMESA_LIBRARY} PkgConfig::GLU PkgConfig::FREETYPE PkgConfig::LIBPNG PkgConfig::GIFLIB
                                            PkgConfig::PLPLOT Threads::Threads)
+# Header-only: the replay page's JSON; nothing of it reaches the installed interface.
+target_link_libraries(ecaso_render PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 ecaso_warnings(ecaso_render)

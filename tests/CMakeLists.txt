@@ -73,6 +73,8 @@ endforeach()
 # Render: PNG and plots.
 ecaso_add_test(legend_placement_test ecaso_render)
 ecaso_add_test(render_test ecaso_render PkgConfig::LIBPNG)
+ecaso_add_test(fleet_view_test ecaso_render PkgConfig::LIBPNG)
+ecaso_add_test(animation_test ecaso_render PkgConfig::GIFLIB)
 target_include_directories(legend_placement_test PRIVATE ${ECASO_RENDER_SRC})
 target_include_directories(render_test PRIVATE ${ECASO_RENDER_SRC})
 
@@ -105,3 +107,11 @@ ecaso_add_test(calibration_test ecaso_sweep ecaso_test_support)
 # The binary end to end, and its subcommands' options in process.
 ecaso_add_test(cli_test ecaso_cli ecaso_test_support nlohmann_json::nlohmann_json)
 ecaso_add_test(world_regression_test ecaso_test_support)
+
+# The replay page in headless Chromium, driven by playwright-core (npm ci) from node.
+if(ECASO_BROWSER_TESTS)
+  add_test(NAME replay_page_test
+           COMMAND node ${PROJECT_SOURCE_DIR}/tests/replay/replay_page_test.mjs $<TARGET_FILE:ecaso>
+                   ${PROJECT_SOURCE_DIR}/examples/paper-8uav.json)
+  set_tests_properties(replay_page_test PROPERTIES TIMEOUT 120)
+endif()

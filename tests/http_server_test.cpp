@@ -632,7 +632,11 @@ TEST(HttpRequestsTest, AcceptNegotiation) {
   EXPECT_EQ(NegotiateMissionRepresentation("application/json, image/png"), MissionRepresentation::kJson);
   EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0.5, image/png"), MissionRepresentation::kPng);
   EXPECT_EQ(NegotiateMissionRepresentation("image/png;q=0, */*"), MissionRepresentation::kJson);
-  EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kNotAcceptable);
+  EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kHtml);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/gif"), MissionRepresentation::kGif);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/gif, image/*"), MissionRepresentation::kGif);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/*, text/html;q=0.5"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("text/plain"), MissionRepresentation::kNotAcceptable);
   EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0"), MissionRepresentation::kNotAcceptable);
   EXPECT_EQ(NegotiateMissionRepresentation("application/geo+json"), MissionRepresentation::kGeoJson);
   EXPECT_EQ(NegotiateMissionRepresentation("application/*"), MissionRepresentation::kJson);
@@ -713,6 +717,23 @@ TEST(HttpRequestsTest, MissionQueryParameters) {
   for (const auto& e : bad.errors) paths.push_back(e.path);
   for (const char* expected : {"width", "height", "show_safety", "w", "include"})
     EXPECT_TRUE(Contains(paths, expected)) << expected;
+
+  const auto fleet = ParseMissionQuery({{"view", "fleet"}, {"focus", "u3"}, {"window", "2.5,40"}, {"frames", "50"}});
+  EXPECT_TRUE(fleet.errors.empty());
+  EXPECT_EQ(fleet.query.render.view, render::View::kFleet);
+  EXPECT_EQ(fleet.query.render.focus, "u3");
+  ASSERT_TRUE(fleet.query.render.window);
+  EXPECT_EQ((*fleet.query.render.window)[0], 2.5);
+  EXPECT_EQ(fleet.query.animation.max_frames, 50);
+  const auto wrong = ParseMissionQuery({{"view", "map"}, {"window", "9,3"}, {"focus", ""}, {"frames", "x"}});
+  std::vector<std::string> wrong_paths;
+  for (const auto& e : wrong.errors) wrong_paths.push_back(e.path);
+  for (const char* expected : {"view", "window", "focus", "frames"})
+    EXPECT_TRUE(Contains(wrong_paths, expected)) << expected;
+  const auto gif = ParseMissionQuery({{"frames", "0"}, {"width", "3000"}});
+  std::vector<std::string> gif_paths;
+  for (const auto& e : AnimationErrors(gif.query)) gif_paths.push_back(e.path);
+  EXPECT_EQ(gif_paths, (std::vector<std::string>{"width", "frames"}));
 }
 
 TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {

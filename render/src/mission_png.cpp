@@ -7,6 +7,7 @@
 #include "mission_png_encode.h"
 #include "mission_scene.h"
 #include "mission_text.h"
+#include "render_workspace.h"
 
 #include <memory>
 #include <stdexcept>
@@ -17,16 +18,18 @@ namespace {
 
 constexpr std::size_t kKeepPixelBytes = std::size_t{2048} * 2048 * 4;
 
-// Members are destroyed in reverse order: the atlas's texture goes while its context lives.
-struct RenderWorkspace {
-  MissionGlContext gl;
-  FontAtlas fonts;
-  std::vector<std::uint8_t> pixels;
-};
-
 // Per thread, so concurrent renders share no GL or FreeType state; a failed creation leaves
 // the pointer empty and the next call tries again.
 thread_local std::unique_ptr<RenderWorkspace> this_thread_workspace;
+
+std::string DescribeErrors(const std::vector<FieldError>& errors) {
+  std::string message = "invalid render options:";
+  for (const FieldError& error : errors) message += " " + error.message + ";";
+  message.pop_back();
+  return message;
+}
+
+}  // namespace
 
 RenderWorkspace& WorkspaceForThisThread() {
   if (!this_thread_workspace) {
@@ -37,14 +40,10 @@ RenderWorkspace& WorkspaceForThisThread() {
   return *this_thread_workspace;
 }
 
-std::string DescribeErrors(const std::vector<FieldError>& errors) {
-  std::string message = "invalid render options:";
-  for (const FieldError& error : errors) message += " " + error.message + ";";
-  message.pop_back();
-  return message;
+void TrimWorkspace(RenderWorkspace& workspace) {
+  workspace.gl.TrimTargets();
+  if (workspace.pixels.size() > kKeepPixelBytes) workspace.pixels = {};
 }
-
-}  // namespace
 
 std::vector<unsigned char> RenderMissionPng(const Scenario& scenario, const MissionResult& result,
                                             const RenderOptions& options) {

@@ -2,6 +2,7 @@
 // layout.scale, so every image size looks the same.
 #include "mission_scene.h"
 
+#include "ecaso/render/fleet_view.h"
 #include "ecaso/render/mission_caption.h"
 #include "mission_theme.h"
 #include "obstacle_geometry.h"
@@ -127,7 +128,13 @@ class MissionPainter {
     CollectUavs();
   }
 
+  void PaintFrame(const FrameState& frame) { PaintAnimationFrameImpl(frame); }
+
   void Paint() {
+    if (UsesFleetView(scenario_, options_)) {
+      PaintFleet();
+      return;
+    }
     canvas_.Clear(theme_.background);
     PaintArea();
     PaintObstacles();
@@ -788,6 +795,381 @@ class MissionPainter {
     }
   }
 
+
+  // ---- The fleet view (fleet_view.h) ----
+
+  static Rgba FromArray(const std::array<std::uint8_t, 3>& c) { return {c[0], c[1], c[2], 255}; }
+
+  Rgba RampColour(double fraction) const {
+    const bool dark = options_.background == Background::kDark;
+    const Rgba low = dark ? Rgba{62, 74, 94, 255} : FromArray(kFleetRampLow);
+    const Rgba high = dark ? Rgba{158, 218, 255, 255} : FromArray(kFleetRampHigh);
+    const double f = std::clamp(std::isfinite(fraction) ? fraction : 0.0, 0.0, 1.0);
+    const auto mix = [f](std::uint8_t a, std::uint8_t b) {
+      return static_cast<std::uint8_t>(std::lround(a + (static_cast<double>(b) - a) * f));
+    };
+    return {mix(low.r, high.r), mix(low.g, high.g), mix(low.b, high.b), 255};
+  }
+
+  Rgba IncursionColour() const {
+    return options_.background == Background::kDark ? Rgba{214, 150, 235, 255} : Rgba{152, 78, 163, 255};
+  }
+
+  bool InWindow(double t) const {
+    return !options_.window || (t >= (*options_.window)[0] && t <= (*options_.window)[1]);
+  }
+
+  bool InFocus(const std::string& id) const { return options_.focus.empty() || focus_group_.count(id) > 0; }
+
+  /// The focused UAV and those that came within 3 times their required distance of it.
+  void CollectFocusGroup() {
+    if (options_.focus.empty()) return;
+    focus_group_.insert(options_.focus);
+    const auto found = index_by_id_.find(options_.focus);
+    if (found == index_by_id_.end()) return;
+    const UavView& focus = uavs_[found->second];
+    if (focus.trajectory == nullptr || focus.spec == nullptr) return;
+    for (const UavView& other : uavs_) {
+      if (&other == &focus || other.trajectory == nullptr || other.spec == nullptr) continue;
+      const double reach = 3.0 * RequiredDistance(scenario_, *focus.spec, *other.spec);
+      const std::size_t n = std::min(focus.trajectory->true_pos.size(), other.trajectory->true_pos.size());
+      for (std::size_t i = 0; i < n; ++i) {
+        if ((focus.trajectory->true_pos[i] - other.trajectory->true_pos[i]).norm() < reach) {
+          focus_group_.insert(other.id);
+          break;
+        }
+      }
+    }
+  }
+
+  double ExtraDistanceOf(const std::string& id) const {
+    const auto found = extra_by_id_.find(id);
+    return found == extra_by_id_.end() ? 0.0 : found->second;
+  }
+
+  void PaintFleet() {
+    for (const UavOutcome& outcome : result_.uavs) {
+      extra_by_id_[outcome.id] = std::isfinite(outcome.extra_distance) ? std::max(0.0, outcome.extra_distance) : 0.0;
+    }
+    double largest = 0.0;
+    for (const auto& [id, extra] : extra_by_id_) largest = std::max(largest, extra);
+    ramp_top_ = largest > 0.0 ? NiceStep(largest) : 1.0;
+    CollectFocusGroup();
+    near_misses_ = FindNearMisses(scenario_, result_);
+
+    canvas_.Clear(theme_.background);
+    PaintArea();
+    PaintObstacles();
+    PaintFleetPaths();
+    PaintFleetConflicts();
+    PaintObstacleLabels();
+    PaintTitle();
+    PaintFleetLegend();
+    PaintCaption();
+  }
+
+  void PaintFleetPath(const UavView& uav, Rgba colour, double width) {
+    const Trajectory& trajectory = *uav.trajectory;
+    const std::size_t n = trajectory.true_pos.size();
+    // Points closer than a pixel to the last drawn one add nothing but overlapping ends.
+    std::optional<Vec2> last;
+    const double min_step = std::max(1.0, 1.5 * S());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2& world = trajectory.true_pos[i];
+      const double t = i < trajectory.t.size() ? trajectory.t[i] : static_cast<double>(i) * scenario_.tau;
+      if (!world.allFinite() || !InWindow(t)) {
+        last.reset();
+        continue;
+      }
+      const Vec2 pixel = Px(world);
+      if (!last) {
+        last = pixel;
+        continue;
+      }
+      if ((pixel - *last).norm() < min_step && i + 1 < n) continue;
+      canvas_.Segment(*last, pixel, width, colour);
+      last = pixel;
+    }
+  }
+
+  void PaintFleetPaths() {
+    std::vector<const UavView*> order;
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory != nullptr && !uav.trajectory->true_pos.empty()) order.push_back(&uav);
+    }
+    // The detours matter most, so they lie on top.
+    std::stable_sort(order.begin(), order.end(), [&](const UavView* a, const UavView* b) {
+      return ExtraDistanceOf(a->id) < ExtraDistanceOf(b->id);
+    });
+    const double width = std::max(1.2 * S(), 0.8);
+    canvas_.SetClip(std::array<double, 4>{layout_.plot_left, layout_.plot_top, PlotRight(), PlotBottom()});
+    if (!options_.focus.empty()) {
+      for (const UavView* uav : order) {
+        if (!InFocus(uav->id)) PaintFleetPath(*uav, WithAlpha(theme_.muted_text, kFleetPathAlpha / 3.0), width);
+      }
+    }
+    for (const UavView* uav : order) {
+      if (!InFocus(uav->id)) continue;
+      const bool focused = uav->id == options_.focus;
+      PaintFleetPath(*uav, WithAlpha(RampColour(ExtraDistanceOf(uav->id) / ramp_top_), focused ? 1.0 : kFleetPathAlpha),
+                     focused ? 2.0 * width : width);
+    }
+    canvas_.SetClip(std::nullopt);
+  }
+
+  bool ShowsPair(const std::string& a, const std::string& b) const {
+    return options_.focus.empty() || a == options_.focus || b == options_.focus;
+  }
+
+  void PaintFleetConflicts() {
+    const Rgba near_miss = FromArray(kNearMissColour);
+    const Rgba halo = WithAlpha(theme_.background, 0.8);
+    const double disc = std::max(3.5 * S(), 2.0);
+    canvas_.SetClip(std::array<double, 4>{layout_.plot_left, layout_.plot_top, PlotRight(), PlotBottom()});
+    for (const NearMiss& miss : near_misses_.events) {
+      if (!InWindow(miss.t) || !ShowsPair(miss.a, miss.b)) continue;
+      const Vec2 a = Px(miss.position_a);
+      const Vec2 b = Px(miss.position_b);
+      canvas_.Segment(a, b, pens_.closest_width, near_miss);
+      canvas_.Disc((a + b) / 2.0, disc + 1.2 * S(), halo);
+      canvas_.Disc((a + b) / 2.0, disc, near_miss);
+      ++shown_near_misses_;
+    }
+    for (const CollisionEvent& collision : result_.collision_events) {
+      if (!collision.position.allFinite() || !InWindow(collision.t) || !ShowsPair(collision.a, collision.b)) continue;
+      const double reach = collision.distance / 2.0 + std::max(RadiusOf(collision.a), RadiusOf(collision.b));
+      const double radius = std::max(7.0 * S(), reach * layout_.pixels_per_metre + 3.0 * S());
+      const Vec2 centre = Px(collision.position);
+      canvas_.Ring(centre, radius, pens_.collision_thickness + 2.0 * S(), halo);
+      canvas_.Ring(centre, radius, pens_.collision_thickness, theme_.collision);
+    }
+    for (const IncursionEvent& incursion : result_.incursion_events) {
+      if (!incursion.position.allFinite() || !InWindow(incursion.t)) continue;
+      if (!options_.focus.empty() && incursion.uav != options_.focus) continue;
+      const Vec2 centre = Px(incursion.position);
+      canvas_.Cross(centre, pens_.cross_arm * 0.8, pens_.cross_width + 2.0 * S(), halo);
+      canvas_.Cross(centre, pens_.cross_arm * 0.8, pens_.cross_width, IncursionColour());
+    }
+    canvas_.SetClip(std::nullopt);
+  }
+
+  void PaintFleetLegend() {
+    const double left = PlotRight() + 20.0 * S();
+    const double right = layout_.width - 10.0 * S();
+    if (right - left < 10.0 * S()) return;
+    const double row = 20.0 * S();
+    const double swatch = 24.0 * S();
+    const double text_left = left + swatch + 8.0 * S();
+    const double cap = canvas_.CapHeight(pens_.legend_px);
+    const int small_px = std::max(6, static_cast<int>(std::lround(12.0 * S())));
+    double y = layout_.plot_top + cap;
+    // Counts in the small size, so that "1000 near misses" fits the column.
+    const auto line = [&](const std::string& text, Rgba colour, FontWeight weight = FontWeight::kRegular) {
+      const int size = weight == FontWeight::kBold ? pens_.legend_px : small_px;
+      canvas_.Text(left, y, FitText(text, size, right - left), size, colour, TextAlign::kLeft, weight);
+      y += row;
+    };
+    const auto plural = [](std::size_t count, const char* one, const char* many) {
+      return std::to_string(count) + " " + (count == 1 ? one : many);
+    };
+    std::size_t arrived = 0;
+    for (const UavOutcome& outcome : result_.uavs) arrived += outcome.arrived ? 1 : 0;
+    line("Fleet", theme_.text, FontWeight::kBold);
+    line(plural(uavs_.size(), "UAV", "UAVs"), theme_.text);
+    line(std::to_string(arrived) + " arrived", theme_.muted_text);
+    const std::size_t collisions = static_cast<std::size_t>(std::max(0, result_.metrics.collisions));
+    const std::size_t incursions = static_cast<std::size_t>(std::max(0, result_.metrics.incursions));
+    line(plural(near_misses_.count, "near miss", "near misses"), near_misses_.count > 0 ? FromArray(kNearMissColour)
+                                                                                         : theme_.muted_text);
+    line(plural(collisions, "collision", "collisions"), collisions > 0 ? theme_.collision : theme_.muted_text);
+    if (!scenario_.obstacles.empty() || incursions > 0) {
+      line(plural(incursions, "incursion", "incursions"), incursions > 0 ? IncursionColour() : theme_.muted_text);
+    }
+    if (!options_.focus.empty()) {
+      line("focus " + options_.focus, theme_.text);
+      line("+" + plural(focus_group_.size() - 1, "neighbour", "neighbours"), theme_.muted_text);
+    }
+    if (options_.window) {
+      line("t " + FormatShort((*options_.window)[0]) + "–" + FormatShort((*options_.window)[1]) + " s", theme_.text);
+    }
+
+    // The colour bar: extra distance, 0 at the bottom.
+    y += row * 0.4;
+    line("Extra dist.", theme_.text, FontWeight::kBold);
+    const double bar_top = y - cap;
+    const double bar_height = 130.0 * S();
+    const double bar_width = 14.0 * S();
+    constexpr int kBands = 64;
+    for (int k = 0; k < kBands; ++k) {
+      const double top = bar_top + bar_height * k / kBands;
+      const double bottom = bar_top + bar_height * (k + 1) / kBands;
+      canvas_.Rect(left, top, left + bar_width, bottom + 0.5, RampColour(1.0 - (k + 0.5) / kBands));
+    }
+    canvas_.RectOutline(left, bar_top, left + bar_width, bar_top + bar_height, pens_.frame_width, theme_.frame);
+    for (const double fraction : {0.0, 0.5, 1.0}) {
+      const double tick_y = bar_top + bar_height * (1.0 - fraction);
+      canvas_.Segment({left + bar_width, tick_y}, {left + bar_width + 4.0 * S(), tick_y}, pens_.frame_width,
+                      theme_.frame);
+      canvas_.Text(left + bar_width + 7.0 * S(), tick_y + canvas_.CapHeight(small_px) / 2.0,
+                   FormatShort(ramp_top_ * fraction) + " m", small_px, theme_.muted_text);
+    }
+    y = bar_top + bar_height + cap + row * 0.9;
+
+    line("Key", theme_.text, FontWeight::kBold);
+    const Rgba key = theme_.muted_text;
+    const auto key_row = [&](const std::string& label, auto&& draw_symbol) {
+      draw_symbol(Vec2(left + swatch / 2.0, y - cap / 2.0));
+      canvas_.Text(text_left, y, FitText(label, pens_.legend_px, right - text_left), pens_.legend_px, key);
+      y += row;
+    };
+    key_row("path", [&](const Vec2& c) {
+      canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), std::max(1.2 * S(), 0.8), RampColour(0.5));
+    });
+    key_row("near miss", [&](const Vec2& c) {
+      canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width,
+                      FromArray(kNearMissColour));
+      canvas_.Disc(c, std::max(3.5 * S(), 2.0), FromArray(kNearMissColour));
+    });
+    key_row("collision", [&](const Vec2& c) {
+      canvas_.Ring(c, pens_.collision_min_radius * 0.6, pens_.collision_thickness * 0.8, theme_.collision);
+    });
+    if (!scenario_.obstacles.empty()) {
+      key_row("incursion",
+              [&](const Vec2& c) { canvas_.Cross(c, pens_.cross_arm * 0.7, pens_.cross_width, IncursionColour()); });
+      key_row("obstacle", [&](const Vec2& c) {
+        const double half = swatch / 2.0;
+        const double inner = half * 0.55;
+        canvas_.Rect(c.x() - half, c.y() - cap * 0.7, c.x() + half, c.y() + cap * 0.7, theme_.obstacle_buffer);
+        canvas_.Rect(c.x() - inner, c.y() - cap * 0.4, c.x() + inner, c.y() + cap * 0.4, theme_.obstacle_fill);
+      });
+    }
+    PaintScaleBar(left, right);
+    if (options_.geodetic) PaintNorthArrow(left);
+  }
+
+
+  // ---- An animation frame (mission_animation.h) ----
+
+  Rgba FrameColour(const UavView& uav) const {
+    if (uavs_.size() < kFleetViewMinUavs) return uav.colour;
+    return RampColour(ExtraDistanceOf(uav.id) / ramp_top_);
+  }
+
+  void PaintAnimationFrameImpl(const FrameState& frame) {
+    for (const UavOutcome& outcome : result_.uavs) {
+      extra_by_id_[outcome.id] = std::isfinite(outcome.extra_distance) ? std::max(0.0, outcome.extra_distance) : 0.0;
+    }
+    double largest = 0.0;
+    for (const auto& [id, extra] : extra_by_id_) largest = std::max(largest, extra);
+    ramp_top_ = largest > 0.0 ? NiceStep(largest) : 1.0;
+
+    canvas_.Clear(theme_.background);
+    PaintArea();
+    PaintObstacles();
+    const double ppm = layout_.pixels_per_metre;
+    const double dot = std::max(2.5 * S(), 1.5);
+    const double trail_width = std::max(1.3 * S(), 0.8);
+    const double ring_width = std::max(1.0 * S(), 0.7);
+    std::unordered_map<std::string, double> half_required;
+    for (const UavSpec& spec : scenario_.uavs) half_required[spec.id] = RequiredDistance(scenario_, spec, spec) / 2.0;
+    canvas_.SetClip(std::array<double, 4>{layout_.plot_left, layout_.plot_top, PlotRight(), PlotBottom()});
+    std::size_t airborne = 0;
+    // Trails first, then rings and dots, so that no trail covers a UAV.
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory == nullptr || frame.step >= uav.trajectory->true_pos.size()) continue;
+      const std::vector<Vec2>& points = uav.trajectory->true_pos;
+      const std::size_t first = frame.step > static_cast<std::size_t>(frame.trail_steps)
+                                    ? frame.step - static_cast<std::size_t>(frame.trail_steps)
+                                    : 0;
+      const Rgba colour = FrameColour(uav);
+      for (std::size_t i = first; i < frame.step; ++i) {
+        if (!points[i].allFinite() || !points[i + 1].allFinite()) continue;
+        const double age = static_cast<double>(frame.step - i) / (frame.trail_steps + 1);
+        canvas_.Segment(Px(points[i]), Px(points[i + 1]), trail_width, WithAlpha(colour, 0.7 * (1.0 - age)));
+      }
+    }
+    for (const UavView& uav : uavs_) {
+      if (uav.trajectory == nullptr || frame.step >= uav.trajectory->true_pos.size()) continue;
+      const Vec2& position = uav.trajectory->true_pos[frame.step];
+      if (!position.allFinite()) continue;
+      ++airborne;
+      const Rgba colour = FrameColour(uav);
+      const auto half = half_required.find(uav.id);
+      const double ring = (half == half_required.end() ? uav.radius : half->second) * ppm;
+      if (ring >= dot + ring_width) canvas_.Ring(Px(position), ring, ring_width, WithAlpha(colour, 0.6));
+      canvas_.Disc(Px(position), std::max(dot, uav.radius * ppm), colour);
+    }
+    const Rgba near_miss = FromArray(kNearMissColour);
+    std::size_t collisions_now = 0;
+    for (const FramePair& pair : frame.close) {
+      const Trajectory& a = result_.trajectories[pair.a];
+      const Trajectory& b = result_.trajectories[pair.b];
+      const double d_th = RadiusOf(a.id) + RadiusOf(b.id);
+      const bool collision = pair.distance < d_th;
+      collisions_now += collision ? 1 : 0;
+      const Rgba colour = collision ? theme_.collision : near_miss;
+      const Vec2 pa = Px(a.true_pos[frame.step]);
+      const Vec2 pb = Px(b.true_pos[frame.step]);
+      canvas_.Segment(pa, pb, pens_.closest_width * 1.5, colour);
+      for (const Vec2& centre : {pa, pb}) {
+        canvas_.Ring(centre, std::max(pair.required / 2.0 * ppm, dot + 2.0 * S()), pens_.closest_width * 1.5, colour);
+        canvas_.Disc(centre, dot, colour);
+      }
+    }
+    for (const CollisionEvent& collision : result_.collision_events) {
+      if (!collision.position.allFinite() || !(std::abs(collision.t - frame.t) <= frame.tau / 2.0)) continue;
+      canvas_.Ring(Px(collision.position), std::max(7.0 * S(), collision.distance * ppm), pens_.collision_thickness,
+                   theme_.collision);
+    }
+    canvas_.SetClip(std::nullopt);
+    PaintTitle();
+
+    // The legend column: the clock and what is happening now.
+    const double left = PlotRight() + 20.0 * S();
+    const double right = layout_.width - 10.0 * S();
+    if (right - left >= 10.0 * S()) {
+      const double row = 20.0 * S();
+      const double cap = canvas_.CapHeight(pens_.legend_px);
+      double y = layout_.plot_top + cap;
+      const auto line = [&](const std::string& text, Rgba colour, FontWeight weight = FontWeight::kRegular) {
+        canvas_.Text(left, y, FitText(text, pens_.legend_px, right - left), pens_.legend_px, colour, TextAlign::kLeft,
+                     weight);
+        y += row;
+      };
+      line("t = " + FormatFixed(frame.t, 1) + " s", theme_.text, FontWeight::kBold);
+      line("step " + std::to_string(frame.step) + " / " + std::to_string(frame.last_step), theme_.muted_text);
+      line(std::to_string(airborne) + " in the air", theme_.text);
+      const std::size_t near_now = frame.close.size() - collisions_now;
+      line(std::to_string(near_now) + " near now", near_now > 0 ? near_miss : theme_.muted_text);
+      line(std::to_string(collisions_now) + " colliding", collisions_now > 0 ? theme_.collision : theme_.muted_text);
+      line(std::to_string(frame.near_misses_so_far) + " so far", theme_.muted_text);
+      y += row * 0.5;
+      line("Key", theme_.text, FontWeight::kBold);
+      const double swatch = 24.0 * S();
+      const double text_left = left + swatch + 8.0 * S();
+      const auto key_row = [&](const std::string& label, auto&& draw_symbol) {
+        draw_symbol(Vec2(left + swatch / 2.0, y - cap / 2.0));
+        canvas_.Text(text_left, y, FitText(label, pens_.legend_px, right - text_left), pens_.legend_px,
+                     theme_.muted_text);
+        y += row;
+      };
+      const Rgba key = theme_.muted_text;
+      key_row("UAV", [&](const Vec2& c) {
+        canvas_.Ring(c, dot * 2.4, ring_width, WithAlpha(key, 0.6));
+        canvas_.Disc(c, dot, key);
+      });
+      key_row("near", [&](const Vec2& c) {
+        canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width * 1.5, near_miss);
+      });
+      key_row("collision", [&](const Vec2& c) {
+        canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.closest_width * 1.5,
+                        theme_.collision);
+      });
+      PaintScaleBar(left, right);
+      if (options_.geodetic) PaintNorthArrow(left);
+    }
+  }
+
   Canvas& canvas_;
   const Scenario& scenario_;
   const MissionResult& result_;
@@ -807,9 +1189,20 @@ class MissionPainter {
   Vec2 closest_anchor_ = Vec2::Zero();
   std::string safety_label_;
   Vec2 safety_anchor_ = Vec2::Zero();
+  // Fleet view.
+  std::unordered_map<std::string, double> extra_by_id_;
+  std::unordered_set<std::string> focus_group_;
+  double ramp_top_ = 1.0;
+  NearMisses near_misses_;
+  std::size_t shown_near_misses_ = 0;
 };
 
 }  // namespace
+
+void PaintAnimationFrame(Canvas& canvas, const Scenario& scenario, const MissionResult& result,
+                         const RenderOptions& options, const MissionLayout& layout, const FrameState& frame) {
+  MissionPainter(canvas, scenario, result, options, layout).PaintFrame(frame);
+}
 
 void PaintMission(Canvas& canvas, const Scenario& scenario, const MissionResult& result, const RenderOptions& options,
                   const MissionLayout& layout) {

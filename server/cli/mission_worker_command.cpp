@@ -6,6 +6,8 @@
 // with status "timeout" and what was flown); the parent sends it when its drain grace runs out.
 #include "commands.h"
 #include "ecaso/mission.h"
+#include "ecaso/render/mission_animation.h"
+#include "ecaso/render/mission_html.h"
 #include "ecaso/render/mission_png.h"
 #include "base64.h"
 #include "mission_query.h"
@@ -50,7 +52,7 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
   control.wall_time_limit = job.wall_time_limit_s;
   control.should_stop = [] { return g_stop_requested != 0; };
   // A picture needs the paths; JSON alone holds them only when output.trajectories asks.
-  control.keep_trajectories = job.want_png || job.include_image || job.want_geojson;
+  control.keep_trajectories = job.want_png || job.include_image || job.want_geojson || job.want_gif || job.want_html;
   const MissionResult result = RunMission(scenario, control);
 
   outcome.mission_status = AsString(result.status);
@@ -61,6 +63,15 @@ worker::MissionOutcome Fly(const worker::MissionJob& job) {
     const std::vector<unsigned char> png = render::RenderValidatedMissionPng(scenario, result, render_options);
     outcome.body.assign(png.begin(), png.end());
     outcome.content_type = "image/png";
+  } else if (job.want_html) {
+    outcome.body = render::RenderMissionHtml(scenario, result);
+    outcome.content_type = "text/html; charset=utf-8";
+  } else if (job.want_gif) {
+    render::AnimationOptions animation = query.query.animation;
+    animation.geodetic = parsed.frame.has_value();
+    const std::vector<unsigned char> gif = render::RenderMissionGif(scenario, result, animation);
+    outcome.body.assign(gif.begin(), gif.end());
+    outcome.content_type = "image/gif";
   } else if (job.want_geojson && parsed.frame) {
     outcome.body = json::Dump(json::ResultToGeoJson(result, scenario, *parsed.frame));
     outcome.content_type = "application/geo+json";

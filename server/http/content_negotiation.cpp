@@ -83,7 +83,9 @@ MissionRepresentation NegotiateMissionRepresentation(std::string_view accept) {
   const std::pair<MissionRepresentation, std::pair<double, bool>> offers[] = {
       {MissionRepresentation::kJson, Preference(ranges, "application/json")},
       {MissionRepresentation::kPng, Preference(ranges, "image/png")},
-      {MissionRepresentation::kGeoJson, Preference(ranges, "application/geo+json")}};
+      {MissionRepresentation::kGeoJson, Preference(ranges, "application/geo+json")},
+      {MissionRepresentation::kGif, Preference(ranges, "image/gif")},
+      {MissionRepresentation::kHtml, Preference(ranges, "text/html")}};
   const auto* best = &offers[0];
   for (const auto& offer : offers)
     if (offer.second.first > best->second.first ||

@@ -7,9 +7,10 @@
 namespace ecaso::http {
 
 /// What the client's Accept header lets the mission endpoint answer with.
-enum class MissionRepresentation { kJson, kPng, kGeoJson, kNotAcceptable };
+enum class MissionRepresentation { kJson, kPng, kGeoJson, kGif, kHtml, kNotAcceptable };
 /// Absent or empty Accept means JSON. Among equal q-values an explicitly named type beats a
-/// wildcard, and JSON beats PNG, which beats GeoJSON (application/geo+json).
+/// wildcard, and JSON beats PNG, which beats GeoJSON (application/geo+json), which beats the
+/// animated GIF (image/gif), which beats the replay page (text/html).
 MissionRepresentation NegotiateMissionRepresentation(std::string_view accept);
 
 /// True for application/json and any application/*+json, with or without parameters.

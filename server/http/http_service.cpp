@@ -5,6 +5,7 @@
 #include "content_negotiation.h"
 #include "json_body.h"
 #include "mission_query.h"
+#include "ecaso/render/mission_html.h"
 #include "safety_distance_request.h"
 #include "mission_budget_caps.h"
 #include "json_codec.h"
@@ -428,8 +429,8 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   }
   const MissionRepresentation representation = NegotiateMissionRepresentation(request.get_header_value("Accept"));
   if (representation == MissionRepresentation::kNotAcceptable) {
-    WriteProblem(response, 406, "the mission result is available as application/json, image/png or application/geo+json",
-                 {{"Accept", "Accept must allow application/json, image/png or application/geo+json (got \"" +
+    WriteProblem(response, 406, "the mission result is available as application/json, image/png, application/geo+json, image/gif or text/html",
+                 {{"Accept", "Accept must allow application/json, image/png, application/geo+json, image/gif or text/html (got \"" +
                                  request.get_header_value("Accept") + "\")"}});
     return;
   }
@@ -447,16 +448,46 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
     return;
   }
   MissionQueryParse query = ParseMissionQuery(request.params);
+  if (parsed.scenario && query.errors.empty()) query.errors = render::ValidateRenderOptionsFor(*parsed.scenario, query.query.render);
+  if (representation == MissionRepresentation::kGif && query.errors.empty()) query.errors = AnimationErrors(query.query);
   if (parsed.scenario && query.errors.empty()) {
     // Refused up front: the response could be far larger than the 1 MiB request.
     Scenario sized = *parsed.scenario;
     const bool png_only = representation == MissionRepresentation::kPng;
-    if (png_only) sized.output = OutputSettings{false, false};
+    const bool gif_only = representation == MissionRepresentation::kGif;
+    const bool html_only = representation == MissionRepresentation::kHtml;
+    if (png_only || gif_only || html_only) sized.output = OutputSettings{false, false};
     // GeoJSON holds the true paths only: sized as the JSON with every trajectory, an upper bound.
     if (representation == MissionRepresentation::kGeoJson) sized.output = OutputSettings{true, false};
     const bool image = png_only || query.query.include_image;
     const auto pixels = image ? static_cast<std::uint64_t>(query.query.render.width) * query.query.render.height : 0;
-    parsed.errors = json::CheckResultSize(sized, config_.max_response_bytes, "--max-response", pixels, image);
+    parsed.errors = json::CheckResultSize(sized, config_.max_response_bytes, "--max-response", pixels, image || gif_only || html_only);
+    if (html_only && parsed.errors.empty()) {
+      std::size_t vertices = 0;
+      for (const Obstacle& obstacle : sized.obstacles) {
+        vertices += obstacle.outer.size();
+        for (const Ring& hole : obstacle.holes) vertices += hole.size();
+      }
+      const std::size_t bound =
+          render::HtmlByteBound(sized.uavs.size(), static_cast<std::size_t>(sized.max_steps) + 1, vertices);
+      if (bound > config_.max_response_bytes) {
+        parsed.errors.push_back({"Accept", "the replay page could take up to " + std::to_string(bound) +
+                                               " bytes, over --max-response " + std::to_string(config_.max_response_bytes) +
+                                               "; lower max_steps or the fleet"});
+      }
+    }
+    if (gif_only && parsed.errors.empty()) {
+      // Every UAV may fly all max_steps: the frames and their bytes are bounded before flying.
+      const render::AnimationOptions& animation = query.query.animation;
+      const std::size_t frames =
+          render::AnimationSteps(static_cast<std::size_t>(sized.max_steps) + 1, animation.max_frames).size();
+      const std::uint64_t bound = render::AnimationByteBound(frames, animation.width, animation.height);
+      if (bound > config_.max_response_bytes) {
+        parsed.errors.push_back({"frames", "the animation could take up to " + std::to_string(bound) +
+                                               " bytes, over --max-response " + std::to_string(config_.max_response_bytes) +
+                                               "; lower frames, width or height"});
+      }
+    }
     if (!parsed.errors.empty()) parsed.scenario.reset();
   }
   if (!parsed.scenario || !query.errors.empty()) {
@@ -485,6 +516,8 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   job.wall_time_limit_s = config_.mission_timeout_s;
   job.want_png = representation == MissionRepresentation::kPng;
   job.want_geojson = representation == MissionRepresentation::kGeoJson;
+  job.want_gif = representation == MissionRepresentation::kGif;
+  job.want_html = representation == MissionRepresentation::kHtml;
   job.include_image = representation == MissionRepresentation::kJson && query.query.include_image;
   job.query.assign(request.params.begin(), request.params.end());
   auto reply = std::make_shared<std::promise<MissionReply>>();

@@ -81,6 +81,8 @@ std::string EncodeJob(const MissionJob& job) {
                      {"want_png", job.want_png},
                      {"include_image", job.include_image},
                      {"want_geojson", job.want_geojson},
+                     {"want_gif", job.want_gif},
+                     {"want_html", job.want_html},
                      {"query", query},
                      {"session_call", job.session_call},
                      {"session_id", job.session_id},
@@ -99,6 +101,8 @@ std::optional<MissionJob> DecodeJob(const std::string& head_text, std::string pa
     job.want_png = head.at("want_png").get<bool>();
     job.include_image = head.at("include_image").get<bool>();
     job.want_geojson = head.at("want_geojson").get<bool>();
+    job.want_gif = head.value("want_gif", false);
+    job.want_html = head.value("want_html", false);
     for (const auto& pair : head.at("query")) job.query.emplace_back(pair.at(0).get<std::string>(), pair.at(1).get<std::string>());
     job.session_call = head.at("session_call").get<std::string>();
     job.session_id = head.at("session_id").get<std::string>();

@@ -40,6 +40,8 @@ struct MissionJob {
   double wall_time_limit_s = 0.0;  ///< checked between steps; the parent enforces it inside a step
   bool want_png = false;           ///< the PNG itself instead of the JSON document
   bool include_image = false;      ///< JSON with image_png_base64
+  bool want_gif = false;           ///< the animated GIF instead of the JSON document
+  bool want_html = false;          ///< the replay page instead of the JSON document
   bool want_geojson = false;       ///< the GeoJSON FeatureCollection instead of the JSON document
   std::vector<std::pair<std::string, std::string>> query;  ///< render query parameters, re-parsed by the worker
   /// Set for a call to a session worker, which holds one live session for its whole life:

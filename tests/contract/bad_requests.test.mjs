@@ -70,7 +70,7 @@ const missionCases = [
   ['wrong content type', readExample('two-uav-head-on.json'), 415, ['Content-Type'], { contentType: 'text/plain' }],
   ['no content type', readExample('two-uav-head-on.json'), 415, ['Content-Type'], { contentType: null }],
   ['form-encoded body', 'uavs=1', 415, ['Content-Type'], { contentType: 'application/x-www-form-urlencoded' }],
-  ['unacceptable Accept', readExample('two-uav-head-on.json'), 406, ['Accept'], { headers: { accept: 'text/html' } }],
+  ['unacceptable Accept', readExample('two-uav-head-on.json'), 406, ['Accept'], { headers: { accept: 'text/plain' } }],
   ['body over 1 MiB', JSON.stringify({ name: 'x'.repeat(2 * 1024 * 1024), uavs: [] }), 413, ['']],
   // Hostile and degenerate input.
   ['100,000 nested arrays under planner.method', `{"planner": {"method": ${nested(100000)}}, "uavs": []}`, 422, ['planner.method']],

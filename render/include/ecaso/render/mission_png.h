@@ -22,7 +22,10 @@
 #include "ecaso/scenario.h"
 #include "ecaso/validation.h"
 
+#include <array>
+#include <cstddef>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -30,6 +33,15 @@ namespace ecaso::render {
 
 /// Light: white (255, 255, 255) around the area. Dark: (24, 26, 31) around the area.
 enum class Background { kLight, kDark };
+
+/// Detail: every UAV in its own colour with its markers and a legend entry (the paper's picture).
+/// Fleet: see fleet_view.h. Auto: fleet from kFleetViewMinUavs UAVs on, or when a focus or a
+/// window is given; detail otherwise.
+enum class View { kAuto, kDetail, kFleet };
+
+/// The fleet view takes over from this many UAVs on: beyond it the detail legend no longer
+/// lists every UAV and one colour per UAV stops telling paths apart.
+inline constexpr std::size_t kFleetViewMinUavs = 32;
 
 struct RenderOptions {
   int width = 1024;   ///< pixels, 16..4096
@@ -42,14 +54,34 @@ struct RenderOptions {
   /// east-north metres: the picture adds a north arrow above the scale bar, and the scale bar
   /// reads in km from 1 km on. Set by the caller from the scenario's frame, not a user option.
   bool geodetic = false;
+  View view = View::kAuto;
+  /// Fleet view only: this UAV and its neighbours (those that came within 3 times their
+  /// required distance of it) in colour, the rest faded. Empty: no focus.
+  std::string focus;
+  /// Fleet view only: the paths and conflicts between these times, s (t0 < t1).
+  std::optional<std::array<double, 2>> window;
 };
 
 inline constexpr int kMinImageSide = 16;
+inline constexpr std::size_t kMaxFocusLength = 256;
 inline constexpr int kMaxImageSide = 4096;
 
 /// Every problem with the options, each naming its field by option name
-/// ("width", "height", "background"). Empty means valid.
+/// ("width", "height", "background", "view", "focus", "window"). Empty means valid.
 std::vector<ecaso::FieldError> ValidateRenderOptions(const RenderOptions& options);
+
+/// The checks that need the scenario: a focus must name one of its UAVs (field "focus").
+std::vector<ecaso::FieldError> ValidateRenderOptionsFor(const ecaso::Scenario& scenario, const RenderOptions& options);
+
+/// Whether these options draw the fleet view of this scenario.
+bool UsesFleetView(const ecaso::Scenario& scenario, const RenderOptions& options);
+
+/// "auto", "detail" or "fleet"; anything else is nullopt.
+std::optional<View> ParseView(std::string_view name);
+const char* AsString(View view);
+
+/// "T0,T1" in seconds, finite, 0 <= T0 < T1; anything else is nullopt.
+std::optional<std::array<double, 2>> ParseWindow(std::string_view text);
 
 /// The mission as PNG bytes (8-bit RGB, no timestamp: the same input gives the same bytes).
 /// Thread-safe: each thread renders with its own reused GL context, so concurrent calls never
