@@ -65,17 +65,23 @@ Decoded Decode(const std::vector<unsigned char>& gif_bytes) {
   out.width = gif->SWidth;
   out.height = gif->SHeight;
   out.frames = gif->ImageCount;
+  // Each frame is drawn over the one before it: its transparent pixels keep what was there.
+  std::vector<Rgb> frame(static_cast<std::size_t>(out.width) * out.height, Rgb{0, 0, 0});
   for (int k = 0; k < gif->ImageCount; ++k) {
     const SavedImage& image = gif->SavedImages[k];
     const ColorMapObject* map = image.ImageDesc.ColorMap != nullptr ? image.ImageDesc.ColorMap : gif->SColorMap;
-    std::vector<Rgb> frame(static_cast<std::size_t>(out.width) * out.height);
+    GraphicsControlBlock control{};
+    control.TransparentColor = NO_TRANSPARENT_COLOR;
+    DGifSavedExtensionToGCB(gif, k, &control);
     EXPECT_EQ(image.ImageDesc.Width, out.width);
     EXPECT_EQ(image.ImageDesc.Height, out.height);
     for (std::size_t i = 0; i < frame.size(); ++i) {
-      const GifColorType c = map->Colors[image.RasterBits[i]];
+      const int index = image.RasterBits[i];
+      if (index == control.TransparentColor) continue;
+      const GifColorType c = map->Colors[index];
       frame[i] = {c.Red, c.Green, c.Blue};
     }
-    out.pixels.push_back(std::move(frame));
+    out.pixels.push_back(frame);
   }
   DGifCloseFile(gif, &error);
   return out;
@@ -143,6 +149,8 @@ TEST(MissionGif, DecodesToOneFramePerStepAtTheAskedSizeWithThePairLitAtItsStep) 
   EXPECT_EQ(decoded.width, 320);
   EXPECT_EQ(decoded.height, 256);
   ASSERT_EQ(decoded.frames, 21);  // steps 0..20
+  // Every frame, composed over the ones before, shows the light background (255, 255, 255) in its corner.
+  for (int k = 0; k < decoded.frames; ++k) EXPECT_TRUE(decoded.HasColourNear(k, 1, 1, 0, {255, 255, 255})) << k;
 
   const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(m.scenario, m.result), 320, 256);
   const Vec2 meeting = WorldToPixel(layout, {20, 20.75});

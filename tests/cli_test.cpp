@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -99,6 +100,37 @@ TEST(Cli, InvalidScenarioExitsTwoNamingTheField) {
                             Binary() + " run -");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("uavs[0].sigma must be > 0 (got -1)"), std::string::npos) << run.output;
+}
+
+TEST(Cli, PictureOptionsAreRefusedByNameBeforeFlying) {
+  const std::string run = Binary() + " run " + Example("two-uav-head-on.json") + " -o /dev/null --png /dev/null";
+  const std::pair<std::string, std::string> cases[] = {
+      {" --view map", "--view"},          {" --window 5,2", "--window"},     {" --window 1", "--window"},
+      {" --focus nobody", "--focus"},     {" --view detail --focus A", "--focus"},
+      {" --image-size 8", "--image-size"}, {" --animation /dev/null --image-size 4000", "--image-size"},
+      {" --animation /dev/null --frames 0", "--frames"}};
+  for (const auto& [option, name] : cases) {
+    const Outcome outcome = Shell(run + option);
+    EXPECT_EQ(outcome.exit_code, 2) << option << ": " << outcome.output;
+    EXPECT_NE(outcome.output.find(name), std::string::npos) << option << ": " << outcome.output;
+  }
+}
+
+TEST(Cli, AnimationAndReplayPageAreWrittenBesideTheResult) {
+  const std::string dir = ::testing::TempDir();
+  const Outcome outcome = Shell(Binary() + " run " + Example("two-uav-head-on.json") + " -o " + dir +
+                                "/cli-r.json --animation " + dir + "/cli-a.gif --image-size 64 --frames 5 --html " +
+                                dir + "/cli-r.html");
+  ASSERT_EQ(outcome.exit_code, 0) << outcome.output;
+  std::ifstream gif(dir + "/cli-a.gif", std::ios::binary);
+  std::string magic(6, '\0');
+  gif.read(magic.data(), 6);
+  EXPECT_EQ(magic, "GIF89a");
+  std::ifstream html(dir + "/cli-r.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  // Offline: no address to fetch anything from.
+  for (const char* fetch : {"http://", "https://", " src=", "@import"}) EXPECT_EQ(page.find(fetch), std::string::npos) << fetch;
 }
 
 TEST(Cli, MalformedJsonAndMissingFilesExitTwo) {

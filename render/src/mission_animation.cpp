@@ -22,7 +22,8 @@ namespace {
 
 using Palette = std::array<GifColorType, 256>;
 
-constexpr int kCubeLevels = 6;  // 6 x 6 x 6 = 216 entries; the other 40 are the picture's own colours
+constexpr int kCubeLevels = 6;
+constexpr int kTransparentIndex = 255;  // 6 x 6 x 6 = 216 entries; the other 40 are the picture's own colours
 
 int CubeIndex(int r, int g, int b) {
   const auto level = [](int c) { return (c * (kCubeLevels - 1) + 127) / 255; };
@@ -34,8 +35,9 @@ int CubeIndex(int r, int g, int b) {
 Palette MakePalette(Background background, int& used) {
   Palette palette{};
   used = 0;
+  // The last entry stays free: it is the transparent "as the frame before" colour.
   const auto add = [&](const Rgba& c) {
-    if (used >= 256) return;
+    if (used >= 255) return;
     for (int k = 0; k < used; ++k) {
       if (palette[k].Red == c.r && palette[k].Green == c.g && palette[k].Blue == c.b) return;
     }
@@ -229,9 +231,17 @@ std::vector<unsigned char> RenderMissionGif(const Scenario& scenario, const Miss
   control.DisposalMode = DISPOSE_DO_NOT;
   control.UserInputFlag = false;
   control.DelayTime = std::max(2, (options.frame_ms + 5) / 10);
+  // Later frames leave the pixels that did not change transparent over the frame before them:
+  // long runs of one index, which LZW packs into a few codes.
+  const auto transparent = static_cast<GifByteType>(kTransparentIndex);
   control.TransparentColor = NO_TRANSPARENT_COLOR;
-  GifByteType control_bytes[4];
-  EGifGCBToExtension(&control, control_bytes);
+  GifByteType first_control[4];
+  EGifGCBToExtension(&control, first_control);
+  control.TransparentColor = kTransparentIndex;
+  GifByteType later_control[4];
+  EGifGCBToExtension(&control, later_control);
+  std::vector<GifByteType> previous(static_cast<std::size_t>(options.width) * options.height);
+  bool first = true;
 
   RenderWorkspace& workspace = WorkspaceForThisThread();
   std::vector<GifByteType> row(static_cast<std::size_t>(options.width));
@@ -258,7 +268,8 @@ std::vector<unsigned char> RenderMissionGif(const Scenario& scenario, const Miss
     }
     workspace.gl.EndFrame(workspace.pixels);
 
-    Check(EGifPutExtension(gif, GRAPHICS_EXT_FUNC_CODE, 4, control_bytes), gif, "frame control");
+    Check(EGifPutExtension(gif, GRAPHICS_EXT_FUNC_CODE, 4, first ? first_control : later_control), gif,
+          "frame control");
     Check(EGifPutImageDesc(gif, 0, 0, options.width, options.height, false, nullptr), gif, "frame descriptor");
     for (int y = 0; y < options.height; ++y) {
       // GL rows run bottom-up.
@@ -266,11 +277,15 @@ std::vector<unsigned char> RenderMissionGif(const Scenario& scenario, const Miss
           workspace.pixels.data() + static_cast<std::size_t>(options.height - 1 - y) * options.width * 4;
       for (int x = 0; x < options.width; ++x) {
         const std::uint8_t* p = source + static_cast<std::size_t>(x) * 4;
-        row[x] = lookup[(static_cast<std::size_t>(p[0] >> 2) << 12) | (static_cast<std::size_t>(p[1] >> 2) << 6) |
-                        (p[2] >> 2)];
+        const GifByteType index =
+            lookup[(static_cast<std::size_t>(p[0] >> 2) << 12) | (static_cast<std::size_t>(p[1] >> 2) << 6) | (p[2] >> 2)];
+        GifByteType& before = previous[static_cast<std::size_t>(y) * options.width + x];
+        row[x] = !first && index == before ? transparent : index;
+        before = index;
       }
       Check(EGifPutLine(gif, row.data(), options.width), gif, "frame pixels");
     }
+    first = false;
   }
   TrimWorkspace(workspace);
   const int closed = EGifCloseFile(gif, &error);

@@ -961,7 +961,7 @@ class MissionPainter {
     const double swatch = 24.0 * S();
     const double text_left = left + swatch + 8.0 * S();
     const double cap = canvas_.CapHeight(pens_.legend_px);
-    const int small_px = std::max(6, static_cast<int>(std::lround(12.0 * S())));
+    const int small_px = std::max(6, static_cast<int>(std::lround(11.0 * S())));
     double y = layout_.plot_top + cap;
     // Counts in the small size, so that "1000 near misses" fits the column.
     const auto line = [&](const std::string& text, Rgba colour, FontWeight weight = FontWeight::kRegular) {

@@ -1,6 +1,6 @@
 // ecaso run SCENARIO.json [-o RESULT.json] [--format json|geojson] [--method M] [--seed N] [--png PATH]
 //           [--view auto|detail|fleet] [--focus ID] [--window T0,T1]
-//           [--animation PATH.gif] [--frames N] [--frame-ms MS] [--html PATH.html]
+//           [--animation PATH.gif] [--frames N] [--frame-ms MS] [--html PATH.html] [--image-size PX]
 //           [--record-fixes LOG.jsonl] [--max-output BYTES]
 #include "cli_io.h"
 #include "commands.h"
@@ -38,6 +38,7 @@ struct RunOptions {
   std::string window;
   std::string animation_path;
   std::string html_path;
+  int image_size = 1024;
   int frames = render::AnimationOptions{}.max_frames;
   int frame_ms = render::AnimationOptions{}.frame_ms;
   std::string record_fixes_path;
@@ -47,6 +48,7 @@ struct RunOptions {
 /// The picture's options from the command line; errors name the option.
 std::optional<render::RenderOptions> PictureOptions(const RunOptions& options) {
   render::RenderOptions render_options;
+  render_options.width = render_options.height = options.image_size;
   bool ok = true;
   if (const auto view = render::ParseView(options.view)) {
     render_options.view = *view;
@@ -64,7 +66,8 @@ std::optional<render::RenderOptions> PictureOptions(const RunOptions& options) {
   }
   if (!ok) return std::nullopt;
   for (const FieldError& e : render::ValidateRenderOptions(render_options)) {
-    std::cerr << "error: --" << e.path << ": " << e.message << "\n";
+    std::cerr << "error: --" << (e.path == "width" || e.path == "height" ? "image-size" : e.path) << ": " << e.message
+              << "\n";
     ok = false;
   }
   if (!ok) return std::nullopt;
@@ -81,10 +84,13 @@ int Run(const RunOptions& options) {
     return 2;
   }
   render::AnimationOptions animation;
+  animation.width = animation.height = options.image_size;
   animation.max_frames = options.frames;
   animation.frame_ms = options.frame_ms;
-  for (const FieldError& e : render::ValidateAnimationOptions(animation)) {
-    std::cerr << "error: --" << (e.path == "frame_ms" ? std::string("frame-ms") : e.path) << ": " << e.message << "\n";
+  for (const FieldError& e : options.animation_path.empty() ? std::vector<FieldError>{}
+                                                            : render::ValidateAnimationOptions(animation)) {
+    const std::string name = e.path == "frame_ms" ? "frame-ms" : e.path == "width" || e.path == "height" ? "image-size" : e.path;
+    std::cerr << "error: --" << name << ": " << e.message << "\n";
     return 2;
   }
   const std::optional<std::string> text = ReadInput(options.scenario_path, error);
@@ -242,6 +248,10 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
                   "ring, short trails, the time, and close pairs lit");
   run->add_option("--html", options->html_path,
                   "Also write a self-contained HTML replay page (trajectories, zones, a canvas player; no network)");
+  run->add_option("--image-size", options->image_size,
+                  "Side of the --png picture and the --animation frames, pixels (animations at most 2048)")
+      ->capture_default_str()
+      ->check(http::IntegerIn(render::kMinImageSide, render::kMaxImageSide));
   run->add_option("--frames", options->frames, "Animation: at most this many frames; longer missions are sampled")
       ->capture_default_str()
       ->check(http::IntegerIn(1, render::kMaxAnimationFrames));
