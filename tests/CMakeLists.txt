@@ -75,6 +75,7 @@ ecaso_add_test(legend_placement_test ecaso_render)
 ecaso_add_test(render_test ecaso_render PkgConfig::LIBPNG)
 ecaso_add_test(fleet_view_test ecaso_render PkgConfig::LIBPNG)
 ecaso_add_test(animation_test ecaso_render PkgConfig::GIFLIB)
+ecaso_add_test(replay_page_data_test ecaso_render nlohmann_json::nlohmann_json)
 target_include_directories(legend_placement_test PRIVATE ${ECASO_RENDER_SRC})
 target_include_directories(render_test PRIVATE ${ECASO_RENDER_SRC})
 

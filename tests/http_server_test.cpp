@@ -548,6 +548,43 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   EXPECT_EQ(body["image_png_base64"].get<std::string>(), Base64Encode(bytes)) << "same picture, same bytes";
 }
 
+TEST(HttpServiceTest, GifAndReplayPageOnAcceptAndRenderOptionsNamedIn422) {
+  RunningService running({});
+  auto client = running.Client();
+  const std::string text = ReadExample("two-uav-head-on.json");
+  const auto gif = client.Post("/v1/missions?width=96&height=64&frames=5", {{"Accept", "image/gif"}}, text,
+                               "application/json");
+  ASSERT_TRUE(gif);
+  ASSERT_EQ(gif->status, 200) << gif->body;
+  EXPECT_EQ(gif->get_header_value("Content-Type"), "image/gif");
+  ASSERT_GE(gif->body.size(), 10u);
+  EXPECT_EQ(gif->body.substr(0, 6), "GIF89a");
+  // The logical screen: little-endian width then height at bytes 6..9.
+  const auto le16 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(gif->body.data() + at);
+    return b[0] | (b[1] << 8);
+  };
+  EXPECT_EQ(le16(6), 96);
+  EXPECT_EQ(le16(8), 64);
+
+  const auto html = client.Post("/v1/missions", {{"Accept", "text/html"}}, text, "application/json");
+  ASSERT_TRUE(html);
+  ASSERT_EQ(html->status, 200) << html->body;
+  EXPECT_EQ(html->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(html->body.rfind("<!DOCTYPE html>", 0), 0u);
+
+  const std::pair<std::string, std::string> bad[] = {
+      {"/v1/missions?view=map", "view"},        {"/v1/missions?window=4,1", "window"},
+      {"/v1/missions?focus=nobody", "focus"},   {"/v1/missions?view=detail&focus=A", "focus"},
+      {"/v1/missions?frames=0", "frames"},      {"/v1/missions?width=3000", "width"}};
+  for (const auto& [target, field] : bad) {
+    const auto response = client.Post(target, {{"Accept", "image/gif"}}, text, "application/json");
+    ASSERT_TRUE(response) << target;
+    EXPECT_EQ(response->status, 422) << target << ": " << response->body;
+    EXPECT_TRUE(Contains(ErrorPaths(Json::parse(response->body)), field)) << target << ": " << response->body;
+  }
+}
+
 TEST(HttpServiceTest, GeodeticScenarioPngIsRenderedAsGeodetic) {
   RunningService running({});
   auto client = running.Client();

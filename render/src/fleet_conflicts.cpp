@@ -120,11 +120,18 @@ NearMisses FindNearMisses(const Scenario& scenario, const MissionResult& result)
   };
   std::map<std::pair<std::size_t, std::size_t>, Episode> open;
   std::vector<Closed> closed;
+  std::size_t closed_count = 0;
+  // A fleet flown without avoidance can close far more episodes than are drawn: keep a bounded
+  // number (the earliest to close), count them all.
+  const auto close_episode = [&](std::size_t a, std::size_t b, const Episode& episode) {
+    ++closed_count;
+    if (closed.size() < 2 * kMaxNearMisses) closed.push_back({a, b, episode});
+  };
   ForEachClosePair(scenario, result,
                    [&](std::size_t step, std::size_t a, std::size_t b, double distance, double required) {
                      Episode& episode = open[{a, b}];
                      if (episode.last_step >= 0 && episode.last_step + 1 != static_cast<int>(step)) {
-                       closed.push_back({a, b, episode});
+                       close_episode(a, b, episode);
                        episode = Episode{};
                      }
                      if (episode.best_step < 0 || distance < episode.best_distance) {
@@ -134,9 +141,9 @@ NearMisses FindNearMisses(const Scenario& scenario, const MissionResult& result)
                      episode.required = required;
                      episode.last_step = static_cast<int>(step);
                    });
-  for (const auto& [pair, episode] : open) closed.push_back({pair.first, pair.second, episode});
+  for (const auto& [pair, episode] : open) close_episode(pair.first, pair.second, episode);
 
-  out.count = closed.size();
+  out.count = closed_count;
   out.events.reserve(closed.size());
   for (const Closed& c : closed) {
     const Trajectory& a = result.trajectories[c.a];

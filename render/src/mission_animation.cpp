@@ -23,7 +23,8 @@ namespace {
 using Palette = std::array<GifColorType, 256>;
 
 constexpr int kCubeLevels = 6;
-constexpr int kTransparentIndex = 255;  // 6 x 6 x 6 = 216 entries; the other 40 are the picture's own colours
+constexpr int kTransparentIndex = 255;
+constexpr std::size_t kMaxFramePairs = 20000;  // 6 x 6 x 6 = 216 entries; the other 40 are the picture's own colours
 
 int CubeIndex(int r, int g, int b) {
   const auto level = [](int c) { return (c * (kCubeLevels - 1) + 127) / 255; };
@@ -188,7 +189,8 @@ std::vector<unsigned char> RenderMissionGif(const Scenario& scenario, const Miss
   {
     std::map<std::pair<std::size_t, std::size_t>, std::size_t> last_step;
     ForEachClosePair(scenario, result, [&](std::size_t step, std::size_t a, std::size_t b, double distance, double required) {
-      close[step].push_back({a, b, distance, required});
+      // Bounded per frame: a pile-up is lit by its first pairs, and counted by the episodes below.
+      if (close[step].size() < kMaxFramePairs) close[step].push_back({a, b, distance, required});
       const auto [it, inserted] = last_step.try_emplace({a, b}, step);
       if (inserted || it->second + 1 != step) ++near_misses_by_step[step];
       it->second = step;
