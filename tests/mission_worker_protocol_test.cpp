@@ -53,6 +53,23 @@ TEST(MissionWorkerProtocolTest, AJobSurvivesTheTripWithEveryByteOfItsScenario) {
   EXPECT_TRUE(decoded->want_png);
   EXPECT_FALSE(decoded->include_image);
   EXPECT_EQ(decoded->query, job.query);
+  // Each representation flag travels on its own.
+  for (int k = 0; k < 3; ++k) {
+    MissionJob flags;
+    flags.want_geojson = k == 0;
+    flags.want_gif = k == 1;
+    flags.want_html = k == 2;
+    std::string flags_head, flags_payload;
+    const std::string flags_frame = EncodeJob(flags);
+    Pipe flags_pipe;
+    ASSERT_TRUE(WriteAll(flags_pipe.write_end, flags_frame.data(), flags_frame.size()));
+    ASSERT_EQ(ReadFrame(flags_pipe.read_end, flags_head, flags_payload), FrameStatus::kOk);
+    const auto back = DecodeJob(flags_head, flags_payload);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->want_geojson, k == 0) << flags_head;
+    EXPECT_EQ(back->want_gif, k == 1) << flags_head;
+    EXPECT_EQ(back->want_html, k == 2) << flags_head;
+  }
 }
 
 TEST(MissionWorkerProtocolTest, AnOutcomeSurvivesTheTrip) {
