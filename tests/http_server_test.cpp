@@ -548,6 +548,43 @@ TEST(HttpServiceTest, PngOnAcceptAndBase64OnInclude) {
   EXPECT_EQ(body["image_png_base64"].get<std::string>(), Base64Encode(bytes)) << "same picture, same bytes";
 }
 
+TEST(HttpServiceTest, GifAndReplayPageOnAcceptAndRenderOptionsNamedIn422) {
+  RunningService running({});
+  auto client = running.Client();
+  const std::string text = ReadExample("two-uav-head-on.json");
+  const auto gif = client.Post("/v1/missions?width=96&height=64&frames=5", {{"Accept", "image/gif"}}, text,
+                               "application/json");
+  ASSERT_TRUE(gif);
+  ASSERT_EQ(gif->status, 200) << gif->body;
+  EXPECT_EQ(gif->get_header_value("Content-Type"), "image/gif");
+  ASSERT_GE(gif->body.size(), 10u);
+  EXPECT_EQ(gif->body.substr(0, 6), "GIF89a");
+  // The logical screen: little-endian width then height at bytes 6..9.
+  const auto le16 = [&](std::size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(gif->body.data() + at);
+    return b[0] | (b[1] << 8);
+  };
+  EXPECT_EQ(le16(6), 96);
+  EXPECT_EQ(le16(8), 64);
+
+  const auto html = client.Post("/v1/missions", {{"Accept", "text/html"}}, text, "application/json");
+  ASSERT_TRUE(html);
+  ASSERT_EQ(html->status, 200) << html->body;
+  EXPECT_EQ(html->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(html->body.rfind("<!DOCTYPE html>", 0), 0u);
+
+  const std::pair<std::string, std::string> bad[] = {
+      {"/v1/missions?view=map", "view"},        {"/v1/missions?window=4,1", "window"},
+      {"/v1/missions?focus=nobody", "focus"},   {"/v1/missions?view=detail&focus=A", "focus"},
+      {"/v1/missions?frames=0", "frames"},      {"/v1/missions?width=3000", "width"}};
+  for (const auto& [target, field] : bad) {
+    const auto response = client.Post(target, {{"Accept", "image/gif"}}, text, "application/json");
+    ASSERT_TRUE(response) << target;
+    EXPECT_EQ(response->status, 422) << target << ": " << response->body;
+    EXPECT_TRUE(Contains(ErrorPaths(Json::parse(response->body)), field)) << target << ": " << response->body;
+  }
+}
+
 TEST(HttpServiceTest, GeodeticScenarioPngIsRenderedAsGeodetic) {
   RunningService running({});
   auto client = running.Client();
@@ -632,7 +669,11 @@ TEST(HttpRequestsTest, AcceptNegotiation) {
   EXPECT_EQ(NegotiateMissionRepresentation("application/json, image/png"), MissionRepresentation::kJson);
   EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0.5, image/png"), MissionRepresentation::kPng);
   EXPECT_EQ(NegotiateMissionRepresentation("image/png;q=0, */*"), MissionRepresentation::kJson);
-  EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kNotAcceptable);
+  EXPECT_EQ(NegotiateMissionRepresentation("text/html"), MissionRepresentation::kHtml);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/gif"), MissionRepresentation::kGif);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/gif, image/*"), MissionRepresentation::kGif);
+  EXPECT_EQ(NegotiateMissionRepresentation("image/*, text/html;q=0.5"), MissionRepresentation::kPng);
+  EXPECT_EQ(NegotiateMissionRepresentation("text/plain"), MissionRepresentation::kNotAcceptable);
   EXPECT_EQ(NegotiateMissionRepresentation("application/json;q=0"), MissionRepresentation::kNotAcceptable);
   EXPECT_EQ(NegotiateMissionRepresentation("application/geo+json"), MissionRepresentation::kGeoJson);
   EXPECT_EQ(NegotiateMissionRepresentation("application/*"), MissionRepresentation::kJson);
@@ -713,6 +754,23 @@ TEST(HttpRequestsTest, MissionQueryParameters) {
   for (const auto& e : bad.errors) paths.push_back(e.path);
   for (const char* expected : {"width", "height", "show_safety", "w", "include"})
     EXPECT_TRUE(Contains(paths, expected)) << expected;
+
+  const auto fleet = ParseMissionQuery({{"view", "fleet"}, {"focus", "u3"}, {"window", "2.5,40"}, {"frames", "50"}});
+  EXPECT_TRUE(fleet.errors.empty());
+  EXPECT_EQ(fleet.query.render.view, render::View::kFleet);
+  EXPECT_EQ(fleet.query.render.focus, "u3");
+  ASSERT_TRUE(fleet.query.render.window);
+  EXPECT_EQ((*fleet.query.render.window)[0], 2.5);
+  EXPECT_EQ(fleet.query.animation.max_frames, 50);
+  const auto wrong = ParseMissionQuery({{"view", "map"}, {"window", "9,3"}, {"focus", ""}, {"frames", "x"}});
+  std::vector<std::string> wrong_paths;
+  for (const auto& e : wrong.errors) wrong_paths.push_back(e.path);
+  for (const char* expected : {"view", "window", "focus", "frames"})
+    EXPECT_TRUE(Contains(wrong_paths, expected)) << expected;
+  const auto gif = ParseMissionQuery({{"frames", "0"}, {"width", "3000"}});
+  std::vector<std::string> gif_paths;
+  for (const auto& e : AnimationErrors(gif.query)) gif_paths.push_back(e.path);
+  EXPECT_EQ(gif_paths, (std::vector<std::string>{"width", "frames"}));
 }
 
 TEST(MissionQueueTest, RefusesBeyondCapacityAndRunsEveryAdmittedJob) {
