@@ -2107,7 +2107,7 @@ components:
         chain"); null for the other methods and for a step no solver ran.
       oneOf:
         - type: string
-          enum: [look-ahead rows, step horizon, without no-closing rows, inside pairs held, slack, hover]
+          enum: [look-ahead rows, step horizon, without no-closing rows, inside pairs held, slack, hover, previous velocities]
         - type: 'null'
     SafetyDistanceRequest:
       type: object
@@ -2318,6 +2318,16 @@ components:
           type: boolean
           description: As a scenario's. When two targets lie closer than the pair's required separation plus 1 m, the lower-indexed UAV lands first and the other holds at that distance from its target until it has; false lets both hover short of their targets (a jam the stall detector reports). Default true.
           default: true
+        step_deadline:
+          type: number
+          description: >-
+            Wall clock a step's planning must finish within, s, in [0.001, 3600], counted from the
+            worker's start of the step (filters, rules, the swap plan's search and every cluster's
+            solve share it; the tighter of it and `planner.step_time_limit` applies). Past it the
+            step still answers a safe plan and says so (`solver.deadline_hit`,
+            `solver.deadline_fallback`). Sessions only: a mission refuses it. Default tau / 2.
+          minimum: 0.001
+          maximum: 3600
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -2387,7 +2397,7 @@ components:
     SessionState:
       type: object
       additionalProperties: false
-      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, planner, filter, uavs, all_arrived, status, stalled_steps, idle_ttl_s]
+      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, step_deadline, planner, filter, uavs, all_arrived, status, stalled_steps, idle_ttl_s]
       properties:
         id:
           type: string
@@ -2410,6 +2420,9 @@ components:
           type: integer
         arrival_priority:
           type: boolean
+        step_deadline:
+          type: number
+          description: The resolved step deadline, s (tau / 2 unless set at create).
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -2517,7 +2530,7 @@ components:
     StepSolver:
       type: object
       additionalProperties: false
-      required: [method, status, objective, gap, nodes, iterations, budget_hit, wall_clock_hit, solve_ms, stage]
+      required: [method, status, objective, gap, nodes, iterations, budget_hit, wall_clock_hit, solve_ms, stage, deadline_hit, deadline_fallback, deadline_hovering]
       properties:
         method:
           type: string
@@ -2544,6 +2557,26 @@ components:
           description: Wall time of the solve, ms; the answer's only field that is not reproducible.
         stage:
           $ref: '#/components/schemas/QpStage'
+        deadline_hit:
+          type: boolean
+          description: The step's wall clock (`step_deadline`, or `planner.step_time_limit`) cut it short; the answer is still safe (`deadline_fallback`).
+        deadline_fallback:
+          type: [string, 'null']
+          description: >-
+            What a cut step answered with; null when it was not cut. `no_swap_plan`: the swap
+            plan's search ran out of time and the step was planned without one. `best_so_far`:
+            qp's refinement stopped at its last answer that passed the exact check of the rows.
+            `previous_velocities`: a cluster not planned in time flies its UAVs' previous commands,
+            which were checked to keep this step's rows over the whole step (the least distance of
+            each pair's linear relative motion, speed, progress, keep-out). `hover`: the clusters not planned in time hover (v = 0 keeps every pair's distance,
+            so a pair outside its circle stays outside over the whole step, one inside does not
+            close, and every obstacle row that holds at the start holds); the other UAVs fly their
+            plans. The worst that happened is named.
+          enum: [no_swap_plan, best_so_far, previous_velocities, hover, null]
+        deadline_hovering:
+          type: integer
+          minimum: 0
+          description: UAVs that hover because the clock left their cluster unplanned and their previous commands would not keep its rows.
     StepAnswer:
       type: object
       additionalProperties: false

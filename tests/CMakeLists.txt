@@ -88,6 +88,8 @@ ecaso_add_test(hostile_input_test ecaso_http ecaso_test_support)
 ecaso_add_test(http_server_test ecaso_http ecaso_test_http)
 ecaso_add_test(http_overload_test ecaso_http ecaso_test_http)
 ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
+# A session's step_deadline: a cut step still keeps the chance constraint (checked brute force).
+ecaso_add_test(step_deadline_test ecaso_http)
 # The OpenAPI bounds of scenario and session fields against the readers' checks.
 ecaso_add_test(openapi_bounds_test ecaso_http)
 # Obstacles, waypoints and zones read and written; Geodesic measures the zones independently.

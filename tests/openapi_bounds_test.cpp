@@ -238,6 +238,7 @@ const Probe kProbes[] = {
     {Entry::kSessionCreate, "SessionCreate", "/tau", "tau"},
     {Entry::kSessionCreate, "SessionCreate", "/arrival_tolerance", "arrival_tolerance"},
     {Entry::kSessionCreate, "SessionCreate", "/stall_steps", "stall_steps", true},
+    {Entry::kSessionCreate, "SessionCreate", "/step_deadline", "step_deadline"},
     {Entry::kSessionCreate, "SessionCreate", "/filter/process_noise", "filter.process_noise"},
     {Entry::kSessionCreate, "SessionCreate", "/planner/faces", "planner.faces", true},
     {Entry::kSessionCreate, "SessionCreate", "/planner/margin", "planner.margin"},

@@ -136,6 +136,7 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["arrival_tolerance"] = spec.settings.arrival_tolerance;
   out["stall_steps"] = spec.stall_steps;
   out["arrival_priority"] = spec.settings.arrival_priority;
+  if (spec.settings.step_deadline) out["step_deadline"] = *spec.settings.step_deadline;
   out["planner"] = json::PlannerSettingsToJson(spec.settings.planner, spec.settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
@@ -150,6 +151,7 @@ SessionSpec SessionSpecOf(const Scenario& scenario) {
   SessionSpec spec;
   spec.name = scenario.name;
   spec.settings = ControllerSettingsOf(scenario);
+  spec.settings.step_deadline = scenario.StepDeadline();
   spec.stall_steps = scenario.stall_steps;
   spec.uavs = scenario.uavs;
   return spec;
@@ -319,6 +321,11 @@ json::Document Session::Answer(const StepReport& report) const {
   solver["wall_clock_hit"] = s.wall_clock_hit;
   solver["solve_ms"] = json::Number(report.solve_ms);
   solver["stage"] = s.detail.stage.empty() ? json::Document(nullptr) : json::Document(s.detail.stage);
+  // The step's wall clock ran out (step_deadline, or step_time_limit): what it answered with instead.
+  const bool cut = report.deadline_fallback != DeadlineFallback::kNone;
+  solver["deadline_hit"] = cut;
+  solver["deadline_fallback"] = cut ? json::Document(AsString(report.deadline_fallback)) : json::Document(nullptr);
+  solver["deadline_hovering"] = report.deadline_hovering;
   out["solver"] = std::move(solver);
   out["rules"] = json::RulesFiredJson(report.rules_fired);
   out["all_arrived"] = controller_.AllArrived();
@@ -397,6 +404,7 @@ std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::j
   scenario.filter = settings.filter;
   scenario.stall_steps = stall_steps_;
   scenario.obstacle_epsilon = settings.obstacle_epsilon;
+  scenario.step_deadline = settings.step_deadline;
   for (const ControlledUav& u : controller_.uavs()) scenario.uavs.push_back(u.spec);
   scenario.obstacles = next;
   ValidationLimits limits;
@@ -522,6 +530,7 @@ json::Document Session::State() const {
   out["arrival_tolerance"] = settings.arrival_tolerance;
   out["stall_steps"] = stall_steps_;
   out["arrival_priority"] = settings.arrival_priority;
+  if (settings.step_deadline) out["step_deadline"] = *settings.step_deadline;
   out["planner"] = json::PlannerSettingsToJson(settings.planner, settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
   if (HasAirspace()) {

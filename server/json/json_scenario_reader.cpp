@@ -560,7 +560,8 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
                                                   "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame",
                                                   "obstacles", "obstacle_epsilon", "zones"})
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
-                                                  "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones"});
+                                                  "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones",
+                                                  "step_deadline"});
   if (!read) return out;
   if (scope == ValidationScope::kSession && document.contains("frame")) {
     r.Fail("frame", "is not supported by live sessions: send fixes and targets in local metres");
@@ -583,6 +584,7 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   r.Number(document, "arrival_tolerance", "", s.arrival_tolerance);
   r.Integer(document, "stall_steps", "", s.stall_steps, kIntFieldMin, kIntFieldMax);
   r.Bool(document, "arrival_priority", "", s.arrival_priority);
+  if (scope == ValidationScope::kSession) r.OptionalNumber(document, "step_deadline", "", s.step_deadline);
   if (const auto it = document.find("area"); it != document.end() && !it->is_null()) {
     if (r.Object(*it, "area", {"min", "max"})) {
       Area area;

@@ -197,6 +197,27 @@ test('stall_steps and arrival_priority are a session\'s too, and a jam is report
   assert.equal((await request(base, 'DELETE', at)).status, 204);
 });
 
+test('step_deadline: tau / 2 by default, set at create, its bounds named; a mission refuses it', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const uav = { id: 'A', target: [10, 0] };
+  const defaulted = await create(spec, base, { tau: 0.5, uavs: [uav] });
+  assert.equal(defaulted.step_deadline, 0.25);
+  const set = await create(spec, base, { step_deadline: 0.05, uavs: [uav] });
+  assert.equal(set.step_deadline, 0.05);
+  const at = `/v1/sessions/${set.id}`;
+  const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+    await request(base, 'POST', `${at}/steps`, { step: 0, fixes: [{ id: 'A', position: [0, 0] }] }));
+  assert.deepEqual([answer.solver.deadline_hit, answer.solver.deadline_fallback, answer.solver.deadline_hovering], [false, null, 0]);
+  for (const value of [0, -1, 0.0009, 3601, 'fast']) {
+    await expectProblem(spec, '/v1/sessions', 'post',
+      await request(base, 'POST', '/v1/sessions', { step_deadline: value, uavs: [uav] }), 422, ['step_deadline']);
+  }
+  await expectProblem(spec, '/v1/missions', 'post', await request(base, 'POST', '/v1/missions',
+    { step_deadline: 0.5, uavs: [{ id: 'A', start: [0, 0], target: [10, 0] }] }), 422, ['step_deadline']);
+  for (const id of [defaulted.id, set.id]) assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+});
+
 test('unknown sessions and wrong methods', async () => {
   const spec = await loadSpec();
   const base = baseUrl();

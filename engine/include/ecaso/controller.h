@@ -29,6 +29,10 @@ struct ControllerSettings {
   FilterSettings filter;
   std::vector<Obstacle> obstacles;  ///< see Scenario::obstacles
   double obstacle_epsilon = 0.01;   ///< Scenario::ObstacleEpsilon()
+  /// A live session's wall-clock deadline per step, s, from the start of Controller::Step;
+  /// absent (missions) leaves only the step_time_limit guard. Past it the swap plan's search
+  /// gives up and the clusters not yet planned hover (docs/method.md, "Step deadline").
+  std::optional<double> step_deadline;
 
   /// The guard each step's solve gets: the explicit step_time_limit, else 10 tau times
   /// StepGuardScale() (1 but in a sanitizer build), s.
@@ -95,6 +99,16 @@ struct ConflictPair {
   RequirementSource source = RequirementSource::kLambda;  ///< what set `required`
 };
 
+/// What a step cut short by the wall clock answered with, mildest first.
+enum class DeadlineFallback {
+  kNone,          ///< the clock did not cut the step
+  kNoSwapPlan,    ///< the swap plan's search ran out of time: the step was planned without a plan
+  kBestSoFar,     ///< qp's refinement stopped: the last answer that passed its exact check
+  kPreviousVelocities,  ///< clusters not planned in time fly their previous commands, checked against this step's rows
+  kHover,         ///< clusters not planned in time hover (v = 0 keeps every pair's distance)
+};
+const char* AsString(DeadlineFallback fallback);  ///< "none", "no_swap_plan", "best_so_far", "previous_velocities", "hover"
+
 struct StepReport {
   int step = 0;  ///< 0 for the first step
   std::vector<UavCommand> commands;  ///< one per UAV active at the start of the step
@@ -102,6 +116,10 @@ struct StepReport {
   /// The planner's answer (velocities are also in commands). Meaningful when commands is non-empty.
   StepSolution solution;
   double solve_ms = 0.0;  ///< wall clock of the solve, not reproducible
+  /// The wall clock (step_deadline or step_time_limit) cut the step short, and with what it
+  /// answered instead; kNone when it did not.
+  DeadlineFallback deadline_fallback = DeadlineFallback::kNone;
+  int deadline_hovering = 0;  ///< UAVs of the clusters the clock left hovering
   /// Least and greatest lambda over every active pair this step (also culled ones); +inf and
   /// -inf when fewer than two UAVs are active.
   double lambda_min = 0.0;

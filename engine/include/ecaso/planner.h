@@ -117,6 +117,10 @@ struct StepSolution {
   int largest_cluster = 0;  ///< UAVs in the largest one
   bool wall_clock_hit = false;
   bool budget_hit = false;
+  /// UAVs of the clusters the clock left unplanned: flying their previous commands, which hold
+  /// the step's rows, or else hovering.
+  int clock_previous = 0;
+  int clock_hovering = 0;
 };
 
 /// A per-step planner. Keeps a preallocated workspace between steps; not thread-safe per

@@ -184,6 +184,9 @@ struct Scenario {
   std::vector<Obstacle> obstacles;
   /// Allowed probability that a UAV's body touches one obstacle within a step; absent: epsilon.
   std::optional<double> obstacle_epsilon;
+  /// Live sessions only (a mission refuses it): the wall clock a step must answer within, s;
+  /// absent means tau / 2 (StepDeadline). See ControllerSettings::step_deadline.
+  std::optional<double> step_deadline;
 
   double ObstacleEpsilon() const { return obstacle_epsilon.value_or(epsilon); }
   /// The explicit step_time_limit, else 10 tau, s: what the scenario asks for, as results report it
@@ -191,6 +194,7 @@ struct Scenario {
   /// StepGuardScale() (ControllerSettings::StepTimeLimit), which is the build's doing, so a sanitizer
   /// build's results keep the bytes of a normal build's.
   double StepTimeLimit() const { return planner.step_time_limit.value_or(10.0 * tau); }
+  double StepDeadline() const { return step_deadline.value_or(0.5 * tau); }
 };
 
 }  // namespace ecaso

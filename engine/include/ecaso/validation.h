@@ -24,6 +24,9 @@ struct FieldError {
 inline constexpr double kMinEpsilon = 1e-12;       ///< the range the chance math is tested over
 inline constexpr double kMinTau = 1e-3;            ///< s
 inline constexpr double kMaxTau = 3600.0;          ///< s
+/// A live session's step_deadline, s (sessions only: missions keep deterministic budgets).
+inline constexpr double kMinStepDeadline = 1e-3;
+inline constexpr double kMaxStepDeadline = 3600.0;
 inline constexpr double kMinSigma = 1e-9;          ///< m: the filter's variances stay normal doubles
 inline constexpr double kMaxLength = 1e6;          ///< m: radius, sigma, arrival_tolerance, margin
 inline constexpr double kMaxCoordinate = 1e7;      ///< m: |x|, |y| of starts, targets and the area

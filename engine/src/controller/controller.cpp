@@ -24,6 +24,17 @@ double StraightFlightTime(const UavSpec& spec, const Vec2& from) { return (spec.
 
 }  // namespace
 
+const char* AsString(DeadlineFallback fallback) {
+  switch (fallback) {
+    case DeadlineFallback::kNone: return "none";
+    case DeadlineFallback::kNoSwapPlan: return "no_swap_plan";
+    case DeadlineFallback::kBestSoFar: return "best_so_far";
+    case DeadlineFallback::kPreviousVelocities: return "previous_velocities";
+    case DeadlineFallback::kHover: return "hover";
+  }
+  return "unknown";
+}
+
 ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   ControllerSettings settings;
   settings.epsilon = scenario.epsilon;
@@ -34,6 +45,7 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.filter = scenario.filter;
   settings.obstacles = scenario.obstacles;
   settings.obstacle_epsilon = scenario.ObstacleEpsilon();
+  settings.step_deadline = scenario.step_deadline;
   return settings;
 }
 
@@ -130,6 +142,13 @@ void ControllerCore::Retarget(int slot, const Vec2& target) {
 const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes) {
   report_.step = steps_taken_;
   report_.rules_fired.fill(0);
+  report_.deadline_fallback = DeadlineFallback::kNone;
+  report_.deadline_hovering = 0;
+  // A session's deadline counts from here: filters, rules and the swap plan's search spend it too.
+  step_deadline_ = settings_.step_deadline
+                       ? std::optional<Clock::time_point>(Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                                             std::chrono::duration<double>(*settings_.step_deadline)))
+                       : std::nullopt;
   Filter(fixes);
   BuildProblem();
   if (problem_.uavs.empty()) {
@@ -138,10 +157,17 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   } else {
     // The guard bounds the whole step: a swap plan's search (at most kGuardShare of it) counts.
     const Clock::time_point solve_began = Clock::now();
-    report_.solution =
-        planner_->SolveGuided(problem_, guidance_, SolveBudget{settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_});
+    double budget = settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_;
+    if (step_deadline_) budget = std::min(budget, std::chrono::duration<double>(*step_deadline_ - solve_began).count());
+    report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{budget});
     report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
+    const StepSolution& solution = report_.solution;
+    report_.deadline_hovering = solution.clock_hovering;
+    if (solution.clock_hovering > 0) report_.deadline_fallback = DeadlineFallback::kHover;
+    else if (solution.clock_previous > 0) report_.deadline_fallback = DeadlineFallback::kPreviousVelocities;
+    else if (solution.wall_clock_hit) report_.deadline_fallback = DeadlineFallback::kBestSoFar;
   }
+  if (report_.deadline_fallback == DeadlineFallback::kNone && swap_plan_cut_) report_.deadline_fallback = DeadlineFallback::kNoSwapPlan;
   Command(report_.solution);
   ++steps_taken_;
   return report_;
@@ -204,6 +230,7 @@ void ControllerCore::BuildProblem() {
   const PlannerSettings& planner = settings_.planner;
   problem_.tau = settings_.tau;
   swap_plan_search_ms_ = 0.0;
+  swap_plan_cut_ = false;
   // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
   // midpoint rows; the exact and disjunctive forms do (see StepProblem).
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
@@ -228,6 +255,7 @@ void ControllerCore::BuildProblem() {
   }
   guidance_.Reset(problem_.uavs.size());
   guidance_.look_ahead = planner.look_ahead;
+  for (const int slot : slot_of_) guidance_.previous.push_back(uavs_[slot].last_velocity);
   LambdaRange();
   if (planner.method == PlannerMethod::kNone) return;
   bounds_.clear();
@@ -259,7 +287,8 @@ void ControllerCore::ApplyUavRules() {
     Fired(ControllerRule::kCriticalPath, verdict.weighted);
     if (verdict.symmetric_swap) {
       if (On(rules_, ControllerRule::kSwapPlan) && steps_taken_ == 0 && !airspace_)
-        swap_plan_search_ms_ = swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_);
+        swap_plan_search_ms_ =
+            swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_, step_deadline_, swap_plan_cut_);
       if (!swap_plan_.Following(steps_taken_) && On(rules_, ControllerRule::kSwapLookAhead)) {
         guidance_.look_ahead = std::max(guidance_.look_ahead, kSwapLookAhead);
         Fired(ControllerRule::kSwapLookAhead, 1);

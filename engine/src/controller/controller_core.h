@@ -13,6 +13,7 @@
 #include "step/planners_internal.h"
 #include "step/spatial_grid.h"
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <optional>
@@ -63,6 +64,8 @@ class ControllerCore {
   bool airspace_ = false;  // obstacles, or a UAV with waypoints: the airspace's rules run
   int steps_taken_ = 0;
   double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
+  bool swap_plan_cut_ = false;        // this step's search ran out of wall clock
+  std::optional<std::chrono::steady_clock::time_point> step_deadline_;  // this step's, when the settings have one
 
   // Workspaces reused every step.
   StepProblem problem_;

@@ -17,15 +17,19 @@ using Clock = std::chrono::steady_clock;
 
 double SwapPlanRule::Plan(const StepProblem& problem, const std::vector<int>& slot_of,
                           const std::vector<ControlledUav>& uavs, double lambda, const ControllerSettings& settings,
-                          int step) {
+                          int step, const std::optional<Clock::time_point>& step_deadline, bool& cut) {
   const Clock::time_point began = Clock::now();
-  Search(problem, slot_of, uavs, lambda, settings, step, began);
+  Clock::duration share = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kGuardShare * settings.StepTimeLimit()));
+  if (step_deadline) share = std::min(share, std::chrono::duration_cast<Clock::duration>(kGuardShare * (*step_deadline - began)));
+  const Clock::time_point deadline = began + share;
+  Search(problem, slot_of, uavs, lambda, settings, step, deadline);
+  cut = plan_.empty() && Clock::now() >= deadline;
   return std::chrono::duration<double, std::milli>(Clock::now() - began).count();
 }
 
 void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& slot_of,
                           const std::vector<ControlledUav>& uavs, double lambda, const ControllerSettings& settings,
-                          int step, Clock::time_point began) {
+                          int step, Clock::time_point deadline) {
   const std::size_t n = problem.uavs.size();
   if (n < static_cast<std::size_t>(kMinUavs) || n != uavs.size()) return;
   // The plan runs from the declared starts: from first fixes, a metre off, the search stalled
@@ -56,8 +60,6 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
   const int steps = static_cast<int>(std::floor(kTimeRatio * bound + 1e-9));
   const double step_limit = kSpeedFraction * least_v_max * settings.tau;
   if (steps < 2) return;
-  const Clock::time_point deadline =
-      began + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kGuardShare * settings.StepTimeLimit()));
   SwapPlan plan = ArcPlan(starts, targets, steps, kOuterLane * half_chord, kInnerLane * half_chord);
   SwapPlanCheck best{-1.0, 0.0};
   SwapPlan best_plan;

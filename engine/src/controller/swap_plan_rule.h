@@ -10,6 +10,7 @@
 #include "step/step_guidance.h"
 
 #include <chrono>
+#include <optional>
 #include <vector>
 
 namespace ecaso::internal {
@@ -42,8 +43,11 @@ class SwapPlanRule {
 
   /// Searches a plan for the problem's fleet (problem index i is slot slot_of[i] of `uavs`) and
   /// keeps it only if its exact check keeps `lambda`. Returns the search's wall clock, ms.
+  /// A step deadline, when given, bounds the search to kGuardShare of the time left to it as well;
+  /// `cut` says whether the clock stopped the search before it kept a plan.
   double Plan(const StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
-              double lambda, const ControllerSettings& settings, int step);
+              double lambda, const ControllerSettings& settings, int step,
+              const std::optional<std::chrono::steady_clock::time_point>& step_deadline, bool& cut);
   bool Following(int step) const { return !plan_.empty() && step - begins_ < steps_; }
   /// Each UAV's preferred velocity (guidance.greedy, one per problem UAV, as guidance.uavs):
   /// towards its plan position kLead steps ahead, from its estimate, or from its plan position
@@ -55,7 +59,7 @@ class SwapPlanRule {
 
  private:
   void Search(const StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
-              double lambda, const ControllerSettings& settings, int step, std::chrono::steady_clock::time_point began);
+              double lambda, const ControllerSettings& settings, int step, std::chrono::steady_clock::time_point deadline);
 
   // Positions at [t * fleet + slot] for t = 0 .. steps_, begun at step begins_; empty when there is none.
   std::vector<Vec2> plan_;

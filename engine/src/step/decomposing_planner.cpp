@@ -8,6 +8,36 @@
 namespace ecaso::internal {
 namespace {
 
+// Whether `velocities` (one per UAV, or none) keep the cluster's rows over the whole step, exactly:
+// (5) and (7), every keep-out row at the end (a row is linear, so start and end bound the step),
+// and per pair the least distance of the linear relative motion over [0, tau] at least `required`
+// for a pair that starts outside its circle, no closing for one inside, its own rows for one that
+// moves as one. A cluster the clock left unplanned flies them then, instead of hovering.
+bool HoldsOverTheStep(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities) {
+  if (velocities.size() != problem.uavs.size()) return false;
+  for (std::size_t k = 0; k < velocities.size(); ++k)
+    if (!velocities[k].allFinite() || UavMotionViolation(problem, guidance, k, velocities[k]) > 0.0) return false;
+  for (std::size_t i = 0; i < problem.obstacle_rows.size(); ++i)
+    if (ObstacleRowViolation(problem, i, velocities[static_cast<std::size_t>(problem.obstacle_rows[i].uav)]) > 0.0) return false;
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
+    const PairConstraint& pair = problem.pairs[i];
+    if (guidance.MovesAsOne(i)) {
+      if (AsOneViolation(problem, pair, velocities) > 0.0) return false;
+      continue;
+    }
+    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
+    const Vec2 w = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+    if (d.norm() < pair.required) {
+      if (d.dot(w) < 0.0) return false;
+      continue;
+    }
+    // Least |d + f w| over f in [0, 1].
+    const double f = w.squaredNorm() > 0.0 ? std::clamp(-d.dot(w) / w.squaredNorm(), 0.0, 1.0) : 0.0;
+    if ((d + f * w).norm() < pair.required) return false;
+  }
+  return true;
+}
+
 class DecomposingPlanner final : public GuidedStepPlanner {
  public:
   explicit DecomposingPlanner(std::unique_ptr<GuidedStepPlanner> cluster_planner)
@@ -26,8 +56,20 @@ class DecomposingPlanner final : public GuidedStepPlanner {
     for (int c = 0; c < decomposition_.cluster_count(); ++c) {
       decomposition_.Extract(problem, guidance, c, cluster_, cluster_guidance_);
       const double left = SecondsUntil(deadline);
-      const StepSolution part = left > 0.0 ? cluster_planner_->SolveGuided(cluster_, cluster_guidance_, SolveBudget{left})
-                                           : HoverSolution(cluster_, SolveStatus::kFallback, true);
+      StepSolution part = left > 0.0 ? cluster_planner_->SolveGuided(cluster_, cluster_guidance_, SolveBudget{left})
+                                     : HoverSolution(cluster_, SolveStatus::kFallback, true);
+      const bool clock_hover = part.wall_clock_hit && part.status == SolveStatus::kFallback &&
+                               std::all_of(part.velocities.begin(), part.velocities.end(), [](const Vec2& v) { return v.isZero(0.0); });
+      // Previous commands of zero are the hover itself.
+      const bool moved = std::any_of(cluster_guidance_.previous.begin(), cluster_guidance_.previous.end(),
+                                     [](const Vec2& v) { return !v.isZero(0.0); });
+      if (clock_hover && moved && HoldsOverTheStep(cluster_, cluster_guidance_, cluster_guidance_.previous)) {
+        part.velocities = cluster_guidance_.previous;
+        if (part.detail.stage == "hover") part.detail.stage = "previous velocities";
+        solution.clock_previous += static_cast<int>(part.velocities.size());
+      } else if (clock_hover) {
+        solution.clock_hovering += static_cast<int>(part.velocities.size());
+      }
       decomposition_.Scatter(c, part.velocities, solution.velocities);
       if (c == 0 || static_cast<int>(part.status) > static_cast<int>(solution.status)) solution.detail = part.detail;
       solution.status = WorseStatus(solution.status, part.status);

@@ -113,10 +113,13 @@ void StepDecomposition::Extract(const StepProblem& problem, const StepGuidance& 
   sub_guidance.uavs.clear();
   sub_guidance.greedy.clear();
   sub_guidance.moves_as_one.clear();
+  sub_guidance.previous.clear();
   const bool with_greedy = guidance.greedy.size() == problem.uavs.size();
+  const bool with_previous = guidance.previous.size() == problem.uavs.size();
   for (int i = cluster_first_uav_[cluster]; i < cluster_first_uav_[cluster + 1]; ++i) {
     if (!guidance.uavs.empty()) sub_guidance.uavs.push_back(guidance.uavs[cluster_uavs_[i]]);
     if (with_greedy) sub_guidance.greedy.push_back(guidance.greedy[cluster_uavs_[i]]);
+    if (with_previous) sub_guidance.previous.push_back(guidance.previous[cluster_uavs_[i]]);
   }
   if (!guidance.moves_as_one.empty())
     for (int i = cluster_first_pair_[cluster]; i < cluster_first_pair_[cluster + 1]; ++i)

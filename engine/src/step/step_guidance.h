@@ -46,6 +46,9 @@ struct StepGuidance {
   /// How far qp's separation rows look ahead this step, s (the controller's choice, at least
   /// planner.look_ahead); 0: planner.look_ahead.
   double look_ahead = 0.0;
+  /// Each UAV's command of the step before, m/s (the controller's; empty for a hand-built
+  /// problem): what a cluster the clock leaves unplanned flies if it holds this step's rows.
+  std::vector<Vec2> previous;
 
   const UavGuidance& Uav(std::size_t k) const { return uavs.empty() ? kNoUavGuidance : uavs[k]; }
   bool MovesAsOne(std::size_t pair) const { return !moves_as_one.empty() && moves_as_one[pair] != 0; }
@@ -56,6 +59,7 @@ struct StepGuidance {
     moves_as_one.clear();
     greedy.clear();
     look_ahead = 0.0;
+    previous.clear();
   }
 };
 

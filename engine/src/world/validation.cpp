@@ -532,6 +532,10 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   check.NonNegative("arrival_tolerance", s.arrival_tolerance);
   check.AtMost("arrival_tolerance", s.arrival_tolerance, kMaxLength, "m");
   check.IntRange("stall_steps", s.stall_steps, 1, 1000000);
+  if (s.step_deadline && scope == ValidationScope::kMission)
+    check.Fail("step_deadline", "is for live sessions only: a mission keeps its deterministic budgets");
+  else if (s.step_deadline)
+    check.PositiveAtMost("step_deadline", *s.step_deadline, kMinStepDeadline, kMaxStepDeadline, "s");
 
   bool area_ok = false;
   if (s.area) {
