@@ -2321,9 +2321,10 @@ components:
         step_deadline:
           type: number
           description: >-
-            Wall clock a step's planning must finish within, s, in [0.001, 3600], counted from the
-            worker's start of the step (filters, rules, the swap plan's search and every cluster's
-            solve share it; the tighter of it and `planner.step_time_limit` applies). Past it the
+            Wall clock a step must answer within, s, in [0.001, 3600], counted from the worker's
+            start of the step: planning stops at 0.8 of it (filters, rules, the swap plan's search
+            and every cluster's solve share that; the tighter of it and `planner.step_time_limit`
+            applies), the rest being kept for the answer's text and the store's commit. Past it the
             step still answers a safe plan and says so (`solver.deadline_hit`,
             `solver.deadline_fallback`). Sessions only: a mission refuses it. Default tau / 2.
           minimum: 0.001

@@ -145,9 +145,12 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   report_.deadline_fallback = DeadlineFallback::kNone;
   report_.deadline_hovering = 0;
   // A session's deadline counts from here: filters, rules and the swap plan's search spend it too.
+  // Planning stops at kPlanningShare of it; the rest is for the answer's text and the store's
+  // commit, and for a solver iteration that runs past the clock.
+  constexpr double kPlanningShare = 0.8;
   step_deadline_ = settings_.step_deadline
                        ? std::optional<Clock::time_point>(Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                                             std::chrono::duration<double>(*settings_.step_deadline)))
+                                                                             std::chrono::duration<double>(kPlanningShare * *settings_.step_deadline)))
                        : std::nullopt;
   Filter(fixes);
   BuildProblem();

@@ -260,11 +260,12 @@ SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int
         const Vec2 scale = (second[i] / second_correction).cwiseSqrt().array() + 1e-8;
         plan.positions[i] -= rate * (first[i] / first_correction).cwiseQuotient(scale);
       }
-    if (iteration % 200 != 0 && iteration != iterations) continue;
+    // Every iteration: one of circle-256 takes milliseconds, and a session's deadline is tau / 2.
     if (std::chrono::steady_clock::now() > deadline) {
       best_check = {-1.0, 0.0};
       return start;
     }
+    if (iteration % 200 != 0 && iteration != iterations) continue;
     SwapPlan projected = plan;
     ProjectOntoSpeed(projected, step_limit - 1e-9);
     const SwapPlanCheck check = CheckWith(projected, 2.0 * separation, workspace);
