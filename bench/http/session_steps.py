@@ -3,19 +3,24 @@
 
 Standard library only:
     bench/http/session_steps.py --url URL [--uavs 8|N | --scenario FILE] [--sessions 4]
-                                [--steps 30] [--method M] [--keep-alive] [--missions-in-background]
+                                [--steps 30] [--method M] [--step-deadline S] [--keep-alive]
+                                [--missions-in-background] [--p99-target MS]
 
 Each session flies its own copy of a fleet in its own small world (true positions, Gaussian GPS
 noise, the commands integrated over tau) on its own thread, so the service sees independent
 controllers stepping at the same time. --uavs 8 is the paper scenario; any other N is N UAVs on a
-ring 6 m apart bound for the antipode; --scenario flies the UAVs (and tau) of a scenario file, such
-as one `ecaso scenario random --uavs 100` writes. With --missions-in-background, one more thread keeps
-POSTing the circle-16 scenario (miqp) to /v1/missions for the whole run, so the step latencies
-show what a long batch mission does to them. With --keep-alive, each session sends its create,
-steps and delete over one kept-open connection (as a ground station would) instead of one
-connection per request. Prints p50, p99 and max of the step requests (wall time seen by the
-client, ms), the p50 and p99 of the server's own solve time (solver.solve_ms) for comparison,
-and the load average before and after.
+ring 6 m apart bound for the antipode; --scenario flies the UAVs (starts included, so that a
+circle-K swap searches its swap plan) and tau of a scenario file, such as one `ecaso scenario
+random --uavs 100` writes. With --missions-in-background, one more thread keeps POSTing the
+circle-16 scenario (miqp) to /v1/missions for the whole run, so the step latencies show what a
+long batch mission does to them. With --keep-alive, each session sends its create, steps and
+delete over one kept-open connection (as a ground station would) instead of one connection per
+request. --step-deadline sets the sessions' step_deadline (default: the service's, tau / 2).
+Prints p50, p99 and max of the step requests (wall time seen by the client, ms) and of the
+server's own solve time (solver.solve_ms), the steps over the deadline by either, the steps the
+deadline cut (solver.deadline_hit) and their fallbacks, the collisions of the true positions
+(continuous time, closer than r_a + r_b), and the load average before and after. With
+--p99-target, exits 1 when the client p99 is above it.
 """
 import argparse
 import http.client
@@ -79,17 +84,45 @@ def fleet(uav_count, scenario=None):
     return out, 1.0
 
 
-def fly(base, uavs, tau, method, steps, seed, keep_alive, latencies, solves, lock):
+def collisions_in_step(before, after, radius, reach):
+    """Pairs whose true positions come closer than r_a + r_b during the step (linear motion)."""
+    cell = max(reach, 1e-9)
+    grid = {}
+    for i, p in before.items():
+        grid.setdefault((math.floor(p[0] / cell), math.floor(p[1] / cell)), []).append(i)
+    count = 0
+    for (cx, cy), members in grid.items():
+        near = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in grid.get((cx + dx, cy + dy), [])]
+        for a in members:
+            for b in near:
+                if b <= a:
+                    continue
+                d = (before[a][0] - before[b][0], before[a][1] - before[b][1])
+                e = (after[a][0] - after[b][0], after[a][1] - after[b][1])
+                w = (e[0] - d[0], e[1] - d[1])
+                ww = w[0] * w[0] + w[1] * w[1]
+                f = min(1.0, max(0.0, -(d[0] * w[0] + d[1] * w[1]) / ww)) if ww > 0 else 0.0
+                if math.hypot(d[0] + f * w[0], d[1] + f * w[1]) < radius[a] + radius[b]:
+                    count += 1
+    return count
+
+
+def fly(base, uavs, tau, method, steps, seed, keep_alive, step_deadline, out, lock):
     client = Client(base, keep_alive)
     session = {"tau": tau, "planner": {"method": method},
-               "uavs": [{k: u[k] for k in ("id", "target", "radius", "sigma", "v_max") if k in u} for u in uavs]}
-    _, headers, _ = client.post("/v1/sessions", session)
+               "uavs": [{k: u[k] for k in ("id", "start", "target", "radius", "sigma", "v_max") if k in u} for u in uavs]}
+    if step_deadline is not None:
+        session["step_deadline"] = step_deadline
+    _, headers, state = client.post("/v1/sessions", session)
     location = headers["Location"]
+    deadline_ms = state["step_deadline"] * 1e3
     rng = random.Random(seed)
     truth = {u["id"]: list(u["start"]) for u in uavs}
     sigma = {u["id"]: u.get("sigma", 1.0) for u in uavs}
+    radius = {u["id"]: u.get("radius", 0.5) for u in uavs}
+    reach = 2 * max(u.get("v_max", 5.0) for u in uavs) * tau + 2 * max(radius.values())
     flying = [u["id"] for u in uavs]
-    mine, solved = [], []
+    mine = {"client": [], "server": [], "hits": 0, "fallbacks": {}, "collisions": 0, "deadline_ms": deadline_ms}
     for step in range(steps):
         if not flying:
             break
@@ -97,17 +130,24 @@ def fly(base, uavs, tau, method, steps, seed, keep_alive, latencies, solves, loc
                  for i in flying]
         began = time.perf_counter()
         _, _, answer = client.post(location + "/steps", {"step": step, "fixes": fixes})
-        mine.append((time.perf_counter() - began) * 1e3)
-        solved.append(answer["solver"]["solve_ms"])
+        mine["client"].append((time.perf_counter() - began) * 1e3)
+        solver = answer["solver"]
+        mine["server"].append(solver["solve_ms"])
+        if solver.get("deadline_hit"):
+            mine["hits"] += 1
+            name = solver["deadline_fallback"]
+            mine["fallbacks"][name] = mine["fallbacks"].get(name, 0) + 1
+        before = {i: tuple(truth[i]) for i in flying}
         for c in answer["uavs"]:
             truth[c["id"]][0] += c["velocity"][0] * tau
             truth[c["id"]][1] += c["velocity"][1] * tau
+        mine["collisions"] += collisions_in_step(before, {i: tuple(truth[i]) for i in flying}, radius, reach)
+        for c in answer["uavs"]:
             if c["arrived"]:
                 flying.remove(c["id"])
     client.delete(location)
     with lock:
-        latencies.extend(mine)
-        solves.extend(solved)
+        out.append(mine)
 
 
 def missions_forever(base, stop):
@@ -130,20 +170,23 @@ def main():
     parser.add_argument("--sessions", type=int, default=4)
     parser.add_argument("--steps", type=int, default=30)
     parser.add_argument("--method", default="miqp")
+    parser.add_argument("--step-deadline", type=float, help="the sessions' step_deadline, s (default tau / 2)")
     parser.add_argument("--keep-alive", action="store_true", help="one kept-open connection per session")
     parser.add_argument("--missions-in-background", action="store_true")
+    parser.add_argument("--p99-target", type=float, help="exit 1 when the client p99 is above this, ms")
+    parser.add_argument("--label", default="", help="a name printed first on the line")
     args = parser.parse_args()
     base = args.url.rstrip("/")
     uavs, tau = fleet(args.uavs, args.scenario)
     load_before = os.getloadavg()
-    latencies, solves, lock, stop = [], [], threading.Lock(), threading.Event()
+    runs, lock, stop = [], threading.Lock(), threading.Event()
     background = None
     if args.missions_in_background:
         background = threading.Thread(target=missions_forever, args=(base, stop), daemon=True)
         background.start()
         time.sleep(1.0)
     threads = [threading.Thread(target=fly, args=(base, uavs, tau, args.method, args.steps, 100 + s, args.keep_alive,
-                                                  latencies, solves, lock))
+                                                  args.step_deadline, runs, lock))
                for s in range(args.sessions)]
     began = time.perf_counter()
     for t in threads:
@@ -153,14 +196,32 @@ def main():
     elapsed = time.perf_counter() - began
     stop.set()
     load_after = os.getloadavg()
-    print(f"uavs={len(uavs)} method={args.method} sessions={args.sessions} "
+    latencies = [x for r in runs for x in r["client"]]
+    solves = [x for r in runs for x in r["server"]]
+    deadline_ms = runs[0]["deadline_ms"]
+    fallbacks = {}
+    for r in runs:
+        for name, n in r["fallbacks"].items():
+            fallbacks[name] = fallbacks.get(name, 0) + n
+    p99 = percentile(latencies, 0.99)
+    print(f"{args.label + ' ' if args.label else ''}uavs={len(uavs)} method={args.method} sessions={args.sessions} "
           f"keep_alive={'yes' if args.keep_alive else 'no'} "
           f"background_missions={'yes' if background else 'no'} steps={len(latencies)} "
-          f"p50_ms={percentile(latencies, 0.5):.1f} p99_ms={percentile(latencies, 0.99):.1f} "
-          f"max_ms={max(latencies):.1f} solve_p50_ms={percentile(solves, 0.5):.2f} "
-          f"solve_p99_ms={percentile(solves, 0.99):.2f} steps_per_s={len(latencies) / elapsed:.1f} "
+          f"deadline_ms={deadline_ms:g} "
+          f"p50_ms={percentile(latencies, 0.5):.2f} p99_ms={p99:.2f} max_ms={max(latencies):.2f} "
+          f"solve_p50_ms={percentile(solves, 0.5):.2f} solve_p99_ms={percentile(solves, 0.99):.2f} "
+          f"solve_max_ms={max(solves):.2f} "
+          f"over_deadline_client={sum(x > deadline_ms for x in latencies)} "
+          f"over_deadline_server={sum(x > deadline_ms for x in solves)} "
+          f"deadline_hits={sum(r['hits'] for r in runs)} "
+          f"fallbacks={','.join(f'{k}:{v}' for k, v in sorted(fallbacks.items())) or '-'} "
+          f"collisions={sum(r['collisions'] for r in runs)} steps_per_s={len(latencies) / elapsed:.1f} "
           f"load_before={load_before[0]:.1f} load_after={load_after[0]:.1f}")
+    if args.p99_target is not None and p99 > args.p99_target:
+        print(f"FAIL: client p99 {p99:.2f} ms is above the target {args.p99_target:g} ms")
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

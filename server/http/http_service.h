@@ -85,7 +85,7 @@ struct ServeConfig {
   /// memory only. Empty here, so that embedders and tests opt in; `ecaso serve` defaults to
   /// kDefaultSessionStore in its working directory.
   std::string session_store;
-  std::string session_store_sync = "full";  ///< "full": an fsync per commit; "normal": durable against a kill only
+  std::string session_store_sync = "normal";  ///< "normal": durable against a kill of the service; "full": an fsync per commit too
   /// The binary run as `EXECUTABLE worker` for each worker process. `ecaso serve` sets
   /// "/proc/self/exe" (itself); an embedding program (a test) names the ecaso binary.
   std::string worker_executable;

@@ -50,7 +50,7 @@ struct SessionLimits {
   double kill_grace_s = 2.0;      ///< a call still running this long past its step_time_limit is killed
   std::uint64_t max_worker_memory_bytes = 0;  ///< a worker over this resident size is killed; 0: no cap
   std::string store_path;         ///< the session store's file; empty: sessions live in memory only
-  bool store_full_sync = true;    ///< synchronous=FULL (an fsync per commit), else NORMAL
+  bool store_full_sync = false;   ///< synchronous=FULL (an fsync per commit), else NORMAL
 };
 
 /// Why a session ended, for the metrics.

@@ -139,8 +139,8 @@ std::vector<ServeOption> BuildTable() {
   table.push_back(store);
   ServeOption sync;
   sync.flag = "--session-store-sync";
-  sync.help = "full: each commit is synced to disk (an answer survives a power loss); normal: it survives a "
-              "kill of the service only, and costs less where fsync is slow";
+  sync.help = "normal: each commit is in the WAL before the answer (it survives a restart or a SIGKILL of the "
+              "service, not a power loss); full: also synced to disk, an fsync per step";
   sync.add = [help = sync.help](CLI::App& command, ServeConfig& config) {
     command.add_option("--session-store-sync", config.session_store_sync, help)
         ->capture_default_str()

@@ -5,9 +5,9 @@
 // applied PATCHes), in order, plus the last step's answer as it was sent. Replaying them in a
 // fresh session worker rebuilds the session, whose later answers are then those of a run that
 // never stopped; a resend of the last step gets the stored answer. Each append is committed
-// before the answer is sent, so an answer a client saw is never lost: WAL with synchronous=FULL
-// by default (an fsync per commit: durable against a power loss as well as a kill), or NORMAL
-// (durable against a kill of the service only) where fsync is slow.
+// before the answer is sent, so an answer a client saw is never lost: WAL with synchronous=NORMAL
+// by default (durable against a restart or a kill of the service), or FULL (an fsync per commit:
+// durable against a power loss too).
 //
 // One process owns a store: the file is held with SQLite's exclusive locking mode, and a
 // second server on it fails to start. Not for concurrent processes; thread-safe within one.
