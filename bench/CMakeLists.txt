@@ -28,3 +28,8 @@ add_executable(ecaso_swap_plan_search swap_plan_search.cpp)
 target_include_directories(ecaso_swap_plan_search PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(ecaso_swap_plan_search PRIVATE ecaso_engine ecaso_json CLI11::CLI11)
 ecaso_warnings(ecaso_swap_plan_search)
+
+# Non-cooperative traffic: intruder collisions with and without the intruder rule.
+add_executable(ecaso_intruder_bench intruder_bench.cpp)
+target_link_libraries(ecaso_intruder_bench PRIVATE ecaso_engine)
+ecaso_warnings(ecaso_intruder_bench)

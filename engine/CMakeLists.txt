@@ -7,6 +7,7 @@ add_library(ecaso_engine STATIC
   src/controller/controller.cpp
   src/controller/critical_path.cpp
   src/controller/keep_out_rule.cpp
+  src/controller/intruder_rule.cpp
   src/controller/landing_order.cpp
   src/controller/pair_requirement.cpp
   src/controller/route_rule.cpp

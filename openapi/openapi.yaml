@@ -1191,6 +1191,12 @@ components:
               minimum: 0
               maximum: 1000000
               default: 0
+            intruder_process_noise:
+              type: number
+              description: The process noise q of a non-cooperative UAV's constant-velocity track, (m/s^2)^2, in [0, 1e6]. Default 1.
+              minimum: 0
+              maximum: 1000000
+              default: 1
         output:
           type: object
           description: What the result carries besides the metrics.
@@ -1462,6 +1468,15 @@ components:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
     Waypoints:
       type: array
       description: Points the UAV must pass, in order, before its target; at most 1000. Default none.
@@ -1818,6 +1833,13 @@ components:
         straight_distance:
           type: number
           description: Sum of start-to-target distances, m.
+        intruder_collisions:
+          type: integer
+          minimum: 0
+          description: Present when the scenario has non-cooperative UAVs. Contacts of a cooperative UAV's body with a non-cooperative one's, in continuous time, one per contact (not in collisions).
+        min_intruder_separation:
+          type: [number, 'null']
+          description: Present with intruder_collisions. Least true centre distance between a cooperative and a non-cooperative UAV, m.
         incursions:
           type: integer
           minimum: 0
@@ -1941,6 +1963,9 @@ components:
           type: integer
           minimum: 0
           description: Present with route_distance. Waypoints passed, in order.
+        cooperative:
+          type: boolean
+          description: Present (false) for a non-cooperative UAV, which flew its own path; arrived says it reached its target and left. Not in the metrics' sums.
     Collision:
       type: object
       additionalProperties: false
@@ -2084,6 +2109,10 @@ components:
           type: boolean
           description: qp. A pair inside its required distance may not close during the step. Default true.
           default: true
+        intruder:
+          type: boolean
+          description: The cooperative UAVs keep clear of non-cooperative ones. Off only to compare (the fleet then flies as if they were not there). Default true.
+          default: true
     RequirementSource:
       type: string
       description: >-
@@ -2097,7 +2126,7 @@ components:
         The controller's rules that fired in the step (docs/method.md, "Rules"), each with the
         number of UAVs or pairs it acted on (swap_look_ahead: 1); rules that did not fire are left out.
       propertyNames:
-        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape]
+        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape, intruder]
       additionalProperties:
         type: integer
         minimum: 1
@@ -2277,6 +2306,15 @@ components:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
     SessionCreate:
       type: object
       description: >-
@@ -2348,6 +2386,12 @@ components:
           minimum: 0
           maximum: 1000000
           default: 0.0
+        intruder_process_noise:
+          type: number
+          description: The process noise q of a non-cooperative UAV's constant-velocity track, (m/s^2)^2, in [0, 1e6]. Default 1.
+          minimum: 0
+          maximum: 1000000
+          default: 1.0
     SessionUavState:
       type: object
       additionalProperties: false
@@ -2378,12 +2422,24 @@ components:
             - $ref: '#/components/schemas/PositionCovariance'
             - type: 'null'
         last_velocity:
-          description: The last commanded velocity, m/s ([0, 0] before the first step).
+          description: The last commanded velocity, m/s ([0, 0] before the first step); a non-cooperative UAV's track velocity.
+          $ref: '#/components/schemas/Point'
+        velocity_estimate:
+          description: Present for a tracked non-cooperative UAV. Its track's velocity, m/s.
           $ref: '#/components/schemas/Point'
         waypoints:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
     SessionState:
       type: object
       additionalProperties: false
@@ -2445,6 +2501,11 @@ components:
           type: string
         position:
           $ref: '#/components/schemas/SessionPoint'
+        velocity:
+          description: >-
+            Only for a non-cooperative UAV: its reported velocity, m/s, speed at most 1000, taken
+            with a per-axis sigma of its sigma / tau. A cooperative UAV's velocity is its command (422).
+          $ref: '#/components/schemas/Point'
     StepRequest:
       type: object
       additionalProperties: false
@@ -2490,6 +2551,28 @@ components:
         unreachable:
           type: boolean
           description: Present with next_waypoint. No route around the obstacles reaches its next waypoint or target.
+    IntruderTrack:
+      type: object
+      additionalProperties: false
+      required: [id, estimate, velocity_estimate, covariance, fix, avoided_by]
+      properties:
+        id:
+          type: string
+        estimate:
+          description: The track's position after this step's fix (or prediction), m.
+          $ref: '#/components/schemas/Point'
+        velocity_estimate:
+          description: The track's velocity, m/s, which the plan assumes it keeps.
+          $ref: '#/components/schemas/Point'
+        covariance:
+          $ref: '#/components/schemas/PositionCovariance'
+        fix:
+          type: boolean
+          description: False when it had no fix this step and was predicted without an update.
+        avoided_by:
+          type: integer
+          minimum: 0
+          description: Cooperative UAVs given a row against it this step.
     ConflictPair:
       type: object
       description: A pair whose separation constraint was in this step's problem.
@@ -2564,9 +2647,14 @@ components:
             the step (a resend with the same body is answered again, also after a restart).
         uavs:
           type: array
-          description: Every UAV active at the start of the step, in the session's order.
+          description: Every cooperative UAV active at the start of the step, in the session's order.
           items:
             $ref: '#/components/schemas/UavCommand'
+        intruders:
+          type: array
+          description: Present when the session has non-cooperative UAVs. Each one's track this step; it gets no command.
+          items:
+            $ref: '#/components/schemas/IntruderTrack'
         pairs:
           type: array
           items:

@@ -396,3 +396,41 @@ TEST(ClosedLoop, TheHttpSessionGivesTheSimulatedVelocitiesAndEstimates) {
 
 }  // namespace
 }  // namespace ecaso
+
+namespace ecaso {
+namespace {
+
+// A non-cooperative UAV in a session: its track (from fixes and a velocity report) is answered
+// under `intruders`, with no command; a cooperative UAV that heads into it gets a row; a velocity
+// report for a cooperative UAV, and a new target for the intruder, are refused by field.
+TEST(LiveSession, ANonCooperativeUavIsTrackedAndAvoidedButNotCommanded) {
+  live::Session session = MakeSession(R"({"uavs": [{"id": "A", "target": [100, 0]},
+      {"id": "X", "target": [0, 0], "cooperative": false, "v_max": 5}]})");
+  const live::StepAnswer first = session.Step(
+      {{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0), {{"id", "X"}, {"position", {30.0, 0.0}}, {"velocity", {-5.0, 0.0}}}}}});
+  ASSERT_EQ(first.outcome, live::StepOutcome::kAnswered);
+  ASSERT_EQ(first.document["uavs"].size(), 1u);
+  EXPECT_EQ(first.document["uavs"][0]["id"], "A");
+  ASSERT_EQ(first.document["intruders"].size(), 1u);
+  const Json& x = first.document["intruders"][0];
+  EXPECT_EQ(x["id"], "X");
+  // Started from the report itself: velocity -5 m/s along x.
+  EXPECT_DOUBLE_EQ(x["velocity_estimate"][0].get<double>(), -5.0);
+  EXPECT_EQ(x["avoided_by"].get<int>(), 1);
+  EXPECT_EQ(first.document["rules"]["intruder"].get<int>(), 1);
+  // Head-on at 10 m/s closing from 30 m: A does not fly straight at it.
+  const Json& a = first.document["uavs"][0];
+  EXPECT_LT(a["velocity"][0].get<double>(), 5.0 - 1e-6);
+
+  const live::StepAnswer bad = session.Step({{"step", 1},
+                                             {"fixes", {{{"id", "A"}, {"position", {5.0, 0.0}}, {"velocity", {5.0, 0.0}}}}}});
+  ASSERT_EQ(bad.outcome, live::StepOutcome::kInvalid);
+  EXPECT_EQ(bad.errors.at(0).path, "fixes[0].velocity");
+  const live::PatchAnswer patch = session.Patch({{"targets", {{{"id", "X"}, {"target", {1.0, 1.0}}}}}});
+  ASSERT_FALSE(patch.errors.empty());
+  EXPECT_EQ(patch.errors[0].path, "targets[0].id");
+  EXPECT_EQ(session.State()["uavs"][1]["cooperative"], false);
+}
+
+}  // namespace
+}  // namespace ecaso

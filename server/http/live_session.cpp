@@ -92,6 +92,7 @@ json::Document UavToJson(const UavSpec& u) {
     out["waypoints"] = std::move(waypoints);
   }
   if (u.on_arrival != OnArrival::kLeave) out["on_arrival"] = AsString(u.on_arrival);
+  if (!u.cooperative) out["cooperative"] = false;
   return out;
 }
 
@@ -138,6 +139,8 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["arrival_priority"] = spec.settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(spec.settings.planner, spec.settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
+  if (spec.settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
+    out["filter"]["intruder_process_noise"] = spec.settings.filter.intruder_process_noise;
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
   if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
   json::Document uavs = json::Document::array();
@@ -216,6 +219,8 @@ StepAnswer Session::Step(const nlohmann::json& body) {
 
   const std::vector<ControlledUav>& uavs = controller_.uavs();
   fixes_.assign(uavs.size(), std::nullopt);
+  velocities_.assign(uavs.size(), std::nullopt);
+  bool any_velocity = false;
   std::vector<int> fixed_at(uavs.size(), -1);  // slot -> index in fixes
   if (body.is_object()) {
     const auto list = body.find("fixes");
@@ -227,7 +232,7 @@ StepAnswer Session::Step(const nlohmann::json& body) {
       for (std::size_t i = 0; i < list->size(); ++i) {
         const Json& fix = (*list)[i];
         const std::string at = "fixes[" + std::to_string(i) + "]";
-        if (!fields.Object(fix, at, {"id", "position"})) continue;
+        if (!fields.Object(fix, at, {"id", "position", "velocity"})) continue;
         int slot = -1;
         const auto id = fix.find("id");
         if (id == fix.end()) {
@@ -248,6 +253,18 @@ StepAnswer Session::Step(const nlohmann::json& body) {
         if (position == fix.end()) fields.Fail(at + ".position", "is required");
         else p = fields.Point(*position, at + ".position");
         if (slot >= 0 && p) fixes_[slot] = *p;
+        if (const auto velocity = fix.find("velocity"); velocity != fix.end()) {
+          const std::optional<Vec2> v = fields.Point(*velocity, at + ".velocity");
+          if (slot >= 0 && uavs[static_cast<std::size_t>(slot)].spec.cooperative) {
+            fields.Fail(at + ".velocity", "is only for a non-cooperative UAV: a cooperative UAV flies its command");
+          } else if (slot >= 0 && v) {
+            if (v->norm() > kMaxSpeed) fields.Fail(at + ".velocity", "must have a speed of at most " + Format(kMaxSpeed) + " m/s");
+            else {
+              velocities_[slot] = *v;
+              any_velocity = true;
+            }
+          }
+        }
       }
       for (std::size_t k = 0; k < uavs.size(); ++k)
         if (controller_.NeedsFix(static_cast<int>(k)) && fixed_at[k] < 0)
@@ -259,7 +276,7 @@ StepAnswer Session::Step(const nlohmann::json& body) {
     answer.outcome = StepOutcome::kInvalid;
     return answer;
   }
-  const StepReport& report = controller_.Step(fixes_);
+  const StepReport& report = any_velocity ? controller_.Step(fixes_, velocities_) : controller_.Step(fixes_);
   last_body_ = body;
   CountStall(report);
   last_answer_ = Answer(report);
@@ -294,6 +311,22 @@ json::Document Session::Answer(const StepReport& report) const {
     commands.push_back(std::move(entry));
   }
   out["uavs"] = std::move(commands);
+  // Only in a session with non-cooperative UAVs, so that the others' answers keep their bytes:
+  // their tracks, with no command.
+  if (HasIntruders()) {
+    json::Document intruders = json::Document::array();
+    for (const IntruderTrack& track : report.intruders) {
+      json::Document entry;
+      entry["id"] = uavs[static_cast<std::size_t>(track.slot)].spec.id;
+      entry["estimate"] = Point(track.estimate);
+      entry["velocity_estimate"] = Point(track.velocity);
+      entry["covariance"] = Covariance(track.covariance);
+      entry["fix"] = track.had_fix;
+      entry["avoided_by"] = track.rows;
+      intruders.push_back(std::move(entry));
+    }
+    out["intruders"] = std::move(intruders);
+  }
   json::Document pairs = json::Document::array();
   for (const ConflictPair& p : report.pairs) {
     json::Document entry;
@@ -341,8 +374,13 @@ const char* Session::Status() const {
 bool Session::HasAirspace() const {
   if (!controller_.settings().obstacles.empty()) return true;
   for (const ControlledUav& u : controller_.uavs())
-    if (!u.spec.waypoints.empty()) return true;
+    if (u.spec.cooperative && !u.spec.waypoints.empty()) return true;
   return false;
+}
+
+bool Session::HasIntruders() const {
+  const std::vector<ControlledUav>& uavs = controller_.uavs();
+  return std::any_of(uavs.begin(), uavs.end(), [](const ControlledUav& u) { return !u.spec.cooperative; });
 }
 
 std::optional<std::vector<Obstacle>> Session::PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const {
@@ -482,6 +520,10 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
         else p = fields.Pair(*target, at + ".target");
         const int slot = name.empty() ? -1 : controller_.FindSlot(name);
         if (!p || slot < 0 || leaving.count(name)) continue;
+        if (!uavs[static_cast<std::size_t>(slot)].spec.cooperative) {
+          fields.Fail(at + ".id", "names a non-cooperative UAV (" + Quoted(name) + "): it takes no target");
+          continue;
+        }
         // The UAV with its new target passes the one check of a UAV spec.
         UavSpec moved = uavs[static_cast<std::size_t>(slot)].spec;
         moved.target = *p;
@@ -524,6 +566,8 @@ json::Document Session::State() const {
   out["arrival_priority"] = settings.arrival_priority;
   out["planner"] = json::PlannerSettingsToJson(settings.planner, settings.planner.step_time_limit);
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
+  if (settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
+    out["filter"]["intruder_process_noise"] = settings.filter.intruder_process_noise;
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;
     out["obstacles"] = ObstaclesToJson(settings.obstacles);
@@ -532,6 +576,7 @@ json::Document Session::State() const {
   for (const ControlledUav& u : controller_.uavs()) {
     json::Document entry = UavToJson(u.spec);
     entry["state"] = !u.active ? "arrived" : u.initialized ? "flying" : "awaiting_first_fix";
+    if (!u.spec.cooperative && u.initialized) entry["velocity_estimate"] = Point(u.filter.Velocity());
     if (u.initialized) {
       entry["estimate"] = Point(u.filter.Position());
       entry["covariance"] = Covariance(u.filter.covariance().topLeftCorner<2, 2>());

@@ -5,8 +5,8 @@
 // SessionPatch, SessionState):
 //   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
 //            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?,
-//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?}]}
-//   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
+//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?, "cooperative"?}]}
+//   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y], "velocity"?: [vx, vy]}, ...]}
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...],
 //            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]}}
 // Units are SI: m, s, m/s.
@@ -100,6 +100,8 @@ class Session {
   json::Document Answer(const StepReport& report) const;
   /// Obstacles or waypoints: the answers and the state carry their fields.
   bool HasAirspace() const;
+  /// Non-cooperative UAVs: the answers carry their tracks.
+  bool HasIntruders() const;
   /// The obstacle list a patch's {"add", "remove"} gives, checked as a create's would be;
   /// nullopt with `errors` appended when it is refused.
   std::optional<std::vector<Obstacle>> PatchedObstacles(const nlohmann::json& change, std::vector<FieldError>& errors) const;
@@ -112,7 +114,8 @@ class Session {
   std::string name_;
   int max_uavs_;
   Controller controller_;
-  std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
+  std::vector<std::optional<Vec2>> fixes_;       // per slot, reused each step
+  std::vector<std::optional<Vec2>> velocities_;  // per slot: a non-cooperative UAV's velocity report
   int stall_steps_;
   StallDetector stall_detector_;
   int stalled_steps_ = 0;

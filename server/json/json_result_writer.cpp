@@ -49,7 +49,7 @@ Document SolverJson(const SolverStats& s) {
 bool HasAirspace(const Scenario& s) {
   if (!s.obstacles.empty()) return true;
   for (const UavSpec& u : s.uavs)
-    if (!u.waypoints.empty()) return true;
+    if (u.cooperative && !u.waypoints.empty()) return true;
   return false;
 }
 
@@ -64,6 +64,11 @@ Document MetricsJson(const Metrics& m, bool airspace) {
     out["incursions"] = m.incursions;
     out["min_obstacle_clearance"] = Optional(m.min_obstacle_clearance);
     out["route_distance"] = Optional(m.route_distance);
+  }
+  // Only with non-cooperative UAVs, so that the results of the others keep their bytes.
+  if (m.intruder_collisions) {
+    out["intruder_collisions"] = *m.intruder_collisions;
+    out["min_intruder_separation"] = Optional(m.min_intruder_separation);
   }
   out["chance_violations"] = m.chance_violations;
   out["safety_distance"] = Optional(m.safety_distance);
@@ -86,6 +91,7 @@ Document UavJson(const UavOutcome& u, bool airspace) {
     out["route_distance"] = Optional(u.route_distance);
     out["waypoints_passed"] = u.waypoints_passed;
   }
+  if (!u.cooperative) out["cooperative"] = false;
   return out;
 }
 

@@ -236,7 +236,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Bool(value, "swap_plan", "planner", p.swap_plan);
   if (const auto it = value.find("rules"); it != value.end()) {
     if (r.Object(*it, "planner.rules", {"single_fix", "young_filter", "critical_path", "swap_look_ahead", "stall_rule",
-                                         "sides_unknown", "no_closing_rows"})) {
+                                         "sides_unknown", "no_closing_rows", "intruder"})) {
       RuleSwitches& s = p.rules;
       r.Bool(*it, "single_fix", "planner.rules", s.single_fix);
       r.Bool(*it, "young_filter", "planner.rules", s.young_filter);
@@ -245,18 +245,20 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
       r.Bool(*it, "stall_rule", "planner.rules", s.stall_rule);
       r.Bool(*it, "sides_unknown", "planner.rules", s.sides_unknown);
       r.Bool(*it, "no_closing_rows", "planner.rules", s.no_closing_rows);
+      r.Bool(*it, "intruder", "planner.rules", s.intruder);
     }
   }
   r.Choice(value, "direction_correction", "planner", p.direction_correction);
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
-  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival"})) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
   if (!value.contains("id")) r.Fail(at + ".id", "is required");
   r.String(value, "id", at, u.id);
+  r.Bool(value, "cooperative", at, u.cooperative);
   r.Point(value, "start", at, u.start, scope == ValidationScope::kMission);
   r.Point(value, "target", at, u.target, true);
   r.Number(value, "radius", at, u.radius);
@@ -605,7 +607,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   }
   if (const auto it = document.find("planner"); it != document.end()) ReadPlanner(r, *it, s.planner);
   if (const auto it = document.find("filter"); it != document.end())
-    if (r.Object(*it, "filter", {"process_noise"})) r.Number(*it, "process_noise", "filter", s.filter.process_noise);
+    if (r.Object(*it, "filter", {"process_noise", "intruder_process_noise"})) {
+      r.Number(*it, "process_noise", "filter", s.filter.process_noise);
+      r.Number(*it, "intruder_process_noise", "filter", s.filter.intruder_process_noise);
+    }
   if (const auto it = document.find("output"); it != document.end()) {
     if (r.Object(*it, "output", {"trajectories", "diagnostics", "rules"})) {
       r.Bool(*it, "trajectories", "output", s.output.trajectories);

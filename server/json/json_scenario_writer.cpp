@@ -58,6 +58,7 @@ Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> s
                     {"critical_path", r.critical_path},     {"swap_look_ahead", r.swap_look_ahead},
                     {"stall_rule", r.stall_rule},           {"sides_unknown", r.sides_unknown},
                     {"no_closing_rows", r.no_closing_rows}};
+    if (!r.intruder) out["rules"]["intruder"] = false;
   }
   out["direction_correction"] = AsString(p.direction_correction);
   return out;
@@ -83,6 +84,8 @@ Document ScenarioToJson(const Scenario& s) {
   }
   out["planner"] = PlannerSettingsToJson(s.planner, s.planner.step_time_limit);
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
+  if (s.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
+    out["filter"]["intruder_process_noise"] = Number(s.filter.intruder_process_noise);
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
   if (s.output.rules) out["output"]["rules"] = true;
   Document uavs = Document::array();
@@ -101,6 +104,7 @@ Document ScenarioToJson(const Scenario& s) {
       uav["waypoints"] = std::move(waypoints);
     }
     if (u.on_arrival != OnArrival::kLeave) uav["on_arrival"] = AsString(u.on_arrival);
+    if (!u.cooperative) uav["cooperative"] = false;
     uavs.push_back(std::move(uav));
   }
   out["uavs"] = std::move(uavs);

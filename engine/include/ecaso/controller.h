@@ -80,8 +80,9 @@ enum class ControllerRule {
   kRoute,          ///< UAVs: pointed at the next vertex of their route around the obstacles
   kKeepOut,        ///< UAVs: given keep-out rows by obstacles near them
   kEscape,         ///< UAVs: leaving an obstacle's keep-out region by the shortest way
+  kIntruder,       ///< UAVs: given a row that keeps them clear of a non-cooperative UAV
 };
-inline constexpr int kControllerRuleCount = 12;
+inline constexpr int kControllerRuleCount = 13;
 const char* AsString(ControllerRule rule);
 
 /// A pair whose separation constraint was in this step's problem.
@@ -95,9 +96,20 @@ struct ConflictPair {
   RequirementSource source = RequirementSource::kLambda;  ///< what set `required`
 };
 
+/// A non-cooperative UAV's track this step: it gets no command.
+struct IntruderTrack {
+  int slot = 0;                  ///< index into Controller::uavs()
+  Vec2 estimate = Vec2::Zero();  ///< filter position after this step's fix (if any), m
+  Vec2 velocity = Vec2::Zero();  ///< filter velocity, m/s: the motion predicted for the step
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< filter position covariance, m^2
+  bool had_fix = false;
+  int rows = 0;  ///< cooperative UAVs given a row against it this step
+};
+
 struct StepReport {
   int step = 0;  ///< 0 for the first step
-  std::vector<UavCommand> commands;  ///< one per UAV active at the start of the step
+  std::vector<UavCommand> commands;  ///< one per cooperative UAV active at the start of the step
+  std::vector<IntruderTrack> intruders;  ///< one per tracked non-cooperative UAV
   std::vector<ConflictPair> pairs;
   /// The planner's answer (velocities are also in commands). Meaningful when commands is non-empty.
   StepSolution solution;
@@ -138,7 +150,12 @@ class Controller {
   /// this step: the filter predicts without an update. Entries of inactive UAVs are ignored.
   /// Requires a fix for every active UAV that is not yet initialised (see NeedsFix).
   const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes);
+  /// The same with velocity reports (one entry per slot, empty for none); only a
+  /// non-cooperative UAV's is used (a cooperative UAV's velocity is its command).
+  const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>& velocities);
 
+  /// Stops tracking a non-cooperative UAV that left the airspace; its slot stays.
+  void Drop(int slot);
   /// Adds a UAV (a new slot at the end); its first fix initialises its filter.
   void Join(const UavSpec& spec);
   /// Removes a slot; later slots move down by one.
@@ -157,6 +174,7 @@ class Controller {
   const std::vector<ControlledUav>& uavs() const;
   const ControllerSettings& settings() const;
   int steps_taken() const;
+  /// Every cooperative UAV has arrived (or holds); non-cooperative ones do not count.
   bool AllArrived() const;
 
  private:

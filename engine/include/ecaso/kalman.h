@@ -26,6 +26,19 @@ class KalmanFilter {
   /// Standard update: K = P- H^T (H P- H^T + R)^-1, x = x- + K (z - H x-), P = (I - K H) P-.
   void Update(const Eigen::Vector2d& fix);
 
+  // A track of traffic that takes no commands: the same model with the velocity a state.
+  /// Starts from the first fix and a velocity of mean `velocity`, per-axis variance
+  /// `velocity_variance` (m/s)^2.
+  void InitializeTrack(const Eigen::Vector2d& first_fix, const Eigen::Vector2d& velocity, double velocity_variance);
+  /// Moves the estimate over one step at its own velocity estimate: S- = F S, P- = F P F^T + Q.
+  void PredictTrack();
+  /// The update with a velocity report too (H = I, R = diag(sigma^2, sigma^2, s_v^2, s_v^2)).
+  void UpdateWithVelocity(const Eigen::Vector2d& fix, const Eigen::Vector2d& velocity, double velocity_sigma);
+  /// Position covariance the model predicts `ahead` seconds from now (m^2): P_pp + ahead (P_pv +
+  /// P_vp) + ahead^2 P_vv, plus the process noise of one step when `ahead` > 0.
+  Eigen::Matrix2d PredictedPositionCovariance(double ahead) const;
+  Eigen::Vector2d Velocity() const { return state_.tail<2>(); }
+
   Eigen::Vector2d Position() const { return state_.head<2>(); }
   const State& state() const { return state_; }
   const Covariance& covariance() const { return covariance_; }

@@ -34,7 +34,7 @@ struct PairConstraint {
 /// a half-plane is convex, so the whole step does: no tunnelling (docs/method.md, "Obstacles").
 struct ObstacleRow {
   int uav = 0;       ///< index into StepProblem::uavs
-  int obstacle = 0;  ///< index into the scenario's obstacles
+  int obstacle = 0;  ///< index into the scenario's obstacles; -1: a row against a non-cooperative UAV
   Vec2 normal = Vec2::UnitX();  ///< unit, pointing away from the obstacle
   double offset = 0.0;          ///< m
   /// miqp: the faces of a convex obstacle's keep-out polygon (StepProblem::obstacle_faces), of

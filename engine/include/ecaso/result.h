@@ -46,6 +46,10 @@ struct Metrics {
   double min_clearance = 0.0;   ///< least of centre distance minus r_k + r_l, m
   double extra_distance = 0.0;  ///< sum of path length minus straight distance, m
   double straight_distance = 0.0;
+  /// Set when the scenario has non-cooperative UAVs: the contacts of a cooperative UAV with one
+  /// (counted as collisions are, and not in them), and their least centre distance, m.
+  std::optional<int> intruder_collisions;
+  std::optional<double> min_intruder_separation;
   int incursions = 0;  ///< UAV-obstacle-steps whose body entered the obstacle's keep-out region
   /// Least distance from a body to an obstacle's keep-out region (buffer included) in continuous
   /// time, m; negative inside. Set when a body came within 10 m of a keep-out region.
@@ -71,6 +75,7 @@ struct UavOutcome {
   double final_error = 0.0;  ///< |true final position - target|, m
   std::optional<double> route_distance;  ///< see Metrics::route_distance
   int waypoints_passed = 0;
+  bool cooperative = true;  ///< false: flown on its own path; not in the fleet's metrics
 };
 
 struct Trajectory {

@@ -33,6 +33,11 @@ struct UavSpec {
   double v_max = 5.0;          ///< speed limit, m/s (> 0)
   std::vector<Waypoint> waypoints;  ///< passed in order before the target
   OnArrival on_arrival = OnArrival::kLeave;
+  /// false: traffic that takes no commands (another operator's drone, a lost link). The
+  /// controller tracks it with a constant-velocity filter and the others keep clear of it
+  /// (docs/method.md, "Non-cooperative traffic"); in simulation it flies its waypoints, then to
+  /// its target, straight at v_max, and leaves the airspace there.
+  bool cooperative = true;
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
@@ -108,6 +113,7 @@ struct RuleSwitches {
   bool stall_rule = true;       ///< qp: a stalled UAV may step back and turn
   bool sides_unknown = true;    ///< qp: a pair whose sides are unknown moves as one
   bool no_closing_rows = true;  ///< qp: a pair inside its circle may not close
+  bool intruder = true;         ///< the fleet keeps clear of non-cooperative UAVs (off: for comparison only)
   bool operator==(const RuleSwitches&) const = default;
 };
 
@@ -152,6 +158,9 @@ struct PlannerSettings {
 struct FilterSettings {
   /// Process noise q: Q = q * G * G^T, (m/s^2)^2. 0 is the paper's choice.
   double process_noise = 0.0;
+  /// The same q for a non-cooperative UAV's constant-velocity track, (m/s^2)^2: its velocity is
+  /// not known, so its filter allows it to change by about sqrt(q) m/s^2.
+  double intruder_process_noise = 1.0;
 };
 
 struct OutputSettings {

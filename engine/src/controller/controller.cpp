@@ -2,6 +2,7 @@
 
 #include "controller/controller_core.h"
 #include "controller/critical_path.h"
+#include "controller/intruder_rule.h"
 #include "controller/roundabout.h"
 #include "controller/sides_unknown.h"
 #include "step/planners_internal.h"
@@ -21,6 +22,13 @@ double Milliseconds(Clock::duration d) { return std::chrono::duration<double, st
 // A UAV's straight-line flight time from `from` to its own target at v_max, s: the landing
 // order's key.
 double StraightFlightTime(const UavSpec& spec, const Vec2& from) { return (spec.target - from).norm() / spec.v_max; }
+
+// Of a symmetric 2 x 2 matrix, in closed form.
+double LargestEigenvalue(const Eigen::Matrix2d& m) {
+  const double half_trace = 0.5 * (m(0, 0) + m(1, 1));
+  const double half_gap = 0.5 * (m(0, 0) - m(1, 1));
+  return half_trace + std::hypot(half_gap, 0.5 * (m(0, 1) + m(1, 0)));
+}
 
 }  // namespace
 
@@ -44,6 +52,11 @@ Controller::Controller(Controller&&) noexcept = default;
 Controller& Controller::operator=(Controller&&) noexcept = default;
 
 const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes) { return core_->Step(fixes); }
+const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes,
+                                   const std::vector<std::optional<Vec2>>& velocities) {
+  return core_->Step(fixes, &velocities);
+}
+void Controller::Drop(int slot) { core_->Drop(slot); }
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
 void Controller::Leave(int slot) { core_->Leave(slot); }
 void Controller::Retarget(int slot, const Vec2& target) { core_->Retarget(slot, target); }
@@ -61,7 +74,8 @@ int Controller::FindSlot(const std::string& id) const {
 
 bool Controller::AllArrived() const {
   const std::vector<ControlledUav>& all = uavs();
-  return std::none_of(all.begin(), all.end(), [](const ControlledUav& u) { return u.active && !u.holding; });
+  return std::none_of(all.begin(), all.end(),
+                      [](const ControlledUav& u) { return u.active && !u.holding && u.spec.cooperative; });
 }
 
 namespace internal {
@@ -87,19 +101,27 @@ void ControllerCore::SetObstacles(const std::vector<Obstacle>& obstacles) {
 }
 
 void ControllerCore::UpdateAirspace() {
-  airspace_ = !settings_.obstacles.empty() ||
-              std::any_of(uavs_.begin(), uavs_.end(), [](const ControlledUav& u) { return !u.spec.waypoints.empty(); });
+  // A non-cooperative UAV's waypoints are its own path, not the controller's to route.
+  airspace_ = !settings_.obstacles.empty() || std::any_of(uavs_.begin(), uavs_.end(), [](const ControlledUav& u) {
+                return u.spec.cooperative && !u.spec.waypoints.empty();
+              });
 }
 
 void ControllerCore::Join(const UavSpec& spec) {
   swap_plan_.Drop();
-  uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, settings_.filter.process_noise), false, true,
-                   Vec2::Zero()});
+  const double process_noise = spec.cooperative ? settings_.filter.process_noise : settings_.filter.intruder_process_noise;
+  uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, process_noise), false, true, Vec2::Zero()});
   uncertainty_.push_back({0.0, spec.radius, true, true});
   landing_order_.Join();
   stall_rule_.Join();
   routes_.Join();
-  if (!spec.waypoints.empty()) airspace_ = true;
+  if (spec.cooperative && !spec.waypoints.empty()) airspace_ = true;
+}
+
+void ControllerCore::Drop(int slot) {
+  ControlledUav& uav = uavs_[static_cast<std::size_t>(slot)];
+  uav.active = false;
+  uav.initialized = false;
 }
 
 void ControllerCore::Leave(int slot) {
@@ -127,10 +149,11 @@ void ControllerCore::Retarget(int slot, const Vec2& target) {
   }
 }
 
-const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes) {
+const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes,
+                                      const std::vector<std::optional<Vec2>>* velocities) {
   report_.step = steps_taken_;
   report_.rules_fired.fill(0);
-  Filter(fixes);
+  Filter(fixes, velocities);
   BuildProblem();
   if (problem_.uavs.empty()) {
     report_.solution = StepSolution{};
@@ -147,11 +170,35 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   return report_;
 }
 
-void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes) {
+void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
+                            const std::vector<std::optional<Vec2>>* velocities) {
+  report_.intruders.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
     ControlledUav& uav = uavs_[k];
     if (!uav.active) continue;
     const std::optional<Vec2>& fix = k < fixes.size() ? fixes[k] : std::nullopt;
+    if (!uav.spec.cooperative) {
+      // A track at its own velocity: without a report, unknown at the first fix (zero mean, up
+      // to v_max in any direction).
+      const std::optional<Vec2> velocity =
+          velocities && k < velocities->size() ? (*velocities)[k] : std::optional<Vec2>{};
+      // A velocity report is as good as two fixes a step apart: sigma / tau per axis.
+      const double velocity_sigma = uav.spec.sigma / settings_.tau;
+      if (!uav.initialized) {
+        if (!fix) continue;
+        if (velocity) uav.filter.InitializeTrack(*fix, *velocity, velocity_sigma * velocity_sigma);
+        else uav.filter.InitializeTrack(*fix, Vec2::Zero(), 0.5 * uav.spec.v_max * uav.spec.v_max);
+        uav.initialized = true;
+      } else {
+        uav.filter.PredictTrack();
+        if (fix && velocity) uav.filter.UpdateWithVelocity(*fix, *velocity, velocity_sigma);
+        else if (fix) uav.filter.Update(*fix);
+      }
+      uav.last_velocity = uav.filter.Velocity();
+      report_.intruders.push_back({static_cast<int>(k), uav.filter.Position(), uav.filter.Velocity(),
+                                   uav.filter.covariance().topLeftCorner<2, 2>(), fix.has_value(), 0});
+      continue;
+    }
     if (!uav.initialized) {
       // Callers check NeedsFix first; without a fix there is nothing to start from.
       if (!fix) continue;
@@ -170,7 +217,7 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes) {
   report_.commands.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
     const ControlledUav& uav = uavs_[k];
-    if (!uav.active || !uav.initialized) continue;
+    if (!uav.active || !uav.initialized || !uav.spec.cooperative) continue;
     UavCommand command;
     command.slot = static_cast<int>(k);
     command.estimate = uav.filter.Position();
@@ -234,6 +281,32 @@ void ControllerCore::BuildProblem() {
   for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
   ApplyUavRules();
   BuildPairs();
+  if (!report_.intruders.empty() && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
+}
+
+// Each cooperative UAV near a non-cooperative one gets a row that keeps the pair's whole chord,
+// with the intruder flying its predicted velocity, outside the pair's required distance; a UAV
+// that must move to keep it may end the step farther from its goal.
+void ControllerCore::ApplyIntruderRule() {
+  const double tau = settings_.tau;
+  const double horizon = std::max(tau, settings_.planner.look_ahead);
+  for (IntruderTrack& track : report_.intruders) {
+    const ControlledUav& intruder = uavs_[static_cast<std::size_t>(track.slot)];
+    const double variance = std::max(LargestEigenvalue(intruder.filter.PredictedPositionCovariance(0.0)),
+                                     LargestEigenvalue(intruder.filter.PredictedPositionCovariance(tau)));
+    const IntruderPrediction prediction{track.estimate, track.velocity, variance, intruder.spec.radius};
+    for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+      const PlanningUav& uav = problem_.uavs[i];
+      const int slot = slot_of_[i];
+      const IntruderUav own{uav.position, guidance_.greedy[i], uncertainty_[static_cast<std::size_t>(slot)].sigma,
+                            uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
+      bool pushed = false;
+      if (!AddIntruderRow(static_cast<int>(i), own, prediction, settings_.epsilon, tau, horizon, problem_, pushed)) continue;
+      ++track.rows;
+      Fired(ControllerRule::kIntruder, 1);
+      if (pushed) guidance_.uavs[i].may_retreat = true;
+    }
+  }
 }
 
 // The rules that act on UAVs, in the order in which each reads what the one before wrote: the

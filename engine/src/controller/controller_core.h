@@ -2,6 +2,7 @@
 // (docs/method.md, "Rules") and the planner, with every workspace reused from step to step.
 #pragma once
 
+#include "controller/intruder_rule.h"
 #include "controller/keep_out_rule.h"
 #include "controller/landing_order.h"
 #include "controller/pair_requirement.h"
@@ -24,7 +25,9 @@ class ControllerCore {
  public:
   ControllerCore(const ControllerSettings& settings, const std::vector<UavSpec>& uavs);
 
-  const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes);
+  const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes,
+                         const std::vector<std::optional<Vec2>>* velocities = nullptr);
+  void Drop(int slot);
   void Join(const UavSpec& spec);
   void Leave(int slot);
   void Retarget(int slot, const Vec2& target);
@@ -35,7 +38,8 @@ class ControllerCore {
   int steps_taken() const { return steps_taken_; }
 
  private:
-  void Filter(const std::vector<std::optional<Vec2>>& fixes);
+  void Filter(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>* velocities);
+  void ApplyIntruderRule();
   void BuildProblem();
   void LambdaRange();
   void ApplyUavRules();

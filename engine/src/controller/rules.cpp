@@ -25,6 +25,7 @@ RuleSet ActiveRules(const ControllerSettings& settings) {
   set(ControllerRule::kRoute, planning);
   set(ControllerRule::kKeepOut, planning);
   set(ControllerRule::kEscape, planning);
+  set(ControllerRule::kIntruder, s.intruder && planning);
   return on;
 }
 

@@ -44,6 +44,38 @@ void KalmanFilter::Update(const Eigen::Vector2d& fix) {
   covariance_ = 0.5 * (covariance_ + covariance_.transpose());
 }
 
+void KalmanFilter::InitializeTrack(const Eigen::Vector2d& first_fix, const Eigen::Vector2d& velocity,
+                                   double velocity_variance) {
+  Initialize(first_fix);
+  state_.tail<2>() = velocity;
+  covariance_.bottomRightCorner<2, 2>() = velocity_variance * Eigen::Matrix2d::Identity();
+}
+
+void KalmanFilter::PredictTrack() {
+  state_ = transition_ * state_;
+  covariance_ = transition_ * covariance_ * transition_.transpose() + process_noise_;
+}
+
+void KalmanFilter::UpdateWithVelocity(const Eigen::Vector2d& fix, const Eigen::Vector2d& velocity, double velocity_sigma) {
+  Eigen::Vector4d measured;
+  measured << fix, velocity;
+  Eigen::Matrix4d noise = Eigen::Matrix4d::Zero();
+  noise.topLeftCorner<2, 2>() = measurement_noise_;
+  noise.bottomRightCorner<2, 2>() = velocity_sigma * velocity_sigma * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix4d gain = covariance_ * (covariance_ + noise).inverse();
+  state_ += gain * (measured - state_);
+  covariance_ = (Eigen::Matrix4d::Identity() - gain) * covariance_;
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose());
+}
+
+Eigen::Matrix2d KalmanFilter::PredictedPositionCovariance(double ahead) const {
+  const Eigen::Matrix2d cross = covariance_.topRightCorner<2, 2>();
+  Eigen::Matrix2d out = covariance_.topLeftCorner<2, 2>() + ahead * (cross + cross.transpose()) +
+                        ahead * ahead * covariance_.bottomRightCorner<2, 2>();
+  if (ahead > 0.0) out += process_noise_.topLeftCorner<2, 2>();
+  return out;
+}
+
 double KalmanFilter::PredictedPositionVariance() const {
   const Eigen::Matrix2d predicted = covariance_.topLeftCorner<2, 2>() + process_noise_.topLeftCorner<2, 2>();
   return std::max(predicted(0, 0), predicted(1, 1));

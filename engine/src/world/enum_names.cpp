@@ -55,7 +55,8 @@ constexpr std::array<EnumName<ControllerRule>, kControllerRuleCount> kController
      {ControllerRule::kRoundabout, "roundabout"},
      {ControllerRule::kRoute, "route"},
      {ControllerRule::kKeepOut, "keep_out"},
-     {ControllerRule::kEscape, "escape"}}};
+     {ControllerRule::kEscape, "escape"},
+     {ControllerRule::kIntruder, "intruder"}}};
 
 template <class Enum>
 const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {

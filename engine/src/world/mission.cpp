@@ -54,6 +54,10 @@ class MissionRun {
     truth_.reserve(count);
     for (const UavSpec& u : s_.uavs) truth_.push_back(u.start);
     fixes_.assign(count, std::nullopt);
+    intruder_velocity_.assign(count, Vec2::Zero());
+    intruder_leg_.assign(count, 0);
+    for (std::size_t k = 0; k < count; ++k)
+      if (!s_.uavs[k].cooperative) intruders_.push_back(static_cast<int>(k));
     result_.name = s_.name;
     result_.uavs.resize(count);
     if (record_paths_) result_.trajectories.resize(count);
@@ -61,6 +65,7 @@ class MissionRun {
       const UavSpec& u = s_.uavs[k];
       result_.uavs[k].id = u.id;
       result_.uavs[k].straight_distance = (u.target - u.start).norm();
+      result_.uavs[k].cooperative = u.cooperative;
       if (!record_paths_) continue;
       Trajectory& path = result_.trajectories[k];
       path.id = u.id;
@@ -70,9 +75,14 @@ class MissionRun {
     result_.metrics.min_separation = std::numeric_limits<double>::infinity();
     result_.metrics.min_clearance = std::numeric_limits<double>::infinity();
     result_.metrics.solver.method = s_.planner.method;
-    airspace_ = !s_.obstacles.empty() ||
-                std::any_of(s_.uavs.begin(), s_.uavs.end(), [](const UavSpec& u) { return !u.waypoints.empty(); });
+    airspace_ = !s_.obstacles.empty() || std::any_of(s_.uavs.begin(), s_.uavs.end(), [](const UavSpec& u) {
+                  return u.cooperative && !u.waypoints.empty();
+                });
     if (airspace_) RouteBaselines();
+    if (!intruders_.empty()) {
+      result_.metrics.intruder_collisions = 0;
+      result_.metrics.min_intruder_separation = std::numeric_limits<double>::infinity();
+    }
   }
 
   MissionResult Fly(const FixObserver& observe_fixes) {
@@ -115,6 +125,7 @@ class MissionRun {
     DrawFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
     const StepReport& report = controller_.Step(fixes_);
+    if (!intruders_.empty()) IntruderVelocities();
     RecordEstimates(report);
     RecordSolve(report.solution, report.solve_ms);
     lambda_min_ = std::min(lambda_min_, report.lambda_min);
@@ -122,8 +133,10 @@ class MissionRun {
     RecordPairs(t, report);
     RecordRules(t, report);
     CountCollisions(t, report);
+    if (!intruders_.empty()) CountIntruderContacts(t, report);
     if (!s_.obstacles.empty()) CountIncursions(t, report);
     Move(t, report);
+    if (!intruders_.empty()) MoveIntruders(t, report);
     return stall_detector_.Progressed(report, controller_.uavs());
   }
 
@@ -148,6 +161,72 @@ class MissionRun {
       if (!record_paths_) continue;
       result_.trajectories[k].gps.push_back(fix);
       result_.trajectories[k].estimate.push_back(command.estimate);
+    }
+  }
+
+  // A non-cooperative UAV flies its own path: each waypoint, then its target, straight at v_max,
+  // reaching a point at the end of a step (slower on that step); at its target it leaves.
+  std::vector<Vec2> PathOf(const UavSpec& u) const {
+    std::vector<Vec2> points;
+    for (const Waypoint& w : u.waypoints) points.push_back(w.position);
+    points.push_back(u.target);
+    return points;
+  }
+
+  void IntruderVelocities() {
+    for (const int k : intruders_) {
+      intruder_velocity_[static_cast<std::size_t>(k)] = Vec2::Zero();
+      if (!controller_.uavs()[static_cast<std::size_t>(k)].active) continue;
+      const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
+      const std::vector<Vec2> path = PathOf(u);
+      const Vec2 to = path[static_cast<std::size_t>(intruder_leg_[static_cast<std::size_t>(k)])] - truth_[static_cast<std::size_t>(k)];
+      const double reach = u.v_max * s_.tau;
+      intruder_velocity_[static_cast<std::size_t>(k)] = to.norm() <= reach ? Vec2(to / s_.tau) : Vec2(to / to.norm() * u.v_max);
+    }
+  }
+
+  void MoveIntruders(double t, const StepReport& report) {
+    for (const IntruderTrack& track : report.intruders) {
+      const std::size_t k = static_cast<std::size_t>(track.slot);
+      const UavSpec& u = s_.uavs[k];
+      const std::vector<Vec2> path = PathOf(u);
+      const Vec2 step = intruder_velocity_[k] * s_.tau;
+      const bool reaches = (path[static_cast<std::size_t>(intruder_leg_[k])] - truth_[k]).norm() <= u.v_max * s_.tau;
+      truth_[k] += step;
+      UavOutcome& outcome = result_.uavs[k];
+      outcome.path_length += step.norm();
+      if (reaches && ++intruder_leg_[k] == static_cast<int>(path.size())) {
+        truth_[k] = u.target;
+        outcome.arrived = true;
+        outcome.arrival_time = t + s_.tau;
+        controller_.Drop(static_cast<int>(k));
+      }
+      outcome.waypoints_passed = std::min(intruder_leg_[k], static_cast<int>(u.waypoints.size()));
+      if (!record_paths_) continue;
+      Trajectory& path_record = result_.trajectories[k];
+      path_record.gps.push_back(*fixes_[k]);
+      path_record.estimate.push_back(track.estimate);
+      path_record.velocity.push_back(intruder_velocity_[k]);
+      path_record.t.push_back(t + s_.tau);
+      path_record.true_pos.push_back(truth_[k]);
+    }
+  }
+
+  // Each cooperative UAV against each non-cooperative one, on true positions in continuous
+  // time, as CountCollisions counts the fleet's pairs (one contact, one collision).
+  void CountIntruderContacts(double t, const StepReport& report) {
+    Metrics& metrics = result_.metrics;
+    for (const IntruderTrack& track : report.intruders) {
+      const std::size_t j = static_cast<std::size_t>(track.slot);
+      for (const UavCommand& command : report.commands) {
+        const std::size_t k = static_cast<std::size_t>(command.slot);
+        const internal::Approach approach =
+            internal::ClosestApproachOverStep(truth_[k], command.velocity, truth_[j], intruder_velocity_[j], s_.tau);
+        const double d_th = s_.uavs[k].radius + s_.uavs[j].radius;
+        metrics.min_intruder_separation = std::min(*metrics.min_intruder_separation, approach.distance);
+        const bool in_contact_already = t > 0.0 && (truth_[k] - truth_[j]).norm() < d_th;
+        if (approach.distance < d_th && !in_contact_already) ++*metrics.intruder_collisions;
+      }
     }
   }
 
@@ -323,6 +402,7 @@ class MissionRun {
     double total = 0.0;
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       const UavSpec& u = s_.uavs[k];
+      if (!u.cooperative) continue;
       std::vector<Vec2> points{u.start};
       for (const Waypoint& w : u.waypoints) points.push_back(w.position);
       points.push_back(u.target);
@@ -377,10 +457,13 @@ class MissionRun {
     result_.mission_time = result_.steps * s_.tau;
     if (metrics.min_obstacle_clearance && !std::isfinite(*metrics.min_obstacle_clearance))
       metrics.min_obstacle_clearance.reset();
+    if (metrics.min_intruder_separation && !std::isfinite(*metrics.min_intruder_separation))
+      metrics.min_intruder_separation.reset();
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       UavOutcome& outcome = result_.uavs[k];
       outcome.extra_distance = outcome.path_length - outcome.route_distance.value_or(outcome.straight_distance);
       outcome.final_error = (truth_[k] - s_.uavs[k].target).norm();
+      if (!outcome.cooperative) continue;
       metrics.extra_distance += outcome.extra_distance;
       metrics.straight_distance += outcome.straight_distance;
     }
@@ -402,6 +485,9 @@ class MissionRun {
   Controller controller_;
   std::vector<Vec2> truth_;
   std::vector<std::optional<Vec2>> fixes_;  // per UAV, this step's draw; empty once arrived
+  std::vector<int> intruders_;              // the non-cooperative UAVs' indices
+  std::vector<Vec2> intruder_velocity_;     // per UAV: a non-cooperative one's true velocity this step
+  std::vector<int> intruder_leg_;           // per UAV: the point of its path it flies to
   std::vector<double> solve_ms_;
   StallDetector stall_detector_{s_.uavs.size()};
   // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.

@@ -558,6 +558,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     check.Fail("planner.look_ahead", "must be in [0, " + Format(kMaxLookAhead) + "] s (got " + Format(p.look_ahead) + ")");
   check.NonNegative("filter.process_noise", s.filter.process_noise);
   check.AtMost("filter.process_noise", s.filter.process_noise, kMaxProcessNoise, "(m/s^2)^2");
+  check.NonNegative("filter.intruder_process_noise", s.filter.intruder_process_noise);
+  check.AtMost("filter.intruder_process_noise", s.filter.intruder_process_noise, kMaxProcessNoise, "(m/s^2)^2");
 
   if (s.uavs.empty()) check.Fail("uavs", "must list at least one UAV");
   if (static_cast<long long>(s.uavs.size()) > limits.max_uavs)

@@ -1,0 +1,114 @@
+// Non-cooperative traffic: the paper's 8-UAV crossing and random-32, each with one intruder
+// flying straight through the fleet at v_max, over noise seeds 1 to 15, with the intruder rule and
+// without it (planner.rules.intruder false: the fleet tracks the intruder but does not avoid it).
+// Prints the markdown table of docs/performance.md ("Non-cooperative traffic").
+//   build/bench/ecaso_intruder_bench [--seeds N]
+#include "ecaso/mission.h"
+#include "ecaso/scenario_generator.h"
+#include "ecaso/validation.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+using ecaso::Scenario;
+using ecaso::UavSpec;
+using ecaso::Vec2;
+
+UavSpec Uav(const std::string& id, Vec2 start, Vec2 target) {
+  UavSpec u;
+  u.id = id;
+  u.start = start;
+  u.target = target;
+  return u;
+}
+
+// examples/paper-8uav.json: four diagonal and four axis-aligned flights that all meet at (50, 50).
+Scenario PaperCrossing(std::uint64_t seed) {
+  Scenario s;
+  s.name = "paper-8uav + intruder";
+  s.seed = seed;
+  s.uavs = {Uav("U1", {0, 0}, {100, 100}),   Uav("U2", {100, 100}, {0, 0}), Uav("U3", {100, 0}, {0, 100}),
+            Uav("U4", {0, 100}, {100, 0}),   Uav("U5", {0, 50}, {100, 50}), Uav("U6", {100, 50}, {0, 50}),
+            Uav("U7", {50, 0}, {50, 100}),   Uav("U8", {50, 100}, {50, 0})};
+  // Through the middle at t = 12 s, while the fleet crowds it.
+  UavSpec intruder = Uav("X", {-10, 60}, {110, 40});
+  intruder.cooperative = false;
+  s.uavs.push_back(intruder);
+  return s;
+}
+
+Scenario Random32(std::uint64_t seed) {
+  ecaso::GeneratorSettings g;
+  g.uavs = 32;
+  g.seed = seed;
+  Scenario s = *ecaso::GenerateScenario(g).scenario;
+  s.name = "random-32 + intruder";
+  const double side = ecaso::RandomSquareSide(32);
+  UavSpec intruder = Uav("X", {-10, 0.5 * side}, {side + 10, 0.5 * side});
+  intruder.cooperative = false;
+  s.uavs.push_back(intruder);
+  s.area.reset();
+  return s;
+}
+
+struct Row {
+  int runs = 0, hit_runs = 0, intruder_collisions = 0, fleet_collisions = 0, completed = 0, under_1m = 0;
+  std::vector<double> min_distance;
+};
+
+Row Fly(Scenario (*make)(std::uint64_t), int seeds, bool rule) {
+  Row row;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    Scenario s = make(static_cast<std::uint64_t>(seed));
+    s.planner.rules.intruder = rule;
+    s.output.trajectories = false;
+    const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
+    if (!errors.empty()) {
+      std::fprintf(stderr, "%s: %s\n", errors[0].path.c_str(), errors[0].message.c_str());
+      std::exit(1);
+    }
+    ecaso::MissionControl control;
+    control.keep_trajectories = false;
+    const ecaso::MissionResult r = ecaso::RunMission(s, control);
+    ++row.runs;
+    const int hits = r.metrics.intruder_collisions.value_or(0);
+    row.intruder_collisions += hits;
+    row.hit_runs += hits > 0;
+    row.fleet_collisions += r.metrics.collisions;
+    row.completed += r.status == ecaso::MissionStatus::kCompleted;
+    const double d = r.metrics.min_intruder_separation.value_or(0.0);
+    row.under_1m += d < 1.0;
+    row.min_distance.push_back(d);
+  }
+  return row;
+}
+
+void Print(const char* name, const char* rule, const Row& row) {
+  std::vector<double> d = row.min_distance;
+  std::sort(d.begin(), d.end());
+  std::printf("| %s | %s | %d / %d | %d | %d | %.2f | %.2f | %d | %d / %d |\n", name, rule, row.hit_runs, row.runs,
+              row.intruder_collisions, row.under_1m, d.front(), d[d.size() / 2], row.fleet_collisions, row.completed,
+              row.runs);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 15;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::strcmp(argv[i], "--seeds") == 0) seeds = std::atoi(argv[i + 1]);
+  std::printf("| fleet | intruder rule | runs with an intruder collision | intruder collisions | runs under 1 m | "
+              "least distance, m | median least distance, m | fleet collisions | completed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  Print("paper-8 crossing", "on", Fly(PaperCrossing, seeds, true));
+  Print("paper-8 crossing", "off", Fly(PaperCrossing, seeds, false));
+  Print("random-32", "on", Fly(Random32, seeds, true));
+  Print("random-32", "off", Fly(Random32, seeds, false));
+  return 0;
+}
