@@ -1,13 +1,15 @@
 // Non-cooperative traffic: the paper's 8-UAV crossing and random-32, each with one intruder
 // flying straight through the fleet at v_max, over noise seeds 1 to 15, with the intruder rule and
 // without it (planner.rules.intruder false: the fleet tracks the intruder but does not avoid it).
-// Prints the markdown table of docs/performance.md ("Non-cooperative traffic").
+// Then the fix monitor on the same fleets without the intruder, calm and with one UAV blown off
+// its line. Prints the markdown tables of docs/performance.md ("Non-cooperative traffic").
 //   build/bench/ecaso_intruder_bench [--seeds N]
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/validation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -97,6 +99,36 @@ void Print(const char* name, const char* rule, const Row& row) {
               row.runs);
 }
 
+// The fix monitor on the same fleets without the intruder: flagged UAV-steps of a fleet that flies
+// its commands (false alarms; a flag lasts until the window passes again), and with one UAV blown
+// 2 m/s off its line (uavs[].wind), when it was first flagged.
+void Monitor(const char* name, Scenario (*make)(std::uint64_t), int seeds) {
+  long long uav_steps = 0, false_flags = 0, collisions = 0;
+  double latest_flag = 0.0;
+  int flagged_runs = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    Scenario s = make(static_cast<std::uint64_t>(seed));
+    s.uavs.pop_back();  // the intruder
+    s.filter.fix_monitor = true;
+    s.output.trajectories = false;
+    ecaso::MissionControl control;
+    control.keep_trajectories = false;
+    const ecaso::MissionResult calm = ecaso::RunMission(s, control);
+    for (const ecaso::UavOutcome& u : calm.uavs) uav_steps += static_cast<long long>(std::lround(u.arrival_time.value_or(calm.mission_time) / s.tau));
+    false_flags += calm.metrics.flagged_steps.value_or(0);
+    s.uavs[0].wind = Vec2(0.0, 2.0);
+    s.max_steps = 200;
+    const ecaso::MissionResult blown = ecaso::RunMission(s, control);
+    collisions += blown.metrics.collisions;
+    if (blown.uavs[0].first_flagged) {
+      ++flagged_runs;
+      latest_flag = std::max(latest_flag, *blown.uavs[0].first_flagged);
+    }
+  }
+  std::printf("| %s | %lld | %lld (%.2g) | %d / %d | %.0f s | %lld |\n", name, uav_steps, false_flags,
+              static_cast<double>(false_flags) / static_cast<double>(uav_steps), flagged_runs, seeds, latest_flag, collisions);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -110,5 +142,10 @@ int main(int argc, char** argv) {
   Print("paper-8 crossing", "off", Fly(PaperCrossing, seeds, false));
   Print("random-32", "on", Fly(Random32, seeds, true));
   Print("random-32", "off", Fly(Random32, seeds, false));
+  std::printf("\n| fleet (fix monitor on) | UAV-steps | flagged UAV-steps, no fault (share) | runs with the blown UAV flagged | "
+              "latest first flag | collisions with a UAV blown |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  Monitor("paper-8 crossing", PaperCrossing, seeds);
+  Monitor("random-32", Random32, seeds);
   return 0;
 }

@@ -8,6 +8,7 @@ add_library(ecaso_engine STATIC
   src/controller/critical_path.cpp
   src/controller/keep_out_rule.cpp
   src/controller/intruder_rule.cpp
+  src/controller/fix_monitor.cpp
   src/controller/landing_order.cpp
   src/controller/pair_requirement.cpp
   src/controller/route_rule.cpp

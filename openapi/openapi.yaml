@@ -1197,6 +1197,14 @@ components:
               minimum: 0
               maximum: 1000000
               default: 1
+            fix_monitor:
+            type: boolean
+            description: >-
+              Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
+              the last 5 normalised innovations squared against the chi-square(10) quantile at a
+              false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
+              non-cooperative until it passes again. Default false.
+            default: false
         output:
           type: object
           description: What the result carries besides the metrics.
@@ -1477,6 +1485,12 @@ components:
             its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
             is not part of completion. Default true.
           default: true
+        wind:
+          description: >-
+            Missions only (a session refuses it): a drift the simulated world adds to the UAV's
+            motion, m/s, speed at most 1000, so that it does not fly its commands (a fault for the
+            fix monitor). Default [0, 0].
+          $ref: '#/components/schemas/Point'
     Waypoints:
       type: array
       description: Points the UAV must pass, in order, before its target; at most 1000. Default none.
@@ -1833,6 +1847,10 @@ components:
         straight_distance:
           type: number
           description: Sum of start-to-target distances, m.
+        flagged_steps:
+          type: integer
+          minimum: 1
+          description: Present when the fix monitor flagged a UAV. UAV-steps flagged.
         intruder_collisions:
           type: integer
           minimum: 0
@@ -1966,6 +1984,13 @@ components:
         cooperative:
           type: boolean
           description: Present (false) for a non-cooperative UAV, which flew its own path; arrived says it reached its target and left. Not in the metrics' sums.
+        flagged_steps:
+          type: integer
+          minimum: 1
+          description: Present when the fix monitor flagged the UAV. Steps it was flagged.
+        first_flagged:
+          type: [number, 'null']
+          description: Present with flagged_steps. Time of its first flag, s.
     Collision:
       type: object
       additionalProperties: false
@@ -2392,6 +2417,14 @@ components:
           minimum: 0
           maximum: 1000000
           default: 1.0
+        fix_monitor:
+          type: boolean
+          description: >-
+            Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
+            the last 5 normalised innovations squared against the chi-square(10) quantile at a
+            false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
+            non-cooperative until it passes again. Default false.
+          default: false
     SessionUavState:
       type: object
       additionalProperties: false
@@ -2541,6 +2574,9 @@ components:
         arrived:
           type: boolean
           description: This command ends the step within arrival_tolerance of the target; the UAV then leaves the plan.
+        flagged:
+          type: boolean
+          description: Present when the session's filter.fix_monitor is on. Its fixes failed the fix monitor's test; the others keep clear of its track as of a non-cooperative UAV's, and it still gets its command.
         next_waypoint:
           type: integer
           minimum: 0

@@ -3,11 +3,12 @@
 #include "controller/intruder_rule.h"
 #include "ecaso/kalman.h"
 #include "ecaso/mission.h"
+#include "ecaso/scenario_generator.h"
 #include "ecaso/validation.h"
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Cholesky>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -124,27 +125,54 @@ Scenario CrossingWithIntruder(std::uint64_t seed, bool rule) {
   return s;
 }
 
-// The intruder flies straight at v_max whatever the fleet does, and the fleet that ignores it is
-// hit; the fleet with the rule keeps every body clear of it, in continuous time, and lands.
+// random-32 with an intruder across the middle of its square at v_max.
+Scenario Random32WithIntruder(std::uint64_t seed, bool rule) {
+  GeneratorSettings g;
+  g.uavs = 32;
+  g.seed = seed;
+  Scenario s = *GenerateScenario(g).scenario;
+  const double side = RandomSquareSide(32);
+  s.uavs.push_back(Uav("X", {-10, 0.5 * side}, {side + 10, 0.5 * side}, false));
+  s.area.reset();
+  s.planner.rules.intruder = rule;
+  s.output.trajectories = false;
+  return s;
+}
+
+// The intruder flies straight at v_max whatever the fleet does. A fleet blind to it (the rule
+// off) is hit; with the rule every body keeps clear of it in continuous time, and the fleet lands.
 TEST(IntruderMission, TheFleetKeepsClearOfAnIntruderThatWouldHitItWithoutTheRule) {
   int hit_without = 0;
-  for (std::uint64_t seed : {1, 2, 3}) {
-    const Scenario without = CrossingWithIntruder(seed, false);
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const Scenario without = Random32WithIntruder(seed, false);
     ASSERT_TRUE(Validate(without).empty());
     const MissionResult blind = RunMission(without);
     ASSERT_TRUE(blind.metrics.intruder_collisions.has_value());
     hit_without += *blind.metrics.intruder_collisions > 0;
-    const MissionResult r = RunMission(CrossingWithIntruder(seed, true));
+    const MissionResult r = RunMission(Random32WithIntruder(seed, true));
     EXPECT_EQ(*r.metrics.intruder_collisions, 0) << "seed " << seed;
     EXPECT_GT(*r.metrics.min_intruder_separation, 1.0) << "seed " << seed;
     EXPECT_EQ(r.metrics.collisions, 0) << "seed " << seed;
     EXPECT_EQ(r.status, MissionStatus::kCompleted) << "seed " << seed;
-    // The intruder flew its straight line to its target, 121.7 m, before the fleet landed.
-    const UavOutcome& x = r.uavs.back();
-    EXPECT_FALSE(x.cooperative);
-    EXPECT_NEAR(x.path_length, std::hypot(120.0, 20.0), 1e-9);
   }
   EXPECT_GE(hit_without, 1);
+}
+
+// On the paper's crossing the intruder flies its straight line to its target, 121.7 m, whatever
+// the fleet does, and leaves; its arrival is not the fleet's, and no body comes near it.
+TEST(IntruderMission, TheIntruderFliesItsOwnLineThroughThePaperCrossing) {
+  const Scenario s = CrossingWithIntruder(1, true);
+  ASSERT_TRUE(Validate(s).empty());
+  const MissionResult r = RunMission(s);
+  EXPECT_EQ(*r.metrics.intruder_collisions, 0);
+  EXPECT_GT(*r.metrics.min_intruder_separation, 1.0);
+  EXPECT_EQ(r.status, MissionStatus::kCompleted);
+  const UavOutcome& x = r.uavs.back();
+  EXPECT_FALSE(x.cooperative);
+  EXPECT_TRUE(x.arrived);
+  EXPECT_NEAR(x.path_length, std::hypot(120.0, 20.0), 1e-9);
+  // 121.7 m at 5 m/s: 25 steps, the last a short one.
+  EXPECT_DOUBLE_EQ(*x.arrival_time, 25.0);
 }
 
 }  // namespace

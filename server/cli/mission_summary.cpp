@@ -36,14 +36,23 @@ void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResu
       << " m\n";
   out << "  collisions " << m.collisions << ", chance violations " << m.chance_violations << ", extra distance "
       << Fixed(m.extra_distance) << " m of " << Fixed(m.straight_distance) << " m straight\n";
+  if (m.intruder_collisions)
+    out << "  intruder collisions " << *m.intruder_collisions << ", min intruder separation "
+        << (m.min_intruder_separation ? Fixed(*m.min_intruder_separation, 3) + " m" : std::string("none")) << "\n";
+  if (m.flagged_steps) out << "  fix monitor: " << *m.flagged_steps << " UAV-steps flagged\n";
   out << "  estimation RMSE: GPS " << Fixed(m.estimation_rmse.gps, 3) << " m, filter "
       << Fixed(m.estimation_rmse.filter, 3) << " m\n";
   out << "  solver: " << m.solver.solves << " solves, " << m.solver.failures << " fallbacks, "
       << m.solver.budget_hits << " budget hits, p50 " << Fixed(m.solver.p50_ms, 3) << " ms, max "
       << Fixed(m.solver.max_ms, 3) << " ms\n";
   int arrived = 0;
-  for (const UavOutcome& u : r.uavs) arrived += u.arrived ? 1 : 0;
-  out << "  arrived " << arrived << "/" << r.uavs.size() << "\n";
+  int fleet = 0;
+  for (const UavOutcome& u : r.uavs) {
+    if (!u.cooperative) continue;
+    ++fleet;
+    arrived += u.arrived ? 1 : 0;
+  }
+  out << "  arrived " << arrived << "/" << fleet << "\n";
 }
 
 }  // namespace ecaso::cli

@@ -141,6 +141,7 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   out["filter"] = {{"process_noise", spec.settings.filter.process_noise}};
   if (spec.settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = spec.settings.filter.intruder_process_noise;
+  if (spec.settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
   if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
   json::Document uavs = json::Document::array();
@@ -303,6 +304,7 @@ json::Document Session::Answer(const StepReport& report) const {
     entry["covariance"] = Covariance(c.covariance);
     entry["fix"] = c.had_fix;
     entry["arrived"] = c.arrived;
+    if (controller_.settings().filter.fix_monitor) entry["flagged"] = c.flagged;
     if (airspace) {
       entry["next_waypoint"] = c.next_waypoint;
       entry["escaping"] = c.escaping;
@@ -568,6 +570,7 @@ json::Document Session::State() const {
   out["filter"] = {{"process_noise", settings.filter.process_noise}};
   if (settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = settings.filter.intruder_process_noise;
+  if (settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;
     out["obstacles"] = ObstaclesToJson(settings.obstacles);

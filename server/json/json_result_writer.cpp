@@ -70,6 +70,7 @@ Document MetricsJson(const Metrics& m, bool airspace) {
     out["intruder_collisions"] = *m.intruder_collisions;
     out["min_intruder_separation"] = Optional(m.min_intruder_separation);
   }
+  if (m.flagged_steps) out["flagged_steps"] = *m.flagged_steps;
   out["chance_violations"] = m.chance_violations;
   out["safety_distance"] = Optional(m.safety_distance);
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
@@ -92,6 +93,11 @@ Document UavJson(const UavOutcome& u, bool airspace) {
     out["waypoints_passed"] = u.waypoints_passed;
   }
   if (!u.cooperative) out["cooperative"] = false;
+  // Only for a UAV the fix monitor flagged, so that the others keep their bytes.
+  if (u.flagged_steps > 0) {
+    out["flagged_steps"] = u.flagged_steps;
+    out["first_flagged"] = Optional(u.first_flagged);
+  }
   return out;
 }
 

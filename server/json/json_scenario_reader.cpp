@@ -252,7 +252,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
-  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative"})) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative", "wind"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
@@ -283,6 +283,10 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
     }
   }
   r.Choice(value, "on_arrival", at, u.on_arrival);
+  if (value.contains("wind")) {
+    if (scope == ValidationScope::kSession) r.Fail(at + ".wind", "is for simulated missions only: a live UAV's wind is in its fixes");
+    else r.Point(value, "wind", at, u.wind, false);
+  }
 }
 
 const json* Member(const json& object, const char* key) {
@@ -607,7 +611,8 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   }
   if (const auto it = document.find("planner"); it != document.end()) ReadPlanner(r, *it, s.planner);
   if (const auto it = document.find("filter"); it != document.end())
-    if (r.Object(*it, "filter", {"process_noise", "intruder_process_noise"})) {
+    if (r.Object(*it, "filter", {"process_noise", "intruder_process_noise", "fix_monitor"})) {
+      r.Bool(*it, "fix_monitor", "filter", s.filter.fix_monitor);
       r.Number(*it, "process_noise", "filter", s.filter.process_noise);
       r.Number(*it, "intruder_process_noise", "filter", s.filter.intruder_process_noise);
     }

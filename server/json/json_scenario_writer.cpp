@@ -86,6 +86,7 @@ Document ScenarioToJson(const Scenario& s) {
   out["filter"] = {{"process_noise", Number(s.filter.process_noise)}};
   if (s.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = Number(s.filter.intruder_process_noise);
+  if (s.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
   if (s.output.rules) out["output"]["rules"] = true;
   Document uavs = Document::array();
@@ -105,6 +106,7 @@ Document ScenarioToJson(const Scenario& s) {
     }
     if (u.on_arrival != OnArrival::kLeave) uav["on_arrival"] = AsString(u.on_arrival);
     if (!u.cooperative) uav["cooperative"] = false;
+    if (!u.wind.isZero()) uav["wind"] = Point(u.wind);
     uavs.push_back(std::move(uav));
   }
   out["uavs"] = std::move(uavs);

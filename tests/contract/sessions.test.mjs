@@ -296,3 +296,31 @@ test('session counters are exposed', async () => {
   assert.match(metrics, /^ecaso_session_steps_total\{outcome="already_answered"\} [1-9]/m);
   assert.match(metrics, /^ecaso_http_requests_total\{route="\/v1\/sessions\/\{id\}\/steps",method="POST",status="200"\} [1-9]/m);
 });
+
+test('a session with a non-cooperative UAV: its track is answered, with no command', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const state = await create(spec, base, {
+    filter: { fix_monitor: true },
+    uavs: [{ id: 'A', target: [100, 0] }, { id: 'X', target: [0, 0], cooperative: false }],
+  });
+  assert.equal(state.uavs[1].cooperative, false);
+  const at = `/v1/sessions/${state.id}`;
+  const body = { step: 0, fixes: [{ id: 'A', position: [0, 0] }, { id: 'X', position: [30, 0], velocity: [-5, 0] }] };
+  const response = await request(base, 'POST', `${at}/steps`, body);
+  const answer = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', response);
+  assert.equal(response.status, 200);
+  assert.deepEqual(answer.uavs.map((u) => u.id), ['A']);
+  assert.equal(answer.uavs[0].flagged, false);
+  assert.deepEqual(answer.intruders.map((u) => u.id), ['X']);
+  assert.equal(answer.intruders[0].velocity_estimate[0], -5);
+  assert.equal(answer.rules.intruder, 1);
+  // A cooperative UAV's velocity is its command: a report of it is refused by field.
+  const bad = { step: 1, fixes: [{ id: 'A', position: [5, 0], velocity: [5, 0] }] };
+  await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, bad), 422,
+    ['fixes[0].velocity']);
+  // Wind is the simulated world's; a session refuses it.
+  const windy = await request(base, 'POST', '/v1/sessions', { uavs: [{ id: 'A', target: [1, 0], wind: [1, 0] }] });
+  await expectProblem(spec, '/v1/sessions', 'post', windy, 422, ['uavs[0].wind']);
+  await request(base, 'DELETE', at);
+});

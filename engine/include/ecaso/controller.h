@@ -49,6 +49,7 @@ struct UavCommand {
   int next_waypoint = 0;                ///< index of the waypoint it flies to; waypoints.size() once all are passed
   bool escaping = false;                ///< its estimate is inside an obstacle's keep-out region: it leaves by the shortest way
   bool unreachable = false;             ///< no route around the obstacles reaches its next waypoint or target
+  bool flagged = false;                 ///< the fix monitor flagged it: the others treat it as non-cooperative
 };
 
 /// What set a pair's required separation (ConflictPair::required): the paper's lambda, or the
@@ -131,6 +132,11 @@ struct ControlledUav {
   bool active = true;         ///< false once arrived (until a new target)
   Vec2 last_velocity = Vec2::Zero();
   bool holding = false;       ///< arrived with on_arrival hover: it stays in the airspace at its target
+  /// The fix monitor's: a constant-velocity track of its fixes alone, the last window of
+  /// normalised innovations squared, and whether their sum fails the test.
+  KalmanFilter track{1.0, 1.0, 0.0};
+  std::vector<double> nis{};
+  bool flagged = false;
 };
 
 namespace internal {

@@ -50,6 +50,8 @@ struct Metrics {
   /// (counted as collisions are, and not in them), and their least centre distance, m.
   std::optional<int> intruder_collisions;
   std::optional<double> min_intruder_separation;
+  /// Set when the fix monitor flagged a UAV: UAV-steps flagged.
+  std::optional<int> flagged_steps;
   int incursions = 0;  ///< UAV-obstacle-steps whose body entered the obstacle's keep-out region
   /// Least distance from a body to an obstacle's keep-out region (buffer included) in continuous
   /// time, m; negative inside. Set when a body came within 10 m of a keep-out region.
@@ -76,6 +78,8 @@ struct UavOutcome {
   std::optional<double> route_distance;  ///< see Metrics::route_distance
   int waypoints_passed = 0;
   bool cooperative = true;  ///< false: flown on its own path; not in the fleet's metrics
+  int flagged_steps = 0;    ///< steps the fix monitor flagged it
+  std::optional<double> first_flagged;  ///< time of its first flag, s
 };
 
 struct Trajectory {

@@ -38,6 +38,9 @@ struct UavSpec {
   /// (docs/method.md, "Non-cooperative traffic"); in simulation it flies its waypoints, then to
   /// its target, straight at v_max, and leaves the airspace there.
   bool cooperative = true;
+  /// Simulation only: a drift the world adds to the UAV's motion, m/s (wind, a fault): it then
+  /// does not fly its commands, and the fix monitor (FilterSettings::fix_monitor) can tell.
+  Vec2 wind = Vec2::Zero();
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
@@ -161,6 +164,9 @@ struct FilterSettings {
   /// The same q for a non-cooperative UAV's constant-velocity track, (m/s^2)^2: its velocity is
   /// not known, so its filter allows it to change by about sqrt(q) m/s^2.
   double intruder_process_noise = 1.0;
+  /// Tests each fix against the filter's prediction (docs/method.md, "Fix monitor"): a UAV
+  /// whose fixes disagree is flagged, and treated as non-cooperative until they agree again.
+  bool fix_monitor = false;
 };
 
 struct OutputSettings {

@@ -2,6 +2,7 @@
 
 #include "controller/controller_core.h"
 #include "controller/critical_path.h"
+#include "controller/fix_monitor.h"
 #include "controller/intruder_rule.h"
 #include "controller/roundabout.h"
 #include "controller/sides_unknown.h"
@@ -110,7 +111,8 @@ void ControllerCore::UpdateAirspace() {
 void ControllerCore::Join(const UavSpec& spec) {
   swap_plan_.Drop();
   const double process_noise = spec.cooperative ? settings_.filter.process_noise : settings_.filter.intruder_process_noise;
-  uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, process_noise), false, true, Vec2::Zero()});
+  ControlledUav uav{spec, KalmanFilter(settings_.tau, spec.sigma, process_noise)};
+  uavs_.push_back(std::move(uav));
   uncertainty_.push_back({0.0, spec.radius, true, true});
   landing_order_.Join();
   stall_rule_.Join();
@@ -199,15 +201,32 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
                                    uav.filter.covariance().topLeftCorner<2, 2>(), fix.has_value(), 0});
       continue;
     }
+    const bool monitor = settings_.filter.fix_monitor;
     if (!uav.initialized) {
       // Callers check NeedsFix first; without a fix there is nothing to start from.
       if (!fix) continue;
       uav.filter.Initialize(*fix);
       uav.initialized = true;
       landing_order_.SetKey(static_cast<int>(k), StraightFlightTime(uav.spec, *fix));
+      if (monitor) {
+        uav.track = KalmanFilter(settings_.tau, uav.spec.sigma, settings_.filter.intruder_process_noise);
+        uav.track.InitializeTrack(*fix, Vec2::Zero(), 0.5 * uav.spec.v_max * uav.spec.v_max);
+        uav.nis.clear();
+        uav.flagged = false;
+      }
     } else {
       uav.filter.Predict(uav.last_velocity);
+      if (fix && monitor) {
+        const Eigen::Matrix2d innovation_covariance =
+            uav.filter.covariance().topLeftCorner<2, 2>() + uav.spec.sigma * uav.spec.sigma * Eigen::Matrix2d::Identity();
+        uav.flagged = MonitorVerdict(uav.nis, Nis(*fix - uav.filter.Position(), innovation_covariance), uav.flagged);
+      }
       if (fix) uav.filter.Update(*fix);
+      // The track the others fly against while it is flagged: its fixes alone, not its commands.
+      if (monitor) {
+        uav.track.PredictTrack();
+        if (fix) uav.track.Update(*fix);
+      }
     }
     const double plan_sigma = settings_.planner.uncertainty == UncertaintySource::kFilter
                                   ? std::sqrt(uav.filter.PredictedPositionVariance())
@@ -223,6 +242,7 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
     command.estimate = uav.filter.Position();
     command.covariance = uav.filter.covariance().topLeftCorner<2, 2>();
     command.had_fix = k < fixes.size() && fixes[k].has_value();
+    command.flagged = uav.flagged;
     report_.commands.push_back(command);
   }
 }
@@ -281,7 +301,8 @@ void ControllerCore::BuildProblem() {
   for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
   ApplyUavRules();
   BuildPairs();
-  if (!report_.intruders.empty() && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
+  const bool flagged = std::any_of(report_.commands.begin(), report_.commands.end(), [](const UavCommand& c) { return c.flagged; });
+  if ((!report_.intruders.empty() || flagged) && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
 }
 
 // Each cooperative UAV near a non-cooperative one gets a row that keeps the pair's whole chord,
@@ -290,22 +311,33 @@ void ControllerCore::BuildProblem() {
 void ControllerCore::ApplyIntruderRule() {
   const double tau = settings_.tau;
   const double horizon = std::max(tau, settings_.planner.look_ahead);
-  for (IntruderTrack& track : report_.intruders) {
-    const ControlledUav& intruder = uavs_[static_cast<std::size_t>(track.slot)];
-    const double variance = std::max(LargestEigenvalue(intruder.filter.PredictedPositionCovariance(0.0)),
-                                     LargestEigenvalue(intruder.filter.PredictedPositionCovariance(tau)));
-    const IntruderPrediction prediction{track.estimate, track.velocity, variance, intruder.spec.radius};
+  // Against one track: every cooperative UAV of the problem but itself.
+  auto against = [&](int own_slot, const KalmanFilter& filter, double radius) {
+    const double variance = std::max(LargestEigenvalue(filter.PredictedPositionCovariance(0.0)),
+                                     LargestEigenvalue(filter.PredictedPositionCovariance(tau)));
+    const IntruderPrediction prediction{filter.Position(), filter.Velocity(), variance, radius};
+    int rows = 0;
     for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
-      const PlanningUav& uav = problem_.uavs[i];
       const int slot = slot_of_[i];
+      if (slot == own_slot || uavs_[static_cast<std::size_t>(slot)].flagged) continue;
+      const PlanningUav& uav = problem_.uavs[i];
       const IntruderUav own{uav.position, guidance_.greedy[i], uncertainty_[static_cast<std::size_t>(slot)].sigma,
                             uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
       bool pushed = false;
       if (!AddIntruderRow(static_cast<int>(i), own, prediction, settings_.epsilon, tau, horizon, problem_, pushed)) continue;
-      ++track.rows;
-      Fired(ControllerRule::kIntruder, 1);
+      ++rows;
       if (pushed) guidance_.uavs[i].may_retreat = true;
     }
+    Fired(ControllerRule::kIntruder, rows);
+    return rows;
+  };
+  for (IntruderTrack& track : report_.intruders) {
+    const ControlledUav& intruder = uavs_[static_cast<std::size_t>(track.slot)];
+    track.rows = against(track.slot, intruder.filter, intruder.spec.radius);
+  }
+  for (const UavCommand& command : report_.commands) {
+    const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
+    if (uav.flagged) against(command.slot, uav.track, uav.spec.radius);
   }
 }
 
@@ -396,6 +428,8 @@ void ControllerCore::BuildPairs() {
     const int a = candidate.first, b = candidate.second;
     const PlanningUav& ua = problem_.uavs[a];
     const PlanningUav& ub = problem_.uavs[b];
+    // A flagged UAV does not fly its commands: the others keep clear of its track instead.
+    if (uavs_[static_cast<std::size_t>(slot_of_[a])].flagged || uavs_[static_cast<std::size_t>(slot_of_[b])].flagged) continue;
     const Vec2 offset = ua.position - ub.position;
     const PairRequirement requirement = Requirement(slot_of_[a], slot_of_[b], offset.norm());
     // Farther apart than the requirement plus both UAVs' reach within look_ahead: no row to hold.

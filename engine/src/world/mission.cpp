@@ -164,6 +164,12 @@ class MissionRun {
     }
   }
 
+  // What a UAV truly flies over the step: its command, plus its wind (a fault) when it has one.
+  Vec2 Flown(const UavCommand& command) const {
+    const Vec2& wind = s_.uavs[static_cast<std::size_t>(command.slot)].wind;
+    return wind.isZero() ? command.velocity : Vec2(command.velocity + wind);
+  }
+
   // A non-cooperative UAV flies its own path: each waypoint, then its target, straight at v_max,
   // reaching a point at the end of a step (slower on that step); at its target it leaves.
   std::vector<Vec2> PathOf(const UavSpec& u) const {
@@ -221,7 +227,7 @@ class MissionRun {
       for (const UavCommand& command : report.commands) {
         const std::size_t k = static_cast<std::size_t>(command.slot);
         const internal::Approach approach =
-            internal::ClosestApproachOverStep(truth_[k], command.velocity, truth_[j], intruder_velocity_[j], s_.tau);
+            internal::ClosestApproachOverStep(truth_[k], Flown(command), truth_[j], intruder_velocity_[j], s_.tau);
         const double d_th = s_.uavs[k].radius + s_.uavs[j].radius;
         metrics.min_intruder_separation = std::min(*metrics.min_intruder_separation, approach.distance);
         const bool in_contact_already = t > 0.0 && (truth_[k] - truth_[j]).norm() < d_th;
@@ -248,8 +254,13 @@ class MissionRun {
   void Move(double t, const StepReport& report) {
     for (const UavCommand& command : report.commands) {
       const int k = command.slot;
-      const Vec2 step = command.velocity * s_.tau;
+      const Vec2 step = Flown(command) * s_.tau;
       truth_[k] += step;
+      if (command.flagged) {
+        UavOutcome& flagged = result_.uavs[k];
+        if (flagged.flagged_steps++ == 0) flagged.first_flagged = t;
+        result_.metrics.flagged_steps = result_.metrics.flagged_steps.value_or(0) + 1;
+      }
       UavOutcome& outcome = result_.uavs[k];
       outcome.path_length += step.norm();
       if (command.arrived) {
@@ -284,8 +295,8 @@ class MissionRun {
       const UavCommand& a = report.commands[pair.a];
       const UavCommand& b = report.commands[pair.b];
       const int ka = a.slot, kb = b.slot;
-      const Vec2 next_a = truth_[ka] + a.velocity * s_.tau;
-      const Vec2 next_b = truth_[kb] + b.velocity * s_.tau;
+      const Vec2 next_a = truth_[ka] + Flown(a) * s_.tau;
+      const Vec2 next_b = truth_[kb] + Flown(b) * s_.tau;
       PairDiagnostic d;
       d.t = t;
       d.a = s_.uavs[ka].id;
@@ -322,7 +333,7 @@ class MissionRun {
       positions_.push_back(p);
       low = low.cwiseMin(p);
       high = high.cwiseMax(p);
-      fastest = std::max(fastest, command.velocity.norm());
+      fastest = std::max(fastest, Flown(command).norm());
       largest_d_th = std::max(largest_d_th, 2.0 * s_.uavs[command.slot].radius);
       smallest_d_th = std::min(smallest_d_th, 2.0 * s_.uavs[command.slot].radius);
     }
@@ -353,7 +364,7 @@ class MissionRun {
         const UavCommand& ca = report.commands[pair.first];
         const UavCommand& cb = report.commands[pair.second];
         const double distance =
-            internal::ClosestApproachOverStep(truth_[ca.slot], ca.velocity, truth_[cb.slot], cb.velocity, s_.tau).distance;
+            internal::ClosestApproachOverStep(truth_[ca.slot], Flown(ca), truth_[cb.slot], Flown(cb), s_.tau).distance;
         separation = std::min(separation, distance);
         clearance = std::min(clearance, distance - s_.uavs[ca.slot].radius - s_.uavs[cb.slot].radius);
       }
@@ -371,10 +382,10 @@ class MissionRun {
       const UavCommand& cb = report.commands[pair.second];
       const int ka = ca.slot, kb = cb.slot;
       const internal::Approach approach =
-          internal::ClosestApproachOverStep(truth_[ka], ca.velocity, truth_[kb], cb.velocity, s_.tau);
+          internal::ClosestApproachOverStep(truth_[ka], Flown(ca), truth_[kb], Flown(cb), s_.tau);
       const double d_th = s_.uavs[ka].radius + s_.uavs[kb].radius;
-      const Vec2 at_a = truth_[ka] + ca.velocity * approach.time;
-      const Vec2 at_b = truth_[kb] + cb.velocity * approach.time;
+      const Vec2 at_a = truth_[ka] + Flown(ca) * approach.time;
+      const Vec2 at_b = truth_[kb] + Flown(cb) * approach.time;
       if (approach.distance < metrics.min_separation) {
         metrics.min_separation = approach.distance;
         result_.closest_approach =
@@ -434,7 +445,7 @@ class MissionRun {
       const int k = command.slot;
       const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
       const Vec2 a = truth_[k];
-      const Vec2 b = a + command.velocity * s_.tau;
+      const Vec2 b = a + Flown(command) * s_.tau;
       obstacle_map_.Candidates(a, b, u.radius + kClearanceHorizon, obstacle_candidates_);
       for (const int o : obstacle_candidates_) {
         const double keep_out = obstacle_map_.obstacle(o).buffer + u.radius;

@@ -237,6 +237,8 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   ok.radius = check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
   check.Sigma(at + ".sigma", u.sigma);
   ok.speed = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
+  if (!u.wind.isZero() && check.FinitePoint(at + ".wind", u.wind) && u.wind.norm() > kMaxSpeed)
+    check.Fail(at + ".wind", "must have a speed of at most 1000 m/s");
   if (u.waypoints.size() > static_cast<std::size_t>(kMaxWaypoints))
     check.Fail(at + ".waypoints", "must list at most " + std::to_string(kMaxWaypoints) + " waypoints (got " +
                                       std::to_string(u.waypoints.size()) + ")");
