@@ -175,5 +175,27 @@ TEST(IntruderMission, TheIntruderFliesItsOwnLineThroughThePaperCrossing) {
   EXPECT_DOUBLE_EQ(*x.arrival_time, 25.0);
 }
 
+// Head-on on one line: the intruder row is a keep-out row, which every method keeps as it is,
+// with no planner of its own. Blind, the UAV flies into it; with the rule every method passes it.
+class EveryMethod : public ::testing::TestWithParam<PlannerMethod> {};
+
+TEST_P(EveryMethod, KeepsClearOfAHeadOnIntruder) {
+  Scenario s;
+  s.uavs = {Uav("A", {0, 0}, {60, 0}), Uav("X", {60, 0}, {-20, 0}, false)};
+  s.planner.method = GetParam();
+  s.output.trajectories = false;
+  ASSERT_TRUE(Validate(s).empty());
+  const MissionResult r = RunMission(s);
+  EXPECT_EQ(*r.metrics.intruder_collisions, 0);
+  EXPECT_GT(*r.metrics.min_intruder_separation, 1.0);
+  EXPECT_EQ(r.status, MissionStatus::kCompleted);
+  s.planner.rules.intruder = false;
+  EXPECT_EQ(*RunMission(s).metrics.intruder_collisions, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(IntruderMission, EveryMethod,
+                         ::testing::Values(PlannerMethod::kQp, PlannerMethod::kLinearized, PlannerMethod::kNlp,
+                                           PlannerMethod::kMiqp));
+
 }  // namespace
 }  // namespace ecaso
