@@ -1198,13 +1198,13 @@ components:
               maximum: 1000000
               default: 1
             fix_monitor:
-            type: boolean
-            description: >-
-              Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
-              the last 5 normalised innovations squared against the chi-square(10) quantile at a
-              false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
-              non-cooperative until it passes again. Default false.
-            default: false
+              type: boolean
+              description: >-
+                Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
+                the last 5 normalised innovations squared against the chi-square(10) quantile at a
+                false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
+                non-cooperative until it passes again. Default false.
+              default: false
         output:
           type: object
           description: What the result carries besides the metrics.
