@@ -191,7 +191,7 @@ TEST(ActiveRulesTable, QpOnlyRulesAreOffForOtherMethodsAndEverySwitchWorks) {
   off.arrival_priority = false;
   off.planner.swap_plan = false;
   off.planner.roundabout_deg = 0.0;
-  off.planner.rules = {false, false, false, false, false, false, true};
+  off.planner.rules = {false, false, false, false, false, false, true, false};
   const RuleSet none = ActiveRules(off);
   // The airspace's rules have no switch: an obstacle or a waypoint is always kept.
   const auto airspace = [](int r) {
