@@ -36,3 +36,7 @@ add_executable(ecaso_chance3d_monte_carlo chance3d_monte_carlo.cpp)
 target_include_directories(ecaso_chance3d_monte_carlo PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(ecaso_chance3d_monte_carlo PRIVATE ecaso_engine)
 ecaso_warnings(ecaso_chance3d_monte_carlo)
+# Non-cooperative traffic: intruder collisions with and without the intruder rule.
+add_executable(ecaso_intruder_bench intruder_bench.cpp)
+target_link_libraries(ecaso_intruder_bench PRIVATE ecaso_engine)
+ecaso_warnings(ecaso_intruder_bench)

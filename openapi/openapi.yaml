@@ -1278,6 +1278,20 @@ components:
               minimum: 0
               maximum: 1000000
               default: 0
+            intruder_process_noise:
+              type: number
+              description: The process noise q of a non-cooperative UAV's constant-velocity track, (m/s^2)^2, in [0, 1e6]. Default 1.
+              minimum: 0
+              maximum: 1000000
+              default: 1
+            fix_monitor:
+              type: boolean
+              description: >-
+                Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
+                the last 5 normalised innovations squared against the chi-square(10) quantile at a
+                false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
+                non-cooperative until it passes again. Default false.
+              default: false
         output:
           type: object
           description: What the result carries besides the metrics.
@@ -1551,6 +1565,21 @@ components:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
+        wind:
+          description: >-
+            Missions only (a session refuses it): a drift the simulated world adds to the UAV's
+            motion, m/s, speed at most 1000, so that it does not fly its commands (a fault for the
+            fix monitor). Default [0, 0].
+          $ref: '#/components/schemas/Point'
     Waypoints:
       type: array
       description: Points the UAV must pass, in order, before its target; at most 1000. Default none.
@@ -1907,6 +1936,17 @@ components:
         straight_distance:
           type: number
           description: Sum of start-to-target distances, m.
+        flagged_steps:
+          type: integer
+          minimum: 1
+          description: Present when the fix monitor flagged a UAV. UAV-steps flagged.
+        intruder_collisions:
+          type: integer
+          minimum: 0
+          description: Present when the scenario has non-cooperative UAVs. Contacts of a cooperative UAV's body with a non-cooperative one's, in continuous time, one per contact (not in collisions).
+        min_intruder_separation:
+          type: [number, 'null']
+          description: Present with intruder_collisions. Least true centre distance between a cooperative and a non-cooperative UAV, m.
         incursions:
           type: integer
           minimum: 0
@@ -2030,6 +2070,16 @@ components:
           type: integer
           minimum: 0
           description: Present with route_distance. Waypoints passed, in order.
+        cooperative:
+          type: boolean
+          description: Present (false) for a non-cooperative UAV, which flew its own path; arrived says it reached its target and left. Not in the metrics' sums.
+        flagged_steps:
+          type: integer
+          minimum: 1
+          description: Present when the fix monitor flagged the UAV. Steps it was flagged.
+        first_flagged:
+          type: [number, 'null']
+          description: Present with flagged_steps. Time of its first flag, s.
     Collision:
       type: object
       additionalProperties: false
@@ -2173,6 +2223,10 @@ components:
           type: boolean
           description: qp. A pair inside its required distance may not close during the step. Default true.
           default: true
+        intruder:
+          type: boolean
+          description: The cooperative UAVs keep clear of non-cooperative ones. Off only to compare (the fleet then flies as if they were not there). Default true.
+          default: true
     RequirementSource:
       type: string
       description: >-
@@ -2186,7 +2240,7 @@ components:
         The controller's rules that fired in the step (docs/method.md, "Rules"), each with the
         number of UAVs or pairs it acted on (swap_look_ahead: 1); rules that did not fire are left out.
       propertyNames:
-        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape]
+        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape, intruder]
       additionalProperties:
         type: integer
         minimum: 1
@@ -2369,6 +2423,15 @@ components:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
     SessionCreate:
       type: object
       description: >-
@@ -2456,6 +2519,20 @@ components:
           minimum: 0
           maximum: 1000000
           default: 0.0
+        intruder_process_noise:
+          type: number
+          description: The process noise q of a non-cooperative UAV's constant-velocity track, (m/s^2)^2, in [0, 1e6]. Default 1.
+          minimum: 0
+          maximum: 1000000
+          default: 1.0
+        fix_monitor:
+          type: boolean
+          description: >-
+            Test each fix against the filter's prediction (docs/method.md, "Fix monitor": the sum of
+            the last 5 normalised innovations squared against the chi-square(10) quantile at a
+            false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
+            non-cooperative until it passes again. Default false.
+          default: false
     SessionUavState:
       type: object
       additionalProperties: false
@@ -2486,12 +2563,24 @@ components:
             - $ref: '#/components/schemas/PositionCovariance'
             - type: 'null'
         last_velocity:
-          description: The last commanded velocity, m/s east-north in either frame ([0, 0] before the first step).
+          description: The last commanded velocity, m/s east-north in either frame ([0, 0] before the first step); a non-cooperative UAV's track velocity.
+          $ref: '#/components/schemas/Point'
+        velocity_estimate:
+          description: Present for a tracked non-cooperative UAV. Its track's velocity, m/s east-north.
           $ref: '#/components/schemas/Point'
         waypoints:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
           $ref: '#/components/schemas/OnArrival'
+        cooperative:
+          type: boolean
+          description: >-
+            False for traffic that takes no commands (another operator's drone, a lost link): the
+            controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
+            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
+            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
+            is not part of completion. Default true.
+          default: true
     SessionState:
       type: object
       additionalProperties: false
@@ -2565,6 +2654,11 @@ components:
           type: string
         position:
           $ref: '#/components/schemas/SessionPoint'
+        velocity:
+          description: >-
+            Only for a non-cooperative UAV: its reported velocity, m/s, speed at most 1000, taken
+            with a per-axis sigma of its sigma / tau. A cooperative UAV's velocity is its command (422).
+          $ref: '#/components/schemas/Point'
     StepRequest:
       type: object
       additionalProperties: false
@@ -2600,6 +2694,9 @@ components:
         arrived:
           type: boolean
           description: This command ends the step within arrival_tolerance of the target; the UAV then leaves the plan.
+        flagged:
+          type: boolean
+          description: Present when the session's filter.fix_monitor is on. Its fixes failed the fix monitor's test; the others keep clear of its track as of a non-cooperative UAV's, and it still gets its command.
         next_waypoint:
           type: integer
           minimum: 0
@@ -2610,6 +2707,28 @@ components:
         unreachable:
           type: boolean
           description: Present with next_waypoint. No route around the obstacles reaches its next waypoint or target.
+    IntruderTrack:
+      type: object
+      additionalProperties: false
+      required: [id, estimate, velocity_estimate, covariance, fix, avoided_by]
+      properties:
+        id:
+          type: string
+        estimate:
+          description: The track's position after this step's fix (or prediction), m.
+          $ref: '#/components/schemas/Point'
+        velocity_estimate:
+          description: The track's velocity, m/s, which the plan assumes it keeps.
+          $ref: '#/components/schemas/Point'
+        covariance:
+          $ref: '#/components/schemas/PositionCovariance'
+        fix:
+          type: boolean
+          description: False when it had no fix this step and was predicted without an update.
+        avoided_by:
+          type: integer
+          minimum: 0
+          description: Cooperative UAVs given a row against it this step.
     ConflictPair:
       type: object
       description: A pair whose separation constraint was in this step's problem.
@@ -2704,9 +2823,14 @@ components:
             the step (a resend with the same body is answered again, also after a restart).
         uavs:
           type: array
-          description: Every UAV active at the start of the step, in the session's order.
+          description: Every cooperative UAV active at the start of the step, in the session's order.
           items:
             $ref: '#/components/schemas/UavCommand'
+        intruders:
+          type: array
+          description: Present when the session has non-cooperative UAVs. Each one's track this step; it gets no command.
+          items:
+            $ref: '#/components/schemas/IntruderTrack'
         pairs:
           type: array
           items:

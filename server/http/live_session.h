@@ -5,8 +5,8 @@
 // SessionPatch, SessionState):
 //   create  {"name"?, "epsilon"?, "tau"?, "arrival_tolerance"?, "stall_steps"?, "arrival_priority"?,
 //            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?, "frame"?, "zones"?,
-//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?}]}
-//   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y]}, ...]}
+//            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?, "cooperative"?}]}
+//   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y], "velocity"?: [vx, vy]}, ...]}
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...],
 //            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]},
 //            "zones"?: {"add"?: <FeatureCollection or ED-269>, "remove"?: ["zone name", ...]}}
@@ -109,6 +109,8 @@ class Session {
   json::Document Answer(const StepReport& report) const;
   /// Obstacles or waypoints: the answers and the state carry their fields.
   bool HasAirspace() const;
+  /// Non-cooperative UAVs: the answers carry their tracks.
+  bool HasIntruders() const;
   struct Airspace {
     std::vector<Obstacle> obstacles;
     std::vector<std::string> zones;  ///< per obstacle, as SessionSpec::obstacle_zones
@@ -127,7 +129,8 @@ class Session {
   std::string name_;
   int max_uavs_;
   Controller controller_;
-  std::vector<std::optional<Vec2>> fixes_;  // per slot, reused each step
+  std::vector<std::optional<Vec2>> fixes_;       // per slot, reused each step
+  std::vector<std::optional<Vec2>> velocities_;  // per slot: a non-cooperative UAV's velocity report
   int stall_steps_;
   StallDetector stall_detector_;
   int stalled_steps_ = 0;

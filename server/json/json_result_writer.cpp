@@ -47,7 +47,7 @@ Document SolverJson(const SolverStats& s) {
 bool HasAirspace(const Scenario& s) {
   if (!s.obstacles.empty()) return true;
   for (const UavSpec& u : s.uavs)
-    if (!u.waypoints.empty()) return true;
+    if (u.cooperative && !u.waypoints.empty()) return true;
   return false;
 }
 
@@ -63,6 +63,12 @@ Document MetricsJson(const Metrics& m, bool airspace) {
     out["min_obstacle_clearance"] = Optional(m.min_obstacle_clearance);
     out["route_distance"] = Optional(m.route_distance);
   }
+  // Only with non-cooperative UAVs, so that the results of the others keep their bytes.
+  if (m.intruder_collisions) {
+    out["intruder_collisions"] = *m.intruder_collisions;
+    out["min_intruder_separation"] = Optional(m.min_intruder_separation);
+  }
+  if (m.flagged_steps) out["flagged_steps"] = *m.flagged_steps;
   out["chance_violations"] = m.chance_violations;
   out["safety_distance"] = Optional(m.safety_distance);
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
@@ -83,6 +89,12 @@ Document UavJson(const UavOutcome& u, bool airspace) {
   if (airspace) {
     out["route_distance"] = Optional(u.route_distance);
     out["waypoints_passed"] = u.waypoints_passed;
+  }
+  if (!u.cooperative) out["cooperative"] = false;
+  // Only for a UAV the fix monitor flagged, so that the others keep their bytes.
+  if (u.flagged_steps > 0) {
+    out["flagged_steps"] = u.flagged_steps;
+    out["first_flagged"] = Optional(u.first_flagged);
   }
   return out;
 }

@@ -33,6 +33,14 @@ struct UavSpec {
   double v_max = 5.0;          ///< speed limit, m/s (> 0)
   std::vector<Waypoint> waypoints;  ///< passed in order before the target
   OnArrival on_arrival = OnArrival::kLeave;
+  /// false: traffic that takes no commands (another operator's drone, a lost link). The
+  /// controller tracks it with a constant-velocity filter and the others keep clear of it
+  /// (docs/method.md, "Non-cooperative traffic"); in simulation it flies its waypoints, then to
+  /// its target, straight at v_max, and leaves the airspace there.
+  bool cooperative = true;
+  /// Simulation only: a drift the world adds to the UAV's motion, m/s (wind, a fault): it then
+  /// does not fly its commands, and the fix monitor (FilterSettings::fix_monitor) can tell.
+  Vec2 wind = Vec2::Zero();
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
@@ -108,6 +116,7 @@ struct RuleSwitches {
   bool stall_rule = true;       ///< qp: a stalled UAV may step back and turn
   bool sides_unknown = true;    ///< qp: a pair whose sides are unknown moves as one
   bool no_closing_rows = true;  ///< qp: a pair inside its circle may not close
+  bool intruder = true;         ///< the fleet keeps clear of non-cooperative UAVs (off: for comparison only)
   bool operator==(const RuleSwitches&) const = default;
 };
 
@@ -152,6 +161,12 @@ struct PlannerSettings {
 struct FilterSettings {
   /// Process noise q: Q = q * G * G^T, (m/s^2)^2. 0 is the paper's choice.
   double process_noise = 0.0;
+  /// The same q for a non-cooperative UAV's constant-velocity track, (m/s^2)^2: its velocity is
+  /// not known, so its filter allows it to change by about sqrt(q) m/s^2.
+  double intruder_process_noise = 1.0;
+  /// Tests each fix against the filter's prediction (docs/method.md, "Fix monitor"): a UAV
+  /// whose fixes disagree is flagged, and treated as non-cooperative until they agree again.
+  bool fix_monitor = false;
 };
 
 struct OutputSettings {

@@ -2,6 +2,8 @@
 
 #include "controller/controller_core.h"
 #include "controller/critical_path.h"
+#include "controller/fix_monitor.h"
+#include "controller/intruder_rule.h"
 #include "controller/roundabout.h"
 #include "controller/sides_unknown.h"
 #include "step/planners_internal.h"
@@ -21,6 +23,13 @@ double Milliseconds(Clock::duration d) { return std::chrono::duration<double, st
 // A UAV's straight-line flight time from `from` to its own target at v_max, s: the landing
 // order's key.
 double StraightFlightTime(const UavSpec& spec, const Vec2& from) { return (spec.target - from).norm() / spec.v_max; }
+
+// Of a symmetric 2 x 2 matrix, in closed form.
+double LargestEigenvalue(const Eigen::Matrix2d& m) {
+  const double half_trace = 0.5 * (m(0, 0) + m(1, 1));
+  const double half_gap = 0.5 * (m(0, 0) - m(1, 1));
+  return half_trace + std::hypot(half_gap, 0.5 * (m(0, 1) + m(1, 0)));
+}
 
 }  // namespace
 
@@ -56,6 +65,11 @@ Controller::Controller(Controller&&) noexcept = default;
 Controller& Controller::operator=(Controller&&) noexcept = default;
 
 const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes) { return core_->Step(fixes); }
+const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes,
+                                   const std::vector<std::optional<Vec2>>& velocities) {
+  return core_->Step(fixes, &velocities);
+}
+void Controller::Drop(int slot) { core_->Drop(slot); }
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
 void Controller::Leave(int slot) { core_->Leave(slot); }
 void Controller::Retarget(int slot, const Vec2& target) { core_->Retarget(slot, target); }
@@ -73,7 +87,8 @@ int Controller::FindSlot(const std::string& id) const {
 
 bool Controller::AllArrived() const {
   const std::vector<ControlledUav>& all = uavs();
-  return std::none_of(all.begin(), all.end(), [](const ControlledUav& u) { return u.active && !u.holding; });
+  return std::none_of(all.begin(), all.end(),
+                      [](const ControlledUav& u) { return u.active && !u.holding && u.spec.cooperative; });
 }
 
 namespace internal {
@@ -99,19 +114,28 @@ void ControllerCore::SetObstacles(const std::vector<Obstacle>& obstacles) {
 }
 
 void ControllerCore::UpdateAirspace() {
-  airspace_ = !settings_.obstacles.empty() ||
-              std::any_of(uavs_.begin(), uavs_.end(), [](const ControlledUav& u) { return !u.spec.waypoints.empty(); });
+  // A non-cooperative UAV's waypoints are its own path, not the controller's to route.
+  airspace_ = !settings_.obstacles.empty() || std::any_of(uavs_.begin(), uavs_.end(), [](const ControlledUav& u) {
+                return u.spec.cooperative && !u.spec.waypoints.empty();
+              });
 }
 
 void ControllerCore::Join(const UavSpec& spec) {
   swap_plan_.Drop();
-  uavs_.push_back({spec, KalmanFilter(settings_.tau, spec.sigma, settings_.filter.process_noise), false, true,
-                   Vec2::Zero()});
+  const double process_noise = spec.cooperative ? settings_.filter.process_noise : settings_.filter.intruder_process_noise;
+  ControlledUav uav{spec, KalmanFilter(settings_.tau, spec.sigma, process_noise)};
+  uavs_.push_back(std::move(uav));
   uncertainty_.push_back({0.0, spec.radius, true, true});
   landing_order_.Join();
   stall_rule_.Join();
   routes_.Join();
-  if (!spec.waypoints.empty()) airspace_ = true;
+  if (spec.cooperative && !spec.waypoints.empty()) airspace_ = true;
+}
+
+void ControllerCore::Drop(int slot) {
+  ControlledUav& uav = uavs_[static_cast<std::size_t>(slot)];
+  uav.active = false;
+  uav.initialized = false;
 }
 
 void ControllerCore::Leave(int slot) {
@@ -139,7 +163,8 @@ void ControllerCore::Retarget(int slot, const Vec2& target) {
   }
 }
 
-const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes) {
+const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes,
+                                      const std::vector<std::optional<Vec2>>* velocities) {
   report_.step = steps_taken_;
   report_.rules_fired.fill(0);
   report_.deadline_fallback = DeadlineFallback::kNone;
@@ -152,7 +177,7 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
                        ? std::optional<Clock::time_point>(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                                              std::chrono::duration<double>(kPlanningShare * *settings_.step_deadline)))
                        : std::nullopt;
-  Filter(fixes);
+  Filter(fixes, velocities);
   BuildProblem();
   if (problem_.uavs.empty()) {
     report_.solution = StepSolution{};
@@ -176,20 +201,61 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   return report_;
 }
 
-void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes) {
+void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
+                            const std::vector<std::optional<Vec2>>* velocities) {
+  report_.intruders.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
     ControlledUav& uav = uavs_[k];
     if (!uav.active) continue;
     const std::optional<Vec2>& fix = k < fixes.size() ? fixes[k] : std::nullopt;
+    if (!uav.spec.cooperative) {
+      // A track at its own velocity: without a report, unknown at the first fix (zero mean, up
+      // to v_max in any direction).
+      const std::optional<Vec2> velocity =
+          velocities && k < velocities->size() ? (*velocities)[k] : std::optional<Vec2>{};
+      // A velocity report is as good as two fixes a step apart: sigma / tau per axis.
+      const double velocity_sigma = uav.spec.sigma / settings_.tau;
+      if (!uav.initialized) {
+        if (!fix) continue;
+        if (velocity) uav.filter.InitializeTrack(*fix, *velocity, velocity_sigma * velocity_sigma);
+        else uav.filter.InitializeTrack(*fix, Vec2::Zero(), 0.5 * uav.spec.v_max * uav.spec.v_max);
+        uav.initialized = true;
+      } else {
+        uav.filter.PredictTrack();
+        if (fix && velocity) uav.filter.UpdateWithVelocity(*fix, *velocity, velocity_sigma);
+        else if (fix) uav.filter.Update(*fix);
+      }
+      uav.last_velocity = uav.filter.Velocity();
+      report_.intruders.push_back({static_cast<int>(k), uav.filter.Position(), uav.filter.Velocity(),
+                                   uav.filter.covariance().topLeftCorner<2, 2>(), fix.has_value(), 0});
+      continue;
+    }
+    const bool monitor = settings_.filter.fix_monitor;
     if (!uav.initialized) {
       // Callers check NeedsFix first; without a fix there is nothing to start from.
       if (!fix) continue;
       uav.filter.Initialize(*fix);
       uav.initialized = true;
       landing_order_.SetKey(static_cast<int>(k), StraightFlightTime(uav.spec, *fix));
+      if (monitor) {
+        uav.track = KalmanFilter(settings_.tau, uav.spec.sigma, settings_.filter.intruder_process_noise);
+        uav.track.InitializeTrack(*fix, Vec2::Zero(), 0.5 * uav.spec.v_max * uav.spec.v_max);
+        uav.nis.clear();
+        uav.flagged = false;
+      }
     } else {
       uav.filter.Predict(uav.last_velocity);
+      if (fix && monitor) {
+        const Eigen::Matrix2d innovation_covariance =
+            uav.filter.covariance().topLeftCorner<2, 2>() + uav.spec.sigma * uav.spec.sigma * Eigen::Matrix2d::Identity();
+        uav.flagged = MonitorVerdict(uav.nis, Nis(*fix - uav.filter.Position(), innovation_covariance), uav.flagged);
+      }
       if (fix) uav.filter.Update(*fix);
+      // The track the others fly against while it is flagged: its fixes alone, not its commands.
+      if (monitor) {
+        uav.track.PredictTrack();
+        if (fix) uav.track.Update(*fix);
+      }
     }
     const double plan_sigma = settings_.planner.uncertainty == UncertaintySource::kFilter
                                   ? std::sqrt(uav.filter.PredictedPositionVariance())
@@ -199,12 +265,13 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes) {
   report_.commands.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
     const ControlledUav& uav = uavs_[k];
-    if (!uav.active || !uav.initialized) continue;
+    if (!uav.active || !uav.initialized || !uav.spec.cooperative) continue;
     UavCommand command;
     command.slot = static_cast<int>(k);
     command.estimate = uav.filter.Position();
     command.covariance = uav.filter.covariance().topLeftCorner<2, 2>();
     command.had_fix = k < fixes.size() && fixes[k].has_value();
+    command.flagged = uav.flagged;
     report_.commands.push_back(command);
   }
 }
@@ -265,6 +332,44 @@ void ControllerCore::BuildProblem() {
   for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
   ApplyUavRules();
   BuildPairs();
+  const bool flagged = std::any_of(report_.commands.begin(), report_.commands.end(), [](const UavCommand& c) { return c.flagged; });
+  if ((!report_.intruders.empty() || flagged) && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
+}
+
+// Each cooperative UAV near a non-cooperative one gets a row that keeps the pair's whole chord,
+// with the intruder flying its predicted velocity, outside the pair's required distance; a UAV
+// that must move to keep it may end the step farther from its goal.
+void ControllerCore::ApplyIntruderRule() {
+  const double tau = settings_.tau;
+  const double horizon = std::max(tau, settings_.planner.look_ahead);
+  // Against one track: every cooperative UAV of the problem but itself.
+  auto against = [&](int own_slot, const KalmanFilter& filter, double radius) {
+    const double variance = std::max(LargestEigenvalue(filter.PredictedPositionCovariance(0.0)),
+                                     LargestEigenvalue(filter.PredictedPositionCovariance(tau)));
+    const IntruderPrediction prediction{filter.Position(), filter.Velocity(), variance, radius};
+    int rows = 0;
+    for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+      const int slot = slot_of_[i];
+      if (slot == own_slot || uavs_[static_cast<std::size_t>(slot)].flagged) continue;
+      const PlanningUav& uav = problem_.uavs[i];
+      const IntruderUav own{uav.position, guidance_.greedy[i], uncertainty_[static_cast<std::size_t>(slot)].sigma,
+                            uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
+      bool pushed = false;
+      if (!AddIntruderRow(static_cast<int>(i), own, prediction, settings_.epsilon, tau, horizon, problem_, pushed)) continue;
+      ++rows;
+      if (pushed) guidance_.uavs[i].may_retreat = true;
+    }
+    Fired(ControllerRule::kIntruder, rows);
+    return rows;
+  };
+  for (IntruderTrack& track : report_.intruders) {
+    const ControlledUav& intruder = uavs_[static_cast<std::size_t>(track.slot)];
+    track.rows = against(track.slot, intruder.filter, intruder.spec.radius);
+  }
+  for (const UavCommand& command : report_.commands) {
+    const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
+    if (uav.flagged) against(command.slot, uav.track, uav.spec.radius);
+  }
 }
 
 // The rules that act on UAVs, in the order in which each reads what the one before wrote: the
@@ -355,6 +460,8 @@ void ControllerCore::BuildPairs() {
     const int a = candidate.first, b = candidate.second;
     const PlanningUav& ua = problem_.uavs[a];
     const PlanningUav& ub = problem_.uavs[b];
+    // A flagged UAV does not fly its commands: the others keep clear of its track instead.
+    if (uavs_[static_cast<std::size_t>(slot_of_[a])].flagged || uavs_[static_cast<std::size_t>(slot_of_[b])].flagged) continue;
     const Vec2 offset = ua.position - ub.position;
     const PairRequirement requirement = Requirement(slot_of_[a], slot_of_[b], offset.norm());
     // Farther apart than the requirement plus both UAVs' reach within look_ahead: no row to hold.

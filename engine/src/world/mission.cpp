@@ -54,6 +54,10 @@ class MissionRun {
     truth_.reserve(count);
     for (const UavSpec& u : s_.uavs) truth_.push_back(u.start);
     fixes_.assign(count, std::nullopt);
+    intruder_velocity_.assign(count, Vec2::Zero());
+    intruder_leg_.assign(count, 0);
+    for (std::size_t k = 0; k < count; ++k)
+      if (!s_.uavs[k].cooperative) intruders_.push_back(static_cast<int>(k));
     result_.name = s_.name;
     result_.uavs.resize(count);
     if (record_paths_) result_.trajectories.resize(count);
@@ -61,6 +65,7 @@ class MissionRun {
       const UavSpec& u = s_.uavs[k];
       result_.uavs[k].id = u.id;
       result_.uavs[k].straight_distance = (u.target - u.start).norm();
+      result_.uavs[k].cooperative = u.cooperative;
       if (!record_paths_) continue;
       Trajectory& path = result_.trajectories[k];
       path.id = u.id;
@@ -70,9 +75,14 @@ class MissionRun {
     result_.metrics.min_separation = std::numeric_limits<double>::infinity();
     result_.metrics.min_clearance = std::numeric_limits<double>::infinity();
     result_.metrics.solver.method = s_.planner.method;
-    airspace_ = !s_.obstacles.empty() ||
-                std::any_of(s_.uavs.begin(), s_.uavs.end(), [](const UavSpec& u) { return !u.waypoints.empty(); });
+    airspace_ = !s_.obstacles.empty() || std::any_of(s_.uavs.begin(), s_.uavs.end(), [](const UavSpec& u) {
+                  return u.cooperative && !u.waypoints.empty();
+                });
     if (airspace_) RouteBaselines();
+    if (!intruders_.empty()) {
+      result_.metrics.intruder_collisions = 0;
+      result_.metrics.min_intruder_separation = std::numeric_limits<double>::infinity();
+    }
   }
 
   MissionResult Fly(const FixObserver& observe_fixes) {
@@ -115,6 +125,7 @@ class MissionRun {
     DrawFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
     const StepReport& report = controller_.Step(fixes_);
+    if (!intruders_.empty()) IntruderVelocities();
     RecordEstimates(report);
     RecordSolve(report.solution, report.solve_ms);
     lambda_min_ = std::min(lambda_min_, report.lambda_min);
@@ -122,8 +133,10 @@ class MissionRun {
     RecordPairs(t, report);
     RecordRules(t, report);
     CountCollisions(t, report);
+    if (!intruders_.empty()) CountIntruderContacts(t, report);
     if (!s_.obstacles.empty()) CountIncursions(t, report);
     Move(t, report);
+    if (!intruders_.empty()) MoveIntruders(t, report);
     return stall_detector_.Progressed(report, controller_.uavs());
   }
 
@@ -151,6 +164,78 @@ class MissionRun {
     }
   }
 
+  // What a UAV truly flies over the step: its command, plus its wind (a fault) when it has one.
+  Vec2 Flown(const UavCommand& command) const {
+    const Vec2& wind = s_.uavs[static_cast<std::size_t>(command.slot)].wind;
+    return wind.isZero() ? command.velocity : Vec2(command.velocity + wind);
+  }
+
+  // A non-cooperative UAV flies its own path: each waypoint, then its target, straight at v_max,
+  // reaching a point at the end of a step (slower on that step); at its target it leaves.
+  std::vector<Vec2> PathOf(const UavSpec& u) const {
+    std::vector<Vec2> points;
+    for (const Waypoint& w : u.waypoints) points.push_back(w.position);
+    points.push_back(u.target);
+    return points;
+  }
+
+  void IntruderVelocities() {
+    for (const int k : intruders_) {
+      intruder_velocity_[static_cast<std::size_t>(k)] = Vec2::Zero();
+      if (!controller_.uavs()[static_cast<std::size_t>(k)].active) continue;
+      const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
+      const std::vector<Vec2> path = PathOf(u);
+      const Vec2 to = path[static_cast<std::size_t>(intruder_leg_[static_cast<std::size_t>(k)])] - truth_[static_cast<std::size_t>(k)];
+      const double reach = u.v_max * s_.tau;
+      intruder_velocity_[static_cast<std::size_t>(k)] = to.norm() <= reach ? Vec2(to / s_.tau) : Vec2(to / to.norm() * u.v_max);
+    }
+  }
+
+  void MoveIntruders(double t, const StepReport& report) {
+    for (const IntruderTrack& track : report.intruders) {
+      const std::size_t k = static_cast<std::size_t>(track.slot);
+      const UavSpec& u = s_.uavs[k];
+      const std::vector<Vec2> path = PathOf(u);
+      const Vec2 step = intruder_velocity_[k] * s_.tau;
+      const bool reaches = (path[static_cast<std::size_t>(intruder_leg_[k])] - truth_[k]).norm() <= u.v_max * s_.tau;
+      truth_[k] += step;
+      UavOutcome& outcome = result_.uavs[k];
+      outcome.path_length += step.norm();
+      if (reaches && ++intruder_leg_[k] == static_cast<int>(path.size())) {
+        truth_[k] = u.target;
+        outcome.arrived = true;
+        outcome.arrival_time = t + s_.tau;
+        controller_.Drop(static_cast<int>(k));
+      }
+      outcome.waypoints_passed = std::min(intruder_leg_[k], static_cast<int>(u.waypoints.size()));
+      if (!record_paths_) continue;
+      Trajectory& path_record = result_.trajectories[k];
+      path_record.gps.push_back(*fixes_[k]);
+      path_record.estimate.push_back(track.estimate);
+      path_record.velocity.push_back(intruder_velocity_[k]);
+      path_record.t.push_back(t + s_.tau);
+      path_record.true_pos.push_back(truth_[k]);
+    }
+  }
+
+  // Each cooperative UAV against each non-cooperative one, on true positions in continuous
+  // time, as CountCollisions counts the fleet's pairs (one contact, one collision).
+  void CountIntruderContacts(double t, const StepReport& report) {
+    Metrics& metrics = result_.metrics;
+    for (const IntruderTrack& track : report.intruders) {
+      const std::size_t j = static_cast<std::size_t>(track.slot);
+      for (const UavCommand& command : report.commands) {
+        const std::size_t k = static_cast<std::size_t>(command.slot);
+        const internal::Approach approach =
+            internal::ClosestApproachOverStep(truth_[k], Flown(command), truth_[j], intruder_velocity_[j], s_.tau);
+        const double d_th = s_.uavs[k].radius + s_.uavs[j].radius;
+        metrics.min_intruder_separation = std::min(*metrics.min_intruder_separation, approach.distance);
+        const bool in_contact_already = t > 0.0 && (truth_[k] - truth_[j]).norm() < d_th;
+        if (approach.distance < d_th && !in_contact_already) ++*metrics.intruder_collisions;
+      }
+    }
+  }
+
   void RecordSolve(const StepSolution& solution, double ms) {
     SolverStats& stats = result_.metrics.solver;
     ++stats.solves;
@@ -169,8 +254,13 @@ class MissionRun {
   void Move(double t, const StepReport& report) {
     for (const UavCommand& command : report.commands) {
       const int k = command.slot;
-      const Vec2 step = command.velocity * s_.tau;
+      const Vec2 step = Flown(command) * s_.tau;
       truth_[k] += step;
+      if (command.flagged) {
+        UavOutcome& flagged = result_.uavs[k];
+        if (flagged.flagged_steps++ == 0) flagged.first_flagged = t;
+        result_.metrics.flagged_steps = result_.metrics.flagged_steps.value_or(0) + 1;
+      }
       UavOutcome& outcome = result_.uavs[k];
       outcome.path_length += step.norm();
       if (command.arrived) {
@@ -205,8 +295,8 @@ class MissionRun {
       const UavCommand& a = report.commands[pair.a];
       const UavCommand& b = report.commands[pair.b];
       const int ka = a.slot, kb = b.slot;
-      const Vec2 next_a = truth_[ka] + a.velocity * s_.tau;
-      const Vec2 next_b = truth_[kb] + b.velocity * s_.tau;
+      const Vec2 next_a = truth_[ka] + Flown(a) * s_.tau;
+      const Vec2 next_b = truth_[kb] + Flown(b) * s_.tau;
       PairDiagnostic d;
       d.t = t;
       d.a = s_.uavs[ka].id;
@@ -243,7 +333,7 @@ class MissionRun {
       positions_.push_back(p);
       low = low.cwiseMin(p);
       high = high.cwiseMax(p);
-      fastest = std::max(fastest, command.velocity.norm());
+      fastest = std::max(fastest, Flown(command).norm());
       largest_d_th = std::max(largest_d_th, 2.0 * s_.uavs[command.slot].radius);
       smallest_d_th = std::min(smallest_d_th, 2.0 * s_.uavs[command.slot].radius);
     }
@@ -274,7 +364,7 @@ class MissionRun {
         const UavCommand& ca = report.commands[pair.first];
         const UavCommand& cb = report.commands[pair.second];
         const double distance =
-            internal::ClosestApproachOverStep(truth_[ca.slot], ca.velocity, truth_[cb.slot], cb.velocity, s_.tau).distance;
+            internal::ClosestApproachOverStep(truth_[ca.slot], Flown(ca), truth_[cb.slot], Flown(cb), s_.tau).distance;
         separation = std::min(separation, distance);
         clearance = std::min(clearance, distance - s_.uavs[ca.slot].radius - s_.uavs[cb.slot].radius);
       }
@@ -292,10 +382,10 @@ class MissionRun {
       const UavCommand& cb = report.commands[pair.second];
       const int ka = ca.slot, kb = cb.slot;
       const internal::Approach approach =
-          internal::ClosestApproachOverStep(truth_[ka], ca.velocity, truth_[kb], cb.velocity, s_.tau);
+          internal::ClosestApproachOverStep(truth_[ka], Flown(ca), truth_[kb], Flown(cb), s_.tau);
       const double d_th = s_.uavs[ka].radius + s_.uavs[kb].radius;
-      const Vec2 at_a = truth_[ka] + ca.velocity * approach.time;
-      const Vec2 at_b = truth_[kb] + cb.velocity * approach.time;
+      const Vec2 at_a = truth_[ka] + Flown(ca) * approach.time;
+      const Vec2 at_b = truth_[kb] + Flown(cb) * approach.time;
       if (approach.distance < metrics.min_separation) {
         metrics.min_separation = approach.distance;
         result_.closest_approach =
@@ -323,6 +413,7 @@ class MissionRun {
     double total = 0.0;
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       const UavSpec& u = s_.uavs[k];
+      if (!u.cooperative) continue;
       std::vector<Vec2> points{u.start};
       for (const Waypoint& w : u.waypoints) points.push_back(w.position);
       points.push_back(u.target);
@@ -354,7 +445,7 @@ class MissionRun {
       const int k = command.slot;
       const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
       const Vec2 a = truth_[k];
-      const Vec2 b = a + command.velocity * s_.tau;
+      const Vec2 b = a + Flown(command) * s_.tau;
       obstacle_map_.Candidates(a, b, u.radius + kClearanceHorizon, obstacle_candidates_);
       for (const int o : obstacle_candidates_) {
         const double keep_out = obstacle_map_.obstacle(o).buffer + u.radius;
@@ -377,10 +468,13 @@ class MissionRun {
     result_.mission_time = result_.steps * s_.tau;
     if (metrics.min_obstacle_clearance && !std::isfinite(*metrics.min_obstacle_clearance))
       metrics.min_obstacle_clearance.reset();
+    if (metrics.min_intruder_separation && !std::isfinite(*metrics.min_intruder_separation))
+      metrics.min_intruder_separation.reset();
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       UavOutcome& outcome = result_.uavs[k];
       outcome.extra_distance = outcome.path_length - outcome.route_distance.value_or(outcome.straight_distance);
       outcome.final_error = (truth_[k] - s_.uavs[k].target).norm();
+      if (!outcome.cooperative) continue;
       metrics.extra_distance += outcome.extra_distance;
       metrics.straight_distance += outcome.straight_distance;
     }
@@ -402,6 +496,9 @@ class MissionRun {
   Controller controller_;
   std::vector<Vec2> truth_;
   std::vector<std::optional<Vec2>> fixes_;  // per UAV, this step's draw; empty once arrived
+  std::vector<int> intruders_;              // the non-cooperative UAVs' indices
+  std::vector<Vec2> intruder_velocity_;     // per UAV: a non-cooperative one's true velocity this step
+  std::vector<int> intruder_leg_;           // per UAV: the point of its path it flies to
   std::vector<double> solve_ms_;
   StallDetector stall_detector_{s_.uavs.size()};
   // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.

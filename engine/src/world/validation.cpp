@@ -237,6 +237,8 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   ok.radius = check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
   check.Sigma(at + ".sigma", u.sigma);
   ok.speed = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
+  if (!u.wind.isZero() && check.FinitePoint(at + ".wind", u.wind) && u.wind.norm() > kMaxSpeed)
+    check.Fail(at + ".wind", "must have a speed of at most 1000 m/s");
   if (u.waypoints.size() > static_cast<std::size_t>(kMaxWaypoints))
     check.Fail(at + ".waypoints", "must list at most " + std::to_string(kMaxWaypoints) + " waypoints (got " +
                                       std::to_string(u.waypoints.size()) + ")");
@@ -562,6 +564,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     check.Fail("planner.look_ahead", "must be in [0, " + Format(kMaxLookAhead) + "] s (got " + Format(p.look_ahead) + ")");
   check.NonNegative("filter.process_noise", s.filter.process_noise);
   check.AtMost("filter.process_noise", s.filter.process_noise, kMaxProcessNoise, "(m/s^2)^2");
+  check.NonNegative("filter.intruder_process_noise", s.filter.intruder_process_noise);
+  check.AtMost("filter.intruder_process_noise", s.filter.intruder_process_noise, kMaxProcessNoise, "(m/s^2)^2");
 
   if (s.uavs.empty()) check.Fail("uavs", "must list at least one UAV");
   if (static_cast<long long>(s.uavs.size()) > limits.max_uavs)
