@@ -115,8 +115,9 @@ paths:
             the picture, `application/geo+json` for a GeoJSON FeatureCollection (scenarios with
             `frame` only; 406 otherwise), `image/gif` for the animation (frame by frame: UAVs as dots
             with half their required distance as a ring, trails, the time, close pairs lit; `width`
-            and `height` at most 2048; refused with 422 naming `frames` when its worst-case bytes,
-            12 bits a pixel a frame, exceed `--max-response`). Among equal q-values an explicitly
+            and `height` at most 2048; without `frames`, the most frames up to 600 whose worst-case bytes,
+            12 bits a pixel a frame, fit `--max-response`; with `frames`, refused with 422 naming
+            `frames` when they do not fit). Among equal q-values an explicitly
             named type beats a wildcard, and JSON beats PNG, which beats GeoJSON, which beats GIF.
             `text/html` gives a self-contained replay page (inline script, no network request: a
             canvas player with play, pause, slider, speed and hover). An Accept that allows none
@@ -675,7 +676,7 @@ components:
       name: frames
       in: query
       required: false
-      description: Accept image/gif only. At most this many frames; longer missions are sampled evenly. Default 600.
+      description: Accept image/gif only. At most this many frames; longer missions are sampled evenly. Default 600, lowered to the most that fit --max-response in the worst case.
       schema:
         type: integer
         minimum: 1

@@ -585,6 +585,27 @@ TEST(HttpServiceTest, GifAndReplayPageOnAcceptAndRenderOptionsNamedIn422) {
   }
 }
 
+TEST(HttpServiceTest, GifWithoutFramesFitsTheResponseCapAndExplicitFramesAreNamed) {
+  // 600 frames of 96 x 64 at 12 bits a pixel are over 4 MB in the worst case, so a 2 MB cap
+  // lowers the default frame count and refuses an explicit one.
+  ServeConfig config;
+  config.max_response_bytes = 2'000'000;
+  RunningService running(config);
+  auto client = running.Client();
+  const std::string text = ReadExample("two-uav-head-on.json");
+  const auto fitted = client.Post("/v1/missions?width=96&height=64", {{"Accept", "image/gif"}}, text,
+                                  "application/json");
+  ASSERT_TRUE(fitted);
+  ASSERT_EQ(fitted->status, 200) << fitted->body;
+  EXPECT_EQ(fitted->body.substr(0, 6), "GIF89a");
+  EXPECT_LE(fitted->body.size(), config.max_response_bytes);
+  const auto explicit_frames = client.Post("/v1/missions?width=96&height=64&frames=600", {{"Accept", "image/gif"}},
+                                           text, "application/json");
+  ASSERT_TRUE(explicit_frames);
+  EXPECT_EQ(explicit_frames->status, 422) << explicit_frames->body;
+  EXPECT_TRUE(Contains(ErrorPaths(Json::parse(explicit_frames->body)), "frames")) << explicit_frames->body;
+}
+
 TEST(HttpServiceTest, GeodeticScenarioPngIsRenderedAsGeodetic) {
   RunningService running({});
   auto client = running.Client();

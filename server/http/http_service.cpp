@@ -478,9 +478,15 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
     }
     if (gif_only && parsed.errors.empty()) {
       // Every UAV may fly all max_steps: the frames and their bytes are bounded before flying.
-      const render::AnimationOptions& animation = query.query.animation;
-      const std::size_t frames =
-          render::AnimationSteps(static_cast<std::size_t>(sized.max_steps) + 1, animation.max_frames).size();
+      render::AnimationOptions& animation = query.query.animation;
+      const std::size_t points = static_cast<std::size_t>(sized.max_steps) + 1;
+      // Without an explicit frames, take the most frames whose worst case fits the response cap.
+      while (!query.query.frames_given && animation.max_frames > 1 &&
+             render::AnimationByteBound(render::AnimationSteps(points, animation.max_frames).size(), animation.width,
+                                        animation.height) > config_.max_response_bytes) {
+        animation.max_frames = std::max(1, animation.max_frames * 9 / 10);
+      }
+      const std::size_t frames = render::AnimationSteps(points, animation.max_frames).size();
       const std::uint64_t bound = render::AnimationByteBound(frames, animation.width, animation.height);
       if (bound > config_.max_response_bytes) {
         parsed.errors.push_back({"frames", "the animation could take up to " + std::to_string(bound) +
@@ -520,6 +526,9 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
   job.want_html = representation == MissionRepresentation::kHtml;
   job.include_image = representation == MissionRepresentation::kJson && query.query.include_image;
   job.query.assign(request.params.begin(), request.params.end());
+  if (job.want_gif && !query.query.frames_given) {
+    job.query.emplace_back("frames", std::to_string(query.query.animation.max_frames));
+  }
   auto reply = std::make_shared<std::promise<MissionReply>>();
   std::future<MissionReply> reply_future = reply->get_future();
 

@@ -60,6 +60,7 @@ MissionQueryParse ParseMissionQuery(const std::multimap<std::string, std::string
         out.errors.push_back({name, name + " must be a non-negative integer (got \"" + json::Excerpt(std::string_view(text)) + "\")"});
       } else {
         value = std::stoi(text);
+        if (name == "frames") out.query.frames_given = true;
       }
     } else if (name == "view") {
       if (const auto view = render::ParseView(text)) options.view = *view;

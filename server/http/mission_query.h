@@ -17,6 +17,8 @@ struct MissionQuery {
   render::RenderOptions render;
   /// Accept: image/gif. Its size and background are the picture's width, height and background.
   render::AnimationOptions animation;
+  /// false: the service may lower animation.max_frames so that the GIF fits --max-response.
+  bool frames_given = false;
 };
 struct MissionQueryParse {
   MissionQuery query;
