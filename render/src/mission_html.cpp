@@ -77,6 +77,15 @@ nlohmann::json RingJson(const Ring& ring) {
 
 }  // namespace
 
+std::size_t HtmlByteBound(const ecaso::Scenario& scenario) {
+  std::size_t vertices = 0;
+  for (const ecaso::Obstacle& obstacle : scenario.obstacles) {
+    vertices += obstacle.outer.size();
+    for (const ecaso::Ring& hole : obstacle.holes) vertices += hole.size();
+  }
+  return HtmlByteBound(scenario.uavs.size(), static_cast<std::size_t>(scenario.max_steps) + 1, vertices);
+}
+
 std::size_t HtmlByteBound(std::size_t uavs, std::size_t points, std::size_t obstacle_vertices) {
   const std::size_t per_step = 22;  // two int32 pairs in base64, rounded up
   return 65536 + uavs * (points * per_step + 256 * 6 + 256) + kMaxHtmlClosePairs * 22 + obstacle_vertices * 48;

@@ -125,13 +125,7 @@ int Run(const RunOptions& options) {
       }
     }
     if (parse.errors.empty() && !options.html_path.empty()) {
-      std::size_t vertices = 0;
-      for (const Obstacle& obstacle : sized.obstacles) {
-        vertices += obstacle.outer.size();
-        for (const Ring& hole : obstacle.holes) vertices += hole.size();
-      }
-      const std::size_t bound =
-          render::HtmlByteBound(sized.uavs.size(), static_cast<std::size_t>(sized.max_steps) + 1, vertices);
+      const std::size_t bound = render::HtmlByteBound(sized);
       if (bound > options.max_output_bytes) {
         parse.errors.push_back({"--html", "--html could write up to " + std::to_string(bound) + " bytes, over --max-output " +
                                               std::to_string(options.max_output_bytes) +

@@ -463,13 +463,7 @@ void HttpService::HandleMission(const httplib::Request& request, httplib::Respon
     const auto pixels = image ? static_cast<std::uint64_t>(query.query.render.width) * query.query.render.height : 0;
     parsed.errors = json::CheckResultSize(sized, config_.max_response_bytes, "--max-response", pixels, image || gif_only || html_only);
     if (html_only && parsed.errors.empty()) {
-      std::size_t vertices = 0;
-      for (const Obstacle& obstacle : sized.obstacles) {
-        vertices += obstacle.outer.size();
-        for (const Ring& hole : obstacle.holes) vertices += hole.size();
-      }
-      const std::size_t bound =
-          render::HtmlByteBound(sized.uavs.size(), static_cast<std::size_t>(sized.max_steps) + 1, vertices);
+      const std::size_t bound = render::HtmlByteBound(sized);
       if (bound > config_.max_response_bytes) {
         parsed.errors.push_back({"Accept", "the replay page could take up to " + std::to_string(bound) +
                                                " bytes, over --max-response " + std::to_string(config_.max_response_bytes) +

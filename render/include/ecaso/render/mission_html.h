@@ -24,6 +24,8 @@ inline constexpr std::size_t kMaxHtmlClosePairs = 200000;
 /// An upper bound on the page's bytes for a mission of `uavs` UAVs flying `points` trajectory
 /// points each, with `obstacle_vertices` vertices in its zones (ids at most 256 bytes).
 std::size_t HtmlByteBound(std::size_t uavs, std::size_t points, std::size_t obstacle_vertices);
+/// The same bound for a scenario before it flies: every UAV may fly all max_steps.
+std::size_t HtmlByteBound(const ecaso::Scenario& scenario);
 
 /// The page, UTF-8. Deterministic: the same input gives the same bytes.
 std::string RenderMissionHtml(const ecaso::Scenario& scenario, const ecaso::MissionResult& result);
