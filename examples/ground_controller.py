@@ -4,6 +4,7 @@
 Standard library only:
     examples/ground_controller.py [--url http://127.0.0.1:8080] [--seed 7] [SCENARIO.json]
     examples/ground_controller.py --ecaso build/ecaso --restart-at 20    (a service restart mid-flight)
+    examples/ground_controller.py --intruder --drop-fixes 0.1            (other traffic, lost fixes)
 
 The script keeps its own world: the true positions (starting at the scenario's starts), its
 own GPS noise (Gaussian, the scenario's sigma per axis, from its own seeded RNG) and its own
@@ -18,8 +19,15 @@ until the service answers. With --ecaso the script runs its own `ecaso serve` on
 store, and --restart-at STEP kills it with SIGKILL just before that step and starts it again on
 the same store: the same session id carries on, from the step it was at.
 
+--intruder adds one aircraft that takes no commands: declared `cooperative: false`, it flies
+straight through the middle of the fleet at the fleet's top speed, from beyond one side of the
+scenario's extent to beyond the other, reporting noisy fixes and a noisy velocity; the script
+asks it to leave once it is through. --drop-fixes P loses each cooperative fix with probability
+P (never a UAV's first): the service then predicts that UAV without an update.
+
 Collisions are counted by the script itself in continuous time: over each step every pair of
-flying UAVs moves in straight lines, so the closest approach has a closed form.
+flying UAVs moves in straight lines, so the closest approach has a closed form. Contacts with
+the intruder are counted apart.
 
 Exit status: 0 when every UAV arrived with 0 collisions, 3 otherwise, 2 when the service
 rejects a request (its problem document's field errors are printed), 1 when it cannot be
@@ -131,11 +139,38 @@ class OwnService:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def fly(base, scenario, seed, max_steps, restart_at=None, service=None):
+INTRUDER = "X1"
+
+
+def intruder_path(scenario):
+    """Start, end and speed of a straight crossing through the middle of the fleet's extent."""
+    points = [u["start"] for u in scenario["uavs"]] + [u["target"] for u in scenario["uavs"]]
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+    reach = 0.75 * max(max(xs) - min(xs), max(ys) - min(ys), 20.0)
+    speed = max(u.get("v_max", 5.0) for u in scenario["uavs"])
+    # Slightly off the horizontal, so that it does not fly along a row of a symmetric layout.
+    dx, dy = math.cos(0.3), math.sin(0.3)
+    return [cx - reach * dx, cy - reach * dy], [cx + reach * dx, cy + reach * dy], speed
+
+
+def fly(base, scenario, seed, max_steps, restart_at=None, service=None, intruder=False, drop_fixes=0.0):
     tau = scenario.get("tau", 1.0)
     uavs = {u["id"]: u for u in scenario["uavs"]}
     session = {k: scenario[k] for k in SESSION_KEYS if k in scenario}
     session["uavs"] = [{k: u[k] for k in UAV_KEYS if k in u} for u in scenario["uavs"]]
+    # Streams of their own, so that the fleet's GPS noise is the same with and without them.
+    other_rng = random.Random(seed + 1)
+    intruder_state = None
+    if intruder:
+        start, end, speed = intruder_path(scenario)
+        sigma = max(u.get("sigma", 1.0) for u in scenario["uavs"])
+        length = math.dist(start, end)
+        velocity = [(end[0] - start[0]) / length * speed, (end[1] - start[1]) / length * speed]
+        intruder_state = {"truth": list(start), "end": end, "velocity": velocity, "sigma": sigma,
+                          "flying": True, "collisions": 0, "min_distance": math.inf}
+        session["uavs"].append({"id": INTRUDER, "start": start, "target": end, "sigma": sigma,
+                                "v_max": speed, "cooperative": False})
     status, headers, state = call(base, "POST", "/v1/sessions", session)
     location = headers["Location"]
     rng = random.Random(seed)
@@ -152,8 +187,16 @@ def fly(base, scenario, seed, max_steps, restart_at=None, service=None):
             fixes = []
             for i in sorted(flying, key=list(uavs).index):
                 sigma = uavs[i].get("sigma", 1.0)
-                fixes.append({"id": i, "position": [truth[i][0] + rng.gauss(0.0, sigma),
-                                                    truth[i][1] + rng.gauss(0.0, sigma)]})
+                position = [truth[i][0] + rng.gauss(0.0, sigma), truth[i][1] + rng.gauss(0.0, sigma)]
+                if drop_fixes > 0.0 and step > 0 and other_rng.random() < drop_fixes:
+                    continue  # lost on the link: the service predicts this UAV without an update
+                fixes.append({"id": i, "position": position})
+            if intruder_state and intruder_state["flying"]:
+                x, s_x = intruder_state["truth"], intruder_state["sigma"]
+                v = intruder_state["velocity"]
+                fixes.append({"id": INTRUDER,
+                              "position": [x[0] + other_rng.gauss(0.0, s_x), x[1] + other_rng.gauss(0.0, s_x)],
+                              "velocity": [v[0] + other_rng.gauss(0.0, s_x / tau), v[1] + other_rng.gauss(0.0, s_x / tau)]})
             if step == restart_at and service:
                 service.crash_and_restart()
                 print(f"restart: the service was killed (SIGKILL) before step {step} of session {location}")
@@ -178,6 +221,19 @@ def fly(base, scenario, seed, max_steps, restart_at=None, service=None):
                     if d < uavs[a].get("radius", 0.5) + uavs[b].get("radius", 0.5):
                         collisions += 1
                         print(f"  collision: {a} and {b} at step {step}, {d:.3f} m apart")
+            if intruder_state and intruder_state["flying"]:
+                x, v = intruder_state["truth"], intruder_state["velocity"]
+                for a in movers:
+                    d = closest_approach(truth[a], velocity.get(a, (0.0, 0.0)), x, v, tau)
+                    intruder_state["min_distance"] = min(intruder_state["min_distance"], d)
+                    if d < uavs[a].get("radius", 0.5) + 0.5:
+                        intruder_state["collisions"] += 1
+                        print(f"  intruder collision: {a} at step {step}, {d:.3f} m apart")
+                x[0] += v[0] * tau
+                x[1] += v[1] * tau
+                if (x[0] - intruder_state["end"][0]) * v[0] + (x[1] - intruder_state["end"][1]) * v[1] >= 0.0:
+                    intruder_state["flying"] = False  # through: it leaves the session's airspace
+                    call(base, "PATCH", location, {"leave": [INTRUDER]})
             for i in movers:
                 v = velocity.get(i, (0.0, 0.0))
                 truth[i][0] += v[0] * tau
@@ -193,7 +249,9 @@ def fly(base, scenario, seed, max_steps, restart_at=None, service=None):
             pass
     final_error = max(math.dist(truth[i], uavs[i]["target"]) for i in uavs)
     return {"steps": steps, "arrived": len(arrived), "uavs": len(uavs), "collisions": collisions,
-            "min_separation": min_separation, "final_error": final_error}
+            "min_separation": min_separation, "final_error": final_error,
+            "intruder_collisions": intruder_state["collisions"] if intruder_state else 0,
+            "intruder_min_distance": intruder_state["min_distance"] if intruder_state else None}
 
 
 def main():
@@ -204,19 +262,26 @@ def main():
     parser.add_argument("--max-steps", type=int, default=300)
     parser.add_argument("--ecaso", help="run this ecaso binary's own service (on a session store) instead of --url")
     parser.add_argument("--restart-at", type=int, help="with --ecaso: kill -9 and restart the service before this step")
+    parser.add_argument("--intruder", action="store_true",
+                        help="add one non-cooperative aircraft crossing the fleet at its top speed")
+    parser.add_argument("--drop-fixes", type=float, default=0.0, metavar="P",
+                        help="lose each cooperative fix with probability P (never a UAV's first)")
     parser.add_argument("scenario", nargs="?", default=os.path.join(HERE, "paper-8uav.json"))
     args = parser.parse_args()
     with open(args.scenario, encoding="utf-8") as f:
         scenario = json.load(f)
     if args.method:
         scenario.setdefault("planner", {})["method"] = args.method
+    if not 0.0 <= args.drop_fixes < 1.0:
+        parser.error("--drop-fixes must be in [0, 1)")
     if args.restart_at is not None and not args.ecaso:
         parser.error("--restart-at needs --ecaso (the script must own the service to restart it)")
     service = OwnService(args.ecaso) if args.ecaso else None
     if service:
         args.url = service.url
     try:
-        outcome = fly(args.url.rstrip("/"), scenario, args.seed, args.max_steps, args.restart_at, service)
+        outcome = fly(args.url.rstrip("/"), scenario, args.seed, args.max_steps, args.restart_at, service,
+                      args.intruder, args.drop_fixes)
     except Rejected as rejected:
         print(f"error: the service answered {rejected}", file=sys.stderr)
         for e in rejected.problem.get("errors", []):
@@ -233,7 +298,10 @@ def main():
     print(f"  collisions          {outcome['collisions']}")
     print(f"  min separation      {outcome['min_separation']:.3f} m (true, continuous time)")
     print(f"  worst final error   {outcome['final_error']:.3f} m (true position to target)")
-    ok = outcome["arrived"] == outcome["uavs"] and outcome["collisions"] == 0
+    if args.intruder:
+        print(f"  intruder collisions {outcome['intruder_collisions']}")
+        print(f"  intruder least gap  {outcome['intruder_min_distance']:.3f} m (true centres, continuous time)")
+    ok = outcome["arrived"] == outcome["uavs"] and outcome["collisions"] == 0 and outcome["intruder_collisions"] == 0
     return 0 if ok else 3
 
 
