@@ -1,5 +1,5 @@
 // Cost of the 3D chance constraint (engine/src/chance/chance3d.h) beside the 2D Rice forms, at
-// the default sigmas: 1 m per UAV horizontally and 1.5 m vertically (relative sigmas
+// the default 3D sigmas: 1 m per UAV horizontally and 1.5 m vertically (relative sigmas
 // sqrt(2) and 1.5 sqrt(2) m), D_th = 1 m, eps = 0.01. Offsets and elevations cycle through a
 // small set so that no call repeats the previous one's arguments.
 #include "chance/chance3d.h"
