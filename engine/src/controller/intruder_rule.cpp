@@ -1,12 +1,15 @@
 #include "controller/intruder_rule.h"
 
+#include "ecaso/direction_lean.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace ecaso::internal {
 
 double IntruderRequirement(double epsilon, double d_th, double sigma_rel) {
-  return d_th + sigma_rel * std::sqrt(2.0 * std::log(2.0 / epsilon));
+  // The direction-free (Rayleigh) distance with eps split over the step's two ends.
+  return DirectionFreeDistance(epsilon / 2.0, sigma_rel, d_th);
 }
 
 bool AddIntruderRow(int index, const IntruderUav& uav, const IntruderPrediction& intruder, double epsilon, double tau,
