@@ -1,7 +1,7 @@
 // Fleet-scale mission behaviour: landing order for pads closer than the required
 // separation, a stall detector that sees a jam through GPS noise, grid-based pair building and
 // collision counting that agree with brute force, and the generated-fleet regressions.
-#include "world/closest_approach.h"
+#include "step/closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
 #include "ecaso/mission.h"

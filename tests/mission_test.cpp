@@ -1,6 +1,6 @@
 // Whole missions: the shipped examples fly without collisions under the safe methods, the
 // straight-line baseline collides, and the loop's bookkeeping matches independent recomputation.
-#include "world/closest_approach.h"
+#include "step/closest_approach.h"
 #include "ecaso/enum_names.h"
 #include "ecaso/mission.h"
 #include "scenario_files.h"

@@ -1,7 +1,7 @@
 // The qp method: its answers keep the exact separation over the whole step (and its look-ahead)
 // and meet (5), (7), checked with this file's own arithmetic; on two-UAV encounters they are
 // within 2 % of the brute-force global optimum; at sigma = 1 mm no pair tunnels.
-#include "world/closest_approach.h"
+#include "step/closest_approach.h"
 #include "ecaso/controller.h"
 #include "ecaso/mission.h"
 #include "ecaso/planner.h"

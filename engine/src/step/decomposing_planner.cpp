@@ -1,5 +1,6 @@
 // Every method's step goes through here: split the conflict graph into its clusters, solve each
 // cluster with the method's own planner, merge. Isolated UAVs take the closed form.
+#include "step/closest_approach.h"
 #include "step/planners_internal.h"
 #include "step/step_decomposition.h"
 
@@ -25,15 +26,14 @@ bool HoldsOverTheStep(const StepProblem& problem, const StepGuidance& guidance, 
       if (AsOneViolation(problem, pair, velocities) > 0.0) return false;
       continue;
     }
-    const Vec2 d = problem.uavs[pair.a].position - problem.uavs[pair.b].position;
-    const Vec2 w = (velocities[pair.a] - velocities[pair.b]) * problem.tau;
+    const Vec2& pa = problem.uavs[pair.a].position;
+    const Vec2& pb = problem.uavs[pair.b].position;
+    const Vec2 d = pa - pb;
     if (d.norm() < pair.required) {
-      if (d.dot(w) < 0.0) return false;
+      if (d.dot(velocities[pair.a] - velocities[pair.b]) < 0.0) return false;
       continue;
     }
-    // Least |d + f w| over f in [0, 1].
-    const double f = w.squaredNorm() > 0.0 ? std::clamp(-d.dot(w) / w.squaredNorm(), 0.0, 1.0) : 0.0;
-    if ((d + f * w).norm() < pair.required) return false;
+    if (ClosestApproachOverStep(pa, velocities[pair.a], pb, velocities[pair.b], problem.tau).distance < pair.required) return false;
   }
   return true;
 }

@@ -2,7 +2,7 @@
 
 #include "airspace/obstacle_map.h"
 #include "airspace/route_map.h"
-#include "world/closest_approach.h"
+#include "step/closest_approach.h"
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
 #include "ecaso/paper_variants.h"
