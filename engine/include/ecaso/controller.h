@@ -139,7 +139,23 @@ struct StepReport {
   /// Per ControllerRule: the UAVs or pairs it acted on this step (kSwapLookAhead: 1 when it
   /// did); 0 where it did not fire.
   std::array<int, kControllerRuleCount> rules_fired{};
+  /// The swap plan's search rungs the clock let finish, when the clock stopped the search; -1
+  /// when it did not (or there was no search).
+  int swap_plan_rungs = -1;
 };
+
+/// What the wall clock decided in a step, as a live session records it when it answers: the
+/// only facts of a step that its inputs do not determine. Controller::Replay takes them instead
+/// of the clock, so that a session rebuilt from its inputs and these is the one that answered.
+struct RecordedStep {
+  double solve_ms = 0.0;    ///< StepReport::solve_ms
+  int swap_plan_rungs = -1;  ///< StepReport::swap_plan_rungs
+  /// For a step whose solve the clock cut (its solution's wall_clock_hit, clock_previous or
+  /// clock_hovering): the planner's answer as given, taken instead of planning again.
+  std::optional<StepSolution> solution;
+};
+/// The record of a step from its report.
+RecordedStep RecordOf(const StepReport& report);
 
 /// Per-UAV state the controller keeps.
 struct ControlledUav {
@@ -176,6 +192,10 @@ class Controller {
   /// The same with velocity reports (one entry per slot, empty for none); only a
   /// non-cooperative UAV's is used (a cooperative UAV's velocity is its command).
   const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>& velocities);
+  /// The step as it was answered once, with `recorded` (RecordOf its report) in place of the
+  /// clock: no deadline, and the same report, bit for bit, on any machine and under any load.
+  const StepReport& Replay(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>& velocities,
+                           const RecordedStep& recorded);
 
   /// Stops tracking a non-cooperative UAV that left the airspace; its slot stays.
   void Drop(int slot);

@@ -18,6 +18,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A replayed step's solve budget: no clock, in a span the steady clock's arithmetic still holds.
+constexpr double kNoClockSeconds = 1e6;
+
 double Milliseconds(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
 // A UAV's straight-line flight time from `from` to its own target at v_max, s: the landing
@@ -44,6 +47,15 @@ const char* AsString(DeadlineFallback fallback) {
   return "unknown";
 }
 
+RecordedStep RecordOf(const StepReport& report) {
+  RecordedStep recorded;
+  recorded.solve_ms = report.solve_ms;
+  recorded.swap_plan_rungs = report.swap_plan_rungs;
+  const StepSolution& s = report.solution;
+  if (s.wall_clock_hit || s.clock_previous > 0 || s.clock_hovering > 0) recorded.solution = s;
+  return recorded;
+}
+
 ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   ControllerSettings settings;
   settings.epsilon = scenario.epsilon;
@@ -68,6 +80,10 @@ const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes
 const StepReport& Controller::Step(const std::vector<std::optional<Vec2>>& fixes,
                                    const std::vector<std::optional<Vec2>>& velocities) {
   return core_->Step(fixes, &velocities);
+}
+const StepReport& Controller::Replay(const std::vector<std::optional<Vec2>>& fixes,
+                                     const std::vector<std::optional<Vec2>>& velocities, const RecordedStep& recorded) {
+  return core_->Step(fixes, &velocities, &recorded);
 }
 void Controller::Drop(int slot) { core_->Drop(slot); }
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
@@ -164,7 +180,9 @@ void ControllerCore::Retarget(int slot, const Vec2& target) {
 }
 
 const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes,
-                                      const std::vector<std::optional<Vec2>>* velocities) {
+                                      const std::vector<std::optional<Vec2>>* velocities,
+                                      const RecordedStep* recorded) {
+  recorded_ = recorded;
   report_.step = steps_taken_;
   report_.rules_fired.fill(0);
   report_.deadline_fallback = DeadlineFallback::kNone;
@@ -173,7 +191,7 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   // Planning stops at kPlanningShare of it; the rest is for the answer's text and the store's
   // commit, and for a solver iteration that runs past the clock.
   constexpr double kPlanningShare = 0.8;
-  step_deadline_ = settings_.step_deadline
+  step_deadline_ = settings_.step_deadline && !recorded
                        ? std::optional<Clock::time_point>(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                                              std::chrono::duration<double>(kPlanningShare * *settings_.step_deadline)))
                        : std::nullopt;
@@ -181,14 +199,17 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   BuildProblem();
   if (problem_.uavs.empty()) {
     report_.solution = StepSolution{};
-    report_.solve_ms = 0.0;
+    report_.solve_ms = recorded ? recorded->solve_ms : 0.0;
   } else {
     // The guard bounds the whole step: a swap plan's search (at most kGuardShare of it) counts.
     const Clock::time_point solve_began = Clock::now();
     double budget = settings_.StepTimeLimit() - 1e-3 * swap_plan_search_ms_;
     if (step_deadline_) budget = std::min(budget, std::chrono::duration<double>(*step_deadline_ - solve_began).count());
-    report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{budget});
-    report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
+    // A replayed step that the clock did not cut is planned without one (its deterministic
+    // budgets end it as they did); one that it cut takes the answer it gave.
+    if (recorded && recorded->solution) report_.solution = *recorded->solution;
+    else report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{recorded ? kNoClockSeconds : budget});
+    report_.solve_ms = recorded ? recorded->solve_ms : swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
     const StepSolution& solution = report_.solution;
     report_.deadline_hovering = solution.clock_hovering;
     if (solution.clock_hovering > 0) report_.deadline_fallback = DeadlineFallback::kHover;
@@ -198,6 +219,7 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   if (report_.deadline_fallback == DeadlineFallback::kNone && swap_plan_cut_) report_.deadline_fallback = DeadlineFallback::kNoSwapPlan;
   Command(report_.solution);
   ++steps_taken_;
+  recorded_ = nullptr;
   return report_;
 }
 
@@ -301,6 +323,7 @@ void ControllerCore::BuildProblem() {
   problem_.tau = settings_.tau;
   swap_plan_search_ms_ = 0.0;
   swap_plan_cut_ = false;
+  report_.swap_plan_rungs = -1;
   // A half-plane is convex: a step that starts inside it stays inside, so linearized needs no
   // midpoint rows; the exact and disjunctive forms do (see StepProblem).
   problem_.midpoint_checks = planner.method != PlannerMethod::kLinearized;
@@ -395,8 +418,9 @@ void ControllerCore::ApplyUavRules() {
     Fired(ControllerRule::kCriticalPath, verdict.weighted);
     if (verdict.symmetric_swap) {
       if (On(rules_, ControllerRule::kSwapPlan) && steps_taken_ == 0 && !airspace_)
-        swap_plan_search_ms_ =
-            swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_, step_deadline_, swap_plan_cut_);
+        swap_plan_search_ms_ = swap_plan_.Plan(problem_, slot_of_, uavs_, report_.lambda_max, settings_, steps_taken_,
+                                               step_deadline_, recorded_ ? &recorded_->swap_plan_rungs : nullptr,
+                                               report_.swap_plan_rungs, swap_plan_cut_);
       if (!swap_plan_.Following(steps_taken_) && On(rules_, ControllerRule::kSwapLookAhead)) {
         guidance_.look_ahead = std::max(guidance_.look_ahead, kSwapLookAhead);
         Fired(ControllerRule::kSwapLookAhead, 1);

@@ -27,7 +27,8 @@ class ControllerCore {
   ControllerCore(const ControllerSettings& settings, const std::vector<UavSpec>& uavs);
 
   const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes,
-                         const std::vector<std::optional<Vec2>>* velocities = nullptr);
+                         const std::vector<std::optional<Vec2>>* velocities = nullptr,
+                         const RecordedStep* recorded = nullptr);
   void Drop(int slot);
   void Join(const UavSpec& spec);
   void Leave(int slot);
@@ -69,6 +70,7 @@ class ControllerCore {
   int steps_taken_ = 0;
   double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
   bool swap_plan_cut_ = false;        // this step's search ran out of wall clock
+  const RecordedStep* recorded_ = nullptr;  // a replayed step's clock facts, in place of the clock
   std::optional<std::chrono::steady_clock::time_point> step_deadline_;  // this step's, when the settings have one
 
   // Workspaces reused every step.

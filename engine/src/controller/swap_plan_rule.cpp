@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace ecaso::internal {
@@ -17,19 +18,22 @@ using Clock = std::chrono::steady_clock;
 
 double SwapPlanRule::Plan(const StepProblem& problem, const std::vector<int>& slot_of,
                           const std::vector<ControlledUav>& uavs, double lambda, const ControllerSettings& settings,
-                          int step, const std::optional<Clock::time_point>& step_deadline, bool& cut) {
+                          int step, const std::optional<Clock::time_point>& step_deadline, const int* replay_rungs,
+                          int& clock_rungs, bool& cut) {
   const Clock::time_point began = Clock::now();
   Clock::duration share = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kGuardShare * settings.StepTimeLimit()));
   if (step_deadline) share = std::min(share, std::chrono::duration_cast<Clock::duration>(kGuardShare * (*step_deadline - began)));
-  const Clock::time_point deadline = began + share;
-  Search(problem, slot_of, uavs, lambda, settings, step, deadline);
-  cut = plan_.empty() && Clock::now() >= deadline;
+  const Clock::time_point deadline = replay_rungs ? Clock::time_point::max() : began + share;
+  clock_rungs = -1;
+  Search(problem, slot_of, uavs, lambda, settings, step, deadline, replay_rungs ? *replay_rungs : -1, clock_rungs);
+  if (replay_rungs) clock_rungs = *replay_rungs;
+  cut = plan_.empty() && clock_rungs >= 0;
   return std::chrono::duration<double, std::milli>(Clock::now() - began).count();
 }
 
 void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& slot_of,
                           const std::vector<ControlledUav>& uavs, double lambda, const ControllerSettings& settings,
-                          int step, Clock::time_point deadline) {
+                          int step, Clock::time_point deadline, int rung_limit, int& clock_rungs) {
   const std::size_t n = problem.uavs.size();
   if (n < static_cast<std::size_t>(kMinUavs) || n != uavs.size()) return;
   // The plan runs from the declared starts: from first fixes, a metre off, the search stalled
@@ -65,11 +69,18 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
   SwapPlan best_plan;
   const double rung_work = static_cast<double>(kIterations) * static_cast<double>(n) * steps;
   double work = 0.0;
-  for (const double rung : kRungs) {
+  for (int index = 0; index < static_cast<int>(std::size(kRungs)); ++index) {
     if (work > 0.0 && work + rung_work > kWork) break;
+    // The rungs a recorded clock let finish; a stopped rung changes nothing, nor do later ones.
+    if (rung_limit >= 0 && index >= rung_limit) break;
     work += rung_work;
     SwapPlanCheck found;
-    plan = SearchSwapPlan(plan, lambda + rung, step_limit, kIterations, found, deadline);
+    bool stopped = false;
+    plan = SearchSwapPlan(plan, lambda + kRungs[index], step_limit, kIterations, found, deadline, &stopped);
+    if (stopped) {
+      clock_rungs = index;
+      break;
+    }
     if (found.least_separation > best.least_separation) {
       best = found;
       best_plan = plan;

@@ -44,10 +44,13 @@ class SwapPlanRule {
   /// Searches a plan for the problem's fleet (problem index i is slot slot_of[i] of `uavs`) and
   /// keeps it only if its exact check keeps `lambda`. Returns the search's wall clock, ms.
   /// A step deadline, when given, bounds the search to kGuardShare of the time left to it as well;
-  /// `cut` says whether the clock stopped the search before it kept a plan.
+  /// `clock_rungs` gets the rungs the clock let finish when it stopped the search (else -1), and
+  /// `cut` says whether it stopped it before it kept a plan. With `replay_rungs` (a recorded
+  /// clock_rungs) the search runs without a clock and stops where that says.
   double Plan(const StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
               double lambda, const ControllerSettings& settings, int step,
-              const std::optional<std::chrono::steady_clock::time_point>& step_deadline, bool& cut);
+              const std::optional<std::chrono::steady_clock::time_point>& step_deadline, const int* replay_rungs,
+              int& clock_rungs, bool& cut);
   bool Following(int step) const { return !plan_.empty() && step - begins_ < steps_; }
   /// Each UAV's preferred velocity (guidance.greedy, one per problem UAV, as guidance.uavs):
   /// towards its plan position kLead steps ahead, from its estimate, or from its plan position
@@ -59,7 +62,8 @@ class SwapPlanRule {
 
  private:
   void Search(const StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
-              double lambda, const ControllerSettings& settings, int step, std::chrono::steady_clock::time_point deadline);
+              double lambda, const ControllerSettings& settings, int step, std::chrono::steady_clock::time_point deadline,
+              int rung_limit, int& clock_rungs);
 
   // Positions at [t * fleet + slot] for t = 0 .. steps_, begun at step begins_; empty when there is none.
   std::vector<Vec2> plan_;

@@ -232,7 +232,8 @@ SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targe
 }
 
 SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int iterations, SwapPlanCheck& best_check,
-                        std::chrono::steady_clock::time_point deadline) {
+                        std::chrono::steady_clock::time_point deadline, bool* stopped) {
+  if (stopped) *stopped = false;
   const SwapPlan start = plan;
   const std::size_t size = plan.positions.size();
   std::vector<Vec2> gradient(size), first(size, Vec2::Zero()), second(size, Vec2::Zero());
@@ -263,6 +264,7 @@ SwapPlan SearchSwapPlan(SwapPlan plan, double separation, double step_limit, int
     // Every iteration: one of circle-256 takes milliseconds, and a session's deadline is tau / 2.
     if (std::chrono::steady_clock::now() > deadline) {
       best_check = {-1.0, 0.0};
+      if (stopped) *stopped = true;
       return start;
     }
     if (iteration % 200 != 0 && iteration != iterations) continue;

@@ -45,8 +45,9 @@ SwapPlan ArcPlan(const std::vector<Vec2>& starts, const std::vector<Vec2>& targe
 /// exactly; the best plan that passes is returned, with its check in `best` (least_separation
 /// -1 if none passed). Starts and targets stay fixed. Deterministic: no randomness, and the
 /// clock only as a guard: past `deadline` (read at those checks) it gives up, returning `start`
-/// with least_separation -1.
+/// with least_separation -1, and sets `*stopped` (when given) to whether it did.
 SwapPlan SearchSwapPlan(SwapPlan start, double separation, double step_limit, int iterations, SwapPlanCheck& best,
-                        std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max());
+                        std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max(),
+                        bool* stopped = nullptr);
 
 }  // namespace ecaso::internal
