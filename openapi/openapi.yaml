@@ -2486,6 +2486,8 @@ components:
             `solver.deadline_fallback`). Sessions only: a mission refuses it. Default tau / 2.
           minimum: 0.001
           maximum: 3600
+        pairs:
+          $ref: '#/components/schemas/AnswerPairs'
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -2611,6 +2613,9 @@ components:
         step_deadline:
           type: number
           description: The resolved step deadline, s (tau / 2 unless set at create).
+        pairs:
+          description: Present when the answers list every pair (`all` at create).
+          $ref: '#/components/schemas/AnswerPairs'
         planner:
           $ref: '#/components/schemas/PlannerSettings'
         filter:
@@ -2807,7 +2812,7 @@ components:
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, command_valid_for, uavs, pairs, solver, rules, all_arrived, status, stalled_steps]
+      required: [step, t, command_valid_for, uavs, pairs, pairs_total, solver, rules, all_arrived, status, stalled_steps]
       properties:
         step:
           type: integer
@@ -2834,8 +2839,16 @@ components:
             $ref: '#/components/schemas/IntruderTrack'
         pairs:
           type: array
+          description: >-
+            The pairs of the plan whose planned distance is at most 1.1 times their required
+            distance (their constraint binds or nearly binds), in the plan's order; every pair of
+            the plan with `pairs: all` at create.
           items:
             $ref: '#/components/schemas/ConflictPair'
+        pairs_total:
+          type: integer
+          minimum: 0
+          description: The pairs whose separation constraint was in the plan, listed or not.
         solver:
           $ref: '#/components/schemas/StepSolver'
         rules:
@@ -2846,6 +2859,14 @@ components:
           $ref: '#/components/schemas/SessionStatus'
         stalled_steps:
           $ref: '#/components/schemas/StalledSteps'
+    AnswerPairs:
+      type: string
+      description: >-
+        Which pairs each step's answer lists: `binding` those whose planned distance is at most
+        1.1 times their required distance, `all` every pair of the plan (answers grow with the
+        pairs in range: about 170 bytes a pair). Default binding.
+      enum: [binding, all]
+      default: binding
     SessionStatus:
       type: string
       description: >-

@@ -3,6 +3,7 @@
 #include "json_bounded.h"
 #include "live_session.h"
 #include "session_store.h"
+#include "step_record.h"
 
 #include <gtest/gtest.h>
 
@@ -37,10 +38,10 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
     ASSERT_TRUE(store) << error;
     ASSERT_TRUE(store->Create("s1", R"({"uavs": []})", 16, error)) << error;
     ASSERT_TRUE(store->Create("s2", "{}", 8, error)) << error;
-    ASSERT_TRUE(store->AppendStep("s1", R"({"step": 0})", "answer 0", error)) << error;
+    ASSERT_TRUE(store->AppendStep("s1", R"({"step": 0})", "record 0", error)) << error;
     ASSERT_TRUE(store->AppendPatch("s1", R"({"leave": ["A"]})", error)) << error;
     // Bytes are kept as they are, NUL included.
-    ASSERT_TRUE(store->AppendStep("s1", std::string("{\"step\": 1}\0x", 13), "answer 1", error)) << error;
+    ASSERT_TRUE(store->AppendStep("s1", std::string("{\"step\": 1}\0x", 13), "record 1", error)) << error;
     EXPECT_FALSE(store->AppendStep("nobody", "{}", "x", error)) << "a step of an unknown session";
   }
   auto store = SessionStore::Open(path_, true, error);
@@ -56,12 +57,15 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
   ASSERT_EQ(s1->events.size(), 3u);
   EXPECT_EQ(s1->events[0].kind, StoredEventKind::kStep);
   EXPECT_EQ(s1->events[0].body, R"({"step": 0})");
+  EXPECT_EQ(s1->events[0].record.value_or(""), "record 0");
   EXPECT_EQ(s1->events[1].kind, StoredEventKind::kPatch);
   EXPECT_EQ(s1->events[1].body, R"({"leave": ["A"]})");
+  EXPECT_FALSE(s1->events[1].record);
   EXPECT_EQ(s1->events[2].body, std::string("{\"step\": 1}\0x", 13));
-  ASSERT_TRUE(s1->last_answer);
-  EXPECT_EQ(*s1->last_answer, "answer 1");
-  EXPECT_EQ(store->LastAnswer("s1", error).value_or(""), "answer 1");
+  EXPECT_EQ(s1->events[2].record.value_or(""), "record 1");
+  // The answer is regenerated from the records, never stored.
+  EXPECT_FALSE(s1->last_answer);
+  EXPECT_FALSE(store->LastAnswer("s1", error));
   const auto s2 = store->Load("s2", error);
   ASSERT_TRUE(s2) << error;
   EXPECT_TRUE(s2->events.empty());
@@ -78,6 +82,50 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
   ASSERT_EQ(sqlite3_step(count), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(count, 0), 0);
   sqlite3_finalize(count);
+  sqlite3_close(db);
+}
+
+// A store of schema 1 (each step's body and the last answer, no records) opens as schema 2:
+// its sessions keep their events, read without records, and their last answer until a step
+// with a record follows.
+TEST_F(SessionStoreTest, ASchemaOneStoreIsUpgradedInPlace) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "CREATE TABLE sessions (id TEXT PRIMARY KEY, create_body BLOB NOT NULL, max_uavs INTEGER NOT NULL, "
+                         "  events INTEGER NOT NULL DEFAULT 0, last_answer BLOB, last_used REAL NOT NULL);"
+                         "CREATE TABLE events (session TEXT NOT NULL, seq INTEGER NOT NULL, kind INTEGER NOT NULL, "
+                         "  body BLOB NOT NULL, PRIMARY KEY (session, seq));"
+                         // Text as the store binds it: blobs.
+                         "INSERT INTO sessions VALUES (CAST('old' AS BLOB), CAST('{}' AS BLOB), 8, 1, CAST('the answer' AS BLOB), 0);"
+                         "INSERT INTO events VALUES (CAST('old' AS BLOB), 0, 1, CAST('{\"step\": 0}' AS BLOB));"
+                         "PRAGMA user_version=1;",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  std::string error;
+  auto store = SessionStore::Open(path_, false, error);
+  ASSERT_TRUE(store) << error;
+  auto old = store->Load("old", error);
+  ASSERT_TRUE(old) << error;
+  ASSERT_EQ(old->events.size(), 1u);
+  EXPECT_EQ(old->events[0].body, R"({"step": 0})");
+  EXPECT_FALSE(old->events[0].record);
+  EXPECT_EQ(old->last_answer.value_or(""), "the answer");
+  EXPECT_EQ(store->LastAnswer("old", error).value_or(""), "the answer");
+  ASSERT_TRUE(store->AppendStep("old", R"({"step": 1})", "record 1", error)) << error;
+  EXPECT_FALSE(store->LastAnswer("old", error));
+  old = store->Load("old", error);
+  ASSERT_TRUE(old) << error;
+  ASSERT_EQ(old->events.size(), 2u);
+  EXPECT_EQ(old->events[1].record.value_or(""), "record 1");
+  store.reset();
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* version = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(version, 0), 2);
+  sqlite3_finalize(version);
   sqlite3_close(db);
 }
 
@@ -102,8 +150,9 @@ TEST_F(SessionStoreTest, AFileThatIsNotAStoreIsNamed) {
 }
 
 // A geodetic session with a zone, its create, steps and zone patches logged as the service logs
-// them; rebuilt from the reopened store by replaying the log, it answers on as the session that
-// was never interrupted, byte for byte (but for the wall-clock solve_ms).
+// them; rebuilt from the reopened store by replaying the log (each step with its record), it
+// gives every answer again byte for byte, wall-clock solve_ms included, and answers on as the
+// session that was never interrupted.
 TEST_F(SessionStoreTest, AGeodeticSessionWithZonesIsRebuiltFromItsLog) {
   const std::string create = R"({"frame": {"origin": [2.35, 48.85]}, "planner": {"method": "qp"},
       "uavs": [{"id": "A", "target": [2.3511, 48.85], "sigma": 0.3}, {"id": "B", "target": [2.35, 48.8503], "sigma": 0.3}],
@@ -143,7 +192,7 @@ TEST_F(SessionStoreTest, AGeodeticSessionWithZonesIsRebuiltFromItsLog) {
       const live::StepAnswer answer = uninterrupted->Step(parse(step(k)));
       ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered) << (answer.errors.empty() ? "" : answer.errors[0].message);
       answers.push_back(answer.document);
-      ASSERT_TRUE(store->AppendStep("g1", step(k), json::Dump(answer.document), error)) << error;
+      ASSERT_TRUE(store->AppendStep("g1", step(k), live::EncodeStepRecord(uninterrupted->last_record()), error)) << error;
     }
   }
   auto store = SessionStore::Open(path_, true, error);
@@ -159,16 +208,19 @@ TEST_F(SessionStoreTest, AGeodeticSessionWithZonesIsRebuiltFromItsLog) {
     if (event.kind == StoredEventKind::kPatch) {
       ASSERT_TRUE(rebuilt.Patch(parse(event.body)).errors.empty());
     } else {
-      const live::StepAnswer answer = rebuilt.Step(parse(event.body));
+      ASSERT_TRUE(event.record);
+      const std::optional<RecordedStep> record = live::DecodeStepRecord(*event.record);
+      ASSERT_TRUE(record) << *event.record;
+      const live::StepAnswer answer = rebuilt.Step(parse(event.body), &*record);
       ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
-      replayed.push_back(text(answer.document));
+      replayed.push_back(json::Dump(answer.document));
     }
   }
   ASSERT_EQ(replayed.size(), answers.size());
-  for (std::size_t k = 0; k < answers.size(); ++k) EXPECT_EQ(replayed[k], text(answers[k])) << "step " << k;
+  for (std::size_t k = 0; k < answers.size(); ++k) EXPECT_EQ(replayed[k], json::Dump(answers[k])) << "step " << k;
   // The patched zone acted on the log: A, flying into it, escapes.
   EXPECT_TRUE(answers[2]["uavs"][0]["escaping"].get<bool>());
-  EXPECT_EQ(*stored->last_answer, json::Dump(answers.back()));
+  EXPECT_FALSE(stored->last_answer);
   // Both carry on alike: a zone removed, the next step, the state.
   ASSERT_TRUE(uninterrupted->Patch(parse(remove_zone)).errors.empty());
   ASSERT_TRUE(rebuilt.Patch(parse(remove_zone)).errors.empty());

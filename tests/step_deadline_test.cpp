@@ -5,10 +5,14 @@
 #include "ecaso/validation.h"
 #include "json_codec.h"
 #include "live_session.h"
+#include "step_record.h"
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <random>
 #include <string>
@@ -22,7 +26,9 @@ constexpr double kTau = 1.0;
 constexpr double kEpsilon = 0.01;
 constexpr double kBodies = 1.0;  // r_a + r_b at the default radius 0.5 m
 
-live::Session MakeSession(const Json& document, int max_uavs = 1024) {
+// Every pair listed (`pairs: "all"`), so that ExpectSafe knows each unlisted pair is out of the plan.
+live::Session MakeSession(Json document, int max_uavs = 1024) {
+  document["pairs"] = "all";
   const live::SessionSpecParse parsed = live::ParseSessionSpec(document, max_uavs);
   EXPECT_TRUE(parsed.spec) << (parsed.errors.empty() ? "" : parsed.errors[0].message);
   return live::Session("deadline", parsed.spec.value(), max_uavs);
@@ -147,6 +153,94 @@ TEST(StepDeadline, ACrowdedSwapUnderATinyDeadlineAnswersSafePlansAndSaysItWasCut
     ExpectSafe(answer, 5.0);
     for (std::size_t k = 0; k < truth.size(); ++k) truth[k] += At(answer["uavs"][k]["velocity"]) * kTau;
   }
+}
+
+// A session rebuilt from its step bodies and their records (as the store keeps them, through
+// their text) is the one that answered, although the clock cut its steps: every answer again
+// byte for byte, wall-clock fields included, and the same state after.
+TEST(StepDeadline, StepsCutByTheClockAreReplayedFromTheirRecordsAsTheyWereAnswered) {
+  const Json uavs = Ring(64, 6.0);
+  const Json create = {{"tau", kTau}, {"epsilon", kEpsilon}, {"step_deadline", kMinStepDeadline}, {"uavs", uavs}};
+  live::Session live = MakeSession(create);
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> truth;
+  for (const Json& u : uavs) truth.push_back(At(u["start"]));
+  std::vector<Json> bodies;
+  std::vector<std::string> answers, records;
+  int cut = 0;
+  for (int step = 0; step < 6; ++step) {
+    Json fixes = Json::array();
+    for (std::size_t k = 0; k < truth.size(); ++k)
+      fixes.push_back({{"id", uavs[k]["id"]}, {"position", {truth[k].x() + noise(rng), truth[k].y() + noise(rng)}}});
+    bodies.push_back({{"step", step}, {"fixes", fixes}});
+    const live::StepAnswer answer = live.Step(bodies.back());
+    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+    answers.push_back(live::JsonLine(answer.document));
+    records.push_back(live::EncodeStepRecord(live.last_record()));
+    const Json plain = Plain(answer.document);
+    cut += plain["solver"]["deadline_hit"].get<bool>();
+    for (std::size_t k = 0; k < truth.size(); ++k) truth[k] += At(plain["uavs"][k]["velocity"]) * kTau;
+  }
+  EXPECT_GT(cut, 0) << "the clock cut no step";
+  live::Session rebuilt = MakeSession(create);
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const std::optional<RecordedStep> record = live::DecodeStepRecord(records[k]);
+    ASSERT_TRUE(record) << records[k];
+    const live::StepAnswer answer = rebuilt.Step(bodies[k], &*record);
+    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+    EXPECT_EQ(live::JsonLine(answer.document), answers[k]) << "step " << k;
+    EXPECT_EQ(live::EncodeStepRecord(rebuilt.last_record()), records[k]) << "step " << k;
+  }
+  EXPECT_EQ(json::Dump(rebuilt.State()), json::Dump(live.State()));
+}
+
+// A record reads back to the same bits, non-finite values included; other text is refused.
+TEST(StepDeadline, AStepRecordReadsBackBitForBit) {
+  RecordedStep record;
+  record.solve_ms = 0.1 + 0.2;
+  record.swap_plan_rungs = 2;
+  StepSolution solution;
+  solution.status = SolveStatus::kFallback;
+  solution.detail = {7, "qp: stopped", "previous velocities"};
+  solution.velocities = {Vec2(1.0 / 3.0, -0.0), Vec2(5e-324, -1.7976931348623157e308)};
+  solution.objective = std::numeric_limits<double>::infinity();
+  solution.gap = std::nan("");
+  solution.nodes = 3;
+  solution.iterations = 41;
+  solution.clusters = 2;
+  solution.largest_cluster = 9;
+  solution.wall_clock_hit = true;
+  solution.clock_previous = 4;
+  solution.clock_hovering = 5;
+  record.solution = solution;
+  const std::optional<RecordedStep> back = live::DecodeStepRecord(live::EncodeStepRecord(record));
+  ASSERT_TRUE(back);
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(back->solve_ms), std::bit_cast<std::uint64_t>(record.solve_ms));
+  EXPECT_EQ(back->swap_plan_rungs, 2);
+  ASSERT_TRUE(back->solution);
+  const StepSolution& s = *back->solution;
+  EXPECT_EQ(s.status, SolveStatus::kFallback);
+  EXPECT_EQ(s.detail.code, 7);
+  EXPECT_EQ(s.detail.message, "qp: stopped");
+  EXPECT_EQ(s.detail.stage, "previous velocities");
+  ASSERT_EQ(s.velocities.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k)
+    for (int axis = 0; axis < 2; ++axis)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(s.velocities[k][axis]), std::bit_cast<std::uint64_t>(solution.velocities[k][axis]));
+  EXPECT_TRUE(std::isinf(s.objective) && s.objective > 0);
+  EXPECT_TRUE(std::isnan(s.gap));
+  EXPECT_EQ(s.nodes, 3);
+  EXPECT_EQ(s.iterations, 41);
+  EXPECT_EQ(s.clusters, 2);
+  EXPECT_EQ(s.largest_cluster, 9);
+  EXPECT_TRUE(s.wall_clock_hit);
+  EXPECT_FALSE(s.budget_hit);
+  EXPECT_EQ(s.clock_previous, 4);
+  EXPECT_EQ(s.clock_hovering, 5);
+  EXPECT_FALSE(live::DecodeStepRecord("{}"));
+  EXPECT_FALSE(live::DecodeStepRecord("not json"));
+  EXPECT_FALSE(live::DecodeStepRecord(R"({"solve_ms": 1, "solution": {"status": "fine"}})"));
 }
 
 // Two UAVs fly side by side, planned in time; then a crowd joins within reach of them, so that

@@ -29,6 +29,7 @@ add_library(ecaso_http STATIC
   safety_distance_request.cpp
   serve_options.cpp
   session_store.cpp
+  step_record.cpp
   session_worker.cpp
   ${ECASO_OPENAPI_CPP})
 target_include_directories(ecaso_http PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

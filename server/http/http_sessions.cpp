@@ -312,7 +312,8 @@ bool HttpSessions::Restore(Entry& entry, httplib::Response& response) {
       return false;
     }
     const bool step = event.kind == StoredEventKind::kStep;
-    const Reply reply = Call(entry, step ? worker::session_call::kStep : worker::session_call::kPatch, event.body, response);
+    const Reply reply = Call(entry, step ? worker::session_call::kStep : worker::session_call::kPatch, event.body,
+                             response, {}, event.record.value_or(std::string()));
     if (!reply.ok) return false;
     const bool applied = step ? reply.outcome.session_outcome == live::AsString(live::StepOutcome::kAnswered)
                               : reply.outcome.session_errors.empty();
@@ -333,11 +334,11 @@ bool HttpSessions::Restore(Entry& entry, httplib::Response& response) {
   return true;
 }
 
-bool HttpSessions::Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& answer,
+bool HttpSessions::Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& record,
                           httplib::Response& response) {
   if (!store_) return true;
   std::string error;
-  const bool ok = kind == StoredEventKind::kStep ? store_->AppendStep(entry.id, body, answer, error)
+  const bool ok = kind == StoredEventKind::kStep ? store_->AppendStep(entry.id, body, record, error)
                                                  : store_->AppendPatch(entry.id, body, error);
   if (ok) return true;
   std::fprintf(stderr, "ecaso serve: session %s: the session store did not commit: %s\n", entry.id.c_str(),
@@ -352,7 +353,8 @@ bool HttpSessions::Commit(Entry& entry, StoredEventKind kind, const std::string&
 }
 
 HttpSessions::Reply HttpSessions::Call(Entry& entry, const char* call, const std::string& body,
-                                       httplib::Response& response, const std::string& create_id) {
+                                       httplib::Response& response, const std::string& create_id,
+                                       const std::string& record) {
   Reply reply;
   if (entry.dormant && !Restore(entry, response)) return reply;
   if (!entry.process.running()) {
@@ -366,6 +368,7 @@ HttpSessions::Reply HttpSessions::Call(Entry& entry, const char* call, const std
   job.scenario_text = body;
   job.session_id = create_id;
   job.session_max_uavs = entry.max_uavs;
+  job.session_record = record;
   enum class Kill { kNone, kDeadline, kMemory } kill = Kill::kNone;
   const double limit_s = entry.call_limit_s + (create_id.empty() ? 0.0 : kWorkerStartSeconds);
   const auto kill_at =
@@ -495,9 +498,10 @@ void HttpSessions::Step(const httplib::Request& request, httplib::Response& resp
     reply = Call(*entry, worker::session_call::kStep, request.body, response);
     if (!reply.ok) return;
     if (reply.outcome.session_outcome == live::AsString(live::StepOutcome::kAnswered) &&
-        !Commit(*entry, StoredEventKind::kStep, request.body, reply.outcome.body, response))
+        !Commit(*entry, StoredEventKind::kStep, request.body, reply.outcome.session_record, response))
       return;
-    // A resend gets the answer the client was sent, also when its session was rebuilt since.
+    // A resend gets the answer the client was sent: the worker regenerates it from the step's
+    // record, but a session stored without records (schema 1) kept the answer itself.
     if (std::string error; store_ && reply.outcome.session_outcome == live::AsString(live::StepOutcome::kReplayed))
       if (std::optional<std::string> stored = store_->LastAnswer(entry->id, error)) reply.outcome.body = std::move(*stored);
   }

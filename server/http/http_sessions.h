@@ -119,8 +119,9 @@ class HttpSessions {
   /// Sends one call to the session's worker (the caller holds entry.mutex). When the worker does
   /// not answer within the call limit and memory cap, it is killed, the session is ended, and the
   /// problem is written to `response`.
+  /// `record`: a replayed step's stored record.
   Reply Call(Entry& entry, const char* call, const std::string& body, httplib::Response& response,
-             const std::string& create_id = {});
+             const std::string& create_id = {}, const std::string& record = {});
   void Forget(Entry& entry, SessionEnd why);
   /// Rebuilds a dormant session in a fresh worker from its stored log (the caller holds
   /// entry.mutex); false with the problem written when it cannot.
@@ -128,7 +129,8 @@ class HttpSessions {
   /// Commits an accepted call before it is answered. When the write fails, the worker is stopped
   /// (the session is rebuilt from the store at its next request, without this call) and 503 is
   /// written.
-  bool Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& answer,
+  /// A step is stored with its record (the worker's), not its answer.
+  bool Commit(Entry& entry, StoredEventKind kind, const std::string& body, const std::string& record,
               httplib::Response& response);
   void RemoveStored(const std::string& id);
   std::string StateWithTtl(const std::string& state) const;

@@ -129,12 +129,30 @@ SessionSpecParse ParseSessionSpec(const nlohmann::json& document, int max_uavs) 
 
 SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const ValidationLimits& limits) {
   SessionSpecParse out;
-  json::ScenarioParse scenario = json::ParseScenario(document, limits, ValidationScope::kSession);
+  // `pairs` is the answers' own, not a scenario's: read here, the rest by the scenario reader.
+  std::optional<bool> all_pairs;
+  std::vector<FieldError> pair_errors;
+  const auto pairs = document.is_object() ? document.find("pairs") : document.end();
+  if (document.is_object() && pairs != document.end()) {
+    if (pairs->is_string() && (*pairs == "binding" || *pairs == "all")) all_pairs = *pairs == "all";
+    else pair_errors.push_back({"pairs", "pairs must be \"binding\" or \"all\" (got " + json::Excerpt(*pairs) + ")"});
+  }
+  json::ScenarioParse scenario = pairs == document.end()
+                                     ? json::ParseScenario(document, limits, ValidationScope::kSession)
+                                     : json::ParseScenario([&] {
+                                         Json rest = document;
+                                         rest.erase("pairs");
+                                         return rest;
+                                       }(),
+                                                           limits, ValidationScope::kSession);
   out.errors = std::move(scenario.errors);
+  for (FieldError& error : pair_errors) out.errors.push_back(std::move(error));
+  if (!out.errors.empty()) return out;
   if (scenario.scenario) {
     out.spec = SessionSpecOf(*scenario.scenario);
     out.spec->frame = scenario.frame;
     out.spec->obstacle_zones = std::move(scenario.obstacle_zones);
+    out.spec->all_pairs = all_pairs.value_or(false);
   }
   return out;
 }
@@ -155,6 +173,7 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   if (spec.settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
   if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
+  if (spec.all_pairs) out["pairs"] = "all";
   json::Document uavs = json::Document::array();
   for (const UavSpec& u : spec.uavs) uavs.push_back(UavToJson(u));
   out["uavs"] = std::move(uavs);
@@ -201,13 +220,14 @@ Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
       stall_detector_(spec.uavs.size()),
       frame_(spec.frame),
       projection_(spec.frame ? std::make_unique<json::GeoProjection>(*spec.frame) : nullptr),
-      obstacle_zones_(spec.obstacle_zones) {
+      obstacle_zones_(spec.obstacle_zones),
+      all_pairs_(spec.all_pairs) {
   obstacle_zones_.resize(spec.settings.obstacles.size());
 }
 
 json::Document Session::Position(const Vec2& p) const { return json::PositionToJson(p, projection_.get()); }
 
-StepAnswer Session::Step(const nlohmann::json& body) {
+StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorded) {
   StepAnswer answer;
   answer.next_step = next_step();
   Fields fields(answer.errors, projection_.get());
@@ -296,7 +316,10 @@ StepAnswer Session::Step(const nlohmann::json& body) {
     answer.outcome = StepOutcome::kInvalid;
     return answer;
   }
-  const StepReport& report = any_velocity ? controller_.Step(fixes_, velocities_) : controller_.Step(fixes_);
+  const StepReport& report = recorded       ? controller_.Replay(fixes_, velocities_, *recorded)
+                             : any_velocity ? controller_.Step(fixes_, velocities_)
+                                            : controller_.Step(fixes_);
+  last_record_ = RecordOf(report);
   last_body_ = body;
   CountStall(report);
   last_answer_ = Answer(report);
@@ -350,6 +373,7 @@ json::Document Session::Answer(const StepReport& report) const {
   }
   json::Document pairs = json::Document::array();
   for (const ConflictPair& p : report.pairs) {
+    if (!all_pairs_ && !(p.planned_distance <= kListedPairFactor * p.required)) continue;
     json::Document entry;
     entry["a"] = uavs[report.commands[p.a].slot].spec.id;
     entry["b"] = uavs[report.commands[p.b].slot].spec.id;
@@ -361,6 +385,7 @@ json::Document Session::Answer(const StepReport& report) const {
     pairs.push_back(std::move(entry));
   }
   out["pairs"] = std::move(pairs);
+  out["pairs_total"] = report.pairs.size();
   const StepSolution& s = report.solution;
   json::Document solver;
   solver["method"] = AsString(controller_.settings().planner.method);
@@ -650,6 +675,7 @@ json::Document Session::State() const {
   if (settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = settings.filter.intruder_process_noise;
   if (settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
+  if (all_pairs_) out["pairs"] = "all";
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;
     out["obstacles"] = ObstaclesToJson(settings.obstacles, projection_.get());

@@ -37,7 +37,13 @@ struct SessionSpec {
   std::optional<json::GeoFrame> frame;
   /// Per obstacle of settings.obstacles, the zone it came from; empty for an obstacle (or none).
   std::vector<std::string> obstacle_zones;
+  /// `pairs: "all"` at create: every answer lists every pair of the plan, not only the close ones.
+  bool all_pairs = false;
 };
+
+/// The answers' default pair list: the pairs whose planned distance is within this factor of
+/// their required distance, the ones whose constraint binds or nearly binds.
+inline constexpr double kListedPairFactor = 1.1;
 
 struct SessionSpecParse {
   std::optional<SessionSpec> spec;  ///< set only when `errors` is empty
@@ -95,7 +101,11 @@ class Session {
  public:
   Session(std::string id, const SessionSpec& spec, int max_uavs);
 
-  StepAnswer Step(const nlohmann::json& body);
+  /// With `recorded` (the record of the step when it was first answered, see last_record), the
+  /// step is replayed with the wall clock's facts it had then: the same answer, byte for byte.
+  StepAnswer Step(const nlohmann::json& body, const RecordedStep* recorded = nullptr);
+  /// The clock's facts of the last step answered: what a store keeps so that Step can rebuild it.
+  const RecordedStep& last_record() const { return last_record_; }
   /// All or nothing: every field is checked before anything changes.
   PatchAnswer Patch(const nlohmann::json& body);
   /// id, settings, next step and every UAV's state.
@@ -137,8 +147,10 @@ class Session {
   std::optional<json::GeoFrame> frame_;
   std::unique_ptr<json::GeoProjection> projection_;  // set with frame_
   std::vector<std::string> obstacle_zones_;          // per controller obstacle, its zone or ""
+  bool all_pairs_;
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;
+  RecordedStep last_record_;
 };
 
 }  // namespace ecaso::live

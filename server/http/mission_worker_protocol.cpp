@@ -86,7 +86,8 @@ std::string EncodeJob(const MissionJob& job) {
                      {"query", query},
                      {"session_call", job.session_call},
                      {"session_id", job.session_id},
-                     {"session_max_uavs", job.session_max_uavs}};
+                     {"session_max_uavs", job.session_max_uavs},
+                     {"session_record", job.session_record}};
   // Session ids and bodies are client text: never let invalid UTF-8 throw here.
   return Frame(head.dump(-1, ' ', false, Json::error_handler_t::replace), job.scenario_text);
 }
@@ -107,6 +108,7 @@ std::optional<MissionJob> DecodeJob(const std::string& head_text, std::string pa
     job.session_call = head.at("session_call").get<std::string>();
     job.session_id = head.at("session_id").get<std::string>();
     job.session_max_uavs = head.at("session_max_uavs").get<int>();
+    job.session_record = head.at("session_record").get<std::string>();
     return job;
   } catch (const Json::exception&) {
     return std::nullopt;
@@ -125,7 +127,8 @@ std::string EncodeOutcome(const MissionOutcome& outcome) {
                      {"failures", outcome.failures},
                      {"session_outcome", outcome.session_outcome},
                      {"session_errors", errors},
-                     {"session_next_step", outcome.session_next_step}};
+                     {"session_next_step", outcome.session_next_step},
+                     {"session_record", outcome.session_record}};
   return Frame(head.dump(-1, ' ', false, Json::error_handler_t::replace), outcome.body);
 }
 
@@ -146,6 +149,7 @@ std::optional<MissionOutcome> DecodeOutcome(const std::string& head_text, std::s
     for (const auto& error : head.at("session_errors"))
       outcome.session_errors.push_back({error.at(0).get<std::string>(), error.at(1).get<std::string>()});
     outcome.session_next_step = head.at("session_next_step").get<int>();
+    outcome.session_record = head.at("session_record").get<std::string>();
     return outcome;
   } catch (const Json::exception&) {
     return std::nullopt;

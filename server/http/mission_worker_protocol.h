@@ -49,6 +49,9 @@ struct MissionJob {
   std::string session_call;
   std::string session_id;     ///< with "create"
   int session_max_uavs = 0;   ///< with "create": the service's --max-uavs
+  /// With "step" when the service rebuilds a session: the step's stored record (step_record.h),
+  /// so that it is replayed with the wall clock's facts it was first answered with.
+  std::string session_record;
 };
 
 /// The calls a session worker answers (session_worker.h). The outcome's body is the session's
@@ -74,6 +77,8 @@ struct MissionOutcome {
   std::string session_outcome;
   std::vector<FieldError> session_errors;
   int session_next_step = 0;
+  /// An answered step's record (step_record.h): what the store keeps beside its body.
+  std::string session_record;
 };
 
 enum class FrameStatus { kOk, kEndOfFile, kBroken };

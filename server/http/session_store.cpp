@@ -7,7 +7,9 @@
 namespace ecaso::http {
 namespace {
 
-constexpr int kSchemaVersion = 1;
+// 2: each step event holds its record, and sessions.last_answer is left NULL; a schema-1 store
+// is upgraded in place (its sessions replay as they did, their last answer as stored).
+constexpr int kSchemaVersion = 2;
 
 // Prepared statements, by index into SessionStore::statements_.
 enum Statement {
@@ -113,7 +115,7 @@ std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, bool f
       version = sqlite3_column_int(read, 0);
     sqlite3_finalize(read);
   }
-  if (version != 0 && version != kSchemaVersion) {
+  if (version != 0 && version != 1 && version != kSchemaVersion) {
     error = "the session store " + path + " has schema version " + std::to_string(version) + "; this ecaso reads " +
             std::to_string(kSchemaVersion);
     return nullptr;
@@ -122,10 +124,10 @@ std::unique_ptr<SessionStore> SessionStore::Open(const std::string& path, bool f
       "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, create_body BLOB NOT NULL, "
       "  max_uavs INTEGER NOT NULL, events INTEGER NOT NULL DEFAULT 0, last_answer BLOB, last_used REAL NOT NULL);"
       "CREATE TABLE IF NOT EXISTS events (session TEXT NOT NULL, seq INTEGER NOT NULL, kind INTEGER NOT NULL, "
-      "  body BLOB NOT NULL, PRIMARY KEY (session, seq));"
-      "PRAGMA user_version=1;"
-      "COMMIT";
-  if (!store->Exec(schema, error)) {
+      "  body BLOB NOT NULL, record BLOB, PRIMARY KEY (session, seq));";
+  const char* upgrade = version == 1 ? "ALTER TABLE events ADD COLUMN record BLOB;" : "";
+  const std::string setup = std::string(schema) + upgrade + "PRAGMA user_version=" + std::to_string(kSchemaVersion) + ";COMMIT";
+  if (!store->Exec(setup.c_str(), error)) {
     error = "cannot set up the session store " + path + ": " + error;
     return nullptr;
   }
@@ -171,15 +173,15 @@ bool SessionStore::Create(const std::string& id, const std::string& create_body,
 }
 
 bool SessionStore::Append(const std::string& id, StoredEventKind kind, const std::string& body,
-                          const std::string* answer, std::string& error) {
+                          const std::string* record, std::string& error) {
   std::lock_guard lock(mutex_);
   sqlite3_stmt* insert = Prepared(kInsertEvent,
-                                  "INSERT INTO events (session, seq, kind, body) "
-                                  "SELECT id, events, ?2, ?3 FROM sessions WHERE id = ?1",
+                                  "INSERT INTO events (session, seq, kind, body, record) "
+                                  "SELECT id, events, ?2, ?3, ?4 FROM sessions WHERE id = ?1",
                                   error);
   sqlite3_stmt* update =
-      answer ? Prepared(kUpdateAfterStep,
-                        "UPDATE sessions SET events = events + 1, last_answer = ?2, last_used = ?3 WHERE id = ?1", error)
+      record ? Prepared(kUpdateAfterStep,
+                        "UPDATE sessions SET events = events + 1, last_answer = NULL, last_used = ?3 WHERE id = ?1", error)
              : Prepared(kUpdateAfterPatch, "UPDATE sessions SET events = events + 1, last_used = ?3 WHERE id = ?1",
                         error);
   if (!insert || !update) return false;
@@ -188,8 +190,8 @@ bool SessionStore::Append(const std::string& id, StoredEventKind kind, const std
   {
     const Use use_insert(insert), use_update(update);
     ok = Bind(insert, 1, id) && sqlite3_bind_int(insert, 2, static_cast<int>(kind)) == SQLITE_OK &&
-         Bind(insert, 3, body) && sqlite3_step(insert) == SQLITE_DONE && sqlite3_changes(db_) == 1 &&
-         Bind(update, 1, id) && (!answer || Bind(update, 2, *answer)) &&
+         Bind(insert, 3, body) && (!record || Bind(insert, 4, *record)) && sqlite3_step(insert) == SQLITE_DONE &&
+         sqlite3_changes(db_) == 1 && Bind(update, 1, id) &&
          sqlite3_bind_double(update, 3, NowUnix()) == SQLITE_OK && sqlite3_step(update) == SQLITE_DONE;
     if (!ok) error = sqlite3_changes(db_) == 0 ? "session " + id + " is not in the store" : sqlite3_errmsg(db_);
   }
@@ -201,9 +203,9 @@ bool SessionStore::Append(const std::string& id, StoredEventKind kind, const std
   return ok;
 }
 
-bool SessionStore::AppendStep(const std::string& id, const std::string& body, const std::string& answer,
+bool SessionStore::AppendStep(const std::string& id, const std::string& body, const std::string& record,
                               std::string& error) {
-  return Append(id, StoredEventKind::kStep, body, &answer, error);
+  return Append(id, StoredEventKind::kStep, body, &record, error);
 }
 
 bool SessionStore::AppendPatch(const std::string& id, const std::string& body, std::string& error) {
@@ -246,7 +248,8 @@ std::optional<StoredSession> SessionStore::Load(const std::string& id, std::stri
   std::lock_guard lock(mutex_);
   sqlite3_stmt* head = Prepared(
       kSelectSession, "SELECT create_body, max_uavs, last_used, last_answer FROM sessions WHERE id = ?1", error);
-  sqlite3_stmt* events = Prepared(kSelectEvents, "SELECT kind, body FROM events WHERE session = ?1 ORDER BY seq", error);
+  sqlite3_stmt* events =
+      Prepared(kSelectEvents, "SELECT kind, body, record FROM events WHERE session = ?1 ORDER BY seq", error);
   if (!head || !events) return std::nullopt;
   StoredSession out;
   out.id = id;
@@ -265,7 +268,9 @@ std::optional<StoredSession> SessionStore::Load(const std::string& id, std::stri
   if (!Bind(events, 1, id)) return std::nullopt;
   int stepped = SQLITE_ROW;
   while ((stepped = sqlite3_step(events)) == SQLITE_ROW)
-    out.events.push_back({static_cast<StoredEventKind>(sqlite3_column_int(events, 0)), Text(events, 1)});
+    out.events.push_back({static_cast<StoredEventKind>(sqlite3_column_int(events, 0)), Text(events, 1),
+                          sqlite3_column_type(events, 2) == SQLITE_NULL ? std::nullopt
+                                                                        : std::optional<std::string>(Text(events, 2))});
   if (stepped != SQLITE_DONE) {
     error = sqlite3_errmsg(db_);
     return std::nullopt;

@@ -1,10 +1,11 @@
 // The crash-safe store of live sessions (`ecaso serve --session-store PATH`), an SQLite file.
 //
-// Event sourcing: a session's Controller is deterministic given its inputs, so the store keeps
-// each session's create document and every accepted request that changed it (step bodies and
-// applied PATCHes), in order, plus the last step's answer as it was sent. Replaying them in a
-// fresh session worker rebuilds the session, whose later answers are then those of a run that
-// never stopped; a resend of the last step gets the stored answer. Each append is committed
+// Event sourcing: a session's Controller is deterministic given its inputs and the wall clock's
+// facts of each step, so the store keeps each session's create document and every accepted
+// request that changed it (step bodies, each with its step's record of those facts, and applied
+// PATCHes), in order. Replaying them in a fresh session worker rebuilds the session as it was,
+// bit for bit: its last answer is regenerated, and its later answers are those of a run that
+// never stopped. Each append is committed
 // before the answer is sent, so an answer a client saw is never lost: WAL with synchronous=NORMAL
 // by default (durable against a restart or a kill of the service), or FULL (an fsync per commit:
 // durable against a power loss too).
@@ -33,6 +34,9 @@ enum class StoredEventKind { kStep = 1, kPatch = 2 };
 struct StoredEvent {
   StoredEventKind kind = StoredEventKind::kStep;
   std::string body;  ///< the request body exactly as the client sent it
+  /// A step's record (step_record.h); absent for a patch, and for a step stored by a store of
+  /// schema 1, which kept the last answer instead.
+  std::optional<std::string> record;
 };
 
 /// What a session is rebuilt from.
@@ -42,7 +46,8 @@ struct StoredSession {
   int max_uavs = 0;            ///< the --max-uavs it was created under (joins are checked against it)
   double last_used_unix = 0;   ///< wall clock, s: its create or its last step or patch
   std::vector<StoredEvent> events;
-  std::optional<std::string> last_answer;  ///< the last step's answer, bytes as sent
+  /// Schema 1 stores only: the last step's answer, bytes as sent (its steps have no records).
+  std::optional<std::string> last_answer;
 };
 
 /// A stored session's id and when it was last used, for expiry.
@@ -63,13 +68,15 @@ class SessionStore {
 
   // Each write is one committed transaction; false with `error` when it did not commit.
   bool Create(const std::string& id, const std::string& create_body, int max_uavs, std::string& error);
-  bool AppendStep(const std::string& id, const std::string& body, const std::string& answer, std::string& error);
+  bool AppendStep(const std::string& id, const std::string& body, const std::string& record, std::string& error);
   bool AppendPatch(const std::string& id, const std::string& body, std::string& error);
   /// Removes a session and its events (ended, expired or lost).
   bool Remove(const std::string& id, std::string& error);
 
   std::vector<StoredSessionHead> Sessions(std::string& error);
   std::optional<StoredSession> Load(const std::string& id, std::string& error);
+  /// The last answer a schema-1 store kept for the session; nullopt once a step with a record
+  /// followed it (the worker then regenerates the answer).
   std::optional<std::string> LastAnswer(const std::string& id, std::string& error);
 
   const std::string& path() const { return path_; }
@@ -77,7 +84,7 @@ class SessionStore {
  private:
   SessionStore() = default;
   bool Exec(const char* sql, std::string& error);
-  bool Append(const std::string& id, StoredEventKind kind, const std::string& body, const std::string* answer,
+  bool Append(const std::string& id, StoredEventKind kind, const std::string& body, const std::string* record,
               std::string& error);
   sqlite3_stmt* Prepared(int which, const char* sql, std::string& error);
 

@@ -1,6 +1,7 @@
 #include "session_worker.h"
 
 #include "json_bounded.h"
+#include "step_record.h"
 
 namespace ecaso::worker {
 namespace {
@@ -39,10 +40,15 @@ MissionOutcome AnswerSessionCall(const MissionJob& job, std::unique_ptr<live::Se
   if (!session) return Refused("a session call before create");
   if (job.session_call == session_call::kState) return Answered(session_call::kState, json::Dump(session->State()));
   if (job.session_call == session_call::kStep) {
-    live::StepAnswer answer = session->Step(*body.document);
-    MissionOutcome outcome = Answered(live::AsString(answer.outcome), json::Dump(answer.document));
+    std::optional<RecordedStep> recorded;
+    if (!job.session_record.empty() && !(recorded = live::DecodeStepRecord(job.session_record)))
+      return Refused("the worker could not read a stored step record");
+    live::StepAnswer answer = session->Step(*body.document, recorded ? &*recorded : nullptr);
+    // Compact: a step's answer is the one large document of a session, sent every tau.
+    MissionOutcome outcome = Answered(live::AsString(answer.outcome), live::JsonLine(answer.document));
     outcome.session_errors = std::move(answer.errors);
     outcome.session_next_step = answer.next_step;
+    if (answer.outcome == live::StepOutcome::kAnswered) outcome.session_record = live::EncodeStepRecord(session->last_record());
     return outcome;
   }
   if (job.session_call == session_call::kPatch) {

@@ -212,6 +212,47 @@ test('a geodetic session with zones carries on after kill -9 and a restart, answ
   assert.deepEqual(state.obstacles.map((o) => o.name), ['mast', 'tfr']);
 });
 
+// Steps cut by their deadline depend on the clock, so no second run can repeat them: the session
+// rebuilt after the kill must be the one that answered them. A crowded swap under the least
+// step_deadline is cut at most steps; after kill -9 and a restart the resend of the last step
+// gets the bytes it got before, and the state (every filter and last command) is the one before
+// the kill.
+test('a session whose steps the deadline cut is rebuilt after kill -9 as it answered them', async () => {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
+  try {
+    const count = 32;
+    const ring = 6 * count / (2 * Math.PI);
+    const starts = Array.from({ length: count }, (_, k) => [ring * Math.cos(2 * Math.PI * k / count), ring * Math.sin(2 * Math.PI * k / count)]);
+    const session = { tau: 1.0, step_deadline: 0.001, planner: { method: 'qp' },
+      uavs: starts.map((p, k) => ({ id: `R${k}`, target: [-p[0], -p[1]] })) };
+    const store = path.join(dir, 'sessions.db');
+    let server = await startServer(['--session-store', store]);
+    const id = await createSession(server.url, session);
+    const next = rng(5);
+    const truth = starts.map((p) => [...p]);
+    const killAfter = 3 + Math.floor(rng(11)() * 4);
+    let cut = 0;
+    for (let step = 0; step <= killAfter + 2; ++step) {
+      const body = { step, fixes: truth.map((p, k) => ({ id: `R${k}`, position: [p[0] + gaussian(next), p[1] + gaussian(next)] })) };
+      const text = await stepText(server.url, id, body);
+      const answer = JSON.parse(text);
+      cut += answer.solver.deadline_hit;
+      answer.uavs.forEach((u, k) => { truth[k][0] += u.velocity[0]; truth[k][1] += u.velocity[1]; });
+      if (step !== killAfter) continue;
+      const before = await (await request(server.url, 'GET', `/v1/sessions/${id}`)).text();
+      await killHard(server);
+      server = await startServer(['--session-store', store]);
+      assert.equal(await stepText(server.url, id, body), text, 'the resend after the restart gets the bytes it got');
+      assert.equal(await (await request(server.url, 'GET', `/v1/sessions/${id}`)).text(), before,
+        `the rebuilt session is the one that answered (killed after step ${killAfter})`);
+    }
+    assert.ok(cut > 0, 'the deadline cut no step');
+    await server.stop();
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
 test('a stored session idle past --session-ttl is removed at the restart', async () => {
   const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
   try {

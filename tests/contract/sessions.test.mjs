@@ -218,6 +218,36 @@ test('step_deadline: tau / 2 by default, set at create, its bounds named; a miss
   for (const id of [defaulted.id, set.id]) assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
 });
 
+test('pairs: the answers list the pairs that bind or nearly bind, or every pair with "all"', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  // A and B head-on 12 m apart (their pair binds); C 30 m off, within reach of the look-ahead.
+  const uavs = [{ id: 'A', target: [30, 0] }, { id: 'B', target: [-18, 0] }, { id: 'C', target: [30, 30] }];
+  const fixes = { step: 0, fixes: [{ id: 'A', position: [0, 0] }, { id: 'B', position: [12, 0] }, { id: 'C', position: [0, 30] }] };
+  const answers = {};
+  for (const pairs of [undefined, 'binding', 'all']) {
+    const state = await create(spec, base, { planner: { method: 'qp' }, uavs, ...(pairs ? { pairs } : {}) });
+    assert.equal(state.pairs, pairs === 'all' ? 'all' : undefined);
+    answers[pairs ?? 'default'] = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post',
+      await request(base, 'POST', `/v1/sessions/${state.id}/steps`, fixes));
+    assert.equal((await request(base, 'DELETE', `/v1/sessions/${state.id}`)).status, 204);
+  }
+  const all = answers.all;
+  assert.equal(all.pairs.length, all.pairs_total);
+  assert.ok(all.pairs_total >= 2, JSON.stringify(all.pairs));
+  const close = all.pairs.filter((p) => p.planned_distance <= 1.1 * p.required);
+  assert.ok(close.length >= 1 && close.length < all.pairs.length, JSON.stringify(all.pairs));
+  for (const name of ['default', 'binding']) {
+    assert.deepEqual(answers[name].pairs, close);
+    assert.equal(answers[name].pairs_total, all.pairs_total);
+    assert.deepEqual(answers[name].uavs, all.uavs);
+  }
+  for (const value of ['some', 1, null]) {
+    await expectProblem(spec, '/v1/sessions', 'post',
+      await request(base, 'POST', '/v1/sessions', { pairs: value, uavs }), 422, ['pairs']);
+  }
+});
+
 test('unknown sessions and wrong methods', async () => {
   const spec = await loadSpec();
   const base = baseUrl();
