@@ -45,7 +45,7 @@ StepTexts RingStep(int count, double spacing, int stored) {
     fixes.emplace_back(position);
   }
   ecaso::live::Session session("bench", spec, count);
-  const std::string body = ecaso::json::Dump(ecaso::live::FixLogStep(0, spec.uavs, fixes));
+  const std::string body = ecaso::live::JsonLine(ecaso::live::FixLogStep(0, spec.uavs, fixes));  // as a client sends it
   const ecaso::live::StepAnswer answer = session.Step(nlohmann::json::parse(body));
   return {body, stored == 2 ? ecaso::json::Dump(answer.document) : ecaso::live::EncodeStepRecord(session.last_record())};
 }
