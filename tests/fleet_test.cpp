@@ -7,6 +7,7 @@
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/enum_names.h"
+#include "ecaso/validation.h"
 #include "scenario_files.h"
 
 #include <boost/math/distributions/normal.hpp>
@@ -508,6 +509,31 @@ TEST(SwapPlanRegression, CircleSwapsLandWithinTenPercentOfTheirBound) {
     EXPECT_LE(result.mission_time, std::floor(1.10 * bound / s.tau + 1e-9) * s.tau)
         << "circle-" << uavs << " seed " << seed << ", bound " << bound << " s";
   }
+}
+
+// A non-cooperative UAV takes no part in the plan, which is the cooperative fleet's: circle-64
+// with one far outside it, listed first (so that every planned UAV's slot is one past its index
+// in the plan), still gets its plan and lands within 1.10 of its bound, as without it.
+TEST(SwapPlanRegression, AnIntruderDoesNotStopThePlan) {
+  Scenario s = Generated(ecaso::GeneratedLayout::kCircle, 64, 1, PlannerMethod::kQp);
+  const double bound = TimeBound(s);
+  ecaso::UavSpec intruder;
+  intruder.id = "X";
+  intruder.start = Vec2(-400.0, -400.0);
+  intruder.target = Vec2(-400.0, -600.0);
+  intruder.cooperative = false;
+  s.uavs.insert(s.uavs.begin(), intruder);
+  s.area.reset();
+  s.output.rules = true;
+  s.output.trajectories = false;
+  ASSERT_TRUE(ecaso::Validate(s).empty());
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  ASSERT_FALSE(result.step_rules.empty());
+  EXPECT_GT(result.step_rules[0].fired[static_cast<std::size_t>(ecaso::ControllerRule::kSwapPlan)], 0);
+  ASSERT_EQ(result.status, MissionStatus::kCompleted);
+  EXPECT_EQ(result.metrics.collisions, 0);
+  EXPECT_EQ(*result.metrics.intruder_collisions, 0);
+  EXPECT_LE(result.mission_time, std::floor(1.10 * bound / s.tau + 1e-9) * s.tau) << "bound " << bound << " s";
 }
 
 // Without the plan the same swap is late: the plan, not the noise seed, lands it on time.

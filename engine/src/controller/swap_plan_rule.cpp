@@ -35,7 +35,11 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
                           const std::vector<ControlledUav>& uavs, double lambda, const ControllerSettings& settings,
                           int step, Clock::time_point deadline, int rung_limit, int& clock_rungs) {
   const std::size_t n = problem.uavs.size();
-  if (n < static_cast<std::size_t>(kMinUavs) || n != uavs.size()) return;
+  // The plan is the whole cooperative fleet's. Non-cooperative UAVs are not in it: it only sets
+  // preferred velocities, and the intruder rule's rows, kept every step, steer round them.
+  const auto cooperative = static_cast<std::size_t>(
+      std::count_if(uavs.begin(), uavs.end(), [](const ControlledUav& u) { return u.spec.cooperative; }));
+  if (n < static_cast<std::size_t>(kMinUavs) || n != cooperative) return;
   // The plan runs from the declared starts: from first fixes, a metre off, the search stalled
   // short of lambda; from the declared ones it is the same for every noise seed. A fleet whose
   // fixes disagree with its declared starts (a live session that sent none) gets no plan.
@@ -87,10 +91,11 @@ void SwapPlanRule::Search(const StepProblem& problem, const std::vector<int>& sl
     }
   }
   if (!(best.least_separation >= lambda) || best.longest_step > step_limit * (1.0 + 1e-9)) return;
-  plan_.resize((static_cast<std::size_t>(steps) + 1) * n);
+  const std::size_t fleet = uavs.size();  // Follow's stride
+  plan_.assign((static_cast<std::size_t>(steps) + 1) * fleet, Vec2::Zero());
   for (int t = 0; t <= steps; ++t)
     for (std::size_t i = 0; i < n; ++i)
-      plan_[static_cast<std::size_t>(t) * n + static_cast<std::size_t>(slot_of[i])] = best_plan.At(t, static_cast<int>(i));
+      plan_[static_cast<std::size_t>(t) * fleet + static_cast<std::size_t>(slot_of[i])] = best_plan.At(t, static_cast<int>(i));
   steps_ = steps;
   begins_ = step;
 }
