@@ -3,7 +3,7 @@
 // without it (planner.rules.intruder false: the fleet tracks the intruder but does not avoid it).
 // Then the fix monitor on the same fleets without the intruder, calm and with one UAV blown off
 // its line. Prints the markdown tables of docs/performance.md ("Non-cooperative traffic").
-//   build/bench/ecaso_intruder_bench [--seeds N]
+//   build/bench/ecaso_intruder_bench [--seeds N] [--undeclared (its last table only)]
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/validation.h"
@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -129,23 +130,99 @@ void Monitor(const char* name, Scenario (*make)(std::uint64_t), int seeds) {
               static_cast<double>(false_flags) / static_cast<double>(uav_steps), flagged_runs, seeds, latest_flag, collisions);
 }
 
+// The same intruder runs with the intruder not declared: a UAV the controller believes cooperative
+// whose link is lost (uavs[].lost_link), so that the world flies it on the intruder's path whatever
+// its commands. Its commands agree with that path until the fleet asks it to give way: the table
+// counts from its first command at least kIgnored off its path (a deviation one fix can show
+// against 1 m of GPS noise) to its first flag, its collisions with the fleet and (the largest)
+// its estimate's error at the start of the step one began in, and the flags of the others (false
+// alarms).
+// With the monitor off, a fleet that never learns.
+constexpr double kIgnored = 1.0;  // m/s
+
+void Undeclared(const char* name, Scenario (*make)(std::uint64_t), int seeds, bool monitor) {
+  int asked_runs = 0, flagged_runs = 0, hit_runs = 0, hits = 0, other_collisions = 0, completed = 0;
+  long long false_flags = 0;
+  std::vector<int> lag;
+  double worst_error = 0.0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    Scenario s = make(static_cast<std::uint64_t>(seed));
+    UavSpec& lost = s.uavs.back();
+    lost.cooperative = true;
+    lost.lost_link = true;
+    s.filter.fix_monitor = monitor;
+    s.output.trajectories = false;
+    const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
+    if (!errors.empty()) {
+      std::fprintf(stderr, "%s: %s\n", errors[0].path.c_str(), errors[0].message.c_str());
+      std::exit(1);
+    }
+    ecaso::MissionControl control;
+    control.keep_trajectories = true;  // its commands against its flight
+    const ecaso::MissionResult r = ecaso::RunMission(s, control);
+    const ecaso::Trajectory& path = r.trajectories.back();
+    std::optional<double> first_ignored;
+    for (std::size_t t = 0; t + 1 < path.t.size() && !first_ignored; ++t)
+      if ((path.velocity[t] - (path.true_pos[t + 1] - path.true_pos[t]) / s.tau).norm() >= kIgnored) first_ignored = path.t[t];
+    asked_runs += first_ignored.has_value();
+    int with_it = 0;
+    for (const ecaso::CollisionEvent& e : r.collision_events) {
+      if (e.a != lost.id && e.b != lost.id) continue;
+      ++with_it;
+      const auto step = static_cast<std::size_t>(std::floor(e.t / s.tau - 1e-9));
+      if (step < path.estimate.size()) worst_error = std::max(worst_error, (path.estimate[step] - path.true_pos[step]).norm());
+    }
+    hits += with_it;
+    hit_runs += with_it > 0;
+    other_collisions += r.metrics.collisions - with_it;
+    completed += r.status == ecaso::MissionStatus::kCompleted;
+    const ecaso::UavOutcome& outcome = r.uavs.back();
+    if (outcome.first_flagged) {
+      ++flagged_runs;
+      if (first_ignored) lag.push_back(static_cast<int>(std::lround((*outcome.first_flagged - *first_ignored) / s.tau)));
+    }
+    for (std::size_t k = 0; k + 1 < r.uavs.size(); ++k) false_flags += r.uavs[k].flagged_steps;
+  }
+  std::sort(lag.begin(), lag.end());
+  char lags[64] = "-";
+  if (!lag.empty()) std::snprintf(lags, sizeof lags, "%d / %d / %d", lag.front(), lag[lag.size() / 2], lag.back());
+  std::printf("| %s | %s | %d / %d | %d / %d | %s | %d / %d | %d | %.2f | %lld | %d | %d / %d |\n", name,
+              monitor ? "on" : "off", asked_runs, seeds, flagged_runs, seeds, lags, hit_runs, seeds, hits, worst_error,
+              false_flags, other_collisions, completed, seeds);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int seeds = 15;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], "--seeds") == 0) seeds = std::atoi(argv[i + 1]);
-  std::printf("| fleet | intruder rule | runs with an intruder collision | intruder collisions | runs under 1 m | "
-              "least distance, m | median least distance, m | fleet collisions | completed |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  Print("paper-8 crossing", "on", Fly(PaperCrossing, seeds, true));
-  Print("paper-8 crossing", "off", Fly(PaperCrossing, seeds, false));
-  Print("random-32", "on", Fly(Random32, seeds, true));
-  Print("random-32", "off", Fly(Random32, seeds, false));
-  std::printf("\n| fleet (fix monitor on) | UAV-steps | flagged UAV-steps, no fault (share) | runs with the blown UAV flagged | "
-              "latest first flag | collisions with a UAV blown |\n");
-  std::printf("|---|---|---|---|---|---|\n");
-  Monitor("paper-8 crossing", PaperCrossing, seeds);
-  Monitor("random-32", Random32, seeds);
+  bool undeclared_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (i + 1 < argc && std::strcmp(argv[i], "--seeds") == 0) seeds = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--undeclared") == 0) undeclared_only = true;
+  }
+  if (!undeclared_only) {
+    std::printf("| fleet | intruder rule | runs with an intruder collision | intruder collisions | runs under 1 m | "
+                "least distance, m | median least distance, m | fleet collisions | completed |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+    Print("paper-8 crossing", "on", Fly(PaperCrossing, seeds, true));
+    Print("paper-8 crossing", "off", Fly(PaperCrossing, seeds, false));
+    Print("random-32", "on", Fly(Random32, seeds, true));
+    Print("random-32", "off", Fly(Random32, seeds, false));
+    std::printf("\n| fleet (fix monitor on) | UAV-steps | flagged UAV-steps, no fault (share) | runs with the blown UAV flagged | "
+                "latest first flag | collisions with a UAV blown |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    Monitor("paper-8 crossing", PaperCrossing, seeds);
+    Monitor("random-32", Random32, seeds);
+    std::printf("\n");
+  }
+  std::printf("| fleet, intruder not declared (lost link) | fix monitor | runs it ignores a command | runs flagged | "
+              "steps from its first ignored command to its flag: least / median / most | runs with a collision with it | "
+              "collisions with it | its estimate error where one began, m | flagged UAV-steps of the others | other collisions | "
+              "completed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  Undeclared("paper-8 crossing", PaperCrossing, seeds, false);
+  Undeclared("paper-8 crossing", PaperCrossing, seeds, true);
+  Undeclared("random-32", Random32, seeds, false);
+  Undeclared("random-32", Random32, seeds, true);
   return 0;
 }

@@ -1531,7 +1531,17 @@ components:
     Uav:
       type: object
       additionalProperties: false
-      required: [id, start, target]
+      required: [id, start]
+      # A non-cooperative UAV takes no commands and needs no target.
+      if:
+        required: [cooperative]
+        properties:
+          cooperative:
+            const: false
+      else:
+        required: [target]
+        properties:
+          target: true
       properties:
         id:
           type: string
@@ -1571,9 +1581,10 @@ components:
           description: >-
             False for traffic that takes no commands (another operator's drone, a lost link): the
             controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
-            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
-            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
-            is not part of completion. Default true.
+            of it (docs/method.md, "Non-cooperative traffic"). It needs no target: a session takes
+            none; in a mission the world flies it along its waypoints, then to its target if given,
+            straight at v_max, and it leaves at the last (a mission needs waypoints or a target);
+            its arrival is not part of completion. Default true.
           default: true
         wind:
           description: >-
@@ -1581,6 +1592,14 @@ components:
             motion, m/s, speed at most 1000, so that it does not fly its commands (a fault for the
             fix monitor). Default [0, 0].
           $ref: '#/components/schemas/Point'
+        lost_link:
+          type: boolean
+          description: >-
+            Missions only (a session refuses it), for a cooperative UAV: its link is lost, so that
+            the simulated world flies it as a non-cooperative UAV (its waypoints, then its target,
+            straight at v_max; it hovers there until it arrives) whatever its commands, while the
+            controller believes it cooperative (a fault for the fix monitor). Default false.
+          default: false
     Waypoints:
       type: array
       description: Points the UAV must pass, in order, before its target; at most 1000. Default none.
@@ -2241,7 +2260,7 @@ components:
         The controller's rules that fired in the step (docs/method.md, "Rules"), each with the
         number of UAVs or pairs it acted on (swap_look_ahead: 1); rules that did not fire are left out.
       propertyNames:
-        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape, intruder]
+        enum: [single_fix, young_filter, landing_order, critical_path, swap_look_ahead, swap_plan, stall_rule, sides_unknown, roundabout, route, keep_out, escape, intruder, lost_track]
       additionalProperties:
         type: integer
         minimum: 1
@@ -2390,7 +2409,17 @@ components:
       type: object
       description: A UAV of a session. No true start is needed; the first fix initialises its filter.
       additionalProperties: false
-      required: [id, target]
+      required: [id]
+      # A non-cooperative UAV takes no commands and needs no target.
+      if:
+        required: [cooperative]
+        properties:
+          cooperative:
+            const: false
+      else:
+        required: [target]
+        properties:
+          target: true
       properties:
         id:
           type: string
@@ -2429,9 +2458,10 @@ components:
           description: >-
             False for traffic that takes no commands (another operator's drone, a lost link): the
             controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
-            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
-            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
-            is not part of completion. Default true.
+            of it (docs/method.md, "Non-cooperative traffic"). It needs no target: a session takes
+            none; in a mission the world flies it along its waypoints, then to its target if given,
+            straight at v_max, and it leaves at the last (a mission needs waypoints or a target);
+            its arrival is not part of completion. Default true.
           default: true
     SessionCreate:
       type: object
@@ -2539,11 +2569,12 @@ components:
     SessionUavState:
       type: object
       additionalProperties: false
-      required: [id, target, radius, sigma, v_max, state, estimate, covariance, last_velocity]
+      required: [id, radius, sigma, v_max, state, estimate, covariance, last_velocity]
       properties:
         id:
           type: string
         target:
+          description: Absent for a non-cooperative UAV declared without one.
           $ref: '#/components/schemas/Point'
         radius:
           type: number
@@ -2580,9 +2611,10 @@ components:
           description: >-
             False for traffic that takes no commands (another operator's drone, a lost link): the
             controller tracks it with a constant-velocity filter and the cooperative UAVs keep clear
-            of it (docs/method.md, "Non-cooperative traffic"). In a mission the world flies it along
-            its waypoints, then to its target, straight at v_max, and it leaves there; its arrival
-            is not part of completion. Default true.
+            of it (docs/method.md, "Non-cooperative traffic"). It needs no target: a session takes
+            none; in a mission the world flies it along its waypoints, then to its target if given,
+            straight at v_max, and it leaves at the last (a mission needs waypoints or a target);
+            its arrival is not part of completion. Default true.
           default: true
     SessionState:
       type: object
@@ -2735,6 +2767,12 @@ components:
           type: integer
           minimum: 0
           description: Cooperative UAVs given a row against it this step.
+        lost:
+          type: boolean
+          description: >-
+            Present (true) once the track, predicted without fixes, has a position sigma over 10
+            times its fixes' sigma (the lost_track rule): it is no longer avoided (avoided_by 0) and
+            its estimate is its last prediction; its next fix starts it again as a first fix.
     ConflictPair:
       type: object
       description: A pair whose separation constraint was in this step's problem.

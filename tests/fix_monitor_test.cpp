@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 namespace ecaso {
@@ -103,6 +104,45 @@ TEST(FixMonitor, AUavBlownOffItsCommandsIsFlaggedWithinAFewSteps) {
       if (k != 4) others += r.uavs[k].flagged_steps;
     EXPECT_LE(others, 5) << "seed " << seed;
   }
+}
+
+// An undeclared intruder: X, declared cooperative, has lost its link and flies the intruder's line
+// through the paper crossing (to its target at v_max, 121.7 m) whatever its commands. Its
+// commands agree with that line until the fleet asks it to give way; from then on it is flagged
+// within a few steps. The monitor off, it is never flagged, and the fleet relies on it yielding.
+TEST(FixMonitor, AUavWhoseLinkIsLostFliesItsOwnLineAndIsFlagged) {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    Scenario s = Crossing(seed);
+    s.max_steps = 200;
+    s.uavs.push_back(Uav("X", {-10, 60}, {110, 40}));
+    s.uavs.back().lost_link = true;
+    ASSERT_TRUE(Validate(s).empty());
+    MissionControl control;
+    control.keep_trajectories = true;
+    const MissionResult r = RunMission(s, control);
+    const UavOutcome& x = r.uavs.back();
+    EXPECT_NEAR(x.path_length, std::hypot(120.0, 20.0), 1e-9) << "seed " << seed;
+    const Trajectory& path = r.trajectories.back();
+    std::optional<double> first_ignored;  // its first command 1 m/s or more off its line
+    for (std::size_t t = 0; t + 1 < path.t.size() && !first_ignored; ++t)
+      if ((path.velocity[t] - (path.true_pos[t + 1] - path.true_pos[t]) / s.tau).norm() >= 1.0) first_ignored = path.t[t];
+    ASSERT_TRUE(first_ignored.has_value()) << "seed " << seed;
+    ASSERT_TRUE(x.first_flagged.has_value()) << "seed " << seed;
+    EXPECT_LE(*x.first_flagged - *first_ignored, 4.0 * s.tau) << "seed " << seed;
+    EXPECT_EQ(r.metrics.collisions, 0) << "seed " << seed;
+    s.filter.fix_monitor = false;
+    EXPECT_FALSE(RunMission(s).uavs.back().first_flagged.has_value()) << "seed " << seed;
+  }
+}
+
+// The fault is the simulated world's, for a UAV the controller believes cooperative.
+TEST(FixMonitor, ALostLinkIsForACooperativeUavOfAMission) {
+  Scenario s = Crossing(1);
+  s.uavs[0].lost_link = true;
+  s.uavs[0].cooperative = false;
+  const std::vector<FieldError> errors = Validate(s);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].path, "uavs[0].lost_link");
 }
 
 }  // namespace

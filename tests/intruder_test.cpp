@@ -1,6 +1,7 @@
 // Non-cooperative traffic (docs/method.md, "Non-cooperative traffic"): the row a cooperative UAV
 // keeps against an intruder's predicted chord, its risk bound, the track, and the fleet in flight.
 #include "controller/intruder_rule.h"
+#include "ecaso/controller.h"
 #include "ecaso/kalman.h"
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 namespace ecaso {
@@ -173,6 +175,79 @@ TEST(IntruderMission, TheIntruderFliesItsOwnLineThroughThePaperCrossing) {
   EXPECT_NEAR(x.path_length, std::hypot(120.0, 20.0), 1e-9);
   // 121.7 m at 5 m/s: 25 steps, the last a short one.
   EXPECT_DOUBLE_EQ(*x.arrival_time, 25.0);
+}
+
+// lost_track: an intruder whose fixes stop is predicted by its constant-velocity model, its
+// covariance growing, until its position sigma passes 10 times its fixes' sigma; from then it is
+// lost: said so, no longer avoided, and its next fix starts it again as a first fix. The step of
+// the loss is that of a one-axis Kalman recursion with the track's F, Q and R (it is isotropic).
+TEST(IntruderTrack, ATrackWhoseFixesStopIsLostAtItsBoundAndStartsAgainAtItsNextFix) {
+  Scenario s;
+  s.uavs = {Uav("A", {0, 0}, {100, 0}), Uav("X", {8, 0}, {8, 50}, false)};
+  Controller controller(ControllerSettingsOf(s), s.uavs);
+  const double sigma = s.uavs[1].sigma, tau = s.tau, v_max = s.uavs[1].v_max;
+  Eigen::Matrix2d p{{sigma * sigma, 0.0}, {0.0, 0.5 * v_max * v_max}};
+  const Eigen::Matrix2d f{{1.0, tau}, {0.0, 1.0}};
+  const Eigen::Vector2d g(0.5 * tau * tau, tau);
+  const Eigen::Matrix2d q = s.filter.intruder_process_noise * g * g.transpose();
+  constexpr int kWithFixes = 4;
+  const std::size_t lost_rule = static_cast<std::size_t>(ControllerRule::kLostTrack);
+  bool lost = false;
+  int lost_at = -1;
+  for (int step = 0; step < 40 && lost_at < 0; ++step) {
+    const bool fixed = step < kWithFixes;
+    std::vector<std::optional<Vec2>> fixes = {Vec2(0.0, 0.0), fixed ? std::optional<Vec2>(Vec2(8.0, 0.0)) : std::nullopt};
+    const StepReport& report = controller.Step(fixes);
+    if (step > 0) p = f * p * f.transpose() + q;
+    if (fixed && step > 0) {
+      const Eigen::Vector2d gain = p.col(0) / (p(0, 0) + sigma * sigma);
+      p -= gain * p.row(0);
+    }
+    if (!fixed && p(0, 0) > 100.0 * sigma * sigma) lost = true;
+    ASSERT_EQ(report.intruders.size(), 1u);
+    const IntruderTrack& track = report.intruders[0];
+    EXPECT_NEAR(track.covariance(0, 0), p(0, 0), 1e-9 * p(0, 0)) << "step " << step;
+    EXPECT_EQ(track.lost, lost) << "step " << step;
+    EXPECT_EQ(report.rules_fired[lost_rule], lost ? 1 : 0) << "step " << step;
+    if (lost) {
+      EXPECT_EQ(track.rows, 0);
+      lost_at = step;
+    } else if (step + 1 >= kWithFixes) {
+      EXPECT_GT(track.rows, 0) << "step " << step;  // avoided while it is a track
+    }
+  }
+  ASSERT_GT(lost_at, kWithFixes);
+  // Lost, it is kept as it was, unavoided, and the rule does not fire again.
+  const StepReport& still = controller.Step({Vec2(0.0, 0.0), std::nullopt});
+  EXPECT_TRUE(still.intruders[0].lost);
+  EXPECT_EQ(still.intruders[0].rows, 0);
+  EXPECT_EQ(still.rules_fired[lost_rule], 0);
+  const StepReport& again = controller.Step({Vec2(0.0, 0.0), Vec2(8.0, 0.0)});
+  EXPECT_FALSE(again.intruders[0].lost);
+  EXPECT_DOUBLE_EQ(again.intruders[0].covariance(0, 0), sigma * sigma);
+  EXPECT_GT(again.intruders[0].rows, 0);
+}
+
+// A non-cooperative UAV needs no target: the world flies its waypoints and it leaves at the last
+// one. Without a target or waypoints the world has no path to fly it on, and says so by field.
+TEST(IntruderMission, AnIntruderWithoutTargetFliesItsWaypointsAndLeavesAtTheLast) {
+  Scenario s;
+  s.uavs = {Uav("A", {0, 0}, {60, 0}), Uav("X", {20, 30}, {0, 0}, false)};
+  s.uavs[1].has_target = false;
+  s.output.trajectories = false;
+  EXPECT_EQ(Validate(s).at(0).path, "uavs[1].target");
+  s.uavs[1].waypoints = {{Vec2(20, 10), 1.0}, {Vec2(50, 10), 1.0}};
+  ASSERT_TRUE(Validate(s).empty());
+  const MissionResult r = RunMission(s);
+  const UavOutcome& x = r.uavs[1];
+  EXPECT_TRUE(x.arrived);
+  EXPECT_NEAR(x.path_length, 20.0 + 30.0, 1e-9);
+  EXPECT_DOUBLE_EQ(*x.arrival_time, 10.0);  // 50 m at 5 m/s
+  EXPECT_EQ(x.waypoints_passed, 2);
+  EXPECT_EQ(*r.metrics.intruder_collisions, 0);
+  // A cooperative UAV flies to its target: it must have one.
+  s.uavs[0].has_target = false;
+  EXPECT_EQ(Validate(s).at(0).path, "uavs[0].target");
 }
 
 // Head-on on one line: the intruder row is a keep-out row, which every method keeps as it is,

@@ -86,7 +86,7 @@ json::Document Covariance(const Eigen::Matrix2d& c) {
 json::Document UavToJson(const UavSpec& u, const json::GeoProjection* projection = nullptr) {
   json::Document out;
   out["id"] = u.id;
-  out["target"] = json::PositionToJson(u.target, projection);
+  if (u.has_target) out["target"] = json::PositionToJson(u.target, projection);
   out["radius"] = u.radius;
   out["sigma"] = u.sigma;
   out["v_max"] = u.v_max;
@@ -367,6 +367,7 @@ json::Document Session::Answer(const StepReport& report) const {
       entry["covariance"] = Covariance(track.covariance);
       entry["fix"] = track.had_fix;
       entry["avoided_by"] = track.rows;
+      if (track.lost) entry["lost"] = true;
       intruders.push_back(std::move(entry));
     }
     out["intruders"] = std::move(intruders);

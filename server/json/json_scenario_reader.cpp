@@ -252,7 +252,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
-  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative", "wind"})) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative", "wind", "lost_link"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
@@ -260,7 +260,9 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
   r.String(value, "id", at, u.id);
   r.Bool(value, "cooperative", at, u.cooperative);
   r.Point(value, "start", at, u.start, scope == ValidationScope::kMission);
-  r.Point(value, "target", at, u.target, true);
+  // A non-cooperative UAV takes no commands: it needs no target (validation says where it must).
+  if (u.cooperative || value.contains("target")) r.Point(value, "target", at, u.target, true);
+  else u.has_target = false;
   r.Number(value, "radius", at, u.radius);
   r.Number(value, "sigma", at, u.sigma);
   r.Number(value, "v_max", at, u.v_max);
@@ -286,6 +288,10 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
   if (value.contains("wind")) {
     if (scope == ValidationScope::kSession) r.Fail(at + ".wind", "is for simulated missions only: a live UAV's wind is in its fixes");
     else r.Point(value, "wind", at, u.wind, false);
+  }
+  if (value.contains("lost_link")) {
+    if (scope == ValidationScope::kSession) r.Fail(at + ".lost_link", "is for simulated missions only: a live UAV's fixes show where it flies");
+    else r.Bool(value, "lost_link", at, u.lost_link);
   }
 }
 

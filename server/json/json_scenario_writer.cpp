@@ -98,7 +98,7 @@ Document ScenarioToJson(const Scenario& s) {
     Document uav;
     uav["id"] = u.id;
     uav["start"] = Point(u.start);
-    uav["target"] = Point(u.target);
+    if (u.has_target) uav["target"] = Point(u.target);
     uav["radius"] = Number(u.radius);
     uav["sigma"] = Number(u.sigma);
     uav["v_max"] = Number(u.v_max);
@@ -111,6 +111,7 @@ Document ScenarioToJson(const Scenario& s) {
     if (u.on_arrival != OnArrival::kLeave) uav["on_arrival"] = AsString(u.on_arrival);
     if (!u.cooperative) uav["cooperative"] = false;
     if (!u.wind.isZero()) uav["wind"] = Point(u.wind);
+    if (u.lost_link) uav["lost_link"] = true;
     uavs.push_back(std::move(uav));
   }
   out["uavs"] = std::move(uavs);

@@ -370,8 +370,42 @@ test('a session with a non-cooperative UAV: its track is answered, with no comma
   const bad = { step: 1, fixes: [{ id: 'A', position: [5, 0], velocity: [5, 0] }] };
   await expectProblem(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, bad), 422,
     ['fixes[0].velocity']);
-  // Wind is the simulated world's; a session refuses it.
+  // Wind and a lost link are the simulated world's; a session refuses them.
   const windy = await request(base, 'POST', '/v1/sessions', { uavs: [{ id: 'A', target: [1, 0], wind: [1, 0] }] });
   await expectProblem(spec, '/v1/sessions', 'post', windy, 422, ['uavs[0].wind']);
+  const lost = await request(base, 'POST', '/v1/sessions', { uavs: [{ id: 'A', target: [1, 0], lost_link: true }] });
+  await expectProblem(spec, '/v1/sessions', 'post', lost, 422, ['uavs[0].lost_link']);
+  // Only a non-cooperative UAV may come without a target.
+  const untargeted = await request(base, 'POST', '/v1/sessions', { uavs: [{ id: 'A' }] });
+  await expectProblem(spec, '/v1/sessions', 'post', untargeted, 422, ['uavs[0].target']);
+  await request(base, 'DELETE', at);
+});
+
+test('a session intruder needs no target, and a track whose fixes stop is lost, then found again', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const state = await create(spec, base, { uavs: [{ id: 'A', target: [100, 0] }, { id: 'X', cooperative: false }] });
+  assert.equal(state.uavs[1].target, undefined);
+  const at = `/v1/sessions/${state.id}`;
+  const step = async (n, fixes) => {
+    const response = await request(base, 'POST', `${at}/steps`, { step: n, fixes });
+    assert.equal(response.status, 200);
+    return checkResponse(spec, '/v1/sessions/{id}/steps', 'post', response);
+  };
+  const a = (n) => ({ id: 'A', position: [5 * n, 0] });
+  let answer = await step(0, [a(0), { id: 'X', position: [8, 0] }]);
+  assert.ok(answer.intruders[0].avoided_by > 0);
+  assert.equal(answer.intruders[0].lost, undefined);
+  // No fix for X: its predicted sigma grows until it passes 10 times the fixes' (lost_track).
+  let n = 1;
+  for (; n < 40 && !answer.intruders[0].lost; ++n) answer = await step(n, [a(n)]);
+  assert.equal(answer.intruders[0].lost, true);
+  assert.equal(answer.intruders[0].avoided_by, 0);
+  assert.equal(answer.rules.lost_track, 1);
+  assert.ok(Math.sqrt(answer.intruders[0].covariance[0][0]) > 10);
+  // Its next fix starts it again.
+  answer = await step(n, [a(n), { id: 'X', position: [5 * n + 8, 0] }]);
+  assert.equal(answer.intruders[0].lost, undefined);
+  assert.equal(answer.intruders[0].covariance[0][0], 1);
   await request(base, 'DELETE', at);
 });

@@ -86,8 +86,9 @@ enum class ControllerRule {
   kKeepOut,        ///< UAVs: given keep-out rows by obstacles near them
   kEscape,         ///< UAVs: leaving an obstacle's keep-out region by the shortest way
   kIntruder,       ///< UAVs: given a row that keeps them clear of a non-cooperative UAV
+  kLostTrack,      ///< tracks: a non-cooperative UAV's, predicted without fixes past its bound, lost
 };
-inline constexpr int kControllerRuleCount = 13;
+inline constexpr int kControllerRuleCount = 14;
 const char* AsString(ControllerRule rule);
 
 /// A pair whose separation constraint was in this step's problem.
@@ -118,6 +119,9 @@ struct IntruderTrack {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< filter position covariance, m^2
   bool had_fix = false;
   int rows = 0;  ///< cooperative UAVs given a row against it this step
+  /// Predicted without fixes past the lost_track rule's bound: no longer avoided (rows 0) until
+  /// its next fix starts it again.
+  bool lost = false;
 };
 
 struct StepReport {
@@ -165,6 +169,7 @@ struct ControlledUav {
   bool active = true;         ///< false once arrived (until a new target)
   Vec2 last_velocity = Vec2::Zero();
   bool holding = false;       ///< arrived with on_arrival hover: it stays in the airspace at its target
+  bool track_lost = false;    ///< a non-cooperative UAV's track, lost (IntruderTrack::lost)
   /// The fix monitor's: a constant-velocity track of its fixes alone, the last window of
   /// normalised innovations squared, and whether their sum fails the test.
   KalmanFilter track{1.0, 1.0, 0.0};

@@ -28,6 +28,10 @@ struct UavSpec {
   std::string id;
   Vec2 start = Vec2::Zero();   ///< true start position, m
   Vec2 target = Vec2::Zero();  ///< target position, m
+  /// false: no target was given, which only a non-cooperative UAV may do (it takes no commands).
+  /// A session needs none for it; the simulated world then flies its waypoints and it leaves the
+  /// airspace at the last one (target is then unused).
+  bool has_target = true;
   double radius = 0.5;         ///< body radius r, m (> 0)
   double sigma = 1.0;          ///< GPS standard deviation per axis, m (> 0)
   double v_max = 5.0;          ///< speed limit, m/s (> 0)
@@ -41,6 +45,11 @@ struct UavSpec {
   /// Simulation only: a drift the world adds to the UAV's motion, m/s (wind, a fault): it then
   /// does not fly its commands, and the fix monitor (FilterSettings::fix_monitor) can tell.
   Vec2 wind = Vec2::Zero();
+  /// Simulation only: the UAV's link is lost from the start. It still reports fixes and the
+  /// controller believes it cooperative, but the world flies it as a non-cooperative one (its
+  /// waypoints, then its target, straight at v_max) whatever its commands; only the fix monitor
+  /// can tell.
+  bool lost_link = false;
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.

@@ -237,19 +237,26 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
           velocities && k < velocities->size() ? (*velocities)[k] : std::optional<Vec2>{};
       // A velocity report is as good as two fixes a step apart: sigma / tau per axis.
       const double velocity_sigma = uav.spec.sigma / settings_.tau;
-      if (!uav.initialized) {
+      if (!uav.initialized || (uav.track_lost && fix)) {
         if (!fix) continue;
         if (velocity) uav.filter.InitializeTrack(*fix, *velocity, velocity_sigma * velocity_sigma);
         else uav.filter.InitializeTrack(*fix, Vec2::Zero(), 0.5 * uav.spec.v_max * uav.spec.v_max);
         uav.initialized = true;
-      } else {
+        uav.track_lost = false;
+      } else if (!uav.track_lost) {
         uav.filter.PredictTrack();
         if (fix && velocity) uav.filter.UpdateWithVelocity(*fix, *velocity, velocity_sigma);
         else if (fix) uav.filter.Update(*fix);
+        // lost_track: a guess this much worse than a fix is not a track to keep clear of.
+        const double bound = kLostTrackSigmas * uav.spec.sigma;
+        if (!fix && LargestEigenvalue(uav.filter.covariance().topLeftCorner<2, 2>()) > bound * bound) {
+          uav.track_lost = true;
+          Fired(ControllerRule::kLostTrack, 1);
+        }
       }
       uav.last_velocity = uav.filter.Velocity();
       report_.intruders.push_back({static_cast<int>(k), uav.filter.Position(), uav.filter.Velocity(),
-                                   uav.filter.covariance().topLeftCorner<2, 2>(), fix.has_value(), 0});
+                                   uav.filter.covariance().topLeftCorner<2, 2>(), fix.has_value(), 0, uav.track_lost});
       continue;
     }
     const bool monitor = settings_.filter.fix_monitor;
@@ -386,6 +393,7 @@ void ControllerCore::ApplyIntruderRule() {
     return rows;
   };
   for (IntruderTrack& track : report_.intruders) {
+    if (track.lost) continue;
     const ControlledUav& intruder = uavs_[static_cast<std::size_t>(track.slot)];
     track.rows = against(track.slot, intruder.filter, intruder.spec.radius);
   }

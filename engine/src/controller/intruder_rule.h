@@ -20,6 +20,11 @@ namespace ecaso::internal {
 /// closes faster than the UAV can get away, and the row asks for the fastest escape instead.
 inline constexpr double kIntruderEscapeShare = 0.9;
 
+/// The lost_track rule: a track predicted without fixes until its position sigma (the largest
+/// eigenvalue's root) passes this many times the sigma of its fixes is lost. It is no longer
+/// avoided, and its next fix starts it again as a first fix.
+inline constexpr double kLostTrackSigmas = 10.0;
+
 struct IntruderUav {   ///< the cooperative side
   Vec2 position = Vec2::Zero();  ///< estimate, m
   Vec2 greedy = Vec2::Zero();    ///< its straight-line velocity this step, m/s

@@ -56,7 +56,8 @@ constexpr std::array<EnumName<ControllerRule>, kControllerRuleCount> kController
      {ControllerRule::kRoute, "route"},
      {ControllerRule::kKeepOut, "keep_out"},
      {ControllerRule::kEscape, "escape"},
-     {ControllerRule::kIntruder, "intruder"}}};
+     {ControllerRule::kIntruder, "intruder"},
+     {ControllerRule::kLostTrack, "lost_track"}}};
 
 template <class Enum>
 const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {

@@ -56,15 +56,17 @@ class MissionRun {
     fixes_.assign(count, std::nullopt);
     intruder_velocity_.assign(count, Vec2::Zero());
     intruder_leg_.assign(count, 0);
+    lost_leg_.assign(count, 0);
     for (std::size_t k = 0; k < count; ++k)
       if (!s_.uavs[k].cooperative) intruders_.push_back(static_cast<int>(k));
+      else if (s_.uavs[k].lost_link) lost_links_.push_back(static_cast<int>(k));
     result_.name = s_.name;
     result_.uavs.resize(count);
     if (record_paths_) result_.trajectories.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
       const UavSpec& u = s_.uavs[k];
       result_.uavs[k].id = u.id;
-      result_.uavs[k].straight_distance = (u.target - u.start).norm();
+      result_.uavs[k].straight_distance = (PathOf(u).back() - u.start).norm();
       result_.uavs[k].cooperative = u.cooperative;
       if (!record_paths_) continue;
       Trajectory& path = result_.trajectories[k];
@@ -126,6 +128,7 @@ class MissionRun {
     if (observe_fixes) observe_fixes(step, fixes_);
     const StepReport& report = controller_.Step(fixes_);
     if (!intruders_.empty()) IntruderVelocities();
+    if (!lost_links_.empty()) LostLinkVelocities();
     RecordEstimates(report);
     RecordSolve(report.solution, report.solve_ms);
     lambda_min_ = std::min(lambda_min_, report.lambda_min);
@@ -165,17 +168,34 @@ class MissionRun {
   }
 
   // What a UAV truly flies over the step: its command, plus its wind (a fault) when it has one.
+  // A UAV whose link is lost flies its own path instead.
   Vec2 Flown(const UavCommand& command) const {
-    const Vec2& wind = s_.uavs[static_cast<std::size_t>(command.slot)].wind;
-    return wind.isZero() ? command.velocity : Vec2(command.velocity + wind);
+    const UavSpec& u = s_.uavs[static_cast<std::size_t>(command.slot)];
+    if (u.lost_link) return intruder_velocity_[static_cast<std::size_t>(command.slot)];
+    return u.wind.isZero() ? command.velocity : Vec2(command.velocity + u.wind);
   }
 
-  // A non-cooperative UAV flies its own path: each waypoint, then its target, straight at v_max,
-  // reaching a point at the end of a step (slower on that step); at its target it leaves.
-  std::vector<Vec2> PathOf(const UavSpec& u) const {
+  // The velocity along its own path of a UAV whose link is lost, as a non-cooperative UAV's
+  // (IntruderVelocities), except that at the end of its path it hovers: the controller, which
+  // believes it cooperative, sees it arrive.
+  void LostLinkVelocities() {
+    for (const int k : lost_links_) {
+      const std::size_t slot = static_cast<std::size_t>(k);
+      const UavSpec& u = s_.uavs[slot];
+      const std::vector<Vec2> path = PathOf(u);
+      const Vec2 to = path[lost_leg_[slot]] - truth_[slot];
+      const double reach = u.v_max * s_.tau;
+      intruder_velocity_[slot] = to.norm() <= reach ? Vec2(to / s_.tau) : Vec2(to / to.norm() * u.v_max);
+    }
+  }
+
+  // A non-cooperative UAV flies its own path: each waypoint, then its target (if it has one),
+  // straight at v_max, reaching a point at the end of a step (slower on that step); at the end of
+  // its path it leaves.
+  static std::vector<Vec2> PathOf(const UavSpec& u) {
     std::vector<Vec2> points;
     for (const Waypoint& w : u.waypoints) points.push_back(w.position);
-    points.push_back(u.target);
+    if (u.has_target) points.push_back(u.target);
     return points;
   }
 
@@ -202,7 +222,7 @@ class MissionRun {
       UavOutcome& outcome = result_.uavs[k];
       outcome.path_length += step.norm();
       if (reaches && ++intruder_leg_[k] == static_cast<int>(path.size())) {
-        truth_[k] = u.target;
+        truth_[k] = path.back();
         outcome.arrived = true;
         outcome.arrival_time = t + s_.tau;
         controller_.Drop(static_cast<int>(k));
@@ -255,7 +275,19 @@ class MissionRun {
     for (const UavCommand& command : report.commands) {
       const int k = command.slot;
       const Vec2 step = Flown(command) * s_.tau;
-      truth_[k] += step;
+      if (s_.uavs[k].lost_link) {
+        // A point of its path reached ends the step there; the next leg begins.
+        const std::vector<Vec2> path = PathOf(s_.uavs[k]);
+        std::size_t& leg = lost_leg_[static_cast<std::size_t>(k)];
+        const bool reaches = (path[leg] - truth_[k]).norm() <= s_.uavs[k].v_max * s_.tau;
+        truth_[k] += step;
+        if (reaches) {
+          truth_[k] = path[leg];
+          leg = std::min(leg + 1, path.size() - 1);
+        }
+      } else {
+        truth_[k] += step;
+      }
       if (command.flagged) {
         UavOutcome& flagged = result_.uavs[k];
         if (flagged.flagged_steps++ == 0) flagged.first_flagged = t;
@@ -473,7 +505,7 @@ class MissionRun {
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       UavOutcome& outcome = result_.uavs[k];
       outcome.extra_distance = outcome.path_length - outcome.route_distance.value_or(outcome.straight_distance);
-      outcome.final_error = (truth_[k] - s_.uavs[k].target).norm();
+      outcome.final_error = (truth_[k] - PathOf(s_.uavs[k]).back()).norm();
       if (!outcome.cooperative) continue;
       metrics.extra_distance += outcome.extra_distance;
       metrics.straight_distance += outcome.straight_distance;
@@ -499,6 +531,8 @@ class MissionRun {
   std::vector<int> intruders_;              // the non-cooperative UAVs' indices
   std::vector<Vec2> intruder_velocity_;     // per UAV: a non-cooperative one's true velocity this step
   std::vector<int> intruder_leg_;           // per UAV: the point of its path it flies to
+  std::vector<int> lost_links_;             // the indices of cooperative UAVs whose link is lost
+  std::vector<std::size_t> lost_leg_;       // per UAV: the point of a lost one's path it flies to
   std::vector<double> solve_ms_;
   StallDetector stall_detector_{s_.uavs.size()};
   // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.
@@ -519,7 +553,8 @@ class MissionRun {
 
 double TimeBoundSteps(const std::vector<UavSpec>& uavs, double tau) {
   double longest = 0.0;
-  for (const UavSpec& u : uavs) longest = std::max(longest, (u.target - u.start).norm() / (u.v_max * tau));
+  for (const UavSpec& u : uavs)
+    if (u.has_target) longest = std::max(longest, (u.target - u.start).norm() / (u.v_max * tau));
   // An exact multiple of the step is not rounded past itself.
   return std::ceil(longest - 1e-9);
 }

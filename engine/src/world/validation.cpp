@@ -233,12 +233,15 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   else if (ids && !ids->insert(u.id).second) check.Fail(at + ".id", "must be unique (" + QuotedId(u.id) + " repeats)");
   UavChecked ok;
   ok.start = check.FinitePoint(at + ".start", u.start);
-  ok.target = check.FinitePoint(at + ".target", u.target);
+  if (!u.has_target && u.cooperative) check.Fail(at + ".target", "is required: a cooperative UAV flies to its target");
+  ok.target = u.has_target && check.FinitePoint(at + ".target", u.target);
   ok.radius = check.PositiveAtMost(at + ".radius", u.radius, 0.0, kMaxLength, "m");
   check.Sigma(at + ".sigma", u.sigma);
   ok.speed = check.PositiveAtMost(at + ".v_max", u.v_max, 0.0, kMaxSpeed, "m/s");
   if (!u.wind.isZero() && check.FinitePoint(at + ".wind", u.wind) && u.wind.norm() > kMaxSpeed)
     check.Fail(at + ".wind", "must have a speed of at most 1000 m/s");
+  if (u.lost_link && !u.cooperative)
+    check.Fail(at + ".lost_link", "is for a cooperative UAV: a non-cooperative one flies its own path already");
   if (u.waypoints.size() > static_cast<std::size_t>(kMaxWaypoints))
     check.Fail(at + ".waypoints", "must list at most " + std::to_string(kMaxWaypoints) + " waypoints (got " +
                                       std::to_string(u.waypoints.size()) + ")");
@@ -469,7 +472,7 @@ void CheckReachability(const Scenario& s, ValidationScope scope, const std::vect
     if (scope == ValidationScope::kMission) chain.emplace_back(at + ".start", u.start);
     for (std::size_t j = 0; j < u.waypoints.size(); ++j)
       chain.emplace_back(at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position);
-    chain.emplace_back(at + ".target", u.target);
+    if (u.has_target) chain.emplace_back(at + ".target", u.target);
     if (chain.size() < 2 || !std::all_of(chain.begin(), chain.end(), [&](const auto& c) { return usable(c.first, c.second); }))
       continue;
     auto map = maps.find(u.radius);
@@ -589,6 +592,9 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
           clearance.Check(check, s, u, at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position);
     }
     if (scope == ValidationScope::kSession) continue;
+    if (!u.has_target && !u.cooperative && u.waypoints.empty())
+      check.Fail(at + ".target", "is required for a simulated non-cooperative UAV without waypoints: the world flies it "
+                                 "along its waypoints, then to its target if given");
     if (area_ok && start_ok && !Inside(*s.area, u.start)) check.Fail(at + ".start", "must lie inside area");
     if (area_ok && target_ok && !Inside(*s.area, u.target)) check.Fail(at + ".target", "must lie inside area");
     for (std::size_t j = 0; j < checked.waypoints.size(); ++j)
