@@ -85,7 +85,11 @@ def fleet(uav_count, scenario=None):
 
 
 def collisions_in_step(before, after, radius, reach):
-    """Pairs whose true positions come closer than r_a + r_b during the step (linear motion)."""
+    """Pairs whose true positions come closer than r_a + r_b during the step (linear motion).
+
+    One contact is one collision, as a mission counts them: a pair already in contact at the start
+    of the step is not counted again.
+    """
     cell = max(reach, 1e-9)
     grid = {}
     for i, p in before.items():
@@ -98,6 +102,8 @@ def collisions_in_step(before, after, radius, reach):
                 if b <= a:
                     continue
                 d = (before[a][0] - before[b][0], before[a][1] - before[b][1])
+                if math.hypot(d[0], d[1]) < radius[a] + radius[b]:
+                    continue
                 e = (after[a][0] - after[b][0], after[a][1] - after[b][1])
                 w = (e[0] - d[0], e[1] - d[1])
                 ww = w[0] * w[0] + w[1] * w[1]
