@@ -28,10 +28,6 @@ struct UavSpec {
   std::string id;
   Vec2 start = Vec2::Zero();   ///< true start position, m
   Vec2 target = Vec2::Zero();  ///< target position, m
-  /// false: no target was given, which only a non-cooperative UAV may do (it takes no commands).
-  /// A session needs none for it; the simulated world then flies its waypoints and it leaves the
-  /// airspace at the last one (target is then unused).
-  bool has_target = true;
   double radius = 0.5;         ///< body radius r, m (> 0)
   double sigma = 1.0;          ///< GPS standard deviation per axis, m (> 0)
   double v_max = 5.0;          ///< speed limit, m/s (> 0)
@@ -50,6 +46,11 @@ struct UavSpec {
   /// waypoints, then its target, straight at v_max) whatever its commands; only the fix monitor
   /// can tell.
   bool lost_link = false;
+  /// false: no target was given, which only a non-cooperative UAV may do (it takes no commands).
+  /// A session needs none for it; the simulated world then flies its waypoints and it leaves the
+  /// airspace at the last one (target is then unused). Last, so that positional initialisers of
+  /// the fields above keep their meaning.
+  bool has_target = true;
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
