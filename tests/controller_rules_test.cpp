@@ -193,10 +193,12 @@ TEST(ActiveRulesTable, QpOnlyRulesAreOffForOtherMethodsAndEverySwitchWorks) {
   off.planner.roundabout_deg = 0.0;
   off.planner.rules = {false, false, false, false, false, false, true, false};
   const RuleSet none = ActiveRules(off);
-  // The airspace's rules have no switch: an obstacle or a waypoint is always kept.
+  // The airspace's rules have no switch: an obstacle or a waypoint is always kept; nor has
+  // lost_track: a track without fixes is not kept for ever.
   const auto airspace = [](int r) {
     const ControllerRule rule = static_cast<ControllerRule>(r);
-    return rule == ControllerRule::kRoute || rule == ControllerRule::kKeepOut || rule == ControllerRule::kEscape;
+    return rule == ControllerRule::kRoute || rule == ControllerRule::kKeepOut || rule == ControllerRule::kEscape ||
+           rule == ControllerRule::kLostTrack;
   };
   for (int r = 0; r < kControllerRuleCount; ++r) EXPECT_EQ(none[r], airspace(r)) << AsString(static_cast<ControllerRule>(r));
   off.planner.method = PlannerMethod::kNone;

@@ -249,7 +249,8 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
         else if (fix) uav.filter.Update(*fix);
         // lost_track: a guess this much worse than a fix is not a track to keep clear of.
         const double bound = kLostTrackSigmas * uav.spec.sigma;
-        if (!fix && LargestEigenvalue(uav.filter.covariance().topLeftCorner<2, 2>()) > bound * bound) {
+        if (!fix && On(rules_, ControllerRule::kLostTrack) &&
+            LargestEigenvalue(uav.filter.covariance().topLeftCorner<2, 2>()) > bound * bound) {
           uav.track_lost = true;
           Fired(ControllerRule::kLostTrack, 1);
         }

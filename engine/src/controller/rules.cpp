@@ -26,8 +26,8 @@ RuleSet ActiveRules(const ControllerSettings& settings) {
   set(ControllerRule::kKeepOut, planning);
   set(ControllerRule::kEscape, planning);
   set(ControllerRule::kIntruder, s.intruder && planning);
-  // No switch: a track without fixes is not kept for ever.
-  set(ControllerRule::kLostTrack, true);
+  // No switch: a track without fixes is not kept for ever (without planning nothing avoids it).
+  set(ControllerRule::kLostTrack, planning);
   return on;
 }
 
