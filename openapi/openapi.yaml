@@ -2247,6 +2247,10 @@ components:
           type: boolean
           description: The cooperative UAVs keep clear of non-cooperative ones. Off only to compare (the fleet then flies as if they were not there). Default true.
           default: true
+        opposed_flows:
+          type: boolean
+          description: Over obstacles. Each route leg that runs against an earlier-planned route's leg within 8 m while both are due there costs the later route 3 m, and the routes planned in one step are planned twice, so that opposite flows through one crossing take different streets. Default false.
+          default: false
     RequirementSource:
       type: string
       description: >-

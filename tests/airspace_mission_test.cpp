@@ -232,5 +232,48 @@ TEST(AirspaceMission, AFleetAmongManyBlocksNeitherCollidesNorEntersOne) {
         << s.uavs[k].id;
 }
 
+// RVO2's Blocks layout: four 30 m blocks (1 m buffer) around a 20 m crossing, a 5x5 group of
+// UAVs 10 m apart at each corner, each bound for its mirror point, so that two pairs of
+// opposite flows meet in the crossing.
+Scenario BlocksCrossing(bool opposed_flows) {
+  Scenario s = Base("blocks");
+  s.tau = 0.25;
+  s.max_steps = 4000;
+  s.output.rules = false;
+  s.planner.rules.opposed_flows = opposed_flows;
+  for (const Vec2& c : {Vec2(25, 25), Vec2(-25, 25), Vec2(-25, -25), Vec2(25, -25)})
+    s.obstacles.push_back(Polygon("B" + std::to_string(s.obstacles.size()), {c + Vec2(-15, -15), c + Vec2(15, -15), c + Vec2(15, 15), c + Vec2(-15, 15)}, 1.0));
+  for (const Vec2& side : {Vec2(1, 1), Vec2(-1, 1), Vec2(-1, -1), Vec2(1, -1)})
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j) {
+        const Vec2 start(side.x() * (55 + 10 * i), side.y() * (55 + 10 * j));
+        UavSpec u = Uav("U" + std::to_string(s.uavs.size()), start, -start, 1.0);
+        u.v_max = 2.0;
+        s.uavs.push_back(u);
+      }
+  return s;
+}
+
+TEST(AirspaceMission, TheOpposedFlowsRuleLandsOppositeFlowsThroughOneCrossingOnTime) {
+  // The longest route, from a far corner (95, 95) to (-95, -95), around blocks grown by the body
+  // and buffer (1.5 m): down the east street's mouth (41.5, 8.5), past the south-east block's
+  // inner corner (8.5, -8.5) and out by the south street's (-8.5, -41.5).
+  const double longest = 2.0 * (Vec2(95, 95) - Vec2(41.5, 8.5)).norm() + 2.0 * (Vec2(41.5, 8.5) - Vec2(8.5, -8.5)).norm();
+  const double bound = std::ceil(longest / (2.0 * 0.25)) * 0.25;
+  double ratio[2] = {0.0, 0.0};
+  for (const bool on : {false, true}) {
+    const Scenario s = BlocksCrossing(on);
+    ASSERT_TRUE(Validate(s).empty());
+    const MissionResult result = RunMission(s);
+    ASSERT_EQ(result.status, MissionStatus::kCompleted) << "opposed_flows " << on;
+    EXPECT_EQ(result.metrics.collisions, 0) << "opposed_flows " << on;
+    EXPECT_EQ(result.metrics.incursions, 0) << "opposed_flows " << on;
+    ratio[on] = result.mission_time / bound;
+  }
+  // Without it, opposite flows meet head-on at the crossing's and the blocks' outer corners.
+  EXPECT_GT(ratio[0], 1.15);
+  EXPECT_LE(ratio[1], 1.15);
+}
+
 }  // namespace
 }  // namespace ecaso

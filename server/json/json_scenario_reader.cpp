@@ -236,7 +236,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
   r.Bool(value, "swap_plan", "planner", p.swap_plan);
   if (const auto it = value.find("rules"); it != value.end()) {
     if (r.Object(*it, "planner.rules", {"single_fix", "young_filter", "critical_path", "swap_look_ahead", "stall_rule",
-                                         "sides_unknown", "no_closing_rows", "intruder"})) {
+                                         "sides_unknown", "no_closing_rows", "intruder", "opposed_flows"})) {
       RuleSwitches& s = p.rules;
       r.Bool(*it, "single_fix", "planner.rules", s.single_fix);
       r.Bool(*it, "young_filter", "planner.rules", s.young_filter);
@@ -246,6 +246,7 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
       r.Bool(*it, "sides_unknown", "planner.rules", s.sides_unknown);
       r.Bool(*it, "no_closing_rows", "planner.rules", s.no_closing_rows);
       r.Bool(*it, "intruder", "planner.rules", s.intruder);
+      r.Bool(*it, "opposed_flows", "planner.rules", s.opposed_flows);
     }
   }
   r.Choice(value, "direction_correction", "planner", p.direction_correction);

@@ -63,6 +63,7 @@ Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> s
                     {"stall_rule", r.stall_rule},           {"sides_unknown", r.sides_unknown},
                     {"no_closing_rows", r.no_closing_rows}};
     if (!r.intruder) out["rules"]["intruder"] = false;
+    if (r.opposed_flows) out["rules"]["opposed_flows"] = true;
   }
   out["direction_correction"] = AsString(p.direction_correction);
   return out;

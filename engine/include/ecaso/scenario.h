@@ -114,7 +114,7 @@ const char* AsString(DirectionCorrection correction);
 const char* AsString(OnArrival on_arrival);
 const char* AsString(ObstacleShape shape);
 
-/// Switches of the controller's rules (docs/method.md, "Rules"), each on by default. A rule also
+/// Switches of the controller's rules (docs/method.md, "Rules"), each on by default but opposed_flows. A rule also
 /// needs its method: those marked qp act only under method qp. The landing order's switch is
 /// Scenario::arrival_priority, the swap plan's PlannerSettings::swap_plan, the roundabout's
 /// roundabout_deg = 0.
@@ -127,6 +127,7 @@ struct RuleSwitches {
   bool sides_unknown = true;    ///< qp: a pair whose sides are unknown moves as one
   bool no_closing_rows = true;  ///< qp: a pair inside its circle may not close
   bool intruder = true;         ///< the fleet keeps clear of non-cooperative UAVs (off: for comparison only)
+  bool opposed_flows = false;   ///< routes avoid legs that run against other routes' legs at the same time (off by default)
   bool operator==(const RuleSwitches&) const = default;
 };
 

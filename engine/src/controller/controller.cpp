@@ -114,7 +114,7 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
       rules_(ActiveRules(settings)),
       requirements_(settings, rules_),
       planner_(MakeGuidedStepPlanner(settings.planner)),
-      routes_(settings.obstacle_epsilon),
+      routes_(settings.obstacle_epsilon, settings.planner.rules.opposed_flows),
       keep_out_(settings.obstacle_epsilon) {
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);

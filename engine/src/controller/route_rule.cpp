@@ -1,5 +1,7 @@
 #include "controller/route_rule.h"
 
+#include <boost/geometry.hpp>
+#include <boost/iterator/function_output_iterator.hpp>
 #include <boost/math/distributions/normal.hpp>
 
 #include <algorithm>
@@ -7,8 +9,9 @@
 
 namespace ecaso::internal {
 
-RouteRule::RouteRule(double obstacle_epsilon)
-    : quantile_(boost::math::quantile(boost::math::complement(boost::math::normal(), obstacle_epsilon / kRouteRows))) {}
+RouteRule::RouteRule(double obstacle_epsilon, bool opposed_flows)
+    : quantile_(boost::math::quantile(boost::math::complement(boost::math::normal(), obstacle_epsilon / kRouteRows))),
+      opposed_flows_(opposed_flows) {}
 
 void RouteRule::SetObstacles(const std::vector<Obstacle>& obstacles) {
   obstacles_ = obstacles;
@@ -16,9 +19,13 @@ void RouteRule::SetObstacles(const std::vector<Obstacle>& obstacles) {
   route_maps_.clear();
   corner_passes_.clear();
   corner_near_.clear();
+  legs_.clear();
+  free_legs_.clear();
+  leg_tree_.clear();
   for (SlotRoute& s : slots_) {
     s.corner_of.clear();
     s.heading.clear();
+    s.leg_of.clear();
   }
   for (std::size_t slot = 0; slot < slots_.size(); ++slot) Invalidate(static_cast<int>(slot));
 }
@@ -38,6 +45,13 @@ void RouteRule::Invalidate(int slot) {
 }
 
 void RouteRule::Release(SlotRoute& s, std::size_t from, std::size_t to) {
+  for (std::size_t v = from; v < std::min(to, s.leg_of.size()); ++v) {
+    const long id = s.leg_of[v];
+    if (id < 0) continue;
+    leg_tree_.remove(LegEntry{legs_[static_cast<std::size_t>(id)].box, id});
+    free_legs_.push_back(id);
+    s.leg_of[v] = -1;
+  }
   const auto passes = corner_passes_.find(s.map_key);
   for (std::size_t v = from; v < std::min(to, s.corner_of.size()); ++v) {
     if (s.corner_of[v] < 0) continue;
@@ -78,6 +92,53 @@ const RouteMap& RouteRule::MapFor(long long key) {
   return *map;
 }
 
+double RouteRule::LegCost(const Vec2& p, const Vec2& q, double t_p, double t_q) const {
+  namespace bg = boost::geometry;
+  namespace bgi = boost::geometry::index;
+  const Vec2 d = q - p;
+  const double length = d.norm();
+  if (leg_tree_.empty() || length <= 0.0) return 0.0;
+  const Box query(Point(std::min(p.x(), q.x()) - kOpposedLegWidth, std::min(p.y(), q.y()) - kOpposedLegWidth),
+                  Point(std::max(p.x(), q.x()) + kOpposedLegWidth, std::max(p.y(), q.y()) + kOpposedLegWidth));
+  const bg::model::segment<Point> mine(Point(p.x(), p.y()), Point(q.x(), q.y()));
+  double sum = 0.0;
+  leg_tree_.query(bgi::intersects(query), boost::make_function_output_iterator([&](const LegEntry& e) {
+                    const Leg& leg = legs_[static_cast<std::size_t>(e.second)];
+                    if (d.dot(leg.dir) >= -0.5 * length) return;
+                    if (t_p > leg.t1 + kOpposedLegSlack || t_q < leg.t0 - kOpposedLegSlack) return;
+                    const bg::model::segment<Point> theirs(Point(leg.a.x(), leg.a.y()), Point(leg.b.x(), leg.b.y()));
+                    if (bg::distance(mine, theirs) <= kOpposedLegWidth) sum += kOpposedLegCost;
+                  }));
+  return sum;
+}
+
+// Each leg of the route loads the routes planned after it, with the time its UAV is due there.
+void RouteRule::LoadLegs(SlotRoute& s, double v_max) {
+  s.leg_of.assign(s.route.size(), -1);
+  double due = clock_;
+  for (std::size_t v = 1; v < s.route.size(); ++v) {
+    const Vec2& a = s.route[v - 1];
+    const Vec2& b = s.route[v];
+    const double length = (b - a).norm();
+    if (length <= 0.0) continue;
+    long id;
+    if (free_legs_.empty()) {
+      id = static_cast<long>(legs_.size());
+      legs_.emplace_back();
+    } else {
+      id = free_legs_.back();
+      free_legs_.pop_back();
+    }
+    Leg& leg = legs_[static_cast<std::size_t>(id)];
+    leg = Leg{a, b, (b - a) / length,
+              Box(Point(std::min(a.x(), b.x()), std::min(a.y(), b.y())), Point(std::max(a.x(), b.x()), std::max(a.y(), b.y()))),
+              due, due + length / v_max};
+    due = leg.t1;
+    leg_tree_.insert(LegEntry{leg.box, id});
+    s.leg_of[v] = id;
+  }
+}
+
 int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, const std::vector<ControlledUav>& uavs,
                      double tau) {
   to_plan_.clear();
@@ -115,8 +176,11 @@ int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
     return (problem.uavs[a].position - problem.uavs[a].target).squaredNorm() >
            (problem.uavs[b].position - problem.uavs[b].target).squaredNorm();
   });
+  const int rounds = opposed_flows_ && to_plan_.size() > 1 ? kOpposedPlanRounds : 1;
+  for (int round = 0; round < rounds; ++round)
   for (const std::size_t i : to_plan_) {
     SlotRoute& s = slots_[static_cast<std::size_t>(slot_of[i])];
+    if (round > 0) Release(s, s.vertex);
     const long long key = KeyFor(uavs[static_cast<std::size_t>(slot_of[i])].spec);
     const RouteMap& routes = MapFor(key);
     const PlanningUav& uav = problem.uavs[i];
@@ -130,6 +194,11 @@ int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
       for (const int n : near[static_cast<std::size_t>(to)])
         for (const Vec2& heading : passes[static_cast<std::size_t>(n)])
           sum += d.dot(heading) < -0.5 * d.norm() ? kOpposedLoadCost : kCornerLoadCost;
+      if (opposed_flows_) {
+        const Vec2 p = from < 0 ? uav.position : routes.corner(from);
+        const double t_p = clock_ + (p - uav.position).norm() / uav.v_max;
+        sum += LegCost(p, routes.corner(to), t_p, t_p + (routes.corner(to) - p).norm() / uav.v_max);
+      }
       return sum;
     };
     std::optional<std::vector<Vec2>> route = routes.Route(uav.position, s.goal, cost, &corners_);
@@ -152,7 +221,9 @@ int RouteRule::Apply(StepProblem& problem, const std::vector<int>& slot_of, cons
       s.heading[at] = in.norm() > 0.0 ? Vec2(in / in.norm()) : Vec2::Zero();
       passes[static_cast<std::size_t>(c)].push_back(s.heading[at]);
     }
+    if (opposed_flows_) LoadLegs(s, uav.v_max);
   }
+  clock_ += tau;
   int steered = 0;
   for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
     SlotRoute& s = slots_[static_cast<std::size_t>(slot_of[i])];
