@@ -1939,7 +1939,7 @@ components:
     Metrics:
       type: object
       additionalProperties: false
-      required: [collisions, min_separation, min_clearance, extra_distance, straight_distance, chance_violations, safety_distance, solver, estimation_rmse]
+      required: [collisions, min_separation, min_clearance, extra_distance, straight_distance, chance_violations, safety_distance, risk, solver, estimation_rmse]
       properties:
         collisions:
           type: integer
@@ -1984,6 +1984,8 @@ components:
         safety_distance:
           type: [number, 'null']
           description: lambda, m, when the same for every pair; otherwise null.
+        risk:
+          $ref: '#/components/schemas/RiskLedger'
         paper_l1_worst_shortfall:
           type: number
           description: paper-l1 only, worst 1 - |mu| / lambda.
@@ -2059,6 +2061,47 @@ components:
         max_ms:
           type: number
           description: ms; not reproducible.
+    RiskLedger:
+      type: object
+      additionalProperties: false
+      required: [total, pairs, obstacles, intruders, beyond_range, worst_step, worst_step_t, over_epsilon, first_over_epsilon]
+      description: >-
+        The risk ledger (docs/method.md, "Risk ledger"): for every step, pair of cooperative UAVs, UAV and
+        obstacle, and UAV and non-cooperative track, a bound on the probability, given the controller's
+        estimates, of a contact within the step, summed over the mission.
+      properties:
+        total:
+          type: number
+          minimum: 0
+          description: pairs + obstacles + intruders + beyond_range.
+        pairs:
+          type: number
+          minimum: 0
+        obstacles:
+          type: number
+          minimum: 0
+        intruders:
+          type: number
+          minimum: 0
+          description: Cooperative UAVs against non-cooperative and flagged UAVs' tracks.
+        beyond_range:
+          type: number
+          minimum: 0
+          description: The events farther apart than the ledger's range (12 sigmas), bounded together.
+        worst_step:
+          type: number
+          minimum: 0
+          description: The largest one step's total.
+        worst_step_t:
+          type: number
+          description: When that step was planned, s.
+        over_epsilon:
+          type: integer
+          minimum: 0
+          description: Events whose bound exceeded their per-step epsilon (obstacle_epsilon for obstacles), where the per-step guarantee did not hold.
+        first_over_epsilon:
+          type: [number, 'null']
+          description: The first step with such an event, s; null when none.
     UavOutcome:
       type: object
       additionalProperties: false
@@ -2083,6 +2126,10 @@ components:
         final_error:
           type: number
           description: '|true final position - target|, m'
+        risk:
+          type: number
+          minimum: 0
+          description: Absent for a non-cooperative UAV. Its share of the risk ledger, the bounds of the events it was in (pairs, obstacles, tracks) summed over its steps.
         route_distance:
           type: [number, 'null']
           description: Present when the scenario has obstacles or waypoints. The route through its waypoints around the obstacles, m.
@@ -3056,6 +3103,17 @@ components:
             "straight_distance": 40.0,
             "chance_violations": 0,
             "safety_distance": 3.7362570177765697,
+            "risk": {
+              "total": 6.906516244506654e-06,
+              "pairs": 6.906516244506654e-06,
+              "obstacles": 0.0,
+              "intruders": 0.0,
+              "beyond_range": 1.776482112077702e-33,
+              "worst_step": 4.691593819095656e-06,
+              "worst_step_t": 2.0,
+              "over_epsilon": 0,
+              "first_over_epsilon": null
+            },
             "solver": {
               "method": "linearized",
               "solves": 5,
@@ -3088,7 +3146,8 @@ components:
               "path_length": 21.26398263747645,
               "straight_distance": 20.0,
               "extra_distance": 1.263982637476449,
-              "final_error": 0.754803881646298
+              "final_error": 0.754803881646298,
+              "risk": 6.906516244506654e-06
             },
             {
               "id": "B",
@@ -3097,7 +3156,8 @@ components:
               "path_length": 20.96221701430445,
               "straight_distance": 20.0,
               "extra_distance": 0.96221701430445,
-              "final_error": 0.7174819090678389
+              "final_error": 0.7174819090678389,
+              "risk": 6.906516244506654e-06
             }
           ],
           "collisions": [],

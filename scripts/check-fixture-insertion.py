@@ -3,7 +3,8 @@
 (tests/world_regression_test.cpp) with build/ecaso, zeroes the timing fields as the test does, and
 checks that the output without the added field is byte-identical to the fixture as recorded at
 --base (default: main). --field status_counts (the default: the metrics.solver block, whose
-counts must also sum to `solves`) or --field look_ahead / swap_plan (the planner's line).
+counts must also sum to `solves`), --field look_ahead / swap_plan (the planner's line) or --field
+risk (the metrics' risk ledger and each UAV's share).
 With --write it re-records a fixture only when that check passed.
 Usage: scripts/check-fixture-insertion.py [--base REV] [--field NAME] [--write] [fixture ...]"""
 import json, os, re, subprocess, sys, tempfile
@@ -13,6 +14,9 @@ base = sys.argv[sys.argv.index('--base') + 1] if '--base' in sys.argv else 'main
 cases = [
     ('examples/two-uav-head-on.json', [], 'two-uav-head-on.miqp.result.json'),
     ('tests/fixtures/head-on-filter-diagnostics.scenario.json', [], 'head-on-filter-diagnostics.miqp.result.json'),
+    ('tests/fixtures/two-uav-head-on.bonmin.scenario.json', [], 'two-uav-head-on.miqp-bonmin.result.json'),
+    ('tests/fixtures/head-on-filter-diagnostics.bonmin.scenario.json', [], 'head-on-filter-diagnostics.miqp-bonmin.result.json'),
+    ('tests/fixtures/paper-8uav.bonmin.scenario.json', [], 'paper-8uav.miqp-bonmin.result.json'),
     ('examples/paper-8uav.json', ['--method', 'linearized'], 'paper-8uav.linearized.result.json'),
     ('examples/paper-8uav.json', ['--method', 'miqp'], 'paper-8uav.miqp.result.json'),
     ('examples/circle-16.json', ['--method', 'linearized'], 'circle-16.linearized.result.json'),
@@ -29,6 +33,10 @@ def zero(text):
 def strip_added(text):
     if field == 'look_ahead':
         return re.sub(r'\n *"look_ahead": [0-9.e+-]+,', '', text, count=1)
+    if field == 'risk':
+        # The metrics' risk block (nine lines at dump(2) indentation) and each UAV's risk line.
+        text = re.sub(r'\n *"risk": \{\n(?: *"[a-z_]+": [^\n]+\n)+ *\},', '', text, count=1)
+        return re.sub(r',\n *"risk": [0-9.e+-]+(?=\n *\})', '', text)
     if field == 'swap_plan':
         return re.sub(r'\n *"swap_plan": (true|false),', '', text, count=1)
     # Remove exactly the status_counts block (its six lines at dump(2) indentation).

@@ -14,6 +14,13 @@ std::string Fixed(double value, int digits = 2) {
   return buffer;
 }
 
+// Three significant digits: ledger figures run from 1e-30 to the fleet's size.
+std::string Significant(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.3g", value);
+  return buffer;
+}
+
 }  // namespace
 
 void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResult& r) {
@@ -39,6 +46,11 @@ void PrintMissionSummary(std::ostream& out, const Scenario& s, const MissionResu
   if (m.intruder_collisions)
     out << "  intruder collisions " << *m.intruder_collisions << ", min intruder separation "
         << (m.min_intruder_separation ? Fixed(*m.min_intruder_separation, 3) + " m" : std::string("none")) << "\n";
+  out << "  risk ledger " << Significant(m.risk.total) << " (pairs " << Significant(m.risk.pairs) << ", obstacles "
+      << Significant(m.risk.obstacles) << ", intruders " << Significant(m.risk.intruders) << "), " << m.risk.over_epsilon
+      << " events over epsilon";
+  if (m.risk.first_over_epsilon) out << " from t = " << Fixed(*m.risk.first_over_epsilon, 1) << " s";
+  out << "\n";
   if (m.flagged_steps) out << "  fix monitor: " << *m.flagged_steps << " UAV-steps flagged\n";
   out << "  estimation RMSE: GPS " << Fixed(m.estimation_rmse.gps, 3) << " m, filter "
       << Fixed(m.estimation_rmse.filter, 3) << " m\n";

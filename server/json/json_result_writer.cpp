@@ -71,6 +71,16 @@ Document MetricsJson(const Metrics& m, bool airspace) {
   if (m.flagged_steps) out["flagged_steps"] = *m.flagged_steps;
   out["chance_violations"] = m.chance_violations;
   out["safety_distance"] = Optional(m.safety_distance);
+  const RiskLedgerMetrics& r = m.risk;
+  out["risk"] = {{"total", Number(r.total)},
+                 {"pairs", Number(r.pairs)},
+                 {"obstacles", Number(r.obstacles)},
+                 {"intruders", Number(r.intruders)},
+                 {"beyond_range", Number(r.beyond_range)},
+                 {"worst_step", Number(r.worst_step)},
+                 {"worst_step_t", Number(r.worst_step_t)},
+                 {"over_epsilon", r.over_epsilon},
+                 {"first_over_epsilon", Optional(r.first_over_epsilon)}};
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
   out["solver"] = SolverJson(m.solver);
   out["estimation_rmse"] = {{"gps", Number(m.estimation_rmse.gps)}, {"filter", Number(m.estimation_rmse.filter)}};
@@ -86,6 +96,7 @@ Document UavJson(const UavOutcome& u, bool airspace) {
   out["straight_distance"] = Number(u.straight_distance);
   out["extra_distance"] = Number(u.extra_distance);
   out["final_error"] = Number(u.final_error);
+  if (u.cooperative) out["risk"] = Number(u.risk);
   if (airspace) {
     out["route_distance"] = Optional(u.route_distance);
     out["waypoints_passed"] = u.waypoints_passed;

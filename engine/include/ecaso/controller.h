@@ -54,6 +54,7 @@ struct UavCommand {
   bool escaping = false;                ///< its estimate is inside an obstacle's keep-out region: it leaves by the shortest way
   bool unreachable = false;             ///< no route around the obstacles reaches its next waypoint or target
   bool flagged = false;                 ///< the fix monitor flagged it: the others treat it as non-cooperative
+  double risk = 0.0;                    ///< its share of the step's risk ledger: the bounds of the events it is in
 };
 
 /// What set a pair's required separation (ConflictPair::required): the paper's lambda, or the
@@ -124,6 +125,17 @@ struct IntruderTrack {
   bool lost = false;
 };
 
+/// The step's entry in the risk ledger (docs/method.md, "Risk ledger"): sums of upper bounds on
+/// the probability, given the controller's estimates, that a contact happens within the step.
+struct StepRisk {
+  double pairs = 0.0;         ///< pairs of cooperative UAVs
+  double obstacles = 0.0;     ///< cooperative UAVs and obstacles
+  double intruders = 0.0;     ///< cooperative UAVs and non-cooperative (or flagged) tracks
+  double beyond_range = 0.0;  ///< the events farther apart than the ledger's range, bounded together
+  int over_epsilon = 0;       ///< events whose bound exceeds their per-step epsilon
+  double Total() const { return pairs + obstacles + intruders + beyond_range; }
+};
+
 struct StepReport {
   int step = 0;  ///< 0 for the first step
   std::vector<UavCommand> commands;  ///< one per cooperative UAV active at the start of the step
@@ -146,6 +158,7 @@ struct StepReport {
   /// The swap plan's search rungs the clock let finish, when the clock stopped the search; -1
   /// when it did not (or there was no search).
   int swap_plan_rungs = -1;
+  StepRisk risk;
 };
 
 /// What the wall clock decided in a step, as a live session records it when it answers: the

@@ -45,6 +45,8 @@ class KalmanFilter {
   /// Per-axis position variance the filter predicts for t + tau (m^2): the larger axis of
   /// P + Q's position block, as the plan's uncertainty under planner.uncertainty = "filter".
   double PredictedPositionVariance() const;
+  /// The position block of P + Q: the estimate's covariance with one step's process noise, m^2.
+  Eigen::Matrix2d PositionCovarianceWithProcessNoise() const;
 
  private:
   Eigen::Matrix4d transition_;      // F

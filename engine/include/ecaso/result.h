@@ -40,6 +40,20 @@ struct EstimationRmse {
   double filter = 0.0;  ///< RMS of |estimate - true|, m
 };
 
+/// The mission's risk ledger (docs/method.md, "Risk ledger"): the per-step bounds summed. Its mean
+/// over noise draws bounds the probability of any contact in the mission.
+struct RiskLedgerMetrics {
+  double total = 0.0;         ///< pairs + obstacles + intruders + beyond_range
+  double pairs = 0.0;
+  double obstacles = 0.0;
+  double intruders = 0.0;
+  double beyond_range = 0.0;
+  double worst_step = 0.0;    ///< the largest step's total
+  double worst_step_t = 0.0;  ///< when it was planned, s
+  int over_epsilon = 0;       ///< events whose bound exceeded their per-step epsilon
+  std::optional<double> first_over_epsilon;  ///< the first step with one, s
+};
+
 struct Metrics {
   int collisions = 0;
   double min_separation = 0.0;  ///< least true centre distance in continuous time, m (inf for one UAV)
@@ -63,6 +77,7 @@ struct Metrics {
   std::optional<double> safety_distance;  ///< lambda when equal for every pair
   /// paper-l1 only: worst relative shortfall (1 - |mu| / lambda) over separation constraints.
   std::optional<double> l1_worst_shortfall;
+  RiskLedgerMetrics risk;
   SolverStats solver;
   EstimationRmse estimation_rmse;
 };
@@ -80,6 +95,7 @@ struct UavOutcome {
   bool cooperative = true;  ///< false: flown on its own path; not in the fleet's metrics
   int flagged_steps = 0;    ///< steps the fix monitor flagged it
   std::optional<double> first_flagged;  ///< time of its first flag, s
+  double risk = 0.0;  ///< the risk ledger's bounds of the events it was in, summed over its steps
 };
 
 struct Trajectory {

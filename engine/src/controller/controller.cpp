@@ -551,6 +551,32 @@ void ControllerCore::Command(const StepSolution& solution) {
       else uav.active = false;
     }
   }
+  Account();
+}
+
+// The risk ledger's entry for this step: every command as flown, the estimates' covariances
+// (the process noise of the step added), and the tracks of UAVs that fly on their own.
+void ControllerCore::Account() {
+  const double tau = settings_.tau;
+  ledger_uavs_.clear();
+  ledger_tracks_.clear();
+  for (std::size_t i = 0; i < report_.commands.size(); ++i) {
+    const UavCommand& command = report_.commands[i];
+    const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
+    ledger_uavs_.push_back({command.estimate, command.velocity, uav.filter.PositionCovarianceWithProcessNoise(),
+                            uav.spec.radius, uav.flagged});
+    if (uav.flagged)
+      ledger_tracks_.push_back({uav.track.Position(), uav.track.Velocity(), uav.track.covariance().topLeftCorner<2, 2>(),
+                                uav.track.PredictedPositionCovariance(tau), uav.spec.radius, static_cast<int>(i)});
+  }
+  for (const IntruderTrack& track : report_.intruders) {
+    const ControlledUav& uav = uavs_[static_cast<std::size_t>(track.slot)];
+    ledger_tracks_.push_back({track.estimate, track.velocity, track.covariance,
+                              uav.filter.PredictedPositionCovariance(tau), uav.spec.radius, -1});
+  }
+  ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, settings_.epsilon, settings_.obstacle_epsilon,
+               report_.risk, ledger_shares_);
+  for (std::size_t i = 0; i < report_.commands.size(); ++i) report_.commands[i].risk = ledger_shares_[i];
 }
 
 }  // namespace internal

@@ -6,6 +6,7 @@
 #include "controller/keep_out_rule.h"
 #include "controller/landing_order.h"
 #include "controller/pair_requirement.h"
+#include "controller/risk_ledger.h"
 #include "controller/route_rule.h"
 #include "controller/rules.h"
 #include "controller/stall_rule.h"
@@ -49,6 +50,7 @@ class ControllerCore {
   void UpdateAirspace();
   void BuildPairs();
   void Command(const StepSolution& solution);
+  void Account();
   void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
   PairRequirement Requirement(int slot_a, int slot_b, double estimated_distance) {
     return requirements_.Of(uncertainty_[static_cast<std::size_t>(slot_a)], uncertainty_[static_cast<std::size_t>(slot_b)],
@@ -87,6 +89,10 @@ class ControllerCore {
   std::vector<Vec2> velocities_;
   std::vector<char> escaping_;  // problem index -> leaving a keep-out region this step
   UniformGrid grid_;
+  RiskLedger ledger_;
+  std::vector<LedgerUav> ledger_uavs_;
+  std::vector<LedgerTrack> ledger_tracks_;
+  std::vector<double> ledger_shares_;
   std::map<std::pair<double, double>, int> classes_;  // (sigma, radius) classes of the lambda range
   double largest_radius_ = 0.0;  // m, over this step's active UAVs
   double largest_sigma_ = 0.0;   // m

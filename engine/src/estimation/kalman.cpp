@@ -76,8 +76,12 @@ Eigen::Matrix2d KalmanFilter::PredictedPositionCovariance(double ahead) const {
   return out;
 }
 
+Eigen::Matrix2d KalmanFilter::PositionCovarianceWithProcessNoise() const {
+  return covariance_.topLeftCorner<2, 2>() + process_noise_.topLeftCorner<2, 2>();
+}
+
 double KalmanFilter::PredictedPositionVariance() const {
-  const Eigen::Matrix2d predicted = covariance_.topLeftCorner<2, 2>() + process_noise_.topLeftCorner<2, 2>();
+  const Eigen::Matrix2d predicted = PositionCovarianceWithProcessNoise();
   return std::max(predicted(0, 0), predicted(1, 1));
 }
 

@@ -134,6 +134,7 @@ class MissionRun {
     lambda_min_ = std::min(lambda_min_, report.lambda_min);
     lambda_max_ = std::max(lambda_max_, report.lambda_max);
     RecordPairs(t, report);
+    RecordRisk(t, report);
     RecordRules(t, report);
     CountCollisions(t, report);
     if (!intruders_.empty()) CountIntruderContacts(t, report);
@@ -306,6 +307,23 @@ class MissionRun {
       path.t.push_back(t + s_.tau);
       path.true_pos.push_back(truth_[k]);
     }
+  }
+
+  void RecordRisk(double t, const StepReport& report) {
+    RiskLedgerMetrics& ledger = result_.metrics.risk;
+    const StepRisk& risk = report.risk;
+    ledger.pairs += risk.pairs;
+    ledger.obstacles += risk.obstacles;
+    ledger.intruders += risk.intruders;
+    ledger.beyond_range += risk.beyond_range;
+    ledger.total += risk.Total();
+    if (risk.Total() > ledger.worst_step) {
+      ledger.worst_step = risk.Total();
+      ledger.worst_step_t = t;
+    }
+    if (risk.over_epsilon > 0 && ledger.over_epsilon == 0) ledger.first_over_epsilon = t;
+    ledger.over_epsilon += risk.over_epsilon;
+    for (const UavCommand& command : report.commands) result_.uavs[static_cast<std::size_t>(command.slot)].risk += command.risk;
   }
 
   void RecordRules(double t, const StepReport& report) {
