@@ -2650,6 +2650,10 @@ components:
         last_velocity:
           description: The last commanded velocity, m/s east-north in either frame ([0, 0] before the first step); a non-cooperative UAV's track velocity.
           $ref: '#/components/schemas/Point'
+        risk:
+          type: number
+          minimum: 0
+          description: Present for a cooperative UAV. Its part of the session's risk ledger so far.
         velocity_estimate:
           description: Present for a tracked non-cooperative UAV. Its track's velocity, m/s east-north.
           $ref: '#/components/schemas/Point'
@@ -2670,7 +2674,7 @@ components:
     SessionState:
       type: object
       additionalProperties: false
-      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, step_deadline, planner, filter, uavs, all_arrived, status, stalled_steps, idle_ttl_s]
+      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, step_deadline, planner, filter, uavs, risk, all_arrived, status, stalled_steps, idle_ttl_s]
       properties:
         id:
           type: string
@@ -2724,6 +2728,20 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/SessionUavState'
+        risk:
+          type: object
+          additionalProperties: false
+          required: [total, over_epsilon, first_over_epsilon]
+          description: The risk ledger so far (docs/method.md, "Risk ledger"); each cooperative UAV's part is its `risk`.
+          properties:
+            total:
+              type: number
+              minimum: 0
+            over_epsilon:
+              type: integer
+              minimum: 0
+            first_over_epsilon:
+              type: [number, 'null']
         all_arrived:
           type: boolean
         status:
@@ -2765,10 +2783,14 @@ components:
     UavCommand:
       type: object
       additionalProperties: false
-      required: [id, velocity, estimate, covariance, fix, arrived]
+      required: [id, velocity, estimate, covariance, fix, arrived, risk]
       properties:
         id:
           type: string
+        risk:
+          type: number
+          minimum: 0
+          description: Its part of the session's risk ledger so far, this step included (docs/method.md, "Risk ledger").
         velocity:
           description: Commanded velocity over the next tau, m/s east-north in either frame; always finite, within v_max.
           $ref: '#/components/schemas/Point'
@@ -2901,7 +2923,7 @@ components:
     StepAnswer:
       type: object
       additionalProperties: false
-      required: [step, t, command_valid_for, uavs, pairs, pairs_total, solver, rules, all_arrived, status, stalled_steps]
+      required: [step, t, command_valid_for, uavs, pairs, pairs_total, solver, rules, risk, all_arrived, status, stalled_steps]
       properties:
         step:
           type: integer
@@ -2942,6 +2964,28 @@ components:
           $ref: '#/components/schemas/StepSolver'
         rules:
           $ref: '#/components/schemas/RulesFired'
+        risk:
+          type: object
+          additionalProperties: false
+          required: [step, total, over_epsilon, first_over_epsilon]
+          description: >-
+            The risk ledger (docs/method.md, "Risk ledger"): this step's bounds on the probability
+            of a contact, given the estimates, summed over its pairs, obstacles and tracks, and
+            the session's sum so far.
+          properties:
+            step:
+              type: number
+              minimum: 0
+            total:
+              type: number
+              minimum: 0
+            over_epsilon:
+              type: integer
+              minimum: 0
+              description: The session's events so far whose bound exceeded their per-step epsilon.
+            first_over_epsilon:
+              type: [number, 'null']
+              description: The first step with such an event, s; null when none.
         all_arrived:
           type: boolean
         status:

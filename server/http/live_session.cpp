@@ -322,6 +322,10 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
   last_record_ = RecordOf(report);
   last_body_ = body;
   CountStall(report);
+  risk_total_ += report.risk.Total();
+  for (const UavCommand& c : report.commands) uav_risk_[uavs[c.slot].spec.id] += c.risk;
+  if (report.risk.over_epsilon > 0 && risk_over_epsilon_ == 0) first_over_epsilon_ = report.step * controller_.settings().tau;
+  risk_over_epsilon_ += report.risk.over_epsilon;
   last_answer_ = Answer(report);
   answer.outcome = StepOutcome::kAnswered;
   answer.document = last_answer_;
@@ -347,6 +351,7 @@ json::Document Session::Answer(const StepReport& report) const {
     entry["fix"] = c.had_fix;
     entry["arrived"] = c.arrived;
     if (controller_.settings().filter.fix_monitor) entry["flagged"] = c.flagged;
+    entry["risk"] = json::Number(uav_risk_.at(uavs[c.slot].spec.id));
     if (airspace) {
       entry["next_waypoint"] = c.next_waypoint;
       entry["escaping"] = c.escaping;
@@ -406,6 +411,9 @@ json::Document Session::Answer(const StepReport& report) const {
   solver["deadline_hovering"] = report.deadline_hovering;
   out["solver"] = std::move(solver);
   out["rules"] = json::RulesFiredJson(report.rules_fired);
+  out["risk"] = {{"step", json::Number(report.risk.Total())}, {"total", json::Number(risk_total_)},
+                 {"over_epsilon", risk_over_epsilon_},
+                 {"first_over_epsilon", first_over_epsilon_ ? json::Document(json::Number(*first_over_epsilon_)) : json::Document(nullptr)}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();
   out["stalled_steps"] = stalled_steps_;
@@ -645,6 +653,7 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     const int slot = controller_.FindSlot(id);
     controller_.Leave(slot);
     stall_detector_.Leave(slot);
+    uav_risk_.erase(id);
   }
   for (const UavSpec& u : joining) {
     controller_.Join(u);
@@ -702,9 +711,15 @@ json::Document Session::State() const {
       entry["covariance"] = nullptr;
     }
     entry["last_velocity"] = Point(u.last_velocity);
+    if (u.spec.cooperative) {
+      const auto risk = uav_risk_.find(u.spec.id);
+      entry["risk"] = json::Number(risk == uav_risk_.end() ? 0.0 : risk->second);
+    }
     list.push_back(std::move(entry));
   }
   out["uavs"] = std::move(list);
+  out["risk"] = {{"total", json::Number(risk_total_)}, {"over_epsilon", risk_over_epsilon_},
+                 {"first_over_epsilon", first_over_epsilon_ ? json::Document(json::Number(*first_over_epsilon_)) : json::Document(nullptr)}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();
   out["stalled_steps"] = stalled_steps_;

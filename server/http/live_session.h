@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -151,6 +152,12 @@ class Session {
   std::optional<nlohmann::json> last_body_;
   json::Document last_answer_;
   RecordedStep last_record_;
+  // The risk ledger so far (docs/method.md, "Risk ledger"): its sum, each UAV's part by id, and
+  // the events over epsilon.
+  double risk_total_ = 0.0;
+  std::map<std::string, double> uav_risk_;
+  int risk_over_epsilon_ = 0;
+  std::optional<double> first_over_epsilon_;
 };
 
 }  // namespace ecaso::live
