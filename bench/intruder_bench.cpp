@@ -65,17 +65,21 @@ struct Row {
   std::vector<double> min_distance;
 };
 
+// A scenario the bench builds must be one Validate() accepts; otherwise say why and stop.
+void RequireValid(const Scenario& s) {
+  const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
+  if (errors.empty()) return;
+  std::fprintf(stderr, "%s: %s\n", errors[0].path.c_str(), errors[0].message.c_str());
+  std::exit(1);
+}
+
 Row Fly(Scenario (*make)(std::uint64_t), int seeds, bool rule) {
   Row row;
   for (int seed = 1; seed <= seeds; ++seed) {
     Scenario s = make(static_cast<std::uint64_t>(seed));
     s.planner.rules.intruder = rule;
     s.output.trajectories = false;
-    const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
-    if (!errors.empty()) {
-      std::fprintf(stderr, "%s: %s\n", errors[0].path.c_str(), errors[0].message.c_str());
-      std::exit(1);
-    }
+    RequireValid(s);
     ecaso::MissionControl control;
     control.keep_trajectories = false;
     const ecaso::MissionResult r = ecaso::RunMission(s, control);
@@ -152,11 +156,7 @@ void Undeclared(const char* name, Scenario (*make)(std::uint64_t), int seeds, bo
     lost.lost_link = true;
     s.filter.fix_monitor = monitor;
     s.output.trajectories = false;
-    const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
-    if (!errors.empty()) {
-      std::fprintf(stderr, "%s: %s\n", errors[0].path.c_str(), errors[0].message.c_str());
-      std::exit(1);
-    }
+    RequireValid(s);
     ecaso::MissionControl control;
     control.keep_trajectories = true;  // its commands against its flight
     const ecaso::MissionResult r = ecaso::RunMission(s, control);
