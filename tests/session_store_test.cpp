@@ -28,6 +28,18 @@ class SessionStoreTest : public testing::Test {
   void Clean() {
     for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::remove((path_ + suffix).c_str());
   }
+  // One integer the store's file holds, read with SQLite directly (the store closed first).
+  int QueryInt(const char* sql) const {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* statement = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &statement, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_step(statement), SQLITE_ROW);
+    const int value = sqlite3_column_int(statement, 0);
+    sqlite3_finalize(statement);
+    sqlite3_close(db);
+    return value;
+  }
   std::string path_;
 };
 
@@ -74,15 +86,8 @@ TEST_F(SessionStoreTest, AnAppendedLogComesBackInOrderAfterAReopen) {
   // A removed session takes its events with it.
   ASSERT_TRUE(store->Remove("s1", error)) << error;
   EXPECT_FALSE(store->Load("s1", error));
-  sqlite3* db = nullptr;
   store.reset();
-  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-  sqlite3_stmt* count = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM events", -1, &count, nullptr), SQLITE_OK);
-  ASSERT_EQ(sqlite3_step(count), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(count, 0), 0);
-  sqlite3_finalize(count);
-  sqlite3_close(db);
+  EXPECT_EQ(QueryInt("SELECT COUNT(*) FROM events"), 0);
 }
 
 // A store of schema 1 (each step's body and the last answer, no records) opens as schema 2:
@@ -120,13 +125,7 @@ TEST_F(SessionStoreTest, ASchemaOneStoreIsUpgradedInPlace) {
   ASSERT_EQ(old->events.size(), 2u);
   EXPECT_EQ(old->events[1].record.value_or(""), "record 1");
   store.reset();
-  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
-  sqlite3_stmt* version = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
-  ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(version, 0), 2);
-  sqlite3_finalize(version);
-  sqlite3_close(db);
+  EXPECT_EQ(QueryInt("PRAGMA user_version"), 2);
 }
 
 TEST_F(SessionStoreTest, OneOwnerAtATime) {
