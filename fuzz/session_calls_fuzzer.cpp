@@ -3,7 +3,10 @@
 // one call ("C<body>" create, "S<n><body>" step, "P<n><body>" patch, "G<n>" get, "D<n>" delete of
 // the n-th session created). A 500, or a session worker that dies (503 worker-lost), is a bug:
 // every call must get a problem document or an answer, whatever came before it.
+#include "http_problem.h"
 #include "http_service.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -38,6 +41,16 @@ std::string Request(const char* method, const std::string& path, const std::stri
   return raw + "\r\n" + body;
 }
 
+// The problem type of a response, read from its parsed body: a body may echo a field name that
+// the input chose, so a substring search would take an echoed name for the service's own verdict.
+std::string ProblemType(const std::string& response) {
+  const std::size_t at = response.find("\r\n\r\n");
+  if (at == std::string::npos) return {};
+  const nlohmann::json body = nlohmann::json::parse(response.substr(at + 4), nullptr, false);
+  if (!body.is_object() || !body.contains("type") || !body["type"].is_string()) return {};
+  return body["type"].get<std::string>();
+}
+
 std::string Location(const std::string& response) {
   const std::size_t at = response.find("\r\nLocation: ");
   if (at == std::string::npos) return {};
@@ -69,7 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const std::string response = service.ProcessRawRequest(raw);
     if (response.rfind("HTTP/1.1 500", 0) == 0) __builtin_trap();
-    if (response.find("urn:ecaso:problem:worker-lost") != std::string::npos) __builtin_trap();
+    if (ProblemType(response) == ecaso::http::kWorkerLostProblem.type) __builtin_trap();
     if (op == 'C' && response.rfind("HTTP/1.1 201", 0) == 0) sessions.push_back(Location(response));
   }
   // Each input starts from no sessions: the service holds at most three.
