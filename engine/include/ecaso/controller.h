@@ -33,6 +33,8 @@ struct ControllerSettings {
   /// absent (missions) leaves only the step_time_limit guard. Past it the swap plan's search
   /// gives up and the clusters not yet planned hover (docs/method.md, "Step deadline").
   std::optional<double> step_deadline;
+  int dimensions = 2;     ///< Scenario::dimensions
+  AltitudeBand altitude;  ///< the scenario's, when dimensions == 3
 
   /// The guard each step's solve gets: the explicit step_time_limit, else 10 tau times
   /// StepGuardScale() (1 but in a sanitizer build), s.
@@ -55,6 +57,10 @@ struct UavCommand {
   bool unreachable = false;             ///< no route around the obstacles reaches its next waypoint or target
   bool flagged = false;                 ///< the fix monitor flagged it: the others treat it as non-cooperative
   double risk = 0.0;                    ///< its share of the step's risk ledger: the bounds of the events it is in
+  // 3D only (ControllerSettings::dimensions == 3): the vertical channel.
+  double velocity_z = 0.0;  ///< commanded climb rate, m/s
+  double estimate_z = 0.0;  ///< vertical filter altitude, m
+  double variance_z = 0.0;  ///< its variance, m^2
 };
 
 /// What set a pair's required separation (ConflictPair::required): the paper's lambda, or the
@@ -188,6 +194,17 @@ struct ControlledUav {
   KalmanFilter track{1.0, 1.0, 0.0};
   std::vector<double> nis{};
   bool flagged = false;
+  /// 3D only: the altitude filter, and the last climb rate commanded.
+  VerticalKalmanFilter vertical{1.0, 1.0, 0.0};
+  double last_velocity_z = 0.0;
+};
+
+/// One step's input in 3D: fixes as Controller::Step takes them, with their altitudes
+/// (one entry per slot, empty where there is no fix).
+struct StepInput {
+  const std::vector<std::optional<Vec2>>& fixes;
+  const std::vector<std::optional<double>>& fixes_z;
+  const std::vector<std::optional<Vec2>>* velocities = nullptr;  ///< as Step's second overload
 };
 
 namespace internal {
@@ -214,6 +231,8 @@ class Controller {
   /// clock: no deadline, and the same report, bit for bit, on any machine and under any load.
   const StepReport& Replay(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>& velocities,
                            const RecordedStep& recorded);
+  /// The step with altitudes (settings().dimensions == 3); the overloads above pass none.
+  const StepReport& Step(const StepInput& input);
 
   /// Stops tracking a non-cooperative UAV that left the airspace; its slot stays.
   void Drop(int slot);

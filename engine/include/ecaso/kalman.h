@@ -56,4 +56,41 @@ class KalmanFilter {
   Covariance covariance_ = Covariance::Zero();
 };
 
+/// The vertical channel of a 3D UAV: state [z, vz] (m, m/s), the same model on one axis,
+///   F = [1 tau; 0 1],  G = [tau^2/2; tau],  Q = q G G^T,  H = [1 0],  R = P0 = sigma_v^2.
+/// The 3D model is block-diagonal per axis, so this beside KalmanFilter is the 6-state filter.
+/// With q = 0 the altitude variance after n fixes is sigma_v^2 / n.
+class VerticalKalmanFilter {
+ public:
+  using State = Eigen::Vector2d;
+  using Covariance = Eigen::Matrix2d;
+
+  VerticalKalmanFilter(double tau, double gps_sigma_vertical, double process_noise);
+
+  void Initialize(double first_fix);
+  /// Moves the estimate over one step flown at the commanded climb rate (m/s).
+  void Predict(double commanded_velocity);
+  void Update(double fix);
+
+  // A track of traffic that takes no commands, as KalmanFilter's.
+  void InitializeTrack(double first_fix, double velocity, double velocity_variance);
+  void PredictTrack();
+  void UpdateWithVelocity(double fix, double velocity, double velocity_sigma);
+
+  double Position() const { return state_(0); }
+  double Velocity() const { return state_(1); }
+  double PositionVariance() const { return covariance_(0, 0); }
+  const State& state() const { return state_; }
+  const Covariance& covariance() const { return covariance_; }
+  /// Altitude variance the filter predicts for t + tau (m^2): P_zz + Q_zz.
+  double PredictedPositionVariance() const;
+
+ private:
+  double tau_ = 1.0;
+  Eigen::Matrix2d process_noise_ = Eigen::Matrix2d::Zero();  // Q
+  double measurement_noise_ = 1.0;                           // R
+  State state_ = State::Zero();
+  Covariance covariance_ = Covariance::Zero();
+};
+
 }  // namespace ecaso

@@ -15,6 +15,11 @@ struct PlanningUav {
   Vec2 position = Vec2::Zero();  ///< estimate, m
   Vec2 target = Vec2::Zero();    ///< m
   double v_max = 0.0;            ///< m/s
+  // Read only when StepProblem::three_d.
+  double z = 0.0;               ///< estimated altitude, m
+  double target_z = 0.0;        ///< m
+  double v_max_vertical = 0.0;  ///< m/s
+  double sigma_vertical = 0.0;  ///< m
 };
 
 /// A pair that can conflict this step, with the separation its means must keep at t + tau.
@@ -67,6 +72,10 @@ struct StepProblem {
   bool midpoint_checks = true;
   std::vector<ObstacleRow> obstacle_rows;
   std::vector<ObstacleFace> obstacle_faces;
+  /// A 3D step: each UAV also has a vertical velocity (StepSolution::velocities_z). Only method
+  /// none plans one yet.
+  bool three_d = false;
+  AltitudeBand altitude;  ///< the floor and ceiling, when three_d
 };
 
 enum class SolveStatus {
@@ -109,6 +118,7 @@ struct StepSolution {
   /// Of the run whose answer was taken; over clusters, of the first cluster with the worst status.
   SolverDetail detail;
   std::vector<Vec2> velocities;  ///< one per StepProblem::uavs, m/s
+  std::vector<double> velocities_z{};///< parallel to velocities when StepProblem::three_d, else empty, m/s
   double objective = 0.0;        ///< sum |p + v tau - T|^2, m^2
   double gap = 0.0;              ///< largest relative gap over the clusters (miqp); bounds the step's
   int nodes = 0;       ///< summed over the step's clusters

@@ -56,7 +56,9 @@ struct RiskLedgerMetrics {
 
 struct Metrics {
   int collisions = 0;
-  double min_separation = 0.0;  ///< least true centre distance in continuous time, m (inf for one UAV)
+  /// Least true centre distance in continuous time, m (inf for one UAV); in 3D the 3D distance,
+  /// and collisions, distances and path lengths are 3D too.
+  double min_separation = 0.0;
   double min_clearance = 0.0;   ///< least of centre distance minus r_k + r_l, m
   double extra_distance = 0.0;  ///< sum of path length minus straight distance, m
   double straight_distance = 0.0;
@@ -80,6 +82,8 @@ struct Metrics {
   RiskLedgerMetrics risk;
   SolverStats solver;
   EstimationRmse estimation_rmse;
+  /// 3D only: RMS of the altitude errors of the fixes and of the vertical filter, m.
+  std::optional<EstimationRmse> estimation_rmse_vertical{};
 };
 
 struct UavOutcome {
@@ -105,6 +109,11 @@ struct Trajectory {
   std::vector<Vec2> gps;         ///< n fixes, taken at t[i]
   std::vector<Vec2> estimate;    ///< n filter estimates after the fix at t[i]
   std::vector<Vec2> velocity;    ///< n commands flown over [t[i], t[i+1]]
+  // In 3D, the vertical companions of the above (empty in 2D).
+  std::vector<double> true_z{};
+  std::vector<double> gps_z{};
+  std::vector<double> estimate_z{};
+  std::vector<double> velocity_z{};
 };
 
 /// One pair-step whose separation constraint was in the problem.
@@ -138,6 +147,7 @@ struct CollisionEvent {
   std::string b;
   Vec2 position = Vec2::Zero();  ///< midpoint of the pair at closest approach
   double distance = 0.0;
+  double z = 0.0;  ///< the midpoint's altitude, 3D only
 };
 
 /// An incursion: a UAV-obstacle-step whose body entered the obstacle's keep-out region.
@@ -156,6 +166,8 @@ struct ClosestApproach {
   Vec2 position_a = Vec2::Zero();
   Vec2 position_b = Vec2::Zero();
   double distance = 0.0;
+  double z_a = 0.0;  ///< altitudes, 3D only
+  double z_b = 0.0;
 };
 
 /// collision_events keeps the first this many events; metrics.collisions counts all of them. A

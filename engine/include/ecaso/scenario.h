@@ -17,6 +17,7 @@ using Vec2 = Eigen::Vector2d;
 struct Waypoint {
   Vec2 position = Vec2::Zero();  ///< m
   double tolerance = 1.0;        ///< pass radius, m (> 0)
+  double z = 0.0;                ///< altitude, m; read only when Scenario::dimensions == 3
   bool operator==(const Waypoint&) const = default;
 };
 
@@ -41,6 +42,14 @@ struct UavSpec {
   /// Simulation only: a drift the world adds to the UAV's motion, m/s (wind, a fault): it then
   /// does not fly its commands, and the fix monitor (FilterSettings::fix_monitor) can tell.
   Vec2 wind = Vec2::Zero();
+  // The vertical channel, read only when Scenario::dimensions == 3 (docs/method.md, "Three dimensions").
+  double start_z = 0.0;   ///< m
+  double target_z = 0.0;  ///< m
+  double wind_z = 0.0;    ///< simulation only, m/s
+  /// GPS standard deviation of altitude, m (> 0); absent: 1.5 sigma, GPS being worse vertically.
+  std::optional<double> sigma_vertical{};
+  double v_max_vertical = 2.0;  ///< climb and descent rate limit, m/s (> 0)
+  double SigmaVertical() const { return sigma_vertical.value_or(1.5 * sigma); }
   /// Simulation only: the UAV's link is lost from the start. It still reports fixes and the
   /// controller believes it cooperative, but the world flies it as a non-cooperative one (its
   /// waypoints, then its target, straight at v_max) whatever its commands; only the fix monitor
@@ -51,6 +60,13 @@ struct UavSpec {
   /// airspace at the last one (target is then unused). Last, so that positional initialisers of
   /// the fields above keep their meaning.
   bool has_target = true;
+};
+
+/// The floor and ceiling of a 3D scenario's airspace, m.
+struct AltitudeBand {
+  double min = 0.0;
+  double max = 0.0;
+  bool operator==(const AltitudeBand&) const = default;
 };
 
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
@@ -213,6 +229,10 @@ struct Scenario {
   /// Live sessions only (a mission refuses it): the wall clock a step must answer within, s;
   /// absent means tau / 2 (StepDeadline). See ControllerSettings::step_deadline.
   std::optional<double> step_deadline;
+  /// 2: the plane (the paper's); 3: each UAV also has an altitude and a vertical channel
+  /// (docs/method.md, "Three dimensions"). Every 3D field is unread in 2D.
+  int dimensions = 2;
+  std::optional<AltitudeBand> altitude{};  ///< required in 3D
 
   double ObstacleEpsilon() const { return obstacle_epsilon.value_or(epsilon); }
   /// The explicit step_time_limit, else 10 tau, s: what the scenario asks for, as results report it

@@ -67,6 +67,8 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.obstacles = scenario.obstacles;
   settings.obstacle_epsilon = scenario.ObstacleEpsilon();
   settings.step_deadline = scenario.step_deadline;
+  settings.dimensions = scenario.dimensions;
+  if (scenario.altitude) settings.altitude = *scenario.altitude;
   return settings;
 }
 
@@ -85,6 +87,7 @@ const StepReport& Controller::Replay(const std::vector<std::optional<Vec2>>& fix
                                      const std::vector<std::optional<Vec2>>& velocities, const RecordedStep& recorded) {
   return core_->Step(fixes, &velocities, &recorded);
 }
+const StepReport& Controller::Step(const StepInput& input) { return core_->Step(input.fixes, input.velocities, nullptr, &input.fixes_z); }
 void Controller::Drop(int slot) { core_->Drop(slot); }
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
 void Controller::Leave(int slot) { core_->Leave(slot); }
@@ -140,6 +143,7 @@ void ControllerCore::Join(const UavSpec& spec) {
   swap_plan_.Drop();
   const double process_noise = spec.cooperative ? settings_.filter.process_noise : settings_.filter.intruder_process_noise;
   ControlledUav uav{spec, KalmanFilter(settings_.tau, spec.sigma, process_noise)};
+  if (three_d()) uav.vertical = VerticalKalmanFilter(settings_.tau, spec.SigmaVertical(), process_noise);
   uavs_.push_back(std::move(uav));
   uncertainty_.push_back({0.0, spec.radius, true, true});
   landing_order_.Join();
@@ -176,12 +180,13 @@ void ControllerCore::Retarget(int slot, const Vec2& target) {
     uav.active = true;
     uav.initialized = false;
     uav.last_velocity = Vec2::Zero();
+    uav.last_velocity_z = 0.0;
   }
 }
 
 const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& fixes,
                                       const std::vector<std::optional<Vec2>>* velocities,
-                                      const RecordedStep* recorded) {
+                                      const RecordedStep* recorded, const std::vector<std::optional<double>>* fixes_z) {
   recorded_ = recorded;
   report_.step = steps_taken_;
   report_.rules_fired.fill(0);
@@ -195,7 +200,7 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
                        ? std::optional<Clock::time_point>(Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                                              std::chrono::duration<double>(kPlanningShare * *settings_.step_deadline)))
                        : std::nullopt;
-  Filter(fixes, velocities);
+  Filter(fixes, velocities, fixes_z);
   BuildProblem();
   if (problem_.uavs.empty()) {
     report_.solution = StepSolution{};
@@ -218,13 +223,15 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   }
   if (report_.deadline_fallback == DeadlineFallback::kNone && swap_plan_cut_) report_.deadline_fallback = DeadlineFallback::kNoSwapPlan;
   Command(report_.solution);
+  if (three_d()) CommandVertical(report_.solution);
   ++steps_taken_;
   recorded_ = nullptr;
   return report_;
 }
 
 void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
-                            const std::vector<std::optional<Vec2>>* velocities) {
+                            const std::vector<std::optional<Vec2>>* velocities,
+                            const std::vector<std::optional<double>>* fixes_z) {
   report_.intruders.clear();
   for (std::size_t k = 0; k < uavs_.size(); ++k) {
     ControlledUav& uav = uavs_[k];
@@ -266,6 +273,10 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
       if (!fix) continue;
       uav.filter.Initialize(*fix);
       uav.initialized = true;
+      if (three_d()) {
+        const std::optional<double> fix_z = fixes_z && k < fixes_z->size() ? (*fixes_z)[k] : std::nullopt;
+        uav.vertical.Initialize(fix_z.value_or(uav.spec.start_z));
+      }
       landing_order_.SetKey(static_cast<int>(k), StraightFlightTime(uav.spec, *fix));
       if (monitor) {
         uav.track = KalmanFilter(settings_.tau, uav.spec.sigma, settings_.filter.intruder_process_noise);
@@ -281,6 +292,10 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
         uav.flagged = MonitorVerdict(uav.nis, Nis(*fix - uav.filter.Position(), innovation_covariance), uav.flagged);
       }
       if (fix) uav.filter.Update(*fix);
+      if (three_d()) {
+        uav.vertical.Predict(uav.last_velocity_z);
+        if (fixes_z && k < fixes_z->size() && (*fixes_z)[k]) uav.vertical.Update(*(*fixes_z)[k]);
+      }
       // The track the others fly against while it is flagged: its fixes alone, not its commands.
       if (monitor) {
         uav.track.PredictTrack();
@@ -302,6 +317,10 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
     command.covariance = uav.filter.covariance().topLeftCorner<2, 2>();
     command.had_fix = k < fixes.size() && fixes[k].has_value();
     command.flagged = uav.flagged;
+    if (three_d()) {
+      command.estimate_z = uav.vertical.Position();
+      command.variance_z = uav.vertical.PositionVariance();
+    }
     report_.commands.push_back(command);
   }
 }
@@ -345,10 +364,19 @@ void ControllerCore::BuildProblem() {
   covariances_.clear();
   largest_radius_ = 0.0;
   largest_sigma_ = 0.0;
+  problem_.three_d = three_d();
+  problem_.altitude = settings_.altitude;
   for (const UavCommand& command : report_.commands) {
     slot_of_.push_back(command.slot);
     const UavSpec& spec = uavs_[command.slot].spec;
     problem_.uavs.push_back({command.estimate, spec.target, spec.v_max});
+    if (problem_.three_d) {
+      PlanningUav& planned = problem_.uavs.back();
+      planned.z = command.estimate_z;
+      planned.target_z = spec.target_z;
+      planned.v_max_vertical = spec.v_max_vertical;
+      planned.sigma_vertical = spec.SigmaVertical();
+    }
     own_targets_.push_back(spec.target);
     covariances_.push_back(command.covariance);
     largest_radius_ = std::max(largest_radius_, spec.radius);
@@ -538,6 +566,7 @@ void ControllerCore::Command(const StepSolution& solution) {
     const Vec2 step = velocities_[i] * settings_.tau;
     const Vec2 end = planned.position + step;
     command.escaping = escaping_[static_cast<std::size_t>(i)] != 0;
+    if (three_d()) continue;  // waypoints and arrival by 3D distances: CommandVertical
     if (airspace_) {
       routes_.PassAt(command.slot, uav.spec, end);
       command.next_waypoint = routes_.next_waypoint(command.slot);
@@ -577,6 +606,41 @@ void ControllerCore::Account() {
   ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, settings_.epsilon, settings_.obstacle_epsilon,
                report_.risk, ledger_shares_);
   for (std::size_t i = 0; i < report_.commands.size(); ++i) report_.commands[i].risk = ledger_shares_[i];
+}
+
+// The 3D part of Command: each UAV's climb rate within v_max_vertical, and arrival by the 3D
+// distance of its planned end to its target.
+void ControllerCore::CommandVertical(const StepSolution& solution) {
+  for (std::size_t i = 0; i < report_.commands.size(); ++i) {
+    UavCommand& command = report_.commands[i];
+    ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
+    const double limit = uav.spec.v_max_vertical;
+    const double vz = i < solution.velocities_z.size() && std::isfinite(solution.velocities_z[i])
+                          ? std::clamp(solution.velocities_z[i], -limit, limit)
+                          : 0.0;
+    command.velocity_z = vz;
+    uav.last_velocity_z = vz;
+    const PlanningUav& planned = problem_.uavs[i];
+    const Vec2 end = planned.position + command.velocity * settings_.tau;
+    const double end_z = planned.z + vz * settings_.tau;
+    if (airspace_) {
+      // A waypoint is passed within its tolerance in 3D: RouteRule's test then sees its own position.
+      const std::size_t next = static_cast<std::size_t>(routes_.next_waypoint(command.slot));
+      if (next < uav.spec.waypoints.size()) {
+        const Waypoint& w = uav.spec.waypoints[next];
+        if (std::hypot((end - w.position).norm(), end_z - w.z) <= w.tolerance) routes_.PassAt(command.slot, uav.spec, w.position);
+      }
+      command.next_waypoint = routes_.next_waypoint(command.slot);
+      command.unreachable = routes_.unreachable(command.slot);
+      if (!routes_.WaypointsDone(command.slot, uav.spec)) continue;
+    }
+    const double miss = std::hypot((end - uav.spec.target).norm(), end_z - uav.spec.target_z);
+    if (miss <= settings_.arrival_tolerance && !uav.holding) {
+      command.arrived = true;
+      if (uav.spec.on_arrival == OnArrival::kHover) uav.holding = true;
+      else uav.active = false;
+    }
+  }
 }
 
 }  // namespace internal

@@ -29,7 +29,8 @@ class ControllerCore {
 
   const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes,
                          const std::vector<std::optional<Vec2>>* velocities = nullptr,
-                         const RecordedStep* recorded = nullptr);
+                         const RecordedStep* recorded = nullptr,
+                         const std::vector<std::optional<double>>* fixes_z = nullptr);
   void Drop(int slot);
   void Join(const UavSpec& spec);
   void Leave(int slot);
@@ -41,7 +42,8 @@ class ControllerCore {
   int steps_taken() const { return steps_taken_; }
 
  private:
-  void Filter(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>* velocities);
+  void Filter(const std::vector<std::optional<Vec2>>& fixes, const std::vector<std::optional<Vec2>>* velocities,
+              const std::vector<std::optional<double>>* fixes_z);
   void ApplyIntruderRule();
   void BuildProblem();
   void LambdaRange();
@@ -51,6 +53,8 @@ class ControllerCore {
   void BuildPairs();
   void Command(const StepSolution& solution);
   void Account();
+  void CommandVertical(const StepSolution& solution);
+  bool three_d() const { return settings_.dimensions == 3; }
   void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
   PairRequirement Requirement(int slot_a, int slot_b, double estimated_distance) {
     return requirements_.Of(uncertainty_[static_cast<std::size_t>(slot_a)], uncertainty_[static_cast<std::size_t>(slot_b)],

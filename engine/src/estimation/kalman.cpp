@@ -86,3 +86,61 @@ double KalmanFilter::PredictedPositionVariance() const {
 }
 
 }  // namespace ecaso
+
+namespace ecaso {
+
+VerticalKalmanFilter::VerticalKalmanFilter(double tau, double gps_sigma_vertical, double process_noise)
+    : tau_(tau), measurement_noise_(gps_sigma_vertical * gps_sigma_vertical) {
+  const Eigen::Vector2d control(tau * tau / 2.0, tau);
+  process_noise_ = process_noise * control * control.transpose();
+}
+
+void VerticalKalmanFilter::Initialize(double first_fix) {
+  state_ = State(first_fix, 0.0);
+  covariance_.setZero();
+  covariance_(0, 0) = measurement_noise_;
+}
+
+void VerticalKalmanFilter::Predict(double commanded_velocity) {
+  // The command is known exactly: it replaces the velocity estimate and its uncertainty.
+  state_(1) = commanded_velocity;
+  covariance_(0, 1) = covariance_(1, 0) = covariance_(1, 1) = 0.0;
+  PredictTrack();
+}
+
+void VerticalKalmanFilter::Update(double fix) {
+  const double innovation = fix - state_(0);
+  const double innovation_variance = covariance_(0, 0) + measurement_noise_;
+  const Eigen::Vector2d gain = covariance_.col(0) / innovation_variance;
+  state_ += gain * innovation;
+  covariance_ -= gain * covariance_.row(0);
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose());
+}
+
+void VerticalKalmanFilter::InitializeTrack(double first_fix, double velocity, double velocity_variance) {
+  Initialize(first_fix);
+  state_(1) = velocity;
+  covariance_(1, 1) = velocity_variance;
+}
+
+void VerticalKalmanFilter::PredictTrack() {
+  Eigen::Matrix2d transition = Eigen::Matrix2d::Identity();
+  transition(0, 1) = tau_;
+  state_ = transition * state_;
+  covariance_ = transition * covariance_ * transition.transpose() + process_noise_;
+}
+
+void VerticalKalmanFilter::UpdateWithVelocity(double fix, double velocity, double velocity_sigma) {
+  const Eigen::Vector2d measured(fix, velocity);
+  Eigen::Matrix2d noise = Eigen::Matrix2d::Zero();
+  noise(0, 0) = measurement_noise_;
+  noise(1, 1) = velocity_sigma * velocity_sigma;
+  const Eigen::Matrix2d gain = covariance_ * (covariance_ + noise).inverse();
+  state_ += gain * (measured - state_);
+  covariance_ = (Eigen::Matrix2d::Identity() - gain) * covariance_;
+  covariance_ = 0.5 * (covariance_ + covariance_.transpose());
+}
+
+double VerticalKalmanFilter::PredictedPositionVariance() const { return covariance_(0, 0) + process_noise_(0, 0); }
+
+}  // namespace ecaso

@@ -21,4 +21,14 @@ inline Approach ClosestApproachOverStep(const Vec2& a0, const Vec2& va, const Ve
   return {time, (offset + closing * time).norm()};
 }
 
+/// The same in 3D: points moving linearly in space (a 3D scenario's true motion).
+inline Approach ClosestApproachOverStep3(const Eigen::Vector3d& a0, const Eigen::Vector3d& va, const Eigen::Vector3d& b0,
+                                         const Eigen::Vector3d& vb, double tau) {
+  const Eigen::Vector3d offset = a0 - b0;
+  const Eigen::Vector3d closing = va - vb;
+  const double speed2 = closing.squaredNorm();
+  const double time = speed2 > 0.0 ? std::clamp(-offset.dot(closing) / speed2, 0.0, tau) : 0.0;
+  return {time, (offset + closing * time).norm()};
+}
+
 }  // namespace ecaso::internal

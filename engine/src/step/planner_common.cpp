@@ -77,6 +77,21 @@ Vec2 GreedyVelocity(const PlanningUav& uav, double turn, double tau) {
   return {c * straight.x() - s * straight.y(), s * straight.x() + c * straight.y()};
 }
 
+Vec2 GreedyVelocity3(const PlanningUav& uav, double tau, double& velocity_z) {
+  const Vec2 to_target = uav.target - uav.position;
+  const double distance = to_target.norm();
+  const double climb = uav.target_z - uav.z;
+  if (distance <= 0.0) {
+    velocity_z = std::clamp(climb / tau, -uav.v_max_vertical, uav.v_max_vertical);
+    return Vec2::Zero();
+  }
+  // The horizontal speed that lets the climb finish with it; level, it is GreedyVelocity's.
+  double speed = std::min(uav.v_max, distance / tau);
+  if (climb != 0.0) speed = std::min(speed, uav.v_max_vertical * distance / std::abs(climb));
+  velocity_z = std::clamp(climb * (speed / distance), -uav.v_max_vertical, uav.v_max_vertical);
+  return to_target * (speed / distance);
+}
+
 Vec2 WithinSpeedLimit(const Vec2& velocity, double v_max) {
   const double speed = velocity.norm();
   if (!(speed > v_max) || !std::isfinite(speed)) return velocity;
@@ -184,7 +199,14 @@ class StraightLinePlanner final : public GuidedStepPlanner {
  public:
   StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget&) override {
     StepSolution solution;
-    solution.velocities = GreedyOf(problem, guidance, solution.velocities);
+    if (problem.three_d) {
+      solution.velocities.resize(problem.uavs.size());
+      solution.velocities_z.resize(problem.uavs.size());
+      for (std::size_t k = 0; k < problem.uavs.size(); ++k)
+        solution.velocities[k] = GreedyVelocity3(problem.uavs[k], problem.tau, solution.velocities_z[k]);
+    } else {
+      solution.velocities = GreedyOf(problem, guidance, solution.velocities);
+    }
     solution.objective = StepObjective(problem, solution.velocities);
     return solution;
   }

@@ -72,6 +72,10 @@ SolveStatus WorseStatus(SolveStatus a, SolveStatus b);
 /// The velocity that minimises a UAV's own objective under (5) and (7): towards the target,
 /// at most v_max, never overshooting, m/s; turned by `turn` (UavGuidance::turn) when it is not 0.
 Vec2 GreedyVelocity(const PlanningUav& uav, double turn, double tau);
+/// The 3D straight line (StepProblem::three_d): towards the target in 3D, horizontal speed at most
+/// v_max and climb rate at most v_max_vertical, both parts arriving together, never overshooting.
+/// Returns the horizontal part, the vertical in `velocity_z`, m/s. Level, it is GreedyVelocity.
+Vec2 GreedyVelocity3(const PlanningUav& uav, double tau, double& velocity_z);
 /// GreedyVelocity of every UAV of the problem, in order, unturned.
 std::vector<Vec2> GreedyVelocities(const StepProblem& problem);
 /// The same with each UAV's guidance turn, into a caller's workspace, which keeps its capacity

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
@@ -31,6 +32,17 @@ constexpr double kViolationTolerance = 1e-6;
 // matter, and a wider look would visit most obstacles every step.
 constexpr double kClearanceHorizon = 10.0;
 
+// The vertical GPS stream's seed: a second stream, so that the horizontal one draws what it
+// draws in 2D (a 3D scenario's x, y noise is its 2D twin's).
+std::uint64_t SplitMix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+using Vec3 = Eigen::Vector3d;
+
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   const std::size_t middle = values.size() / 2;
@@ -49,11 +61,17 @@ class MissionRun {
         control_(control),
         record_paths_(scenario.output.trajectories || control.keep_trajectories),
         rng_(scenario.seed),
+        three_d_(scenario.dimensions == 3),
+        rng_vertical_(SplitMix64(scenario.seed)),
         controller_(ControllerSettingsOf(scenario), scenario.uavs) {
     const std::size_t count = s_.uavs.size();
     truth_.reserve(count);
     for (const UavSpec& u : s_.uavs) truth_.push_back(u.start);
     fixes_.assign(count, std::nullopt);
+    if (three_d_) {
+      fixes_z_.assign(count, std::nullopt);
+      for (const UavSpec& u : s_.uavs) truth_z_.push_back(u.start_z);
+    }
     intruder_velocity_.assign(count, Vec2::Zero());
     intruder_leg_.assign(count, 0);
     lost_leg_.assign(count, 0);
@@ -66,13 +84,15 @@ class MissionRun {
     for (std::size_t k = 0; k < count; ++k) {
       const UavSpec& u = s_.uavs[k];
       result_.uavs[k].id = u.id;
-      result_.uavs[k].straight_distance = (PathOf(u).back() - u.start).norm();
+      result_.uavs[k].straight_distance =
+          three_d_ ? std::hypot((u.target - u.start).norm(), u.target_z - u.start_z) : (PathOf(u).back() - u.start).norm();
       result_.uavs[k].cooperative = u.cooperative;
       if (!record_paths_) continue;
       Trajectory& path = result_.trajectories[k];
       path.id = u.id;
       path.t.push_back(0.0);
       path.true_pos.push_back(u.start);
+      if (three_d_) path.true_z.push_back(u.start_z);
     }
     result_.metrics.min_separation = std::numeric_limits<double>::infinity();
     result_.metrics.min_clearance = std::numeric_limits<double>::infinity();
@@ -126,7 +146,7 @@ class MissionRun {
     const double t = step * s_.tau;
     DrawFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
-    const StepReport& report = controller_.Step(fixes_);
+    const StepReport& report = three_d_ ? controller_.Step(StepInput{fixes_, fixes_z_}) : controller_.Step(fixes_);
     if (!intruders_.empty()) IntruderVelocities();
     if (!lost_links_.empty()) LostLinkVelocities();
     RecordEstimates(report);
@@ -153,6 +173,29 @@ class MissionRun {
       const double noise_x = normal_(rng_), noise_y = normal_(rng_);
       fixes_[k] = truth_[k] + s_.uavs[k].sigma * Vec2(noise_x, noise_y);
     }
+    if (!three_d_) return;
+    // Altitude from its own stream, one draw per active UAV in scenario order.
+    for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
+      fixes_z_[k].reset();
+      if (!uavs[k].active) continue;
+      fixes_z_[k] = truth_z_[k] + s_.uavs[k].SigmaVertical() * normal_vertical_(rng_vertical_);
+    }
+  }
+
+  // A UAV's true position in space (3D only).
+  Vec3 Truth3(std::size_t k) const { return {truth_[k].x(), truth_[k].y(), truth_z_[k]}; }
+  Vec3 Flown3(const UavCommand& command) const {
+    const Vec2 h = Flown(command);
+    return {h.x(), h.y(), command.velocity_z + s_.uavs[static_cast<std::size_t>(command.slot)].wind_z};
+  }
+  // The closest approach of two commanded UAVs over the step: spheres in 3D.
+  internal::Approach PairApproach(const UavCommand& ca, const UavCommand& cb) const {
+    const std::size_t ka = static_cast<std::size_t>(ca.slot), kb = static_cast<std::size_t>(cb.slot);
+    if (three_d_) return internal::ClosestApproachOverStep3(Truth3(ka), Flown3(ca), Truth3(kb), Flown3(cb), s_.tau);
+    return internal::ClosestApproachOverStep(truth_[ka], Flown(ca), truth_[kb], Flown(cb), s_.tau);
+  }
+  double StartDistance(std::size_t ka, std::size_t kb) const {
+    return three_d_ ? (Truth3(ka) - Truth3(kb)).norm() : (truth_[ka] - truth_[kb]).norm();
   }
 
   void RecordEstimates(const StepReport& report) {
@@ -162,6 +205,15 @@ class MissionRun {
       gps_error2_ += (fix - truth_[k]).squaredNorm();
       filter_error2_ += (command.estimate - truth_[k]).squaredNorm();
       ++estimates_;
+      if (three_d_) {
+        const double fix_z = *fixes_z_[k];
+        gps_error2_z_ += (fix_z - truth_z_[k]) * (fix_z - truth_z_[k]);
+        filter_error2_z_ += (command.estimate_z - truth_z_[k]) * (command.estimate_z - truth_z_[k]);
+        if (record_paths_) {
+          result_.trajectories[k].gps_z.push_back(fix_z);
+          result_.trajectories[k].estimate_z.push_back(command.estimate_z);
+        }
+      }
       if (!record_paths_) continue;
       result_.trajectories[k].gps.push_back(fix);
       result_.trajectories[k].estimate.push_back(command.estimate);
@@ -289,13 +341,18 @@ class MissionRun {
       } else {
         truth_[k] += step;
       }
+      double climb = 0.0;
+      if (three_d_) {
+        climb = (command.velocity_z + s_.uavs[static_cast<std::size_t>(k)].wind_z) * s_.tau;
+        truth_z_[k] += climb;
+      }
       if (command.flagged) {
         UavOutcome& flagged = result_.uavs[k];
         if (flagged.flagged_steps++ == 0) flagged.first_flagged = t;
         result_.metrics.flagged_steps = result_.metrics.flagged_steps.value_or(0) + 1;
       }
       UavOutcome& outcome = result_.uavs[k];
-      outcome.path_length += step.norm();
+      outcome.path_length += three_d_ ? std::hypot(step.norm(), climb) : step.norm();
       if (command.arrived) {
         outcome.arrived = true;
         outcome.arrival_time = t + s_.tau;
@@ -306,6 +363,10 @@ class MissionRun {
       path.velocity.push_back(command.velocity);
       path.t.push_back(t + s_.tau);
       path.true_pos.push_back(truth_[k]);
+      if (three_d_) {
+        path.velocity_z.push_back(command.velocity_z);
+        path.true_z.push_back(truth_z_[k]);
+      }
     }
   }
 
@@ -413,8 +474,8 @@ class MissionRun {
       for (const IndexPair& pair : candidates_) {
         const UavCommand& ca = report.commands[pair.first];
         const UavCommand& cb = report.commands[pair.second];
-        const double distance =
-            internal::ClosestApproachOverStep(truth_[ca.slot], Flown(ca), truth_[cb.slot], Flown(cb), s_.tau).distance;
+        // In 3D the grid is on horizontal positions: a superset, as 3D distances are no shorter.
+        const double distance = PairApproach(ca, cb).distance;
         separation = std::min(separation, distance);
         clearance = std::min(clearance, distance - s_.uavs[ca.slot].radius - s_.uavs[cb.slot].radius);
       }
@@ -431,8 +492,7 @@ class MissionRun {
       const UavCommand& ca = report.commands[pair.first];
       const UavCommand& cb = report.commands[pair.second];
       const int ka = ca.slot, kb = cb.slot;
-      const internal::Approach approach =
-          internal::ClosestApproachOverStep(truth_[ka], Flown(ca), truth_[kb], Flown(cb), s_.tau);
+      const internal::Approach approach = PairApproach(ca, cb);
       const double d_th = s_.uavs[ka].radius + s_.uavs[kb].radius;
       const Vec2 at_a = truth_[ka] + Flown(ca) * approach.time;
       const Vec2 at_b = truth_[kb] + Flown(cb) * approach.time;
@@ -440,17 +500,26 @@ class MissionRun {
         metrics.min_separation = approach.distance;
         result_.closest_approach =
             ClosestApproach{t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, at_a, at_b, approach.distance};
+        if (three_d_) {
+          result_.closest_approach->z_a = truth_z_[ka] + (ca.velocity_z + s_.uavs[ka].wind_z) * approach.time;
+          result_.closest_approach->z_b = truth_z_[kb] + (cb.velocity_z + s_.uavs[kb].wind_z) * approach.time;
+        }
       }
       metrics.min_clearance = std::min(metrics.min_clearance, approach.distance - d_th);
       // One contact, one collision: a pair already in contact when the step starts was counted
       // when the contact began (random-512 seed 3 counted one contact twice, once each side of
       // the instant between two steps).
-      const bool in_contact_already = t > 0.0 && (truth_[ka] - truth_[kb]).norm() < d_th;
+      const bool in_contact_already = t > 0.0 && StartDistance(ka, kb) < d_th;
       if (approach.distance < d_th && !in_contact_already) {
         ++metrics.collisions;
-        if (result_.collision_events.size() < static_cast<std::size_t>(kMaxCollisionEvents))
+        if (result_.collision_events.size() < static_cast<std::size_t>(kMaxCollisionEvents)) {
           result_.collision_events.push_back(
               {t + approach.time, s_.uavs[ka].id, s_.uavs[kb].id, 0.5 * (at_a + at_b), approach.distance});
+          if (three_d_)
+            result_.collision_events.back().z = 0.5 * (truth_z_[ka] + truth_z_[kb] +
+                                                       (ca.velocity_z + s_.uavs[ka].wind_z + cb.velocity_z + s_.uavs[kb].wind_z) *
+                                                           approach.time);
+        }
       }
     }
   }
@@ -468,6 +537,17 @@ class MissionRun {
       for (const Waypoint& w : u.waypoints) points.push_back(w.position);
       points.push_back(u.target);
       double length = 0.0;
+      if (three_d_) {
+        // No obstacles in 3D yet: the legs through the waypoints in space.
+        std::vector<double> heights{u.start_z};
+        for (const Waypoint& w : u.waypoints) heights.push_back(w.z);
+        heights.push_back(u.target_z);
+        for (std::size_t i = 0; i + 1 < points.size(); ++i)
+          length += std::hypot((points[i + 1] - points[i]).norm(), heights[i + 1] - heights[i]);
+        result_.uavs[k].route_distance = length;
+        total += length;
+        continue;
+      }
       for (std::size_t i = 0; i + 1 < points.size(); ++i) {
         double leg = (points[i + 1] - points[i]).norm();
         if (!s_.obstacles.empty()) {
@@ -523,7 +603,8 @@ class MissionRun {
     for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
       UavOutcome& outcome = result_.uavs[k];
       outcome.extra_distance = outcome.path_length - outcome.route_distance.value_or(outcome.straight_distance);
-      outcome.final_error = (truth_[k] - PathOf(s_.uavs[k]).back()).norm();
+      outcome.final_error = three_d_ ? std::hypot((truth_[k] - s_.uavs[k].target).norm(), truth_z_[k] - s_.uavs[k].target_z)
+                                     : (truth_[k] - PathOf(s_.uavs[k]).back()).norm();
       if (!outcome.cooperative) continue;
       metrics.extra_distance += outcome.extra_distance;
       metrics.straight_distance += outcome.straight_distance;
@@ -533,6 +614,9 @@ class MissionRun {
     if (estimates_ > 0) {
       metrics.estimation_rmse.gps = std::sqrt(gps_error2_ / static_cast<double>(estimates_));
       metrics.estimation_rmse.filter = std::sqrt(filter_error2_ / static_cast<double>(estimates_));
+      if (three_d_)
+        metrics.estimation_rmse_vertical = EstimationRmse{std::sqrt(gps_error2_z_ / static_cast<double>(estimates_)),
+                                                          std::sqrt(filter_error2_z_ / static_cast<double>(estimates_))};
     }
     metrics.solver.p50_ms = Median(solve_ms_);
     metrics.solver.step_ms = std::move(solve_ms_);
@@ -543,7 +627,12 @@ class MissionRun {
   const bool record_paths_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  const bool three_d_;
+  std::mt19937_64 rng_vertical_;
+  std::normal_distribution<double> normal_vertical_{0.0, 1.0};
   Controller controller_;
+  std::vector<double> truth_z_;                // 3D only, per UAV
+  std::vector<std::optional<double>> fixes_z_;  // 3D only: this step's altitude fixes
   std::vector<Vec2> truth_;
   std::vector<std::optional<Vec2>> fixes_;  // per UAV, this step's draw; empty once arrived
   std::vector<int> intruders_;              // the non-cooperative UAVs' indices
@@ -560,6 +649,7 @@ class MissionRun {
   double lambda_min_ = std::numeric_limits<double>::infinity();
   double lambda_max_ = -std::numeric_limits<double>::infinity();
   double gps_error2_ = 0.0, filter_error2_ = 0.0;
+  double gps_error2_z_ = 0.0, filter_error2_z_ = 0.0;
   long long estimates_ = 0;
   MissionResult result_;
   bool airspace_ = false;  // obstacles or waypoints: routes are the baseline

@@ -254,6 +254,100 @@ UavChecked CheckUav(Checker& check, const UavSpec& u, const std::string& at, std
   return ok;
 }
 
+// 3D starts closer than r_a + r_b in space: a sweep along x (sorted), O(K log K) for a spread
+// fleet. Listed as the 2D check lists them, up to kMaxErrorsPerKind, then counted.
+void CheckStartOverlaps3(const std::vector<UavSpec>& uavs, std::vector<FieldError>& errors) {
+  std::vector<int> order;
+  double largest = 0.0;
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    const UavSpec& u = uavs[i];
+    if (u.radius > 0 && std::isfinite(u.radius) && u.start.allFinite() && std::isfinite(u.start_z)) {
+      order.push_back(static_cast<int>(i));
+      largest = std::max(largest, u.radius);
+    }
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::tie(uavs[static_cast<std::size_t>(a)].start.x(), a) < std::tie(uavs[static_cast<std::size_t>(b)].start.x(), b);
+  });
+  std::vector<std::pair<int, int>> found;  // (j, i), i < j
+  long long pairs = 0, tests = 0;
+  for (std::size_t m = 0; m < order.size() && tests <= kOverlapTestBudget; ++m) {
+    const UavSpec& a = uavs[static_cast<std::size_t>(order[m])];
+    for (std::size_t n = m + 1; n < order.size() && ++tests <= kOverlapTestBudget; ++n) {
+      const UavSpec& b = uavs[static_cast<std::size_t>(order[n])];
+      if (b.start.x() - a.start.x() >= a.radius + largest) break;
+      const double distance = std::hypot((a.start - b.start).norm(), a.start_z - b.start_z);
+      if (!(distance < a.radius + b.radius)) continue;
+      ++pairs;
+      found.emplace_back(std::max(order[m], order[n]), std::min(order[m], order[n]));
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
+  const long long listed = std::min<long long>(pairs, kMaxErrorsPerKind);
+  for (long long n = 0; n < listed; ++n) {
+    const auto [j, i] = found[static_cast<std::size_t>(n)];
+    const std::string at = "uavs[" + std::to_string(j) + "].start";
+    errors.push_back({at, at + " overlaps uavs[" + std::to_string(i) + "] (" + QuotedId(uavs[static_cast<std::size_t>(i)].id) +
+                              "): starts closer than r_a + r_b"});
+  }
+  const bool complete = tests <= kOverlapTestBudget;
+  if (complete && pairs == listed) return;
+  std::string message = "uavs has " + std::string(complete ? "" : "at least ") + std::to_string(pairs - listed) +
+                        " more pairs of overlapping starts, not listed (at most " + std::to_string(kMaxErrorsPerKind) + " are";
+  if (!complete) message += "; counting stopped after " + std::to_string(kOverlapTestBudget) + " candidate pairs";
+  errors.push_back({"uavs", message + ")"});
+}
+
+// What a 3D scenario may not use yet: each names its field (docs/method.md, "Three dimensions").
+void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
+  const PlannerSettings& p = s.planner;
+  const std::string later = " is not available in 3D yet";
+  if (p.method != PlannerMethod::kNone)
+    check.Fail("planner.method", "\"" + std::string(AsString(p.method)) + "\"" + later + "; a 3D scenario flies with \"none\"");
+  if (p.uncertainty == UncertaintySource::kFilter) check.Fail("planner.uncertainty", "\"filter\"" + later);
+  if (p.chance_formula == ChanceFormula::kPaperQ2) check.Fail("planner.chance_formula", "\"paper-q2\"" + later);
+  if (p.separation == SeparationForm::kPaperL1) check.Fail("planner.separation", "\"paper-l1\"" + later);
+  if (p.miqp_solver == MiqpSolver::kBonmin) check.Fail("planner.miqp_solver", "\"bonmin\"" + later);
+  if (s.filter.fix_monitor) check.Fail("filter.fix_monitor", "true" + later);
+  if (!s.obstacles.empty()) check.Fail("obstacles", "(and zones)" + later);
+  for (std::size_t i = 0; i < s.uavs.size(); ++i)
+    if (!s.uavs[i].cooperative) check.Fail("uavs[" + std::to_string(i) + "].cooperative", "false (non-cooperative UAVs)" + later);
+}
+
+// A 3D scenario's own fields: the band, and each UAV's altitudes inside it and vertical limits.
+// Returns whether the band is sound.
+bool CheckThreeDimensional(Checker& check, const Scenario& s) {
+  bool band = false;
+  if (!s.altitude) {
+    check.Fail("altitude", "is required in a 3D scenario: {\"min\": m, \"max\": m}, the floor and ceiling of the airspace");
+  } else {
+    band = check.Coordinate("altitude.min", s.altitude->min) & check.Coordinate("altitude.max", s.altitude->max);
+    if (band && !(s.altitude->min < s.altitude->max)) {
+      check.Fail("altitude.max", "must exceed altitude.min (got min " + Format(s.altitude->min) + ", max " + Format(s.altitude->max) + ")");
+      band = false;
+    }
+  }
+  const auto inside = [&](const std::string& path, double z) {
+    if (!check.Coordinate(path, z) || !band) return;
+    if (z < s.altitude->min || z > s.altitude->max)
+      check.Fail(path, "must lie inside altitude [" + Format(s.altitude->min) + ", " + Format(s.altitude->max) + "] m (got " +
+                           Format(z) + ")");
+  };
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    const UavSpec& u = s.uavs[i];
+    const std::string at = "uavs[" + std::to_string(i) + "]";
+    inside(at + ".start[2]", u.start_z);
+    inside(at + ".target[2]", u.target_z);
+    for (std::size_t j = 0; j < u.waypoints.size() && j < static_cast<std::size_t>(kMaxWaypoints); ++j)
+      inside(at + ".waypoints[" + std::to_string(j) + "].position[2]", u.waypoints[j].z);
+    if (u.sigma_vertical) check.Sigma(at + ".sigma_vertical", *u.sigma_vertical);
+    check.PositiveAtMost(at + ".v_max_vertical", u.v_max_vertical, 0.0, kMaxSpeed, "m/s");
+    if (check.Finite(at + ".wind[2]", u.wind_z) && std::abs(u.wind_z) > kMaxSpeed)
+      check.Fail(at + ".wind[2]", "must be at most 1000 m/s in magnitude");
+  }
+  return band;
+}
+
 using GeoPoint = internal::geometry::Point;
 using GeoPolygon = internal::geometry::Polygon;
 using GeoRing = GeoPolygon::ring_type;
@@ -575,6 +669,19 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     check.Fail("uavs", "must list at most " + std::to_string(limits.max_uavs) + " UAVs (got " +
                            std::to_string(s.uavs.size()) + ")");
 
+  const bool three_d = s.dimensions == 3;
+  if (s.dimensions != 2 && s.dimensions != 3) check.Fail("dimensions", "must be 2 or 3 (got " + std::to_string(s.dimensions) + ")");
+  if (three_d) {
+    CheckThreeDimensional(check, s);
+    CheckTwoDimensionalOnly(check, s);
+    if (scope == ValidationScope::kSession) check.Fail("dimensions", "3 is not available in live sessions yet: their fixes are 2D");
+  } else {
+    if (s.altitude) check.Fail("altitude", "is for 3D scenarios only (give starts and targets 3 coordinates)");
+    for (std::size_t i = 0; i < s.uavs.size(); ++i)
+      if (s.uavs[i].sigma_vertical)
+        check.Fail("uavs[" + std::to_string(i) + "].sigma_vertical", "is for 3D scenarios only (give starts and targets 3 coordinates)");
+  }
+
   const std::vector<bool> sound = CheckObstacles(check, s, limits);
   ObstacleClearance clearance(s, sound);
 
@@ -601,11 +708,22 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
       if (area_ok && checked.waypoints[j] && !Inside(*s.area, u.waypoints[j].position))
         check.Fail(at + ".waypoints[" + std::to_string(j) + "].position", "must lie inside area");
     // A hovering UAV may hold where it starts (a formation change); one that leaves must fly.
-    if (start_ok && target_ok && u.on_arrival == OnArrival::kLeave && (u.start - u.target).norm() <= s.arrival_tolerance)
+    const bool heights_ok = !three_d || (std::isfinite(u.start_z) && std::isfinite(u.target_z));
+    const double apart = three_d ? std::hypot((u.start - u.target).norm(), u.target_z - u.start_z) : (u.start - u.target).norm();
+    if (start_ok && target_ok && heights_ok && u.on_arrival == OnArrival::kLeave && apart <= s.arrival_tolerance)
       check.Fail(at + ".target", "must differ from start by more than arrival_tolerance");
     // Flying straight at v_max is the fastest way there; if even that needs more than max_steps,
     // the mission cannot complete, and that is known before it flies.
-    else if (start_ok && target_ok && speed_ok && tau_ok && steps_ok) {
+    else if (three_d && start_ok && target_ok && heights_ok && speed_ok && tau_ok && steps_ok && u.v_max_vertical > 0.0 &&
+             u.v_max_vertical <= kMaxSpeed) {
+      // Straight at both limits is the fastest way there: max(horizontal / v_max, vertical / v_max_vertical).
+      const double flight = std::max((u.target - u.start).norm() / u.v_max, std::abs(u.target_z - u.start_z) / u.v_max_vertical);
+      const double available = s.tau * s.max_steps;
+      if (flight - s.arrival_tolerance / std::max(u.v_max, u.v_max_vertical) > available * (1.0 + 1e-9))
+        check.Fail(at + ".target", "cannot be reached within max_steps: flying straight at v_max and v_max_vertical takes " +
+                                       Format(flight) + " s, but max_steps x tau = " + std::to_string(s.max_steps) + " x " +
+                                       Format(s.tau) + " s = " + Format(available) + " s");
+    } else if (!three_d && start_ok && target_ok && speed_ok && tau_ok && steps_ok) {
       const double to_cover = (u.target - u.start).norm() - s.arrival_tolerance;
       const double reach = u.v_max * s.tau * s.max_steps;
       if (to_cover > reach * (1.0 + 1e-9))
@@ -616,7 +734,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     }
   }
 
-  if (scope == ValidationScope::kMission) CheckStartOverlaps(s.uavs, errors);
+  if (scope == ValidationScope::kMission && three_d) CheckStartOverlaps3(s.uavs, errors);
+  else if (scope == ValidationScope::kMission) CheckStartOverlaps(s.uavs, errors);
   CheckReachability(s, scope, errors, already_reported, check);
   capped.Close();
   return errors;
