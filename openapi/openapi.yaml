@@ -796,6 +796,15 @@ components:
                     message: epsilon must be in (0, 1) (got 1)
                   - path: uavs[3].sigma
                     message: uavs[3].sigma must be > 0 (got -1)
+            mixedDimensions:
+              value:
+                type: urn:ecaso:problem:invalid-input
+                title: Invalid input
+                status: 422
+                detail: the scenario is invalid; every problem is listed in errors
+                errors:
+                  - path: uavs[3].target
+                    message: uavs[3].target has 2 coordinates; this scenario is 3D (uavs[0].start has 3)
             overBudgetCap:
               value:
                 type: urn:ecaso:problem:invalid-input
@@ -1182,14 +1191,62 @@ components:
       examples:
         - [0, 100]
     NullablePoint:
-      description: A position [x, y], m, or [lon, lat], degrees, when the scenario gave `frame`; a coordinate is null only if it was not finite.
+      description: >-
+        A position [x, y], m, or [lon, lat], degrees, when the scenario gave `frame`; in a 3D
+        scenario a third number, the altitude (m), follows (a velocity's third is its climb rate,
+        m/s). A coordinate is null only if it was not finite.
       type: array
       prefixItems:
         - type: [number, 'null']
         - type: [number, 'null']
+        - type: [number, 'null']
       minItems: 2
-      maxItems: 2
+      maxItems: 3
       items: false
+    UavPosition:
+      type: array
+      description: >-
+        A UAV's start, target or waypoint: [x, y] m, or [x, y, z] in a 3D scenario (z the altitude,
+        m, inside `altitude`). The same count throughout one scenario: the first position read (or
+        `dimensions`) sets it, and a position with the other count is a 422 naming it ("uavs[3].target
+        has 2 coordinates; this scenario is 3D (uavs[0].start has 3)"). Each coordinate within
+        +-1e7. In a scenario with `frame`, [lon, lat] in degrees (lon in [-180, 180], lat in
+        [-90, 90]) at most 100 km from frame.origin, and in 3D [lon, lat, altitude], the altitude
+        in m passed through as given.
+      prefixItems:
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
+      minItems: 2
+      maxItems: 3
+      items: false
+      examples:
+        - [0, 100]
+        - [0, 100, 30]
+    AltitudeBand:
+      type: object
+      description: >-
+        3D scenarios only, and required there: the floor and ceiling of the airspace, m, each within
+        +-1e7, min < max. Every start, target and waypoint altitude must lie inside it.
+      additionalProperties: false
+      required: [min, max]
+      properties:
+        min:
+          type: number
+          minimum: -10000000
+          maximum: 10000000
+        max:
+          type: number
+          minimum: -10000000
+          maximum: 10000000
+      examples:
+        - {min: 10, max: 120}
     Scenario:
       type: object
       description: A mission to fly. Every key but `uavs` has a default. Units are m, s and m/s.
@@ -1249,6 +1306,19 @@ components:
           default: true
         frame:
           $ref: '#/components/schemas/GeoFrame'
+        dimensions:
+          type: integer
+          description: >-
+            2 (the plane) or 3 (each UAV also has an altitude: docs/method.md, "Three dimensions").
+            Optional: the count of the first UAV position sets it. A 3D scenario needs `altitude`, and
+            flies only under planner.method "none" for now; any other method, planner.uncertainty
+            "filter", chance_formula "paper-q2", separation "paper-l1", miqp_solver "bonmin",
+            filter.fix_monitor, obstacles or zones, non-cooperative UAVs and live sessions are a 422
+            naming the field ("is not available in 3D yet").
+          minimum: 2
+          maximum: 3
+        altitude:
+          $ref: '#/components/schemas/AltitudeBand'
         obstacle_epsilon:
           $ref: '#/components/schemas/ObstacleEpsilon'
         obstacles:
@@ -1549,9 +1619,9 @@ components:
           minLength: 1
           examples: [U1]
         start:
-          $ref: '#/components/schemas/Point'
+          $ref: '#/components/schemas/UavPosition'
         target:
-          $ref: '#/components/schemas/Point'
+          $ref: '#/components/schemas/UavPosition'
         radius:
           type: number
           description: Body radius r, m, in (0, 1e6]. Default 0.5.
@@ -1572,6 +1642,19 @@ components:
           exclusiveMinimum: 0
           maximum: 1000
           default: 5.0
+        sigma_vertical:
+          type: number
+          description: >-
+            3D scenarios only: GPS standard deviation of altitude, m, in [1e-9, 1e6]. Default 1.5
+            sigma (GPS is typically 1.5 to 2 times worse vertically).
+          minimum: 1.0e-9
+          maximum: 1000000
+        v_max_vertical:
+          type: number
+          description: 3D scenarios only (422 in 2D): climb and descent rate limit, m/s, in (0, 1000]. Default 2.
+          exclusiveMinimum: 0
+          maximum: 1000
+          default: 2.0
         waypoints:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
@@ -1590,8 +1673,8 @@ components:
           description: >-
             Missions only (a session refuses it): a drift the simulated world adds to the UAV's
             motion, m/s, speed at most 1000, so that it does not fly its commands (a fault for the
-            fix monitor). Default [0, 0].
-          $ref: '#/components/schemas/Point'
+            fix monitor). Default [0, 0]. In a 3D scenario a third number, the vertical drift, may follow.
+          $ref: '#/components/schemas/UavPosition'
         lost_link:
           type: boolean
           description: >-
@@ -1612,7 +1695,7 @@ components:
       required: [position]
       properties:
         position:
-          $ref: '#/components/schemas/Point'
+          $ref: '#/components/schemas/UavPosition'
         tolerance:
           type: number
           description: Pass radius, m, in (0, 1e6]. Default 1.
@@ -2002,6 +2085,18 @@ components:
             filter:
               type: number
               description: RMS of |estimate - true|, m.
+        estimation_rmse_vertical:
+          type: object
+          description: 3D scenarios only (estimation_rmse is then horizontal).
+          additionalProperties: false
+          required: [gps, filter]
+          properties:
+            gps:
+              type: number
+              description: RMS of the altitude fixes' errors, m.
+            filter:
+              type: number
+              description: RMS of the altitude filter's errors, m.
     SolverStats:
       type: object
       additionalProperties: false

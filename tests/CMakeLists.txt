@@ -121,6 +121,8 @@ ecaso_add_test(calibration_test ecaso_sweep ecaso_test_support)
 # The binary end to end, and its subcommands' options in process.
 ecaso_add_test(cli_test ecaso_cli ecaso_test_support nlohmann_json::nlohmann_json)
 ecaso_add_test(world_regression_test ecaso_test_support)
+# Three dimensions: the altitude filter, 3D missions under none, the 3D fields' errors.
+ecaso_add_test(three_d_test ecaso_json ecaso_test_support)
 
 # The replay page in headless Chromium, driven by playwright-core (npm ci) from node.
 if(ECASO_BROWSER_TESTS)

@@ -73,7 +73,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"NegativeNoise", [](json& d) { d["filter"] = {{"process_noise", -1}}; }, "filter.process_noise", ">= 0"},
         BadCase{"StartEqualsTarget", [](json& d) { d["uavs"][0]["target"] = {0, 0}; }, "uavs[0].target", "must differ"},
         BadCase{"OverlappingStarts", [](json& d) { d["uavs"][1]["start"] = {0.5, 0}; }, "uavs[1].start", "overlaps uavs[0]"},
-        BadCase{"PointNotPair", [](json& d) { d["uavs"][0]["start"] = {1, 2, 3}; }, "uavs[0].start", "two numbers"},
+        BadCase{"PointNotPair", [](json& d) { d["uavs"][0]["start"] = {1, 2, 3, 4}; }, "uavs[0].start", "[x, y] or [x, y, z]"},
         BadCase{"MissingId", [](json& d) { d["uavs"][0].erase("id"); }, "uavs[0].id", "is required"},
         BadCase{"DocumentNotObject", [](json& d) { d = json::array(); }, "(document)", "must be a JSON object"},
         BadCase{"AreaInverted", [](json& d) { d["area"]["max"] = {-5, 100}; }, "area.max", "must exceed area.min"}),

@@ -58,6 +58,8 @@ std::optional<Vec2> ParsePosition(const nlohmann::json& value, const std::string
 
 /// A local position as the documents write it: [lon, lat] with `projection`, else [x, y] m.
 Document PositionToJson(const Vec2& position, const GeoProjection* projection);
+/// A 3D position: the above with its altitude z (m) as the third number, in either frame.
+Document PositionToJson(const Vec2& position, double z, const GeoProjection* projection);
 
 struct ObstacleParse {
   std::optional<Obstacle> obstacle;  ///< set only when `errors` is empty

@@ -20,6 +20,14 @@ Document Points(const std::vector<Vec2>& points, const GeoProjection* projection
   return out;
 }
 
+// A trajectory's positions; with altitudes (3D: as many as positions) each gets its third number.
+Document Points3(const std::vector<Vec2>& points, const std::vector<double>& z, const GeoProjection* projection) {
+  if (z.size() != points.size()) return Points(points, projection);
+  Document out = Document::array();
+  for (std::size_t i = 0; i < points.size(); ++i) out.push_back(PositionToJson(points[i], z[i], projection));
+  return out;
+}
+
 Document Optional(const std::optional<double>& value) { return value ? Number(*value) : Document(nullptr); }
 
 Document SolverJson(const SolverStats& s) {
@@ -84,6 +92,9 @@ Document MetricsJson(const Metrics& m, bool airspace) {
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
   out["solver"] = SolverJson(m.solver);
   out["estimation_rmse"] = {{"gps", Number(m.estimation_rmse.gps)}, {"filter", Number(m.estimation_rmse.filter)}};
+  if (m.estimation_rmse_vertical)
+    out["estimation_rmse_vertical"] = {{"gps", Number(m.estimation_rmse_vertical->gps)},
+                                       {"filter", Number(m.estimation_rmse_vertical->filter)}};
   return out;
 }
 
@@ -165,10 +176,10 @@ Document TrajectoryJson(const Trajectory& t, const GeoProjection* projection) {
   Document times = Document::array();
   for (double time : t.t) times.push_back(Number(time));
   out["t"] = std::move(times);
-  out["true"] = Points(t.true_pos, projection);
-  out["gps"] = Points(t.gps, projection);
-  out["estimate"] = Points(t.estimate, projection);
-  out["velocity"] = Points(t.velocity);  // m/s east-north in either frame
+  out["true"] = Points3(t.true_pos, t.true_z, projection);
+  out["gps"] = Points3(t.gps, t.gps_z, projection);
+  out["estimate"] = Points3(t.estimate, t.estimate_z, projection);
+  out["velocity"] = Points3(t.velocity, t.velocity_z, nullptr);  // m/s east-north(-up) in either frame
   return out;
 }
 
@@ -234,9 +245,13 @@ Document ResultToJson(const MissionResult& r, const Scenario& s, const std::opti
   Document uavs = Document::array();
   for (const UavOutcome& u : r.uavs) uavs.push_back(UavJson(u, airspace));
   out["uavs"] = std::move(uavs);
+  const bool three_d = s.dimensions == 3;
   Document collisions = Document::array();
   for (const CollisionEvent& c : r.collision_events)
-    collisions.push_back({{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position", Position(c.position, projection)},
+    collisions.push_back({{"t", Number(c.t)},
+                          {"a", c.a},
+                          {"b", c.b},
+                          {"position", three_d ? PositionToJson(c.position, c.z, projection) : Position(c.position, projection)},
                           {"distance", Number(c.distance)}});
   out["collisions"] = std::move(collisions);
   if (airspace) {
@@ -246,8 +261,13 @@ Document ResultToJson(const MissionResult& r, const Scenario& s, const std::opti
   }
   if (r.closest_approach) {
     const ClosestApproach& c = *r.closest_approach;
-    out["closest_approach"] = {{"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"position_a", Position(c.position_a, projection)},
-                               {"position_b", Position(c.position_b, projection)}, {"distance", Number(c.distance)}};
+    out["closest_approach"] = {
+        {"t", Number(c.t)},
+        {"a", c.a},
+        {"b", c.b},
+        {"position_a", three_d ? PositionToJson(c.position_a, c.z_a, projection) : Position(c.position_a, projection)},
+        {"position_b", three_d ? PositionToJson(c.position_b, c.z_b, projection) : Position(c.position_b, projection)},
+        {"distance", Number(c.distance)}};
   } else {
     out["closest_approach"] = nullptr;
   }
@@ -280,7 +300,7 @@ Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFra
   for (const Obstacle& o : s.obstacles) features.push_back(ObstacleFeature(o, projection));
   for (std::size_t i = 0; i < r.trajectories.size(); ++i) {
     const Trajectory& t = r.trajectories[i];
-    Document coordinates = Points(t.true_pos, &projection);
+    Document coordinates = Points3(t.true_pos, t.true_z, &projection);  // [lon, lat, alt] in 3D (RFC 7946 3.1.1)
     // A LineString needs two positions (RFC 7946 3.1.4).
     if (coordinates.size() == 1) coordinates.push_back(coordinates.front());
     Document properties = i < r.uavs.size() ? UavJson(r.uavs[i], airspace) : Document{{"id", t.id}};
@@ -291,7 +311,9 @@ Document ResultToGeoJson(const MissionResult& r, const Scenario& s, const GeoFra
   }
   for (const CollisionEvent& c : r.collision_events)
     features.push_back({{"type", "Feature"},
-                        {"geometry", {{"type", "Point"}, {"coordinates", Position(c.position, &projection)}}},
+                        {"geometry",
+                         {{"type", "Point"},
+                          {"coordinates", s.dimensions == 3 ? PositionToJson(c.position, c.z, &projection) : Position(c.position, &projection)}}},
                         {"properties",
                          {{"kind", "collision"}, {"t", Number(c.t)}, {"a", c.a}, {"b", c.b}, {"distance", Number(c.distance)}}}});
   for (const IncursionEvent& e : r.incursion_events)

@@ -170,6 +170,45 @@ class Reader {
     }
   }
 
+  /// A UAV's position (start, target, waypoint): [x, y] or [x, y, z] m ([lon, lat] or [lon, lat,
+  /// altitude m] in a frame), the same count throughout a scenario. The first one read (or an
+  /// explicit `dimensions`) sets the count; a position with the other count fails at its path.
+  void UavPointValue(const json& value, const std::string& at, Vec2& out, double& z) {
+    const bool three = value.is_array() && value.size() == 3;
+    if ((value.is_array() && value.size() != 2 && !three) || (three && !value[2].is_number())) {
+      out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+      return Fail(at, projection_ ? "must be an array of numbers [lon, lat] or [lon, lat, altitude]"
+                                  : "must be an array of numbers [x, y] or [x, y, z] in m");
+    }
+    if (three) {
+      PointValue(json::array({value[0], value[1]}), at, out);
+      z = value[2].get<double>();
+    } else {
+      PointValue(value, at, out);
+    }
+    if (HasFailed(at)) return;
+    const int count = three ? 3 : 2;
+    if (!dimensions_) {
+      dimensions_ = count;
+      dimensions_source_ = at + " has " + std::to_string(count);
+    } else if (count != *dimensions_) {
+      out = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+      Fail(at, "has " + std::to_string(count) + " coordinates; this scenario is " + std::to_string(*dimensions_) + "D (" +
+                   dimensions_source_ + ")");
+    }
+  }
+  void UavPoint(const json& object, const char* key, const std::string& path, Vec2& out, double& z, bool required) {
+    const json* value = Find(object, key);
+    if (!value) return Point(object, key, path, out, required);
+    UavPointValue(*value, Join(path, key), out, z);
+  }
+  /// An explicit `dimensions`: the count every UAV position must have.
+  void SetDimensions(int dimensions) {
+    dimensions_ = dimensions;
+    dimensions_source_ = "dimensions is " + std::to_string(dimensions);
+  }
+  int dimensions() const { return dimensions_.value_or(2); }
+
   /// Positions read after this are [lon, lat] in degrees, converted to the frame's local metres.
   void UseProjection(const GeoProjection* projection) { projection_ = projection; }
 
@@ -193,6 +232,8 @@ class Reader {
   CappedErrors errors_;
   std::set<std::string> failed_paths_;
   const GeoProjection* projection_ = nullptr;
+  std::optional<int> dimensions_;
+  std::string dimensions_source_;  // what set dimensions_, for the mixing error
 };
 
 std::optional<GeoFrame> ReadFrame(Reader& r, const json& value) {
@@ -253,17 +294,23 @@ void ReadPlanner(Reader& r, const json& value, PlannerSettings& p) {
 }
 
 void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, ValidationScope scope) {
-  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative", "wind", "lost_link"})) {
+  if (!r.Object(value, at, {"id", "start", "target", "radius", "sigma", "v_max", "waypoints", "on_arrival", "cooperative", "wind",
+                            "lost_link", "sigma_vertical", "v_max_vertical"})) {
     u.start = u.target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // as a failed point
     return;
   }
   if (!value.contains("id")) r.Fail(at + ".id", "is required");
   r.String(value, "id", at, u.id);
   r.Bool(value, "cooperative", at, u.cooperative);
-  r.Point(value, "start", at, u.start, scope == ValidationScope::kMission);
+  r.UavPoint(value, "start", at, u.start, u.start_z, scope == ValidationScope::kMission);
   // A non-cooperative UAV takes no commands: it needs no target (validation says where it must).
-  if (u.cooperative || value.contains("target")) r.Point(value, "target", at, u.target, true);
+  if (u.cooperative || value.contains("target")) r.UavPoint(value, "target", at, u.target, u.target_z, true);
   else u.has_target = false;
+  r.OptionalNumber(value, "sigma_vertical", at, u.sigma_vertical);
+  if (value.contains("v_max_vertical")) {
+    r.Number(value, "v_max_vertical", at, u.v_max_vertical);
+    if (r.dimensions() != 3) r.Fail(at + ".v_max_vertical", "is for 3D scenarios only (give starts and targets 3 coordinates)");
+  }
   r.Number(value, "radius", at, u.radius);
   r.Number(value, "sigma", at, u.sigma);
   r.Number(value, "v_max", at, u.v_max);
@@ -280,7 +327,7 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
           waypoint.position = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
           continue;
         }
-        r.Point((*it)[i], "position", w, waypoint.position, true);
+        r.UavPoint((*it)[i], "position", w, waypoint.position, waypoint.z, true);
         r.Number((*it)[i], "tolerance", w, waypoint.tolerance);
       }
     }
@@ -288,7 +335,12 @@ void ReadUav(Reader& r, const json& value, const std::string& at, UavSpec& u, Va
   r.Choice(value, "on_arrival", at, u.on_arrival);
   if (value.contains("wind")) {
     if (scope == ValidationScope::kSession) r.Fail(at + ".wind", "is for simulated missions only: a live UAV's wind is in its fixes");
-    else r.Point(value, "wind", at, u.wind, false);
+    else if (const json& wind = value.at("wind"); r.dimensions() == 3 && wind.is_array() && wind.size() == 3 && wind[2].is_number()) {
+      r.PointValue(json::array({wind[0], wind[1]}), at + ".wind", u.wind);
+      u.wind_z = wind[2].get<double>();
+    } else {
+      r.Point(value, "wind", at, u.wind, false);
+    }
   }
   if (value.contains("lost_link")) {
     if (scope == ValidationScope::kSession) r.Fail(at + ".lost_link", "is for simulated missions only: a live UAV's fixes show where it flies");
@@ -576,10 +628,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   const bool read = scope == ValidationScope::kMission
                         ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
                                                   "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame",
-                                                  "obstacles", "obstacle_epsilon", "zones"})
+                                                  "obstacles", "obstacle_epsilon", "zones", "dimensions", "altitude"})
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
                                                   "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones",
-                                                  "step_deadline"});
+                                                  "step_deadline", "dimensions", "altitude"});
   if (!read) return out;
   std::optional<GeoProjection> projection;
   if (const auto it = document.find("frame"); it != document.end() && !it->is_null()) {
@@ -633,6 +685,23 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       r.Bool(*it, "rules", "output", s.output.rules);
     }
   }
+  if (document.contains("dimensions")) {
+    int dimensions = 2;
+    r.Integer(document, "dimensions", "", dimensions, kIntFieldMin, kIntFieldMax);
+    if (!r.HasFailed("dimensions") && dimensions != 2 && dimensions != 3)
+      r.Fail("dimensions", "must be 2 or 3 (got " + std::to_string(dimensions) + ")");
+    else if (!r.HasFailed("dimensions")) r.SetDimensions(dimensions);
+  }
+  if (const auto it = document.find("altitude"); it != document.end() && !it->is_null()) {
+    if (r.Object(*it, "altitude", {"min", "max"})) {
+      AltitudeBand band;
+      if (!it->contains("min")) r.Fail("altitude.min", "is required");
+      if (!it->contains("max")) r.Fail("altitude.max", "is required");
+      r.Number(*it, "min", "altitude", band.min);
+      r.Number(*it, "max", "altitude", band.max);
+      if (!r.HasFailed("altitude")) s.altitude = band;
+    }
+  }
   const auto uavs = document.find("uavs");
   if (uavs == document.end()) {
     r.Fail("uavs", "is required");
@@ -684,6 +753,7 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       }
     }
   }
+  s.dimensions = r.dimensions();
   r.Close();
   // Semantic checks on what parsed; a field already reported for its type is not reported twice.
   // Positions are not metres without a valid origin, so they wait until it is fixed.

@@ -18,6 +18,12 @@ Document PositionToJson(const Vec2& p, const GeoProjection* projection) {
   return Point(projection ? projection->ToLonLat(p) : p);
 }
 
+Document PositionToJson(const Vec2& p, double z, const GeoProjection* projection) {
+  Document out = PositionToJson(p, projection);
+  out.push_back(Number(z));
+  return out;
+}
+
 Document ObstacleToJson(const Obstacle& o, const GeoProjection* projection) {
   Document out;
   out["name"] = o.name;
@@ -80,6 +86,11 @@ Document ScenarioToJson(const Scenario& s) {
   out["stall_steps"] = s.stall_steps;
   out["arrival_priority"] = s.arrival_priority;
   if (s.area) out["area"] = {{"min", Point(s.area->min)}, {"max", Point(s.area->max)}};
+  const bool three_d = s.dimensions == 3;
+  if (three_d) {
+    out["dimensions"] = 3;
+    if (s.altitude) out["altitude"] = {{"min", Number(s.altitude->min)}, {"max", Number(s.altitude->max)}};
+  }
   // The airspace keys only when given, so that documents without them keep their bytes.
   if (s.obstacle_epsilon) out["obstacle_epsilon"] = Number(*s.obstacle_epsilon);
   if (!s.obstacles.empty()) {
@@ -98,20 +109,26 @@ Document ScenarioToJson(const Scenario& s) {
   for (const UavSpec& u : s.uavs) {
     Document uav;
     uav["id"] = u.id;
-    uav["start"] = Point(u.start);
-    if (u.has_target) uav["target"] = Point(u.target);
+    uav["start"] = three_d ? PositionToJson(u.start, u.start_z, nullptr) : Point(u.start);
+    if (u.has_target) uav["target"] = three_d ? PositionToJson(u.target, u.target_z, nullptr) : Point(u.target);
     uav["radius"] = Number(u.radius);
     uav["sigma"] = Number(u.sigma);
     uav["v_max"] = Number(u.v_max);
+    if (three_d) {
+      if (u.sigma_vertical) uav["sigma_vertical"] = Number(*u.sigma_vertical);
+      uav["v_max_vertical"] = Number(u.v_max_vertical);
+    }
     if (!u.waypoints.empty()) {
       Document waypoints = Document::array();
       for (const Waypoint& w : u.waypoints)
-        waypoints.push_back({{"position", Point(w.position)}, {"tolerance", Number(w.tolerance)}});
+        waypoints.push_back({{"position", three_d ? PositionToJson(w.position, w.z, nullptr) : Point(w.position)},
+                             {"tolerance", Number(w.tolerance)}});
       uav["waypoints"] = std::move(waypoints);
     }
     if (u.on_arrival != OnArrival::kLeave) uav["on_arrival"] = AsString(u.on_arrival);
     if (!u.cooperative) uav["cooperative"] = false;
-    if (!u.wind.isZero()) uav["wind"] = Point(u.wind);
+    if (three_d && u.wind_z != 0.0) uav["wind"] = PositionToJson(u.wind, u.wind_z, nullptr);
+    else if (!u.wind.isZero()) uav["wind"] = Point(u.wind);
     if (u.lost_link) uav["lost_link"] = true;
     uavs.push_back(std::move(uav));
   }
