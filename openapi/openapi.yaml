@@ -1196,13 +1196,10 @@ components:
         scenario a third number, the altitude (m), follows (a velocity's third is its climb rate,
         m/s). A coordinate is null only if it was not finite.
       type: array
-      prefixItems:
-        - type: [number, 'null']
-        - type: [number, 'null']
-        - type: [number, 'null']
       minItems: 2
       maxItems: 3
-      items: false
+      items:
+        type: [number, 'null']
     UavPosition:
       type: array
       description: >-
@@ -1213,19 +1210,12 @@ components:
         +-1e7. In a scenario with `frame`, [lon, lat] in degrees (lon in [-180, 180], lat in
         [-90, 90]) at most 100 km from frame.origin, and in 3D [lon, lat, altitude], the altitude
         in m passed through as given.
-      prefixItems:
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
       minItems: 2
       maxItems: 3
-      items: false
+      items:
+        type: number
+        minimum: -10000000
+        maximum: 10000000
       examples:
         - [0, 100]
         - [0, 100, 30]
@@ -1651,7 +1641,7 @@ components:
           maximum: 1000000
         v_max_vertical:
           type: number
-          description: 3D scenarios only (422 in 2D): climb and descent rate limit, m/s, in (0, 1000]. Default 2.
+          description: 3D scenarios only (a 422 in 2D), the climb and descent rate limit, m/s, in (0, 1000]. Default 2.
           exclusiveMinimum: 0
           maximum: 1000
           default: 2.0

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -120,7 +121,7 @@ class Spec {
 
 // Where a field is read, and how a probe value is put in a document the reader otherwise accepts.
 // The airspace entries hold an obstacle of each shape and a waypoint for their fields' probes.
-enum class Entry { kMission, kSessionCreate, kSessionPatch, kMissionAirspace, kSessionAirspace };
+enum class Entry { kMission, kSessionCreate, kSessionPatch, kMissionAirspace, kSessionAirspace, kMission3d };
 
 struct Probe {
   Entry entry;
@@ -136,6 +137,9 @@ Json Base(Entry entry) {
     case Entry::kSessionCreate: return Json::parse(R"({"planner": {}, "filter": {}, "uavs": [{"id": "A", "start": [0, 0], "target": [10, 0]}]})");
     case Entry::kSessionPatch:
       return Json::parse(R"({"join": [{"id": "B", "target": [5, 5]}], "targets": [{"id": "A", "target": [20, 0]}]})");
+    case Entry::kMission3d:
+      return Json::parse(R"({"planner": {"method": "none"}, "altitude": {"min": 0, "max": 100},
+        "uavs": [{"id": "A", "start": [0, 0, 10], "target": [10, 0, 10], "sigma_vertical": 1, "v_max_vertical": 2}]})");
     case Entry::kMissionAirspace:
     case Entry::kSessionAirspace:
       return Json::parse(R"({"obstacle_epsilon": 0.01,
@@ -147,7 +151,8 @@ Json Base(Entry entry) {
 }
 
 std::vector<FieldError> ErrorsOf(Entry entry, const Json& document) {
-  if (entry == Entry::kMission || entry == Entry::kMissionAirspace) return json::ParseScenario(document).errors;
+  if (entry == Entry::kMission || entry == Entry::kMissionAirspace || entry == Entry::kMission3d)
+    return json::ParseScenario(document).errors;
   if (entry == Entry::kSessionAirspace) return live::ParseSessionSpec(document, 64).errors;
   live::SessionSpecParse created = live::ParseSessionSpec(entry == Entry::kSessionCreate ? document : Base(Entry::kSessionCreate), 64);
   if (entry == Entry::kSessionCreate || !created.spec) return created.errors;
@@ -276,6 +281,25 @@ const Probe kAirspaceProbes[] = {
     {Entry::kSessionAirspace, "SessionCreate", "/obstacles/0/circle/radius", "obstacles[0].circle.radius"},
     {Entry::kSessionAirspace, "SessionCreate", "/obstacles/1/buffer", "obstacles[1].buffer"},
 };
+
+// A 3D scenario's own fields. (The band's and the altitudes' bounds also meet the band's order
+// and containment, so only the floor's lower bound is probed alone.)
+const Probe k3dProbes[] = {
+    {Entry::kMission3d, "Scenario", "/uavs/0/sigma_vertical", "uavs[0].sigma_vertical"},
+    {Entry::kMission3d, "Scenario", "/uavs/0/v_max_vertical", "uavs[0].v_max_vertical"},
+    {Entry::kMission3d, "Scenario", "/dimensions", "dimensions", true},
+};
+
+TEST(OpenApiBounds, ThreeDimensionalBoundsAreTheOnesEnforced) {
+  const Spec spec;
+  for (const Probe& probe : k3dProbes) ExpectBoundsHold(spec, probe);
+  Json floor = Base(Entry::kMission3d);
+  floor["altitude"]["min"] = -10000000.0;
+  EXPECT_TRUE(json::ParseScenario(floor).errors.empty());
+  floor["altitude"]["min"] = std::nextafter(-10000000.0, -1e300);
+  const std::vector<FieldError> errors = json::ParseScenario(floor).errors;
+  EXPECT_TRUE(std::any_of(errors.begin(), errors.end(), [](const FieldError& e) { return e.path == "altitude.min"; }));
+}
 
 TEST(OpenApiBounds, EveryStatedBoundIsTheOneEnforced) {
   const Spec spec;

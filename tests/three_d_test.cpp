@@ -91,9 +91,10 @@ TEST(Mission3d, NoneLandsAtTheClosedFormStep) {
   struct Case {
     double dh, dz, v_max, v_max_vertical;
   };
-  // Horizontal-bound, vertical-bound, a descent, a pure climb, a half step at the end.
+  // Horizontal-bound, vertical-bound, a descent, pure climbs (the long one outlasts stall_steps:
+  // climbing is progress), part steps at the end.
   const std::vector<Case> cases = {{30.0, 10.0, 5.0, 2.0}, {10.0, 25.3, 5.0, 2.0}, {12.7, -40.0, 3.0, 4.0},
-                                   {0.0, 17.3, 5.0, 2.0},  {21.0, 3.0, 2.0, 1.0}};
+                                   {0.0, 17.3, 5.0, 2.0},  {0.0, 100.0, 5.0, 2.0}, {21.0, 3.0, 2.0, 1.0}};
   const double tau = 0.5;
   for (const Case& c : cases) {
     UavSpec u = Uav3("a", Vec2(3.0, -4.0), 60.0, Vec2(3.0, -4.0) + c.dh * Vec2(0.6, 0.8), 60.0 + c.dz);
@@ -109,6 +110,7 @@ TEST(Mission3d, NoneLandsAtTheClosedFormStep) {
     const int expected = static_cast<int>(std::ceil(std::max(c.dh / c.v_max, std::abs(c.dz) / c.v_max_vertical) / tau - 1e-9));
     EXPECT_EQ(r.status, ecaso::MissionStatus::kCompleted) << c.dh << " " << c.dz;
     EXPECT_EQ(r.steps, expected) << c.dh << " " << c.dz;
+    EXPECT_EQ(ecaso::TimeBoundSteps(s.uavs, tau), expected);
     ASSERT_TRUE(r.uavs[0].arrival_time.has_value());
     EXPECT_NEAR(*r.uavs[0].arrival_time, expected * tau, 1e-12);
     // A straight line in space: its length is the 3D distance, and it ends on the target.

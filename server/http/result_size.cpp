@@ -27,8 +27,10 @@ constexpr Bytes kFixedPart = 4096;
 constexpr Bytes Line(Bytes indent, Bytes value) { return indent + value + 2; }
 // "    \"key\": <value>,\n"
 constexpr Bytes Field(Bytes indent, Bytes key, Bytes value) { return indent + key + 2 + 2 + value + 2; }
-// "[\n", two coordinates one level deeper, "],\n".
-constexpr Bytes Point(Bytes indent) { return indent + 2 + 2 * Line(indent + 2, kNumber) + indent + 3; }
+// "[\n", two coordinates (three in 3D) one level deeper, "],\n".
+constexpr Bytes Point(Bytes indent, Bytes coordinates = 2) {
+  return indent + 2 + coordinates * Line(indent + 2, kNumber) + indent + 3;
+}
 
 Bytes QuotedLength(const std::string& text) {
   return nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).size();
@@ -53,6 +55,7 @@ struct Drivers {
   bool airspace = false;   // obstacles or waypoints: the route fields and the incursion events
   Bytes obstacles = 0;
   Bytes longest_obstacle = 2;  // quoted name
+  Bytes coordinates = 2;       // per position: 3 in a 3D scenario
 };
 
 Drivers DriversOf(const Scenario& s, Bytes image_pixels, bool keep_trajectories) {
@@ -71,6 +74,7 @@ Drivers DriversOf(const Scenario& s, Bytes image_pixels, bool keep_trajectories)
   d.airspace = !s.obstacles.empty();
   for (const UavSpec& u : s.uavs) d.airspace = d.airspace || !u.waypoints.empty();
   for (const Obstacle& o : s.obstacles) d.longest_obstacle = std::max(d.longest_obstacle, QuotedLength(o.name));
+  if (s.dimensions == 3) d.coordinates = 3;
   return d;
 }
 
@@ -83,8 +87,8 @@ ResultSizeEstimate Estimate(const Drivers& d) {
 
   // Per UAV and step: one time and four points (true, gps, estimate, velocity); one more time and
   // true position at the start.
-  const Bytes per_uav_step = Line(kTrajectoryIndent, kNumber) + 4 * Point(kTrajectoryIndent);
-  const Bytes per_trajectory = 256 + d.longest_id + Line(kTrajectoryIndent, kNumber) + Point(kTrajectoryIndent) +
+  const Bytes per_uav_step = Line(kTrajectoryIndent, kNumber) + 4 * Point(kTrajectoryIndent, d.coordinates);
+  const Bytes per_trajectory = 256 + d.longest_id + Line(kTrajectoryIndent, kNumber) + Point(kTrajectoryIndent, d.coordinates) +
                                Saturating(d.steps, per_uav_step);
   // Per UAV outcome: seven fields at depth 3, two more with airspace.
   const Bytes per_outcome =
@@ -97,7 +101,7 @@ ResultSizeEstimate Estimate(const Drivers& d) {
                                kControllerRuleCount * Field(kItemIndent + 4, 17, kNumber) + kItemIndent + 3 +
                                Field(kItemIndent + 2, 7, 27) + kItemIndent + 3;
   const Bytes per_collision = kItemIndent + 2 + 2 * Field(kItemIndent + 2, 10, kNumber) +
-                              2 * Field(kItemIndent + 2, 3, d.longest_id) + 16 + Point(kItemIndent + 2) +
+                              2 * Field(kItemIndent + 2, 3, d.longest_id) + 16 + Point(kItemIndent + 2, d.coordinates) +
                               kItemIndent + 3;
   const Bytes per_incursion = kItemIndent + 2 + 2 * Field(kItemIndent + 2, 10, kNumber) +
                               Field(kItemIndent + 2, 5, d.longest_id) + Field(kItemIndent + 2, 10, d.longest_obstacle) +
@@ -123,7 +127,7 @@ ResultSizeEstimate Estimate(const Drivers& d) {
   Bytes memory = Saturating(d.uavs, sizeof(UavOutcome) + id_heap) + Saturating(d.steps, sizeof(double)) + 4096;
   if (d.trajectories || d.keep_trajectories) {
     const Bytes per_path = sizeof(Trajectory) + id_heap + sizeof(double) + sizeof(Vec2) +
-                           Saturating(d.steps, sizeof(double) + 4 * sizeof(Vec2));
+                           Saturating(d.steps, sizeof(double) + 4 * sizeof(Vec2) + (d.coordinates == 3 ? 4 * sizeof(double) : 0));
     memory = SaturatingSum(memory, Saturating(d.uavs, per_path));
   }
   memory = SaturatingSum(memory, Saturating(diagnostic_pair_steps, sizeof(PairDiagnostic) + 2 * id_heap));

@@ -91,3 +91,12 @@ test('POST /v1/missions 422: each 3D problem names its field', async (t) => {
     });
   }
 });
+
+test('POST /v1/sessions 422: live sessions are 2D for now, and say so', async () => {
+  const spec = await loadSpec();
+  const body = JSON.stringify({ planner: { method: 'none' }, altitude: { min: 10, max: 60 }, uavs: [uav('A', [0, 0, 20], [40, 0, 30])] });
+  const response = await post('/v1/sessions', body);
+  assert.equal(response.status, 422);
+  const problem = await checkResponse(spec, '/v1/sessions', 'post', response);
+  assert.ok(errorPaths(problem).includes('dimensions'), JSON.stringify(problem.errors));
+});

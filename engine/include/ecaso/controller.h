@@ -34,7 +34,7 @@ struct ControllerSettings {
   /// gives up and the clusters not yet planned hover (docs/method.md, "Step deadline").
   std::optional<double> step_deadline;
   int dimensions = 2;     ///< Scenario::dimensions
-  AltitudeBand altitude;  ///< the scenario's, when dimensions == 3
+  AltitudeBand altitude{};  ///< the scenario's, when dimensions == 3
 
   /// The guard each step's solve gets: the explicit step_time_limit, else 10 tau times
   /// StepGuardScale() (1 but in a sanitizer build), s.

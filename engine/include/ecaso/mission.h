@@ -30,7 +30,8 @@ struct MissionControl {
 };
 
 /// The mission-time bound in whole steps: the longest straight flight at v_max,
-/// max_k |T_k - S_k| / (v_max,k tau), rounded up. No mission lands every UAV in fewer steps.
+/// max_k |T_k - S_k| / (v_max,k tau), rounded up (in 3D, the horizontal part's and the climb's at
+/// v_max_vertical, whichever is longer). No mission lands every UAV in fewer steps.
 /// Sweeps report mission time against it; the swap plan and generated fleets are sized by it.
 double TimeBoundSteps(const std::vector<UavSpec>& uavs, double tau);
 

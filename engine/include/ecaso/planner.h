@@ -75,7 +75,7 @@ struct StepProblem {
   /// A 3D step: each UAV also has a vertical velocity (StepSolution::velocities_z). Only method
   /// none plans one yet.
   bool three_d = false;
-  AltitudeBand altitude;  ///< the floor and ceiling, when three_d
+  AltitudeBand altitude{};  ///< the floor and ceiling, when three_d
 };
 
 enum class SolveStatus {

@@ -11,7 +11,8 @@ namespace ecaso {
 
 class StallDetector {
  public:
-  explicit StallDetector(std::size_t uavs = 0);
+  /// `three_d`: distances and the threshold's sigma are 3D (UavCommand's altitude estimate).
+  explicit StallDetector(std::size_t uavs = 0, bool three_d = false);
 
   void Join();            ///< a new slot at the end, not yet marked
   void Leave(int slot);   ///< later slots move down by one
@@ -23,6 +24,7 @@ class StallDetector {
 
  private:
   std::vector<double> marks_;  // per slot: the estimated distance to its target at its last progress, m
+  bool three_d_ = false;
 };
 
 }  // namespace ecaso

@@ -641,7 +641,7 @@ class MissionRun {
   std::vector<int> lost_links_;             // the indices of cooperative UAVs whose link is lost
   std::vector<std::size_t> lost_leg_;       // per UAV: the point of a lost one's path it flies to
   std::vector<double> solve_ms_;
-  StallDetector stall_detector_{s_.uavs.size()};
+  StallDetector stall_detector_{s_.uavs.size(), three_d_};
   // Reused by CountCollisions: true positions of this step's fleet, its grid and candidate pairs.
   std::vector<Vec2> positions_;
   UniformGrid world_grid_;
@@ -661,8 +661,11 @@ class MissionRun {
 
 double TimeBoundSteps(const std::vector<UavSpec>& uavs, double tau) {
   double longest = 0.0;
+  // In 3D the climb may take longer; in 2D both altitudes are 0 and the climb's term is 0.
   for (const UavSpec& u : uavs)
-    if (u.has_target) longest = std::max(longest, (u.target - u.start).norm() / (u.v_max * tau));
+    if (u.has_target)
+      longest = std::max({longest, (u.target - u.start).norm() / (u.v_max * tau),
+                          std::abs(u.target_z - u.start_z) / (u.v_max_vertical * tau)});
   // An exact multiple of the step is not rounded past itself.
   return std::ceil(longest - 1e-9);
 }
