@@ -1303,8 +1303,8 @@ components:
             Optional: the count of the first UAV position sets it. A 3D scenario needs `altitude`, and
             flies only under planner.method "none" for now; any other method, planner.uncertainty
             "filter", chance_formula "paper-q2", separation "paper-l1", miqp_solver "bonmin",
-            filter.fix_monitor, obstacles or zones, non-cooperative UAVs and live sessions are a 422
-            naming the field ("is not available in 3D yet").
+            filter.fix_monitor, planner.rules.opposed_flows, obstacles or zones, non-cooperative UAVs,
+            lost_link and live sessions are a 422 naming the field ("is not available in 3D yet").
           minimum: 2
           maximum: 3
         altitude:
@@ -1671,7 +1671,8 @@ components:
             Missions only (a session refuses it), for a cooperative UAV: its link is lost, so that
             the simulated world flies it as a non-cooperative UAV (its waypoints, then its target,
             straight at v_max; it hovers there until it arrives) whatever its commands, while the
-            controller believes it cooperative (a fault for the fix monitor). Default false.
+            controller believes it cooperative (a fault for the fix monitor). Default false; a 3D
+            scenario refuses true.
           default: false
     Waypoints:
       type: array

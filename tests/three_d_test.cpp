@@ -352,8 +352,11 @@ TEST(Scenario3dJson, ThreeDFieldsAreChecked) {
     s.planner.chance_formula = ecaso::ChanceFormula::kPaperQ2;
     s.planner.separation = ecaso::SeparationForm::kPaperL1;
     s.uavs[1].cooperative = false;
+    s.uavs[2].lost_link = true;
+    s.planner.rules.opposed_flows = true;
     const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
-    for (const char* path : {"planner.uncertainty", "planner.chance_formula", "planner.separation", "uavs[1].cooperative"})
+    for (const char* path : {"planner.uncertainty", "planner.chance_formula", "planner.separation", "uavs[1].cooperative",
+                             "uavs[2].lost_link", "planner.rules.opposed_flows"})
       EXPECT_TRUE(HasErrorAt(errors, path, "is not available in 3D yet")) << path << "\n" << Message(errors);
   }
   // The band: required, ordered, and every start, target and waypoint inside it.

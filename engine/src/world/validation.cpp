@@ -310,8 +310,13 @@ void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   if (p.miqp_solver == MiqpSolver::kBonmin) check.Fail("planner.miqp_solver", "\"bonmin\"" + later);
   if (s.filter.fix_monitor) check.Fail("filter.fix_monitor", "true" + later);
   if (!s.obstacles.empty()) check.Fail("obstacles", "(and zones)" + later);
-  for (std::size_t i = 0; i < s.uavs.size(); ++i)
+  // Routes' legs are matched in the plane.
+  if (p.rules.opposed_flows) check.Fail("planner.rules.opposed_flows", "true" + later);
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
     if (!s.uavs[i].cooperative) check.Fail("uavs[" + std::to_string(i) + "].cooperative", "false (non-cooperative UAVs)" + later);
+    // The world flies a lost link's own path in the plane only.
+    if (s.uavs[i].lost_link) check.Fail("uavs[" + std::to_string(i) + "].lost_link", "true" + later);
+  }
 }
 
 // A 3D scenario's own fields: the band, and each UAV's altitudes inside it and vertical limits.
