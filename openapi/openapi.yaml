@@ -2154,7 +2154,8 @@ components:
       description: >-
         The risk ledger (docs/method.md, "Risk ledger"): for every step, pair of cooperative UAVs, UAV and
         obstacle, and UAV and non-cooperative track, a bound on the probability, given the controller's
-        estimates, of a contact within the step, summed over the mission.
+        estimates, of a contact within the step, summed over the mission. In a 3D scenario pairs are
+        bounded in space (spheres, the altitude's error included); it has no obstacles or tracks.
       properties:
         total:
           type: number

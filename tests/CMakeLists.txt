@@ -123,6 +123,7 @@ ecaso_add_test(cli_test ecaso_cli ecaso_test_support nlohmann_json::nlohmann_jso
 ecaso_add_test(world_regression_test ecaso_test_support)
 # Three dimensions: the altitude filter, 3D missions under none, the 3D fields' errors.
 ecaso_add_test(three_d_test ecaso_json ecaso_test_support)
+target_include_directories(three_d_test PRIVATE ${ECASO_ENGINE_SRC})
 
 # The replay page in headless Chromium, driven by playwright-core (npm ci) from node.
 if(ECASO_BROWSER_TESTS)

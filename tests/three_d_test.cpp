@@ -1,6 +1,8 @@
 // Three dimensions, the backbone: the altitude filter, a 3D mission under method none, its
-// horizontal noise against its 2D twin, collisions as spheres, and the 3D fields' errors.
+// horizontal noise against its 2D twin, collisions as spheres, the risk ledger in space, and the
+// 3D fields' errors.
 // Expected values are closed forms, brute force or Monte Carlo, never read back from the code.
+#include "controller/risk_ledger.h"
 #include "ecaso/enum_names.h"
 #include "ecaso/kalman.h"
 #include "ecaso/mission.h"
@@ -10,6 +12,8 @@
 
 #include <boost/math/distributions/chi_squared.hpp>
 #include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -277,6 +281,126 @@ TEST(Mission3d, CollisionCountMatchesBruteForceSampling) {
   // Sampling finds the least distance from above, to within the sampled spacing's reach.
   EXPECT_LE(r.metrics.min_separation, sampled.min_distance + 1e-12);
   EXPECT_GT(r.metrics.min_separation, sampled.min_distance - 1e-3);
+}
+
+// --- the risk ledger in space ---
+
+using Vec3 = Eigen::Vector3d;
+
+// Distance from p to the segment [a, b] in space.
+double ToSegment3(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = d.squaredNorm() > 0.0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
+
+// The relative error drawn once for the step, horizontal N(0, S_h) and vertical N(0, s_z^2)
+// apart; a contact when the 3D mean chord comes within d_th of it.
+TEST(RiskLedger3d, TheChordBoundCoversTheSampledContactRateInSpace) {
+  struct Case {
+    Vec3 offset, w;
+    double tau;
+    Eigen::Matrix2d horizontal;
+    double variance_z, d_th;
+  };
+  Eigen::Matrix2d leaning;
+  leaning << 1.5, 0.6, 0.6, 0.5;
+  const Eigen::Matrix2d tiny = 1e-12 * Eigen::Matrix2d::Identity();
+  const std::vector<Case> cases = {
+      {Vec3(0.0, 0.0, 4.0), Vec3::Zero(), 1.0, 2.0 * Eigen::Matrix2d::Identity(), 4.5, 1.0},      // stacked, hovering
+      {Vec3(-20.0, 0.0, 3.0), Vec3(40.0, 0.0, 0.0), 1.0, tiny, 1.0, 1.0},                       // long pass 3 m below
+      {Vec3(3.0, 0.0, -10.0), Vec3(0.0, 0.0, 20.0), 1.0, Eigen::Matrix2d::Identity(), 2.25, 1.0},  // climbing past
+      {Vec3(6.0, 1.0, 2.0), Vec3(-8.0, 0.0, -2.0), 0.5, leaning, 0.8, 1.2},                      // closing, anisotropic
+  };
+  std::mt19937_64 rng(20261225);
+  std::normal_distribution<double> normal;
+  const int draws = 400000;
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const Case& k = cases[c];
+    const Eigen::Matrix2d root = Eigen::LLT<Eigen::Matrix2d>(k.horizontal).matrixL();
+    const Vec3 end = k.offset + k.tau * k.w;
+    int contacts = 0;
+    for (int i = 0; i < draws; ++i) {
+      const Vec2 h = root * Vec2(normal(rng), normal(rng));
+      const Vec3 e(h.x(), h.y(), std::sqrt(k.variance_z) * normal(rng));
+      if (ToSegment3(-e, k.offset, end) <= k.d_th) ++contacts;
+    }
+    const double rate = static_cast<double>(contacts) / draws;
+    const double se = std::sqrt(std::max(rate, 1.0 / draws) * (1.0 - rate) / draws);
+    const double bound = ecaso::internal::ChordContactBound3(k.offset, k.w, k.tau, k.horizontal, k.variance_z, k.d_th);
+    EXPECT_LE(rate, bound + 4.0 * se) << "case " << c;
+    if (c <= 1) {
+      // Apart in space, while the horizontal chord alone would be a contact.
+      EXPECT_LT(bound, 0.1) << "case " << c;
+      EXPECT_EQ(ecaso::internal::ChordContactBound(k.offset.head<2>(), k.w.head<2>(), k.tau, k.horizontal, k.d_th), 1.0);
+    }
+    if (c == 1) {
+      // A long level pass with the error all vertical is a slab: the tail beyond its near face,
+      // less beyond its far one; the bound is that near tail.
+      const double slab = UpperTail(2.0) - UpperTail(4.0);
+      EXPECT_NEAR(rate, slab, 4.0 * se);
+      EXPECT_LE(bound, 1.01 * slab);
+    }
+  }
+  // A mean chord that itself comes within d_th is no guarantee at all.
+  EXPECT_EQ(ecaso::internal::ChordContactBound3(Vec3(3.0, 0.5, 0.2), Vec3(-6.0, 0.0, 0.0), 1.0, Eigen::Matrix2d::Identity(), 1.0, 1.0),
+            1.0);
+}
+
+// Every pair of every step of a 3D mission, recounted from its trajectories: estimates, commands
+// and the filters' variances in closed form (sigma^2 / n and sigma_vertical^2 / n after n fixes,
+// process noise 0). The stacked pair and the crossings 4 m apart vertically book little; their
+// horizontal bounds would be 1 a step.
+TEST(RiskLedger3d, AMissionsLedgerIsItsPairStepBoundsInSpaceRecountedByBruteForce) {
+  std::vector<UavSpec> uavs = {Uav3("a", Vec2(0.0, 0.0), 20.0, Vec2(60.0, 0.0), 20.0),
+                               Uav3("b", Vec2(0.0, 0.0), 28.0, Vec2(60.0, 0.0), 28.0),
+                               Uav3("c", Vec2(30.0, -30.0), 24.0, Vec2(30.0, 30.0), 24.0),
+                               Uav3("d", Vec2(60.0, 10.0), 30.0, Vec2(0.0, 10.0), 10.0)};
+  for (std::size_t k = 0; k < uavs.size(); ++k) {
+    uavs[k].sigma = 0.4 + 0.1 * static_cast<double>(k);
+    uavs[k].v_max = 4.0;
+  }
+  uavs[3].sigma_vertical = 1.1;
+  Scenario s = Scenario3(uavs);
+  s.seed = 9;
+  ASSERT_TRUE(ecaso::Validate(s).empty()) << ecaso::Validate(s).front().message;
+  const ecaso::MissionResult result = ecaso::RunMission(s);
+  ASSERT_EQ(result.status, ecaso::MissionStatus::kCompleted);
+  double pairs = 0.0;
+  std::vector<double> shares(uavs.size(), 0.0);
+  for (int step = 0; step < result.steps; ++step) {
+    for (std::size_t a = 0; a < uavs.size(); ++a) {
+      const ecaso::Trajectory& ta = result.trajectories[a];
+      if (step >= static_cast<int>(ta.velocity.size())) continue;
+      for (std::size_t b = a + 1; b < uavs.size(); ++b) {
+        const ecaso::Trajectory& tb = result.trajectories[b];
+        if (step >= static_cast<int>(tb.velocity.size())) continue;
+        const std::size_t i = static_cast<std::size_t>(step);
+        const Vec2 h = ta.estimate[i] - tb.estimate[i];
+        const Vec3 m0(h.x(), h.y(), ta.estimate_z[i] - tb.estimate_z[i]);
+        const Vec2 wh = ta.velocity[i] - tb.velocity[i];
+        const Vec3 m1 = m0 + s.tau * Vec3(wh.x(), wh.y(), ta.velocity_z[i] - tb.velocity_z[i]);
+        const double n = step + 1.0;
+        const double horizontal = (uavs[a].sigma * uavs[a].sigma + uavs[b].sigma * uavs[b].sigma) / n;
+        const double vertical = (std::pow(uavs[a].SigmaVertical(), 2) + std::pow(uavs[b].SigmaVertical(), 2)) / n;
+        const double gap = ToSegment3(Vec3::Zero(), m0, m1) - uavs[a].radius - uavs[b].radius;
+        const double bound = gap > 0.0 ? UpperTail(gap / std::sqrt(std::max(horizontal, vertical))) : 1.0;
+        pairs += bound;
+        shares[a] += bound;
+        shares[b] += bound;
+      }
+    }
+  }
+  const ecaso::RiskLedgerMetrics& ledger = result.metrics.risk;
+  EXPECT_GT(pairs, 0.0);
+  EXPECT_LT(pairs, 0.1);
+  EXPECT_NEAR(ledger.pairs, pairs, 1e-9 * pairs);
+  EXPECT_EQ(ledger.over_epsilon, 0);
+  EXPECT_LT(ledger.beyond_range, 1e-20);
+  EXPECT_NEAR(ledger.total, ledger.pairs + ledger.beyond_range, 1e-12 * ledger.total);
+  for (std::size_t k = 0; k < shares.size(); ++k) EXPECT_NEAR(result.uavs[k].risk, shares[k], 1e-9 * shares[k] + 1e-300) << k;
 }
 
 // --- the 3D fields' errors ---

@@ -223,7 +223,10 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   }
   if (report_.deadline_fallback == DeadlineFallback::kNone && swap_plan_cut_) report_.deadline_fallback = DeadlineFallback::kNoSwapPlan;
   Command(report_.solution);
-  if (three_d()) CommandVertical(report_.solution);
+  if (three_d()) {
+    CommandVertical(report_.solution);
+    Account();
+  }
   ++steps_taken_;
   recorded_ = nullptr;
   return report_;
@@ -580,7 +583,7 @@ void ControllerCore::Command(const StepSolution& solution) {
       else uav.active = false;
     }
   }
-  Account();
+  if (!three_d()) Account();  // 3D: after CommandVertical, which sets the climb rates
 }
 
 // The risk ledger's entry for this step: every command as flown, the estimates' covariances
@@ -594,6 +597,12 @@ void ControllerCore::Account() {
     const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
     ledger_uavs_.push_back({command.estimate, command.velocity, uav.filter.PositionCovarianceWithProcessNoise(),
                             uav.spec.radius, uav.flagged});
+    if (three_d()) {
+      LedgerUav& spatial = ledger_uavs_.back();
+      spatial.z = command.estimate_z;
+      spatial.velocity_z = command.velocity_z;
+      spatial.variance_z = uav.vertical.PredictedPositionVariance();
+    }
     if (uav.flagged)
       ledger_tracks_.push_back({uav.track.Position(), uav.track.Velocity(), uav.track.covariance().topLeftCorner<2, 2>(),
                                 uav.track.PredictedPositionCovariance(tau), uav.spec.radius, static_cast<int>(i)});
@@ -604,7 +613,7 @@ void ControllerCore::Account() {
                               uav.filter.PredictedPositionCovariance(tau), uav.spec.radius, -1});
   }
   ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, settings_.epsilon, settings_.obstacle_epsilon,
-               report_.risk, ledger_shares_);
+               report_.risk, ledger_shares_, three_d());
   for (std::size_t i = 0; i < report_.commands.size(); ++i) report_.commands[i].risk = ledger_shares_[i];
 }
 

@@ -33,9 +33,19 @@ double ChordContactBound(const Vec2& offset, const Vec2& relative_velocity, doub
   return s2 > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 0.0;
 }
 
+double ChordContactBound3(const Eigen::Vector3d& offset, const Eigen::Vector3d& relative_velocity, double tau,
+                          const Eigen::Matrix2d& horizontal, double variance_z, double d_th) {
+  const double closest =
+      ClosestApproachOverStep3(offset, relative_velocity, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), tau).distance;
+  const double gap = closest - d_th;
+  if (!(gap > 0.0)) return 1.0;
+  const double s2 = std::max(LargestEigenvalue(horizontal), variance_z);
+  return s2 > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 0.0;
+}
+
 void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<LedgerTrack>& tracks,
                       const ObstacleMap& obstacles, double tau, double epsilon, double obstacle_epsilon, StepRisk& risk,
-                      std::vector<double>& per_uav) {
+                      std::vector<double>& per_uav, bool three_d) {
   risk = StepRisk{};
   per_uav.assign(uavs.size(), 0.0);
   const auto count = [&](double bound, double allowed) {
@@ -50,7 +60,9 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
     points_.push_back(u.position);
     fastest = std::max(fastest, u.velocity.norm());
     widest = std::max(widest, u.radius);
-    largest = std::max(largest, LargestEigenvalue(u.covariance));
+    // The grid culls by horizontal distance, a lower bound of the 3D one; the range's sigmas
+    // must then cover the vertical error too.
+    largest = std::max(largest, three_d ? std::max(LargestEigenvalue(u.covariance), u.variance_z) : LargestEigenvalue(u.covariance));
   }
   if (n >= 2) {
     const double s_max = std::sqrt(2.0 * largest);
@@ -64,8 +76,13 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
         const LedgerUav& a = uavs[static_cast<std::size_t>(p.first)];
         const LedgerUav& b = uavs[static_cast<std::size_t>(p.second)];
         if (a.flagged || b.flagged) continue;  // its track's events below
-        const double bound = ChordContactBound(a.position - b.position, a.velocity - b.velocity, tau,
-                                               a.covariance + b.covariance, a.radius + b.radius);
+        const double bound =
+            three_d ? ChordContactBound3(Eigen::Vector3d(a.position.x() - b.position.x(), a.position.y() - b.position.y(), a.z - b.z),
+                                         Eigen::Vector3d(a.velocity.x() - b.velocity.x(), a.velocity.y() - b.velocity.y(),
+                                                         a.velocity_z - b.velocity_z),
+                                         tau, a.covariance + b.covariance, a.variance_z + b.variance_z, a.radius + b.radius)
+                    : ChordContactBound(a.position - b.position, a.velocity - b.velocity, tau, a.covariance + b.covariance,
+                                        a.radius + b.radius);
         risk.pairs += bound;
         per_uav[static_cast<std::size_t>(p.first)] += bound;
         per_uav[static_cast<std::size_t>(p.second)] += bound;

@@ -23,6 +23,11 @@ inline constexpr double kLedgerRangeSigmas = 12.0;
 /// reach, Q((closest - d_th) / sqrt(largest eigenvalue)).
 double ChordContactBound(const Vec2& offset, const Vec2& relative_velocity, double tau,
                          const Eigen::Matrix2d& covariance, double d_th);
+/// The same in space (a 3D scenario's pairs): the capsule is convex in 3D too, and the relative
+/// error's covariance is block-diagonal (horizontal, variance_z), so its largest eigenvalue is
+/// max(lambda_max(horizontal), variance_z).
+double ChordContactBound3(const Eigen::Vector3d& offset, const Eigen::Vector3d& relative_velocity, double tau,
+                          const Eigen::Matrix2d& horizontal, double variance_z, double d_th);
 
 /// A cooperative UAV as the ledger sees it: its estimate, the command it flies, the estimate's
 /// position covariance, its body radius.
@@ -32,6 +37,10 @@ struct LedgerUav {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   double radius = 0.0;
   bool flagged = false;  ///< the fix monitor flagged it: its events are its track's (LedgerTrack::owner)
+  // 3D only (RiskLedger::Step's three_d): its altitude, climb rate and altitude variance.
+  double z = 0.0;
+  double velocity_z = 0.0;
+  double variance_z = 0.0;
 };
 
 /// A track that flies on its own (a non-cooperative or flagged UAV): its predicted motion and
@@ -50,8 +59,11 @@ class RiskLedger {
   /// The step's bounds into `risk`, and each UAV's share (the events it is in) into `per_uav`,
   /// one per entry of `uavs`. An event whose bound exceeds its per-step epsilon (pairs and
   /// tracks: `epsilon`; obstacles: `obstacle_epsilon`) is counted in risk.over_epsilon.
+  /// three_d: pairs are bounded in space (ChordContactBound3); a 3D scenario has no tracks or
+  /// obstacles (Validate refuses them), whose bounds are planar.
   void Step(const std::vector<LedgerUav>& uavs, const std::vector<LedgerTrack>& tracks, const ObstacleMap& obstacles,
-            double tau, double epsilon, double obstacle_epsilon, StepRisk& risk, std::vector<double>& per_uav);
+            double tau, double epsilon, double obstacle_epsilon, StepRisk& risk, std::vector<double>& per_uav,
+            bool three_d = false);
 
  private:
   std::vector<Vec2> points_;
