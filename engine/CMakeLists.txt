@@ -32,6 +32,7 @@ add_library(ecaso_engine STATIC
   src/chance/paper_variants.cpp
   src/step/planner_common.cpp
   src/planners/qp/qp_planner.cpp
+  src/planners/qp/qp3d_planner.cpp
   src/world/scenario_generator.cpp
   src/world/stall_detector.cpp
   src/solvers/solver_lock.cpp

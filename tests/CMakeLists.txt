@@ -124,6 +124,8 @@ ecaso_add_test(world_regression_test ecaso_test_support)
 # Three dimensions: the altitude filter, 3D missions under none, the 3D fields' errors.
 ecaso_add_test(three_d_test ecaso_json ecaso_test_support)
 target_include_directories(three_d_test PRIVATE ${ECASO_ENGINE_SRC})
+ecaso_add_test(qp_3d_test ecaso_json ecaso_test_support)
+target_include_directories(qp_3d_test PRIVATE ${ECASO_ENGINE_SRC})
 
 # The replay page in headless Chromium, driven by playwright-core (npm ci) from node.
 if(ECASO_BROWSER_TESTS)

@@ -465,7 +465,7 @@ TEST(Scenario3dJson, ThreeDFieldsAreChecked) {
     const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(FourUavs("[50, 30, 20]", extra));
     EXPECT_TRUE(HasErrorAt(parse.errors, path, "is not available in 3D yet")) << path << "\n" << Message(parse.errors);
   }
-  for (const char* method : {"qp", "nlp", "miqp", "linearized", "fixed-margin"}) {
+  for (const char* method : {"nlp", "miqp", "linearized", "fixed-margin"}) {
     ecaso::Scenario s = *ok.scenario;
     s.planner.method = *ecaso::FromString<ecaso::PlannerMethod>(method);
     EXPECT_TRUE(HasErrorAt(ecaso::Validate(s), "planner.method", "is not available in 3D yet")) << method;

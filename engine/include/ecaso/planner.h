@@ -72,8 +72,8 @@ struct StepProblem {
   bool midpoint_checks = true;
   std::vector<ObstacleRow> obstacle_rows;
   std::vector<ObstacleFace> obstacle_faces;
-  /// A 3D step: each UAV also has a vertical velocity (StepSolution::velocities_z). Only method
-  /// none plans one yet.
+  /// A 3D step: each UAV also has a vertical velocity (StepSolution::velocities_z), planned by
+  /// methods none and qp; `required` is then the radius of a ball about the pair's 3D offset.
   bool three_d = false;
   AltitudeBand altitude{};  ///< the floor and ceiling, when three_d
 };
@@ -150,5 +150,9 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 /// Largest violation of (5), (7), the exact separation |mu| >= required and the obstacle rows;
 /// <= 0 means feasible.
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
+/// The same for a 3D step (StepProblem::three_d): horizontal speed and (5) as in 2D, each climb
+/// rate within v_max_vertical and its planned end within the floor and ceiling, and every pair's
+/// least 3D distance over the whole step at least `required` (docs/method.md, "qp in 3D").
+double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 
 }  // namespace ecaso

@@ -390,6 +390,11 @@ void ControllerCore::BuildProblem() {
   for (const int slot : slot_of_) guidance_.previous.push_back(uavs_[slot].last_velocity);
   LambdaRange();
   if (planner.method == PlannerMethod::kNone) return;
+  if (problem_.three_d) {
+    guidance_.greedy.clear();  // the 3D planner flies GreedyVelocity3's straight lines
+    BuildPairs3();
+    return;
+  }
   bounds_.clear();
   for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
   ApplyUavRules();
@@ -545,6 +550,45 @@ void ControllerCore::BuildPairs() {
   }
 }
 
+// BuildPairs in 3D: the pairs whose 3D means can come within their ball within the look-ahead,
+// each with its ball's radius (PairRequirements::Of3). The horizontal grid is a superset: the 3D
+// distance is at least the horizontal one.
+void ControllerCore::BuildPairs3() {
+  pair_requirements_.clear();
+  const int n = static_cast<int>(problem_.uavs.size());
+  if (n < 2) return;
+  double largest_sigma_vertical = 0.0, fastest = 0.0;
+  positions_.clear();
+  for (const PlanningUav& uav : problem_.uavs) {
+    largest_sigma_vertical = std::max(largest_sigma_vertical, uav.sigma_vertical);
+    fastest = std::max(fastest, uav.v_max);
+    positions_.push_back(uav.position);
+  }
+  double cull = 0.0;
+  for (int i = 0; i < n; ++i)
+    cull = std::max(cull, requirements_.Bound3(uncertainty_[static_cast<std::size_t>(slot_of_[i])], problem_.uavs[i].sigma_vertical,
+                                               largest_radius_, largest_sigma_, largest_sigma_vertical));
+  const double look_ahead = std::max(settings_.tau, guidance_.look_ahead);
+  cull += 2.0 * fastest * look_ahead * (1.0 + 1e-9);
+  grid_.Build(positions_, cull);
+  grid_.PairsWithin(cull, candidates_);
+  for (const IndexPair& candidate : candidates_) {
+    const int a = candidate.first, b = candidate.second;
+    const PlanningUav& ua = problem_.uavs[a];
+    const PlanningUav& ub = problem_.uavs[b];
+    const Vec2 offset = ua.position - ub.position;
+    const PairRequirement requirement =
+        requirements_.Of3(uncertainty_[static_cast<std::size_t>(slot_of_[a])], uncertainty_[static_cast<std::size_t>(slot_of_[b])],
+                          ua.sigma_vertical, ub.sigma_vertical);
+    const double reach = std::hypot(ua.v_max, ua.v_max_vertical) + std::hypot(ub.v_max, ub.v_max_vertical);
+    if (std::hypot(offset.norm(), ua.z - ub.z) > requirement.required + reach * look_ahead) continue;
+    problem_.pairs.push_back({a, b, requirement.required, requirement.lambda, requirement.sigma, UnturnedNormal(offset)});
+    Fired(ControllerRule::kSingleFix, requirement.single_fix);
+    Fired(ControllerRule::kYoungFilter, requirement.young_filter);
+    pair_requirements_.push_back(requirement);
+  }
+}
+
 void ControllerCore::Command(const StepSolution& solution) {
   const int n = static_cast<int>(problem_.uavs.size());
   // Guard: a planner must never hand NaN to a UAV; hovering is always admissible. Every method's
@@ -557,7 +601,9 @@ void ControllerCore::Command(const StepSolution& solution) {
   report_.pairs.clear();
   for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
     const PairConstraint& pair = problem_.pairs[p];
-    const double planned = RelativeMean(problem_, pair, velocities_).norm();
+    const double planned = three_d() && solution.velocities_z.size() == velocities_.size()
+                               ? RelativeMean3At(problem_, pair, velocities_, solution.velocities_z, 1.0).norm()
+                               : RelativeMean(problem_, pair, velocities_).norm();
     report_.pairs.push_back({pair.a, pair.b, pair.lambda, pair.required, pair.sigma, planned, pair_requirements_[p].source});
   }
   for (int i = 0; i < n; ++i) {

@@ -51,6 +51,7 @@ class ControllerCore {
   void ApplyAirspaceRules();
   void UpdateAirspace();
   void BuildPairs();
+  void BuildPairs3();
   void Command(const StepSolution& solution);
   void Account();
   void CommandVertical(const StepSolution& solution);

@@ -71,6 +71,45 @@ PairRequirement PairRequirements::Of(const UavUncertainty& a, const UavUncertain
   return out;
 }
 
+double PairRequirements::LeanProof(RelativeSigma3 sigma, double d_th) {
+  const auto key = std::make_tuple(sigma.horizontal, sigma.vertical, d_th);
+  const auto found = lean_proof_.find(key);
+  if (found != lean_proof_.end()) return found->second;
+  return lean_proof_.emplace(key, SphereLeanProofDistance(epsilon_, sigma, d_th)).first->second;
+}
+
+PairRequirement PairRequirements::Of3(const UavUncertainty& a, const UavUncertainty& b, double sigma_vertical_a,
+                                      double sigma_vertical_b) {
+  PairRequirement out;
+  const double d_th = a.radius + b.radius;
+  const RelativeSigma3 sigma{std::hypot(a.sigma, b.sigma), std::hypot(sigma_vertical_a, sigma_vertical_b)};
+  const SphereSafetyTable& table = sphere_cache_.Get(epsilon_, sigma, d_th);
+  out.lambda = table.worst().safety.distance;
+  out.sigma = sigma.horizontal;
+  out.required = std::max(out.lambda, d_th);
+  out.source = out.lambda >= d_th ? RequirementSource::kLambda : RequirementSource::kBodies;
+  if (single_fix_rule_ && (a.single_fix || b.single_fix)) {
+    const double to = LeanProof(sigma, d_th);
+    out.single_fix = to > out.required;
+    if (out.single_fix) out.required = to, out.source = RequirementSource::kSingleFix;
+  }
+  // Beyond a plane at distance R the error along its normal, of sigma at most max(s_h, s_v), must
+  // cover R - D_th for the means' chord to touch the sphere: Phi(-(R - D_th) / max) <= eps.
+  if (young_filter_rule_ && (a.young_filter || b.young_filter)) {
+    const double to = d_th + quantile_ * std::max(sigma.horizontal, sigma.vertical);
+    out.young_filter = to > out.required;
+    if (out.young_filter) out.required = to, out.source = RequirementSource::kYoungFilter;
+  }
+  return out;
+}
+
+double PairRequirements::Bound3(const UavUncertainty& a, double sigma_vertical, double largest_radius, double largest_sigma,
+                                double largest_sigma_vertical) {
+  const double d_th = a.radius + largest_radius;
+  const RelativeSigma3 sigma{std::hypot(a.sigma, largest_sigma), std::hypot(sigma_vertical, largest_sigma_vertical)};
+  return std::max(d_th, LeanProof(sigma, d_th)) * (1.0 + 1e-9) + 1e-9;
+}
+
 double PairRequirements::Bound(const UavUncertainty& a, double largest_radius, double largest_sigma) const {
   const double d_th = a.radius + largest_radius;
   const double sigma_rel = std::hypot(a.sigma, largest_sigma);

@@ -5,8 +5,12 @@
 #include "ecaso/chance.h"
 #include "ecaso/controller.h"
 #include "controller/rules.h"
+#include "chance/chance3d.h"
 
 #include <Eigen/Core>
+
+#include <map>
+#include <utility>
 
 namespace ecaso::internal {
 
@@ -46,6 +50,19 @@ class PairRequirements {
   /// sigma <= largest_sigma: the direction-free distance bounds lambda (the Rayleigh tail bounds
   /// the Rice law), and the fixed-margin requirement is exact.
   double Bound(const UavUncertainty& a, double largest_radius, double largest_sigma) const;
+  /// A 3D pair (docs/method.md, "qp in 3D"): `required` is the radius R of a ball about the
+  /// origin that contains the pair's unsafe set {risk > epsilon} under the sphere of radius D_th,
+  /// so every plane tangent to it keeps epsilon: the direction-free worst of the sphere's safety
+  /// distances (SphereSafetyDistanceAllDirections); while an estimate rests on one fix the
+  /// lean-proof ball (SphereLeanProofDistance, single_fix), and while a filter is young at least
+  /// D_th + Phi^-1(1 - eps) max(s_h, s_v), which bounds a whole chord's risk beyond any plane
+  /// (young_filter). `lambda` is the worst direction's distance, `sigma` the horizontal s_h.
+  /// `sigma_vertical_*` are the UAVs' vertical sigmas, m.
+  PairRequirement Of3(const UavUncertainty& a, const UavUncertainty& b, double sigma_vertical_a, double sigma_vertical_b);
+  /// An upper bound of Of3(a, x, ...).required over every partner of radius <= largest_radius and
+  /// sigmas <= the largest: the lean-proof ball of the largest sigmas (it bounds each of the above).
+  double Bound3(const UavUncertainty& a, double sigma_vertical, double largest_radius, double largest_sigma,
+                double largest_sigma_vertical);
   /// lambda of a pair of relative sigma `sigma_rel` and bodies `d_th`, m.
   double Lambda(double sigma_rel, double d_th) { return cache_.Get(epsilon_, sigma_rel, d_th).lambda; }
   /// Phi^-1(1 - epsilon).
@@ -55,6 +72,9 @@ class PairRequirements {
   PlannerSettings planner_;
   double epsilon_ = 0.01;
   SafetyDistanceCache cache_;
+  SphereSafetyCache sphere_cache_;  // 3D only
+  std::map<std::tuple<double, double, double>, double> lean_proof_;  // (s_h, s_v, d_th) -> SphereLeanProofDistance
+  double LeanProof(RelativeSigma3 sigma, double d_th);
   double quantile_ = 0.0;
   bool single_fix_rule_ = false;
   bool young_filter_rule_ = false;

@@ -6,7 +6,7 @@
 // are inscribed polygons (the objective sum |p + v tau - T|^2 is 2 tau^2 times 1/2 |v - g|^2 up
 // to a constant). The method is exact for strictly convex QPs: it starts at the unconstrained
 // minimum u, adds one violated row at a time and keeps the dual feasible, so it ends optimal or
-// proves the rows infeasible. Each row has at most five nonzeros (two UAVs, two axes, a slack), which
+// proves the rows infeasible. Each row has at most six nonzeros (two UAVs, three axes in 3D), which
 // the violation scan and J^T a use; J (n x n) and R (active x active) are dense and are kept,
 // with their capacity, between solves: a solve allocates nothing once the sizes have been seen.
 #pragma once
@@ -19,10 +19,10 @@
 
 namespace ecaso::internal {
 
-/// One row a . x >= rhs with up to five nonzeros (two UAVs' two axes and a slack); columns
-/// must be distinct.
+/// One row a . x >= rhs with up to six nonzeros (two UAVs' two axes and a slack, or in 3D their
+/// three axes); columns must be distinct.
 struct QpRow {
-  static constexpr int kCapacity = 5;
+  static constexpr int kCapacity = 6;
   int count = 0;
   std::array<int, kCapacity> column{};
   std::array<double, kCapacity> value{};

@@ -19,14 +19,40 @@ double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocit
   return internal::MaxViolation(problem, internal::kNoGuidance, velocities);
 }
 
+double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
+  return internal::MaxViolation3(problem, velocities, velocities_z);
+}
+
 std::unique_ptr<StepPlanner> MakeStepPlanner(const PlannerSettings& settings) {
   return internal::MakeGuidedStepPlanner(settings);
 }
 
 namespace internal {
 
+namespace {
+
+// qp plans a 3D step with its own planner (the vertical columns and the ball's planes); a 2D
+// step runs exactly the planner it always ran.
+class ByDimensionPlanner final : public GuidedStepPlanner {
+ public:
+  ByDimensionPlanner(std::unique_ptr<GuidedStepPlanner> planar, std::unique_ptr<GuidedStepPlanner> spatial)
+      : planar_(std::move(planar)), spatial_(std::move(spatial)) {}
+  StepSolution SolveGuided(const StepProblem& problem, const StepGuidance& guidance, const SolveBudget& budget) override {
+    return problem.three_d ? spatial_->SolveGuided(problem, guidance, budget) : planar_->SolveGuided(problem, guidance, budget);
+  }
+
+ private:
+  std::unique_ptr<GuidedStepPlanner> planar_;
+  std::unique_ptr<GuidedStepPlanner> spatial_;
+};
+
+}  // namespace
+
 std::unique_ptr<GuidedStepPlanner> MakeGuidedStepPlanner(const PlannerSettings& settings) {
   if (settings.method == PlannerMethod::kNone) return MakeStraightLinePlanner();
+  if (settings.method == PlannerMethod::kQp)
+    return std::make_unique<ByDimensionPlanner>(MakeDecomposingPlanner(MakeClusterPlanner(settings)),
+                                                MakeQp3dPlanner(settings));
   return MakeDecomposingPlanner(MakeClusterPlanner(settings));
 }
 
@@ -56,8 +82,72 @@ StepSolution HoverSolution(const StepProblem& problem, SolveStatus status, bool 
   solution.status = status;
   solution.wall_clock_hit = wall_clock_hit;
   solution.velocities.assign(problem.uavs.size(), Vec2::Zero());
+  if (problem.three_d) {
+    solution.velocities_z.assign(problem.uavs.size(), 0.0);
+    solution.objective = StepObjective3(problem, solution.velocities, solution.velocities_z);
+    return solution;
+  }
   solution.objective = StepObjective(problem, solution.velocities);
   return solution;
+}
+
+VerticalLimits VerticalLimitsOf(const StepProblem& problem, std::size_t k) {
+  const PlanningUav& u = problem.uavs[k];
+  const double floor = std::min(problem.altitude.min, u.z);
+  const double ceiling = std::max(problem.altitude.max, u.z);
+  return {std::max(-u.v_max_vertical, (floor - u.z) / problem.tau), std::min(u.v_max_vertical, (ceiling - u.z) / problem.tau)};
+}
+
+Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities,
+                                const std::vector<double>& velocities_z, double fraction) {
+  const PlanningUav& a = problem.uavs[pair.a];
+  const PlanningUav& b = problem.uavs[pair.b];
+  const double t = fraction * problem.tau;
+  const Vec2 h = (a.position - b.position) + (velocities[pair.a] - velocities[pair.b]) * t;
+  return {h.x(), h.y(), (a.z - b.z) + (velocities_z[pair.a] - velocities_z[pair.b]) * t};
+}
+
+double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2& velocity, double velocity_z) {
+  const VerticalLimits limits = VerticalLimitsOf(problem, k);
+  return std::max({UavMotionViolation(problem, kNoGuidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
+}
+
+double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
+                      const std::vector<double>& velocities_z) {
+  const PairConstraint& pair = problem.pairs[i];
+  const Eigen::Vector3d d = RelativeMean3At(problem, pair, velocities, velocities_z, 0.0);
+  const Eigen::Vector3d end = RelativeMean3At(problem, pair, velocities, velocities_z, 1.0);
+  const Eigen::Vector3d drift = end - d;
+  if (d.norm() >= pair.required) {
+    const double speed2 = drift.squaredNorm();
+    const double t = speed2 > 0.0 ? std::clamp(-d.dot(drift) / speed2, 0.0, 1.0) : 0.0;
+    return pair.required - (d + drift * t).norm();
+  }
+  double worst = std::max(pair.required - end.norm(), d.norm() > 0.0 ? -d.dot(drift) / d.norm() : 0.0);
+  if (problem.midpoint_checks)
+    worst = std::max(worst, pair.required - RelativeMean3At(problem, pair, velocities, velocities_z, 0.5).norm());
+  return worst;
+}
+
+double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
+  if (velocities.size() != problem.uavs.size() || velocities_z.size() != problem.uavs.size()) return INFINITY;
+  double worst = -INFINITY;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    if (!velocities[k].allFinite() || !std::isfinite(velocities_z[k])) return INFINITY;
+    worst = std::max(worst, UavMotionViolation3(problem, k, velocities[k], velocities_z[k]));
+  }
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i) worst = std::max(worst, PairViolation3(problem, i, velocities, velocities_z));
+  return worst;
+}
+
+double StepObjective3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
+  double total = 0.0;
+  for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
+    const PlanningUav& u = problem.uavs[k];
+    const double dz = u.z + velocities_z[k] * problem.tau - u.target_z;
+    total += (u.position + velocities[k] * problem.tau - u.target).squaredNorm() + dz * dz;
+  }
+  return total;
 }
 
 SolveStatus WorseStatus(SolveStatus a, SolveStatus b) {

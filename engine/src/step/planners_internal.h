@@ -118,6 +118,36 @@ Vec2 RelativeMean(const StepProblem& problem, const PairConstraint& pair, const 
 Vec2 RelativeMeanAt(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities,
                     double fraction);
 
+// The vertical channel (StepProblem::three_d): velocities_z parallel to velocities.
+
+/// The climb rates UAV k may take this step: within v_max_vertical, and its planned end within
+/// the floor and ceiling (widened to its estimate when that lies outside), m/s. Linear in vz, so
+/// the whole step keeps them; hover (0) is always inside.
+struct VerticalLimits {
+  double low = 0.0;
+  double high = 0.0;
+};
+VerticalLimits VerticalLimitsOf(const StepProblem& problem, std::size_t k);
+/// mu(f) in 3D: (p_a - p_b, z_a - z_b) + (v_a - v_b, vz_a - vz_b) f tau, m.
+Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint& pair, const std::vector<Vec2>& velocities,
+                                const std::vector<double>& velocities_z, double fraction);
+/// UAV k's share of MaxViolation3: horizontal speed and (5) as in 2D (UavMotionViolation), and
+/// its climb rate's distance outside VerticalLimitsOf, m/s.
+double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2& velocity, double velocity_z);
+/// Pair i's share of MaxViolation3, m: a pair that starts at least `required` apart in 3D must
+/// keep its least 3D distance over [0, tau] at least `required` (the whole step, not sampled);
+/// one inside it must end (and, with midpoint_checks, pass its midpoint) at least `required`
+/// apart and not close, d . (v_a - v_b) >= 0 (the means then never come closer than they start).
+double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
+                      const std::vector<double>& velocities_z);
+/// The 3D exact check: the worst of UavMotionViolation3 and PairViolation3; <= 0 means feasible.
+double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
+/// Sum over UAVs of |(p, z) + (v, vz) tau - (T, T_z)|^2, m^2.
+double StepObjective3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
+/// The 3D qp (docs/method.md, "qp in 3D"): one vertical column per UAV beside its horizontal ones,
+/// the climb limits as rows, pairs on planes tangent to the ball of radius `required`.
+std::unique_ptr<GuidedStepPlanner> MakeQp3dPlanner(const PlannerSettings& settings);
+
 /// A disjunction "a_j . mu >= rhs for at least one j" that implies (or, for paper-l1, is
 /// meant to imply) |mu| >= required. Rows of `normals` are the a_j.
 struct Disjunction {

@@ -302,8 +302,11 @@ void CheckStartOverlaps3(const std::vector<UavSpec>& uavs, std::vector<FieldErro
 void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   const PlannerSettings& p = s.planner;
   const std::string later = " is not available in 3D yet";
-  if (p.method != PlannerMethod::kNone)
-    check.Fail("planner.method", "\"" + std::string(AsString(p.method)) + "\"" + later + "; a 3D scenario flies with \"none\"");
+  if (p.method != PlannerMethod::kNone && p.method != PlannerMethod::kQp)
+    check.Fail("planner.method", "\"" + std::string(AsString(p.method)) + "\"" + later + "; a 3D scenario flies with \"qp\" or \"none\"");
+  const bool qp = p.method == PlannerMethod::kQp;
+  // qp in 3D always holds a pair inside its ball by the no-closing row (its last stage needs it).
+  if (qp && !p.rules.no_closing_rows) check.Fail("planner.rules.no_closing_rows", "false" + later + " with qp");
   if (p.uncertainty == UncertaintySource::kFilter) check.Fail("planner.uncertainty", "\"filter\"" + later);
   if (p.chance_formula == ChanceFormula::kPaperQ2) check.Fail("planner.chance_formula", "\"paper-q2\"" + later);
   if (p.separation == SeparationForm::kPaperL1) check.Fail("planner.separation", "\"paper-l1\"" + later);
@@ -316,6 +319,9 @@ void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
     if (!s.uavs[i].cooperative) check.Fail("uavs[" + std::to_string(i) + "].cooperative", "false (non-cooperative UAVs)" + later);
     // The world flies a lost link's own path in the plane only.
     if (s.uavs[i].lost_link) check.Fail("uavs[" + std::to_string(i) + "].lost_link", "true" + later);
+    // qp in 3D steers to the target alone: the route rule matches waypoints in the plane.
+    if (qp && !s.uavs[i].waypoints.empty())
+      check.Fail("uavs[" + std::to_string(i) + "].waypoints", "with planner.method \"qp\"" + later + " (\"none\" flies them)");
   }
 }
 
