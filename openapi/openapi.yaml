@@ -1301,10 +1301,11 @@ components:
           description: >-
             2 (the plane) or 3 (each UAV also has an altitude: docs/method.md, "Three dimensions").
             Optional: the count of the first UAV position sets it. A 3D scenario needs `altitude`, and
-            flies only under planner.method "none" for now; any other method, planner.uncertainty
+            flies under planner.method "qp" (the default) and "none"; any other method, planner.uncertainty
             "filter", chance_formula "paper-q2", separation "paper-l1", miqp_solver "bonmin",
             filter.fix_monitor, planner.rules.opposed_flows, obstacles or zones, non-cooperative UAVs,
-            lost_link and live sessions are a 422 naming the field ("is not available in 3D yet").
+            lost_link, live sessions, and under qp waypoints and planner.rules.no_closing_rows false
+            are a 422 naming the field ("is not available in 3D yet").
           minimum: 2
           maximum: 3
         altitude:
