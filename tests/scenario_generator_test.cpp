@@ -180,6 +180,74 @@ TEST(Generator, BadSettingsNameTheSetting) {
   }
 }
 
+// --dims 3 lifts the 2D layout: the horizontal part is its 2D twin's bit for bit (same seed), the
+// altitudes stay within the clearance of the [0, 100] m band, --level puts every UAV at one
+// altitude, and the 3D scenario passes Validate.
+TEST(Generator, ThreeDimensionsLiftTheSameHorizontalLayout) {
+  for (const GeneratedLayout layout : {GeneratedLayout::kRandom, GeneratedLayout::kCircle}) {
+    GeneratorSettings settings;
+    settings.layout = layout;
+    settings.uavs = 200;
+    settings.seed = 7;
+    const Scenario flat = *ecaso::GenerateScenario(settings).scenario;
+    settings.dimensions = 3;
+    const Scenario lifted = *ecaso::GenerateScenario(settings).scenario;
+    ASSERT_EQ(lifted.dimensions, 3);
+    ASSERT_TRUE(lifted.altitude);
+    EXPECT_EQ(lifted.altitude->min, 0.0);
+    EXPECT_EQ(lifted.altitude->max, 100.0);
+    ASSERT_EQ(lifted.uavs.size(), flat.uavs.size());
+    double least = INFINITY, most = -INFINITY;
+    std::set<double> altitudes;
+    for (std::size_t k = 0; k < flat.uavs.size(); ++k) {
+      ASSERT_EQ(lifted.uavs[k].start, flat.uavs[k].start);
+      ASSERT_EQ(lifted.uavs[k].target, flat.uavs[k].target);
+      for (const double z : {lifted.uavs[k].start_z, lifted.uavs[k].target_z}) {
+        least = std::min(least, z);
+        most = std::max(most, z);
+        altitudes.insert(z);
+      }
+    }
+    EXPECT_GE(least, 10.0);
+    EXPECT_LE(most, 90.0);
+    if (layout == GeneratedLayout::kRandom) {
+      // 400 uniform draws on [10, 90]: the extremes come within 1 m of the ends (P of missing one
+      // end is (79 / 80)^400 < 1e-2).
+      EXPECT_LT(least, 11.0);
+      EXPECT_GT(most, 89.0);
+      EXPECT_EQ(altitudes.size(), 400u);
+    } else {
+      EXPECT_EQ(altitudes, std::set<double>{50.0});
+    }
+    const auto errors = ecaso::Validate(lifted);
+    EXPECT_TRUE(errors.empty()) << errors.front().path << ": " << errors.front().message;
+    settings.level = 30.0;
+    const Scenario level = *ecaso::GenerateScenario(settings).scenario;
+    for (const auto& u : level.uavs) {
+      ASSERT_EQ(u.start_z, 30.0);
+      ASSERT_EQ(u.target_z, 30.0);
+    }
+  }
+}
+
+TEST(Generator, ThreeDimensionSettingsAreChecked) {
+  GeneratorSettings settings;
+  settings.uavs = 4;
+  settings.dimensions = 4;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("dims ", 0), 0u);
+  settings.dimensions = 3;
+  settings.obstacles = 5;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("obstacles ", 0), 0u);
+  settings.obstacles = 0;
+  for (const double level : {5.0, 95.0, std::nan("")}) {
+    settings.level = level;
+    EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("level ", 0), 0u) << level;
+  }
+  settings.dimensions = 2;
+  settings.level = 50.0;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("level ", 0), 0u);
+}
+
 TEST(Generator, SigmaAndMethodReachEveryUav) {
   GeneratorSettings settings;
   settings.uavs = 30;

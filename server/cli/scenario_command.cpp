@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <memory>
 
 namespace ecaso::cli {
@@ -23,6 +24,8 @@ struct ScenarioOptions {
   std::string method = AsString(PlannerSettings{}.method);
   std::string output_path = "-";
   int obstacles = 0;
+  int dims = 2;
+  std::optional<double> level;
 };
 
 int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
@@ -32,6 +35,8 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
   settings.seed = o.seed;
   settings.sigma = o.sigma;
   settings.obstacles = o.obstacles;
+  settings.dimensions = o.dims;
+  settings.level = o.level;
   // CLI11 admits only the table's names, so the lookup cannot miss.
   settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerSettings{}.method);
   const GeneratedScenario generated = GenerateScenario(settings);
@@ -70,6 +75,12 @@ void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
   cmd->add_option("--method", o.method, "planner.method of the scenario (default: the scenario default, qp)")
       ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
+  cmd->add_option("--dims", o.dims,
+                  "2 (default), or 3: the same horizontal layout, with altitudes in an airspace of 0 to 100 m")
+      ->check(http::IntegerIn(2, 3));
+  cmd->add_option("--level", o.level,
+                  "With --dims 3: every start and target at this altitude, m, in [10, 90] (circle default 50; "
+                  "random default: each drawn uniform in [10, 90])");
 }
 
 }  // namespace

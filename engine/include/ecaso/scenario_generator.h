@@ -30,7 +30,17 @@ struct GeneratorSettings {
   /// at least kGeneratedObstacleGap apart), drawn before the UAVs, whose starts and targets then
   /// keep kGeneratedObstacleGap from every block; 0 to kMaxGeneratedObstacles.
   int obstacles = 0;
+  /// 2, or 3: the same horizontal layout bit for bit, each UAV given a start and a target
+  /// altitude in an airspace of [0, kGeneratedAltitudeBand] m, drawn uniform in
+  /// [kGeneratedAltitudeClearance, band - clearance] from a stream of their own (random), or all
+  /// at `level` (circle: `level`, default half the band). 3D takes no obstacles yet.
+  int dimensions = 2;
+  /// 3D only: every start and target at this altitude, m, in [clearance, band - clearance].
+  std::optional<double> level;
 };
+
+inline constexpr double kGeneratedAltitudeBand = 100.0;      ///< m: the 3D airspace's ceiling (floor 0)
+inline constexpr double kGeneratedAltitudeClearance = 10.0;  ///< m: generated altitudes keep this from floor and ceiling
 
 inline constexpr int kMaxGeneratedObstacles = 10000;
 inline constexpr double kGeneratedObstacleGap = 6.0;  ///< m: the narrowest street between blocks

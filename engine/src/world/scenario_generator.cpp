@@ -122,6 +122,22 @@ std::optional<std::vector<Block>> Blocks(const GeneratorSettings& settings, doub
   return blocks;
 }
 
+// The vertical of a 3D layout: the horizontal draws are untouched, so a 3D fleet is its 2D twin
+// lifted, and the altitudes come from a stream of their own.
+void Lift(const GeneratorSettings& settings, Scenario& s) {
+  if (settings.dimensions != 3) return;
+  s.dimensions = 3;
+  s.altitude = AltitudeBand{0.0, kGeneratedAltitudeBand};
+  s.name += "-3d";
+  std::mt19937_64 rng(settings.seed ^ 0xd1b54a32d192ed03ULL);
+  auto altitude = [&] {
+    if (settings.level) return *settings.level;
+    return kGeneratedAltitudeClearance + (kGeneratedAltitudeBand - 2.0 * kGeneratedAltitudeClearance) * Uniform01(rng);
+  };
+  for (UavSpec& u : s.uavs) u.start_z = altitude();
+  for (UavSpec& u : s.uavs) u.target_z = altitude();
+}
+
 std::optional<Scenario> Random(const GeneratorSettings& settings) {
   const int count = settings.uavs;
   const double side = RandomSquareSide(count);
@@ -163,6 +179,7 @@ std::optional<Scenario> Random(const GeneratorSettings& settings) {
     s.uavs[static_cast<std::size_t>(k)].start = starts.Accepted()[static_cast<std::size_t>(k)];
     s.uavs[static_cast<std::size_t>(k)].target = targets.Accepted()[static_cast<std::size_t>(k)];
   }
+  Lift(settings, s);
   s.max_steps = FittedMaxSteps(s);
   // Routes round blocks are longer than the straight bound FittedMaxSteps allows for.
   if (settings.obstacles > 0) s.max_steps = std::min(2 * s.max_steps, ValidationLimits{}.max_steps);
@@ -180,6 +197,9 @@ Scenario Circle(const GeneratorSettings& settings) {
     u.start = radius * Vec2(std::cos(angle), std::sin(angle));
     u.target = -u.start;
   }
+  GeneratorSettings level = settings;
+  if (!level.level) level.level = 0.5 * kGeneratedAltitudeBand;
+  Lift(level, s);
   s.max_steps = FittedMaxSteps(s);
   return s;
 }
@@ -218,6 +238,24 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
     out.error = "obstacles must be between 0 and " + std::to_string(kMaxGeneratedObstacles) +
                 ", and only in the random layout (got " + std::to_string(settings.obstacles) + ")";
     return out;
+  }
+  if (settings.dimensions != 2 && settings.dimensions != 3) {
+    out.error = "dims must be 2 or 3 (got " + std::to_string(settings.dimensions) + ")";
+    return out;
+  }
+  if (settings.dimensions == 3 && settings.obstacles > 0) {
+    out.error = "obstacles are not available in 3D yet (got " + std::to_string(settings.obstacles) + " with dims 3)";
+    return out;
+  }
+  if (settings.level) {
+    const double low = kGeneratedAltitudeClearance, high = kGeneratedAltitudeBand - kGeneratedAltitudeClearance;
+    if (settings.dimensions != 3 || !(*settings.level >= low && *settings.level <= high)) {
+      std::ostringstream text;
+      text << "level must be in [" << low << ", " << high << "] m and needs dims 3 (got " << *settings.level
+           << " with dims " << settings.dimensions << ")";
+      out.error = text.str();
+      return out;
+    }
   }
   if (settings.layout == GeneratedLayout::kCircle) {
     out.scenario = Circle(settings);
