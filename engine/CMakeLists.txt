@@ -12,6 +12,7 @@ add_library(ecaso_engine STATIC
   src/controller/fix_monitor.cpp
   src/controller/landing_order.cpp
   src/controller/pair_requirement.cpp
+  src/controller/risk_budget.cpp
   src/controller/risk_ledger.cpp
   src/controller/route_rule.cpp
   src/controller/rules.cpp

@@ -1250,10 +1250,12 @@ components:
           examples: [paper-8uav]
         epsilon:
           type: number
-          description: Allowed collision probability per pair and step, in [1e-12, 1) (the range the chance math is tested over). Default 0.01.
+          description: Allowed collision probability per pair and step, in [1e-12, 1) (the range the chance math is tested over). Default 0.01. Exclusive with `risk.mission`.
           minimum: 1.0e-12
           exclusiveMaximum: 1
           default: 0.01
+        risk:
+          $ref: '#/components/schemas/MissionRisk'
         tau:
           type: number
           description: Time step, s, in [0.001, 3600]. Default 1.
@@ -1699,6 +1701,19 @@ components:
       description: At its target the UAV leaves the airspace (`leave`, the paper's) or stays there as a hovering body the others avoid (`hover`; its target may then equal its start). Default leave.
       enum: [leave, hover]
       default: leave
+    MissionRisk:
+      type: object
+      additionalProperties: false
+      description: >-
+        A mission budget (docs/method.md, "Mission budget"): each step is planned at its own
+        epsilon from the budget left, so that the risk ledger's total stays within `mission`.
+        Exclusive with `epsilon` and `obstacle_epsilon`: 422 naming `risk.mission`.
+      properties:
+        mission:
+          type: number
+          description: Allowed probability of any contact (pairs, obstacles, tracks) over the whole mission, in [1e-12, 1).
+          minimum: 1.0e-12
+          exclusiveMaximum: 1
     ObstacleEpsilon:
       type: number
       description: Allowed probability that a UAV's body touches one obstacle within a step, in [1e-12, 1). Default epsilon.
@@ -1891,7 +1906,8 @@ components:
           description: Simulated time flown, s.
           minimum: 0
         epsilon:
-          type: number
+          type: [number, 'null']
+          description: The scenario's epsilon; null with a mission budget (metrics.risk.budget).
         tau:
           type: number
           description: s
@@ -2190,6 +2206,64 @@ components:
         first_over_epsilon:
           type: [number, 'null']
           description: The first step with such an event, s; null when none.
+        budget:
+          $ref: '#/components/schemas/RiskBudget'
+    RiskBudget:
+      type: object
+      additionalProperties: false
+      required: [mission, kept, remaining, overrun, least_step_epsilon, greatest_step_epsilon, replans, not_kept, steps_not_kept]
+      description: >-
+        Present with `risk.mission` (docs/method.md, "Mission budget"). `kept` is true only when
+        every step's ledger stayed within its share, so that the total is at most `mission`.
+      properties:
+        mission:
+          type: number
+        kept:
+          type: boolean
+        remaining:
+          type: number
+          description: mission less what the steps were charged, each its ledger but at most its share.
+        overrun:
+          type: number
+          minimum: 0
+          description: The ledgers of the steps not kept beyond their shares, summed; the probability of any contact is bounded by mission + overrun.
+        least_step_epsilon:
+          type: [number, 'null']
+          description: The least per-event epsilon a step was planned at; null without a step.
+        greatest_step_epsilon:
+          type: number
+        replans:
+          type: integer
+          minimum: 0
+          description: Steps planned again at a smaller epsilon, summed.
+        not_kept:
+          type: integer
+          minimum: 0
+          description: Steps whose ledger exceeded their share.
+        steps_not_kept:
+          type: array
+          maxItems: 20
+          description: The first 20 of them.
+          items:
+            type: object
+            additionalProperties: false
+            required: [t, reason, spent, share]
+            properties:
+              t:
+                type: number
+                description: When the step was planned, s.
+              reason:
+                $ref: '#/components/schemas/BudgetShortfall'
+              spent:
+                type: number
+                description: The step's ledger.
+              share:
+                type: number
+                description: Its share of the budget left.
+    BudgetShortfall:
+      type: string
+      description: Why a step's ledger exceeded its share (docs/method.md, "Mission budget").
+      enum: [start_separation, deadline, fallback, young_filter, pairs, obstacles, intruders, exhausted]
     UavOutcome:
       type: object
       additionalProperties: false
@@ -2618,10 +2692,12 @@ components:
           default: scenario
         epsilon:
           type: number
-          description: Allowed collision probability per pair and step, in [1e-12, 1). Default 0.01.
+          description: Allowed collision probability per pair and step, in [1e-12, 1). Default 0.01. Exclusive with `risk.mission`.
           minimum: 1.0e-12
           exclusiveMaximum: 1
           default: 0.01
+        risk:
+          $ref: '#/components/schemas/MissionRisk'
         tau:
           type: number
           description: Step, s, in [0.001, 3600]. Default 1.
@@ -2762,7 +2838,7 @@ components:
     SessionState:
       type: object
       additionalProperties: false
-      required: [id, name, next_step, epsilon, tau, arrival_tolerance, stall_steps, arrival_priority, step_deadline, planner, filter, uavs, risk, all_arrived, status, stalled_steps, idle_ttl_s]
+      required: [id, name, next_step, tau, arrival_tolerance, stall_steps, arrival_priority, step_deadline, planner, filter, uavs, risk, all_arrived, status, stalled_steps, idle_ttl_s]
       properties:
         id:
           type: string
@@ -2775,6 +2851,7 @@ components:
           minimum: 0
         epsilon:
           type: number
+          description: Absent with a mission budget.
         tau:
           type: number
           description: s.
@@ -2830,6 +2907,24 @@ components:
               minimum: 0
             first_over_epsilon:
               type: [number, 'null']
+            budget:
+              type: object
+              additionalProperties: false
+              required: [mission, remaining, overrun, kept, not_kept]
+              description: With a mission budget. `kept` is true while no step exceeded its share.
+              properties:
+                mission:
+                  type: number
+                remaining:
+                  type: number
+                overrun:
+                  type: number
+                  minimum: 0
+                kept:
+                  type: boolean
+                not_kept:
+                  type: integer
+                  minimum: 0
         all_arrived:
           type: boolean
         status:
@@ -3074,6 +3169,38 @@ components:
             first_over_epsilon:
               type: [number, 'null']
               description: The first step with such an event, s; null when none.
+            budget:
+              type: object
+              additionalProperties: false
+              required: [mission, step_epsilon, share, remaining, overrun, step_kept, reason, kept, not_kept]
+              description: >-
+                With a mission budget (docs/method.md, "Mission budget"): the per-event epsilon
+                this step was planned at, its share of the budget, and what is left after it.
+              properties:
+                mission:
+                  type: number
+                step_epsilon:
+                  type: number
+                share:
+                  type: number
+                remaining:
+                  type: number
+                overrun:
+                  type: number
+                  minimum: 0
+                step_kept:
+                  type: boolean
+                reason:
+                  description: Why this step exceeded its share; null when it did not.
+                  oneOf:
+                    - $ref: '#/components/schemas/BudgetShortfall'
+                    - type: 'null'
+                kept:
+                  type: boolean
+                  description: No step of the session so far exceeded its share.
+                not_kept:
+                  type: integer
+                  minimum: 0
         all_arrived:
           type: boolean
         status:

@@ -160,7 +160,9 @@ SessionSpecParse ParseSessionSpec(const nlohmann::json& document, const Validati
 json::Document SessionSpecToJson(const SessionSpec& spec) {
   json::Document out;
   out["name"] = spec.name;
-  out["epsilon"] = spec.settings.epsilon;
+  // A budget sets each step's epsilon: the two are exclusive at create.
+  if (spec.settings.mission_risk) out["risk"] = {{"mission", *spec.settings.mission_risk}};
+  else out["epsilon"] = spec.settings.epsilon;
   out["tau"] = spec.settings.tau;
   out["arrival_tolerance"] = spec.settings.arrival_tolerance;
   out["stall_steps"] = spec.stall_steps;
@@ -326,6 +328,11 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
   for (const UavCommand& c : report.commands) uav_risk_[uavs[c.slot].spec.id] += c.risk;
   if (report.risk.over_epsilon > 0 && risk_over_epsilon_ == 0) first_over_epsilon_ = report.step * controller_.settings().tau;
   risk_over_epsilon_ += report.risk.over_epsilon;
+  if (report.budget.active) {
+    if (report.budget.shortfall != BudgetShortfall::kNone) ++budget_not_kept_;
+    budget_overrun_ += std::max(0.0, report.risk.Total() - report.budget.share);
+    budget_remaining_ = report.budget.remaining - std::min(report.risk.Total(), report.budget.share);
+  }
   last_answer_ = Answer(report);
   answer.outcome = StepOutcome::kAnswered;
   answer.document = last_answer_;
@@ -414,6 +421,18 @@ json::Document Session::Answer(const StepReport& report) const {
   out["risk"] = {{"step", json::Number(report.risk.Total())}, {"total", json::Number(risk_total_)},
                  {"over_epsilon", risk_over_epsilon_},
                  {"first_over_epsilon", first_over_epsilon_ ? json::Document(json::Number(*first_over_epsilon_)) : json::Document(nullptr)}};
+  // With a mission budget (docs/method.md, "Mission budget"): the step's epsilon and share, and
+  // what is left after it.
+  if (const StepBudget& b = report.budget; b.active)
+    out["risk"]["budget"] = {{"mission", json::Number(*controller_.settings().mission_risk)},
+                             {"step_epsilon", json::Number(b.epsilon)},
+                             {"share", json::Number(b.share)},
+                             {"remaining", json::Number(*budget_remaining_)},
+                             {"overrun", json::Number(budget_overrun_)},
+                             {"step_kept", b.shortfall == BudgetShortfall::kNone},
+                             {"reason", b.shortfall == BudgetShortfall::kNone ? json::Document(nullptr) : json::Document(AsString(b.shortfall))},
+                             {"kept", budget_not_kept_ == 0},
+                             {"not_kept", budget_not_kept_}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();
   out["stalled_steps"] = stalled_steps_;
@@ -674,7 +693,7 @@ json::Document Session::State() const {
   out["name"] = name_;
   if (frame_) out["frame"] = {{"origin", Point(Vec2(frame_->lon, frame_->lat))}};
   out["next_step"] = next_step();
-  out["epsilon"] = settings.epsilon;
+  if (!settings.mission_risk) out["epsilon"] = settings.epsilon;
   out["tau"] = settings.tau;
   out["arrival_tolerance"] = settings.arrival_tolerance;
   out["stall_steps"] = stall_steps_;
@@ -720,6 +739,12 @@ json::Document Session::State() const {
   out["uavs"] = std::move(list);
   out["risk"] = {{"total", json::Number(risk_total_)}, {"over_epsilon", risk_over_epsilon_},
                  {"first_over_epsilon", first_over_epsilon_ ? json::Document(json::Number(*first_over_epsilon_)) : json::Document(nullptr)}};
+  if (settings.mission_risk)
+    out["risk"]["budget"] = {{"mission", json::Number(*settings.mission_risk)},
+                             {"remaining", json::Number(budget_remaining_.value_or(*settings.mission_risk))},
+                             {"overrun", json::Number(budget_overrun_)},
+                             {"kept", budget_not_kept_ == 0},
+                             {"not_kept", budget_not_kept_}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();
   out["stalled_steps"] = stalled_steps_;

@@ -157,6 +157,9 @@ class Session {
   double risk_total_ = 0.0;
   std::map<std::string, double> uav_risk_;
   int risk_over_epsilon_ = 0;
+  int budget_not_kept_ = 0;  // steps over their share of a mission budget
+  double budget_overrun_ = 0.0;  // their ledgers beyond their shares
+  std::optional<double> budget_remaining_;  // after the last step
   std::optional<double> first_over_epsilon_;
 };
 

@@ -89,6 +89,23 @@ Document MetricsJson(const Metrics& m, bool airspace) {
                  {"worst_step_t", Number(r.worst_step_t)},
                  {"over_epsilon", r.over_epsilon},
                  {"first_over_epsilon", Optional(r.first_over_epsilon)}};
+  // Only with a mission budget, so that the results of the others keep their bytes.
+  if (r.budget) {
+    const RiskBudgetMetrics& b = *r.budget;
+    Document steps = Document::array();
+    for (const BudgetStepNotKept& step : b.steps_not_kept)
+      steps.push_back({{"t", Number(step.t)}, {"reason", AsString(step.reason)}, {"spent", Number(step.spent)},
+                       {"share", Number(step.share)}});
+    out["risk"]["budget"] = {{"mission", Number(b.mission)},
+                             {"kept", b.kept},
+                             {"remaining", Number(b.remaining)},
+                             {"overrun", Number(b.overrun)},
+                             {"least_step_epsilon", Optional(std::isfinite(b.least_step_epsilon) ? std::optional<double>(b.least_step_epsilon) : std::nullopt)},
+                             {"greatest_step_epsilon", Number(b.greatest_step_epsilon)},
+                             {"replans", b.replans},
+                             {"not_kept", b.not_kept},
+                             {"steps_not_kept", std::move(steps)}};
+  }
   if (m.l1_worst_shortfall) out["paper_l1_worst_shortfall"] = Number(*m.l1_worst_shortfall);
   out["solver"] = SolverJson(m.solver);
   out["estimation_rmse"] = {{"gps", Number(m.estimation_rmse.gps)}, {"filter", Number(m.estimation_rmse.filter)}};
@@ -235,7 +252,8 @@ Document ResultToJson(const MissionResult& r, const Scenario& s, const std::opti
   out["status"] = AsString(r.status);
   out["steps"] = r.steps;
   out["mission_time"] = Number(r.mission_time);
-  out["epsilon"] = Number(s.epsilon);
+  // With a budget, each step's epsilon is its own (metrics.risk.budget): none is the mission's.
+  out["epsilon"] = s.risk.mission ? Document(nullptr) : Number(s.epsilon);
   out["tau"] = Number(s.tau);
   out["seed"] = s.seed;
   if (frame) out["frame"] = {{"origin", Point(Vec2(frame->lon, frame->lat))}};

@@ -628,10 +628,10 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   const bool read = scope == ValidationScope::kMission
                         ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
                                                   "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame",
-                                                  "obstacles", "obstacle_epsilon", "zones", "dimensions", "altitude"})
+                                                  "obstacles", "obstacle_epsilon", "zones", "dimensions", "altitude", "risk"})
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
                                                   "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones",
-                                                  "step_deadline", "dimensions", "altitude"});
+                                                  "step_deadline", "dimensions", "altitude", "risk"});
   if (!read) return out;
   std::optional<GeoProjection> projection;
   if (const auto it = document.find("frame"); it != document.end() && !it->is_null()) {
@@ -644,6 +644,9 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   std::optional<Area> geo_area;  // the [lon, lat] box of a geodetic scenario's area
   r.String(document, "name", "", s.name);
   r.Number(document, "epsilon", "", s.epsilon);
+  s.epsilon_set = document.contains("epsilon");
+  if (const auto it = document.find("risk"); it != document.end() && !it->is_null())
+    if (r.Object(*it, "risk", {"mission"})) r.OptionalNumber(*it, "mission", "risk", s.risk.mission);
   r.Number(document, "tau", "", s.tau);
   r.Integer(document, "seed", "", s.seed, 0, std::numeric_limits<std::uint64_t>::max());
   r.Integer(document, "max_steps", "", s.max_steps, kIntFieldMin, kIntFieldMax);

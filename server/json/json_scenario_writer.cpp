@@ -78,7 +78,9 @@ Document PlannerSettingsToJson(const PlannerSettings& p, std::optional<double> s
 Document ScenarioToJson(const Scenario& s) {
   Document out;
   out["name"] = s.name;
-  out["epsilon"] = Number(s.epsilon);
+  // A budget sets each step's epsilon: the two are exclusive in a scenario.
+  if (s.risk.mission) out["risk"] = {{"mission", Number(*s.risk.mission)}};
+  else out["epsilon"] = Number(s.epsilon);
   out["tau"] = Number(s.tau);
   out["seed"] = s.seed;
   out["max_steps"] = s.max_steps;

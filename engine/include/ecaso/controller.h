@@ -29,6 +29,9 @@ struct ControllerSettings {
   FilterSettings filter;
   std::vector<Obstacle> obstacles;  ///< see Scenario::obstacles
   double obstacle_epsilon = 0.01;   ///< Scenario::ObstacleEpsilon()
+  /// Scenario::risk.mission: each step then plans at its own epsilon from the budget left
+  /// (docs/method.md, "Mission budget"); epsilon is used only by the route rule's corner margins.
+  std::optional<double> mission_risk;
   /// A live session's wall-clock deadline per step, s, from the start of Controller::Step;
   /// absent (missions) leaves only the step_time_limit guard. Past it the swap plan's search
   /// gives up and the clusters not yet planned hover (docs/method.md, "Step deadline").
@@ -139,7 +142,36 @@ struct StepRisk {
   double intruders = 0.0;     ///< cooperative UAVs and non-cooperative (or flagged) tracks
   double beyond_range = 0.0;  ///< the events farther apart than the ledger's range, bounded together
   int over_epsilon = 0;       ///< events whose bound exceeds their per-step epsilon
+  int certain = 0;            ///< events whose bound is 1: a mean path within the bodies or the region
   double Total() const { return pairs + obstacles + intruders + beyond_range; }
+};
+
+/// Why a step's ledger exceeded its budget share (docs/method.md, "Mission budget").
+enum class BudgetShortfall {
+  kNone,         ///< kept
+  /// the estimates at the step's start already spend more than the share, whatever the plan
+  /// (hovering bounds every plan's pair and obstacle events from below): starts closer than the
+  /// GPS can separate, or a mean path within the bodies (bound 1)
+  kStartSeparation,
+  kDeadline,     ///< the wall clock cut the step
+  kFallback,     ///< the planner fell back: its plan falls short of its rows
+  kYoungFilter,  ///< the single-fix or young-filter rule raised a pair above what the step could meet
+  kPairs,        ///< the remaining cases, by the ledger's largest category
+  kObstacles,
+  kIntruders,
+  kExhausted,    ///< the budget left was below the least epsilon the chance math covers
+};
+const char* AsString(BudgetShortfall reason);
+
+/// The step's part of a mission budget; `active` false without one.
+struct StepBudget {
+  bool active = false;
+  double epsilon = 0.0;    ///< eps_t: the per-event epsilon the step was planned at
+  double share = 0.0;      ///< B_t = remaining / forecast_steps
+  double remaining = 0.0;  ///< R_t, before this step's ledger
+  double forecast_steps = 0.0;  ///< N_t
+  int replans = 0;         ///< re-plans at a smaller eps_t
+  BudgetShortfall shortfall = BudgetShortfall::kNone;  ///< kNone: the ledger stayed within the share
 };
 
 struct StepReport {
@@ -165,6 +197,7 @@ struct StepReport {
   /// when it did not (or there was no search).
   int swap_plan_rungs = -1;
   StepRisk risk;
+  StepBudget budget;
 };
 
 /// What the wall clock decided in a step, as a live session records it when it answers: the

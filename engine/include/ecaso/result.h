@@ -40,6 +40,33 @@ struct EstimationRmse {
   double filter = 0.0;  ///< RMS of |estimate - true|, m
 };
 
+/// A step whose ledger exceeded its share of the mission budget.
+struct BudgetStepNotKept {
+  double t = 0.0;  ///< when it was planned, s
+  BudgetShortfall reason = BudgetShortfall::kNone;
+  double spent = 0.0;  ///< its ledger
+  double share = 0.0;  ///< B_t
+};
+
+/// steps_not_kept keeps the first this many; not_kept counts them all.
+inline constexpr int kMaxBudgetStepsListed = 20;
+
+/// A mission budget's account (docs/method.md, "Mission budget").
+struct RiskBudgetMetrics {
+  double mission = 0.0;  ///< delta
+  /// Every step's ledger stayed within its share, so the total is at most delta.
+  bool kept = true;
+  /// delta less what the steps were charged: each its ledger, at most its share
+  double remaining = 0.0;
+  /// The marked steps' ledgers beyond their shares, summed: P(any contact) <= delta + overrun.
+  double overrun = 0.0;
+  double least_step_epsilon = 0.0;   ///< the least eps_t a step was planned at (+inf without a step)
+  double greatest_step_epsilon = 0.0;
+  int replans = 0;                   ///< steps planned again at a smaller eps_t, summed
+  int not_kept = 0;                  ///< steps whose ledger exceeded their share
+  std::vector<BudgetStepNotKept> steps_not_kept;  ///< the first kMaxBudgetStepsListed of them
+};
+
 /// The mission's risk ledger (docs/method.md, "Risk ledger"): the per-step bounds summed. Its mean
 /// over noise draws bounds the probability of any contact in the mission.
 struct RiskLedgerMetrics {
@@ -52,6 +79,7 @@ struct RiskLedgerMetrics {
   double worst_step_t = 0.0;  ///< when it was planned, s
   int over_epsilon = 0;       ///< events whose bound exceeded their per-step epsilon
   std::optional<double> first_over_epsilon;  ///< the first step with one, s
+  std::optional<RiskBudgetMetrics> budget;   ///< with a mission budget
 };
 
 struct Metrics {

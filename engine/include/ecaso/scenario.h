@@ -204,9 +204,19 @@ struct OutputSettings {
   bool rules = false;
 };
 
+/// A mission-level risk budget (docs/method.md, "Mission budget").
+struct RiskSettings {
+  /// Allowed probability of any contact (pairs, obstacles, tracks) over the whole mission, (0, 1);
+  /// absent: every step plans at `epsilon`.
+  std::optional<double> mission;
+};
+
 struct Scenario {
   std::string name = "scenario";
   double epsilon = 0.01;  ///< allowed pairwise collision probability per step, (0, 1)
+  /// The input set `epsilon` (a reader's or a sweep's): a mission budget refuses it.
+  bool epsilon_set = false;
+  RiskSettings risk;
   double tau = 1.0;       ///< time step, s
   std::uint64_t seed = 1;
   int max_steps = 2000;

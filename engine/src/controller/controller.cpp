@@ -6,6 +6,7 @@
 #include "controller/intruder_rule.h"
 #include "controller/roundabout.h"
 #include "controller/sides_unknown.h"
+#include "ecaso/validation.h"
 #include "step/planners_internal.h"
 
 #include <algorithm>
@@ -66,9 +67,10 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.filter = scenario.filter;
   settings.obstacles = scenario.obstacles;
   settings.obstacle_epsilon = scenario.ObstacleEpsilon();
-  settings.step_deadline = scenario.step_deadline;
   settings.dimensions = scenario.dimensions;
   if (scenario.altitude) settings.altitude = *scenario.altitude;
+  settings.step_deadline = scenario.step_deadline;
+  settings.mission_risk = scenario.risk.mission;
   return settings;
 }
 
@@ -118,7 +120,10 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
       requirements_(settings, rules_),
       planner_(MakeGuidedStepPlanner(settings.planner)),
       routes_(settings.obstacle_epsilon, settings.planner.rules.opposed_flows),
-      keep_out_(settings.obstacle_epsilon) {
+      keep_out_(settings.obstacle_epsilon),
+      step_epsilon_(settings.epsilon),
+      step_obstacle_epsilon_(settings.obstacle_epsilon) {
+  if (settings.mission_risk) budget_.emplace(*settings.mission_risk);
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);
   if (!settings_.obstacles.empty()) SetObstacles(settings_.obstacles);
@@ -201,6 +206,12 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
                                                                              std::chrono::duration<double>(kPlanningShare * *settings_.step_deadline)))
                        : std::nullopt;
   Filter(fixes, velocities, fixes_z);
+  report_.budget = StepBudget{};
+  floor_over_share_ = false;
+  if (budget_) {
+    report_.budget = budget_->Plan(StepsLeft(), static_cast<int>(report_.commands.size()));
+    SetStepEpsilon(report_.budget.epsilon);
+  }
   BuildProblem();
   if (problem_.uavs.empty()) {
     report_.solution = StepSolution{};
@@ -220,12 +231,19 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
     if (solution.clock_hovering > 0) report_.deadline_fallback = DeadlineFallback::kHover;
     else if (solution.clock_previous > 0) report_.deadline_fallback = DeadlineFallback::kPreviousVelocities;
     else if (solution.wall_clock_hit) report_.deadline_fallback = DeadlineFallback::kBestSoFar;
+    if (budget_) KeepBudget(solve_began);
   }
   if (report_.deadline_fallback == DeadlineFallback::kNone && swap_plan_cut_) report_.deadline_fallback = DeadlineFallback::kNoSwapPlan;
-  Command(report_.solution);
+  GuardVelocities(report_.solution);
+  Command();
   if (three_d()) {
     CommandVertical(report_.solution);
     Account();
+  }
+  if (budget_) {
+    if (report_.risk.Total() > report_.budget.share) report_.budget.shortfall = Shortfall();
+    budget_->Spend(report_.risk, report_.budget.share, report_.budget.epsilon,
+                   report_.budget.shortfall == BudgetShortfall::kStartSeparation);
   }
   ++steps_taken_;
   recorded_ = nullptr;
@@ -398,6 +416,7 @@ void ControllerCore::BuildProblem() {
   bounds_.clear();
   for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
   ApplyUavRules();
+  fired_before_pairs_ = report_.rules_fired;
   BuildPairs();
   const bool flagged = std::any_of(report_.commands.begin(), report_.commands.end(), [](const UavCommand& c) { return c.flagged; });
   if ((!report_.intruders.empty() || flagged) && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
@@ -422,7 +441,7 @@ void ControllerCore::ApplyIntruderRule() {
       const IntruderUav own{uav.position, guidance_.greedy[i], uncertainty_[static_cast<std::size_t>(slot)].sigma,
                             uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
       bool pushed = false;
-      if (!AddIntruderRow(static_cast<int>(i), own, prediction, settings_.epsilon, tau, horizon, problem_, pushed)) continue;
+      if (!AddIntruderRow(static_cast<int>(i), own, prediction, step_epsilon_, tau, horizon, problem_, pushed)) continue;
       ++rows;
       if (pushed) guidance_.uavs[i].may_retreat = true;
     }
@@ -549,7 +568,6 @@ void ControllerCore::BuildPairs() {
     pair_requirements_.push_back(requirement);
   }
 }
-
 // BuildPairs in 3D: the pairs whose 3D means can come within their ball within the look-ahead,
 // each with its ball's radius (PairRequirements::Of3). The horizontal grid is a superset: the 3D
 // distance is at least the horizontal one.
@@ -589,20 +607,25 @@ void ControllerCore::BuildPairs3() {
   }
 }
 
-void ControllerCore::Command(const StepSolution& solution) {
+
+// Guard: a planner must never hand NaN to a UAV; hovering is always admissible. Every method's
+// answer passes here, so this is where |v| <= v_max is made exact (solvers meet it to their
+// tolerance only).
+void ControllerCore::GuardVelocities(const StepSolution& solution) {
   const int n = static_cast<int>(problem_.uavs.size());
-  // Guard: a planner must never hand NaN to a UAV; hovering is always admissible. Every method's
-  // answer passes here, so this is where |v| <= v_max is made exact (solvers meet it to their
-  // tolerance only).
   velocities_.assign(n, Vec2::Zero());
   for (int i = 0; i < n && i < static_cast<int>(solution.velocities.size()); ++i)
     if (solution.velocities[i].allFinite()) velocities_[i] = WithinSpeedLimit(solution.velocities[i], problem_.uavs[i].v_max);
+}
+
+void ControllerCore::Command() {
+  const int n = static_cast<int>(problem_.uavs.size());
 
   report_.pairs.clear();
   for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
     const PairConstraint& pair = problem_.pairs[p];
-    const double planned = three_d() && solution.velocities_z.size() == velocities_.size()
-                               ? RelativeMean3At(problem_, pair, velocities_, solution.velocities_z, 1.0).norm()
+    const double planned = three_d() && report_.solution.velocities_z.size() == velocities_.size()
+                               ? RelativeMean3At(problem_, pair, velocities_, report_.solution.velocities_z, 1.0).norm()
                                : RelativeMean(problem_, pair, velocities_).norm();
     report_.pairs.push_back({pair.a, pair.b, pair.lambda, pair.required, pair.sigma, planned, pair_requirements_[p].source});
   }
@@ -641,7 +664,9 @@ void ControllerCore::Account() {
   for (std::size_t i = 0; i < report_.commands.size(); ++i) {
     const UavCommand& command = report_.commands[i];
     const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
-    ledger_uavs_.push_back({command.estimate, command.velocity, uav.filter.PositionCovarianceWithProcessNoise(),
+    // velocities_ are the commands; a budget's re-plan accounts for them before they are given.
+    const Vec2 velocity = i < velocities_.size() ? velocities_[i] : Vec2::Zero();
+    ledger_uavs_.push_back({command.estimate, velocity, uav.filter.PositionCovarianceWithProcessNoise(),
                             uav.spec.radius, uav.flagged});
     if (three_d()) {
       LedgerUav& spatial = ledger_uavs_.back();
@@ -658,7 +683,7 @@ void ControllerCore::Account() {
     ledger_tracks_.push_back({track.estimate, track.velocity, track.covariance,
                               uav.filter.PredictedPositionCovariance(tau), uav.spec.radius, -1});
   }
-  ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, settings_.epsilon, settings_.obstacle_epsilon,
+  ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, step_epsilon_, step_obstacle_epsilon_,
                report_.risk, ledger_shares_, three_d());
   for (std::size_t i = 0; i < report_.commands.size(); ++i) report_.commands[i].risk = ledger_shares_[i];
 }
@@ -696,6 +721,116 @@ void ControllerCore::CommandVertical(const StepSolution& solution) {
       else uav.active = false;
     }
   }
+}
+
+void ControllerCore::SetStepEpsilon(double epsilon) {
+  step_epsilon_ = epsilon;
+  step_obstacle_epsilon_ = epsilon;
+  requirements_.SetEpsilon(epsilon);
+  keep_out_.SetEpsilon(epsilon);
+}
+
+// The budget's forecast of the steps left: the slowest active UAV's straight flight, through its
+// waypoints still to pass, at v_max, times the slack; at least one.
+double ControllerCore::StepsLeft() const {
+  double longest = 0.0;
+  for (const UavCommand& command : report_.commands) {
+    const ControlledUav& uav = uavs_[static_cast<std::size_t>(command.slot)];
+    const UavSpec& spec = uav.spec;
+    double length = 0.0;
+    Vec2 from = command.estimate;
+    const std::size_t next = airspace_ ? static_cast<std::size_t>(routes_.next_waypoint(command.slot)) : spec.waypoints.size();
+    for (std::size_t w = next; w < spec.waypoints.size(); ++w) {
+      length += (spec.waypoints[w].position - from).norm();
+      from = spec.waypoints[w].position;
+    }
+    length += (spec.target - from).norm();
+    longest = std::max(longest, length / spec.v_max);
+  }
+  return std::max(1.0, std::ceil(kBudgetForecastSlack * longest / settings_.tau));
+}
+
+// A re-plan at a smaller step epsilon: the rules' guidance stays, the rows that epsilon sizes
+// (keep-out, pairs, tracks) are built again.
+void ControllerCore::PlanAgain() {
+  problem_.pairs.clear();
+  problem_.obstacle_rows.clear();
+  problem_.obstacle_faces.clear();
+  guidance_.moves_as_one.clear();
+  report_.rules_fired = fired_before_pairs_;
+  if (airspace_ && On(rules_, ControllerRule::kKeepOut) && !routes_.map().empty()) {
+    const bool faces = settings_.planner.method == PlannerMethod::kMiqp;
+    for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+      const int slot = slot_of_[i];
+      const PlanningUav& uav = problem_.uavs[i];
+      const KeepOutUav keep_out{uav.position, uncertainty_[static_cast<std::size_t>(slot)].sigma,
+                                uavs_[static_cast<std::size_t>(slot)].spec.radius, uav.v_max};
+      if (keep_out_.Apply(routes_.map(), static_cast<int>(i), keep_out, settings_.tau, faces, problem_).pushed)
+        guidance_.uavs[i].may_retreat = true;
+    }
+  }
+  bounds_.clear();
+  for (const int slot : slot_of_) bounds_.push_back(requirements_.Bound(uncertainty_[slot], largest_radius_, largest_sigma_));
+  BuildPairs();
+  const bool flagged = std::any_of(report_.commands.begin(), report_.commands.end(), [](const UavCommand& c) { return c.flagged; });
+  if ((!report_.intruders.empty() || flagged) && On(rules_, ControllerRule::kIntruder)) ApplyIntruderRule();
+}
+
+// The step's ledger against its share: over it, the step is planned again at a smaller epsilon,
+// up to kBudgetReplans times, unless the clock cut it (its answer is then the one it has).
+void ControllerCore::KeepBudget(Clock::time_point solve_began) {
+  StepBudget& budget = report_.budget;
+  GuardVelocities(report_.solution);
+  Account();
+  floor_over_share_ = report_.risk.Total() > budget.share && HoverFloor() > budget.share;
+  while (report_.risk.Total() > budget.share && budget.replans < kBudgetReplans && !floor_over_share_ &&
+         report_.deadline_fallback == DeadlineFallback::kNone && settings_.planner.method != PlannerMethod::kNone) {
+    const double epsilon = RiskBudget::Replan(budget.epsilon, budget.share, report_.risk.Total());
+    if (!(epsilon < budget.epsilon)) break;
+    budget.epsilon = epsilon;
+    ++budget.replans;
+    SetStepEpsilon(epsilon);
+    PlanAgain();
+    double left = settings_.StepTimeLimit() - std::chrono::duration<double>(Clock::now() - solve_began).count();
+    if (step_deadline_) left = std::min(left, std::chrono::duration<double>(*step_deadline_ - Clock::now()).count());
+    report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{recorded_ ? kNoClockSeconds : std::max(left, 0.0)});
+    const StepSolution& solution = report_.solution;
+    report_.deadline_hovering = solution.clock_hovering;
+    if (solution.clock_hovering > 0) report_.deadline_fallback = DeadlineFallback::kHover;
+    else if (solution.clock_previous > 0) report_.deadline_fallback = DeadlineFallback::kPreviousVelocities;
+    else if (solution.wall_clock_hit) report_.deadline_fallback = DeadlineFallback::kBestSoFar;
+    GuardVelocities(report_.solution);
+    Account();
+  }
+  if (!recorded_) report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
+}
+
+// What no plan can spend less than on the pairs and obstacles: each chord contains its start,
+// so hovering (the chord shrunk to its start) gives every such event its least bound.
+double ControllerCore::HoverFloor() {
+  const std::vector<Vec2> planned = velocities_;
+  velocities_.assign(planned.size(), Vec2::Zero());
+  Account();
+  const double floor = report_.risk.pairs + report_.risk.obstacles + report_.risk.beyond_range;
+  velocities_ = planned;
+  Account();
+  return floor;
+}
+
+// Why a step's ledger exceeded its share, the cause that no smaller epsilon removes first.
+BudgetShortfall ControllerCore::Shortfall() const {
+  if (report_.budget.share <= kMinEpsilon) return BudgetShortfall::kExhausted;
+  if (report_.risk.certain > 0 || floor_over_share_) return BudgetShortfall::kStartSeparation;
+  if (report_.deadline_fallback != DeadlineFallback::kNone) return BudgetShortfall::kDeadline;
+  const SolveStatus status = report_.solution.status;
+  if (status == SolveStatus::kFallback || status == SolveStatus::kFailed) return BudgetShortfall::kFallback;
+  if (report_.rules_fired[static_cast<std::size_t>(ControllerRule::kYoungFilter)] > 0 ||
+      report_.rules_fired[static_cast<std::size_t>(ControllerRule::kSingleFix)] > 0)
+    return BudgetShortfall::kYoungFilter;
+  const StepRisk& r = report_.risk;
+  if (r.obstacles >= r.pairs && r.obstacles >= r.intruders) return BudgetShortfall::kObstacles;
+  if (r.intruders >= r.pairs) return BudgetShortfall::kIntruders;
+  return BudgetShortfall::kPairs;
 }
 
 }  // namespace internal

@@ -6,6 +6,7 @@
 #include "controller/keep_out_rule.h"
 #include "controller/landing_order.h"
 #include "controller/pair_requirement.h"
+#include "controller/risk_budget.h"
 #include "controller/risk_ledger.h"
 #include "controller/route_rule.h"
 #include "controller/rules.h"
@@ -25,6 +26,8 @@ namespace ecaso::internal {
 
 class ControllerCore {
  public:
+  using Clock = std::chrono::steady_clock;
+
   ControllerCore(const ControllerSettings& settings, const std::vector<UavSpec>& uavs);
 
   const StepReport& Step(const std::vector<std::optional<Vec2>>& fixes,
@@ -52,10 +55,17 @@ class ControllerCore {
   void UpdateAirspace();
   void BuildPairs();
   void BuildPairs3();
-  void Command(const StepSolution& solution);
+  void Command();
+  void GuardVelocities(const StepSolution& solution);
   void Account();
   void CommandVertical(const StepSolution& solution);
   bool three_d() const { return settings_.dimensions == 3; }
+  void SetStepEpsilon(double epsilon);
+  double StepsLeft() const;
+  void PlanAgain();
+  void KeepBudget(Clock::time_point solve_began);
+  BudgetShortfall Shortfall() const;
+  double HoverFloor();
   void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
   PairRequirement Requirement(int slot_a, int slot_b, double estimated_distance) {
     return requirements_.Of(uncertainty_[static_cast<std::size_t>(slot_a)], uncertainty_[static_cast<std::size_t>(slot_b)],
@@ -77,6 +87,11 @@ class ControllerCore {
   int steps_taken_ = 0;
   double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)
   bool swap_plan_cut_ = false;        // this step's search ran out of wall clock
+  std::optional<RiskBudget> budget_;  // with a mission budget
+  double step_epsilon_ = 0.0;           // this step's pair and track epsilon: settings_.epsilon, or the budget's
+  double step_obstacle_epsilon_ = 0.0;  // this step's obstacle epsilon
+  std::array<int, kControllerRuleCount> fired_before_pairs_{};  // for a re-plan's counts
+  bool floor_over_share_ = false;  // this step's start alone spends more than its share
   const RecordedStep* recorded_ = nullptr;  // a replayed step's clock facts, in place of the clock
   std::optional<std::chrono::steady_clock::time_point> step_deadline_;  // this step's, when the settings have one
 

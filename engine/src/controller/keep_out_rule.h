@@ -56,6 +56,12 @@ class KeepOutRule {
   KeepOutOutcome Apply(const ObstacleMap& map, int index, const KeepOutUav& uav, double tau, bool faces,
                        StepProblem& problem);
 
+  /// A mission budget's step epsilon: the quantiles follow it.
+  void SetEpsilon(double epsilon) {
+    if (epsilon != epsilon_) quantiles_.clear();
+    epsilon_ = epsilon;
+  }
+
   /// Phi^-1(1 - eps / m), cached per m.
   double Quantile(int m);
 

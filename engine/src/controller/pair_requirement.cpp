@@ -29,6 +29,12 @@ PairRequirements::PairRequirements(const ControllerSettings& settings, const Rul
       single_fix_rule_(On(rules, ControllerRule::kSingleFix)),
       young_filter_rule_(On(rules, ControllerRule::kYoungFilter)) {}
 
+void PairRequirements::SetEpsilon(double epsilon) {
+  if (epsilon == epsilon_) return;
+  epsilon_ = epsilon;
+  quantile_ = boost::math::quantile(boost::math::normal(), 1.0 - epsilon);
+}
+
 PairRequirement PairRequirements::Of(const UavUncertainty& a, const UavUncertainty& b, double estimated_distance) {
   PairRequirement out;
   const double d_th = a.radius + b.radius;

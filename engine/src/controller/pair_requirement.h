@@ -67,6 +67,9 @@ class PairRequirements {
   double Lambda(double sigma_rel, double d_th) { return cache_.Get(epsilon_, sigma_rel, d_th).lambda; }
   /// Phi^-1(1 - epsilon).
   double quantile() const { return quantile_; }
+  /// A mission budget's step epsilon (docs/method.md, "Mission budget").
+  void SetEpsilon(double epsilon);
+  double epsilon() const { return epsilon_; }
 
  private:
   PlannerSettings planner_;

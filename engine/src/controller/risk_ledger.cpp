@@ -50,6 +50,7 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
   per_uav.assign(uavs.size(), 0.0);
   const auto count = [&](double bound, double allowed) {
     if (bound > allowed * (1.0 + 1e-9)) ++risk.over_epsilon;
+    if (bound >= 1.0) ++risk.certain;
   };
   const int n = static_cast<int>(uavs.size());
 

@@ -79,6 +79,12 @@ class MissionRun {
       if (!s_.uavs[k].cooperative) intruders_.push_back(static_cast<int>(k));
       else if (s_.uavs[k].lost_link) lost_links_.push_back(static_cast<int>(k));
     result_.name = s_.name;
+    if (s_.risk.mission) {
+      result_.metrics.risk.budget.emplace();
+      result_.metrics.risk.budget->mission = *s_.risk.mission;
+      result_.metrics.risk.budget->remaining = *s_.risk.mission;
+      result_.metrics.risk.budget->least_step_epsilon = std::numeric_limits<double>::infinity();
+    }
     result_.uavs.resize(count);
     if (record_paths_) result_.trajectories.resize(count);
     for (std::size_t k = 0; k < count; ++k) {
@@ -385,6 +391,22 @@ class MissionRun {
     if (risk.over_epsilon > 0 && ledger.over_epsilon == 0) ledger.first_over_epsilon = t;
     ledger.over_epsilon += risk.over_epsilon;
     for (const UavCommand& command : report.commands) result_.uavs[static_cast<std::size_t>(command.slot)].risk += command.risk;
+    if (!s_.risk.mission) return;
+    RiskBudgetMetrics& budget = *ledger.budget;
+    const StepBudget& step = report.budget;
+    if (!step.active) return;
+    budget.remaining = step.remaining - std::min(risk.Total(), step.share);
+    budget.overrun += std::max(0.0, risk.Total() - step.share);
+    budget.least_step_epsilon = std::min(budget.least_step_epsilon, step.epsilon);
+    budget.greatest_step_epsilon = std::max(budget.greatest_step_epsilon, step.epsilon);
+    budget.replans += step.replans;
+    if (step.shortfall != BudgetShortfall::kNone) {
+      ++budget.not_kept;
+      if (static_cast<int>(budget.steps_not_kept.size()) < kMaxBudgetStepsListed)
+        budget.steps_not_kept.push_back({t, step.shortfall, risk.Total(), step.share});
+    }
+    // Never claim more than was kept: every step within its share, and the sum within delta.
+    budget.kept = budget.not_kept == 0 && ledger.total <= budget.mission;
   }
 
   void RecordRules(double t, const StepReport& report) {

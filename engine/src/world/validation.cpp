@@ -312,6 +312,8 @@ void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   if (p.separation == SeparationForm::kPaperL1) check.Fail("planner.separation", "\"paper-l1\"" + later);
   if (p.miqp_solver == MiqpSolver::kBonmin) check.Fail("planner.miqp_solver", "\"bonmin\"" + later);
   if (s.filter.fix_monitor) check.Fail("filter.fix_monitor", "true" + later);
+  // The budget re-plans through the 2D rows' epsilon; the 3D balls are sized once per step.
+  if (s.risk.mission) check.Fail("risk.mission", "(a mission budget)" + later);
   if (!s.obstacles.empty()) check.Fail("obstacles", "(and zones)" + later);
   // Routes' legs are matched in the plane.
   if (p.rules.opposed_flows) check.Fail("planner.rules.opposed_flows", "true" + later);
@@ -636,6 +638,11 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   Checker check(capped, &already_reported);
 
   check.Epsilon("epsilon", s.epsilon);
+  if (s.risk.mission) {
+    check.Epsilon("risk.mission", *s.risk.mission);
+    if (s.epsilon_set || s.obstacle_epsilon)
+      check.Fail("risk.mission", "is exclusive with epsilon and obstacle_epsilon: the budget sets each step's epsilon");
+  }
   const bool tau_ok = check.PositiveAtMost("tau", s.tau, kMinTau, kMaxTau, "s");
   const bool steps_ok = s.max_steps >= 1 && s.max_steps <= limits.max_steps;
   check.IntRange("max_steps", s.max_steps, 1, limits.max_steps);
