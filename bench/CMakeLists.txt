@@ -40,3 +40,7 @@ ecaso_warnings(ecaso_chance3d_monte_carlo)
 add_executable(ecaso_intruder_bench intruder_bench.cpp)
 target_link_libraries(ecaso_intruder_bench PRIVATE ecaso_engine)
 ecaso_warnings(ecaso_intruder_bench)
+# The mission budget over noise seeds (docs/performance.md, "Mission budget").
+add_executable(ecaso_risk_budget_monte_carlo risk_budget_monte_carlo.cpp)
+target_link_libraries(ecaso_risk_budget_monte_carlo PRIVATE ecaso_engine ecaso_json)
+ecaso_warnings(ecaso_risk_budget_monte_carlo)
