@@ -478,9 +478,10 @@ TEST(Scenario3dJson, ThreeDFieldsAreChecked) {
     s.uavs[1].cooperative = false;
     s.uavs[2].lost_link = true;
     s.planner.rules.opposed_flows = true;
+    s.risk.mission = 0.01;
     const std::vector<ecaso::FieldError> errors = ecaso::Validate(s);
     for (const char* path : {"planner.uncertainty", "planner.chance_formula", "planner.separation", "uavs[1].cooperative",
-                             "uavs[2].lost_link", "planner.rules.opposed_flows"})
+                             "uavs[2].lost_link", "planner.rules.opposed_flows", "risk.mission"})
       EXPECT_TRUE(HasErrorAt(errors, path, "is not available in 3D yet")) << path << "\n" << Message(errors);
   }
   // The band: required, ordered, and every start, target and waypoint inside it.
