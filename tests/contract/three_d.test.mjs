@@ -39,6 +39,19 @@ test('POST /v1/missions 200: a 3D scenario flies under none with 3 coordinates o
   assert.ok(result.metrics.estimation_rmse_vertical.gps > 0);
 });
 
+test('POST /v1/missions 200: qp flies a 3D head-on pair apart, within the floor and ceiling', async () => {
+  const spec = await loadSpec();
+  const body = scenario({ planner: { method: 'qp' } }, [uav('A', [0, 0, 30], [40, 0, 30]), uav('B', [40, 0.2, 30], [0, 0.2, 30])]);
+  const result = await checkResponse(spec, '/v1/missions', 'post', await post('/v1/missions', body));
+  assert.equal(result.status, 'completed');
+  assert.equal(result.metrics.collisions, 0);
+  const [a, b] = result.trajectories.map((t) => t.true);
+  let least = Infinity;
+  for (let k = 0; k < Math.min(a.length, b.length); ++k) least = Math.min(least, Math.hypot(a[k][0] - b[k][0], a[k][1] - b[k][1], a[k][2] - b[k][2]));
+  assert.ok(least > 1.0, `least sampled 3D distance ${least} m, bodies 1 m`);
+  for (const path of [a, b]) assert.ok(path.every((p) => p[2] >= 10 && p[2] <= 60), 'altitudes within [10, 60]');
+});
+
 test('POST /v1/missions 200: a geodetic 3D scenario passes its altitudes through, GeoJSON [lon, lat, alt]', async () => {
   const spec = await loadSpec();
   const origin = [8.54, 47.37];
@@ -74,7 +87,10 @@ test('POST /v1/missions 422: each 3D problem names its field', async (t) => {
     ['zero sigma_vertical', scenario({}, [uav('A', [0, 0, 20], [40, 0, 30], { sigma_vertical: 0 })]), ['uavs[0].sigma_vertical']],
     ['v_max_vertical in 2D', JSON.stringify({ uavs: [uav('A', [0, 0], [40, 0], { v_max_vertical: 1 })] }), ['uavs[0].v_max_vertical']],
     ['altitude in 2D', JSON.stringify({ altitude: { min: 0, max: 9 }, uavs: [uav('A', [0, 0], [40, 0])] }), ['altitude']],
-    ['qp in 3D', scenario({ planner: { method: 'qp' } }), ['planner.method']],
+    ['nlp in 3D', scenario({ planner: { method: 'nlp' } }), ['planner.method']],
+    ['waypoints under qp in 3D', scenario({ planner: { method: 'qp' } }, [uav('A', [0, 0, 20], [40, 0, 30], { waypoints: [{ position: [20, 5, 25] }] }),
+      uav('B', [40, 10, 30], [0, 10, 20])]), ['uavs[0].waypoints']],
+    ['a mission budget in 3D', scenario({ risk: { mission: 0.01 } }), ['risk.mission']],
     ['filter uncertainty in 3D', scenario({ planner: { method: 'none', uncertainty: 'filter' } }), ['planner.uncertainty']],
     ['paper-q2 in 3D', scenario({ planner: { method: 'none', chance_formula: 'paper-q2' } }), ['planner.chance_formula']],
     ['fix monitor in 3D', scenario({ filter: { fix_monitor: true } }), ['filter.fix_monitor']],
