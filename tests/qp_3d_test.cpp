@@ -2,6 +2,7 @@
 // ceiling, a head-on pair that climbs instead of turning, a random 3D fleet, and the settings
 // refused in 3D. Expected values are the quadrature (independent of the planner's ball), the
 // band itself, the 2D twin's flight, or the world's continuous-time 3D closest approach.
+#include "test_support.h"
 #include "chance/chance3d.h"
 #include "ecaso/mission.h"
 #include "ecaso/planner.h"
@@ -30,14 +31,7 @@ bool HasErrorAt(const std::vector<ecaso::FieldError>& errors, const std::string&
 }
 
 UavSpec Uav3(const std::string& id, Vec2 start, double start_z, Vec2 target, double target_z) {
-  UavSpec u;
-  u.id = id;
-  u.start = start;
-  u.start_z = start_z;
-  u.target = target;
-  u.target_z = target_z;
-  u.sigma_vertical = 1.5;
-  return u;
+  return ecaso::test::Uav3(id, start, start_z, target, target_z, 1.5);
 }
 
 Scenario Scenario3(std::vector<UavSpec> uavs, double floor = 0.0, double ceiling = 100.0) {

@@ -2,6 +2,7 @@
 // brute force from the trajectories, stays within delta; the fraction of missions with a contact
 // stays within delta; a step the budget cannot cover is named; the input is checked; and the
 // allocation flies less detour than a uniform split with the same guarantee.
+#include "test_support.h"
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "json_codec.h"
@@ -16,11 +17,7 @@
 namespace ecaso {
 namespace {
 
-double ToSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 d = b - a;
-  const double t = d.squaredNorm() > 0.0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (a + t * d - p).norm();
-}
+using test::DistanceToSegment;
 
 double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
 
@@ -49,7 +46,7 @@ double RecountedLedger(const Scenario& scenario, const MissionResult& result) {
         const Vec2 m1 = m0 + scenario.tau * (ta.velocity[step] - tb.velocity[step]);
         const double s2 =
             (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) / (step + 1);
-        const double gap = ToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
+        const double gap = DistanceToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
         total += gap > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 1.0;
       }
     }

@@ -1,6 +1,7 @@
 // The risk ledger (docs/method.md, "Risk ledger"): the chord bound against Monte Carlo, a
 // mission's ledger against a brute-force recount from its trajectories, and the mean ledger
 // against the fraction of missions that had a contact.
+#include "test_support.h"
 #include "controller/risk_ledger.h"
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
@@ -15,12 +16,7 @@
 namespace ecaso {
 namespace {
 
-// Distance from p to the segment [a, b].
-double ToSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 d = b - a;
-  const double t = d.squaredNorm() > 0.0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (a + t * d - p).norm();
-}
+using test::DistanceToSegment;
 
 struct ChordCase {
   Vec2 offset, w;
@@ -51,7 +47,7 @@ TEST(RiskLedger, TheChordBoundCoversTheSampledContactRate) {
     int contacts = 0;
     for (int i = 0; i < draws; ++i) {
       const Vec2 e = root * Vec2(normal(rng), normal(rng));
-      if (ToSegment(-e, k.offset, end) <= k.d_th) ++contacts;
+      if (DistanceToSegment(-e, k.offset, end) <= k.d_th) ++contacts;
     }
     const double rate = static_cast<double>(contacts) / draws;
     const double se = std::sqrt(std::max(rate, 1.0 / draws) * (1.0 - rate) / draws);
@@ -100,7 +96,7 @@ TEST(RiskLedger, AMissionsLedgerIsItsPairStepBoundsRecountedByBruteForce) {
         const Vec2 m1 = m0 + tau * (ta.velocity[step] - tb.velocity[step]);
         const double s2 = (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) /
                           (step + 1);
-        const double gap = ToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
+        const double gap = DistanceToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
         const double bound = gap > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 1.0;
         pairs += bound;
         shares[a] += bound;

@@ -2,6 +2,7 @@
 // horizontal noise against its 2D twin, collisions as spheres, the risk ledger in space, and the
 // 3D fields' errors.
 // Expected values are closed forms, brute force or Monte Carlo, never read back from the code.
+#include "test_support.h"
 #include "controller/risk_ledger.h"
 #include "ecaso/enum_names.h"
 #include "ecaso/kalman.h"
@@ -72,15 +73,7 @@ TEST(VerticalKalmanFilter, NeesOf200SeededRunsIsInsideTheChiSquareBand) {
 
 // --- 3D missions under method none ---
 
-UavSpec Uav3(const std::string& id, Vec2 start, double start_z, Vec2 target, double target_z) {
-  UavSpec u;
-  u.id = id;
-  u.start = start;
-  u.start_z = start_z;
-  u.target = target;
-  u.target_z = target_z;
-  return u;
-}
+using ecaso::test::Uav3;
 
 Scenario Scenario3(std::vector<UavSpec> uavs) {
   Scenario s;
