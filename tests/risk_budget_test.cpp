@@ -17,9 +17,7 @@
 namespace ecaso {
 namespace {
 
-using test::DistanceToSegment;
 
-double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
 
 // At sigma 0.3 m, starts 3 m apart are told apart at the first fix (Q(2 / 0.42) ~ 1e-6); at
 // 1 m they are not (StartsCloserThanTheGpsCanSeparateAreNamed).
@@ -31,27 +29,6 @@ Scenario Random(int uavs, std::uint64_t layout) {
   return *GenerateScenario(settings).scenario;
 }
 
-// Every pair-step's chord bound from the trajectories (estimates, commands, the filter's
-// covariance sigma^2 / n after n fixes with process noise 0), summed.
-double RecountedLedger(const Scenario& scenario, const MissionResult& result) {
-  double total = 0.0;
-  for (int step = 0; step < result.steps; ++step)
-    for (std::size_t a = 0; a < scenario.uavs.size(); ++a) {
-      const Trajectory& ta = result.trajectories[a];
-      if (step >= static_cast<int>(ta.velocity.size())) continue;
-      for (std::size_t b = a + 1; b < scenario.uavs.size(); ++b) {
-        const Trajectory& tb = result.trajectories[b];
-        if (step >= static_cast<int>(tb.velocity.size())) continue;
-        const Vec2 m0 = ta.estimate[step] - tb.estimate[step];
-        const Vec2 m1 = m0 + scenario.tau * (ta.velocity[step] - tb.velocity[step]);
-        const double s2 =
-            (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) / (step + 1);
-        const double gap = DistanceToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
-        total += gap > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 1.0;
-      }
-    }
-  return total;
-}
 
 TEST(RiskBudget, AKeptBudgetsRecountedLedgerStaysWithinDelta) {
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
@@ -61,7 +38,7 @@ TEST(RiskBudget, AKeptBudgetsRecountedLedgerStaysWithinDelta) {
     ASSERT_EQ(result.status, MissionStatus::kCompleted) << seed;
     ASSERT_TRUE(result.metrics.risk.budget.has_value());
     const RiskBudgetMetrics& budget = *result.metrics.risk.budget;
-    const double recount = RecountedLedger(scenario, result);
+    const double recount = test::RecountedPairLedger(scenario, result);
     EXPECT_TRUE(budget.kept) << seed;
     EXPECT_LE(recount, 0.01) << seed;
     EXPECT_NEAR(budget.remaining, 0.01 - recount, 1e-9) << seed;

@@ -73,7 +73,7 @@ Scenario Random(int uavs, std::uint64_t seed, double epsilon) {
   return scenario;
 }
 
-double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
+using test::UpperTail;
 
 // Every pair of every step, visited by brute force from the trajectories: the estimates, the
 // commands, and the filter's covariance in closed form (sigma^2 / n after n fixes, process noise
@@ -82,28 +82,8 @@ TEST(RiskLedger, AMissionsLedgerIsItsPairStepBoundsRecountedByBruteForce) {
   const Scenario scenario = Random(12, 7, 0.01);
   const MissionResult result = RunMission(scenario);
   ASSERT_EQ(result.status, MissionStatus::kCompleted);
-  const double tau = scenario.tau;
-  double pairs = 0.0;
   std::vector<double> shares(scenario.uavs.size(), 0.0);
-  for (int step = 0; step < result.steps; ++step) {
-    for (std::size_t a = 0; a < scenario.uavs.size(); ++a) {
-      const Trajectory& ta = result.trajectories[a];
-      if (step >= static_cast<int>(ta.velocity.size())) continue;
-      for (std::size_t b = a + 1; b < scenario.uavs.size(); ++b) {
-        const Trajectory& tb = result.trajectories[b];
-        if (step >= static_cast<int>(tb.velocity.size())) continue;
-        const Vec2 m0 = ta.estimate[step] - tb.estimate[step];
-        const Vec2 m1 = m0 + tau * (ta.velocity[step] - tb.velocity[step]);
-        const double s2 = (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) /
-                          (step + 1);
-        const double gap = DistanceToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
-        const double bound = gap > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 1.0;
-        pairs += bound;
-        shares[a] += bound;
-        shares[b] += bound;
-      }
-    }
-  }
+  const double pairs = test::RecountedPairLedger(scenario, result, &shares);
   const RiskLedgerMetrics& ledger = result.metrics.risk;
   EXPECT_GT(pairs, 0.0);
   EXPECT_NEAR(ledger.pairs, pairs, 1e-9 * pairs + 1e-300);
