@@ -78,7 +78,7 @@ PairRequirement PairRequirements::Of(const UavUncertainty& a, const UavUncertain
 }
 
 double PairRequirements::LeanProof(RelativeSigma3 sigma, double d_th) {
-  const auto key = std::make_tuple(sigma.horizontal, sigma.vertical, d_th);
+  const auto key = std::make_tuple(epsilon_, sigma.horizontal, sigma.vertical, d_th);
   const auto found = lean_proof_.find(key);
   if (found != lean_proof_.end()) return found->second;
   return lean_proof_.emplace(key, SphereLeanProofDistance(epsilon_, sigma, d_th)).first->second;

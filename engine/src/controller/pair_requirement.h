@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <tuple>
 #include <utility>
 
 namespace ecaso::internal {
@@ -76,7 +77,8 @@ class PairRequirements {
   double epsilon_ = 0.01;
   SafetyDistanceCache cache_;
   SphereSafetyCache sphere_cache_;  // 3D only
-  std::map<std::tuple<double, double, double>, double> lean_proof_;  // (s_h, s_v, d_th) -> SphereLeanProofDistance
+  // (epsilon, s_h, s_v, d_th) -> SphereLeanProofDistance: a budget changes epsilon between steps.
+  std::map<std::tuple<double, double, double, double>, double> lean_proof_;
   double LeanProof(RelativeSigma3 sigma, double d_th);
   double quantile_ = 0.0;
   bool single_fix_rule_ = false;
