@@ -1356,6 +1356,15 @@ components:
                 false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
                 non-cooperative until it passes again. Default false.
               default: false
+            preflight_fixes:
+              type: integer
+              description: >-
+                Fixes each UAV takes at rest on its pad before t = 0, in [1, 3600]: the world hands the
+                filter their mean as the first fix, and the filter starts from P0 = sigma^2 / n
+                (docs/method.md, "Pre-flight fixes"). Default 1, the paper's single first fix.
+              minimum: 1
+              maximum: 3600
+              default: 1
         output:
           type: object
           description: What the result carries besides the metrics.
@@ -2781,6 +2790,16 @@ components:
             false-alarm rate of 1e-3 per test). A UAV that fails is flagged and treated as
             non-cooperative until it passes again. Default false.
           default: false
+        preflight_fixes:
+          type: integer
+          description: >-
+            Fixes each UAV of the create request took at rest on its pad before the session's first
+            step, in [1, 3600]: the first step's fix of such a UAV must be their mean, and its filter
+            starts from P0 = sigma^2 / n (docs/method.md, "Pre-flight fixes"). A UAV first fixed at a
+            later step starts from one fix. Default 1.
+          minimum: 1
+          maximum: 3600
+          default: 1
     SessionUavState:
       type: object
       additionalProperties: false

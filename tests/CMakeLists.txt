@@ -44,6 +44,8 @@ ecaso_add_test(chance3d_test ecaso_engine)
 target_include_directories(chance3d_test PRIVATE ${ECASO_ENGINE_SRC})
 ecaso_add_test(direction_lean_test ecaso_engine)
 ecaso_add_test(kalman_test ecaso_engine)
+# Pre-flight fixes: the pad mean against recursive least squares and a chi-square band.
+ecaso_add_test(preflight_fixes_test ecaso_json)
 ecaso_add_test(miqp_planner_test ecaso_engine)
 ecaso_add_test(obstacle_rows_test ecaso_engine)
 ecaso_add_test(intruder_test ecaso_engine)

@@ -173,6 +173,7 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   if (spec.settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = spec.settings.filter.intruder_process_noise;
   if (spec.settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
+  if (spec.settings.filter.preflight_fixes != 1) out["filter"]["preflight_fixes"] = spec.settings.filter.preflight_fixes;
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
   if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
   if (spec.all_pairs) out["pairs"] = "all";
@@ -704,6 +705,7 @@ json::Document Session::State() const {
   if (settings.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = settings.filter.intruder_process_noise;
   if (settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
+  if (settings.filter.preflight_fixes != 1) out["filter"]["preflight_fixes"] = settings.filter.preflight_fixes;
   if (all_pairs_) out["pairs"] = "all";
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;

@@ -676,8 +676,9 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   }
   if (const auto it = document.find("planner"); it != document.end()) ReadPlanner(r, *it, s.planner);
   if (const auto it = document.find("filter"); it != document.end())
-    if (r.Object(*it, "filter", {"process_noise", "intruder_process_noise", "fix_monitor"})) {
+    if (r.Object(*it, "filter", {"process_noise", "intruder_process_noise", "fix_monitor", "preflight_fixes"})) {
       r.Bool(*it, "fix_monitor", "filter", s.filter.fix_monitor);
+      r.Integer(*it, "preflight_fixes", "filter", s.filter.preflight_fixes, kIntFieldMin, kIntFieldMax);
       r.Number(*it, "process_noise", "filter", s.filter.process_noise);
       r.Number(*it, "intruder_process_noise", "filter", s.filter.intruder_process_noise);
     }

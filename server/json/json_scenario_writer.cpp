@@ -105,6 +105,7 @@ Document ScenarioToJson(const Scenario& s) {
   if (s.filter.intruder_process_noise != FilterSettings{}.intruder_process_noise)
     out["filter"]["intruder_process_noise"] = Number(s.filter.intruder_process_noise);
   if (s.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
+  if (s.filter.preflight_fixes != 1) out["filter"]["preflight_fixes"] = s.filter.preflight_fixes;
   out["output"] = {{"trajectories", s.output.trajectories}, {"diagnostics", s.output.diagnostics}};
   if (s.output.rules) out["output"]["rules"] = true;
   Document uavs = Document::array();

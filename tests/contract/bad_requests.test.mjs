@@ -65,6 +65,8 @@ const missionCases = [
   ['an unknown rule', scenario({ planner: { rules: { swap_plan: false } } }), 422, ['planner.rules.swap_plan']],
   ['output.rules not a boolean', scenario({ output: { rules: 1 } }), 422, ['output.rules']],
   ['negative seed', scenario({ seed: -1 }), 422, ['seed']],
+  ['no pre-flight fix', scenario({ filter: { preflight_fixes: 0 } }), 422, ['filter.preflight_fixes']],
+  ['pre-flight fixes not a whole number', scenario({ filter: { preflight_fixes: 2.5 } }), 422, ['filter.preflight_fixes']],
   ['every problem at once', scenario({ epsilon: 2, tau: 0, bogus: true }, [uav('A', [0, 0], [0, 0], { sigma: -1 }), uav('A', [0, 0], [5, 5])]), 422,
     ['epsilon', 'tau', 'bogus', 'uavs[0].sigma', 'uavs[0].target', 'uavs[1].id', 'uavs[1].start']],
   ['a query parameter that is not one', readExample('two-uav-head-on.json'), 422, ['colour'], { query: '?colour=red' }],

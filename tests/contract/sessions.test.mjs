@@ -160,6 +160,7 @@ test('a session\'s UAVs and settings are held to a mission\'s bounds', async () 
     [{ tau: 3601, uavs: [uav] }, ['tau']],
     [{ epsilon: 1e-13, uavs: [uav] }, ['epsilon']],
     [{ filter: { process_noise: 2e6 }, uavs: [uav] }, ['filter.process_noise']],
+    [{ filter: { preflight_fixes: 3601 }, uavs: [uav] }, ['filter.preflight_fixes']],
   ];
   for (const [body, paths] of cases) {
     await expectProblem(spec, '/v1/sessions', 'post', await request(base, 'POST', '/v1/sessions', body), 422, paths);
@@ -169,6 +170,21 @@ test('a session\'s UAVs and settings are held to a mission\'s bounds', async () 
     join: [{ id: 'C', target: [1, 1], sigma: 1e-100, v_max: 2000 }], targets: [{ id: 'A', target: [2e7, 0] }],
   }), 422, ['join[0].sigma', 'join[0].v_max', 'targets[0].target[0]']);
   assert.equal((await request(base, 'DELETE', `/v1/sessions/${id}`)).status, 204);
+});
+
+test('pre-flight fixes: a created UAV starts from P0 = sigma^2 / n; a joiner starts from one fix', async () => {
+  const spec = await loadSpec();
+  const base = baseUrl();
+  const state = await create(spec, base, { ...twoUavs, filter: { preflight_fixes: 16 } });
+  assert.equal(state.filter.preflight_fixes, 16);
+  const at = `/v1/sessions/${state.id}`;
+  const first = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, fixes0));
+  for (const u of first.uavs) assert.deepEqual(u.covariance, [[1 / 16, 0], [0, 1 / 16]], 'sigma 1 m over 16 fixes');
+  await checkResponse(spec, '/v1/sessions/{id}', 'patch', await request(base, 'PATCH', at, { join: [{ id: 'C', target: [30, 30] }] }));
+  const next = await checkResponse(spec, '/v1/sessions/{id}/steps', 'post', await request(base, 'POST', `${at}/steps`, {
+    step: 1, fixes: [{ id: 'A', position: [5, 0] }, { id: 'B', position: [55, 0] }, { id: 'C', position: [0, 30] }] }));
+  assert.deepEqual(next.uavs.find((u) => u.id === 'C').covariance, [[1, 0], [0, 1]], 'airborne: one fix');
+  assert.equal((await request(base, 'DELETE', at)).status, 204);
 });
 
 test('stall_steps and arrival_priority are a session\'s too, and a jam is reported as a deadlock', async () => {

@@ -21,6 +21,8 @@ class KalmanFilter {
 
   /// Starts from the first fix z (m).
   void Initialize(const Eigen::Vector2d& first_fix);
+  /// Starts from the mean of `fixes` fixes of a UAV at rest (its pad): P0 = R / fixes.
+  void Initialize(const Eigen::Vector2d& mean_of_fixes, int fixes);
   /// Moves the estimate over one step flown at the commanded velocity (m/s).
   void Predict(const Eigen::Vector2d& commanded_velocity);
   /// Standard update: K = P- H^T (H P- H^T + R)^-1, x = x- + K (z - H x-), P = (I - K H) P-.
@@ -68,6 +70,8 @@ class VerticalKalmanFilter {
   VerticalKalmanFilter(double tau, double gps_sigma_vertical, double process_noise);
 
   void Initialize(double first_fix);
+  /// Starts from the mean of `fixes` fixes of a UAV at rest: P0 = R / fixes.
+  void Initialize(double mean_of_fixes, int fixes);
   /// Moves the estimate over one step flown at the commanded climb rate (m/s).
   void Predict(double commanded_velocity);
   void Update(double fix);

@@ -194,6 +194,9 @@ struct FilterSettings {
   /// Tests each fix against the filter's prediction (docs/method.md, "Fix monitor"): a UAV
   /// whose fixes disagree is flagged, and treated as non-cooperative until they agree again.
   bool fix_monitor = false;
+  /// Fixes each UAV takes at rest on its pad before t = 0: its filter starts from their mean,
+  /// P0 = sigma^2 / n. 1 (the paper's) starts from one fix. UAVs that join later start from one.
+  int preflight_fixes = 1;
 };
 
 struct OutputSettings {

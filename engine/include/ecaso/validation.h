@@ -33,6 +33,7 @@ inline constexpr double kMaxCoordinate = 1e7;      ///< m: |x|, |y| of starts, t
 inline constexpr double kMaxSpeed = 1e3;           ///< m/s: v_max
 inline constexpr double kMaxLookAhead = 30.0;       ///< s: planner.look_ahead
 inline constexpr double kMaxProcessNoise = 1e6;    ///< (m/s^2)^2
+inline constexpr int kMaxPreflightFixes = 3600;     ///< an hour of 1 Hz fixes on the pad
 inline constexpr int kMaxRingVertices = 10000;     ///< vertices of one obstacle ring
 inline constexpr int kMaxWaypoints = 1000;         ///< per UAV
 

@@ -292,11 +292,13 @@ void ControllerCore::Filter(const std::vector<std::optional<Vec2>>& fixes,
     if (!uav.initialized) {
       // Callers check NeedsFix first; without a fix there is nothing to start from.
       if (!fix) continue;
-      uav.filter.Initialize(*fix);
+      // Only a UAV on its pad at the first step has pad fixes behind its first fix.
+      const int pad_fixes = steps_taken_ == 0 ? settings_.filter.preflight_fixes : 1;
+      uav.filter.Initialize(*fix, pad_fixes);
       uav.initialized = true;
       if (three_d()) {
         const std::optional<double> fix_z = fixes_z && k < fixes_z->size() ? (*fixes_z)[k] : std::nullopt;
-        uav.vertical.Initialize(fix_z.value_or(uav.spec.start_z));
+        uav.vertical.Initialize(fix_z.value_or(uav.spec.start_z), pad_fixes);
       }
       landing_order_.SetKey(static_cast<int>(k), StraightFlightTime(uav.spec, *fix));
       if (monitor) {

@@ -23,6 +23,11 @@ void KalmanFilter::Initialize(const Eigen::Vector2d& first_fix) {
   covariance_.topLeftCorner<2, 2>() = measurement_noise_;
 }
 
+void KalmanFilter::Initialize(const Eigen::Vector2d& mean_of_fixes, int fixes) {
+  Initialize(mean_of_fixes);
+  covariance_.topLeftCorner<2, 2>() /= static_cast<double>(fixes);
+}
+
 void KalmanFilter::Predict(const Eigen::Vector2d& commanded_velocity) {
   // The command is known exactly, so it replaces the velocity estimate and its uncertainty.
   state_.tail<2>() = commanded_velocity;
@@ -99,6 +104,11 @@ void VerticalKalmanFilter::Initialize(double first_fix) {
   state_ = State(first_fix, 0.0);
   covariance_.setZero();
   covariance_(0, 0) = measurement_noise_;
+}
+
+void VerticalKalmanFilter::Initialize(double mean_of_fixes, int fixes) {
+  Initialize(mean_of_fixes);
+  covariance_(0, 0) /= static_cast<double>(fixes);
 }
 
 void VerticalKalmanFilter::Predict(double commanded_velocity) {

@@ -151,6 +151,7 @@ class MissionRun {
   bool Step(int step, const FixObserver& observe_fixes) {
     const double t = step * s_.tau;
     DrawFixes();
+    if (step == 0 && s_.filter.preflight_fixes > 1) AveragePadFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
     const StepReport& report = three_d_ ? controller_.Step(StepInput{fixes_, fixes_z_}) : controller_.Step(fixes_);
     if (!intruders_.empty()) IntruderVelocities();
@@ -185,6 +186,27 @@ class MissionRun {
       fixes_z_[k].reset();
       if (!uavs[k].active) continue;
       fixes_z_[k] = truth_z_[k] + s_.uavs[k].SigmaVertical() * normal_vertical_(rng_vertical_);
+    }
+  }
+
+  // Before t = 0 each UAV rests on its pad: its first fix is the mean of its n pad fixes, of
+  // which the first is the step's own draw and the rest come from a third stream, so that every
+  // later fix is the one a single-fix flight draws.
+  void AveragePadFixes() {
+    const double n = s_.filter.preflight_fixes;
+    std::mt19937_64 rng(SplitMix64(SplitMix64(s_.seed) ^ 0x70616466697865ULL));
+    std::normal_distribution<double> normal{0.0, 1.0};
+    for (std::size_t k = 0; k < s_.uavs.size(); ++k) {
+      if (!fixes_[k]) continue;
+      Vec2 sum = *fixes_[k] - truth_[k];
+      double sum_z = three_d_ ? *fixes_z_[k] - truth_z_[k] : 0.0;
+      for (int draw = 1; draw < s_.filter.preflight_fixes; ++draw) {
+        const double noise_x = normal(rng), noise_y = normal(rng);
+        sum += s_.uavs[k].sigma * Vec2(noise_x, noise_y);
+        if (three_d_) sum_z += s_.uavs[k].SigmaVertical() * normal(rng);
+      }
+      fixes_[k] = truth_[k] + sum / n;
+      if (three_d_) fixes_z_[k] = truth_z_[k] + sum_z / n;
     }
   }
 

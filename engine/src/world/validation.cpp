@@ -681,6 +681,7 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   check.AtMost("filter.process_noise", s.filter.process_noise, kMaxProcessNoise, "(m/s^2)^2");
   check.NonNegative("filter.intruder_process_noise", s.filter.intruder_process_noise);
   check.AtMost("filter.intruder_process_noise", s.filter.intruder_process_noise, kMaxProcessNoise, "(m/s^2)^2");
+  check.IntRange("filter.preflight_fixes", s.filter.preflight_fixes, 1, kMaxPreflightFixes);
 
   if (s.uavs.empty()) check.Fail("uavs", "must list at least one UAV");
   if (static_cast<long long>(s.uavs.size()) > limits.max_uavs)
