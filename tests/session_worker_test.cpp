@@ -1,6 +1,8 @@
 // Live sessions in worker processes: each session's controller and solvers live in a process of
 // its own, so a DELETE racing another session's step cannot touch a solver in use, and a step
 // that overruns its time or memory is stopped with its process while the service stays well.
+#include "ecaso/scenario_generator.h"
+#include "live_session.h"
 #include "running_service.h"
 
 #include <gtest/gtest.h>
@@ -14,6 +16,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
+#include <regex>
 #include <set>
 #include <string>
 #include <thread>
@@ -58,6 +63,18 @@ std::uint64_t ResidentBytes(int pid) {
   while (std::getline(status, line))
     if (line.rfind("VmRSS:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
   return 0;
+}
+
+// The page faults PID has taken: minflt, field 10 of /proc/PID/stat (after the command's ")").
+long MinorFaults(int pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  const std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  std::istringstream fields(text.substr(text.rfind(')') + 2));
+  std::string field;
+  for (int k = 3; k < 10; ++k) fields >> field;
+  long faults = -1;
+  fields >> faults;
+  return faults;
 }
 
 // `count` UAVs on a ring of radius `ring` m swapping to the opposite side.
@@ -225,6 +242,54 @@ TEST(SessionWorkers, AWorkerOverTheMemoryCapIsKilledAnd503) {
   }
   EXPECT_EQ(SessionWorkers(running), before);
   ExpectHealthy(client);
+}
+
+// A fresh worker's first step would touch most of its working memory for the first time, a page
+// fault each (the first step's extra time); the worker touches that memory at create instead. The
+// answer is the one a session in this process, whose heap was never prepared, gives.
+TEST(SessionWorkers, TheFirstStepFindsItsMemoryTouchedAtCreateAndAnswersAsAnUnpreparedSession) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the sanitizer's allocator neither keeps nor reuses freed memory as glibc's does";
+#endif
+  GeneratorSettings generator;
+  generator.uavs = 100;
+  generator.seed = 1;
+  const Scenario fleet = GenerateScenario(generator).scenario.value();
+  Json uavs = Json::array(), fixes = Json::array();
+  for (const UavSpec& u : fleet.uavs) {
+    uavs.push_back({{"id", u.id}, {"target", {u.target.x(), u.target.y()}}});
+    fixes.push_back({{"id", u.id}, {"position", {u.start.x(), u.start.y()}}});
+  }
+  const Json create = {{"planner", {{"method", "qp"}}}, {"uavs", uavs}};
+  const Json step = {{"step", 0}, {"fixes", fixes}};
+
+  test::RunningService running({});
+  ASSERT_GT(running.port(), 0);
+  httplib::Client client = running.Client();
+  const std::set<int> before = SessionWorkers(running);
+  const std::string location = Create(client, create);
+  ASSERT_FALSE(location.empty());
+  int worker = 0;
+  for (const int pid : SessionWorkers(running))
+    if (!before.count(pid)) worker = pid;
+  ASSERT_GT(worker, 0);
+  const long faults_before = MinorFaults(worker);
+  const auto answered = client.Post(location + "/steps", step.dump(), "application/json");
+  const long faults = MinorFaults(worker) - faults_before;
+  ASSERT_TRUE(answered);
+  ASSERT_EQ(answered->status, 200) << answered->body;
+  // Unprepared, this step takes about 250 faults (a 4 KiB page each); prepared, a handful.
+  EXPECT_LT(faults, 40);
+
+  const live::SessionSpecParse spec = live::ParseSessionSpec(create, 256);
+  ASSERT_TRUE(spec.spec);
+  live::Session unprepared("id", *spec.spec, 256);
+  const live::StepAnswer in_process = unprepared.Step(step);
+  ASSERT_EQ(in_process.outcome, live::StepOutcome::kAnswered);
+  // Byte for byte but the clock's reading, the step's solve time.
+  const std::regex solve_ms("\"solve_ms\":[^,}]*");
+  EXPECT_EQ(std::regex_replace(answered->body, solve_ms, "\"solve_ms\""),
+            std::regex_replace(live::JsonLine(in_process.document), solve_ms, "\"solve_ms\""));
 }
 
 TEST(SessionWorkers, SessionBudgetsBeyondTheServiceCapsAre422) {

@@ -8,6 +8,7 @@
 #include "live_session.h"
 #include "mission_worker_protocol.h"
 
+#include <cstddef>
 #include <memory>
 
 namespace ecaso::worker {
@@ -15,5 +16,12 @@ namespace ecaso::worker {
 /// Answers one call on `session` (empty until "create"). Never throws for a malformed call: it
 /// answers !ok with the reason.
 MissionOutcome AnswerSessionCall(const MissionJob& job, std::unique_ptr<live::Session>& session);
+
+/// Readies this process's heap for the steps of a session of `uav_count` UAVs: freed memory is
+/// kept for the next step, and memory in proportion to the fleet is touched once now, so that no
+/// step pays the first touch of its pages. AnswerSessionCall calls it at create and after a
+/// patch; it does nothing when the heap is ready for as many UAVs already. Answers never depend
+/// on it: it moves no data, only when pages are first mapped.
+void PrepareSessionHeap(std::size_t uav_count);
 
 }  // namespace ecaso::worker
