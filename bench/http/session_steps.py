@@ -17,10 +17,10 @@ long batch mission does to them. With --keep-alive, each session sends its creat
 delete over one kept-open connection (as a ground station would) instead of one connection per
 request. --step-deadline sets the sessions' step_deadline (default: the service's, tau / 2).
 Prints p50, p99 and max of the step requests (wall time seen by the client, ms) and of the
-server's own solve time (solver.solve_ms), the steps over the deadline by either, the steps the
-deadline cut (solver.deadline_hit) and their fallbacks, the collisions of the true positions
-(continuous time, closer than r_a + r_b), and the load average before and after. With
---p99-target, exits 1 when the client p99 is above it.
+server's own solve time (solver.solve_ms), both for the first step (the slowest session's), the
+steps over the deadline by either, the steps the deadline cut (solver.deadline_hit) and their
+fallbacks, the collisions of the true positions (continuous time, closer than r_a + r_b), and the
+load average before and after. With --p99-target, exits 1 when the client p99 is above it.
 """
 import argparse
 import http.client
@@ -216,7 +216,8 @@ def main():
           f"deadline_ms={deadline_ms:g} "
           f"p50_ms={percentile(latencies, 0.5):.2f} p99_ms={p99:.2f} max_ms={max(latencies):.2f} "
           f"solve_p50_ms={percentile(solves, 0.5):.2f} solve_p99_ms={percentile(solves, 0.99):.2f} "
-          f"solve_max_ms={max(solves):.2f} "
+          f"solve_max_ms={max(solves):.2f} first_ms={max(r['client'][0] for r in runs):.2f} "
+          f"first_solve_ms={max(r['server'][0] for r in runs):.2f} "
           f"over_deadline_client={sum(x > deadline_ms for x in latencies)} "
           f"over_deadline_server={sum(x > deadline_ms for x in solves)} "
           f"deadline_hits={sum(r['hits'] for r in runs)} "
