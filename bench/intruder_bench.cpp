@@ -105,12 +105,12 @@ void Print(const char* name, const char* rule, const Row& row) {
 }
 
 // The fix monitor on the same fleets without the intruder: flagged UAV-steps of a fleet that flies
-// its commands (false alarms; a flag lasts until the window passes again), and with one UAV blown
+// its commands (false alarms; a flag lasts until the window passes again) and what it flew, and with one UAV blown
 // 2 m/s off its line (uavs[].wind), when it was first flagged.
 void Monitor(const char* name, Scenario (*make)(std::uint64_t), int seeds) {
   long long uav_steps = 0, false_flags = 0, collisions = 0;
-  double latest_flag = 0.0;
-  int flagged_runs = 0;
+  double latest_flag = 0.0, extra = 0.0, time = 0.0;
+  int flagged_runs = 0, completed = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     Scenario s = make(static_cast<std::uint64_t>(seed));
     s.uavs.pop_back();  // the intruder
@@ -121,6 +121,9 @@ void Monitor(const char* name, Scenario (*make)(std::uint64_t), int seeds) {
     const ecaso::MissionResult calm = ecaso::RunMission(s, control);
     for (const ecaso::UavOutcome& u : calm.uavs) uav_steps += static_cast<long long>(std::lround(u.arrival_time.value_or(calm.mission_time) / s.tau));
     false_flags += calm.metrics.flagged_steps.value_or(0);
+    extra += calm.metrics.extra_distance;
+    time += calm.mission_time;
+    completed += calm.status == ecaso::MissionStatus::kCompleted;
     s.uavs[0].wind = Vec2(0.0, 2.0);
     s.max_steps = 200;
     const ecaso::MissionResult blown = ecaso::RunMission(s, control);
@@ -130,25 +133,26 @@ void Monitor(const char* name, Scenario (*make)(std::uint64_t), int seeds) {
       latest_flag = std::max(latest_flag, *blown.uavs[0].first_flagged);
     }
   }
-  std::printf("| %s | %lld | %lld (%.2g) | %d / %d | %.0f s | %lld |\n", name, uav_steps, false_flags,
-              static_cast<double>(false_flags) / static_cast<double>(uav_steps), flagged_runs, seeds, latest_flag, collisions);
+  std::printf("| %s | %lld | %lld (%.2g) | %.1f | %.2f | %d / %d | %d / %d | %.0f s | %lld |\n", name, uav_steps, false_flags,
+              static_cast<double>(false_flags) / static_cast<double>(uav_steps), extra / seeds, time / seeds, completed, seeds,
+              flagged_runs, seeds, latest_flag, collisions);
 }
 
 // The same intruder runs with the intruder not declared: a UAV the controller believes cooperative
 // whose link is lost (uavs[].lost_link), so that the world flies it on the intruder's path whatever
 // its commands. Its commands agree with that path until the fleet asks it to give way: the table
 // counts from its first command at least kIgnored off its path (a deviation one fix can show
-// against 1 m of GPS noise) to its first flag, its collisions with the fleet and (the largest)
-// its estimate's error at the start of the step one began in, and the flags of the others (false
-// alarms).
+// against 1 m of GPS noise) to its first flag, its collisions with the fleet (and those before its
+// flag) and (the largest) its estimate's error at the start of the step one began in, the flags of
+// the others (false alarms), and what the fleet flew: the others' extra distance, the mission time.
 // With the monitor off, a fleet that never learns.
 constexpr double kIgnored = 1.0;  // m/s
 
 void Undeclared(const char* name, Scenario (*make)(std::uint64_t), int seeds, bool monitor) {
-  int asked_runs = 0, flagged_runs = 0, hit_runs = 0, hits = 0, other_collisions = 0, completed = 0;
+  int asked_runs = 0, flagged_runs = 0, hit_runs = 0, hits = 0, hits_before_flag = 0, other_collisions = 0, completed = 0;
   long long false_flags = 0;
   std::vector<int> lag;
-  double worst_error = 0.0;
+  double worst_error = 0.0, extra = 0.0, time = 0.0;
   for (int seed = 1; seed <= seeds; ++seed) {
     Scenario s = make(static_cast<std::uint64_t>(seed));
     UavSpec& lost = s.uavs.back();
@@ -166,9 +170,11 @@ void Undeclared(const char* name, Scenario (*make)(std::uint64_t), int seeds, bo
       if ((path.velocity[t] - (path.true_pos[t + 1] - path.true_pos[t]) / s.tau).norm() >= kIgnored) first_ignored = path.t[t];
     asked_runs += first_ignored.has_value();
     int with_it = 0;
+    const std::optional<double>& flagged_at = r.uavs.back().first_flagged;
     for (const ecaso::CollisionEvent& e : r.collision_events) {
       if (e.a != lost.id && e.b != lost.id) continue;
       ++with_it;
+      hits_before_flag += !flagged_at || e.t < *flagged_at;
       const auto step = static_cast<std::size_t>(std::floor(e.t / s.tau - 1e-9));
       if (step < path.estimate.size()) worst_error = std::max(worst_error, (path.estimate[step] - path.true_pos[step]).norm());
     }
@@ -181,14 +187,18 @@ void Undeclared(const char* name, Scenario (*make)(std::uint64_t), int seeds, bo
       ++flagged_runs;
       if (first_ignored) lag.push_back(static_cast<int>(std::lround((*outcome.first_flagged - *first_ignored) / s.tau)));
     }
-    for (std::size_t k = 0; k + 1 < r.uavs.size(); ++k) false_flags += r.uavs[k].flagged_steps;
+    for (std::size_t k = 0; k + 1 < r.uavs.size(); ++k) {
+      false_flags += r.uavs[k].flagged_steps;
+      extra += r.uavs[k].extra_distance;
+    }
+    time += r.mission_time;
   }
   std::sort(lag.begin(), lag.end());
   char lags[64] = "-";
   if (!lag.empty()) std::snprintf(lags, sizeof lags, "%d / %d / %d", lag.front(), lag[lag.size() / 2], lag.back());
-  std::printf("| %s | %s | %d / %d | %d / %d | %s | %d / %d | %d | %.2f | %lld | %d | %d / %d |\n", name,
-              monitor ? "on" : "off", asked_runs, seeds, flagged_runs, seeds, lags, hit_runs, seeds, hits, worst_error,
-              false_flags, other_collisions, completed, seeds);
+  std::printf("| %s | %s | %d / %d | %d / %d | %s | %d / %d | %d (%d) | %.2f | %lld | %d | %.1f | %.2f | %d / %d |\n", name,
+              monitor ? "on" : "off", asked_runs, seeds, flagged_runs, seeds, lags, hit_runs, seeds, hits, hits_before_flag, worst_error,
+              false_flags, other_collisions, extra / seeds, time / seeds, completed, seeds);
 }
 
 }  // namespace
@@ -208,18 +218,19 @@ int main(int argc, char** argv) {
     Print("paper-8 crossing", "off", Fly(PaperCrossing, seeds, false));
     Print("random-32", "on", Fly(Random32, seeds, true));
     Print("random-32", "off", Fly(Random32, seeds, false));
-    std::printf("\n| fleet (fix monitor on) | UAV-steps | flagged UAV-steps, no fault (share) | runs with the blown UAV flagged | "
-                "latest first flag | collisions with a UAV blown |\n");
-    std::printf("|---|---|---|---|---|---|\n");
+    std::printf("\n| fleet (fix monitor on) | UAV-steps | flagged UAV-steps, no fault (share) | mean extra distance, no fault, m | "
+                "mean mission time, no fault, s | completed, no fault | runs with the blown UAV flagged | latest first flag | "
+                "collisions with a UAV blown |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|\n");
     Monitor("paper-8 crossing", PaperCrossing, seeds);
     Monitor("random-32", Random32, seeds);
     std::printf("\n");
   }
   std::printf("| fleet, intruder not declared (lost link) | fix monitor | runs it ignores a command | runs flagged | "
               "steps from its first ignored command to its flag: least / median / most | runs with a collision with it | "
-              "collisions with it | its estimate error where one began, m | flagged UAV-steps of the others | other collisions | "
-              "completed |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "collisions with it (before its flag) | its estimate error where one began, m | flagged UAV-steps of the others | other collisions | "
+              "mean extra distance of the others, m | mean mission time, s | completed |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   Undeclared("paper-8 crossing", PaperCrossing, seeds, false);
   Undeclared("paper-8 crossing", PaperCrossing, seeds, true);
   Undeclared("random-32", Random32, seeds, false);
