@@ -28,10 +28,16 @@ struct Episode {
 
 double RequiredDistance(const Scenario& scenario, const UavSpec& a, const UavSpec& b) {
   const double d_th = a.radius + b.radius;
-  const double s = std::hypot(a.sigma, b.sigma);
-  if (!(scenario.epsilon > 0.0 && scenario.epsilon < 1.0) || !(s > 0.0) || !(d_th > 0.0)) return d_th;
-  const SafetyDistance safety = ComputeSafetyDistance(scenario.epsilon, s, d_th);
-  return std::max(safety.has_root ? safety.lambda : 0.0, d_th);
+  const auto at = [&](double s) {
+    if (!(scenario.epsilon > 0.0 && scenario.epsilon < 1.0) || !(s > 0.0) || !std::isfinite(s) || !(d_th > 0.0)) {
+      return d_th;
+    }
+    const SafetyDistance safety = ComputeSafetyDistance(scenario.epsilon, s, d_th);
+    return std::max(safety.has_root ? safety.lambda : 0.0, d_th);
+  };
+  const double horizontal = at(std::hypot(a.sigma, b.sigma));
+  if (scenario.dimensions != 3) return horizontal;
+  return std::max(horizontal, at(std::hypot(a.SigmaVertical(), b.SigmaVertical())));
 }
 
 void ForEachClosePair(const Scenario& scenario, const MissionResult& result, const ClosePairVisitor& visit) {
@@ -49,11 +55,13 @@ void ForEachClosePair(const Scenario& scenario, const MissionResult& result, con
   const std::size_t n = present.size();
   if (n < 2) return;
 
-  // Required distances per distinct (sigma, radius) pair of specs; fleets have few of them.
-  std::map<std::array<double, 4>, double> required_cache;
+  // Required distances per distinct (sigma, radius, vertical sigma) pair of specs; fleets have few.
+  std::map<std::array<double, 6>, double> required_cache;
   const auto required_of = [&](const UavSpec& a, const UavSpec& b) {
-    std::array<double, 4> key = {a.sigma, a.radius, b.sigma, b.radius};
-    if (key[0] > key[2] || (key[0] == key[2] && key[1] > key[3])) key = {b.sigma, b.radius, a.sigma, a.radius};
+    std::array<double, 6> key = {a.sigma, a.radius, a.SigmaVertical(), b.sigma, b.radius, b.SigmaVertical()};
+    if (std::tie(key[0], key[1], key[2]) > std::tie(key[3], key[4], key[5])) {
+      key = {b.sigma, b.radius, b.SigmaVertical(), a.sigma, a.radius, a.SigmaVertical()};
+    }
     const auto [it, inserted] = required_cache.try_emplace(key, 0.0);
     if (inserted) it->second = RequiredDistance(scenario, a, b);
     return it->second;
@@ -61,10 +69,17 @@ void ForEachClosePair(const Scenario& scenario, const MissionResult& result, con
   UavSpec widest;
   widest.sigma = 0.0;
   widest.radius = 0.0;
+  widest.sigma_vertical = 0.0;
   for (const Present& p : present) {
     widest.sigma = std::max(widest.sigma, scenario.uavs[p.spec].sigma);
     widest.radius = std::max(widest.radius, scenario.uavs[p.spec].radius);
+    widest.sigma_vertical = std::max(*widest.sigma_vertical, scenario.uavs[p.spec].SigmaVertical());
   }
+  // In 3D the distance is 3D: never less than the horizontal one, so the plane's grid finds them all.
+  const bool three_d = scenario.dimensions == 3;
+  const auto z_at = [&](const Present& p, std::size_t step) {
+    return three_d && step < p.path->true_z.size() ? p.path->true_z[step] : 0.0;
+  };
   const double cell = required_of(widest, widest);
   if (!(cell > 0.0) || !std::isfinite(cell)) return;
 
@@ -99,7 +114,10 @@ void ForEachClosePair(const Scenario& scenario, const MissionResult& result, con
           for (; it != cells.end() && it->first == neighbour; ++it) {
             const std::size_t j = it->second;
             if (j <= i) continue;
-            const double distance = (present[j].path->true_pos[step] - pi).norm();
+            const Vec2 horizontal = present[j].path->true_pos[step] - pi;
+            const double distance =
+                three_d ? std::hypot(horizontal.norm(), z_at(present[j], step) - z_at(present[i], step))
+                        : horizontal.norm();
             const double required = required_of(scenario.uavs[present[i].spec], scenario.uavs[present[j].spec]);
             if (distance < required) hits.push_back({present[i].trajectory, present[j].trajectory, distance, required});
           }

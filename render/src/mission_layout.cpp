@@ -75,6 +75,46 @@ WorldBox ComputeWorldBox(const Scenario& scenario, const MissionResult& result) 
 }
 
 MissionLayout ComputeMissionLayout(const WorldBox& world, int width, int height) {
+  return ComputeMissionLayout(world, width, height, std::nullopt);
+}
+
+std::optional<ProfileExtent> ComputeProfileExtent(const Scenario& scenario, const MissionResult& result) {
+  if (scenario.dimensions != 3) return std::nullopt;
+  ProfileExtent extent;
+  double lowest = std::numeric_limits<double>::infinity();
+  double highest = -lowest;
+  for (const Trajectory& trajectory : result.trajectories) {
+    const std::size_t n = std::min(trajectory.true_pos.size(), trajectory.true_z.size());
+    double length = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(trajectory.true_z[i])) continue;
+      lowest = std::min(lowest, trajectory.true_z[i]);
+      highest = std::max(highest, trajectory.true_z[i]);
+      if (i == 0 || !trajectory.true_pos[i].allFinite() || !trajectory.true_pos[i - 1].allFinite() ||
+          !std::isfinite(trajectory.true_z[i - 1])) {
+        continue;
+      }
+      length += std::hypot((trajectory.true_pos[i] - trajectory.true_pos[i - 1]).norm(),
+                           trajectory.true_z[i] - trajectory.true_z[i - 1]);
+    }
+    extent.longest_path = std::max(extent.longest_path, length);
+  }
+  const bool flown = lowest <= highest;
+  if (scenario.altitude && std::isfinite(scenario.altitude->min) && std::isfinite(scenario.altitude->max) &&
+      scenario.altitude->min < scenario.altitude->max) {
+    extent.band = *scenario.altitude;
+  } else if (flown) {
+    extent.band = {lowest, highest};
+  } else {
+    extent.band = {0.0, 1.0};
+  }
+  extent.lowest = flown ? lowest : extent.band.min;
+  extent.highest = flown ? highest : extent.band.max;
+  return extent;
+}
+
+MissionLayout ComputeMissionLayout(const WorldBox& world, int width, int height,
+                                   const std::optional<ProfileExtent>& profile) {
   MissionLayout layout;
   layout.width = width;
   layout.height = height;
@@ -87,14 +127,39 @@ MissionLayout ComputeMissionLayout(const WorldBox& world, int width, int height)
 
   const double s = layout.scale;
   const double available_width = std::max(1.0, width - (kMarginLeft + kMarginRight) * s);
-  const double available_height = std::max(1.0, height - (kMarginTop + kMarginBottom) * s);
+  const double panel_space = profile ? (kProfileGap + kProfileHeight) * s : 0.0;
+  const double available_height = std::max(1.0, height - (kMarginTop + kMarginBottom) * s - panel_space);
   const Vec2 view_size = layout.view.max - layout.view.min;
   layout.pixels_per_metre = std::min(available_width / view_size.x(), available_height / view_size.y());
   layout.plot_width = view_size.x() * layout.pixels_per_metre;
   layout.plot_height = view_size.y() * layout.pixels_per_metre;
   layout.plot_left = kMarginLeft * s + (available_width - layout.plot_width) / 2.0;
   layout.plot_top = kMarginTop * s + (available_height - layout.plot_height) / 2.0;
+  if (profile) {
+    ProfilePanel panel;
+    panel.left = kMarginLeft * s;
+    panel.width = available_width;
+    panel.top = layout.plot_top + layout.plot_height + kProfileGap * s;
+    panel.height = kProfileHeight * s;
+    const double longest = std::isfinite(profile->longest_path) && profile->longest_path > 0.0 ? profile->longest_path
+                                                                                               : 1.0;
+    panel.distance_min = -kProfileDistancePadding * longest;
+    panel.distance_max = (1.0 + kProfileDistancePadding) * longest;
+    panel.band = profile->band;
+    const double low = std::min(profile->band.min, profile->lowest);
+    const double high = std::max(profile->band.max, profile->highest);
+    const double pad = std::max(kProfilePadding * (high - low), 1.0);
+    panel.altitude_min = low - pad;
+    panel.altitude_max = high + pad;
+    layout.profile = panel;
+  }
   return layout;
+}
+
+Vec2 ProfileToPixel(const ProfilePanel& panel, double distance, double altitude) {
+  const double x = panel.left + (distance - panel.distance_min) / (panel.distance_max - panel.distance_min) * panel.width;
+  const double y = panel.top + (panel.altitude_max - altitude) / (panel.altitude_max - panel.altitude_min) * panel.height;
+  return {x, y};
 }
 
 Vec2 WorldToPixel(const MissionLayout& layout, const Vec2& world) {

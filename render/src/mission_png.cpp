@@ -55,7 +55,8 @@ std::vector<unsigned char> RenderMissionPng(const Scenario& scenario, const Miss
 std::vector<unsigned char> RenderValidatedMissionPng(const Scenario& scenario, const MissionResult& result,
                                                      const RenderOptions& options) {
   RenderWorkspace& workspace = WorkspaceForThisThread();
-  const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(scenario, result), options.width, options.height);
+  const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(scenario, result), options.width, options.height,
+                                                    ComputeProfileExtent(scenario, result));
   workspace.gl.BeginFrame(options.width, options.height);
   {
     Canvas canvas(workspace.fonts, options.width, options.height);

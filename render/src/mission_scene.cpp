@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -149,11 +150,18 @@ class MissionPainter {
     PaintObstacleLabels();
     PaintTitle();
     PaintLegend();
+    if (layout_.profile) PaintProfile(false);
     PaintCaption();
   }
 
  private:
   Vec2 Px(const Vec2& world) const { return WorldToPixel(layout_, world); }
+  /// 3D pictures colour the top view's paths by altitude; the animation's 2D layout does not.
+  bool ByAltitude() const { return layout_.profile.has_value(); }
+  Rgba AltitudeColourAt(double z) const {
+    const AltitudeBand& band = layout_.profile->band;
+    return AltitudeColour(band.max > band.min ? (z - band.min) / (band.max - band.min) : 0.0);
+  }
   double PlotRight() const { return layout_.plot_left + layout_.plot_width; }
   double PlotBottom() const { return layout_.plot_top + layout_.plot_height; }
   double S() const { return layout_.scale; }
@@ -438,14 +446,44 @@ class MissionPainter {
   void PaintPaths() {
     for (const UavView& uav : uavs_) {
       if (uav.trajectory == nullptr) continue;
+      if (ByAltitude()) {
+        PaintAltitudePath(*uav.trajectory);
+        continue;
+      }
       const std::vector<Vec2> path = ToPixels(uav.trajectory->true_pos);
       canvas_.Polyline(path, pens_.path_width, uav.colour);
-      PaintArrows(path, uav.colour);
+      PaintArrows(path, [&](std::size_t) { return uav.colour; });
     }
   }
 
-  /// Arrowheads at regular arc length along the path, the first half a spacing in.
-  void PaintArrows(const std::vector<Vec2>& path, Rgba colour) {
+  /// The finite points of a 3D path, px, with their altitudes.
+  void AltitudePixels(const Trajectory& trajectory, std::vector<Vec2>& pixels, std::vector<double>& zs) const {
+    const std::size_t n = std::min(trajectory.true_pos.size(), trajectory.true_z.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!trajectory.true_pos[i].allFinite() || !std::isfinite(trajectory.true_z[i])) continue;
+      pixels.push_back(Px(trajectory.true_pos[i]));
+      zs.push_back(trajectory.true_z[i]);
+    }
+  }
+
+  /// Each segment in the colour of its mean altitude, a round join in that colour at its start.
+  void PaintAltitudePath(const Trajectory& trajectory) {
+    std::vector<Vec2> path;
+    std::vector<double> zs;
+    AltitudePixels(trajectory, path, zs);
+    const auto colour_of = [&](std::size_t i) { return AltitudeColourAt((zs[i] + zs[i + 1]) / 2.0); };
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      const Rgba colour = colour_of(i);
+      canvas_.Disc(path[i], pens_.path_width / 2.0, colour);
+      canvas_.Segment(path[i], path[i + 1], pens_.path_width, colour);
+    }
+    PaintArrows(path, colour_of);
+  }
+
+  /// Arrowheads at regular arc length along the path, the first half a spacing in, each in the
+  /// colour of the segment it sits on.
+  template <typename ColourOf>
+  void PaintArrows(const std::vector<Vec2>& path, const ColourOf& colour_of) {
     double next_arrow = pens_.arrow_spacing / 2.0;
     double travelled = 0.0;
     for (std::size_t i = 1; i < path.size(); ++i) {
@@ -455,7 +493,7 @@ class MissionPainter {
       while (next_arrow + pens_.arrow_length / 2.0 <= travelled + length) {
         const double into = next_arrow - travelled + pens_.arrow_length / 2.0;
         if (into >= 0.0) canvas_.Arrowhead(path[i - 1] + along * (into / length), along, pens_.arrow_length,
-                                           pens_.arrow_half_width, colour);
+                                           pens_.arrow_half_width, colour_of(i - 1));
         next_arrow += pens_.arrow_spacing;
       }
       travelled += length;
@@ -599,7 +637,7 @@ class MissionPainter {
         canvas_.Text(layout_.plot_left, baseline, name, pens_.title_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
     const std::string subtitle = std::to_string(uavs_.size()) + (uavs_.size() == 1 ? " UAV" : " UAVs") +
                                  "  ·  τ = " + FormatShort(scenario_.tau) + " s  ·  seed " +
-                                 std::to_string(scenario_.seed);
+                                 std::to_string(scenario_.seed) + (scenario_.dimensions == 3 ? "  ·  3D" : "");
     canvas_.Text(layout_.plot_left + width + 14.0 * S(), baseline, subtitle, pens_.subtitle_px, theme_.muted_text);
   }
 
@@ -689,7 +727,11 @@ class MissionPainter {
         Diamond(c, pens_.waypoint_half, key);
       });
     }
-    key_row("true path", [&](const Vec2& c) {
+    key_row(ByAltitude() ? "path (altitude)" : "true path", [&](const Vec2& c) {
+      if (ByAltitude()) {
+        AltitudeSwatch(c, swatch, pens_.path_width);
+        return;
+      }
       canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), pens_.path_width, key);
       canvas_.Arrowhead(c + Vec2(swatch / 2.0, 0), Vec2(1, 0), pens_.arrow_length * 0.8, pens_.arrow_half_width * 0.8,
                         key);
@@ -796,6 +838,200 @@ class MissionPainter {
   }
 
 
+  // ---- The 3D side panel (altitude_view.h) ----
+
+  /// A short path of four altitude colours, low to high, for the legends.
+  void AltitudeSwatch(const Vec2& centre, double length, double width) {
+    constexpr int kPieces = 4;
+    for (int k = 0; k < kPieces; ++k) {
+      const Vec2 from = centre + Vec2(length * (static_cast<double>(k) / kPieces - 0.5), 0.0);
+      const Vec2 to = centre + Vec2(length * (static_cast<double>(k + 1) / kPieces - 0.5), 0.0);
+      canvas_.Segment(from, to, width, AltitudeColour((k + 0.5) / kPieces));
+    }
+  }
+
+  /// Cumulative 3D distance flown at each point (NaN where the point is not finite).
+  static std::vector<double> DistanceFlown(const Trajectory& trajectory) {
+    const std::size_t n = std::min(trajectory.true_pos.size(), trajectory.true_z.size());
+    std::vector<double> flown(n, std::numeric_limits<double>::quiet_NaN());
+    double length = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!trajectory.true_pos[i].allFinite() || !std::isfinite(trajectory.true_z[i])) continue;
+      if (i > 0 && std::isfinite(flown[i - 1])) {
+        length += std::hypot((trajectory.true_pos[i] - trajectory.true_pos[i - 1]).norm(),
+                             trajectory.true_z[i] - trajectory.true_z[i - 1]);
+      }
+      flown[i] = length;
+    }
+    return flown;
+  }
+
+  double TimeOf(const Trajectory& trajectory, std::size_t i) const {
+    return i < trajectory.t.size() ? trajectory.t[i] : static_cast<double>(i) * scenario_.tau;
+  }
+
+  /// One UAV's altitude against distance flown: opaque in its own colour (detail) or, in the
+  /// fleet view, thin segments of `colour`, or of the altitude colour when `colour` is nullopt,
+  /// within the window.
+  void PaintProfileLine(const Trajectory& trajectory, std::optional<Rgba> colour, double width, double alpha,
+                        bool fleet) {
+    const ProfilePanel& panel = *layout_.profile;
+    const std::vector<double> flown = DistanceFlown(trajectory);
+    if (!fleet) {
+      std::vector<Vec2> points;
+      for (std::size_t i = 0; i < flown.size(); ++i) {
+        if (std::isfinite(flown[i])) points.push_back(ProfileToPixel(panel, flown[i], trajectory.true_z[i]));
+      }
+      canvas_.Polyline(points, width, *colour);
+      return;
+    }
+    std::optional<std::pair<Vec2, double>> last;
+    const double min_step = std::max(1.0, 1.5 * S());
+    for (std::size_t i = 0; i < flown.size(); ++i) {
+      if (!std::isfinite(flown[i]) || !InWindow(TimeOf(trajectory, i))) {
+        last.reset();
+        continue;
+      }
+      const double z = trajectory.true_z[i];
+      const Vec2 pixel = ProfileToPixel(panel, flown[i], z);
+      if (!last) {
+        last.emplace(pixel, z);
+        continue;
+      }
+      if ((pixel - last->first).norm() < min_step && i + 1 < flown.size()) continue;
+      const Rgba drawn = colour ? *colour : AltitudeColourAt((last->second + z) / 2.0);
+      canvas_.Segment(last->first, pixel, width, WithAlpha(drawn, alpha));
+      last.emplace(pixel, z);
+    }
+  }
+
+  void PaintProfile(bool fleet) {
+    const ProfilePanel& panel = *layout_.profile;
+    const double left = panel.left;
+    const double right = panel.left + panel.width;
+    const double top = panel.top;
+    const double bottom = panel.top + panel.height;
+    const auto at = [&](double distance, double z) { return ProfileToPixel(panel, distance, z); };
+    const double ceiling_y = at(0.0, panel.band.max).y();
+    const double floor_y = at(0.0, panel.band.min).y();
+    const int small_px = std::max(6, static_cast<int>(std::lround(11.0 * S())));
+
+    // The title over the panel's left end.
+    const double title_y = top - 10.0 * S();
+    const double title_width =
+        canvas_.Text(left, title_y, "Side view", pens_.legend_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
+    canvas_.Text(left + title_width + 10.0 * S(), title_y, "altitude against distance flown along each path",
+                 pens_.label_px, theme_.muted_text);
+
+    // The airspace between floor and ceiling, as the top view's area; grid, then the frame.
+    canvas_.Rect(left, ceiling_y, right, floor_y, theme_.area_fill);
+    const double x_step = NiceStep((panel.distance_max - panel.distance_min) / std::max(2.0, panel.width / (90.0 * S())));
+    const double y_step =
+        NiceStep((panel.altitude_max - panel.altitude_min) / std::max(2.0, panel.height / (36.0 * S())));
+    std::vector<double> xs, ys;
+    for (double x = std::ceil(panel.distance_min / x_step) * x_step;
+         x <= panel.distance_max + 1e-9 * x_step && xs.size() < 200; x += x_step) {
+      xs.push_back(x);
+    }
+    for (double y = std::ceil(panel.altitude_min / y_step) * y_step;
+         y <= panel.altitude_max + 1e-9 * y_step && ys.size() < 200; y += y_step) {
+      ys.push_back(y);
+    }
+    for (const double x : xs) {
+      const double px = at(x, 0.0).x();
+      canvas_.Segment({px, top}, {px, bottom}, pens_.grid_width, theme_.grid);
+    }
+    for (const double y : ys) {
+      const double py = at(0.0, y).y();
+      canvas_.Segment({left, py}, {right, py}, pens_.grid_width, theme_.grid);
+    }
+    for (const double y : {ceiling_y, floor_y}) {
+      canvas_.Segment({left, y}, {right, y}, pens_.frame_width * 1.3, theme_.area_outline);
+    }
+    canvas_.RectOutline(left, top, right, bottom, pens_.frame_width, theme_.frame);
+
+    const double tick_length = 5.0 * S();
+    const double label_gap = 4.0 * S();
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const double px = at(xs[i], 0.0).x();
+      canvas_.Segment({px, bottom}, {px, bottom + tick_length}, pens_.frame_width, theme_.frame);
+      const std::string number = TickLabel(xs[i], x_step);
+      const double width = canvas_.TextWidth(number, pens_.tick_px);
+      canvas_.Text(px - width / 2.0, bottom + tick_length + label_gap + canvas_.CapHeight(pens_.tick_px),
+                   number + (i + 1 == xs.size() ? " m" : ""), pens_.tick_px, theme_.muted_text);
+    }
+    for (std::size_t i = 0; i < ys.size(); ++i) {
+      const double py = at(0.0, ys[i]).y();
+      canvas_.Segment({left - tick_length, py}, {left, py}, pens_.frame_width, theme_.frame);
+      canvas_.Text(left - tick_length - label_gap, py + canvas_.CapHeight(pens_.tick_px) / 2.0,
+                   TickLabel(ys[i], y_step) + (i + 1 == ys.size() ? " m" : ""), pens_.tick_px, theme_.muted_text,
+                   TextAlign::kRight);
+    }
+
+    // The paths, cut to the panel.
+    canvas_.SetClip(std::array<double, 4>{left, top, right, bottom});
+    if (!fleet) {
+      for (const UavView& uav : uavs_) {
+        if (uav.trajectory != nullptr) PaintProfileLine(*uav.trajectory, uav.colour, pens_.path_width * 0.8, 1.0, false);
+      }
+    } else {
+      const double width = std::max(1.2 * S(), 0.8);
+      if (!options_.focus.empty()) {
+        for (const UavView& uav : uavs_) {
+          if (uav.trajectory == nullptr || InFocus(uav.id)) continue;
+          PaintProfileLine(*uav.trajectory, theme_.muted_text, width, kFleetPathAlpha / 3.0, true);
+        }
+      }
+      for (const UavView& uav : uavs_) {
+        if (uav.trajectory == nullptr || !InFocus(uav.id)) continue;
+        const bool focused = uav.id == options_.focus;
+        PaintProfileLine(*uav.trajectory, std::nullopt, focused ? 2.0 * width : width,
+                         focused ? 1.0 : kFleetPathAlpha, true);
+      }
+    }
+    // The band's names, over the paths, inside the right end.
+    const double cap = canvas_.CapHeight(small_px);
+    const double inset = 6.0 * S();
+    canvas_.Text(right - inset, ceiling_y - 3.0 * S(), "ceiling", small_px, theme_.muted_text, TextAlign::kRight);
+    canvas_.Text(right - inset, floor_y + cap + 3.0 * S(), "floor", small_px, theme_.muted_text, TextAlign::kRight);
+    canvas_.SetClip(std::nullopt);
+
+    PaintAltitudeBar(right + 20.0 * S(), ceiling_y, floor_y, title_y, small_px);
+  }
+
+  /// The altitude colour bar, on the side panel's own altitude axis: floor at the bottom.
+  void PaintAltitudeBar(double left, double ceiling_y, double floor_y, double title_y, int small_px) {
+    if (layout_.width - 10.0 * S() - left < 10.0 * S()) return;
+    const AltitudeBand& band = layout_.profile->band;
+    canvas_.Text(left, title_y, "Altitude", pens_.legend_px, theme_.text, TextAlign::kLeft, FontWeight::kBold);
+    const double bar_width = 14.0 * S();
+    const double bar_height = floor_y - ceiling_y;
+    constexpr int kBands = 64;
+    for (int k = 0; k < kBands; ++k) {
+      const double top = ceiling_y + bar_height * k / kBands;
+      const double bottom = ceiling_y + bar_height * (k + 1) / kBands;
+      canvas_.Rect(left, top, left + bar_width, bottom + 0.5, AltitudeColour(1.0 - (k + 0.5) / kBands));
+    }
+    canvas_.RectOutline(left, ceiling_y, left + bar_width, floor_y, pens_.frame_width, theme_.frame);
+    // The floor, the ceiling, and the round altitudes between them that leave room for a label.
+    const double cap = canvas_.CapHeight(small_px);
+    const double span = band.max - band.min;
+    std::vector<double> ticks = {band.min, band.max};
+    const double step = NiceStep(span / std::max(1.0, bar_height / (3.0 * cap)));
+    for (double z = std::ceil(band.min / step) * step; z < band.max && ticks.size() < 40; z += step) {
+      const double from_ends = std::min(z - band.min, band.max - z) / span * bar_height;
+      if (from_ends >= 2.0 * cap) ticks.push_back(z);
+    }
+    for (const double z : ticks) {
+      const double y = floor_y - (z - band.min) / span * bar_height;
+      canvas_.Segment({left + bar_width, y}, {left + bar_width + 4.0 * S(), y}, pens_.frame_width, theme_.frame);
+      // Whole metres unless the band's own ends are not.
+      const std::string label = FormatFixed(z, std::abs(z - std::round(z)) < 0.05 ? 0 : 1);
+      canvas_.Text(left + bar_width + 7.0 * S(), y + cap / 2.0, label + " m", small_px, theme_.muted_text);
+    }
+  }
+
+
   // ---- The fleet view (fleet_view.h) ----
 
   static Rgba FromArray(const std::array<std::uint8_t, 3>& c) { return {c[0], c[1], c[2], 255}; }
@@ -833,8 +1069,13 @@ class MissionPainter {
       if (&other == &focus || other.trajectory == nullptr || other.spec == nullptr) continue;
       const double reach = 3.0 * RequiredDistance(scenario_, *focus.spec, *other.spec);
       const std::size_t n = std::min(focus.trajectory->true_pos.size(), other.trajectory->true_pos.size());
+      const bool three_d = scenario_.dimensions == 3 && focus.trajectory->true_z.size() >= n &&
+                           other.trajectory->true_z.size() >= n;
       for (std::size_t i = 0; i < n; ++i) {
-        if ((focus.trajectory->true_pos[i] - other.trajectory->true_pos[i]).norm() < reach) {
+        const double horizontal = (focus.trajectory->true_pos[i] - other.trajectory->true_pos[i]).norm();
+        const double distance =
+            three_d ? std::hypot(horizontal, focus.trajectory->true_z[i] - other.trajectory->true_z[i]) : horizontal;
+        if (distance < reach) {
           focus_group_.insert(other.id);
           break;
         }
@@ -865,30 +1106,39 @@ class MissionPainter {
     PaintObstacleLabels();
     PaintTitle();
     PaintFleetLegend();
+    if (layout_.profile) PaintProfile(true);
     PaintCaption();
   }
 
-  void PaintFleetPath(const UavView& uav, Rgba colour, double width) {
+  /// With by_altitude, each segment takes the altitude colour of its ends' mean, at colour's alpha.
+  void PaintFleetPath(const UavView& uav, Rgba colour, double width, bool by_altitude = false) {
     const Trajectory& trajectory = *uav.trajectory;
     const std::size_t n = trajectory.true_pos.size();
+    by_altitude = by_altitude && trajectory.true_z.size() >= n;
+    const double alpha = colour.a / 255.0;
     // Points closer than a pixel to the last drawn one add nothing but overlapping ends.
     std::optional<Vec2> last;
+    double last_z = 0.0;
     const double min_step = std::max(1.0, 1.5 * S());
     for (std::size_t i = 0; i < n; ++i) {
       const Vec2& world = trajectory.true_pos[i];
       const double t = i < trajectory.t.size() ? trajectory.t[i] : static_cast<double>(i) * scenario_.tau;
-      if (!world.allFinite() || !InWindow(t)) {
+      if (!world.allFinite() || !InWindow(t) || (by_altitude && !std::isfinite(trajectory.true_z[i]))) {
         last.reset();
         continue;
       }
       const Vec2 pixel = Px(world);
+      const double z = by_altitude ? trajectory.true_z[i] : 0.0;
       if (!last) {
         last = pixel;
+        last_z = z;
         continue;
       }
       if ((pixel - *last).norm() < min_step && i + 1 < n) continue;
-      canvas_.Segment(*last, pixel, width, colour);
+      canvas_.Segment(*last, pixel, width,
+                      by_altitude ? WithAlpha(AltitudeColourAt((last_z + z) / 2.0), alpha) : colour);
       last = pixel;
+      last_z = z;
     }
   }
 
@@ -912,7 +1162,7 @@ class MissionPainter {
       if (!InFocus(uav->id)) continue;
       const bool focused = uav->id == options_.focus;
       PaintFleetPath(*uav, WithAlpha(RampColour(ExtraDistanceOf(uav->id) / ramp_top_), focused ? 1.0 : kFleetPathAlpha),
-                     focused ? 2.0 * width : width);
+                     focused ? 2.0 * width : width, ByAltitude());
     }
     canvas_.SetClip(std::nullopt);
   }
@@ -993,27 +1243,42 @@ class MissionPainter {
       line("t " + FormatShort((*options_.window)[0]) + "–" + FormatShort((*options_.window)[1]) + " s", theme_.text);
     }
 
-    // The colour bar: extra distance, 0 at the bottom.
     y += row * 0.4;
     line("Extra dist.", theme_.text, FontWeight::kBold);
-    const double bar_top = y - cap;
-    const double bar_height = 130.0 * S();
-    const double bar_width = 14.0 * S();
-    constexpr int kBands = 64;
-    for (int k = 0; k < kBands; ++k) {
-      const double top = bar_top + bar_height * k / kBands;
-      const double bottom = bar_top + bar_height * (k + 1) / kBands;
-      canvas_.Rect(left, top, left + bar_width, bottom + 0.5, RampColour(1.0 - (k + 0.5) / kBands));
+    if (ByAltitude()) {
+      // The paths carry altitude; the extra distance is told in figures, with the UAV to focus on.
+      line("total " + FormatFixed(result_.metrics.extra_distance, 1) + " m", theme_.text);
+      std::string worst;
+      double largest = 0.0;
+      for (const UavView& uav : uavs_) {
+        if (ExtraDistanceOf(uav.id) > largest) {
+          largest = ExtraDistanceOf(uav.id);
+          worst = uav.id;
+        }
+      }
+      line("max " + FormatFixed(largest, 1) + " m" + (worst.empty() ? "" : ", " + worst), theme_.text);
+      y += row * 0.5;
+    } else {
+      // The colour bar: extra distance, 0 at the bottom.
+      const double bar_top = y - cap;
+      const double bar_height = 130.0 * S();
+      const double bar_width = 14.0 * S();
+      constexpr int kBands = 64;
+      for (int k = 0; k < kBands; ++k) {
+        const double top = bar_top + bar_height * k / kBands;
+        const double bottom = bar_top + bar_height * (k + 1) / kBands;
+        canvas_.Rect(left, top, left + bar_width, bottom + 0.5, RampColour(1.0 - (k + 0.5) / kBands));
+      }
+      canvas_.RectOutline(left, bar_top, left + bar_width, bar_top + bar_height, pens_.frame_width, theme_.frame);
+      for (const double fraction : {0.0, 0.5, 1.0}) {
+        const double tick_y = bar_top + bar_height * (1.0 - fraction);
+        canvas_.Segment({left + bar_width, tick_y}, {left + bar_width + 4.0 * S(), tick_y}, pens_.frame_width,
+                        theme_.frame);
+        canvas_.Text(left + bar_width + 7.0 * S(), tick_y + canvas_.CapHeight(small_px) / 2.0,
+                     FormatShort(ramp_top_ * fraction) + " m", small_px, theme_.muted_text);
+      }
+      y = bar_top + bar_height + cap + row * 0.9;
     }
-    canvas_.RectOutline(left, bar_top, left + bar_width, bar_top + bar_height, pens_.frame_width, theme_.frame);
-    for (const double fraction : {0.0, 0.5, 1.0}) {
-      const double tick_y = bar_top + bar_height * (1.0 - fraction);
-      canvas_.Segment({left + bar_width, tick_y}, {left + bar_width + 4.0 * S(), tick_y}, pens_.frame_width,
-                      theme_.frame);
-      canvas_.Text(left + bar_width + 7.0 * S(), tick_y + canvas_.CapHeight(small_px) / 2.0,
-                   FormatShort(ramp_top_ * fraction) + " m", small_px, theme_.muted_text);
-    }
-    y = bar_top + bar_height + cap + row * 0.9;
 
     line("Key", theme_.text, FontWeight::kBold);
     const Rgba key = theme_.muted_text;
@@ -1022,7 +1287,11 @@ class MissionPainter {
       canvas_.Text(text_left, y, FitText(label, pens_.legend_px, right - text_left), pens_.legend_px, key);
       y += row;
     };
-    key_row("path", [&](const Vec2& c) {
+    key_row(ByAltitude() ? "path (altitude)" : "path", [&](const Vec2& c) {
+      if (ByAltitude()) {
+        AltitudeSwatch(c, swatch, std::max(1.6 * S(), 0.8));
+        return;
+      }
       canvas_.Segment(c - Vec2(swatch / 2.0, 0), c + Vec2(swatch / 2.0, 0), std::max(1.2 * S(), 0.8), RampColour(0.5));
     });
     key_row("near miss", [&](const Vec2& c) {

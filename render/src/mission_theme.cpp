@@ -1,7 +1,11 @@
 // The palette and the two themes.
 #include "mission_theme.h"
 
+#include "ecaso/render/altitude_view.h"
+
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace ecaso::render {
 namespace {
@@ -56,6 +60,19 @@ Rgba UavColour(std::size_t index, Background background) {
   colour.g = shade(colour.g);
   colour.b = shade(colour.b);
   return colour;
+}
+
+Rgba AltitudeColour(double fraction) {
+  const double f = std::clamp(std::isfinite(fraction) ? fraction : 0.0, 0.0, 1.0);
+  const double position = f * static_cast<double>(kAltitudeStops.size() - 1);
+  const std::size_t low = std::min(static_cast<std::size_t>(position), kAltitudeStops.size() - 2);
+  const double t = position - static_cast<double>(low);
+  const auto mix = [t](std::uint8_t a, std::uint8_t b) {
+    return static_cast<std::uint8_t>(std::lround(a + (static_cast<double>(b) - a) * t));
+  };
+  const auto& a = kAltitudeStops[low];
+  const auto& b = kAltitudeStops[low + 1];
+  return {mix(a[0], b[0]), mix(a[1], b[1]), mix(a[2], b[2]), 255};
 }
 
 }  // namespace ecaso::render

@@ -35,4 +35,7 @@ const Theme& ThemeFor(Background background);
 /// that antipodal pairs in large scenarios differ; from 16 on the cycle repeats.
 Rgba UavColour(std::size_t index, Background background);
 
+/// The altitude colour of a fraction of the band (altitude_view.h), opaque.
+Rgba AltitudeColour(double fraction);
+
 }  // namespace ecaso::render

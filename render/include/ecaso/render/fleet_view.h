@@ -51,7 +51,10 @@ struct NearMisses {
 };
 
 /// The distance a pair is required to keep: max(lambda, r_a + r_b), lambda the safety distance
-/// of the scenario's epsilon with s = sqrt(sigma_a^2 + sigma_b^2) (ComputeSafetyDistance).
+/// of the scenario's epsilon with s = sqrt(sigma_a^2 + sigma_b^2) (ComputeSafetyDistance). In 3D
+/// the larger of that and the same with the vertical sigmas, s = sqrt(sigma_v,a^2 + sigma_v,b^2),
+/// a stand-in for the planner's ball about the pair, and every distance below (near misses,
+/// close pairs, the focus's neighbours) is the 3D distance of the true centres.
 double RequiredDistance(const Scenario& scenario, const UavSpec& a, const UavSpec& b);
 
 /// Calls visit(step, a, b, distance, required) for every step and every pair of trajectories (a < b,
