@@ -180,5 +180,26 @@ TEST(MissionGif, FramesAreCappedAndBadOptionsNamed) {
   EXPECT_THROW(RenderMissionGif(m.scenario, m.result, bad), std::invalid_argument);
 }
 
+TEST(MissionGif, ThreeDimensionalMissionsLightOnlyPairsCloseInThreeDimensions) {
+  // The same pair flown in 3D: level together it is lit at step 10; with Y 30 m higher it is not.
+  for (const double y_altitude : {40.0, 70.0}) {
+    Mission m = MakeMission();
+    m.scenario.dimensions = 3;
+    m.scenario.altitude = AltitudeBand{0.0, 100.0};
+    for (Trajectory& trajectory : m.result.trajectories) {
+      trajectory.true_z.assign(trajectory.true_pos.size(), trajectory.id == "Y" ? y_altitude : 40.0);
+    }
+    AnimationOptions options;
+    options.width = 320;
+    options.height = 256;
+    const Decoded decoded = Decode(RenderMissionGif(m.scenario, m.result, options));
+    ASSERT_EQ(decoded.frames, 21);
+    const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(m.scenario, m.result), 320, 256);
+    const Vec2 meeting = WorldToPixel(layout, {20, 20.75});
+    EXPECT_EQ(decoded.HasColourNear(10, meeting.x(), meeting.y(), 2, kNearMissColour), y_altitude == 40.0)
+        << "Y at " << y_altitude << " m";
+  }
+}
+
 }  // namespace
 }  // namespace ecaso::render

@@ -300,5 +300,82 @@ TEST(FleetOptions, AutoSwitchesAtTheDocumentedSize) {
   EXPECT_FALSE(UsesFleetView(scenario, options));
 }
 
+// ---- 3D ----
+
+/// The fleet flown in 3D: every UAV level at 50 m, but Y at `y_altitude` and lanes 2 and 4 at 25
+/// and 75 m, in the airspace from 0 to 100 m.
+FleetMission MakeFleet3d(double y_altitude) {
+  FleetMission m = MakeFleet();
+  m.scenario.dimensions = 3;
+  m.scenario.altitude = AltitudeBand{0.0, 100.0};
+  for (Trajectory& trajectory : m.result.trajectories) {
+    const double z = trajectory.id == "Y" ? y_altitude : trajectory.id == "L2" ? 25.0 : trajectory.id == "L4" ? 75.0 : 50.0;
+    trajectory.true_z.assign(trajectory.true_pos.size(), z);
+  }
+  return m;
+}
+
+TEST(FleetNearMisses, InThreeDimensionsAPairStackedApartIsNoNearMiss) {
+  // X and Y pass 0.5 m apart in the plane: 30 m apart in altitude, they never come near; 0.3 m
+  // apart, they are sqrt(0.5^2 + 0.3^2) m apart at their closest.
+  const NearMisses apart = FindNearMisses(MakeFleet3d(80.0).scenario, MakeFleet3d(80.0).result);
+  ASSERT_EQ(apart.count, 1u);
+  EXPECT_EQ(apart.events[0].a + apart.events[0].b, "PQ");
+  const FleetMission close = MakeFleet3d(50.3);
+  const NearMisses near = FindNearMisses(close.scenario, close.result);
+  ASSERT_EQ(near.count, 2u);
+  std::map<std::string, NearMiss> by_pair;
+  for (const NearMiss& miss : near.events) by_pair[miss.a + miss.b] = miss;
+  ASSERT_EQ(by_pair.count("XY"), 1u);
+  EXPECT_NEAR(by_pair["XY"].distance, std::hypot(0.5, 0.3), 1e-9);
+}
+
+TEST(FleetNearMisses, InThreeDimensionsTheRequiredDistanceTakesTheLargerSigma) {
+  // sigma 1 m, vertical 1.5 m: the required distance is the plane's with sigma 1.5 m when that is
+  // the larger, and never below the plane's with sigma 1 m.
+  Scenario three_d;
+  three_d.dimensions = 3;
+  UavSpec a;
+  a.sigma = 1.0;
+  a.sigma_vertical = 1.5;
+  Scenario plane;
+  UavSpec wide;
+  wide.sigma = 1.5;
+  const double required = RequiredDistance(three_d, a, a);
+  EXPECT_DOUBLE_EQ(required, std::max(RequiredDistance(plane, a, a), RequiredDistance(plane, wide, wide)));
+  EXPECT_GT(required, RequiredDistance(plane, a, a));
+}
+
+TEST_F(FleetPng, InThreeDimensionsPathsTakeTheAltitudeColourBlendedOverTheArea) {
+  const FleetMission m = MakeFleet3d(50.0);
+  RenderOptions options;
+  options.width = options.height = 2048;  // a 2.4 px stroke: some row is fully covered
+  const Image image = Decode(RenderMissionPng(m.scenario, m.result, options));
+  const MissionLayout layout = ComputeMissionLayout(ComputeWorldBox(m.scenario, m.result), 2048, 2048,
+                                                    ComputeProfileExtent(m.scenario, m.result));
+  const Rgb area{245, 247, 250};
+  const auto blend = [&](const Rgb& c) {
+    const double a = std::round(kFleetPathAlpha * 255.0) / 255.0;
+    return Rgb{static_cast<int>(std::lround(c.r * a + area.r * (1 - a))),
+               static_cast<int>(std::lround(c.g * a + area.g * (1 - a))),
+               static_cast<int>(std::lround(c.b * a + area.b * (1 - a)))};
+  };
+  const auto darkest_across = [&](double lane_y) {
+    const Vec2 centre = WorldToPixel(layout, {14.5, lane_y});
+    Rgb best{255, 255, 255};
+    for (int dy = -4; dy <= 4; ++dy) {
+      const Rgb c = image.At(static_cast<int>(centre.x()), static_cast<int>(centre.y()) + dy);
+      if (c.r + c.g + c.b < best.r + best.g + best.b) best = c;
+    }
+    return best;
+  };
+  // Viridis at a quarter, a half and three quarters of the band are its stops 2, 4 and 6; lane 1's
+  // extra distance, which tops the 2D ramp, no longer colours it.
+  EXPECT_TRUE(Near(darkest_across(9.0), blend({59, 82, 139})));    // L2, 25 m
+  EXPECT_TRUE(Near(darkest_across(12.0), blend({33, 144, 140})));  // L3, 50 m
+  EXPECT_TRUE(Near(darkest_across(15.0), blend({93, 200, 99})));   // L4, 75 m
+  EXPECT_TRUE(Near(darkest_across(6.0), blend({33, 144, 140})));   // L1, 50 m
+}
+
 }  // namespace
 }  // namespace ecaso::render

@@ -1,6 +1,7 @@
 // The mission picture: options, layout, and facts about the pixels of hand-made missions,
 // read back with libpng. Colours are the published Okabe-Ito values, not the renderer's table.
 #include "ecaso/render/mission_caption.h"
+#include "ecaso/render/fleet_view.h"
 #include "ecaso/render/mission_layout.h"
 #include "ecaso/render/mission_png.h"
 #include "polygon_fill.h"
@@ -890,6 +891,173 @@ TEST_F(MissionPngTest, NonFinitePointsAreSkipped) {
   mission.result.trajectories[1].gps[2] = Vec2(INFINITY, 0.0);
   const DecodedImage image = Render(mission);
   EXPECT_EQ(image.height, 1024);
+}
+
+// ---- 3D: altitude colour along the paths and the side panel ----
+
+// Viridis at nine evenly spaced stops (R's viridisLite, viridis(9)), mixed linearly in RGB.
+Rgb Viridis(double fraction) {
+  constexpr std::array<Rgb, 9> kStops = {{{68, 1, 84},
+                                          {71, 45, 123},
+                                          {59, 82, 139},
+                                          {44, 114, 142},
+                                          {33, 144, 140},
+                                          {39, 173, 129},
+                                          {93, 200, 99},
+                                          {170, 220, 50},
+                                          {253, 231, 37}}};
+  const double position = std::clamp(fraction, 0.0, 1.0) * 8.0;
+  const int low = std::min(static_cast<int>(position), 7);
+  const double t = position - low;
+  const auto mix = [t](int a, int b) { return static_cast<int>(std::lround(a + (b - a) * t)); };
+  const Rgb& a = kStops[low];
+  const Rgb& b = kStops[low + 1];
+  return {mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b)};
+}
+
+/// One UAV flying east along y = 50 m from (10, 50) at 10 m to (90, 50) at 90 m, 1 m and 1 m of
+/// climb a step, in a 100 m area with the airspace from 0 to 100 m.
+LaneMission MakeClimbMission() {
+  LaneMission mission;
+  mission.scenario.name = "climb";
+  mission.scenario.dimensions = 3;
+  mission.scenario.altitude = AltitudeBand{0.0, 100.0};
+  mission.scenario.area = Area{Vec2(0, 0), Vec2(100, 100)};
+  UavSpec uav = MakeUav("A", {10, 50}, {90, 50});
+  uav.start_z = 10.0;
+  uav.target_z = 90.0;
+  mission.scenario.uavs = {uav};
+  Trajectory trajectory = StraightTrajectory(uav, 80);
+  for (int i = 0; i <= 80; ++i) trajectory.true_z.push_back(10.0 + i);
+  mission.result.trajectories = {trajectory};
+  mission.result.steps = 80;
+  mission.result.mission_time = 80.0;
+  return mission;
+}
+
+MissionLayout LayoutOf3d(const LaneMission& mission, int width, int height) {
+  return ComputeMissionLayout(ComputeWorldBox(mission.scenario, mission.result), width, height,
+                              ComputeProfileExtent(mission.scenario, mission.result));
+}
+
+TEST(MissionLayoutTest, ThreeDimensionsPutTheSidePanelUnderTheTopView) {
+  // 1024 px: the panel takes 56 + 170 px from the 844, leaving 824 x 618 px for the 108 m view:
+  // 618 / 108 px/m, the top view 618 px square from y = 60, centred in x: 64 + (824 - 618) / 2.
+  // The panel then spans x 64..888 from y = 60 + 618 + 56 = 734, 170 px tall.
+  const LaneMission mission = MakeClimbMission();
+  const MissionLayout layout = LayoutOf3d(mission, 1024, 1024);
+  EXPECT_NEAR(layout.pixels_per_metre, 618.0 / 108.0, 1e-9);
+  EXPECT_NEAR(layout.plot_top, 60.0, 1e-9);
+  EXPECT_NEAR(layout.plot_left, 64.0 + 103.0, 1e-9);
+  ASSERT_TRUE(layout.profile.has_value());
+  const ProfilePanel& panel = *layout.profile;
+  EXPECT_NEAR(panel.left, 64.0, 1e-9);
+  EXPECT_NEAR(panel.width, 824.0, 1e-9);
+  EXPECT_NEAR(panel.top, 734.0, 1e-9);
+  EXPECT_NEAR(panel.height, 170.0, 1e-9);
+  // The path is 80 m level and 80 m up: 80 sqrt(2) m flown; the axis runs 2% past either end.
+  const double flown = 80.0 * std::sqrt(2.0);
+  EXPECT_NEAR(panel.distance_min, -0.02 * flown, 1e-9);
+  EXPECT_NEAR(panel.distance_max, 1.02 * flown, 1e-9);
+  // 10..90 m flown inside the 0..100 m band: the band, 8 m padding each side.
+  EXPECT_NEAR(panel.altitude_min, -8.0, 1e-9);
+  EXPECT_NEAR(panel.altitude_max, 108.0, 1e-9);
+  EXPECT_NEAR(ProfileToPixel(panel, 0.0, 100.0).y(), 734.0 + 170.0 * 8.0 / 116.0, 1e-9);
+  EXPECT_NEAR(ProfileToPixel(panel, flown, 0.0).x(), 64.0 + 824.0 * 1.02 / 1.04, 1e-9);
+
+  // A flight above the ceiling widens the axis to take it in.
+  LaneMission high = mission;
+  high.result.trajectories[0].true_z[40] = 130.0;
+  const MissionLayout widened = LayoutOf3d(high, 1024, 1024);
+  EXPECT_NEAR(widened.profile->altitude_max, 130.0 + 0.08 * 130.0, 1e-9);
+
+  // 2D: no panel, and the layout of the 2D form.
+  LaneMission flat = mission;
+  flat.scenario.dimensions = 2;
+  EXPECT_FALSE(ComputeProfileExtent(flat.scenario, flat.result).has_value());
+  const MissionLayout plane = LayoutOf3d(flat, 1024, 1024);
+  EXPECT_FALSE(plane.profile.has_value());
+  EXPECT_NEAR(plane.plot_top, 70.0, 1e-9);
+  EXPECT_NEAR(plane.pixels_per_metre, 824.0 / 108.0, 1e-9);
+}
+
+TEST_F(MissionPngTest, ThreeDimensionalPathsTakeTheAltitudeColour) {
+  const LaneMission mission = MakeClimbMission();
+  RenderOptions options;
+  options.show_gps = false;
+  options.show_estimates = false;
+  const DecodedImage image = Render(mission, options);
+  const MissionLayout layout = LayoutOf3d(mission, options.width, options.height);
+  // Midway between two points each segment has their mean altitude: 26.5 m near the start, 83.5 m
+  // near the end, of the 0..100 m band.
+  for (const double z : {26.5, 83.5}) {
+    const Vec2 pixel = WorldToPixel(layout, {z, 50.0});  // x = z on this path
+    EXPECT_TRUE(image.HasColourNear(pixel, 1, Viridis(z / 100.0))) << "altitude " << z;
+    EXPECT_FALSE(image.HasColourNear(pixel, 1, kBlue)) << "the UAV's own colour on its path at " << z;
+  }
+  EXPECT_FALSE(image.HasColourNear(WorldToPixel(layout, {26.5, 50.0}), 1, Viridis(0.835)));
+}
+
+TEST_F(MissionPngTest, SidePanelDrawsTheProfileWhereItsAxesPutIt) {
+  const LaneMission mission = MakeClimbMission();
+  RenderOptions options;
+  options.show_gps = false;
+  options.show_estimates = false;
+  const DecodedImage image = Render(mission, options);
+  const MissionLayout layout = LayoutOf3d(mission, options.width, options.height);
+  ASSERT_TRUE(layout.profile.has_value());
+  const ProfilePanel& panel = *layout.profile;
+  // A fraction f along: flown f 80 sqrt(2) m, at 10 + 80 f m; in the UAV's own colour.
+  for (const double f : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+    const double flown = f * 80.0 * std::sqrt(2.0);
+    const double z = 10.0 + 80.0 * f;
+    EXPECT_TRUE(image.HasColourNear(ProfileToPixel(panel, flown, z), 2, kBlue)) << "f = " << f;
+    EXPECT_FALSE(image.HasColourNear(ProfileToPixel(panel, flown, z + 25.0), 2, kBlue)) << "f = " << f;
+  }
+  // The floor and the ceiling are lines across the panel, the band between them the area's colour.
+  const Rgb outline{150, 156, 166};
+  const Rgb area{245, 247, 250};
+  for (const double x : {0.25, 0.75}) {
+    const double flown = x * 80.0 * std::sqrt(2.0);
+    EXPECT_TRUE(image.HasColourNear(ProfileToPixel(panel, flown, 0.0), 1, outline)) << "floor at " << x;
+    EXPECT_TRUE(image.HasColourNear(ProfileToPixel(panel, flown, 100.0), 1, outline)) << "ceiling at " << x;
+  }
+  const Vec2 inside = ProfileToPixel(panel, 90.0, 25.0);  // off the path and the grid lines
+  EXPECT_TRUE(Near(image.At(static_cast<int>(inside.x()), static_cast<int>(inside.y())), area, 0));
+  // The colour bar right of the panel: the floor's colour at its bottom, the ceiling's at its top.
+  const double bar_x = panel.left + panel.width + 27.0;  // 20 px off the panel, 14 px wide
+  EXPECT_TRUE(image.HasColourNear({bar_x, ProfileToPixel(panel, 0.0, 2.0).y()}, 1, Viridis(0.0)));
+  EXPECT_TRUE(image.HasColourNear({bar_x, ProfileToPixel(panel, 0.0, 98.0).y()}, 1, Viridis(1.0)));
+}
+
+TEST_F(MissionPngTest, ThreeDimensionalMissionsRenderAtExtremeSizesAndWithoutABand) {
+  LaneMission mission = MakeClimbMission();
+  for (const auto& [width, height] : std::vector<std::pair<int, int>>{{16, 16}, {4096, 16}, {16, 1200}}) {
+    RenderOptions options;
+    options.width = width;
+    options.height = height;
+    const DecodedImage image = Render(mission, options);
+    EXPECT_EQ(image.width, width);
+    EXPECT_EQ(image.height, height);
+  }
+  mission.scenario.altitude.reset();
+  mission.result.trajectories[0].true_z[3] = std::nan("");
+  EXPECT_EQ(Render(mission).height, 1024);
+}
+
+TEST_F(MissionPngTest, ATwoDimensionalScenarioIgnoresAltitudeFields) {
+  const LaneMission plain = MakeLaneMission();
+  LaneMission stuffed = plain;
+  stuffed.scenario.altitude = AltitudeBand{0.0, 100.0};
+  for (UavSpec& uav : stuffed.scenario.uavs) uav.start_z = uav.target_z = 40.0;
+  for (Trajectory& trajectory : stuffed.result.trajectories) trajectory.true_z.assign(trajectory.true_pos.size(), 70.0);
+  const RenderOptions options;
+  EXPECT_EQ(RenderMissionPng(plain.scenario, plain.result, options),
+            RenderMissionPng(stuffed.scenario, stuffed.result, options));
+  RenderOptions fleet;
+  fleet.view = View::kFleet;
+  EXPECT_EQ(RenderMissionPng(plain.scenario, plain.result, fleet),
+            RenderMissionPng(stuffed.scenario, stuffed.result, fleet));
 }
 
 }  // namespace

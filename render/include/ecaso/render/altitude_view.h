@@ -13,7 +13,9 @@
 // and the side panel's paths in the altitude colour (translucent as in 2D); the extra distance,
 // which colours the paths in 2D, is given in the legend as the fleet's total and the largest
 // UAV's, with its id (the UAV to --focus on). Focus and window apply to the side panel too. The
-// side panel draws the floor and the ceiling; a path outside them widens its altitude axis.
+// side panel draws the band between the floor and the ceiling in the top view's area colour,
+// (245, 247, 250) / (33, 36, 43), the floor and ceiling as lines in (150, 156, 166) / (120, 127,
+// 140) (light / dark background); a path outside them widens its altitude axis.
 // The GIF animation stays a top view, in the 2D colours.
 #pragma once
 
