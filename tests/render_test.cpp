@@ -1030,6 +1030,23 @@ TEST_F(MissionPngTest, SidePanelDrawsTheProfileWhereItsAxesPutIt) {
   EXPECT_TRUE(image.HasColourNear({bar_x, ProfileToPixel(panel, 0.0, 98.0).y()}, 1, Viridis(1.0)));
 }
 
+TEST_F(MissionPngTest, SidePanelMarksACollisionOnBothLinesAtItsTime) {
+  // The crossing flown level at 50 m: at t = 10 s each UAV has flown half of its 80 sqrt(2) m.
+  for (const bool with_collision : {true, false}) {
+    LaneMission mission = MakeCrossingMission(with_collision);
+    mission.scenario.dimensions = 3;
+    mission.scenario.altitude = AltitudeBand{0.0, 100.0};
+    for (Trajectory& trajectory : mission.result.trajectories) {
+      trajectory.true_z.assign(trajectory.true_pos.size(), 50.0);
+    }
+    for (CollisionEvent& collision : mission.result.collision_events) collision.z = 50.0;
+    const DecodedImage image = Render(mission);
+    const MissionLayout layout = LayoutOf3d(mission, 1024, 1024);
+    const Vec2 meeting = ProfileToPixel(*layout.profile, 40.0 * std::sqrt(2.0), 50.0);
+    EXPECT_EQ(image.HasColourNear(meeting, 8, kCollisionRed), with_collision);
+  }
+}
+
 TEST_F(MissionPngTest, ThreeDimensionalMissionsRenderAtExtremeSizesAndWithoutABand) {
   LaneMission mission = MakeClimbMission();
   for (const auto& [width, height] : std::vector<std::pair<int, int>>{{16, 16}, {4096, 16}, {16, 1200}}) {

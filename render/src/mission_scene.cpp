@@ -989,6 +989,7 @@ class MissionPainter {
                          focused ? 1.0 : kFleetPathAlpha, true);
       }
     }
+    PaintProfileConflicts(fleet);
     // The band's names, over the paths, inside the right end.
     const double cap = canvas_.CapHeight(small_px);
     const double inset = 6.0 * S();
@@ -997,6 +998,54 @@ class MissionPainter {
     canvas_.SetClip(std::nullopt);
 
     PaintAltitudeBar(right + 20.0 * S(), ceiling_y, floor_y, title_y, small_px);
+  }
+
+  /// Where a UAV was on the side panel at time t, interpolated between its steps.
+  std::optional<Vec2> ProfilePointAt(const std::string& id, double t) {
+    const auto found = index_by_id_.find(id);
+    if (found == index_by_id_.end() || uavs_[found->second].trajectory == nullptr) return std::nullopt;
+    const Trajectory& trajectory = *uavs_[found->second].trajectory;
+    auto [cached, inserted] = flown_by_id_.try_emplace(id);
+    if (inserted) cached->second = DistanceFlown(trajectory);
+    const std::vector<double>& flown = cached->second;
+    if (flown.empty()) return std::nullopt;
+    std::size_t i = 0;
+    while (i + 1 < flown.size() && TimeOf(trajectory, i + 1) <= t) ++i;
+    std::size_t j = std::min(i + 1, flown.size() - 1);
+    const double span = TimeOf(trajectory, j) - TimeOf(trajectory, i);
+    const double w = span > 0.0 ? std::clamp((t - TimeOf(trajectory, i)) / span, 0.0, 1.0) : 0.0;
+    if (!std::isfinite(flown[i]) || !std::isfinite(flown[j])) return std::nullopt;
+    return ProfileToPixel(*layout_.profile, flown[i] + (flown[j] - flown[i]) * w,
+                          trajectory.true_z[i] + (trajectory.true_z[j] - trajectory.true_z[i]) * w);
+  }
+
+  /// Each collision (both fleet and detail) and, in the fleet view, each near miss, on both UAVs'
+  /// lines at its time: where along their paths, and at what altitude, they met.
+  void PaintProfileConflicts(bool fleet) {
+    const Rgba halo = WithAlpha(theme_.background, 0.8);
+    if (fleet) {
+      const Rgba near_miss = FromArray(kNearMissColour);
+      const double disc = std::max(2.5 * S(), 1.5);
+      for (const NearMiss& miss : near_misses_.events) {
+        if (!InWindow(miss.t) || !ShowsPair(miss.a, miss.b)) continue;
+        for (const std::string* id : {&miss.a, &miss.b}) {
+          const std::optional<Vec2> point = ProfilePointAt(*id, miss.t);
+          if (!point) continue;
+          canvas_.Disc(*point, disc + 1.0 * S(), halo);
+          canvas_.Disc(*point, disc, near_miss);
+        }
+      }
+    }
+    const double radius = std::max(6.0 * S(), 3.0);
+    for (const CollisionEvent& collision : result_.collision_events) {
+      if (fleet && (!InWindow(collision.t) || !ShowsPair(collision.a, collision.b))) continue;
+      for (const std::string* id : {&collision.a, &collision.b}) {
+        const std::optional<Vec2> point = ProfilePointAt(*id, collision.t);
+        if (!point) continue;
+        canvas_.Ring(*point, radius, pens_.collision_thickness + 2.0 * S(), halo);
+        canvas_.Ring(*point, radius, pens_.collision_thickness, theme_.collision);
+      }
+    }
   }
 
   /// The altitude colour bar, on the side panel's own altitude axis: floor at the bottom.
@@ -1458,6 +1507,7 @@ class MissionPainter {
   Vec2 closest_anchor_ = Vec2::Zero();
   std::string safety_label_;
   Vec2 safety_anchor_ = Vec2::Zero();
+  std::unordered_map<std::string, std::vector<double>> flown_by_id_;  ///< 3D: DistanceFlown by UAV
   // Fleet view.
   std::unordered_map<std::string, double> extra_by_id_;
   std::unordered_set<std::string> focus_group_;

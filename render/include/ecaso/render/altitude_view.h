@@ -15,7 +15,10 @@
 // UAV's, with its id (the UAV to --focus on). Focus and window apply to the side panel too. The
 // side panel draws the band between the floor and the ceiling in the top view's area colour,
 // (245, 247, 250) / (33, 36, 43), the floor and ceiling as lines in (150, 156, 166) / (120, 127,
-// 140) (light / dark background); a path outside them widens its altitude axis.
+// 140) (light / dark background); a path outside them widens its altitude axis. Each collision
+// is a red ring (6 px at 1024) on both UAVs' side-panel lines at its time, and in the fleet view
+// each near miss an orange disc, so that the panel tells where along the paths and at what
+// altitude they met.
 // The GIF animation stays a top view, in the 2D colours.
 #pragma once
 
