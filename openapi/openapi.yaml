@@ -666,7 +666,8 @@ components:
         `detail` draws each UAV in its own colour with a legend entry; `fleet` draws thin paths
         coloured by extra distance with a colour bar, and the near misses (pairs closer than their
         required distance), collisions and incursions on top; `auto` is fleet from 32 UAVs on, or
-        when focus or window is given. Default auto.
+        when focus or window is given. Default auto. A 3D scenario's paths are coloured by
+        altitude in both, with a side panel of altitude against distance flown.
       schema:
         type: string
         enum: [auto, detail, fleet]

@@ -233,7 +233,8 @@ void RegisterRunCommand(CLI::App& app, int& exit_code) {
   run->add_option("--png", options->png_path, "Also render the paths to this PNG file");
   run->add_option("--view", options->view,
                   "The picture: detail (each UAV in its colour), fleet (paths coloured by extra distance, near "
-                  "misses and collisions on top), or auto (fleet from 32 UAVs on)")
+                  "misses and collisions on top), or auto (fleet from 32 UAVs on); in 3D both colour the paths by "
+                  "altitude and add a side panel")
       ->capture_default_str();
   run->add_option("--focus", options->focus, "Fleet picture: this UAV and its neighbours in colour, the rest faded");
   run->add_option("--window", options->window, "Fleet picture: only the paths and conflicts between T0,T1 seconds");
