@@ -107,6 +107,8 @@ ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
 ecaso_add_test(geodetic_session_test ecaso_http PkgConfig::GEOGRAPHICLIB)
 # A session's step_deadline: a cut step still keeps the chance constraint (checked brute force).
 ecaso_add_test(step_deadline_test ecaso_http)
+# The engine's clock hook cuts a chosen solve (controller/clock_for_testing.h).
+target_include_directories(step_deadline_test PRIVATE ${ECASO_ENGINE_SRC})
 # The OpenAPI bounds of scenario and session fields against the readers' checks.
 ecaso_add_test(openapi_bounds_test ecaso_http)
 # Obstacles, waypoints and zones read and written; Geodesic measures the zones independently.

@@ -2,6 +2,7 @@
 // chance constraint, and says how it was cut. Safety is checked here from the answer alone:
 // every pair of UAVs, brute force, the least distance of the estimates' linear motion over the
 // step, and the Rice-law collision probability integrated numerically.
+#include "controller/clock_for_testing.h"
 #include "ecaso/validation.h"
 #include "json_codec.h"
 #include "live_session.h"
@@ -195,6 +196,61 @@ TEST(StepDeadline, StepsCutByTheClockAreReplayedFromTheirRecordsAsTheyWereAnswer
   EXPECT_EQ(json::Dump(rebuilt.State()), json::Dump(live.State()));
 }
 
+// Under a mission budget a step over its share is planned again; a re-plan the clock cuts (here
+// the first, by the engine's test hook: no timing race) follows a first plan made in time. The
+// rebuilt session plans that first one again and takes the cut one from the record: every
+// answer byte for byte, each step's epsilon included, and the same state after.
+TEST(StepDeadline, AStepWhoseBudgetReplanTheClockCutIsReplayedAsItWasAnswered) {
+  // circle-8 (radius 5 K / (2 pi) + 20 m), planned at the filter's sigma: its ledger then comes
+  // close to each step's share, and some steps are planned again. Under the largest deadline
+  // only the hook cuts.
+  const Json create = {{"tau", kTau},
+                       {"step_deadline", kMaxStepDeadline},
+                       {"risk", {{"mission", 0.3}}},
+                       {"planner", {{"uncertainty", "filter"}}},
+                       {"uavs", Ring(8, 5.0 + 5.0 * M_PI)}};
+  const Json& uavs = create["uavs"];
+  std::vector<Json> bodies;
+  std::vector<std::string> answers, records;
+  int cut = 0;
+  {
+    live::Session live = MakeSession(create);
+    // Reset on leaving the block, a failed assertion's return included.
+    struct ClockOut {
+      ClockOut() { internal::clock_out_at_solve = 1; }
+      ~ClockOut() { internal::clock_out_at_solve = -1; }
+    } const clock_out;
+    std::mt19937_64 rng(91);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::vector<Vec2> truth;
+    for (const Json& u : uavs) truth.push_back(At(u["start"]));
+    for (int step = 0; step < 12; ++step) {
+      Json fixes = Json::array();
+      for (std::size_t k = 0; k < truth.size(); ++k)
+        fixes.push_back({{"id", uavs[k]["id"]}, {"position", {truth[k].x() + noise(rng), truth[k].y() + noise(rng)}}});
+      bodies.push_back({{"step", step}, {"fixes", fixes}});
+      const live::StepAnswer answer = live.Step(bodies.back());
+      ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+      answers.push_back(live::JsonLine(answer.document));
+      records.push_back(live::EncodeStepRecord(live.last_record()));
+      const Json plain = Plain(answer.document);
+      cut += plain["solver"]["deadline_hit"].get<bool>();
+      for (const Json& u : plain["uavs"]) truth[std::stoul(u["id"].get<std::string>().substr(1))] += At(u["velocity"]) * kTau;
+    }
+    answers.push_back(json::Dump(live.State()));
+  }
+  EXPECT_GT(cut, 0) << "no step was planned again";
+  live::Session rebuilt = MakeSession(create);
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    const std::optional<RecordedStep> record = live::DecodeStepRecord(records[k]);
+    ASSERT_TRUE(record) << records[k];
+    const live::StepAnswer answer = rebuilt.Step(bodies[k], &*record);
+    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+    EXPECT_EQ(live::JsonLine(answer.document), answers[k]) << "step " << k;
+  }
+  EXPECT_EQ(json::Dump(rebuilt.State()), answers.back());
+}
+
 // A record reads back to the same bits, non-finite values included; other text is refused.
 TEST(StepDeadline, AStepRecordReadsBackBitForBit) {
   RecordedStep record;
@@ -214,6 +270,7 @@ TEST(StepDeadline, AStepRecordReadsBackBitForBit) {
   solution.clock_previous = 4;
   solution.clock_hovering = 5;
   record.solution = solution;
+  record.solution_replan = 2;
   const std::optional<RecordedStep> back = live::DecodeStepRecord(live::EncodeStepRecord(record));
   ASSERT_TRUE(back);
   EXPECT_EQ(std::bit_cast<std::uint64_t>(back->solve_ms), std::bit_cast<std::uint64_t>(record.solve_ms));
@@ -238,6 +295,7 @@ TEST(StepDeadline, AStepRecordReadsBackBitForBit) {
   EXPECT_FALSE(s.budget_hit);
   EXPECT_EQ(s.clock_previous, 4);
   EXPECT_EQ(s.clock_hovering, 5);
+  EXPECT_EQ(back->solution_replan, 2);
   EXPECT_FALSE(live::DecodeStepRecord("{}"));
   EXPECT_FALSE(live::DecodeStepRecord("not json"));
   EXPECT_FALSE(live::DecodeStepRecord(R"({"solve_ms": 1, "solution": {"status": "fine"}})"));

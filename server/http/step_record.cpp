@@ -49,6 +49,8 @@ std::string EncodeStepRecord(const RecordedStep& record) {
                        {"budget_hit", s->budget_hit},
                        {"clock_previous", s->clock_previous},
                        {"clock_hovering", s->clock_hovering}};
+    // Absent (a record without a budget's re-plan) is the first plan.
+    if (record.solution_replan > 0) out["solution_replan"] = record.solution_replan;
   }
   return out.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
@@ -90,6 +92,10 @@ std::optional<RecordedStep> DecodeStepRecord(const std::string& text) {
       solution.clock_previous = s.at("clock_previous").get<int>();
       solution.clock_hovering = s.at("clock_hovering").get<int>();
       record.solution = std::move(solution);
+      if (const auto replan = in.find("solution_replan"); replan != in.end()) {
+        record.solution_replan = replan->get<int>();
+        if (record.solution_replan < 0) return std::nullopt;
+      }
     }
   } catch (const Json::exception&) {
     return std::nullopt;

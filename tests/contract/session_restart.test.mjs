@@ -74,6 +74,9 @@ const geodeticFleet = {
     9: { targets: [{ id: 'A', target: lonLat([36, 8]) }], zones: { remove: ['school'] } },
   },
 };
+// The same crossing under a mission budget: each step's epsilon follows from what the steps
+// before it spent, so the rebuilt session must hold the budget's whole account.
+const budgetFleet = { ...metresFleet, session: { ...metresFleet.session, risk: { mission: 0.01 } } };
 const steps = 24;
 
 // The wall-clock field is the only one that differs between runs.
@@ -212,18 +215,27 @@ test('a geodetic session with zones carries on after kill -9 and a restart, answ
   assert.deepEqual(state.obstacles.map((o) => o.name), ['mast', 'tfr']);
 });
 
+test('a session under a mission budget carries on after kill -9 and a restart, answering as an uninterrupted run', async () => {
+  const state = await restartRun(budgetFleet);
+  const budget = state.risk.budget;
+  assert.equal(budget.mission, 0.01);
+  assert.ok(budget.remaining >= 0 && budget.remaining <= 0.01, JSON.stringify(budget));
+  assert.equal(state.epsilon, undefined);
+});
+
 // Steps cut by their deadline depend on the clock, so no second run can repeat them: the session
 // rebuilt after the kill must be the one that answered them. A crowded swap under the least
 // step_deadline is cut at most steps; after kill -9 and a restart the resend of the last step
 // gets the bytes it got before, and the state (every filter and last command) is the one before
-// the kill.
-test('a session whose steps the deadline cut is rebuilt after kill -9 as it answered them', async () => {
+// the kill. Under a mission budget a step may be cut in a re-plan, after a first plan in time.
+for (const [name, extra] of [['', {}], [' under a mission budget', { risk: { mission: 0.01 } }]])
+test(`a session whose steps the deadline cut is rebuilt after kill -9 as it answered them${name}`, async () => {
   const dir = mkdtempSync(path.join(os.tmpdir(), 'ecaso-restart-'));
   try {
     const count = 32;
     const ring = 6 * count / (2 * Math.PI);
     const starts = Array.from({ length: count }, (_, k) => [ring * Math.cos(2 * Math.PI * k / count), ring * Math.sin(2 * Math.PI * k / count)]);
-    const session = { tau: 1.0, step_deadline: 0.001, planner: { method: 'qp' },
+    const session = { tau: 1.0, step_deadline: 0.001, planner: { method: 'qp' }, ...extra,
       uavs: starts.map((p, k) => ({ id: `R${k}`, target: [-p[0], -p[1]] })) };
     const store = path.join(dir, 'sessions.db');
     let server = await startServer(['--session-store', store]);

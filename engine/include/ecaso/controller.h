@@ -209,6 +209,9 @@ struct RecordedStep {
   /// For a step whose solve the clock cut (its solution's wall_clock_hit, clock_previous or
   /// clock_hovering): the planner's answer as given, taken instead of planning again.
   std::optional<StepSolution> solution;
+  /// Which of the step's plans `solution` is: 0 the first, k its k-th budget re-plan
+  /// (StepBudget::replans), the ones before it planned again without the clock.
+  int solution_replan = 0;
 };
 /// The record of a step from its report.
 RecordedStep RecordOf(const StepReport& report);

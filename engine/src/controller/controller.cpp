@@ -1,5 +1,6 @@
 #include "ecaso/controller.h"
 
+#include "controller/clock_for_testing.h"
 #include "controller/controller_core.h"
 #include "controller/critical_path.h"
 #include "controller/fix_monitor.h"
@@ -53,7 +54,11 @@ RecordedStep RecordOf(const StepReport& report) {
   recorded.solve_ms = report.solve_ms;
   recorded.swap_plan_rungs = report.swap_plan_rungs;
   const StepSolution& s = report.solution;
-  if (s.wall_clock_hit || s.clock_previous > 0 || s.clock_hovering > 0) recorded.solution = s;
+  if (s.wall_clock_hit || s.clock_previous > 0 || s.clock_hovering > 0) {
+    recorded.solution = s;
+    // The clock ends a budget's re-plans: the cut plan is the step's last.
+    recorded.solution_replan = report.budget.replans;
+  }
   return recorded;
 }
 
@@ -223,8 +228,8 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
     if (step_deadline_) budget = std::min(budget, std::chrono::duration<double>(*step_deadline_ - solve_began).count());
     // A replayed step that the clock did not cut is planned without one (its deterministic
     // budgets end it as they did); one that it cut takes the answer it gave.
-    if (recorded && recorded->solution) report_.solution = *recorded->solution;
-    else report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{recorded ? kNoClockSeconds : budget});
+    if (recorded && recorded->solution && recorded->solution_replan == 0) report_.solution = *recorded->solution;
+    else report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{SolveSeconds(budget, 0)});
     report_.solve_ms = recorded ? recorded->solve_ms : swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
     const StepSolution& solution = report_.solution;
     report_.deadline_hovering = solution.clock_hovering;
@@ -795,7 +800,8 @@ void ControllerCore::KeepBudget(Clock::time_point solve_began) {
     PlanAgain();
     double left = settings_.StepTimeLimit() - std::chrono::duration<double>(Clock::now() - solve_began).count();
     if (step_deadline_) left = std::min(left, std::chrono::duration<double>(*step_deadline_ - Clock::now()).count());
-    report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{recorded_ ? kNoClockSeconds : std::max(left, 0.0)});
+    if (recorded_ && recorded_->solution && recorded_->solution_replan == budget.replans) report_.solution = *recorded_->solution;
+    else report_.solution = planner_->SolveGuided(problem_, guidance_, SolveBudget{SolveSeconds(std::max(left, 0.0), budget.replans)});
     const StepSolution& solution = report_.solution;
     report_.deadline_hovering = solution.clock_hovering;
     if (solution.clock_hovering > 0) report_.deadline_fallback = DeadlineFallback::kHover;
@@ -805,6 +811,12 @@ void ControllerCore::KeepBudget(Clock::time_point solve_began) {
     Account();
   }
   if (!recorded_) report_.solve_ms = swap_plan_search_ms_ + Milliseconds(Clock::now() - solve_began);
+}
+
+// The wall clock a solve gets: none in a replay, whose record holds any plan the clock cut.
+double ControllerCore::SolveSeconds(double left, int replan) const {
+  if (recorded_) return kNoClockSeconds;
+  return replan == clock_out_at_solve ? -1.0 : left;
 }
 
 // What no plan can spend less than on the pairs and obstacles: each chord contains its start,

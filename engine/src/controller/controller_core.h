@@ -64,6 +64,7 @@ class ControllerCore {
   double StepsLeft() const;
   void PlanAgain();
   void KeepBudget(Clock::time_point solve_began);
+  double SolveSeconds(double left, int replan) const;
   BudgetShortfall Shortfall() const;
   double HoverFloor();
   void Fired(ControllerRule rule, int count) { report_.rules_fired[static_cast<std::size_t>(rule)] += count; }
