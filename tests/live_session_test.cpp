@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -181,6 +182,35 @@ TEST(LiveSession, ObstaclesComeAtCreateAndChangeByPatch) {
   EXPECT_EQ(again.spec->settings.obstacles[0].holes, parsed.spec->settings.obstacles[0].holes);
   EXPECT_EQ(again.spec->settings.obstacle_epsilon, 0.001);
   EXPECT_EQ(again.spec->uavs[0].on_arrival, OnArrival::kHover);
+}
+
+// A patch is checked as a create is, from the session's own settings: a budget (exclusive with
+// an obstacle_epsilon given) takes an obstacle, a UAV and a target, and its account carries on.
+TEST(LiveSession, APatchOfABudgetedSessionKeepsItsBudget) {
+  live::Session session = MakeSession(R"({"risk": {"mission": 0.01},
+      "uavs": [{"id": "A", "target": [60, 0]}, {"id": "B", "target": [0, 2]}]})");
+  const live::StepAnswer first = session.Step({{"step", 0}, {"fixes", {Fix("A", 0.0, 0.0), Fix("B", 60.0, 2.0)}}});
+  ASSERT_EQ(first.outcome, live::StepOutcome::kAnswered);
+  const live::PatchAnswer patch = session.Patch(Json::parse(R"({"obstacles": {"add": [{"name": "mast", "circle": {"center": [30, 30], "radius": 2}}]},
+      "join": [{"id": "C", "target": [30, -20]}], "targets": [{"id": "A", "target": [60, 4]}]})"));
+  std::vector<std::string> paths;
+  for (const FieldError& e : patch.errors) paths.push_back(e.path + ": " + e.message);
+  EXPECT_EQ(paths, std::vector<std::string>{});
+  const json::Document state = session.State();
+  EXPECT_EQ(state["risk"]["budget"]["mission"], 0.01);
+  EXPECT_FALSE(state.contains("epsilon"));
+  ASSERT_EQ(state["obstacles"].size(), 1u);
+  const live::StepAnswer second =
+      session.Step({{"step", 1}, {"fixes", {Fix("A", 5.0, 0.0), Fix("B", 55.0, 2.0), Fix("C", 30.0, 20.0)}}});
+  ASSERT_EQ(second.outcome, live::StepOutcome::kAnswered);
+  const json::Document& budget = second.document["risk"]["budget"];
+  EXPECT_EQ(budget["mission"], 0.01);
+  // What is left is delta less each step's ledger, at most its share.
+  double charged = 0.0;
+  for (const json::Document* answer : {&first.document, &second.document})
+    charged += std::min((*answer)["risk"]["step"].get<double>(), (*answer)["risk"]["budget"]["share"].get<double>());
+  EXPECT_NEAR(budget["remaining"].get<double>(), 0.01 - charged, 1e-15);
+  EXPECT_LE(budget["step_epsilon"].get<double>(), budget["share"].get<double>());
 }
 
 TEST(LiveSession, ASessionWithoutAirspaceAnswersAsBefore) {

@@ -553,17 +553,8 @@ std::optional<Session::Airspace> Session::PatchedAirspace(const nlohmann::json& 
   }
   if (errors.size() > before) return std::nullopt;
   // The same checks as a create's: the session's settings, UAVs and the new obstacles together.
-  Scenario scenario;
-  const ControllerSettings& settings = controller_.settings();
-  scenario.epsilon = settings.epsilon;
-  scenario.tau = settings.tau;
-  scenario.arrival_tolerance = settings.arrival_tolerance;
-  scenario.arrival_priority = settings.arrival_priority;
-  scenario.planner = settings.planner;
-  scenario.filter = settings.filter;
+  Scenario scenario = ScenarioOf(controller_.settings());
   scenario.stall_steps = stall_steps_;
-  scenario.obstacle_epsilon = settings.obstacle_epsilon;
-  scenario.step_deadline = settings.step_deadline;
   for (const ControlledUav& u : controller_.uavs()) scenario.uavs.push_back(u.spec);
   scenario.obstacles = next.obstacles;
   ValidationLimits limits;

@@ -46,6 +46,9 @@ struct ControllerSettings {
 
 /// The settings of a scenario that Validate() accepts.
 ControllerSettings ControllerSettingsOf(const Scenario& scenario);
+/// Its inverse: a scenario with these settings, ControllerSettingsOf giving them back; the
+/// fields they do not hold (UAVs, steps, seed, output) are left at their defaults.
+Scenario ScenarioOf(const ControllerSettings& settings);
 
 /// One active UAV's answer for a step, in slot order.
 struct UavCommand {

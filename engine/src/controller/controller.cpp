@@ -79,6 +79,24 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   return settings;
 }
 
+Scenario ScenarioOf(const ControllerSettings& settings) {
+  Scenario scenario;
+  scenario.epsilon = settings.epsilon;
+  scenario.tau = settings.tau;
+  scenario.arrival_tolerance = settings.arrival_tolerance;
+  scenario.arrival_priority = settings.arrival_priority;
+  scenario.planner = settings.planner;
+  scenario.filter = settings.filter;
+  scenario.obstacles = settings.obstacles;
+  // A budget is exclusive with an obstacle_epsilon given: its settings' is the default epsilon's.
+  if (settings.mission_risk) scenario.risk.mission = settings.mission_risk;
+  else scenario.obstacle_epsilon = settings.obstacle_epsilon;
+  scenario.dimensions = settings.dimensions;
+  if (settings.dimensions == 3) scenario.altitude = settings.altitude;
+  scenario.step_deadline = settings.step_deadline;
+  return scenario;
+}
+
 Controller::Controller(const ControllerSettings& settings, const std::vector<UavSpec>& uavs)
     : core_(std::make_unique<internal::ControllerCore>(settings, uavs)) {}
 Controller::~Controller() = default;
