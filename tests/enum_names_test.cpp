@@ -49,6 +49,7 @@ TEST(EnumNames, EveryTableRoundTrips) {
   ExpectRoundTrip<SolveStatus>();
   ExpectRoundTrip<RequirementSource>();
   ExpectRoundTrip<ControllerRule>();
+  ExpectRoundTrip<BudgetShortfall>();
   EXPECT_EQ(NameTable(SolveStatus{}).size(), static_cast<std::size_t>(kSolveStatusCount));
 }
 
@@ -63,6 +64,8 @@ TEST(EnumNames, TablesCoverEveryValue) {
   for (int v = 0; v < kSolveStatusCount; ++v) EXPECT_STRNE(AsString(static_cast<SolveStatus>(v)), "unknown") << v;
   for (int v = 0; v < kRequirementSourceCount; ++v) EXPECT_STRNE(AsString(static_cast<RequirementSource>(v)), "unknown") << v;
   for (int v = 0; v < kControllerRuleCount; ++v) EXPECT_STRNE(AsString(static_cast<ControllerRule>(v)), "unknown") << v;
+  EXPECT_EQ(NameTable(BudgetShortfall{}).size(), static_cast<std::size_t>(kBudgetShortfallCount));
+  for (int v = 0; v < kBudgetShortfallCount; ++v) EXPECT_STRNE(AsString(static_cast<BudgetShortfall>(v)), "unknown") << v;
 }
 
 // Every `enum: [..]` (and `required: [..]`) list of the spec, by the property key it belongs to:
@@ -124,6 +127,11 @@ TEST(EnumNames, OpenApiEnumsMatchTheTables) {
     ASSERT_TRUE(spec.enums.count(key)) << key << " has no enum in the spec";
     for (const NameSet& listed : spec.enums.at(key)) EXPECT_EQ(listed, names) << key;
   }
+  // A kept step's reason is written null, not "none".
+  NameSet shortfalls = TableNames<BudgetShortfall>();
+  shortfalls.erase(AsString(BudgetShortfall::kNone));
+  ASSERT_TRUE(spec.enums.count("BudgetShortfall"));
+  for (const NameSet& listed : spec.enums.at("BudgetShortfall")) EXPECT_EQ(listed, shortfalls);
   // `status` is the mission's status in a result, the step's (plus `idle`) in a session step's
   // solver, and `ok` in the health answer; a session's own (SessionStatus) has the mission's names
   // for a fleet that arrived or jammed, and `flying`.

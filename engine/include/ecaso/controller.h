@@ -164,7 +164,8 @@ enum class BudgetShortfall {
   kIntruders,
   kExhausted,    ///< the budget left was below the least epsilon the chance math covers
 };
-const char* AsString(BudgetShortfall reason);
+inline constexpr int kBudgetShortfallCount = 9;
+const char* AsString(BudgetShortfall reason);  ///< kNone is "none"; results write null for it
 
 /// The step's part of a mission budget; `active` false without one.
 struct StepBudget {

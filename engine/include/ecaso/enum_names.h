@@ -34,6 +34,7 @@ std::span<const EnumName<MissionStatus>> NameTable(MissionStatus);
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus);
 std::span<const EnumName<RequirementSource>> NameTable(RequirementSource);
 std::span<const EnumName<ControllerRule>> NameTable(ControllerRule);
+std::span<const EnumName<BudgetShortfall>> NameTable(BudgetShortfall);
 
 /// The value named `name`, or nullopt for a name not in the table.
 template <class Enum>

@@ -5,24 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace ecaso {
-
-const char* AsString(BudgetShortfall reason) {
-  switch (reason) {
-    case BudgetShortfall::kNone: return "none";
-    case BudgetShortfall::kStartSeparation: return "start_separation";
-    case BudgetShortfall::kDeadline: return "deadline";
-    case BudgetShortfall::kFallback: return "fallback";
-    case BudgetShortfall::kYoungFilter: return "young_filter";
-    case BudgetShortfall::kPairs: return "pairs";
-    case BudgetShortfall::kObstacles: return "obstacles";
-    case BudgetShortfall::kIntruders: return "intruders";
-    case BudgetShortfall::kExhausted: return "exhausted";
-  }
-  return "unknown";
-}
-
-namespace internal {
+namespace ecaso::internal {
 
 double BudgetGridEpsilon(double epsilon) {
   if (!(epsilon > kMinEpsilon)) return kMinEpsilon;
@@ -70,5 +53,4 @@ void RiskBudget::Spend(const StepRisk& risk, double share, double epsilon, bool 
   last_spent_ = irreducible ? kBudgetAim * share : risk.Total();
 }
 
-}  // namespace internal
-}  // namespace ecaso
+}  // namespace ecaso::internal

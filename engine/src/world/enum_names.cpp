@@ -58,6 +58,16 @@ constexpr std::array<EnumName<ControllerRule>, kControllerRuleCount> kController
      {ControllerRule::kEscape, "escape"},
      {ControllerRule::kIntruder, "intruder"},
      {ControllerRule::kLostTrack, "lost_track"}}};
+constexpr std::array<EnumName<BudgetShortfall>, kBudgetShortfallCount> kBudgetShortfalls{
+    {{BudgetShortfall::kNone, "none"},
+     {BudgetShortfall::kStartSeparation, "start_separation"},
+     {BudgetShortfall::kDeadline, "deadline"},
+     {BudgetShortfall::kFallback, "fallback"},
+     {BudgetShortfall::kYoungFilter, "young_filter"},
+     {BudgetShortfall::kPairs, "pairs"},
+     {BudgetShortfall::kObstacles, "obstacles"},
+     {BudgetShortfall::kIntruders, "intruders"},
+     {BudgetShortfall::kExhausted, "exhausted"}}};
 
 template <class Enum>
 const char* NameIn(std::span<const EnumName<Enum>> table, Enum value) {
@@ -80,6 +90,7 @@ std::span<const EnumName<MissionStatus>> NameTable(MissionStatus) { return kMiss
 std::span<const EnumName<SolveStatus>> NameTable(SolveStatus) { return kSolveStatuses; }
 std::span<const EnumName<RequirementSource>> NameTable(RequirementSource) { return kRequirementSources; }
 std::span<const EnumName<ControllerRule>> NameTable(ControllerRule) { return kControllerRules; }
+std::span<const EnumName<BudgetShortfall>> NameTable(BudgetShortfall) { return kBudgetShortfalls; }
 
 const char* AsString(PlannerMethod method) { return NameIn(NameTable(method), method); }
 const char* AsString(SeparationForm form) { return NameIn(NameTable(form), form); }
@@ -93,5 +104,6 @@ const char* AsString(MissionStatus status) { return NameIn(NameTable(status), st
 const char* AsString(SolveStatus status) { return NameIn(NameTable(status), status); }
 const char* AsString(RequirementSource source) { return NameIn(NameTable(source), source); }
 const char* AsString(ControllerRule rule) { return NameIn(NameTable(rule), rule); }
+const char* AsString(BudgetShortfall reason) { return NameIn(NameTable(reason), reason); }
 
 }  // namespace ecaso
