@@ -30,7 +30,7 @@ TEST(ScenarioCommand, SameSeedSameBytesOtherSeedOtherBytes) {
 
 TEST(ScenarioCommand, OutputRoundTripsThroughTheReader) {
   for (const std::string arguments : {"scenario random --uavs 60 --seed 11 --method linearized --sigma 0.001",
-                                      "scenario circle --uavs 16 --method nlp"}) {
+                                      "scenario circle --uavs 16 --method nlp", "scenario sphere --uavs 40 --radius 30"}) {
     const Outcome run = RunShell(Ecaso(arguments));
     ASSERT_EQ(run.exit_code, 0) << arguments;
     const ecaso::json::ScenarioParse parse = ecaso::json::ParseScenarioText(run.output);
@@ -67,6 +67,12 @@ TEST(ScenarioCommand, BadOptionsExitTwoNamingTheOption) {
       {"scenario random --uavs 8 --method fastest", "--method"},
       {"scenario random --uavs 8 --seed -3", "--seed"},
       {"scenario square --uavs 8", "subcommand"},
+      {"scenario sphere --uavs 24 --radius 2", "--radius"},
+      {"scenario sphere --uavs 24 --radius nan", "--radius"},
+      {"scenario sphere --uavs 24 --radius -1", "--radius"},
+      {"scenario sphere --uavs 24 --dims 2", "--dims"},
+      {"scenario sphere --uavs 24 --level 50", "--level"},
+      {"scenario sphere --uavs 0", "--uavs"},
   };
   for (const auto& [arguments, option] : cases) {
     const Outcome run = RunShell(Ecaso(arguments) + " 2>&1");

@@ -1,5 +1,5 @@
-// Generated fleets: every constraint of random-K and circle-K checked by brute force, and the
-// same settings giving the same scenario.
+// Generated fleets: every constraint of random-K, circle-K and sphere-K checked by brute force,
+// and the same settings giving the same scenario.
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "ecaso/validation.h"
@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -24,6 +25,7 @@ Scenario Make(GeneratedLayout layout, int uavs, std::uint64_t seed = 1) {
   settings.layout = layout;
   settings.uavs = uavs;
   settings.seed = seed;
+  if (layout == GeneratedLayout::kSphere) settings.dimensions = 3;
   const ecaso::GeneratedScenario generated = ecaso::GenerateScenario(settings);
   EXPECT_TRUE(generated.scenario) << generated.error;
   return *generated.scenario;
@@ -162,6 +164,117 @@ TEST_P(CircleLayout, EvenlySpacedOnTheRingBoundForTheAntipode) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, CircleLayout, ::testing::Values(1, 2, 16, 64, 256));
+
+// The sphere-K layout in the frame of its centre: each UAV's start and target as 3D points.
+struct SpherePoints {
+  std::vector<Eigen::Vector3d> starts, targets;
+};
+
+SpherePoints CentredPoints(const Scenario& s, double radius) {
+  const Eigen::Vector3d centre(0.0, 0.0, radius + 10.0);
+  SpherePoints points;
+  for (const auto& u : s.uavs) {
+    points.starts.push_back(Eigen::Vector3d(u.start.x(), u.start.y(), u.start_z) - centre);
+    points.targets.push_back(Eigen::Vector3d(u.target.x(), u.target.y(), u.target_z) - centre);
+  }
+  return points;
+}
+
+double LeastPairDistance3(const std::vector<Eigen::Vector3d>& points) {
+  double least = INFINITY;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t j = i + 1; j < points.size(); ++j) least = std::min(least, (points[i] - points[j]).norm());
+  return least;
+}
+
+class SphereLayout : public ::testing::TestWithParam<int> {};
+
+// Every UAV on the sphere of radius 3.5 sqrt(K) about (0, 0, R + 10), bound for its antipode,
+// inside a band that holds the sphere with 10 m to spare; neighbours (brute force over all
+// pairs) at least the 9.3 m the header promises, and about 3.09 R / sqrt(K), the Fibonacci
+// lattice's spacing, from 24 UAVs on; the points spread evenly: each octant holds K / 8 of them.
+TEST_P(SphereLayout, EvenlyOnTheSphereBoundForTheAntipode) {
+  const int k = GetParam();
+  const Scenario s = Make(GeneratedLayout::kSphere, k);
+  ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
+  ExpectIssueDefaults(s);
+  const double radius = 3.5 * std::sqrt(static_cast<double>(k));
+  EXPECT_EQ(s.dimensions, 3);
+  ASSERT_TRUE(s.altitude);
+  EXPECT_EQ(s.altitude->min, 0.0);
+  EXPECT_NEAR(s.altitude->max, 2.0 * radius + 20.0, 1e-9 * radius);
+  const SpherePoints points = CentredPoints(s, radius);
+  std::array<int, 8> octants{};
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    ASSERT_FALSE(s.uavs[i].sigma_vertical) << "the default 1.5 sigma";
+    ASSERT_NEAR(points.starts[i].norm(), radius, 1e-9 * radius) << i;
+    ASSERT_NEAR((points.targets[i] + points.starts[i]).norm(), 0.0, 1e-9 * radius) << i;
+    const Eigen::Vector3d& p = points.starts[i];
+    ++octants[static_cast<std::size_t>((p.x() > 0) + 2 * (p.y() > 0) + 4 * (p.z() > 0))];
+  }
+  if (k >= 2) {
+    const double least = LeastPairDistance3(points.starts);
+    EXPECT_GE(least, 9.3) << k;
+    // The antipode map is an isometry: targets are spaced as the starts are.
+    EXPECT_NEAR(LeastPairDistance3(points.targets), least, 1e-9 * radius);
+    if (k >= 24) {
+      EXPECT_NEAR(least, 3.09 * radius / std::sqrt(static_cast<double>(k)), 0.01 * least) << k;
+    }
+  }
+  if (k >= 512) {
+    for (const int count : octants) EXPECT_NEAR(count, k / 8.0, 0.05 * k / 8.0);
+  }
+  EXPECT_EQ(s.name, "sphere-" + std::to_string(k));
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, SphereLayout, ::testing::Values(1, 2, 3, 24, 100, 812));
+
+// --radius: the least admissible radius keeps neighbours 3 m apart (brute force), 1 % less is
+// refused, and the setting is the sphere's alone.
+TEST(Generator, SphereRadiusIsChecked) {
+  GeneratorSettings settings;
+  settings.layout = GeneratedLayout::kSphere;
+  settings.dimensions = 3;
+  settings.uavs = 200;
+  const double least = ecaso::SphereLeastRadius(settings.uavs);
+  settings.radius = least;
+  const auto at_least = ecaso::GenerateScenario(settings);
+  ASSERT_TRUE(at_least.scenario) << at_least.error;
+  const double spacing = LeastPairDistance3(CentredPoints(*at_least.scenario, least).starts);
+  EXPECT_GE(spacing, 3.0 - 1e-9);
+  EXPECT_LT(spacing, 3.0 + 1e-6);
+  EXPECT_TRUE(ecaso::Validate(*at_least.scenario).empty()) << ecaso::Validate(*at_least.scenario).front().message;
+  for (const double radius : {0.99 * least, 0.0, -5.0, std::nan(""), HUGE_VAL, 10001.0}) {
+    settings.radius = radius;
+    const auto out = ecaso::GenerateScenario(settings);
+    EXPECT_FALSE(out.scenario) << radius;
+    EXPECT_EQ(out.error.rfind("radius ", 0), 0u) << radius << ": " << out.error;
+  }
+  settings.radius.reset();
+  settings.dimensions = 2;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("dims ", 0), 0u);
+  settings.dimensions = 3;
+  settings.level = 50.0;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("level ", 0), 0u);
+  settings.level.reset();
+  settings.layout = GeneratedLayout::kCircle;
+  settings.radius = 100.0;
+  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("radius ", 0), 0u);
+}
+
+// A small sphere swap flies under the default planner: every UAV through the middle, none in contact.
+TEST(GeneratedSphere, TwentyFourUavsSwapWithoutACollision) {
+  for (const std::uint64_t seed : {1u, 2u}) {
+    GeneratorSettings settings;
+    settings.layout = GeneratedLayout::kSphere;
+    settings.dimensions = 3;
+    settings.uavs = 24;
+    settings.seed = seed;
+    const ecaso::MissionResult result = ecaso::RunMission(*ecaso::GenerateScenario(settings).scenario);
+    EXPECT_EQ(result.status, ecaso::MissionStatus::kCompleted) << seed;
+    EXPECT_EQ(result.metrics.collisions, 0) << seed;
+  }
+}
 
 TEST(Generator, BadSettingsNameTheSetting) {
   GeneratorSettings settings;

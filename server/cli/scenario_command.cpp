@@ -1,4 +1,5 @@
-// ecaso scenario random --uavs K [--seed S] | circle --uavs K: a generated fleet, as scenario JSON.
+// ecaso scenario random --uavs K [--seed S] | circle --uavs K | sphere --uavs K [--radius R]: a
+// generated fleet, as scenario JSON.
 #include "cli_io.h"
 #include "commands.h"
 #include "ecaso/enum_names.h"
@@ -26,6 +27,7 @@ struct ScenarioOptions {
   int obstacles = 0;
   int dims = 2;
   std::optional<double> level;
+  std::optional<double> radius;
 };
 
 int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
@@ -37,6 +39,7 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
   settings.obstacles = o.obstacles;
   settings.dimensions = o.dims;
   settings.level = o.level;
+  settings.radius = o.radius;
   // CLI11 admits only the table's names, so the lookup cannot miss.
   settings.method = FromString<PlannerMethod>(o.method).value_or(PlannerSettings{}.method);
   const GeneratedScenario generated = GenerateScenario(settings);
@@ -69,12 +72,16 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
 
 const CLI::Validator kSeed = http::IntegerIn(std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max());
 
-void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
+void AddFleetOptions(CLI::App* cmd, ScenarioOptions& o) {
   cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(http::IntegerIn(1, kMaxGeneratedUavs));
   cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--method", o.method, "planner.method of the scenario (default: the scenario default, qp)")
       ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
+}
+
+void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
+  AddFleetOptions(cmd, o);
   cmd->add_option("--dims", o.dims,
                   "2 (default), or 3: the same horizontal layout, with altitudes in an airspace of 0 to 100 m")
       ->check(http::IntegerIn(2, 3));
@@ -86,7 +93,7 @@ void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
 }  // namespace
 
 void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
-  CLI::App* scenario = app.add_subcommand("scenario", "Write a generated fleet scenario (random-K, circle-K) as JSON");
+  CLI::App* scenario = app.add_subcommand("scenario", "Write a generated fleet scenario (random-K, circle-K, sphere-K) as JSON");
   scenario->require_subcommand(1);
 
   auto random_options = std::make_shared<ScenarioOptions>();
@@ -108,6 +115,21 @@ void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
   circle->add_option("--seed", circle_options->seed, "The scenario's GPS noise seed (default 1)")
       ->check(kSeed);
   circle->callback([circle_options, &exit_code] { exit_code = Generate(GeneratedLayout::kCircle, *circle_options); });
+
+  auto sphere_options = std::make_shared<ScenarioOptions>();
+  sphere_options->dims = 3;
+  CLI::App* sphere = scenario->add_subcommand(
+      "sphere", "3D: K UAVs evenly on a sphere (a Fibonacci lattice), each flying to its antipode, in an airspace "
+                "of 0 to 2 (R + 10) m; sigma_vertical 1.5 sigma");
+  AddFleetOptions(sphere, *sphere_options);
+  sphere->add_option("--radius", sphere_options->radius,
+                     "Sphere radius R, m (default 3.5 sqrt(K): 154 m^2 a UAV, as RVO2-3D's Sphere demo, 812 UAVs on "
+                     "100 m; nearest neighbours about 10.8 m apart, beyond the 6.96 m a pair needs on its first fixes "
+                     "at sigma 1 m); at least the radius that keeps neighbours 3 m apart");
+  sphere->add_option("--dims", sphere_options->dims, "3 (the default and only value: the sphere is 3D)")
+      ->check(http::IntegerIn(3, 3));
+  sphere->add_option("--seed", sphere_options->seed, "The scenario's GPS noise seed (default 1)")->check(kSeed);
+  sphere->callback([sphere_options, &exit_code] { exit_code = Generate(GeneratedLayout::kSphere, *sphere_options); });
 }
 
 }  // namespace ecaso::cli

@@ -1,4 +1,4 @@
-// Generated fleets for tests, benchmarks and sweeps: random-K and circle-K.
+// Generated fleets for tests, benchmarks and sweeps: random-K, circle-K and sphere-K.
 // Pure functions: the same options give the same scenario, bit for bit, on every run.
 // Units are SI: m, s, m/s.
 #pragma once
@@ -17,6 +17,9 @@ enum class GeneratedLayout {
   kRandom,
   /// K UAVs evenly spaced on a circle of radius 5 K / (2 pi) + 20 m, each bound for its antipode.
   kCircle,
+  /// 3D: K UAVs on a Fibonacci lattice on a sphere (radius SphereRadius(K) unless set), each
+  /// bound for its antipode, in an airspace of [0, 2 radius + 2 kGeneratedAltitudeClearance] m.
+  kSphere,
 };
 const char* AsString(GeneratedLayout layout);
 
@@ -37,6 +40,9 @@ struct GeneratorSettings {
   int dimensions = 2;
   /// 3D only: every start and target at this altitude, m, in [clearance, band - clearance].
   std::optional<double> level;
+  /// kSphere only: the sphere's radius, m, in [SphereLeastRadius(K), kMaxSphereRadius];
+  /// absent: SphereRadius(K).
+  std::optional<double> radius;
 };
 
 inline constexpr double kGeneratedAltitudeBand = 100.0;      ///< m: the 3D airspace's ceiling (floor 0)
@@ -59,6 +65,21 @@ inline constexpr int kGeneratedExtraSteps = 20;
 double RandomSquareSide(int uavs);
 /// Radius of the circle-K ring, m.
 double CircleRadius(int uavs);
+
+inline constexpr double kMaxSphereRadius = 10000.0;  ///< m: the polar flight's bound stays within max_steps
+/// Default radius of the sphere-K layout, 3.5 sqrt(K) m: about 154 m^2 of sphere a UAV, the
+/// density of RVO2-3D's Sphere demo (812 UAVs on 100 m). Nearest neighbours on the Fibonacci
+/// lattice are then about 10.8 m apart (at least 9.3 m), beyond the 6.96 m lean-proof separation
+/// at sigma 1 m and 1.5 m vertical, so no pair starts within its first-fix requirement.
+double SphereRadius(int uavs);
+/// The i-th of K points of the Fibonacci lattice on the unit sphere: z = 1 - (2i + 1) / K, turned
+/// by the golden angle from one to the next.
+Eigen::Vector3d FibonacciSpherePoint(int index, int uavs);
+/// Least distance between two of the K lattice points on the unit sphere (a scan of the points,
+/// which the lattice lists by falling z, within the best distance so far in z).
+double SphereLeastUnitSpacing(int uavs);
+/// Least radius whose neighbours are kGeneratedSpacing apart, m.
+double SphereLeastRadius(int uavs);
 
 struct GeneratedScenario {
   std::optional<Scenario> scenario;  ///< set when `error` is empty

@@ -204,6 +204,28 @@ Scenario Circle(const GeneratorSettings& settings) {
   return s;
 }
 
+// The sphere swap: every straight line passes through the centre, at times spread by the climb
+// limit (a polar UAV flies 2 R at v_max_vertical, an equatorial one at v_max).
+Scenario Sphere(const GeneratorSettings& settings) {
+  const int count = settings.uavs;
+  const double radius = settings.radius.value_or(SphereRadius(count));
+  Scenario s = Base(settings, "sphere-" + std::to_string(count));
+  s.dimensions = 3;
+  s.altitude = AltitudeBand{0.0, 2.0 * (radius + kGeneratedAltitudeClearance)};
+  s.area = Area{Vec2(-radius, -radius), Vec2(radius, radius)};
+  const double centre_z = radius + kGeneratedAltitudeClearance;
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3d p = radius * FibonacciSpherePoint(k, count);
+    UavSpec& u = s.uavs[static_cast<std::size_t>(k)];
+    u.start = p.head<2>();
+    u.target = -u.start;
+    u.start_z = centre_z + p.z();
+    u.target_z = centre_z - p.z();
+  }
+  s.max_steps = FittedMaxSteps(s);
+  return s;
+}
+
 }  // namespace
 
 const char* AsString(GeneratedLayout layout) {
@@ -212,6 +234,8 @@ const char* AsString(GeneratedLayout layout) {
       return "random";
     case GeneratedLayout::kCircle:
       return "circle";
+    case GeneratedLayout::kSphere:
+      return "sphere";
   }
   return "unknown";
 }
@@ -219,6 +243,28 @@ const char* AsString(GeneratedLayout layout) {
 double RandomSquareSide(int uavs) { return 20.0 * std::sqrt(static_cast<double>(uavs)); }
 
 double CircleRadius(int uavs) { return 5.0 * uavs / (2.0 * M_PI) + 20.0; }
+
+double SphereRadius(int uavs) { return 3.5 * std::sqrt(static_cast<double>(uavs)); }
+
+Eigen::Vector3d FibonacciSpherePoint(int index, int uavs) {
+  const double golden_angle = M_PI * (3.0 - std::sqrt(5.0));
+  const double z = 1.0 - (2.0 * index + 1.0) / uavs;
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  const double angle = golden_angle * index;
+  return {r * std::cos(angle), r * std::sin(angle), z};
+}
+
+double SphereLeastUnitSpacing(int uavs) {
+  std::vector<Eigen::Vector3d> points(static_cast<std::size_t>(std::max(0, uavs)));
+  for (int k = 0; k < uavs; ++k) points[static_cast<std::size_t>(k)] = FibonacciSpherePoint(k, uavs);
+  double least = 2.0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (std::size_t j = i + 1; j < points.size() && points[i].z() - points[j].z() < least; ++j)
+      least = std::min(least, (points[i] - points[j]).norm());
+  return least;
+}
+
+double SphereLeastRadius(int uavs) { return uavs < 2 ? 0.0 : kGeneratedSpacing / SphereLeastUnitSpacing(uavs); }
 
 GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
   GeneratedScenario out;
@@ -256,6 +302,33 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
       out.error = text.str();
       return out;
     }
+  }
+  if (settings.radius && settings.layout != GeneratedLayout::kSphere) {
+    out.error = "radius is only for the sphere layout";
+    return out;
+  }
+  if (settings.layout == GeneratedLayout::kSphere) {
+    if (settings.dimensions != 3) {
+      out.error = "dims must be 3 in the sphere layout (got " + std::to_string(settings.dimensions) + ")";
+      return out;
+    }
+    if (settings.level) {
+      out.error = "level is not for the sphere layout: its altitudes are the sphere's";
+      return out;
+    }
+    if (settings.radius) {
+      const double least = SphereLeastRadius(settings.uavs);
+      if (!(*settings.radius > 0.0 && *settings.radius >= least && *settings.radius <= kMaxSphereRadius)) {
+        std::ostringstream text;
+        text << "radius must be > 0 and in [" << least << ", " << kMaxSphereRadius << "] m for " << settings.uavs
+             << " UAVs, so that neighbours are at least " << kGeneratedSpacing << " m apart (got " << *settings.radius
+             << ")";
+        out.error = text.str();
+        return out;
+      }
+    }
+    out.scenario = Sphere(settings);
+    return out;
   }
   if (settings.layout == GeneratedLayout::kCircle) {
     out.scenario = Circle(settings);
