@@ -193,6 +193,7 @@ std::map<std::string, std::vector<std::string>> IntegerOptions() {
       {"sweep", "sweep x.json --out x"},
       {"scenario random", "scenario random --uavs 4"},
       {"scenario circle", "scenario circle --uavs 4"},
+      {"scenario sphere", "scenario sphere --uavs 4"},
       {"worker", "worker"}};
   ParsedApp parsed;
   std::map<std::string, std::vector<std::string>> options;
