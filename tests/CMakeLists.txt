@@ -131,6 +131,8 @@ ecaso_add_test(three_d_test ecaso_json ecaso_test_support)
 target_include_directories(three_d_test PRIVATE ${ECASO_ENGINE_SRC})
 ecaso_add_test(qp_3d_test ecaso_json ecaso_test_support)
 target_include_directories(qp_3d_test PRIVATE ${ECASO_ENGINE_SRC})
+# qp in 3D: UAVs due at pads closer than their separation land one after the other.
+ecaso_add_test(qp_3d_landing_test ecaso_engine)
 
 # The replay page in headless Chromium, driven by playwright-core (npm ci) from node.
 if(ECASO_BROWSER_TESTS)

@@ -17,6 +17,9 @@
 // the cap's normal nearest to vertical (the higher one climbs); later solves re-linearise on the
 // normal through the closest point of the last answer's chord, which that answer keeps, so the
 // objective never rises.
+// Pads closer than a pair's R cannot both be reached: the UAV due later aims over or under its
+// own pad, clear of the other's, until that one has landed (HoldOverPads). Only the objective
+// changes; every row is the same.
 #include "solvers/dual_active_set_qp.h"
 #include "step/planners_internal.h"
 #include "step/step_decomposition.h"
@@ -27,6 +30,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace ecaso::internal {
 namespace {
@@ -59,6 +64,9 @@ constexpr double kClearOfTheBall = 1e-2;
 // A pair held where it is is asked for its distance less this, m (the 2D qp's).
 constexpr double kStayWhereItIs = 1e-8;
 constexpr int kMaxScpIterations = 10;
+// A UAV held off a pad keeps this much beyond the pair's R from it, so that one hovering short
+// of its own pad leaves the other room (the 2D landing order's margin), m.
+constexpr double kHoldMargin = 1.0;
 constexpr double kScpRelativeStall = 1e-4;
 
 // Of the unit vectors n with n . d >= needed (|d| >= needed), the one nearest in angle to
@@ -188,10 +196,67 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       if ((u.target - u.position).norm() > kAtTarget) column_[k] = columns_, columns_ += 2;
       column_z_[k] = columns_++;
     }
+    HoldOverPads(problem);
     goal_.resize(columns_);
     for (std::size_t k = 0; k < n; ++k) {
       if (column_[k] >= 0) goal_.segment<2>(column_[k]) = straight_[k];
       goal_[column_z_[k]] = straight_z_[k];
+    }
+  }
+
+  // The landing order in 3D. Of a pair whose pads are closer than its R plus kHoldMargin, the
+  // UAV due later (straight-flight time, ties by index) is aimed at the altitude over or under its
+  // own pad nearest the pad's that clears every sooner UAV's pad by that distance, inside the
+  // band, while it could come that near before the sooner one lands (a step of margin, as in
+  // 2D). Once that one has landed it leaves the problem, and the held UAV's pad is back.
+  void HoldOverPads(const StepProblem& problem) {
+    const auto due = [&](int k) {
+      const PlanningUav& u = problem.uavs[static_cast<std::size_t>(k)];
+      return std::max((u.target - u.position).norm() / u.v_max, std::abs(u.target_z - u.z) / u.v_max_vertical);
+    };
+    const auto pad = [&](int k) {
+      const PlanningUav& u = problem.uavs[static_cast<std::size_t>(k)];
+      return Vec3(u.target.x(), u.target.y(), u.target_z);
+    };
+    held_by_.clear();
+    for (const PairConstraint& pair : problem.pairs) {
+      const double hold = pair.required + kHoldMargin;
+      if (!((pad(pair.a) - pad(pair.b)).norm() < hold)) continue;
+      const bool a_first = std::make_pair(due(pair.a), pair.a) < std::make_pair(due(pair.b), pair.b);
+      const int first = a_first ? pair.a : pair.b, second = a_first ? pair.b : pair.a;
+      const PlanningUav& u = problem.uavs[static_cast<std::size_t>(second)];
+      const double near = (Vec3(u.position.x(), u.position.y(), u.z) - pad(first)).norm() - hold;
+      if (std::max(0.0, near) / u.v_max > due(first) + problem.tau) continue;
+      held_by_.push_back({second, first, hold});
+    }
+    std::stable_sort(held_by_.begin(), held_by_.end(), [](const Holder& x, const Holder& y) { return x.held < y.held; });
+    for (std::size_t i = 0; i < held_by_.size();) {
+      const int k = held_by_[i].held;
+      std::size_t end = i;
+      while (end < held_by_.size() && held_by_[end].held == k) ++end;
+      const PlanningUav& u = problem.uavs[static_cast<std::size_t>(k)];
+      const auto clear = [&](double z) {
+        if (z < problem.altitude.min || z > problem.altitude.max) return false;
+        for (std::size_t j = i; j < end; ++j)
+          if ((Vec3(u.target.x(), u.target.y(), z) - pad(held_by_[j].first)).norm() < held_by_[j].hold) return false;
+        return true;
+      };
+      // The altitudes nearest the pad's that clear one sooner pad exactly, the first clear of all.
+      double best = u.target_z, nearest = std::numeric_limits<double>::infinity();
+      for (std::size_t j = i; j < end && !clear(u.target_z); ++j) {
+        const Vec3 other = pad(held_by_[j].first);
+        const double across = (u.target - Vec2(other.x(), other.y())).norm();
+        const double rise = std::sqrt(std::max(0.0, held_by_[j].hold * held_by_[j].hold - across * across)) * (1.0 + 1e-9);
+        for (const double z : {other.z() + rise, other.z() - rise})
+          if (std::abs(z - u.target_z) < nearest && clear(z)) nearest = std::abs(z - u.target_z), best = z;
+      }
+      // Held where no altitude clears (a crowd of pads, or the band too thin): the pad stays.
+      if (best != u.target_z) {
+        PlanningUav over = u;
+        over.target_z = best;
+        straight_[static_cast<std::size_t>(k)] = GreedyVelocity3(over, problem.tau, straight_z_[static_cast<std::size_t>(k)]);
+      }
+      i = end;
     }
   }
 
@@ -444,6 +509,12 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   std::vector<Vec3> mid_;
   std::vector<double> horizon_;
   std::vector<char> outside_;
+  struct Holder {
+    int held = 0;   // the UAV due later
+    int first = 0;  // the UAV due sooner, whose pad it keeps clear of
+    double hold = 0.0;
+  };
+  std::vector<Holder> held_by_;
   std::vector<Vec2> velocities_;  // the last solve's answer
   std::vector<double> velocities_z_;
 };
