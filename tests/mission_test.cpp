@@ -45,7 +45,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleCase{"circle-16.json", PlannerMethod::kLinearized},
                       ExampleCase{"paper-8uav.json", PlannerMethod::kQp},
                       ExampleCase{"two-uav-head-on.json", PlannerMethod::kQp},
-                      ExampleCase{"circle-16.json", PlannerMethod::kQp}),
+                      ExampleCase{"circle-16.json", PlannerMethod::kQp},
+                      ExampleCase{"paper-8uav-3d.json", PlannerMethod::kQp}),
     [](const auto& test_info) {
       std::string name = std::string(test_info.param.file).substr(0, std::string(test_info.param.file).find('.')) + "_" +
                          ecaso::AsString(test_info.param.method);
