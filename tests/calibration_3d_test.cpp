@@ -150,7 +150,7 @@ void Count(const Scenario& s, const ecaso::MissionResult& r, double ball, Tally&
 Tally Fly(double epsilon, ecaso::PlannerMethod method, int seeds, int lanes) {
   const ecaso::RelativeSigma3 sigma{std::hypot(kSigma, kSigma), std::hypot(kSigmaVertical, kSigmaVertical)};
   // R only picks the binding pair-steps; what is asserted, the contacts, is counted here.
-  const double ball = std::max(2.0 * kRadius, ecaso::SphereSafetyDistanceAllDirections(epsilon, sigma, 2.0 * kRadius).safety.distance);
+  const double ball = std::max(2.0 * kRadius, ecaso::SphereSafetyDistanceAllScales(epsilon, sigma, 2.0 * kRadius).distance);
   Tally tally;
   for (int seed = 1; seed <= seeds; ++seed) {
     Scenario s = Workload(epsilon, static_cast<std::uint64_t>(seed), lanes);
@@ -169,22 +169,23 @@ std::string Describe(const Tally& t) {
          std::to_string(t.all_contacts) + " contacts in all";
 }
 
-void ExpectAtMostEpsilon(double epsilon) {
+// `binding_per_seed`: the share of binding pair-steps the workload must reach, so that the Wilson
+// interval is narrow enough to judge (at eps 0.1 the larger R keeps more pairs apart).
+void ExpectAtMostEpsilon(double epsilon, int binding_per_seed) {
   const Tally t = Fly(epsilon, ecaso::PlannerMethod::kQp, kSeeds, kLanes);
   const auto [low, high] = Wilson(t.contacts, t.binding);
   std::printf("eps %g: %s; Wilson 95 %% [%.4f, %.4f]\n", epsilon, Describe(t).c_str(), low, high);
   // The workload presses: a good share of its pair-steps bind, from every direction.
-  ASSERT_GE(t.binding, 100 * kSeeds) << Describe(t);
+  ASSERT_GE(t.binding, binding_per_seed * kSeeds) << Describe(t);
   EXPECT_GE(t.vertical, t.binding / 5) << Describe(t);
   EXPECT_LE(high, epsilon) << Describe(t);
 }
 
-TEST(Calibration3d, AtEpsilon001BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.01); }
+TEST(Calibration3d, AtEpsilon001BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.01, 100); }
 
-// Disabled until the pair requirement covers it: at these sigmas the ball has no root above
-// eps = 0.0556 (the risk with the means together), so R falls to D_th, and the filter's error, far
-// smaller than the GPS sigma the ball assumes, touches in about 3 of 4 binding pair-steps.
-TEST(Calibration3d, DISABLED_AtEpsilon01BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.1); }
+// At these sigmas the ball at sigma has no root above eps = 0.0556 (the risk with the means
+// together); R is the ball of the worst error scale below sigma, which the filter's error is.
+TEST(Calibration3d, AtEpsilon01BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.1, 50); }
 
 // The count sees contacts: the same workload flown straight touches in many pair-steps.
 TEST(Calibration3d, StraightFlightsOfTheWorkloadTouch) {

@@ -10,8 +10,10 @@
 #include <boost/math/distributions/non_central_chi_squared.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -213,6 +215,36 @@ TEST(SphereSafetyDistance, TheDirectionFreeDistanceHoldsEpsilonInEveryDirection)
   }
 }
 
+// The ball over every error scale up to sigma, checked by a brute-force scan over the scale k
+// and the elevation of the risk, integrated in the other order: at R no (k, direction) exceeds
+// epsilon, and 1 % inside R some does. At the paper's 3D sigmas the ball at sigma itself has no
+// root above eps 0.0556; at eps 0.01 the scale sigma is the worst.
+TEST(SphereSafetyDistanceAllScales, IsTheLargestBallOverEveryScaleByABruteForceScan) {
+  const RelativeSigma3 s{std::hypot(1.0, 1.0), std::hypot(1.5, 1.5)};
+  const double d = 1.0;
+  for (const double epsilon : {0.1, 0.01}) {
+    const ecaso::SphereScaleCover cover = ecaso::SphereSafetyDistanceAllScales(epsilon, s, d);
+    double worst_at_r = 0.0, worst_inside = 0.0;
+    for (int i = 1; i <= 32; ++i) {
+      const double k = i / 32.0;
+      const RelativeSigma3 scaled{k * s.horizontal, k * s.vertical};
+      for (int j = 0; j <= 6; ++j) {
+        const double e = kPi / 2.0 * j / 6;
+        worst_at_r = std::max(worst_at_r, SphereOtherOrder(cover.distance * std::cos(e), cover.distance * std::sin(e), scaled, d));
+        const double inside = 0.99 * cover.distance;
+        worst_inside = std::max(worst_inside, SphereOtherOrder(inside * std::cos(e), inside * std::sin(e), scaled, d));
+      }
+    }
+    EXPECT_LE(worst_at_r, epsilon * (1.0 + 1e-6)) << "eps " << epsilon;
+    EXPECT_GT(worst_inside, epsilon) << "eps " << epsilon;
+    EXPECT_GT(cover.distance, d) << "eps " << epsilon;
+    std::printf("eps %g: R %.4f m at k %.4f\n", epsilon, cover.distance, cover.scale);
+  }
+  EXPECT_FALSE(ecaso::SphereSafetyDistanceAllDirections(0.1, s, d).safety.has_root);
+  EXPECT_LT(ecaso::SphereSafetyDistanceAllScales(0.1, s, d).scale, 1.0);
+  EXPECT_EQ(ecaso::SphereSafetyDistanceAllScales(0.01, s, d).scale, 1.0);
+}
+
 TEST(SphereSafetyTable, InterpolatesTheDirectRootsAndIsCached) {
   for (double ratio : {0.5, 1.5, 2.0, 4.0}) {
     const RelativeSigma3 s{std::sqrt(2.0), std::sqrt(2.0) * ratio};
@@ -359,6 +391,7 @@ TEST(Chance3dInput, BadInputIsAnErrorNamingTheParameter) {
   ExpectInvalid([&] { ecaso::CylinderVerticalGap(0.01, s, {1.0, 0.0}, 0.0); }, "minima.vertical");
   ExpectInvalid([&] { ecaso::CylinderHorizontalDistance(0.0, s, {1.0, 1.0}, 0.0); }, "epsilon");
   ExpectInvalid([&] { ecaso::ErrorLengthTail(-1.0, s); }, "r must");
+  ExpectInvalid([&] { ecaso::SphereSafetyDistanceAllScales(0.0, s, 1.0); }, "epsilon");
 }
 
 }  // namespace

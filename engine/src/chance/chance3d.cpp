@@ -10,6 +10,7 @@
 #include <boost/math/tools/toms748_solve.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -254,6 +255,32 @@ SphereWorstDirection SphereSafetyDistanceAllDirections(double epsilon, RelativeS
   return SphereSafetyCache().Get(epsilon, sigma, d_th).worst();
 }
 
+SphereScaleCover SphereSafetyDistanceAllScales(double epsilon, RelativeSigma3 sigma, double d_th) {
+  CheckEpsilon(epsilon);
+  CheckSigma(sigma);
+  CheckRadius(d_th);
+  auto at = [&](double k) {
+    return SphereSafetyTable(epsilon, RelativeSigma3{k * sigma.horizontal, k * sigma.vertical}, d_th).worst().safety.distance;
+  };
+  // The distance rises from d_th as k leaves 0 and, once epsilon nears the risk with the means
+  // together, drops to 0: one hump, which a grid brackets and Brent's method polishes.
+  constexpr int kGrid = 12;
+  std::array<double, kGrid + 1> value{};
+  int best = kGrid;
+  for (int i = kGrid; i >= 1; --i) {
+    value[i] = at(static_cast<double>(i) / kGrid);
+    if (value[i] > value[best]) best = i;
+  }
+  SphereScaleCover out{value[best], static_cast<double>(best) / kGrid};
+  std::uintmax_t iterations = 40;
+  const double lo = static_cast<double>(best - 1) / kGrid, hi = static_cast<double>(std::min(best + 1, kGrid)) / kGrid;
+  const auto [k, negated] =
+      boost::math::tools::brent_find_minima([&](double s) { return -at(s); }, std::max(lo, 1e-3), hi, 20, iterations);
+  // The grid's best stays where Brent's method finds no more (at k = 1 it is the ball at sigma exactly).
+  if (-negated > out.distance) out = SphereScaleCover{-negated, k};
+  return out;
+}
+
 double SphereLeanProofDistance(double epsilon, RelativeSigma3 sigma, double d_th) {
   CheckEpsilon(epsilon);
   CheckSigma(sigma);
@@ -345,6 +372,13 @@ const SphereSafetyTable& SphereSafetyCache::Get(double epsilon, RelativeSigma3 s
   const auto key = std::make_tuple(epsilon, sigma.horizontal, sigma.vertical, d_th);
   auto it = cache_.find(key);
   if (it == cache_.end()) it = cache_.emplace(key, SphereSafetyTable(epsilon, sigma, d_th)).first;
+  return it->second;
+}
+
+const SphereScaleCover& SphereSafetyCache::AllScales(double epsilon, RelativeSigma3 sigma, double d_th) {
+  const auto key = std::make_tuple(epsilon, sigma.horizontal, sigma.vertical, d_th);
+  auto it = scales_.find(key);
+  if (it == scales_.end()) it = scales_.emplace(key, SphereSafetyDistanceAllScales(epsilon, sigma, d_th)).first;
   return it->second;
 }
 

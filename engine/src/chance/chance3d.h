@@ -66,6 +66,17 @@ struct SphereWorstDirection {
 };
 SphereWorstDirection SphereSafetyDistanceAllDirections(double epsilon, RelativeSigma3 sigma, double d_th);
 
+/// Sphere, over every smaller error scale: the largest SphereSafetyDistanceAllDirections at the
+/// sigmas k * sigma (both scaled) for k in (0, 1], and that k. A planner flying on a filter's
+/// estimate meets an error far smaller than the sigma it is given; above the risk with the means
+/// together the ball at sigma has no root, but a smaller error's ball does. Never below the ball
+/// at sigma; d_th as k goes to 0. Found by a grid over k and Brent's method around its largest.
+struct SphereScaleCover {
+  double distance = 0.0;  ///< m; 0 only when no scale has a root
+  double scale = 1.0;     ///< the maximising k in (0, 1]
+};
+SphereScaleCover SphereSafetyDistanceAllScales(double epsilon, RelativeSigma3 sigma, double d_th);
+
 /// Sphere, lean-proof: d_th + r_eps with P(|e| > r_eps) = epsilon. Collision needs |e| >= |mu| - d_th,
 /// so this holds epsilon for any direction and any rule that chooses the mean from the estimate
 /// (the 3D form of the 2D direction-free D_th + s sqrt(2 ln(1/eps))). Always has a root.
@@ -113,9 +124,12 @@ class SphereSafetyTable {
 class SphereSafetyCache {
  public:
   const SphereSafetyTable& Get(double epsilon, RelativeSigma3 sigma, double d_th);
+  /// SphereSafetyDistanceAllScales, memoised.
+  const SphereScaleCover& AllScales(double epsilon, RelativeSigma3 sigma, double d_th);
 
  private:
   std::map<std::tuple<double, double, double, double>, SphereSafetyTable> cache_;
+  std::map<std::tuple<double, double, double, double>, SphereScaleCover> scales_;
 };
 
 }  // namespace ecaso

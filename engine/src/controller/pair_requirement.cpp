@@ -89,8 +89,9 @@ PairRequirement PairRequirements::Of3(const UavUncertainty& a, const UavUncertai
   PairRequirement out;
   const double d_th = a.radius + b.radius;
   const RelativeSigma3 sigma{std::hypot(a.sigma, b.sigma), std::hypot(sigma_vertical_a, sigma_vertical_b)};
-  const SphereSafetyTable& table = sphere_cache_.Get(epsilon_, sigma, d_th);
-  out.lambda = table.worst().safety.distance;
+  // qp flies on the filter's estimate, whose error is far below sigma: R is the ball of the worst
+  // error scale up to sigma (docs/method.md, "qp in 3D").
+  out.lambda = sphere_cache_.AllScales(epsilon_, sigma, d_th).distance;
   out.sigma = sigma.horizontal;
   out.required = std::max(out.lambda, d_th);
   out.source = out.lambda >= d_th ? RequirementSource::kLambda : RequirementSource::kBodies;

@@ -54,7 +54,8 @@ class PairRequirements {
   /// A 3D pair (docs/method.md, "qp in 3D"): `required` is the radius R of a ball about the
   /// origin that contains the pair's unsafe set {risk > epsilon} under the sphere of radius D_th,
   /// so every plane tangent to it keeps epsilon: the direction-free worst of the sphere's safety
-  /// distances (SphereSafetyDistanceAllDirections); while an estimate rests on one fix the
+  /// distances over every error scale up to sigma (SphereSafetyDistanceAllScales: the filter's
+  /// error is smaller than sigma); while an estimate rests on one fix the
   /// lean-proof ball (SphereLeanProofDistance, single_fix), and while a filter is young at least
   /// D_th + Phi^-1(1 - eps) max(s_h, s_v), which bounds a whole chord's risk beyond any plane
   /// (young_filter). `lambda` is the worst direction's distance, `sigma` the horizontal s_h.
