@@ -1,5 +1,5 @@
-// ecaso scenario random --uavs K [--seed S] | circle --uavs K | sphere --uavs K [--radius R]: a
-// generated fleet, as scenario JSON.
+// ecaso scenario random --uavs K [--seed S] | circle --uavs K | sphere --uavs K [--radius R] | a crowded
+// layout (line-swap, crossing, dense, formation, rvo-circle): a generated fleet, as scenario JSON.
 #include "cli_io.h"
 #include "commands.h"
 #include "ecaso/enum_names.h"
@@ -14,6 +14,8 @@
 #include <limits>
 #include <optional>
 #include <memory>
+#include <sstream>
+#include <string>
 
 namespace ecaso::cli {
 namespace {
@@ -72,12 +74,18 @@ int Generate(GeneratedLayout layout, const ScenarioOptions& o) {
 
 const CLI::Validator kSeed = http::IntegerIn(std::uint64_t{0}, std::numeric_limits<std::uint64_t>::max());
 
-void AddFleetOptions(CLI::App* cmd, ScenarioOptions& o) {
-  cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(http::IntegerIn(1, kMaxGeneratedUavs));
-  cmd->add_option("--sigma", o.sigma, "Every UAV's GPS sigma per axis, m (default 1)")->check(CLI::PositiveNumber);
+void AddFlatOptions(CLI::App* cmd, ScenarioOptions& o) {
+  std::ostringstream sigma;
+  sigma << "Every UAV's GPS sigma per axis, m (default " << o.sigma << ")";
+  cmd->add_option("--sigma", o.sigma, sigma.str())->check(CLI::PositiveNumber);
   cmd->add_option("--method", o.method, "planner.method of the scenario (default: the scenario default, qp)")
       ->check(CLI::IsMember(NamesOf<PlannerMethod>()));
   cmd->add_option("-o,--output", o.output_path, "Scenario JSON file, or - for stdout (default)");
+}
+
+void AddFleetOptions(CLI::App* cmd, ScenarioOptions& o) {
+  cmd->add_option("--uavs", o.uavs, "Fleet size K")->required()->check(http::IntegerIn(1, kMaxGeneratedUavs));
+  AddFlatOptions(cmd, o);
 }
 
 void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
@@ -93,7 +101,8 @@ void AddCommonOptions(CLI::App* cmd, ScenarioOptions& o) {
 }  // namespace
 
 void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
-  CLI::App* scenario = app.add_subcommand("scenario", "Write a generated fleet scenario (random-K, circle-K, sphere-K) as JSON");
+  CLI::App* scenario = app.add_subcommand(
+      "scenario", "Write a generated fleet scenario (random-K, circle-K, sphere-K, or a crowded layout) as JSON");
   scenario->require_subcommand(1);
 
   auto random_options = std::make_shared<ScenarioOptions>();
@@ -130,6 +139,45 @@ void RegisterScenarioCommand(CLI::App& app, int& exit_code) {
       ->check(http::IntegerIn(3, 3));
   sphere->add_option("--seed", sphere_options->seed, "The scenario's GPS noise seed (default 1)")->check(kSeed);
   sphere->callback([sphere_options, &exit_code] { exit_code = Generate(GeneratedLayout::kSphere, *sphere_options); });
+
+  // The crowded layouts: 2D, each at its own default size; the generator checks the shape K must have.
+  struct Crowded {
+    GeneratedLayout layout;
+    const char* help;
+    const char* uavs_help;
+    bool seeded_layout;
+    double sigma;
+  };
+  const Crowded crowded[] = {
+      {GeneratedLayout::kLineSwap, "Two facing rows of K / 2 swapping places, 6 m apart in a row, 100 m across",
+       "Fleet size K, even: two rows of K / 2 (default 40)", false, 1.0},
+      {GeneratedLayout::kCrossing,
+       "Four n x n blocks 50 m N, E, S and W of one centre, 6 m apart, each crossing to the opposite block's place",
+       "Fleet size K = 4 n^2, n from 1 to 8 (default 64: 4x4 blocks)", false, 1.0},
+      {GeneratedLayout::kDense,
+       "random's rules at a quarter of its area a UAV: a square of side 10 sqrt(K) m, 100 m^2 a UAV",
+       "Fleet size K (default 256)", true, 1.0},
+      {GeneratedLayout::kFormation,
+       "An n x n grid 6 m apart to a random permutation of itself, no UAV in place, each hovering on arrival",
+       "Fleet size K = n^2, n >= 2 (default 100: a 10x10 grid)", true, 1.0},
+      {GeneratedLayout::kRvoCircle,
+       "RVO2's Circle demo: K UAVs on a 200 m circle to their antipodes, radius 1.5 m, v_max 2 m/s, tau 0.25 s",
+       "Fleet size K, 1 to 400 (default 250)", false, 0.5},
+  };
+  for (const Crowded& c : crowded) {
+    auto options = std::make_shared<ScenarioOptions>();
+    options->uavs = DefaultUavs(c.layout);
+    options->sigma = c.sigma;
+    CLI::App* cmd = scenario->add_subcommand(AsString(c.layout), c.help);
+    cmd->add_option("--uavs", options->uavs, c.uavs_help)->check(http::IntegerIn(1, kMaxGeneratedUavs));
+    AddFlatOptions(cmd, *options);
+    cmd->add_option("--seed", options->seed,
+                    c.seeded_layout ? "Seeds the layout and the scenario's GPS noise (default 1)"
+                                    : "The scenario's GPS noise seed (default 1)")
+        ->check(kSeed);
+    const GeneratedLayout layout = c.layout;
+    cmd->callback([options, layout, &exit_code] { exit_code = Generate(layout, *options); });
+  }
 }
 
 }  // namespace ecaso::cli

@@ -1,4 +1,5 @@
-// Generated fleets for tests, benchmarks and sweeps: random-K, circle-K and sphere-K.
+// Generated fleets for tests, benchmarks and sweeps: random-K, circle-K, sphere-K and the crowded
+// layouts.
 // Pure functions: the same options give the same scenario, bit for bit, on every run.
 // Units are SI: m, s, m/s.
 #pragma once
@@ -20,6 +21,20 @@ enum class GeneratedLayout {
   /// 3D: K UAVs on a Fibonacci lattice on a sphere (radius SphereRadius(K) unless set), each
   /// bound for its antipode, in an airspace of [0, 2 radius + 2 kGeneratedAltitudeClearance] m.
   kSphere,
+  /// Two facing rows of K / 2, kLineSwapSpacing apart in a row and kLineSwapAcross across, each
+  /// UAV bound for the start of the one facing it.
+  kLineSwap,
+  /// Four n x n blocks (K = 4 n^2), kCrossingSpacing apart in a block, centred kCrossingReach north,
+  /// south, east and west of one centre, each block flying straight across to the opposite one's place.
+  kCrossing,
+  /// kRandom's rules in a square of side 10 sqrt(K) m: 100 m^2 a UAV, a quarter of kRandom's.
+  kDense,
+  /// An n x n grid (K = n^2), kFormationSpacing apart, to a random permutation of itself with no
+  /// UAV left in place; on_arrival hover, so the formation stays.
+  kFormation,
+  /// RVO2's Circle demo: K UAVs evenly on a circle of radius kRvoCircleRadius, each bound for its
+  /// antipode, radius 1.5 m, v_max 2 m/s, tau 0.25 s (its sigma is the caller's; the CLI's is 0.5 m).
+  kRvoCircle,
 };
 const char* AsString(GeneratedLayout layout);
 
@@ -61,8 +76,26 @@ inline constexpr int kGeneratedStepsPerBound = 2;
 /// 8 GB of JSON, and circle-K beyond K = 6,258 could not reach its targets.
 inline constexpr int kGeneratedExtraSteps = 20;
 
+inline constexpr double kLineSwapSpacing = 6.0;    ///< m between neighbours in a row
+inline constexpr double kLineSwapAcross = 100.0;    ///< m between the rows
+inline constexpr double kCrossingSpacing = 6.0;     ///< m between neighbours in a block
+inline constexpr double kCrossingReach = 50.0;      ///< m from the centre to each block's centre
+inline constexpr int kMaxCrossingBlockSide = 8;     ///< n: larger blocks would touch at the corners
+inline constexpr double kFormationSpacing = 6.0;    ///< m between grid neighbours
+inline constexpr double kRvoCircleRadius = 200.0;   ///< m
+inline constexpr int kMaxRvoCircleUavs = 400;       ///< the chord stays above the 3 m of two bodies
+/// Crowded layouts need more than random-K's twice the bound: their max_steps is this multiple
+/// of the bound plus kGeneratedExtraSteps.
+inline constexpr int kCrowdedStepsPerBound = 3;
+
+/// The fleet size a layout is flown at when none is given: 40 (line-swap), 64 (crossing),
+/// 256 (dense), 100 (formation), 250 (rvo-circle); 8 for random and circle.
+int DefaultUavs(GeneratedLayout layout);
+
 /// Side of the random-K square, m.
 double RandomSquareSide(int uavs);
+/// Side of the dense-K square, m.
+double DenseSquareSide(int uavs);
 /// Radius of the circle-K ring, m.
 double CircleRadius(int uavs);
 

@@ -138,11 +138,11 @@ void Lift(const GeneratorSettings& settings, Scenario& s) {
   for (UavSpec& u : s.uavs) u.target_z = altitude();
 }
 
-std::optional<Scenario> Random(const GeneratorSettings& settings) {
+// kRandom's draws in a square of the given side: random-K and dense-K differ only in it.
+std::optional<Scenario> RandomIn(const GeneratorSettings& settings, double side, const std::string& layout) {
   const int count = settings.uavs;
-  const double side = RandomSquareSide(count);
   const std::string blocks_name = settings.obstacles > 0 ? "-obstacles-" + std::to_string(settings.obstacles) : "";
-  Scenario s = Base(settings, "random-" + std::to_string(count) + blocks_name + "-seed-" + std::to_string(settings.seed));
+  Scenario s = Base(settings, layout + "-" + std::to_string(count) + blocks_name + "-seed-" + std::to_string(settings.seed));
   s.area = Area{Vec2::Zero(), Vec2(side, side)};
   const std::optional<std::vector<Block>> blocks = Blocks(settings, side, s);
   if (!blocks) return std::nullopt;
@@ -183,6 +183,145 @@ std::optional<Scenario> Random(const GeneratorSettings& settings) {
   s.max_steps = FittedMaxSteps(s);
   // Routes round blocks are longer than the straight bound FittedMaxSteps allows for.
   if (settings.obstacles > 0) s.max_steps = std::min(2 * s.max_steps, ValidationLimits{}.max_steps);
+  return s;
+}
+
+std::optional<Scenario> Random(const GeneratorSettings& settings) {
+  return RandomIn(settings, RandomSquareSide(settings.uavs), "random");
+}
+
+// The crowded layouts' area: their points' bounding box with this margin, m.
+constexpr double kCrowdedMargin = 10.0;
+
+void FitCrowded(Scenario& s) {
+  Vec2 low = s.uavs.front().start, high = low;
+  for (const UavSpec& u : s.uavs) {
+    low = low.cwiseMin(u.start).cwiseMin(u.target);
+    high = high.cwiseMax(u.start).cwiseMax(u.target);
+  }
+  s.area = Area{low - Vec2::Constant(kCrowdedMargin), high + Vec2::Constant(kCrowdedMargin)};
+  const double steps = kCrowdedStepsPerBound * TimeBoundSteps(s.uavs, s.tau) + kGeneratedExtraSteps;
+  s.max_steps = static_cast<int>(std::min(steps, static_cast<double>(ValidationLimits{}.max_steps)));
+}
+
+// Two facing rows: U(i) at (6 i, 0) and U(K/2 + i) at (6 i, 100) trade places.
+std::optional<Scenario> LineSwap(const GeneratorSettings& settings, std::string& error) {
+  if (settings.uavs < 2 || settings.uavs % 2 != 0) {
+    error = "uavs must be even for line-swap, two rows of uavs / 2 (got " + std::to_string(settings.uavs) + ")";
+    return std::nullopt;
+  }
+  const int row = settings.uavs / 2;
+  Scenario s = Base(settings, "line-swap-" + std::to_string(settings.uavs));
+  for (int i = 0; i < row; ++i) {
+    const Vec2 south(kLineSwapSpacing * i, 0.0), north(kLineSwapSpacing * i, kLineSwapAcross);
+    UavSpec& a = s.uavs[static_cast<std::size_t>(i)];
+    UavSpec& b = s.uavs[static_cast<std::size_t>(row + i)];
+    a.start = b.target = south;
+    a.target = b.start = north;
+  }
+  FitCrowded(s);
+  return s;
+}
+
+// n, when count is factor * n^2 for a whole n >= 1; else 0.
+int SquareSide(int count, int factor) {
+  if (count % factor != 0) return 0;
+  const int n = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count / factor))));
+  return n >= 1 && n * n * factor == count ? n : 0;
+}
+
+// Four n x n blocks north, east, south and west of the origin (in that order, n^2 UAVs each),
+// each moved by minus twice its centre: it lands where the opposite block started.
+std::optional<Scenario> Crossing(const GeneratorSettings& settings, std::string& error) {
+  const int n = SquareSide(settings.uavs, 4);
+  if (n < 1 || n > kMaxCrossingBlockSide) {
+    error = "uavs must be 4 n^2 with n from 1 to " + std::to_string(kMaxCrossingBlockSide) +
+            " for crossing, four n x n blocks (got " + std::to_string(settings.uavs) + ")";
+    return std::nullopt;
+  }
+  Scenario s = Base(settings, "crossing-" + std::to_string(settings.uavs));
+  std::size_t k = 0;
+  for (int block = 0; block < 4; ++block) {
+    const double angle = M_PI / 2.0 - block * M_PI / 2.0;  // N, E, S, W
+    const Vec2 centre(std::round(kCrossingReach * std::cos(angle)), std::round(kCrossingReach * std::sin(angle)));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const Vec2 offset = kCrossingSpacing * Vec2(i - 0.5 * (n - 1), j - 0.5 * (n - 1));
+        UavSpec& u = s.uavs[k++];
+        u.start = centre + offset;
+        u.target = offset - centre;
+      }
+  }
+  FitCrowded(s);
+  return s;
+}
+
+std::optional<Scenario> Dense(const GeneratorSettings& settings, std::string& error) {
+  std::optional<Scenario> s = RandomIn(settings, DenseSquareSide(settings.uavs), "dense");
+  if (!s) {
+    error = "dense layout: no admissible point after " + std::to_string(kMaxDraws) + " draws";
+    return std::nullopt;
+  }
+  FitCrowded(*s);
+  s->area = Area{Vec2::Zero(), Vec2::Constant(DenseSquareSide(settings.uavs))};
+  return s;
+}
+
+// U(n i + j) starts at (6 i, 6 j) and is sent to the point a seeded shuffle gives it, redrawn
+// until no UAV keeps its own (a derangement: about e draws).
+std::optional<Scenario> Formation(const GeneratorSettings& settings, std::string& error) {
+  const int n = SquareSide(settings.uavs, 1);
+  if (n < 2) {
+    error = "uavs must be n^2 with n >= 2 for formation, an n x n grid (got " + std::to_string(settings.uavs) + ")";
+    return std::nullopt;
+  }
+  const std::size_t count = static_cast<std::size_t>(settings.uavs);
+  std::vector<std::size_t> to(count);
+  std::mt19937_64 rng(settings.seed);
+  for (int draws = 0;; ++draws) {
+    if (draws > kMaxDraws) {
+      error = "formation layout: no derangement after " + std::to_string(kMaxDraws) + " draws";
+      return std::nullopt;
+    }
+    for (std::size_t k = 0; k < count; ++k) to[k] = k;
+    for (std::size_t k = count - 1; k > 0; --k)
+      std::swap(to[k], to[std::min(k, static_cast<std::size_t>(Uniform01(rng) * static_cast<double>(k + 1)))]);
+    bool moved = true;
+    for (std::size_t k = 0; k < count; ++k) moved = moved && to[k] != k;
+    if (moved) break;
+  }
+  Scenario s = Base(settings, "formation-" + std::to_string(settings.uavs) + "-seed-" + std::to_string(settings.seed));
+  auto point = [&](std::size_t k) -> Vec2 {
+    return kFormationSpacing * Vec2(static_cast<double>(k / static_cast<std::size_t>(n)),
+                                    static_cast<double>(k % static_cast<std::size_t>(n)));
+  };
+  for (std::size_t k = 0; k < count; ++k) {
+    s.uavs[k].start = point(k);
+    s.uavs[k].target = point(to[k]);
+    s.uavs[k].on_arrival = OnArrival::kHover;
+  }
+  FitCrowded(s);
+  return s;
+}
+
+// RVO2's examples/Circle.cc: agent k at 200 (cos 2 pi k / K, sin 2 pi k / K), bound for its antipode.
+std::optional<Scenario> RvoCircle(const GeneratorSettings& settings, std::string& error) {
+  if (settings.uavs > kMaxRvoCircleUavs) {
+    error = "uavs must be between 1 and " + std::to_string(kMaxRvoCircleUavs) + " for rvo-circle (got " +
+            std::to_string(settings.uavs) + ")";
+    return std::nullopt;
+  }
+  Scenario s = Base(settings, "rvo-circle-" + std::to_string(settings.uavs));
+  s.tau = 0.25;
+  for (int k = 0; k < settings.uavs; ++k) {
+    const double angle = 2.0 * M_PI * k / settings.uavs;
+    UavSpec& u = s.uavs[static_cast<std::size_t>(k)];
+    u.start = kRvoCircleRadius * Vec2(std::cos(angle), std::sin(angle));
+    u.target = -u.start;
+    u.radius = 1.5;
+    u.v_max = 2.0;
+  }
+  FitCrowded(s);
   return s;
 }
 
@@ -236,11 +375,43 @@ const char* AsString(GeneratedLayout layout) {
       return "circle";
     case GeneratedLayout::kSphere:
       return "sphere";
+    case GeneratedLayout::kLineSwap:
+      return "line-swap";
+    case GeneratedLayout::kCrossing:
+      return "crossing";
+    case GeneratedLayout::kDense:
+      return "dense";
+    case GeneratedLayout::kFormation:
+      return "formation";
+    case GeneratedLayout::kRvoCircle:
+      return "rvo-circle";
   }
   return "unknown";
 }
 
 double RandomSquareSide(int uavs) { return 20.0 * std::sqrt(static_cast<double>(uavs)); }
+
+double DenseSquareSide(int uavs) { return 10.0 * std::sqrt(static_cast<double>(uavs)); }
+
+int DefaultUavs(GeneratedLayout layout) {
+  switch (layout) {
+    case GeneratedLayout::kLineSwap:
+      return 40;
+    case GeneratedLayout::kCrossing:
+      return 64;
+    case GeneratedLayout::kDense:
+      return 256;
+    case GeneratedLayout::kFormation:
+      return 100;
+    case GeneratedLayout::kRvoCircle:
+      return 250;
+    case GeneratedLayout::kRandom:
+    case GeneratedLayout::kCircle:
+    case GeneratedLayout::kSphere:
+      break;
+  }
+  return GeneratorSettings{}.uavs;
+}
 
 double CircleRadius(int uavs) { return 5.0 * uavs / (2.0 * M_PI) + 20.0; }
 
@@ -289,6 +460,12 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
     out.error = "dims must be 2 or 3 (got " + std::to_string(settings.dimensions) + ")";
     return out;
   }
+  const bool crowded = settings.layout != GeneratedLayout::kRandom && settings.layout != GeneratedLayout::kCircle;
+  if (crowded && settings.dimensions != 2) {
+    out.error = std::string("dims must be 2 in the ") + AsString(settings.layout) + " layout (got " +
+                std::to_string(settings.dimensions) + ")";
+    return out;
+  }
   if (settings.dimensions == 3 && settings.obstacles > 0) {
     out.error = "obstacles are not available in 3D yet (got " + std::to_string(settings.obstacles) + " with dims 3)";
     return out;
@@ -330,9 +507,28 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
     out.scenario = Sphere(settings);
     return out;
   }
-  if (settings.layout == GeneratedLayout::kCircle) {
-    out.scenario = Circle(settings);
-    return out;
+  switch (settings.layout) {
+    case GeneratedLayout::kCircle:
+      out.scenario = Circle(settings);
+      return out;
+    case GeneratedLayout::kLineSwap:
+      out.scenario = LineSwap(settings, out.error);
+      return out;
+    case GeneratedLayout::kCrossing:
+      out.scenario = Crossing(settings, out.error);
+      return out;
+    case GeneratedLayout::kDense:
+      out.scenario = Dense(settings, out.error);
+      return out;
+    case GeneratedLayout::kFormation:
+      out.scenario = Formation(settings, out.error);
+      return out;
+    case GeneratedLayout::kRvoCircle:
+      out.scenario = RvoCircle(settings, out.error);
+      return out;
+    case GeneratedLayout::kRandom:
+    case GeneratedLayout::kSphere:  // generated above
+      break;
   }
   out.scenario = Random(settings);
   if (!out.scenario) out.error = "random layout: no admissible point after " + std::to_string(kMaxDraws) + " draws";
