@@ -73,6 +73,12 @@ TEST(ScenarioCommand, BadOptionsExitTwoNamingTheOption) {
       {"scenario sphere --uavs 24 --dims 2", "--dims"},
       {"scenario sphere --uavs 24 --level 50", "--level"},
       {"scenario sphere --uavs 0", "--uavs"},
+      {"scenario line-swap --uavs 41", "--uavs"},
+      {"scenario crossing --uavs 60", "--uavs"},
+      {"scenario formation --uavs 10", "--uavs"},
+      {"scenario rvo-circle --uavs 401", "--uavs"},
+      {"scenario dense --sigma 0", "--sigma"},
+      {"scenario dense --dims 3", "--dims"},
   };
   for (const auto& [arguments, option] : cases) {
     const Outcome run = RunShell(Ecaso(arguments) + " 2>&1");
