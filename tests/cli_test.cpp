@@ -194,6 +194,11 @@ std::map<std::string, std::vector<std::string>> IntegerOptions() {
       {"scenario random", "scenario random --uavs 4"},
       {"scenario circle", "scenario circle --uavs 4"},
       {"scenario sphere", "scenario sphere --uavs 4"},
+      {"scenario line-swap", "scenario line-swap"},
+      {"scenario crossing", "scenario crossing"},
+      {"scenario dense", "scenario dense --uavs 4"},
+      {"scenario formation", "scenario formation --uavs 4"},
+      {"scenario rvo-circle", "scenario rvo-circle --uavs 4"},
       {"worker", "worker"}};
   ParsedApp parsed;
   std::map<std::string, std::vector<std::string>> options;
