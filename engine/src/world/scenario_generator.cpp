@@ -460,7 +460,8 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
     out.error = "dims must be 2 or 3 (got " + std::to_string(settings.dimensions) + ")";
     return out;
   }
-  const bool crowded = settings.layout != GeneratedLayout::kRandom && settings.layout != GeneratedLayout::kCircle;
+  const bool crowded = settings.layout != GeneratedLayout::kRandom && settings.layout != GeneratedLayout::kCircle &&
+                       settings.layout != GeneratedLayout::kSphere;
   if (crowded && settings.dimensions != 2) {
     out.error = std::string("dims must be 2 in the ") + AsString(settings.layout) + " layout (got " +
                 std::to_string(settings.dimensions) + ")";
