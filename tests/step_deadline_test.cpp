@@ -156,6 +156,55 @@ TEST(StepDeadline, ACrowdedSwapUnderATinyDeadlineAnswersSafePlansAndSaysItWasCut
   }
 }
 
+// A session flown on fixes of its truth plus seeded unit noise, each UAV moved by its answer.
+struct Flight {
+  std::vector<Json> bodies;
+  std::vector<std::string> answers, records;
+  int cut = 0;  // steps whose answer says the deadline was hit
+};
+
+Flight FlyWithNoise(live::Session& live, const Json& uavs, int steps, std::uint64_t seed) {
+  Flight f;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> truth;
+  for (const Json& u : uavs) truth.push_back(At(u["start"]));
+  for (int step = 0; step < steps; ++step) {
+    Json fixes = Json::array();
+    for (std::size_t k = 0; k < truth.size(); ++k)
+      fixes.push_back({{"id", uavs[k]["id"]}, {"position", {truth[k].x() + noise(rng), truth[k].y() + noise(rng)}}});
+    f.bodies.push_back({{"step", step}, {"fixes", fixes}});
+    const live::StepAnswer answer = live.Step(f.bodies.back());
+    EXPECT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+    if (answer.outcome != live::StepOutcome::kAnswered) return f;
+    f.answers.push_back(live::JsonLine(answer.document));
+    f.records.push_back(live::EncodeStepRecord(live.last_record()));
+    const Json plain = Plain(answer.document);
+    f.cut += plain["solver"]["deadline_hit"].get<bool>();
+    // By id: an answer lists only the UAVs still flying.
+    for (const Json& u : plain["uavs"])
+      for (std::size_t k = 0; k < truth.size(); ++k)
+        if (uavs[k]["id"] == u["id"]) truth[k] += At(u["velocity"]) * kTau;
+  }
+  return f;
+}
+
+// Feeds the flight's bodies and records (through their text, as the store keeps them) to a new
+// session: each answer must be the one given, byte for byte, and so, if asked, each new record.
+void ExpectReplayed(live::Session& rebuilt, const Flight& f, bool same_records) {
+  ASSERT_EQ(f.answers.size(), f.bodies.size());
+  for (std::size_t k = 0; k < f.bodies.size(); ++k) {
+    const std::optional<RecordedStep> record = live::DecodeStepRecord(f.records[k]);
+    ASSERT_TRUE(record) << f.records[k];
+    const live::StepAnswer answer = rebuilt.Step(f.bodies[k], &*record);
+    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
+    EXPECT_EQ(live::JsonLine(answer.document), f.answers[k]) << "step " << k;
+    if (same_records) {
+      EXPECT_EQ(live::EncodeStepRecord(rebuilt.last_record()), f.records[k]) << "step " << k;
+    }
+  }
+}
+
 // A session rebuilt from its step bodies and their records (as the store keeps them, through
 // their text) is the one that answered, although the clock cut its steps: every answer again
 // byte for byte, wall-clock fields included, and the same state after.
@@ -163,36 +212,10 @@ TEST(StepDeadline, StepsCutByTheClockAreReplayedFromTheirRecordsAsTheyWereAnswer
   const Json uavs = Ring(64, 6.0);
   const Json create = {{"tau", kTau}, {"epsilon", kEpsilon}, {"step_deadline", kMinStepDeadline}, {"uavs", uavs}};
   live::Session live = MakeSession(create);
-  std::mt19937_64 rng(77);
-  std::normal_distribution<double> noise(0.0, 1.0);
-  std::vector<Vec2> truth;
-  for (const Json& u : uavs) truth.push_back(At(u["start"]));
-  std::vector<Json> bodies;
-  std::vector<std::string> answers, records;
-  int cut = 0;
-  for (int step = 0; step < 6; ++step) {
-    Json fixes = Json::array();
-    for (std::size_t k = 0; k < truth.size(); ++k)
-      fixes.push_back({{"id", uavs[k]["id"]}, {"position", {truth[k].x() + noise(rng), truth[k].y() + noise(rng)}}});
-    bodies.push_back({{"step", step}, {"fixes", fixes}});
-    const live::StepAnswer answer = live.Step(bodies.back());
-    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
-    answers.push_back(live::JsonLine(answer.document));
-    records.push_back(live::EncodeStepRecord(live.last_record()));
-    const Json plain = Plain(answer.document);
-    cut += plain["solver"]["deadline_hit"].get<bool>();
-    for (std::size_t k = 0; k < truth.size(); ++k) truth[k] += At(plain["uavs"][k]["velocity"]) * kTau;
-  }
-  EXPECT_GT(cut, 0) << "the clock cut no step";
+  const Flight flight = FlyWithNoise(live, uavs, 6, 77);
+  EXPECT_GT(flight.cut, 0) << "the clock cut no step";
   live::Session rebuilt = MakeSession(create);
-  for (std::size_t k = 0; k < bodies.size(); ++k) {
-    const std::optional<RecordedStep> record = live::DecodeStepRecord(records[k]);
-    ASSERT_TRUE(record) << records[k];
-    const live::StepAnswer answer = rebuilt.Step(bodies[k], &*record);
-    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
-    EXPECT_EQ(live::JsonLine(answer.document), answers[k]) << "step " << k;
-    EXPECT_EQ(live::EncodeStepRecord(rebuilt.last_record()), records[k]) << "step " << k;
-  }
+  ExpectReplayed(rebuilt, flight, true);
   EXPECT_EQ(json::Dump(rebuilt.State()), json::Dump(live.State()));
 }
 
@@ -209,10 +232,8 @@ TEST(StepDeadline, AStepWhoseBudgetReplanTheClockCutIsReplayedAsItWasAnswered) {
                        {"risk", {{"mission", 0.3}}},
                        {"planner", {{"uncertainty", "filter"}}},
                        {"uavs", Ring(8, 5.0 + 5.0 * M_PI)}};
-  const Json& uavs = create["uavs"];
-  std::vector<Json> bodies;
-  std::vector<std::string> answers, records;
-  int cut = 0;
+  Flight flight;
+  std::string state;
   {
     live::Session live = MakeSession(create);
     // Reset on leaving the block, a failed assertion's return included.
@@ -220,35 +241,13 @@ TEST(StepDeadline, AStepWhoseBudgetReplanTheClockCutIsReplayedAsItWasAnswered) {
       ClockOut() { internal::clock_out_at_solve = 1; }
       ~ClockOut() { internal::clock_out_at_solve = -1; }
     } const clock_out;
-    std::mt19937_64 rng(91);
-    std::normal_distribution<double> noise(0.0, 1.0);
-    std::vector<Vec2> truth;
-    for (const Json& u : uavs) truth.push_back(At(u["start"]));
-    for (int step = 0; step < 12; ++step) {
-      Json fixes = Json::array();
-      for (std::size_t k = 0; k < truth.size(); ++k)
-        fixes.push_back({{"id", uavs[k]["id"]}, {"position", {truth[k].x() + noise(rng), truth[k].y() + noise(rng)}}});
-      bodies.push_back({{"step", step}, {"fixes", fixes}});
-      const live::StepAnswer answer = live.Step(bodies.back());
-      ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
-      answers.push_back(live::JsonLine(answer.document));
-      records.push_back(live::EncodeStepRecord(live.last_record()));
-      const Json plain = Plain(answer.document);
-      cut += plain["solver"]["deadline_hit"].get<bool>();
-      for (const Json& u : plain["uavs"]) truth[std::stoul(u["id"].get<std::string>().substr(1))] += At(u["velocity"]) * kTau;
-    }
-    answers.push_back(json::Dump(live.State()));
+    flight = FlyWithNoise(live, create["uavs"], 12, 91);
+    state = json::Dump(live.State());
   }
-  EXPECT_GT(cut, 0) << "no step was planned again";
+  EXPECT_GT(flight.cut, 0) << "no step was planned again";
   live::Session rebuilt = MakeSession(create);
-  for (std::size_t k = 0; k < bodies.size(); ++k) {
-    const std::optional<RecordedStep> record = live::DecodeStepRecord(records[k]);
-    ASSERT_TRUE(record) << records[k];
-    const live::StepAnswer answer = rebuilt.Step(bodies[k], &*record);
-    ASSERT_EQ(answer.outcome, live::StepOutcome::kAnswered);
-    EXPECT_EQ(live::JsonLine(answer.document), answers[k]) << "step " << k;
-  }
-  EXPECT_EQ(json::Dump(rebuilt.State()), answers.back());
+  ExpectReplayed(rebuilt, flight, false);
+  EXPECT_EQ(json::Dump(rebuilt.State()), state);
 }
 
 // A record reads back to the same bits, non-finite values included; other text is refused.
