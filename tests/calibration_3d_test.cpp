@@ -171,12 +171,12 @@ std::string Describe(const Tally& t) {
 
 // `binding_per_seed`: the share of binding pair-steps the workload must reach, so that the Wilson
 // interval is narrow enough to judge (at eps 0.1 the larger R keeps more pairs apart).
-void ExpectAtMostEpsilon(double epsilon, int binding_per_seed) {
-  const Tally t = Fly(epsilon, ecaso::PlannerMethod::kQp, kSeeds, kLanes);
+void ExpectAtMostEpsilon(double epsilon, int binding_per_seed, int seeds = kSeeds) {
+  const Tally t = Fly(epsilon, ecaso::PlannerMethod::kQp, seeds, kLanes);
   const auto [low, high] = Wilson(t.contacts, t.binding);
   std::printf("eps %g: %s; Wilson 95 %% [%.4f, %.4f]\n", epsilon, Describe(t).c_str(), low, high);
   // The workload presses: a good share of its pair-steps bind, from every direction.
-  ASSERT_GE(t.binding, binding_per_seed * kSeeds) << Describe(t);
+  ASSERT_GE(t.binding, binding_per_seed * seeds) << Describe(t);
   EXPECT_GE(t.vertical, t.binding / 5) << Describe(t);
   EXPECT_LE(high, epsilon) << Describe(t);
 }
@@ -185,7 +185,8 @@ TEST(Calibration3d, AtEpsilon001BindingPairStepsTouchAtMostEpsilonOfTheTime) { E
 
 // At these sigmas the ball at sigma has no root above eps = 0.0556 (the risk with the means
 // together); R is the ball of the worst error scale below sigma, which the filter's error is.
-TEST(Calibration3d, AtEpsilon01BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.1, 50); }
+// Every build flies all 6 seeds here: at 4 the Wilson interval is too wide to judge eps 0.1.
+TEST(Calibration3d, AtEpsilon01BindingPairStepsTouchAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.1, 50, 6); }
 
 // The count sees contacts: the same workload flown straight touches in many pair-steps.
 TEST(Calibration3d, StraightFlightsOfTheWorkloadTouch) {

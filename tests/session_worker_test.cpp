@@ -1,6 +1,7 @@
 // Live sessions in worker processes: each session's controller and solvers live in a process of
 // its own, so a DELETE racing another session's step cannot touch a solver in use, and a step
 // that overruns its time or memory is stopped with its process while the service stays well.
+#include "ecaso/scenario.h"
 #include "ecaso/scenario_generator.h"
 #include "live_session.h"
 #include "running_service.h"
@@ -248,9 +249,9 @@ TEST(SessionWorkers, AWorkerOverTheMemoryCapIsKilledAnd503) {
 // fault each (the first step's extra time); the worker touches that memory at create instead. The
 // answer is the one a session in this process, whose heap was never prepared, gives.
 TEST(SessionWorkers, TheFirstStepFindsItsMemoryTouchedAtCreateAndAnswersAsAnUnpreparedSession) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "the sanitizer's allocator neither keeps nor reuses freed memory as glibc's does";
-#endif
+  // A sanitizer build (GCC or clang) scales the step guards.
+  if (ecaso::StepGuardScale() > 1.0)
+    GTEST_SKIP() << "the sanitizer's allocator neither keeps nor reuses freed memory as glibc's does";
   GeneratorSettings generator;
   generator.uavs = 100;
   generator.seed = 1;
