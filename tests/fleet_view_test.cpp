@@ -370,7 +370,7 @@ TEST_F(FleetPng, InThreeDimensionsPathsTakeTheAltitudeColourBlendedOverTheArea) 
     return best;
   };
   // Viridis at a quarter, a half and three quarters of the band are its stops 2, 4 and 6; lane 1's
-  // extra distance, which tops the 2D ramp, no longer colours it.
+  // extra distance, the top of the 2D ramp, does not colour a 3D path.
   EXPECT_TRUE(Near(darkest_across(9.0), blend({59, 82, 139})));    // L2, 25 m
   EXPECT_TRUE(Near(darkest_across(12.0), blend({33, 144, 140})));  // L3, 50 m
   EXPECT_TRUE(Near(darkest_across(15.0), blend({93, 200, 99})));   // L4, 75 m

@@ -31,7 +31,7 @@ Scenario Make(GeneratedLayout layout, int uavs, std::uint64_t seed = 1) {
   return *generated.scenario;
 }
 
-void ExpectIssueDefaults(const Scenario& s) {
+void ExpectScenarioDefaults(const Scenario& s) {
   EXPECT_EQ(s.epsilon, 0.01);
   EXPECT_EQ(s.tau, 1.0);
   for (const auto& u : s.uavs) {
@@ -55,7 +55,7 @@ TEST_P(RandomLayout, MeetsEveryConstraintByBruteForce) {
   const auto [k, seed] = GetParam();
   const Scenario s = Make(GeneratedLayout::kRandom, k, seed);
   ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
-  ExpectIssueDefaults(s);
+  ExpectScenarioDefaults(s);
   const double side = 20.0 * std::sqrt(static_cast<double>(k));
   std::vector<Vec2> starts, targets;
   std::set<std::string> ids;
@@ -148,7 +148,7 @@ TEST_P(CircleLayout, EvenlySpacedOnTheRingBoundForTheAntipode) {
   const int k = GetParam();
   const Scenario s = Make(GeneratedLayout::kCircle, k);
   ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
-  ExpectIssueDefaults(s);
+  ExpectScenarioDefaults(s);
   const double radius = 5.0 * k / (2.0 * M_PI) + 20.0;
   for (int i = 0; i < k; ++i) {
     const auto& u = s.uavs[static_cast<std::size_t>(i)];
@@ -197,7 +197,7 @@ TEST_P(SphereLayout, EvenlyOnTheSphereBoundForTheAntipode) {
   const int k = GetParam();
   const Scenario s = Make(GeneratedLayout::kSphere, k);
   ASSERT_EQ(static_cast<int>(s.uavs.size()), k);
-  ExpectIssueDefaults(s);
+  ExpectScenarioDefaults(s);
   const double radius = 3.5 * std::sqrt(static_cast<double>(k));
   EXPECT_EQ(s.dimensions, 3);
   ASSERT_TRUE(s.altitude);
