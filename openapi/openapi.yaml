@@ -2221,10 +2221,10 @@ components:
     RiskBudget:
       type: object
       additionalProperties: false
-      required: [mission, kept, remaining, overrun, least_step_epsilon, greatest_step_epsilon, replans, not_kept, steps_not_kept]
+      required: [mission, kept, remaining, overrun, least_step_epsilon, greatest_step_epsilon, replans, borrowed, not_kept, steps_not_kept]
       description: >-
         Present with `risk.mission` (docs/method.md, "Mission budget"). `kept` is true only when
-        every step's ledger stayed within its share, so that the total is at most `mission`.
+        the mission's ledger, the sum of its steps' bounds, is at most `mission`.
       properties:
         mission:
           type: number
@@ -2232,11 +2232,11 @@ components:
           type: boolean
         remaining:
           type: number
-          description: mission less what the steps were charged, each its ledger but at most its share.
+          description: mission less what the steps were charged, each its ledger but at most its limit.
         overrun:
           type: number
           minimum: 0
-          description: The ledgers of the steps not kept beyond their shares, summed; the probability of any contact is bounded by mission + overrun.
+          description: The ledgers of the steps not kept beyond their limits, summed; the probability of any contact is bounded by mission + overrun.
         least_step_epsilon:
           type: [number, 'null']
           description: The least per-event epsilon a step was planned at; null without a step.
@@ -2246,10 +2246,14 @@ components:
           type: integer
           minimum: 0
           description: Steps planned again at a smaller epsilon, summed.
+        borrowed:
+          type: integer
+          minimum: 0
+          description: Kept steps whose ledger exceeded their share, each within its limit, borrowing from the steps after it.
         not_kept:
           type: integer
           minimum: 0
-          description: Steps whose ledger exceeded their share.
+          description: Steps whose ledger exceeded their limit.
         steps_not_kept:
           type: array
           maxItems: 20
@@ -2257,7 +2261,7 @@ components:
           items:
             type: object
             additionalProperties: false
-            required: [t, reason, spent, share]
+            required: [t, reason, spent, share, limit]
             properties:
               t:
                 type: number
@@ -2269,10 +2273,13 @@ components:
                 description: The step's ledger.
               share:
                 type: number
-                description: Its share of the budget left.
+                description: Its share of the budget left, what its epsilon aimed at.
+              limit:
+                type: number
+                description: The most it could have spent and been kept, the larger of its share and a quarter of the budget left.
     BudgetShortfall:
       type: string
-      description: Why a step's ledger exceeded its share (docs/method.md, "Mission budget").
+      description: Why a step's ledger exceeded its limit (docs/method.md, "Mission budget").
       enum: [start_separation, deadline, fallback, young_filter, pairs, obstacles, intruders, exhausted]
     UavOutcome:
       type: object
@@ -2931,7 +2938,7 @@ components:
               type: object
               additionalProperties: false
               required: [mission, remaining, overrun, kept, not_kept]
-              description: With a mission budget. `kept` is true while no step exceeded its share.
+              description: With a mission budget. `kept` is true while the ledger so far is at most mission.
               properties:
                 mission:
                   type: number
@@ -3192,7 +3199,7 @@ components:
             budget:
               type: object
               additionalProperties: false
-              required: [mission, step_epsilon, share, remaining, overrun, step_kept, reason, kept, not_kept]
+              required: [mission, step_epsilon, share, limit, borrowed, remaining, overrun, step_kept, reason, kept, not_kept]
               description: >-
                 With a mission budget (docs/method.md, "Mission budget"): the per-event epsilon
                 this step was planned at, its share of the budget, and what is left after it.
@@ -3203,6 +3210,12 @@ components:
                   type: number
                 share:
                   type: number
+                limit:
+                  type: number
+                  description: The most this step may spend and be kept, the larger of its share and a quarter of the budget left.
+                borrowed:
+                  type: boolean
+                  description: The step spent more than its share and was kept within its limit.
                 remaining:
                   type: number
                 overrun:
@@ -3211,13 +3224,13 @@ components:
                 step_kept:
                   type: boolean
                 reason:
-                  description: Why this step exceeded its share; null when it did not.
+                  description: Why this step exceeded its limit; null when it did not.
                   oneOf:
                     - $ref: '#/components/schemas/BudgetShortfall'
                     - type: 'null'
                 kept:
                   type: boolean
-                  description: No step of the session so far exceeded its share.
+                  description: The session's ledger so far is at most mission.
                 not_kept:
                   type: integer
                   minimum: 0

@@ -3,6 +3,7 @@
 // stays within delta; a step the budget cannot cover is named; the input is checked; and the
 // allocation flies less detour than a uniform split with the same guarantee.
 #include "test_support.h"
+#include "controller/risk_budget.h"
 #include "ecaso/mission.h"
 #include "ecaso/scenario_generator.h"
 #include "json_codec.h"
@@ -43,6 +44,62 @@ TEST(RiskBudget, AKeptBudgetsRecountedLedgerStaysWithinDelta) {
     EXPECT_LE(recount, 0.01) << seed;
     EXPECT_NEAR(budget.remaining, 0.01 - recount, 1e-9) << seed;
     EXPECT_LT(budget.least_step_epsilon, 0.01) << seed;
+  }
+}
+
+StepRisk PairRisk(double spent) {
+  StepRisk risk;
+  risk.pairs = spent;
+  return risk;
+}
+
+// A step's share is what is left over the steps forecast, its limit the larger of that and a
+// quarter of what is left; it is charged its ledger up to its limit, whatever it spent beyond.
+TEST(RiskBudget, AStepIsChargedItsLedgerUpToItsLimit) {
+  internal::RiskBudget budget(0.01);
+  const StepBudget first = budget.Plan(100.0, 10);
+  EXPECT_DOUBLE_EQ(first.share, 1e-4);
+  EXPECT_DOUBLE_EQ(first.limit, 2.5e-3);
+  budget.Spend(PairRisk(1e-3), first, false);  // over its share, within its limit: borrowed
+  EXPECT_DOUBLE_EQ(budget.remaining(), 9e-3);
+  const StepBudget second = budget.Plan(50.0, 10);
+  EXPECT_DOUBLE_EQ(second.share, 9e-3 / 50.0);
+  EXPECT_DOUBLE_EQ(second.limit, 0.25 * 9e-3);
+  budget.Spend(PairRisk(0.5), second, false);  // over its limit: charged the limit only
+  EXPECT_DOUBLE_EQ(budget.remaining(), 0.75 * 9e-3);
+  const StepBudget last = budget.Plan(1.0, 10);  // one step left: its share is all that is left
+  EXPECT_DOUBLE_EQ(last.share, 0.75 * 9e-3);
+  EXPECT_DOUBLE_EQ(last.limit, last.share);
+}
+
+// random-16 and random-32 at sigma 1 m with 4 pre-flight fixes: a first step's young filters spend
+// more than its share. random-16 layout 2 borrows within its limit, so its every step is kept and
+// its recounted ledger is what the budget charged; random-32 layout 2 at delta 0.001 has a start
+// over its limit, yet the flight's own ledger stays within delta, and so it says kept.
+TEST(RiskBudget, AStepOverItsShareBorrowsAndTheFlightKeepsItsLedgerWithinDelta) {
+  struct Case { int uavs; double delta; bool within_limits; };
+  for (const Case c : {Case{16, 0.01, true}, Case{32, 0.001, false}}) {
+    GeneratorSettings settings;
+    settings.uavs = c.uavs;
+    settings.seed = 2;
+    Scenario scenario = *GenerateScenario(settings).scenario;
+    scenario.filter.preflight_fixes = 4;
+    scenario.risk.mission = c.delta;
+    const MissionResult result = RunMission(scenario);
+    ASSERT_EQ(result.status, MissionStatus::kCompleted) << c.uavs;
+    const RiskBudgetMetrics& budget = *result.metrics.risk.budget;
+    const double recount = test::RecountedPairLedger(scenario, result);
+    EXPECT_LE(recount, c.delta) << c.uavs;
+    EXPECT_TRUE(budget.kept) << c.uavs;
+    if (c.within_limits) {
+      EXPECT_GE(budget.borrowed, 1);
+      EXPECT_EQ(budget.not_kept, 0);
+      EXPECT_NEAR(budget.remaining, c.delta - recount, 1e-12);
+    } else {
+      ASSERT_GE(budget.not_kept, 1);
+      // Charged its limit only: more is left than delta less the ledger.
+      EXPECT_GT(budget.remaining, c.delta - recount);
+    }
   }
 }
 

@@ -24,7 +24,8 @@ inline double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); 
 
 /// Every pair-step's chord bound of a 2D mission, recounted by brute force from its trajectories:
 /// the estimates, the commands, and the filter's covariance in closed form (sigma^2 / n after n
-/// fixes, process noise 0); summed, and each UAV's share added into `shares` when given.
+/// fixes, the pre-flight fixes counted, process noise 0); summed, and each UAV's share added into
+/// `shares` when given.
 inline double RecountedPairLedger(const Scenario& scenario, const MissionResult& result,
                                   std::vector<double>* shares = nullptr) {
   double total = 0.0;
@@ -38,7 +39,8 @@ inline double RecountedPairLedger(const Scenario& scenario, const MissionResult&
         const Vec2 m0 = ta.estimate[step] - tb.estimate[step];
         const Vec2 m1 = m0 + scenario.tau * (ta.velocity[step] - tb.velocity[step]);
         const double s2 =
-            (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) / (step + 1);
+            (scenario.uavs[a].sigma * scenario.uavs[a].sigma + scenario.uavs[b].sigma * scenario.uavs[b].sigma) /
+            (step + scenario.filter.preflight_fixes);
         const double gap = DistanceToSegment(Vec2::Zero(), m0, m1) - scenario.uavs[a].radius - scenario.uavs[b].radius;
         const double bound = gap > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 1.0;
         total += bound;

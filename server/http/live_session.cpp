@@ -331,8 +331,8 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
   risk_over_epsilon_ += report.risk.over_epsilon;
   if (report.budget.active) {
     if (report.budget.shortfall != BudgetShortfall::kNone) ++budget_not_kept_;
-    budget_overrun_ += std::max(0.0, report.risk.Total() - report.budget.share);
-    budget_remaining_ = report.budget.remaining - std::min(report.risk.Total(), report.budget.share);
+    budget_overrun_ += std::max(0.0, report.risk.Total() - report.budget.limit);
+    budget_remaining_ = report.budget.remaining - std::min(report.risk.Total(), report.budget.limit);
   }
   last_answer_ = Answer(report);
   answer.outcome = StepOutcome::kAnswered;
@@ -422,17 +422,19 @@ json::Document Session::Answer(const StepReport& report) const {
   out["risk"] = {{"step", json::Number(report.risk.Total())}, {"total", json::Number(risk_total_)},
                  {"over_epsilon", risk_over_epsilon_},
                  {"first_over_epsilon", first_over_epsilon_ ? json::Document(json::Number(*first_over_epsilon_)) : json::Document(nullptr)}};
-  // With a mission budget (docs/method.md, "Mission budget"): the step's epsilon and share, and
-  // what is left after it.
+  // With a mission budget (docs/method.md, "Mission budget"): the step's epsilon, share and limit,
+  // and what is left after it.
   if (const StepBudget& b = report.budget; b.active)
     out["risk"]["budget"] = {{"mission", json::Number(*controller_.settings().mission_risk)},
                              {"step_epsilon", json::Number(b.epsilon)},
                              {"share", json::Number(b.share)},
+                             {"limit", json::Number(b.limit)},
+                             {"borrowed", b.shortfall == BudgetShortfall::kNone && report.risk.Total() > b.share},
                              {"remaining", json::Number(*budget_remaining_)},
                              {"overrun", json::Number(budget_overrun_)},
                              {"step_kept", b.shortfall == BudgetShortfall::kNone},
                              {"reason", b.shortfall == BudgetShortfall::kNone ? json::Document(nullptr) : json::Document(AsString(b.shortfall))},
-                             {"kept", budget_not_kept_ == 0},
+                             {"kept", risk_total_ <= *controller_.settings().mission_risk},
                              {"not_kept", budget_not_kept_}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();
@@ -736,7 +738,7 @@ json::Document Session::State() const {
     out["risk"]["budget"] = {{"mission", json::Number(*settings.mission_risk)},
                              {"remaining", json::Number(budget_remaining_.value_or(*settings.mission_risk))},
                              {"overrun", json::Number(budget_overrun_)},
-                             {"kept", budget_not_kept_ == 0},
+                             {"kept", risk_total_ <= *settings.mission_risk},
                              {"not_kept", budget_not_kept_}};
   out["all_arrived"] = controller_.AllArrived();
   out["status"] = Status();

@@ -95,7 +95,7 @@ Document MetricsJson(const Metrics& m, bool airspace) {
     Document steps = Document::array();
     for (const BudgetStepNotKept& step : b.steps_not_kept)
       steps.push_back({{"t", Number(step.t)}, {"reason", AsString(step.reason)}, {"spent", Number(step.spent)},
-                       {"share", Number(step.share)}});
+                       {"share", Number(step.share)}, {"limit", Number(step.limit)}});
     out["risk"]["budget"] = {{"mission", Number(b.mission)},
                              {"kept", b.kept},
                              {"remaining", Number(b.remaining)},
@@ -103,6 +103,7 @@ Document MetricsJson(const Metrics& m, bool airspace) {
                              {"least_step_epsilon", Optional(std::isfinite(b.least_step_epsilon) ? std::optional<double>(b.least_step_epsilon) : std::nullopt)},
                              {"greatest_step_epsilon", Number(b.greatest_step_epsilon)},
                              {"replans", b.replans},
+                             {"borrowed", b.borrowed},
                              {"not_kept", b.not_kept},
                              {"steps_not_kept", std::move(steps)}};
   }

@@ -20,8 +20,8 @@ test('POST /v1/missions 200: a budget reports its account, within delta when kep
   const budget = result.metrics.risk.budget;
   assert.equal(budget.mission, 0.01);
   assert.equal(typeof budget.kept, 'boolean');
-  if (budget.kept) assert.ok(result.metrics.risk.total <= 0.01, JSON.stringify(result.metrics.risk));
-  else assert.ok(budget.steps_not_kept.length > 0);
+  assert.equal(budget.kept, result.metrics.risk.total <= 0.01, JSON.stringify(result.metrics.risk));
+  assert.equal(budget.steps_not_kept.length, Math.min(budget.not_kept, 20));
   assert.ok(budget.least_step_epsilon > 0 && budget.least_step_epsilon <= 0.01);
 });
 
@@ -66,9 +66,13 @@ test('a session with a budget answers its step epsilon and what is left', async 
   assert.equal(step.status, 200, JSON.stringify(answer));
   const budget = answer.risk.budget;
   assert.ok(budget.step_epsilon > 0 && budget.step_epsilon <= budget.share);
-  // Charged its ledger, at most its share; the rest is the overrun.
-  assert.ok(Math.abs(budget.remaining + Math.min(answer.risk.step, budget.share) - 0.05) < 1e-12, JSON.stringify(budget));
-  assert.ok(Math.abs(budget.overrun - Math.max(0, answer.risk.step - budget.share)) < 1e-12, JSON.stringify(budget));
+  // The limit is the larger of the share and a quarter of what is left.
+  assert.ok(Math.abs(budget.limit - Math.max(budget.share, 0.25 * 0.05)) < 1e-15, JSON.stringify(budget));
+  assert.equal(budget.borrowed, answer.risk.step > budget.share && answer.risk.step <= budget.limit);
+  // Charged its ledger, at most its limit; the rest is the overrun.
+  assert.ok(Math.abs(budget.remaining + Math.min(answer.risk.step, budget.limit) - 0.05) < 1e-12, JSON.stringify(budget));
+  assert.ok(Math.abs(budget.overrun - Math.max(0, answer.risk.step - budget.limit)) < 1e-12, JSON.stringify(budget));
+  assert.equal(budget.kept, answer.risk.total <= 0.05);
   const both = await fetch(base + '/v1/sessions', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ ...body, epsilon: 0.01 }) });
   const problem = await checkResponse(spec, '/v1/sessions', 'post', both);
   assert.equal(both.status, 422);

@@ -171,11 +171,14 @@ const char* AsString(BudgetShortfall reason);  ///< kNone is "none"; results wri
 struct StepBudget {
   bool active = false;
   double epsilon = 0.0;    ///< eps_t: the per-event epsilon the step was planned at
-  double share = 0.0;      ///< B_t = remaining / forecast_steps
+  double share = 0.0;      ///< B_t = remaining / forecast_steps, what the step's epsilon aims at
+  /// The most the step may spend and be kept: max(B_t, kBudgetBorrow R_t) (docs/method.md,
+  /// "Mission budget"); a kept step over its share borrows from the steps after it.
+  double limit = 0.0;
   double remaining = 0.0;  ///< R_t, before this step's ledger
   double forecast_steps = 0.0;  ///< N_t
   int replans = 0;         ///< re-plans at a smaller eps_t
-  BudgetShortfall shortfall = BudgetShortfall::kNone;  ///< kNone: the ledger stayed within the share
+  BudgetShortfall shortfall = BudgetShortfall::kNone;  ///< kNone: the ledger stayed within the limit
 };
 
 struct StepReport {

@@ -40,12 +40,13 @@ struct EstimationRmse {
   double filter = 0.0;  ///< RMS of |estimate - true|, m
 };
 
-/// A step whose ledger exceeded its share of the mission budget.
+/// A step whose ledger exceeded its limit under the mission budget.
 struct BudgetStepNotKept {
   double t = 0.0;  ///< when it was planned, s
   BudgetShortfall reason = BudgetShortfall::kNone;
   double spent = 0.0;  ///< its ledger
   double share = 0.0;  ///< B_t
+  double limit = 0.0;  ///< what it could have spent and been kept
 };
 
 /// steps_not_kept keeps the first this many; not_kept counts them all.
@@ -54,16 +55,17 @@ inline constexpr int kMaxBudgetStepsListed = 20;
 /// A mission budget's account (docs/method.md, "Mission budget").
 struct RiskBudgetMetrics {
   double mission = 0.0;  ///< delta
-  /// Every step's ledger stayed within its share, so the total is at most delta.
+  /// The mission's ledger, the sum of its steps' bounds, is at most delta.
   bool kept = true;
-  /// delta less what the steps were charged: each its ledger, at most its share
+  /// delta less what the steps were charged: each its ledger, at most its limit
   double remaining = 0.0;
-  /// The marked steps' ledgers beyond their shares, summed: P(any contact) <= delta + overrun.
+  /// The marked steps' ledgers beyond their limits, summed: P(any contact) <= delta + overrun.
   double overrun = 0.0;
   double least_step_epsilon = 0.0;   ///< the least eps_t a step was planned at (+inf without a step)
   double greatest_step_epsilon = 0.0;
   int replans = 0;                   ///< steps planned again at a smaller eps_t, summed
-  int not_kept = 0;                  ///< steps whose ledger exceeded their share
+  int borrowed = 0;                  ///< kept steps whose ledger exceeded their share
+  int not_kept = 0;                  ///< steps whose ledger exceeded their limit
   std::vector<BudgetStepNotKept> steps_not_kept;  ///< the first kMaxBudgetStepsListed of them
 };
 

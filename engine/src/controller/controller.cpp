@@ -264,9 +264,9 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
     Account();
   }
   if (budget_) {
-    if (report_.risk.Total() > report_.budget.share) report_.budget.shortfall = Shortfall();
-    budget_->Spend(report_.risk, report_.budget.share, report_.budget.epsilon,
-                   report_.budget.shortfall == BudgetShortfall::kStartSeparation);
+    const BudgetShortfall why = report_.risk.Total() > report_.budget.share ? Shortfall() : BudgetShortfall::kNone;
+    if (report_.risk.Total() > report_.budget.limit) report_.budget.shortfall = why;
+    budget_->Spend(report_.risk, report_.budget, why == BudgetShortfall::kStartSeparation);
   }
   ++steps_taken_;
   recorded_ = nullptr;

@@ -24,6 +24,7 @@ StepBudget RiskBudget::Plan(double steps_left, int uavs) const {
   b.remaining = remaining_;
   b.forecast_steps = std::max(1.0, steps_left);
   b.share = std::max(0.0, remaining_) / b.forecast_steps;
+  b.limit = std::max(b.share, kBudgetBorrow * std::max(0.0, remaining_));
   double epsilon = b.share / std::max(1, uavs);
   if (spent_once_) {
     // Risk goes where it buys detour: an epsilon whose events spent little of their share is
@@ -44,13 +45,13 @@ double RiskBudget::Replan(double epsilon, double share, double spent) {
   return std::min(lower, BudgetGridEpsilon(epsilon * std::min(scale, 1.0)));
 }
 
-void RiskBudget::Spend(const StepRisk& risk, double share, double epsilon, bool irreducible) {
-  // A step over its share is charged its share: its excess is the result's overrun, and the
+void RiskBudget::Spend(const StepRisk& risk, const StepBudget& step, bool irreducible) {
+  // A step over its limit is charged its limit: its excess is the result's overrun, and the
   // steps after it keep their own shares of what is left.
-  remaining_ -= std::min(risk.Total(), share);
+  remaining_ -= std::min(risk.Total(), step.limit);
   spent_once_ = true;
-  last_epsilon_ = epsilon;
-  last_spent_ = irreducible ? kBudgetAim * share : risk.Total();
+  last_epsilon_ = step.epsilon;
+  last_spent_ = irreducible ? kBudgetAim * step.share : risk.Total();
 }
 
 }  // namespace ecaso::internal

@@ -19,6 +19,9 @@ inline constexpr double kBudgetStepChange = 10.0;
 /// kBudgetReplanMargin.
 inline constexpr int kBudgetReplans = 2;
 inline constexpr double kBudgetReplanMargin = 0.8;
+/// A step still over its share after its re-plans may borrow from the steps after it: it is kept
+/// while its ledger is at most this fraction of what is left (or its share, if more).
+inline constexpr double kBudgetBorrow = 0.25;
 
 /// The largest grid value 10^(-k / kBudgetGridPerDecade) at most `epsilon`, within [kMinEpsilon, 0.5].
 double BudgetGridEpsilon(double epsilon);
@@ -33,9 +36,10 @@ class RiskBudget {
   StepBudget Plan(double steps_left, int uavs) const;
   /// eps_t scaled for a re-plan after a ledger of `spent` against `share`.
   static double Replan(double epsilon, double share, double spent);
-  /// Books the flown step, planned at `epsilon`, against its share. A step whose start alone
-  /// spent more (`irreducible`) leaves the next epsilon where it was: no epsilon would have helped.
-  void Spend(const StepRisk& risk, double share, double epsilon, bool irreducible);
+  /// Books the flown step, planned at `epsilon`: it is charged its ledger, at most its limit. A
+  /// step whose start alone spent more than its share (`irreducible`) leaves the next epsilon
+  /// where it was: no epsilon would have helped.
+  void Spend(const StepRisk& risk, const StepBudget& step, bool irreducible);
 
  private:
   double remaining_;

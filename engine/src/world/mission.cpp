@@ -417,18 +417,19 @@ class MissionRun {
     RiskBudgetMetrics& budget = *ledger.budget;
     const StepBudget& step = report.budget;
     if (!step.active) return;
-    budget.remaining = step.remaining - std::min(risk.Total(), step.share);
-    budget.overrun += std::max(0.0, risk.Total() - step.share);
+    budget.remaining = step.remaining - std::min(risk.Total(), step.limit);
+    budget.overrun += std::max(0.0, risk.Total() - step.limit);
+    if (risk.Total() > step.share && step.shortfall == BudgetShortfall::kNone) ++budget.borrowed;
     budget.least_step_epsilon = std::min(budget.least_step_epsilon, step.epsilon);
     budget.greatest_step_epsilon = std::max(budget.greatest_step_epsilon, step.epsilon);
     budget.replans += step.replans;
     if (step.shortfall != BudgetShortfall::kNone) {
       ++budget.not_kept;
       if (static_cast<int>(budget.steps_not_kept.size()) < kMaxBudgetStepsListed)
-        budget.steps_not_kept.push_back({t, step.shortfall, risk.Total(), step.share});
+        budget.steps_not_kept.push_back({t, step.shortfall, risk.Total(), step.share, step.limit});
     }
-    // Never claim more than was kept: every step within its share, and the sum within delta.
-    budget.kept = budget.not_kept == 0 && ledger.total <= budget.mission;
+    // The flight's own account: what its steps spent, against delta.
+    budget.kept = ledger.total <= budget.mission;
   }
 
   void RecordRules(double t, const StepReport& report) {
