@@ -2232,11 +2232,11 @@ components:
           type: boolean
         remaining:
           type: number
-          description: mission less what the steps were charged, each its ledger but at most its limit.
+          description: mission less what the steps were charged, each its ledger within its limit, else its share.
         overrun:
           type: number
           minimum: 0
-          description: The ledgers of the steps not kept beyond their limits, summed; the probability of any contact is bounded by mission + overrun.
+          description: The ledgers of the steps not kept beyond their shares, summed; the probability of any contact is bounded by mission + overrun.
         least_step_epsilon:
           type: [number, 'null']
           description: The least per-event epsilon a step was planned at; null without a step.

@@ -54,7 +54,7 @@ StepRisk PairRisk(double spent) {
 }
 
 // A step's share is what is left over the steps forecast, its limit the larger of that and a
-// quarter of what is left; it is charged its ledger up to its limit, whatever it spent beyond.
+// quarter of what is left; it is charged its ledger within its limit, else its share.
 TEST(RiskBudget, AStepIsChargedItsLedgerUpToItsLimit) {
   internal::RiskBudget budget(0.01);
   const StepBudget first = budget.Plan(100.0, 10);
@@ -65,10 +65,10 @@ TEST(RiskBudget, AStepIsChargedItsLedgerUpToItsLimit) {
   const StepBudget second = budget.Plan(50.0, 10);
   EXPECT_DOUBLE_EQ(second.share, 9e-3 / 50.0);
   EXPECT_DOUBLE_EQ(second.limit, 0.25 * 9e-3);
-  budget.Spend(PairRisk(0.5), second, false);  // over its limit: charged the limit only
-  EXPECT_DOUBLE_EQ(budget.remaining(), 0.75 * 9e-3);
+  budget.Spend(PairRisk(0.5), second, false);  // over its limit: charged its share only
+  EXPECT_DOUBLE_EQ(budget.remaining(), 9e-3 - 9e-3 / 50.0);
   const StepBudget last = budget.Plan(1.0, 10);  // one step left: its share is all that is left
-  EXPECT_DOUBLE_EQ(last.share, 0.75 * 9e-3);
+  EXPECT_DOUBLE_EQ(last.share, 9e-3 - 9e-3 / 50.0);
   EXPECT_DOUBLE_EQ(last.limit, last.share);
 }
 
@@ -97,7 +97,7 @@ TEST(RiskBudget, AStepOverItsShareBorrowsAndTheFlightKeepsItsLedgerWithinDelta) 
       EXPECT_NEAR(budget.remaining, c.delta - recount, 1e-12);
     } else {
       ASSERT_GE(budget.not_kept, 1);
-      // Charged its limit only: more is left than delta less the ledger.
+      // Charged its share only: more is left than delta less the ledger.
       EXPECT_GT(budget.remaining, c.delta - recount);
     }
   }

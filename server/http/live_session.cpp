@@ -331,8 +331,8 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
   risk_over_epsilon_ += report.risk.over_epsilon;
   if (report.budget.active) {
     if (report.budget.shortfall != BudgetShortfall::kNone) ++budget_not_kept_;
-    budget_overrun_ += std::max(0.0, report.risk.Total() - report.budget.limit);
-    budget_remaining_ = report.budget.remaining - std::min(report.risk.Total(), report.budget.limit);
+    budget_overrun_ += report.risk.Total() - report.budget.charged;
+    budget_remaining_ = report.budget.remaining - report.budget.charged;
   }
   last_answer_ = Answer(report);
   answer.outcome = StepOutcome::kAnswered;

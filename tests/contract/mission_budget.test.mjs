@@ -69,9 +69,10 @@ test('a session with a budget answers its step epsilon and what is left', async 
   // The limit is the larger of the share and a quarter of what is left.
   assert.ok(Math.abs(budget.limit - Math.max(budget.share, 0.25 * 0.05)) < 1e-15, JSON.stringify(budget));
   assert.equal(budget.borrowed, answer.risk.step > budget.share && answer.risk.step <= budget.limit);
-  // Charged its ledger, at most its limit; the rest is the overrun.
-  assert.ok(Math.abs(budget.remaining + Math.min(answer.risk.step, budget.limit) - 0.05) < 1e-12, JSON.stringify(budget));
-  assert.ok(Math.abs(budget.overrun - Math.max(0, answer.risk.step - budget.limit)) < 1e-12, JSON.stringify(budget));
+  // Charged its ledger within its limit, else its share; the rest is the overrun.
+  const charged = answer.risk.step <= budget.limit ? answer.risk.step : budget.share;
+  assert.ok(Math.abs(budget.remaining + charged - 0.05) < 1e-12, JSON.stringify(budget));
+  assert.ok(Math.abs(budget.overrun - (answer.risk.step - charged)) < 1e-12, JSON.stringify(budget));
   assert.equal(budget.kept, answer.risk.total <= 0.05);
   const both = await fetch(base + '/v1/sessions', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ ...body, epsilon: 0.01 }) });
   const problem = await checkResponse(spec, '/v1/sessions', 'post', both);

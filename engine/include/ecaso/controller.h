@@ -175,6 +175,9 @@ struct StepBudget {
   /// The most the step may spend and be kept: max(B_t, kBudgetBorrow R_t) (docs/method.md,
   /// "Mission budget"); a kept step over its share borrows from the steps after it.
   double limit = 0.0;
+  /// What the budget booked for the step: its ledger within its limit, else its share (the rest
+  /// is overrun).
+  double charged = 0.0;
   double remaining = 0.0;  ///< R_t, before this step's ledger
   double forecast_steps = 0.0;  ///< N_t
   int replans = 0;         ///< re-plans at a smaller eps_t

@@ -57,9 +57,9 @@ struct RiskBudgetMetrics {
   double mission = 0.0;  ///< delta
   /// The mission's ledger, the sum of its steps' bounds, is at most delta.
   bool kept = true;
-  /// delta less what the steps were charged: each its ledger, at most its limit
+  /// delta less what the steps were charged: each its ledger within its limit, else its share
   double remaining = 0.0;
-  /// The marked steps' ledgers beyond their limits, summed: P(any contact) <= delta + overrun.
+  /// The marked steps' ledgers beyond their shares, summed: P(any contact) <= delta + overrun.
   double overrun = 0.0;
   double least_step_epsilon = 0.0;   ///< the least eps_t a step was planned at (+inf without a step)
   double greatest_step_epsilon = 0.0;

@@ -266,6 +266,7 @@ const StepReport& ControllerCore::Step(const std::vector<std::optional<Vec2>>& f
   if (budget_) {
     const BudgetShortfall why = report_.risk.Total() > report_.budget.share ? Shortfall() : BudgetShortfall::kNone;
     if (report_.risk.Total() > report_.budget.limit) report_.budget.shortfall = why;
+    report_.budget.charged = StepCharge(report_.risk.Total(), report_.budget);
     budget_->Spend(report_.risk, report_.budget, why == BudgetShortfall::kStartSeparation);
   }
   ++steps_taken_;

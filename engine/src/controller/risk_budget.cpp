@@ -45,10 +45,14 @@ double RiskBudget::Replan(double epsilon, double share, double spent) {
   return std::min(lower, BudgetGridEpsilon(epsilon * std::min(scale, 1.0)));
 }
 
+double StepCharge(double spent, const StepBudget& step) {
+  // A step over its limit is charged its share only: its excess over that is the result's
+  // overrun, and the steps after it keep their own shares of what is left.
+  return spent <= step.limit ? spent : step.share;
+}
+
 void RiskBudget::Spend(const StepRisk& risk, const StepBudget& step, bool irreducible) {
-  // A step over its limit is charged its limit: its excess is the result's overrun, and the
-  // steps after it keep their own shares of what is left.
-  remaining_ -= std::min(risk.Total(), step.limit);
+  remaining_ -= StepCharge(risk.Total(), step);
   spent_once_ = true;
   last_epsilon_ = step.epsilon;
   last_spent_ = irreducible ? kBudgetAim * step.share : risk.Total();

@@ -26,6 +26,9 @@ inline constexpr double kBudgetBorrow = 0.25;
 /// The largest grid value 10^(-k / kBudgetGridPerDecade) at most `epsilon`, within [kMinEpsilon, 0.5].
 double BudgetGridEpsilon(double epsilon);
 
+/// What a step that spent `spent` is charged: its ledger within its limit, else its share.
+double StepCharge(double spent, const StepBudget& step);
+
 class RiskBudget {
  public:
   explicit RiskBudget(double mission) : remaining_(mission) {}
@@ -36,7 +39,7 @@ class RiskBudget {
   StepBudget Plan(double steps_left, int uavs) const;
   /// eps_t scaled for a re-plan after a ledger of `spent` against `share`.
   static double Replan(double epsilon, double share, double spent);
-  /// Books the flown step, planned at `epsilon`: it is charged its ledger, at most its limit. A
+  /// Books the flown step, planned at `epsilon`, charged StepCharge. A
   /// step whose start alone spent more than its share (`irreducible`) leaves the next epsilon
   /// where it was: no epsilon would have helped.
   void Spend(const StepRisk& risk, const StepBudget& step, bool irreducible);

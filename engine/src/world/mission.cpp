@@ -417,8 +417,8 @@ class MissionRun {
     RiskBudgetMetrics& budget = *ledger.budget;
     const StepBudget& step = report.budget;
     if (!step.active) return;
-    budget.remaining = step.remaining - std::min(risk.Total(), step.limit);
-    budget.overrun += std::max(0.0, risk.Total() - step.limit);
+    budget.remaining = step.remaining - step.charged;
+    budget.overrun += risk.Total() - step.charged;
     if (risk.Total() > step.share && step.shortfall == BudgetShortfall::kNone) ++budget.borrowed;
     budget.least_step_epsilon = std::min(budget.least_step_epsilon, step.epsilon);
     budget.greatest_step_epsilon = std::max(budget.greatest_step_epsilon, step.epsilon);
