@@ -4,6 +4,7 @@
 // band itself, the 2D twin's flight, or the world's continuous-time 3D closest approach.
 #include "test_support.h"
 #include "chance/chance3d.h"
+#include "ecaso/controller.h"
 #include "ecaso/mission.h"
 #include "ecaso/planner.h"
 #include "ecaso/validation.h"
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -224,6 +226,55 @@ TEST(Qp3d, RandomFleetFliesWithoutCollisions) {
     for (const ecaso::UavOutcome& u : r.uavs) arrived += u.arrived;
     EXPECT_EQ(arrived, k);
   }
+}
+
+// Sides unknown in 3D (docs/method.md, "qp in 3D"): two level UAVs 3.16 m apart whose first fixes
+// put them 0.87 m apart the wrong way round, then exact ones. Parted along the estimated offset
+// they fly through each other; moving as one until the fixes settle the side, the true chords
+// (closed form of the linear 3D relative motion over each step) stay clear of D_th = 1 m, the
+// pair drifts at most kAsOneDrift per axis in the first step, and both land.
+double LeastOverStep(const Eigen::Vector3d& d, const Eigen::Vector3d& w, double tau) {
+  const double speed2 = w.squaredNorm();
+  const double t = speed2 > 0.0 ? std::clamp(-d.dot(w) / speed2, 0.0, tau) : 0.0;
+  return (d + w * t).norm();
+}
+
+double LeastDistanceAfterWrongWayFirstFixes(bool sides_unknown) {
+  Scenario s = Scenario3({Uav3("A", Vec2(0.0, 0.0), 50.0, Vec2(-40.0, 150.0), 50.0),
+                          Uav3("B", Vec2(0.0, 3.16), 50.0, Vec2(-40.0, -150.0), 50.0)});
+  s.max_steps = 80;
+  s.planner.rules.sides_unknown = sides_unknown;
+  EXPECT_TRUE(ecaso::Validate(s).empty());
+  ecaso::Controller controller(ecaso::ControllerSettingsOf(s), s.uavs);
+  std::vector<Eigen::Vector3d> truth = {{0.0, 0.0, 50.0}, {0.0, 3.16, 50.0}};
+  double least = INFINITY;
+  for (int step = 0; step < s.max_steps && !controller.AllArrived(); ++step) {
+    std::vector<std::optional<Vec2>> fixes(2);
+    std::vector<std::optional<double>> fixes_z(2);
+    for (int k = 0; k < 2; ++k)
+      if (controller.uavs()[k].active) fixes[k] = Vec2(truth[k].x(), truth[k].y()), fixes_z[k] = truth[k].z();
+    if (step == 0) fixes = {Vec2(0.0, 0.87), Vec2(0.0, 0.0)};
+    const ecaso::StepReport& report = controller.Step(ecaso::StepInput{fixes, fixes_z});
+    std::vector<Eigen::Vector3d> velocity(2, Eigen::Vector3d::Zero());
+    for (const ecaso::UavCommand& c : report.commands) velocity[c.slot] = {c.velocity.x(), c.velocity.y(), c.velocity_z};
+    if (report.commands.size() == 2) {
+      least = std::min(least, LeastOverStep(truth[0] - truth[1], velocity[0] - velocity[1], s.tau));
+      if (step == 0 && sides_unknown) {
+        EXPECT_LE(((velocity[0] - velocity[1]) * s.tau).cwiseAbs().maxCoeff(), ecaso::internal::kAsOneDrift + 1e-9);
+      }
+    }
+    for (int k = 0; k < 2; ++k) truth[k] += velocity[k] * s.tau;
+  }
+  if (sides_unknown) {
+    EXPECT_TRUE(controller.AllArrived());
+  }
+  return least;
+}
+
+TEST(Qp3d, FirstFixesTheWrongWayRoundDoNotDriveAPairThroughItself) {
+  EXPECT_GT(LeastDistanceAfterWrongWayFirstFixes(true), 1.0);
+  // The rule is what keeps them apart: without it the pair closes to contact.
+  EXPECT_LT(LeastDistanceAfterWrongWayFirstFixes(false), 1.0);
 }
 
 TEST(Qp3d, SettingsQpCannotCarryTo3dAreRefusedNamingTheField) {

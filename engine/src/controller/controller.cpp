@@ -625,10 +625,17 @@ void ControllerCore::BuildPairs3() {
         requirements_.Of3(uncertainty_[static_cast<std::size_t>(slot_of_[a])], uncertainty_[static_cast<std::size_t>(slot_of_[b])],
                           ua.sigma_vertical, ub.sigma_vertical);
     const double reach = std::hypot(ua.v_max, ua.v_max_vertical) + std::hypot(ub.v_max, ub.v_max_vertical);
-    if (std::hypot(offset.norm(), ua.z - ub.z) > requirement.required + reach * look_ahead) continue;
+    const double distance = std::hypot(offset.norm(), ua.z - ub.z);
+    if (distance > requirement.required + reach * look_ahead) continue;
     problem_.pairs.push_back({a, b, requirement.required, requirement.lambda, requirement.sigma, UnturnedNormal(offset)});
     Fired(ControllerRule::kSingleFix, requirement.single_fix);
     Fired(ControllerRule::kYoungFilter, requirement.young_filter);
+    const bool moves_as_one =
+        On(rules_, ControllerRule::kSidesUnknown) &&
+        SidesUnknown3(covariances_[a], report_.commands[static_cast<std::size_t>(a)].variance_z, covariances_[b],
+                      report_.commands[static_cast<std::size_t>(b)].variance_z, distance, requirements_.quantile());
+    Fired(ControllerRule::kSidesUnknown, moves_as_one);
+    guidance_.moves_as_one.push_back(moves_as_one);
     pair_requirements_.push_back(requirement);
   }
 }

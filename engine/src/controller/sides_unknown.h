@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 
 namespace ecaso::internal {
@@ -17,6 +18,16 @@ inline bool SidesUnknown(const Eigen::Matrix2d& covariance_a, const Eigen::Matri
   const double variance_a = covariance_a.diagonal().maxCoeff();
   const double variance_b = covariance_b.diagonal().maxCoeff();
   return estimated_distance < quantile * std::sqrt(variance_a + variance_b);
+}
+
+/// The same in 3D: the error of the relative estimate along any direction has a variance at
+/// most the larger of its horizontal per-axis and vertical ones, per UAV, so `d3` (the 3D
+/// estimated offset's length) below `quantile` times the root of their sum leaves the side open.
+inline bool SidesUnknown3(const Eigen::Matrix2d& covariance_a, double variance_z_a, const Eigen::Matrix2d& covariance_b,
+                          double variance_z_b, double d3, double quantile) {
+  const double variance_a = std::max(covariance_a.diagonal().maxCoeff(), variance_z_a);
+  const double variance_b = std::max(covariance_b.diagonal().maxCoeff(), variance_z_b);
+  return d3 < quantile * std::sqrt(variance_a + variance_b);
 }
 
 }  // namespace ecaso::internal

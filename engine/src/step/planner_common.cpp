@@ -107,17 +107,20 @@ Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint
   return {h.x(), h.y(), (a.z - b.z) + (velocities_z[pair.a] - velocities_z[pair.b]) * t};
 }
 
-double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2& velocity, double velocity_z) {
+double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t k, const Vec2& velocity,
+                           double velocity_z) {
   const VerticalLimits limits = VerticalLimitsOf(problem, k);
-  return std::max({UavMotionViolation(problem, kNoGuidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
+  return std::max({UavMotionViolation(problem, guidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
 }
 
-double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
-                      const std::vector<double>& velocities_z) {
+double PairViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t i,
+                      const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
   const PairConstraint& pair = problem.pairs[i];
   const Eigen::Vector3d d = RelativeMean3At(problem, pair, velocities, velocities_z, 0.0);
   const Eigen::Vector3d end = RelativeMean3At(problem, pair, velocities, velocities_z, 1.0);
   const Eigen::Vector3d drift = end - d;
+  if (guidance.MovesAsOne(i))
+    return std::max(drift.cwiseAbs().maxCoeff() - kAsOneDrift, d.norm() > 0.0 ? -d.dot(drift) / d.norm() : 0.0);
   if (d.norm() >= pair.required) {
     const double speed2 = drift.squaredNorm();
     const double t = speed2 > 0.0 ? std::clamp(-d.dot(drift) / speed2, 0.0, 1.0) : 0.0;
@@ -130,13 +133,18 @@ double PairViolation3(const StepProblem& problem, std::size_t i, const std::vect
 }
 
 double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
+  return MaxViolation3(problem, kNoGuidance, velocities, velocities_z);
+}
+
+double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities,
+                     const std::vector<double>& velocities_z) {
   if (velocities.size() != problem.uavs.size() || velocities_z.size() != problem.uavs.size()) return INFINITY;
   double worst = -INFINITY;
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
     if (!velocities[k].allFinite() || !std::isfinite(velocities_z[k])) return INFINITY;
-    worst = std::max(worst, UavMotionViolation3(problem, k, velocities[k], velocities_z[k]));
+    worst = std::max(worst, UavMotionViolation3(problem, guidance, k, velocities[k], velocities_z[k]));
   }
-  for (std::size_t i = 0; i < problem.pairs.size(); ++i) worst = std::max(worst, PairViolation3(problem, i, velocities, velocities_z));
+  for (std::size_t i = 0; i < problem.pairs.size(); ++i) worst = std::max(worst, PairViolation3(problem, guidance, i, velocities, velocities_z));
   return worst;
 }
 

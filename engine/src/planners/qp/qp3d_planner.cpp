@@ -12,7 +12,9 @@
 //    linear in t, so the means' whole chord over [0, h] (h >= tau) stays beyond the plane tangent
 //    to the ball, hence outside it: no instant of the step comes closer than R;
 //  - a pair inside it: end and midpoint rows on the normals of mu(1) and mu(1/2), and the
-//    no-closing row d . (v_a - v_b) >= 0.
+//    no-closing row d . (v_a - v_b) >= 0;
+//  - a pair whose sides are unknown (StepGuidance::moves_as_one): it moves as one, |v_a - v_b|
+//    tau <= kAsOneDrift per axis and no closing, in place of its separation rows.
 // The first solve prefers passing over or under: a pair whose straight chords meet inside R takes
 // the cap's normal nearest to vertical (the higher one climbs); later solves re-linearise on the
 // normal through the closest point of the last answer's chord, which that answer keeps, so the
@@ -114,7 +116,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     bool first = true;
     for (int c = 0; c < decomposition_.cluster_count(); ++c) {
       if (decomposition_.ClusterPairsBegin(c) == decomposition_.ClusterPairsEnd(c)) continue;
-      decomposition_.Extract(problem, c, cluster_);
+      decomposition_.Extract(problem, guidance, c, cluster_, cluster_guidance_);
       cluster_.three_d = true;
       cluster_.altitude = problem.altitude;
       StepSolution part = SecondsUntil(deadline) > 0.0 ? SolveCluster(cluster_, deadline) : Hover(cluster_, true, 0);
@@ -169,7 +171,8 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       SetNormals(*rows, stage);
       const QpStatus status = Solve(*rows, deadline, iterations);
       if (status == QpStatus::kDeadline) return Hover(problem, true, iterations);
-      if (status != QpStatus::kOptimal || MaxViolation3(*rows, velocities_, velocities_z_) > kAcceptTolerance) continue;
+      if (status != QpStatus::kOptimal || MaxViolation3(*rows, cluster_guidance_, velocities_, velocities_z_) > kAcceptTolerance)
+        continue;
       StepSolution solution;
       solution.status = SolveStatus::kOptimal;
       solution.detail = {static_cast<int>(status), std::string("qp: ") + AsString(status), stage.name};
@@ -261,10 +264,12 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   }
 
   // Pairs inside their ball asked only to stay where they are; false when there is none.
-  static bool HoldInsidePairs(const StepProblem& problem, StepProblem& held) {
+  bool HoldInsidePairs(const StepProblem& problem, StepProblem& held) const {
     held = problem;
     bool any = false;
-    for (PairConstraint& pair : held.pairs) {
+    for (std::size_t i = 0; i < held.pairs.size(); ++i) {
+      PairConstraint& pair = held.pairs[i];
+      if (cluster_guidance_.MovesAsOne(i)) continue;
       const double distance = Offset(problem, pair).norm();
       if (distance >= pair.required) continue;
       pair.required = std::max(0.0, distance - kStayWhereItIs);
@@ -312,7 +317,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const Vec3 d = Offset(problem, pair);
       const double separation = d.norm();
       const double required = pair.required;
-      outside_[i] = separation >= required && separation > 0.0;
+      outside_[i] = separation >= required && separation > 0.0 && !cluster_guidance_.MovesAsOne(i);
       horizon_[i] = stage.step_horizon ? problem.tau : HorizonOf(problem, pair, separation);
       if (!outside_[i]) {
         end_[i] = mid_[i] = separation > 0.0 ? Vec3(d / separation) : Vec3::UnitZ();
@@ -344,6 +349,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   void UpdateNormals(const StepProblem& problem, const std::vector<Vec2>& v, const std::vector<double>& vz) {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       const PairConstraint& pair = problem.pairs[i];
+      if (cluster_guidance_.MovesAsOne(i)) continue;
       const Vec3 d = Offset(problem, pair);
       const Vec3 w = Velocity(v, vz, pair.a) - Velocity(v, vz, pair.b);
       if (!outside_[i]) {
@@ -435,6 +441,16 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const PairConstraint& pair = problem.pairs[i];
       const Vec3 d = Offset(problem, pair);
       const double needed = pair.required + kSeparationBackoff;
+      if (cluster_guidance_.MovesAsOne(i)) {
+        // Sides unknown: +-(v_a - v_b) . e <= kAsOneDrift / tau on each axis and no closing of
+        // the estimates, in place of the separation rows; hover meets them.
+        const bool level = column_[pair.a] >= 0 || column_[pair.b] >= 0;
+        for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ())})
+          for (const double sign : {1.0, -1.0})
+            if (level || axis.z() != 0.0) PushPairRow(pair, sign * axis, -kAsOneDrift / tau);
+        if (d.norm() > 0.0) PushPairRow(pair, d / d.norm(), 0.0);
+        continue;
+      }
       if (outside_[i]) {
         PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / horizon_[i]);
         continue;
@@ -479,7 +495,8 @@ class Qp3dPlanner final : public GuidedStepPlanner {
         solution.wall_clock_hit = true;
         break;
       }
-      if (status != QpStatus::kOptimal || MaxViolation3(problem, velocities_, velocities_z_) > kAcceptTolerance) break;
+      if (status != QpStatus::kOptimal || MaxViolation3(problem, cluster_guidance_, velocities_, velocities_z_) > kAcceptTolerance)
+        break;
       const double objective = VelocityChange(velocities_, velocities_z_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -494,6 +511,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   double look_ahead_ = 0.0;
   StepDecomposition decomposition_;
   StepProblem cluster_;
+  StepGuidance cluster_guidance_;
   StepProblem held_;
   DualActiveSetQp qp_;
   std::vector<QpRow> rows_;
