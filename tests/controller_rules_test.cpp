@@ -8,11 +8,13 @@
 #include "controller/sides_unknown.h"
 #include "controller/stall_rule.h"
 #include "ecaso/controller.h"
+#include "step/planners_internal.h"
 
 #include <boost/math/distributions/normal.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace ecaso::internal {
 namespace {
@@ -131,6 +133,90 @@ TEST(StallRuleUnit, FiresAfterFiveStepsWithoutProgressAndTurnsRightFirst) {
   }
   EXPECT_TRUE(guidance.uavs[0].may_retreat);
   EXPECT_EQ(guidance.uavs[0].turn, 0.0);
+}
+
+// The stall rule in 3D: progress is the 3D distance (a UAV climbing straight up to a target over
+// it gains), and a stalled passer's turn rolls a quarter turn about its line every five steps:
+// right, up, left, down.
+TEST(StallRuleUnit, In3dFiresOnTheThreeDDistanceAndRollsItsTurnAboutTheLine) {
+  StallRule rule;
+  rule.Join();
+  StepProblem problem;
+  problem.tau = 1.0;
+  problem.three_d = true;
+  StepGuidance guidance;
+  const std::vector<int> slot_of{0};
+  const std::vector<Eigen::Matrix2d> covariance{Eigen::Matrix2d::Identity() * 0.01};
+  const std::vector<double> variance_z{0.0225};
+  const std::vector<double> waits_within{4.0};
+  PlanningUav uav{Vec2(0.0, 0.0), Vec2(0.0, 0.0), 5.0};
+  uav.z = 20.0;
+  uav.target_z = 80.0;
+  uav.v_max_vertical = 2.0;
+  // Climbing 2 m a step over its pad: never stalled, though its horizontal distance is 0.
+  for (int step = 0; step < 12; ++step) {
+    problem.uavs = {uav};
+    problem.uavs[0].z = 20.0 + 2.0 * step;
+    guidance.Reset(1);
+    EXPECT_EQ(rule.Apply3(problem, guidance, slot_of, covariance, variance_z, waits_within), 0) << step;
+  }
+  // Held at one spot: stalled after five steps, then rolled by 90 degrees every five.
+  StallRule held;
+  held.Join();
+  std::vector<double> rolls;
+  for (int step = 0; step <= 4 * StallRule::kDetourAfterSteps; ++step) {
+    problem.uavs = {uav};
+    guidance.Reset(1);
+    const int marked = held.Apply3(problem, guidance, slot_of, covariance, variance_z, waits_within);
+    EXPECT_EQ(marked, step >= StallRule::kDetourAfterSteps ? 1 : 0) << step;
+    if (step % StallRule::kDetourAfterSteps == 0 && marked == 1) {
+      EXPECT_TRUE(guidance.uavs[0].may_retreat);
+      EXPECT_DOUBLE_EQ(guidance.uavs[0].turn, 75.0 * M_PI / 180.0);
+      rolls.push_back(guidance.uavs[0].roll);
+    }
+  }
+  // Held, it stays stalled: the roll steps 0, 90, 180, 270 degrees.
+  ASSERT_EQ(rolls.size(), 4u);
+  for (std::size_t i = 0; i < rolls.size(); ++i) EXPECT_NEAR(rolls[i], static_cast<double>(i) * M_PI / 2.0, 1e-12);
+}
+
+// TurnedVelocity3: 75 degrees off the 3D straight line (angle by the dot product), no longer than
+// r cos 75 (so the UAV still gains), within the horizontal and climb limits, and for a vertical
+// line a level turn at roll 0 and a turn in the vertical plane at roll pi/2.
+TEST(StallRuleUnit, TurnedVelocity3IsSeventyFiveDegreesOffTheLineWithinTheLimits) {
+  PlanningUav uav{Vec2(0.0, 0.0), Vec2(30.0, 40.0), 5.0};
+  uav.z = 50.0;
+  uav.target_z = 60.0;
+  uav.v_max_vertical = 2.0;
+  const double turn = 75.0 * M_PI / 180.0;
+  const Eigen::Vector3d line(30.0, 40.0, 10.0);
+  for (const double roll : {0.0, M_PI / 2.0, M_PI, 1.5 * M_PI, 0.3}) {
+    double vz = 0.0;
+    const Vec2 v = TurnedVelocity3(uav, 1.0, turn, roll, vz);
+    const Eigen::Vector3d w(v.x(), v.y(), vz);
+    EXPECT_NEAR(std::acos(w.normalized().dot(line.normalized())), turn, 1e-9) << roll;
+    EXPECT_LE(v.norm(), 5.0 + 1e-12);
+    EXPECT_LE(std::abs(vz), 2.0 + 1e-12);
+    EXPECT_LE(w.norm(), line.norm() * std::cos(turn) + 1e-12);
+    // Still gains on the target.
+    EXPECT_LT((line - w).norm(), line.norm()) << roll;
+  }
+  // Right of a line heading +x is -y at roll 0; up at roll pi/2.
+  PlanningUav east{Vec2(0.0, 0.0), Vec2(100.0, 0.0), 5.0};
+  east.z = east.target_z = 50.0;
+  east.v_max_vertical = 2.0;
+  double vz = 0.0;
+  EXPECT_LT(TurnedVelocity3(east, 1.0, turn, 0.0, vz).y(), 0.0);
+  EXPECT_NEAR(vz, 0.0, 1e-12);
+  TurnedVelocity3(east, 1.0, turn, M_PI / 2.0, vz);
+  EXPECT_GT(vz, 0.0);
+  // A vertical line gets a horizontal component (it has none of its own).
+  PlanningUav polar{Vec2(0.0, 0.0), Vec2(0.0, 0.0), 5.0};
+  polar.z = 90.0;
+  polar.target_z = 10.0;
+  polar.v_max_vertical = 2.0;
+  EXPECT_GT(TurnedVelocity3(polar, 1.0, turn, 0.0, vz).norm(), 0.0);
+  EXPECT_LT(vz, 0.0);
 }
 
 TEST(CriticalPathRule, WeighsTheLongestFlightsAndDetectsASymmetricSwap) {

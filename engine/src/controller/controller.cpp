@@ -437,6 +437,16 @@ void ControllerCore::BuildProblem() {
   if (problem_.three_d) {
     guidance_.greedy.clear();  // the 3D planner flies GreedyVelocity3's straight lines
     BuildPairs3();
+    if (On(rules_, ControllerRule::kStallRule)) {
+      // A UAV waits rather than turns within the largest R of its pairs from its target.
+      bounds_.assign(problem_.uavs.size(), 0.0);
+      variances_z_.clear();
+      for (const UavCommand& command : report_.commands) variances_z_.push_back(command.variance_z);
+      for (const PairConstraint& pair : problem_.pairs)
+        for (const int k : {pair.a, pair.b})
+          bounds_[static_cast<std::size_t>(k)] = std::max(bounds_[static_cast<std::size_t>(k)], pair.required);
+      Fired(ControllerRule::kStallRule, stall_rule_.Apply3(problem_, guidance_, slot_of_, covariances_, variances_z_, bounds_));
+    }
     return;
   }
   bounds_.clear();

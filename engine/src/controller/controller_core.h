@@ -104,6 +104,7 @@ class ControllerCore {
   std::vector<Vec2> own_targets_;     // problem index -> its own target (not a hold point)
   std::vector<double> bounds_;        // problem index -> upper bound of its pairs' requirements, m
   std::vector<Eigen::Matrix2d> covariances_;  // problem index -> estimate's position covariance
+  std::vector<double> variances_z_;           // 3D: problem index -> altitude estimate's variance
   std::vector<Vec2> positions_;
   std::vector<IndexPair> candidates_;
   std::vector<PairRequirement> pair_requirements_;  // per problem pair

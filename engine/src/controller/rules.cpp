@@ -32,7 +32,7 @@ RuleSet ActiveRules(const ControllerSettings& settings) {
   // validation refuses in 3D (obstacles, waypoints, non-cooperative UAVs) never meet one.
   if (settings.dimensions == 3)
     for (const ControllerRule rule : {ControllerRule::kLandingOrder, ControllerRule::kCriticalPath, ControllerRule::kSwapLookAhead,
-                                      ControllerRule::kSwapPlan, ControllerRule::kStallRule,
+                                      ControllerRule::kSwapPlan,
                                       ControllerRule::kRoundabout, ControllerRule::kRoute, ControllerRule::kKeepOut,
                                       ControllerRule::kEscape, ControllerRule::kIntruder, ControllerRule::kLostTrack})
       set(rule, false);

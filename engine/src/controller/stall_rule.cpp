@@ -44,4 +44,39 @@ int StallRule::Apply(const StepProblem& problem, StepGuidance& guidance, const s
   return marked;
 }
 
+int StallRule::Apply3(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+                      const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& variance_z,
+                      const std::vector<double>& waits_within) {
+  int marked = 0;
+  for (std::size_t i = 0; i < problem.uavs.size(); ++i) {
+    Progress& progress = uavs_[static_cast<std::size_t>(slot_of[i])];
+    const PlanningUav& planned = problem.uavs[i];
+    const double distance = std::hypot((planned.position - planned.target).norm(), planned.z - planned.target_z);
+    const double threshold = std::max(ProgressThreshold(covariance[i]), 3.0 * std::sqrt(variance_z[i]));
+    if (!(planned.target == progress.target) || !(planned.target_z == progress.target_z)) {
+      progress.target = planned.target;
+      progress.target_z = planned.target_z;
+      progress.mark = std::numeric_limits<double>::infinity();
+      progress.steps_without = 0;
+    }
+    if (distance < progress.mark - threshold) {
+      progress.mark = distance;
+      progress.steps_without = 0;
+    } else {
+      ++progress.steps_without;
+    }
+    if (progress.steps_without < kDetourAfterSteps) continue;
+    UavGuidance& guided = guidance.uavs[i];
+    guided.may_retreat = true;
+    ++marked;
+    if (distance > std::max(threshold, waits_within[i])) {
+      const int side = (progress.steps_without / kDetourAfterSteps - 1) % 4;
+      guided.turn = kDetourTurnDeg * M_PI / 180.0;
+      guided.roll = side * M_PI / 2.0;
+    }
+    if (progress.steps_without == kDetourAfterSteps) progress.mark = distance;
+  }
+  return marked;
+}
+
 }  // namespace ecaso::internal

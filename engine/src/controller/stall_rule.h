@@ -29,11 +29,19 @@ class StallRule {
   /// plan target than max(its progress threshold, `waits_within[i]`). Returns how many it marked.
   int Apply(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
             const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& waits_within);
+  /// The same in 3D (docs/method.md, "qp in 3D"): progress is the 3D distance to the target, the
+  /// threshold takes the altitude's sigma (`variance_z[i]`, m^2) as the stall detector does, and
+  /// the turn is made in a plane through the straight line that rolls a quarter turn about it
+  /// every kDetourAfterSteps (right, up, left, down), as a block in space may be open on any side.
+  int Apply3(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
+             const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& variance_z,
+             const std::vector<double>& waits_within);
 
  private:
   struct Progress {
     double mark = std::numeric_limits<double>::infinity();  // least distance to the plan target so far, m
     Vec2 target = Vec2::Constant(std::numeric_limits<double>::quiet_NaN());  // the plan target it was measured to
+    double target_z = std::numeric_limits<double>::quiet_NaN();                // 3D: its altitude
     int steps_without = 0;  // since it last improved
   };
   std::vector<Progress> uavs_;  // per slot

@@ -1,5 +1,7 @@
 #include "step/planners_internal.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -188,6 +190,26 @@ Vec2 GreedyVelocity3(const PlanningUav& uav, double tau, double& velocity_z) {
   if (climb != 0.0) speed = std::min(speed, uav.v_max_vertical * distance / std::abs(climb));
   velocity_z = std::clamp(climb * (speed / distance), -uav.v_max_vertical, uav.v_max_vertical);
   return to_target * (speed / distance);
+}
+
+Vec2 TurnedVelocity3(const PlanningUav& uav, double tau, double turn, double roll, double& velocity_z) {
+  using Vec3 = Eigen::Vector3d;
+  const Vec3 to_target(uav.target.x() - uav.position.x(), uav.target.y() - uav.position.y(), uav.target_z - uav.z);
+  const double r = to_target.norm();
+  velocity_z = 0.0;
+  if (!(r > 0.0)) return Vec2::Zero();
+  const Vec3 along = to_target / r;
+  Vec3 right = along.cross(Vec3::UnitZ());
+  right = right.norm() > 1e-9 ? Vec3(right.normalized()) : Vec3(Vec3::UnitX());  // a vertical line: any level side
+  const Vec3 up = right.cross(along);
+  const Vec3 direction =
+      std::cos(turn) * along + std::sin(turn) * (std::cos(roll) * right + std::sin(roll) * up);
+  double speed = r * std::cos(turn) / tau;
+  const double level = std::hypot(direction.x(), direction.y());
+  if (level > 0.0) speed = std::min(speed, uav.v_max / level);
+  if (direction.z() != 0.0) speed = std::min(speed, uav.v_max_vertical / std::abs(direction.z()));
+  velocity_z = direction.z() * speed;
+  return Vec2(direction.x(), direction.y()) * speed;
 }
 
 Vec2 WithinSpeedLimit(const Vec2& velocity, double v_max) {

@@ -146,6 +146,10 @@ double PairViolation3(const StepProblem& problem, const StepGuidance& guidance, 
 double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities,
                      const std::vector<double>& velocities_z);
+/// The stall rule's velocity in 3D: the straight line to the 3D target turned by `turn` (|turn|
+/// < pi/2) in the plane at `roll` about it (UavGuidance::roll), as long as at most r cos(turn)
+/// (r the 3D distance, so that it still gains), shortened to the horizontal and climb limits.
+Vec2 TurnedVelocity3(const PlanningUav& uav, double tau, double turn, double roll, double& velocity_z);
 /// Sum over UAVs of |(p, z) + (v, vz) tau - (T, T_z)|^2, m^2.
 double StepObjective3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 /// The 3D qp (docs/method.md, "qp in 3D"): one vertical column per UAV beside its horizontal ones,

@@ -18,6 +18,9 @@ struct UavGuidance {
   /// ... and its straight-line velocity is turned by this angle, rad (anticlockwise; |turn| <
   /// pi/2), and shortened so that it still gains on the target (GreedyVelocity).
   double turn = 0.0;
+  /// 3D: the plane of that turn about the straight line, rad: 0 turns level to the right, pi/2
+  /// up, pi left, 3 pi/2 down (TurnedVelocity3).
+  double roll = 0.0;
   /// The weight of slowing down against turning in qp's velocity change (1 = isotropic), raised
   /// for UAVs on the mission's critical path (docs/method.md, "Critical path").
   double along_track_weight = 1.0;

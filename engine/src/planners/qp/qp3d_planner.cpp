@@ -195,8 +195,11 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     columns_ = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const PlanningUav& u = problem.uavs[k];
-      straight_[k] = GreedyVelocity3(u, problem.tau, straight_z_[k]);
-      if ((u.target - u.position).norm() > kAtTarget) column_[k] = columns_, columns_ += 2;
+      const UavGuidance& guided = cluster_guidance_.Uav(k);
+      straight_[k] = guided.turn != 0.0 ? TurnedVelocity3(u, problem.tau, guided.turn, guided.roll, straight_z_[k])
+                                        : GreedyVelocity3(u, problem.tau, straight_z_[k]);
+      // A stalled UAV (may_retreat) may move sideways even over its horizontal target.
+      if ((u.target - u.position).norm() > kAtTarget || guided.may_retreat) column_[k] = columns_, columns_ += 2;
       column_z_[k] = columns_++;
     }
     HoldOverPads(problem);
@@ -390,7 +393,8 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
       const PlanningUav& u = problem.uavs[k];
       if (column_[k] >= 0) {
-        const Vec2 heading = (u.target - u.position).normalized();
+        const Vec2 to_target = u.target - u.position;
+        const Vec2 heading = to_target.norm() > kAtTarget ? Vec2(to_target.normalized()) : Vec2(Vec2::UnitX());
         // Speed: the 64-gon inscribed in |v| <= v_max with a vertex on the heading.
         QpRowGroup speed;
         speed.first = static_cast<int>(rows_.size());
@@ -408,25 +412,28 @@ class Qp3dPlanner final : public GuidedStepPlanner {
           rows_.push_back(row);
         }
         groups_.push_back(speed);
-        // Progress (Eq. 5): inscribed in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0.
-        const Vec2 centre = (u.target - u.position) / tau;
-        QpRowGroup progress;
-        progress.first = static_cast<int>(rows_.size());
-        progress.count = kFaces;
-        progress.column = column_[k];
-        progress.centre = centre;
-        progress.inner_radius = centre.norm() * apothem;
-        progress.faces = kFaces;
-        progress.frame = -heading;
-        for (const Vec2& face : kFaceNormals) {
-          const Vec2 normal = Rotated(face, -heading);
-          QpRow row;
-          row.Add(column_[k], -normal.x());
-          row.Add(column_[k] + 1, -normal.y());
-          row.rhs = -progress.inner_radius - normal.dot(centre);
-          rows_.push_back(row);
+        // Progress (Eq. 5), lifted for a stalled UAV (the stall rule): inscribed
+        if (!cluster_guidance_.Uav(k).may_retreat) {
+          // in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0.
+          const Vec2 centre = (u.target - u.position) / tau;
+          QpRowGroup progress;
+          progress.first = static_cast<int>(rows_.size());
+          progress.count = kFaces;
+          progress.column = column_[k];
+          progress.centre = centre;
+          progress.inner_radius = centre.norm() * apothem;
+          progress.faces = kFaces;
+          progress.frame = -heading;
+          for (const Vec2& face : kFaceNormals) {
+            const Vec2 normal = Rotated(face, -heading);
+            QpRow row;
+            row.Add(column_[k], -normal.x());
+            row.Add(column_[k] + 1, -normal.y());
+            row.rhs = -progress.inner_radius - normal.dot(centre);
+            rows_.push_back(row);
+          }
+          groups_.push_back(progress);
         }
-        groups_.push_back(progress);
       }
       const VerticalLimits limits = VerticalLimitsOf(problem, k);
       QpRow low, high;
