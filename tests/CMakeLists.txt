@@ -105,6 +105,9 @@ ecaso_add_test(hostile_input_test ecaso_http ecaso_test_support)
 ecaso_add_test(http_server_test ecaso_http ecaso_test_http)
 ecaso_add_test(http_overload_test ecaso_http ecaso_test_http)
 ecaso_add_test(live_session_test ecaso_http ecaso_test_support)
+# 3D sessions against the 3D mission flown with the same fixes, bit for bit.
+ecaso_add_test(live_session_3d_test ecaso_http ecaso_test_support)
+target_include_directories(live_session_3d_test PRIVATE ${ECASO_ENGINE_SRC})
 # Geodetic sessions against the metres GeographicLib gives, computed in the test.
 ecaso_add_test(geodetic_session_test ecaso_http PkgConfig::GEOGRAPHICLIB)
 # A session's step_deadline: a cut step still keeps the chance constraint (checked brute force).

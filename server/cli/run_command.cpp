@@ -161,9 +161,15 @@ int Run(const RunOptions& options) {
       return 1;
     }
     fix_log << live::JsonLine(live::FixLogHeader(live::SessionSpecOf(scenario)));
-    control.observe_fixes = [&](int step, const std::vector<std::optional<Vec2>>& fixes) {
-      fix_log << live::JsonLine(live::FixLogStep(step, scenario.uavs, fixes));
-    };
+    if (scenario.dimensions == 3)
+      control.observe_fixes_3d = [&](int step, const std::vector<std::optional<Vec2>>& fixes,
+                                     const std::vector<std::optional<double>>& fixes_z) {
+        fix_log << live::JsonLine(live::FixLogStep(step, scenario.uavs, fixes, &fixes_z));
+      };
+    else
+      control.observe_fixes = [&](int step, const std::vector<std::optional<Vec2>>& fixes) {
+        fix_log << live::JsonLine(live::FixLogStep(step, scenario.uavs, fixes));
+      };
   }
   const MissionResult result = RunMission(scenario, control);
   if (fix_log.is_open()) {

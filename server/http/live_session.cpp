@@ -67,6 +67,25 @@ class Fields {
     return p;
   }
 
+  // A 3D session's position: [x, y, z] m, or [lon, lat, altitude] with a frame; the altitude (m)
+  // passes through as given. `bounded`: each coordinate within a fix's bound (a target's are Validate's).
+  std::optional<std::pair<Vec2, double>> Triple(const Json& value, const std::string& path, bool bounded = true) {
+    if (!value.is_array() || value.size() != 3 || !value[0].is_number() || !value[1].is_number() || !value[2].is_number()) {
+      Fail(path, std::string("must be an array of three numbers ") + (projection_ ? "[lon, lat, altitude]" : "[x, y, z] in m") +
+                     ": this session is 3D (got " + json::Excerpt(value) + ")");
+      return std::nullopt;
+    }
+    const Json plane = Json::array({value[0], value[1]});
+    const std::optional<Vec2> p = bounded ? Point(plane, path) : Pair(plane, path);
+    const double z = value[2].get<double>();
+    if (p && bounded && std::abs(z) > kMaxCoordinate) {
+      Fail(path, "must have an altitude of at most " + Format(kMaxCoordinate) + " m in magnitude");
+      return std::nullopt;
+    }
+    if (!p) return std::nullopt;
+    return std::pair<Vec2, double>(*p, z);
+  }
+
   void Add(std::vector<FieldError> errors) {
     for (FieldError& error : errors) errors_.push_back(std::move(error));
   }
@@ -77,24 +96,35 @@ class Fields {
 };
 
 json::Document Point(const Vec2& p) { return json::Document::array({json::Number(p.x()), json::Number(p.y())}); }
+json::Document Point(const Vec2& p, double z) {
+  return json::Document::array({json::Number(p.x()), json::Number(p.y()), json::Number(z)});
+}
 
 json::Document Covariance(const Eigen::Matrix2d& c) {
   return json::Document::array({json::Document::array({json::Number(c(0, 0)), json::Number(c(0, 1))}),
                                 json::Document::array({json::Number(c(1, 0)), json::Number(c(1, 1))})});
 }
 
-json::Document UavToJson(const UavSpec& u, const json::GeoProjection* projection = nullptr) {
+// `three_d`: positions carry their altitude, and the UAV its vertical sigma and climb limit.
+json::Document UavToJson(const UavSpec& u, const json::GeoProjection* projection = nullptr, bool three_d = false) {
+  const auto position = [&](const Vec2& p, double z) {
+    return three_d ? json::PositionToJson(p, z, projection) : json::PositionToJson(p, projection);
+  };
   json::Document out;
   out["id"] = u.id;
-  if (u.has_target) out["target"] = json::PositionToJson(u.target, projection);
+  if (u.has_target) out["target"] = position(u.target, u.target_z);
   out["radius"] = u.radius;
   out["sigma"] = u.sigma;
   out["v_max"] = u.v_max;
+  if (three_d) {
+    out["sigma_vertical"] = u.SigmaVertical();
+    out["v_max_vertical"] = u.v_max_vertical;
+  }
   // The route keys only when given, so that the documents of sessions without them keep their bytes.
   if (!u.waypoints.empty()) {
     json::Document waypoints = json::Document::array();
     for (const Waypoint& w : u.waypoints)
-      waypoints.push_back({{"position", json::PositionToJson(w.position, projection)}, {"tolerance", w.tolerance}});
+      waypoints.push_back({{"position", position(w.position, w.z)}, {"tolerance", w.tolerance}});
     out["waypoints"] = std::move(waypoints);
   }
   if (u.on_arrival != OnArrival::kLeave) out["on_arrival"] = AsString(u.on_arrival);
@@ -177,8 +207,13 @@ json::Document SessionSpecToJson(const SessionSpec& spec) {
   if (spec.settings.obstacle_epsilon != spec.settings.epsilon) out["obstacle_epsilon"] = spec.settings.obstacle_epsilon;
   if (!spec.settings.obstacles.empty()) out["obstacles"] = ObstaclesToJson(spec.settings.obstacles);
   if (spec.all_pairs) out["pairs"] = "all";
+  const bool three_d = spec.settings.dimensions == 3;
+  if (three_d) {
+    out["dimensions"] = 3;
+    out["altitude"] = {{"min", spec.settings.altitude.min}, {"max", spec.settings.altitude.max}};
+  }
   json::Document uavs = json::Document::array();
-  for (const UavSpec& u : spec.uavs) uavs.push_back(UavToJson(u));
+  for (const UavSpec& u : spec.uavs) uavs.push_back(UavToJson(u, nullptr, three_d));
   out["uavs"] = std::move(uavs);
   return out;
 }
@@ -204,12 +239,16 @@ json::Document FixLogHeader(const SessionSpec& spec) {
   return out;
 }
 
-json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes) {
+json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes,
+                          const std::vector<std::optional<double>>* fixes_z) {
   json::Document out;
   out["step"] = step;
   json::Document list = json::Document::array();
-  for (std::size_t k = 0; k < uavs.size() && k < fixes.size(); ++k)
-    if (fixes[k]) list.push_back({{"id", uavs[k].id}, {"position", Point(*fixes[k])}});
+  for (std::size_t k = 0; k < uavs.size() && k < fixes.size(); ++k) {
+    if (!fixes[k]) continue;
+    const bool z = fixes_z && k < fixes_z->size() && (*fixes_z)[k];
+    list.push_back({{"id", uavs[k].id}, {"position", z ? Point(*fixes[k], *(*fixes_z)[k]) : Point(*fixes[k])}});
+  }
   out["fixes"] = std::move(list);
   return out;
 }
@@ -220,7 +259,8 @@ Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
       max_uavs_(max_uavs),
       controller_(spec.settings, spec.uavs),
       stall_steps_(spec.stall_steps),
-      stall_detector_(spec.uavs.size()),
+      stall_detector_(spec.uavs.size(), spec.settings.dimensions == 3),
+      three_d_(spec.settings.dimensions == 3),
       frame_(spec.frame),
       projection_(spec.frame ? std::make_unique<json::GeoProjection>(*spec.frame) : nullptr),
       obstacle_zones_(spec.obstacle_zones),
@@ -229,6 +269,7 @@ Session::Session(std::string id, const SessionSpec& spec, int max_uavs)
 }
 
 json::Document Session::Position(const Vec2& p) const { return json::PositionToJson(p, projection_.get()); }
+json::Document Session::Position(const Vec2& p, double z) const { return json::PositionToJson(p, z, projection_.get()); }
 
 StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorded) {
   StepAnswer answer;
@@ -262,6 +303,7 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
 
   const std::vector<ControlledUav>& uavs = controller_.uavs();
   fixes_.assign(uavs.size(), std::nullopt);
+  if (three_d_) fixes_z_.assign(uavs.size(), std::nullopt);
   velocities_.assign(uavs.size(), std::nullopt);
   bool any_velocity = false;
   std::vector<int> fixed_at(uavs.size(), -1);  // slot -> index in fixes
@@ -293,8 +335,16 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
         }
         const auto position = fix.find("position");
         std::optional<Vec2> p;
-        if (position == fix.end()) fields.Fail(at + ".position", "is required");
-        else p = fields.Point(*position, at + ".position");
+        if (position == fix.end()) {
+          fields.Fail(at + ".position", "is required");
+        } else if (three_d_) {
+          if (const auto fix3 = fields.Triple(*position, at + ".position"); fix3 && slot >= 0) {
+            p = fix3->first;
+            fixes_z_[slot] = fix3->second;
+          }
+        } else {
+          p = fields.Point(*position, at + ".position");
+        }
         if (slot >= 0 && p) fixes_[slot] = *p;
         if (const auto velocity = fix.find("velocity"); velocity != fix.end()) {
           const std::optional<Vec2> v = fields.Point(*velocity, at + ".velocity");
@@ -319,7 +369,9 @@ StepAnswer Session::Step(const nlohmann::json& body, const RecordedStep* recorde
     answer.outcome = StepOutcome::kInvalid;
     return answer;
   }
-  const StepReport& report = recorded       ? controller_.Replay(fixes_, velocities_, *recorded)
+  // 3D has no non-cooperative UAVs, so no velocity reports.
+  const StepReport& report = three_d_       ? controller_.Step(StepInput{fixes_, fixes_z_, nullptr, recorded})
+                             : recorded     ? controller_.Replay(fixes_, velocities_, *recorded)
                              : any_velocity ? controller_.Step(fixes_, velocities_)
                                             : controller_.Step(fixes_);
   last_record_ = RecordOf(report);
@@ -353,9 +405,10 @@ json::Document Session::Answer(const StepReport& report) const {
   for (const UavCommand& c : report.commands) {
     json::Document entry;
     entry["id"] = uavs[c.slot].spec.id;
-    entry["velocity"] = Point(c.velocity);
-    entry["estimate"] = Position(c.estimate);
+    entry["velocity"] = three_d_ ? Point(c.velocity, c.velocity_z) : Point(c.velocity);
+    entry["estimate"] = three_d_ ? Position(c.estimate, c.estimate_z) : Position(c.estimate);
     entry["covariance"] = Covariance(c.covariance);
+    if (three_d_) entry["altitude_variance"] = json::Number(c.variance_z);
     entry["fix"] = c.had_fix;
     entry["arrived"] = c.arrived;
     if (controller_.settings().filter.fix_monitor) entry["flagged"] = c.flagged;
@@ -581,6 +634,8 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
   }
   std::optional<Airspace> airspace;
   if (body.contains("obstacles") || body.contains("zones")) airspace = PatchedAirspace(body, answer.errors);
+  // The session's settings, which a joining UAV and a new target are checked against.
+  const Scenario settings_scenario = ScenarioOf(controller_.settings());
   const std::vector<ControlledUav>& uavs = controller_.uavs();
   std::set<std::string> leaving;
   if (const auto it = body.find("leave"); it != body.end()) {
@@ -606,7 +661,7 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
       for (std::size_t i = 0; i < it->size(); ++i) {
         const std::string at = "join[" + std::to_string(i) + "]";
         const Json& uav = (*it)[i];
-        json::UavParse parsed = json::ParseSessionUav(uav, at, projection_.get());
+        json::UavParse parsed = json::ParseSessionUav(uav, at, settings_scenario, projection_.get());
         fields.Add(std::move(parsed.errors));
         const auto id = uav.is_object() ? uav.find("id") : uav.end();
         if (id != uav.end() && id->is_string() && !id->get<std::string>().empty() &&
@@ -620,7 +675,12 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     if (after > max_uavs_)
       fields.Fail("join", "would give the session " + std::to_string(after) + " UAVs; the limit is " + std::to_string(max_uavs_));
   }
-  std::vector<std::pair<std::string, Vec2>> targets;
+  struct NewTarget {
+    std::string id;
+    Vec2 target;
+    double z = 0.0;  // 3D only
+  };
+  std::vector<NewTarget> targets;
   if (const auto it = body.find("targets"); it != body.end()) {
     if (!it->is_array()) {
       fields.Fail("targets", "must be an array of {\"id\", \"target\"} objects (got " + TypeName(*it) + ")");
@@ -639,8 +699,17 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
         else if (!seen.insert(name).second) fields.Fail(at + ".id", "repeats " + Quoted(name));
         const auto target = entry.find("target");
         std::optional<Vec2> p;
-        if (target == entry.end()) fields.Fail(at + ".target", "is required");
-        else p = fields.Pair(*target, at + ".target");
+        double z = 0.0;
+        if (target == entry.end()) {
+          fields.Fail(at + ".target", "is required");
+        } else if (three_d_) {
+          if (const auto target3 = fields.Triple(*target, at + ".target", false)) {
+            p = target3->first;
+            z = target3->second;
+          }
+        } else {
+          p = fields.Pair(*target, at + ".target");
+        }
         const int slot = name.empty() ? -1 : controller_.FindSlot(name);
         if (!p || slot < 0 || leaving.count(name)) continue;
         if (!uavs[static_cast<std::size_t>(slot)].spec.cooperative) {
@@ -650,8 +719,9 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
         // The UAV with its new target passes the one check of a UAV spec.
         UavSpec moved = uavs[static_cast<std::size_t>(slot)].spec;
         moved.target = *p;
-        std::vector<FieldError> errors = ValidateUav(moved, at);
-        if (errors.empty()) targets.emplace_back(name, *p);
+        moved.target_z = z;
+        std::vector<FieldError> errors = ValidateSessionUav(moved, at, settings_scenario);
+        if (errors.empty()) targets.push_back({name, *p, z});
         fields.Add(std::move(errors));
       }
     }
@@ -672,9 +742,10 @@ PatchAnswer Session::Patch(const nlohmann::json& body) {
     controller_.Join(u);
     stall_detector_.Join();
   }
-  for (const auto& [id, target] : targets) {
-    const int slot = controller_.FindSlot(id);
-    controller_.Retarget(slot, target);
+  for (const NewTarget& t : targets) {
+    const int slot = controller_.FindSlot(t.id);
+    if (three_d_) controller_.Retarget(slot, t.target, t.z);
+    else controller_.Retarget(slot, t.target);
     stall_detector_.Unmark(slot);
   }
   return answer;
@@ -700,6 +771,10 @@ json::Document Session::State() const {
   if (settings.filter.fix_monitor) out["filter"]["fix_monitor"] = true;
   if (settings.filter.preflight_fixes != 1) out["filter"]["preflight_fixes"] = settings.filter.preflight_fixes;
   if (all_pairs_) out["pairs"] = "all";
+  if (three_d_) {
+    out["dimensions"] = 3;
+    out["altitude"] = {{"min", settings.altitude.min}, {"max", settings.altitude.max}};
+  }
   if (HasAirspace()) {
     out["obstacle_epsilon"] = settings.obstacle_epsilon;
     out["obstacles"] = ObstaclesToJson(settings.obstacles, projection_.get());
@@ -714,17 +789,19 @@ json::Document Session::State() const {
   }
   json::Document list = json::Document::array();
   for (const ControlledUav& u : controller_.uavs()) {
-    json::Document entry = UavToJson(u.spec, projection_.get());
+    json::Document entry = UavToJson(u.spec, projection_.get(), three_d_);
     entry["state"] = !u.active ? "arrived" : u.initialized ? "flying" : "awaiting_first_fix";
     if (!u.spec.cooperative && u.initialized) entry["velocity_estimate"] = Point(u.filter.Velocity());
     if (u.initialized) {
-      entry["estimate"] = Position(u.filter.Position());
+      entry["estimate"] = three_d_ ? Position(u.filter.Position(), u.vertical.Position()) : Position(u.filter.Position());
       entry["covariance"] = Covariance(u.filter.covariance().topLeftCorner<2, 2>());
+      if (three_d_) entry["altitude_variance"] = json::Number(u.vertical.PositionVariance());
     } else {
       entry["estimate"] = nullptr;
       entry["covariance"] = nullptr;
+      if (three_d_) entry["altitude_variance"] = nullptr;
     }
-    entry["last_velocity"] = Point(u.last_velocity);
+    entry["last_velocity"] = three_d_ ? Point(u.last_velocity, u.last_velocity_z) : Point(u.last_velocity);
     if (u.spec.cooperative) {
       const auto risk = uav_risk_.find(u.spec.id);
       entry["risk"] = json::Number(risk == uav_risk_.end() ? 0.0 : risk->second);

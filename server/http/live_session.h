@@ -7,6 +7,7 @@
 //            "planner"?, "filter"?, "obstacle_epsilon"?, "obstacles"?, "frame"?, "zones"?,
 //            "uavs": [{"id", "target", "radius"?, "sigma"?, "v_max"?, "start"?, "waypoints"?, "on_arrival"?, "cooperative"?}]}
 //   step    {"step": n, "fixes": [{"id": "U1", "position": [x, y], "velocity"?: [vx, vy]}, ...]}
+//           (a 3D session, created with `altitude` and 3-coordinate targets: "position": [x, y, z])
 //   patch   {"join"?: [uav, ...], "leave"?: ["U1", ...], "targets"?: [{"id", "target"}, ...],
 //            "obstacles"?: {"add"?: [obstacle, ...], "remove"?: ["name", ...]},
 //            "zones"?: {"add"?: <FeatureCollection or ED-269>, "remove"?: ["zone name", ...]}}
@@ -73,7 +74,9 @@ json::Document FixLogHeader(const SessionSpec& spec);
 /// A document as one line of JSON lines: compact, newline-terminated.
 std::string JsonLine(const json::Document& document);
 /// The step request body of one step; UAVs without a fix (empty entries) are left out.
-json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes);
+/// In 3D, `fixes_z` (parallel to `fixes`) gives each fix its altitude: [x, y, z].
+json::Document FixLogStep(int step, const std::vector<UavSpec>& uavs, const std::vector<std::optional<Vec2>>& fixes,
+                          const std::vector<std::optional<double>>* fixes_z = nullptr);
 
 enum class StepOutcome {
   kAnswered,         ///< a new step was planned
@@ -131,6 +134,8 @@ class Session {
   std::optional<Airspace> PatchedAirspace(const nlohmann::json& body, std::vector<FieldError>& errors) const;
   /// A local position as this session writes it: [lon, lat] in a geodetic session.
   json::Document Position(const Vec2& p) const;
+  /// A 3D position: the above with its altitude, m.
+  json::Document Position(const Vec2& p, double z) const;
   /// The mission's StallDetector, step by step: `deadlock` once stall_steps steps in a row made
   /// no progress. A mission ends there; a session goes on saying so.
   void CountStall(const StepReport& report);
@@ -142,8 +147,10 @@ class Session {
   Controller controller_;
   std::vector<std::optional<Vec2>> fixes_;       // per slot, reused each step
   std::vector<std::optional<Vec2>> velocities_;  // per slot: a non-cooperative UAV's velocity report
+  std::vector<std::optional<double>> fixes_z_;   // 3D: per slot, the fix's altitude
   int stall_steps_;
   StallDetector stall_detector_;
+  bool three_d_;  // settings().dimensions == 3: positions, velocities and fixes have a third number
   int stalled_steps_ = 0;
   std::optional<json::GeoFrame> frame_;
   std::unique_ptr<json::GeoProjection> projection_;  // set with frame_

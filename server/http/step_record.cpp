@@ -49,6 +49,12 @@ std::string EncodeStepRecord(const RecordedStep& record) {
                        {"budget_hit", s->budget_hit},
                        {"clock_previous", s->clock_previous},
                        {"clock_hovering", s->clock_hovering}};
+    // 3D only: the climb rates, parallel to the velocities.
+    if (!s->velocities_z.empty()) {
+      Json climbs = Json::array();
+      for (const double vz : s->velocities_z) climbs.push_back(Exact(vz));
+      out["solution"]["velocities_z"] = std::move(climbs);
+    }
     // Absent (a record without a budget's re-plan) is the first plan.
     if (record.solution_replan > 0) out["solution_replan"] = record.solution_replan;
   }
@@ -78,6 +84,14 @@ std::optional<RecordedStep> DecodeStepRecord(const std::string& text) {
         const std::optional<double> x = ReadExact(v.at(0)), y = ReadExact(v.at(1));
         if (!x || !y) return std::nullopt;
         solution.velocities.emplace_back(*x, *y);
+      }
+      if (const auto climbs = s.find("velocities_z"); climbs != s.end()) {
+        for (const Json& vz : *climbs) {
+          const std::optional<double> z = ReadExact(vz);
+          if (!z) return std::nullopt;
+          solution.velocities_z.push_back(*z);
+        }
+        if (solution.velocities_z.size() != solution.velocities.size()) return std::nullopt;
       }
       const std::optional<double> objective = ReadExact(s.at("objective")), gap = ReadExact(s.at("gap"));
       if (!objective || !gap) return std::nullopt;

@@ -46,9 +46,12 @@ struct UavParse {
 };
 
 /// Reads one UAV object of a live session (a joining one), as a session's create reads each:
-/// start optional, the fields checked by ValidateUav. `path` names it in errors ("join[0]").
-/// With `projection` (a session's frame) its positions are [lon, lat], read as a scenario's are.
-UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const GeoProjection* projection = nullptr);
+/// start optional, the fields checked by ValidateSessionUav against the session's settings
+/// `session` (its positions have session.dimensions coordinates). `path` names it in errors
+/// ("join[0]"). With `projection` (a session's frame) its positions are [lon, lat], read as a
+/// scenario's are.
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const Scenario& session,
+                         const GeoProjection* projection = nullptr);
 
 /// One position at `path`, read as a scenario's are: [x, y] m without `projection` (the bounds
 /// are then Validate's), else [lon, lat] degrees checked for range and distance from the origin

@@ -203,9 +203,9 @@ class Reader {
     UavPointValue(*value, Join(path, key), out, z);
   }
   /// An explicit `dimensions`: the count every UAV position must have.
-  void SetDimensions(int dimensions) {
+  void SetDimensions(int dimensions, std::string source = {}) {
     dimensions_ = dimensions;
-    dimensions_source_ = "dimensions is " + std::to_string(dimensions);
+    dimensions_source_ = source.empty() ? "dimensions is " + std::to_string(dimensions) : std::move(source);
   }
   int dimensions() const { return dimensions_.value_or(2); }
 
@@ -777,14 +777,16 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   return out;
 }
 
-UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const GeoProjection* projection) {
+UavParse ParseSessionUav(const nlohmann::json& value, const std::string& path, const Scenario& session,
+                         const GeoProjection* projection) {
   UavParse out;
   Reader r(out.errors);
   r.UseProjection(projection);
+  r.SetDimensions(session.dimensions, "the session's create document set it");
   UavSpec u;
   ReadUav(r, value, path, u, ValidationScope::kSession);
   r.Close();
-  for (FieldError& error : ValidateUav(u, path, [&r](const std::string& at) { return r.HasFailed(at); }))
+  for (FieldError& error : ValidateSessionUav(u, path, session, [&r](const std::string& at) { return r.HasFailed(at); }))
     out.errors.push_back(std::move(error));
   if (out.errors.empty()) out.uav = std::move(u);
   return out;

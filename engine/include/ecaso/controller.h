@@ -251,6 +251,8 @@ struct StepInput {
   const std::vector<std::optional<Vec2>>& fixes;
   const std::vector<std::optional<double>>& fixes_z;
   const std::vector<std::optional<Vec2>>* velocities = nullptr;  ///< as Step's second overload
+  /// As Replay's: the step as it was answered once, the clock's facts in place of the clock.
+  const RecordedStep* recorded = nullptr;
 };
 
 namespace internal {
@@ -291,6 +293,8 @@ class Controller {
   void SetObstacles(const std::vector<Obstacle>& obstacles);
   /// Changes a target. An arrived UAV becomes active again, its filter restarted by its next fix.
   void Retarget(int slot, const Vec2& target);
+  /// The same in 3D: the target's altitude too, m.
+  void Retarget(int slot, const Vec2& target, double target_z);
 
   int FindSlot(const std::string& id) const;  ///< -1 when absent
   bool NeedsFix(int slot) const {

@@ -14,6 +14,9 @@ namespace ecaso {
 /// Sees each step's fixes before the controller does: one entry per scenario UAV, in order,
 /// empty for a UAV that has arrived. `ecaso run --record-fixes` logs them.
 using FixObserver = std::function<void(int step, const std::vector<std::optional<Vec2>>& fixes)>;
+/// The same in a 3D mission, with each fix's altitude beside it (`fixes_z` parallel to `fixes`).
+using FixObserver3 = std::function<void(int step, const std::vector<std::optional<Vec2>>& fixes,
+                                        const std::vector<std::optional<double>>& fixes_z)>;
 
 struct MissionControl {
   /// Wall-clock budget for the whole mission, s; <= 0 means none. When it runs out the mission
@@ -23,6 +26,8 @@ struct MissionControl {
   std::function<bool()> should_stop;
   /// Optional; called once per step with the fixes the world drew.
   FixObserver observe_fixes;
+  /// Optional, 3D missions only; called after observe_fixes with the altitudes too.
+  FixObserver3 observe_fixes_3d;
   /// Record every UAV's trajectory even when scenario.output.trajectories is off, as a caller
   /// that draws the mission needs them (RenderMissionPng). false records them only when the
   /// output asks, so that a mission without them holds O(UAVs), not O(UAVs x steps).

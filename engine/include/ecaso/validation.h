@@ -99,6 +99,11 @@ std::vector<FieldError> Validate(const Scenario& scenario, const ValidationLimit
 /// the UAV's JSON path ("uavs[3]", "join[0]"); errors at paths `already_reported` names are left out.
 std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
                                     const std::function<bool(const std::string& path)>& already_reported = {});
+/// A UAV of a live session (a joining one, or one with a new target), checked as Validate checks
+/// each UAV of the session's scenario `session` (its settings; its UAVs are not read): ValidateUav,
+/// and in 3D its altitudes inside the band, its vertical limits and what 3D does not fly yet.
+std::vector<FieldError> ValidateSessionUav(const UavSpec& uav, const std::string& path, const Scenario& session,
+                                           const std::function<bool(const std::string& path)>& already_reported = {});
 
 /// The inputs of one pair's safety distance on their own (POST /v1/safety-distance and
 /// ecaso safety-distance), each under the bound a scenario puts on it: epsilon as Validate's,

@@ -112,11 +112,14 @@ const StepReport& Controller::Replay(const std::vector<std::optional<Vec2>>& fix
                                      const std::vector<std::optional<Vec2>>& velocities, const RecordedStep& recorded) {
   return core_->Step(fixes, &velocities, &recorded);
 }
-const StepReport& Controller::Step(const StepInput& input) { return core_->Step(input.fixes, input.velocities, nullptr, &input.fixes_z); }
+const StepReport& Controller::Step(const StepInput& input) {
+  return core_->Step(input.fixes, input.velocities, input.recorded, &input.fixes_z);
+}
 void Controller::Drop(int slot) { core_->Drop(slot); }
 void Controller::Join(const UavSpec& spec) { core_->Join(spec); }
 void Controller::Leave(int slot) { core_->Leave(slot); }
 void Controller::Retarget(int slot, const Vec2& target) { core_->Retarget(slot, target); }
+void Controller::Retarget(int slot, const Vec2& target, double target_z) { core_->Retarget(slot, target, target_z); }
 void Controller::SetObstacles(const std::vector<Obstacle>& obstacles) { core_->SetObstacles(obstacles); }
 const std::vector<ControlledUav>& Controller::uavs() const { return core_->uavs(); }
 const ControllerSettings& Controller::settings() const { return core_->settings(); }
@@ -196,10 +199,11 @@ void ControllerCore::Leave(int slot) {
   UpdateAirspace();
 }
 
-void ControllerCore::Retarget(int slot, const Vec2& target) {
+void ControllerCore::Retarget(int slot, const Vec2& target, std::optional<double> target_z) {
   swap_plan_.Drop();
   ControlledUav& uav = uavs_[slot];
   uav.spec.target = target;
+  if (target_z) uav.spec.target_z = *target_z;
   uav.holding = false;
   routes_.Invalidate(slot);
   if (uav.initialized) landing_order_.SetKey(slot, StraightFlightTime(uav.spec, uav.filter.Position()));

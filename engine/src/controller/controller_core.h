@@ -37,7 +37,7 @@ class ControllerCore {
   void Drop(int slot);
   void Join(const UavSpec& spec);
   void Leave(int slot);
-  void Retarget(int slot, const Vec2& target);
+  void Retarget(int slot, const Vec2& target, std::optional<double> target_z = std::nullopt);
   void SetObstacles(const std::vector<Obstacle>& obstacles);
 
   const std::vector<ControlledUav>& uavs() const { return uavs_; }

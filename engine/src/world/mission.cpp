@@ -153,6 +153,7 @@ class MissionRun {
     DrawFixes();
     if (step == 0 && s_.filter.preflight_fixes > 1) AveragePadFixes();
     if (observe_fixes) observe_fixes(step, fixes_);
+    if (three_d_ && control_.observe_fixes_3d) control_.observe_fixes_3d(step, fixes_, fixes_z_);
     const StepReport& report = three_d_ ? controller_.Step(StepInput{fixes_, fixes_z_}) : controller_.Step(fixes_);
     if (!intruders_.empty()) IntruderVelocities();
     if (!lost_links_.empty()) LostLinkVelocities();

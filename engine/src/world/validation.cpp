@@ -298,6 +298,17 @@ void CheckStartOverlaps3(const std::vector<UavSpec>& uavs, std::vector<FieldErro
   errors.push_back({"uavs", message + ")"});
 }
 
+// What a UAV of a 3D scenario may not use yet, at `at` ("uavs[3]", "join[0]").
+void CheckUavTwoDimensionalOnly(Checker& check, const PlannerSettings& p, const UavSpec& u, const std::string& at) {
+  const std::string later = " is not available in 3D yet";
+  if (!u.cooperative) check.Fail(at + ".cooperative", "false (non-cooperative UAVs)" + later);
+  // The world flies a lost link's own path in the plane only.
+  if (u.lost_link) check.Fail(at + ".lost_link", "true" + later);
+  // qp in 3D steers to the target alone: the route rule matches waypoints in the plane.
+  if (p.method == PlannerMethod::kQp && !u.waypoints.empty())
+    check.Fail(at + ".waypoints", "with planner.method \"qp\"" + later + " (\"none\" flies them)");
+}
+
 // What a 3D scenario may not use yet: each names its field (docs/method.md, "Three dimensions").
 void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   const PlannerSettings& p = s.planner;
@@ -317,19 +328,31 @@ void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   if (!s.obstacles.empty()) check.Fail("obstacles", "(and zones)" + later);
   // Routes' legs are matched in the plane.
   if (p.rules.opposed_flows) check.Fail("planner.rules.opposed_flows", "true" + later);
-  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
-    if (!s.uavs[i].cooperative) check.Fail("uavs[" + std::to_string(i) + "].cooperative", "false (non-cooperative UAVs)" + later);
-    // The world flies a lost link's own path in the plane only.
-    if (s.uavs[i].lost_link) check.Fail("uavs[" + std::to_string(i) + "].lost_link", "true" + later);
-    // qp in 3D steers to the target alone: the route rule matches waypoints in the plane.
-    if (qp && !s.uavs[i].waypoints.empty())
-      check.Fail("uavs[" + std::to_string(i) + "].waypoints", "with planner.method \"qp\"" + later + " (\"none\" flies them)");
-  }
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) CheckUavTwoDimensionalOnly(check, p, s.uavs[i], "uavs[" + std::to_string(i) + "]");
+}
+
+// A UAV's own fields in a 3D scenario, at `at`: its altitudes inside the band (when it is sound)
+// and its vertical limits. A session's start is not flown from (the first fix is), so it is left.
+void CheckUavThreeDimensional(Checker& check, const AltitudeBand* band, const UavSpec& u, const std::string& at,
+                              ValidationScope scope) {
+  const auto inside = [&](const std::string& path, double z) {
+    if (!check.Coordinate(path, z) || !band) return;
+    if (z < band->min || z > band->max)
+      check.Fail(path, "must lie inside altitude [" + Format(band->min) + ", " + Format(band->max) + "] m (got " + Format(z) + ")");
+  };
+  if (scope == ValidationScope::kMission) inside(at + ".start[2]", u.start_z);
+  if (u.has_target) inside(at + ".target[2]", u.target_z);
+  for (std::size_t j = 0; j < u.waypoints.size() && j < static_cast<std::size_t>(kMaxWaypoints); ++j)
+    inside(at + ".waypoints[" + std::to_string(j) + "].position[2]", u.waypoints[j].z);
+  if (u.sigma_vertical) check.Sigma(at + ".sigma_vertical", *u.sigma_vertical);
+  check.PositiveAtMost(at + ".v_max_vertical", u.v_max_vertical, 0.0, kMaxSpeed, "m/s");
+  if (check.Finite(at + ".wind[2]", u.wind_z) && std::abs(u.wind_z) > kMaxSpeed)
+    check.Fail(at + ".wind[2]", "must be at most 1000 m/s in magnitude");
 }
 
 // A 3D scenario's own fields: the band, and each UAV's altitudes inside it and vertical limits.
 // Returns whether the band is sound.
-bool CheckThreeDimensional(Checker& check, const Scenario& s) {
+bool CheckThreeDimensional(Checker& check, const Scenario& s, ValidationScope scope) {
   bool band = false;
   if (!s.altitude) {
     check.Fail("altitude", "is required in a 3D scenario: {\"min\": m, \"max\": m}, the floor and ceiling of the airspace");
@@ -340,24 +363,8 @@ bool CheckThreeDimensional(Checker& check, const Scenario& s) {
       band = false;
     }
   }
-  const auto inside = [&](const std::string& path, double z) {
-    if (!check.Coordinate(path, z) || !band) return;
-    if (z < s.altitude->min || z > s.altitude->max)
-      check.Fail(path, "must lie inside altitude [" + Format(s.altitude->min) + ", " + Format(s.altitude->max) + "] m (got " +
-                           Format(z) + ")");
-  };
-  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
-    const UavSpec& u = s.uavs[i];
-    const std::string at = "uavs[" + std::to_string(i) + "]";
-    inside(at + ".start[2]", u.start_z);
-    inside(at + ".target[2]", u.target_z);
-    for (std::size_t j = 0; j < u.waypoints.size() && j < static_cast<std::size_t>(kMaxWaypoints); ++j)
-      inside(at + ".waypoints[" + std::to_string(j) + "].position[2]", u.waypoints[j].z);
-    if (u.sigma_vertical) check.Sigma(at + ".sigma_vertical", *u.sigma_vertical);
-    check.PositiveAtMost(at + ".v_max_vertical", u.v_max_vertical, 0.0, kMaxSpeed, "m/s");
-    if (check.Finite(at + ".wind[2]", u.wind_z) && std::abs(u.wind_z) > kMaxSpeed)
-      check.Fail(at + ".wind[2]", "must be at most 1000 m/s in magnitude");
-  }
+  for (std::size_t i = 0; i < s.uavs.size(); ++i)
+    CheckUavThreeDimensional(check, band ? &*s.altitude : nullptr, s.uavs[i], "uavs[" + std::to_string(i) + "]", scope);
   return band;
 }
 
@@ -691,9 +698,8 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
   const bool three_d = s.dimensions == 3;
   if (s.dimensions != 2 && s.dimensions != 3) check.Fail("dimensions", "must be 2 or 3 (got " + std::to_string(s.dimensions) + ")");
   if (three_d) {
-    CheckThreeDimensional(check, s);
+    CheckThreeDimensional(check, s, scope);
     CheckTwoDimensionalOnly(check, s);
-    if (scope == ValidationScope::kSession) check.Fail("dimensions", "3 is not available in live sessions yet: their fixes are 2D");
   } else {
     if (s.altitude) check.Fail("altitude", "is for 3D scenarios only (give starts and targets 3 coordinates)");
     for (std::size_t i = 0; i < s.uavs.size(); ++i)
@@ -766,6 +772,22 @@ std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
   CappedErrors capped(errors);
   Checker check(capped, &already_reported);
   CheckUav(check, uav, path, nullptr);
+  capped.Close();
+  return errors;
+}
+
+std::vector<FieldError> ValidateSessionUav(const UavSpec& uav, const std::string& path, const Scenario& session,
+                                           const std::function<bool(const std::string& path)>& already_reported) {
+  std::vector<FieldError> errors;
+  CappedErrors capped(errors);
+  Checker check(capped, &already_reported);
+  CheckUav(check, uav, path, nullptr);
+  if (session.dimensions == 3) {
+    const bool band = session.altitude && std::isfinite(session.altitude->min) && std::isfinite(session.altitude->max) &&
+                      session.altitude->min < session.altitude->max;
+    CheckUavThreeDimensional(check, band ? &*session.altitude : nullptr, uav, path, ValidationScope::kSession);
+    CheckUavTwoDimensionalOnly(check, session.planner, uav, path);
+  }
   capped.Close();
   return errors;
 }
