@@ -531,6 +531,10 @@ paths:
         lists the pairs whose separation constraint was in the problem, and the solver's status.
         Velocities and estimates are bit for bit those of `ecaso run` for the same fixes.
 
+        In a 3D session each fix is [x, y, z] ([lon, lat, altitude] with `frame`; two numbers is
+        a 422 naming `fixes[i].position`), and each command carries its climb rate
+        (`velocity: [vx, vy, vz]`), its estimate's altitude and `altitude_variance`.
+
         Steps run in the session's own worker process, not in the mission queue, so they never
         wait for batch missions to finish. When too many steps are in flight at once the answer
         is 503 with `Retry-After` and the step is not applied. A step still running past its
@@ -1307,8 +1311,8 @@ components:
             flies under planner.method "qp" (the default) and "none"; any other method, planner.uncertainty
             "filter", chance_formula "paper-q2", separation "paper-l1", miqp_solver "bonmin",
             filter.fix_monitor, planner.rules.opposed_flows, obstacles or zones, non-cooperative UAVs,
-            lost_link, live sessions, and under qp waypoints and planner.rules.no_closing_rows false
-            are a 422 naming the field ("is not available in 3D yet").
+            lost_link, and under qp waypoints and planner.rules.no_closing_rows false are a 422
+            naming the field ("is not available in 3D yet"). A live session may be 3D too.
           minimum: 2
           maximum: 3
         altitude:
@@ -2611,7 +2615,10 @@ components:
       description: >-
         A position [x, y], m, each coordinate at most 1e7 in magnitude; in a session with `frame`,
         [lon, lat] in degrees (lon in [-180, 180], lat in [-90, 90]) at most 100 km from
-        frame.origin, else 422 naming the field.
+        frame.origin, else 422 naming the field. In a 3D session (created with 3-coordinate
+        targets and `altitude`) every position has three numbers, [x, y, z] or [lon, lat,
+        altitude], the altitude in m passed through as given (a target's inside `altitude`); a
+        position with the other count is a 422 naming it.
       prefixItems:
         - type: number
           minimum: -10000000
@@ -2619,11 +2626,28 @@ components:
         - type: number
           minimum: -10000000
           maximum: 10000000
+        - type: number
+          minimum: -10000000
+          maximum: 10000000
       minItems: 2
-      maxItems: 2
+      maxItems: 3
       items: false
       examples:
         - [12.5, -3.0]
+        - [12.5, -3.0, 40.0]
+    AnswerPoint:
+      type: array
+      description: >-
+        A session's position or velocity as its answers write it: [x, y] m (m/s), or [lon, lat]
+        in degrees with `frame` (velocities stay m/s east-north); in a 3D session a third number
+        follows, the altitude, m (a velocity's climb rate, m/s).
+      minItems: 2
+      maxItems: 3
+      items:
+        type: number
+      examples:
+        - [12.5, -3.0]
+        - [12.5, -3.0, 40.0]
     PositionCovariance:
       type: array
       description: The filter's position covariance [[var_x, cov_xy], [cov_xy, var_y]], m^2.
@@ -2679,6 +2703,17 @@ components:
           exclusiveMinimum: 0
           maximum: 1000
           default: 5.0
+        sigma_vertical:
+          type: number
+          description: 3D sessions only, as a scenario's UAV. GPS standard deviation of altitude, m, in [1e-9, 1e6]. Default 1.5 sigma.
+          minimum: 1.0e-9
+          maximum: 1000000
+        v_max_vertical:
+          type: number
+          description: 3D sessions only (a 422 in 2D), as a scenario's UAV. Climb and descent rate limit, m/s, in (0, 1000]. Default 2.
+          exclusiveMinimum: 0
+          maximum: 1000
+          default: 2.0
         waypoints:
           $ref: '#/components/schemas/Waypoints'
         on_arrival:
@@ -2758,6 +2793,16 @@ components:
           $ref: '#/components/schemas/ObstacleEpsilon'
         frame:
           $ref: '#/components/schemas/GeoFrame'
+        dimensions:
+          type: integer
+          description: >-
+            2 or 3, as a scenario's: optional, the count of the first UAV position sets it. A 3D
+            session needs `altitude`, takes the settings a 3D mission takes (the same 422s naming
+            the field), and every fix, target and answer position has three numbers.
+          minimum: 2
+          maximum: 3
+        altitude:
+          $ref: '#/components/schemas/AltitudeBand'
         obstacles:
           type: array
           description: >-
@@ -2817,13 +2862,23 @@ components:
           type: string
         target:
           description: Absent for a non-cooperative UAV declared without one.
-          $ref: '#/components/schemas/Point'
+          $ref: '#/components/schemas/AnswerPoint'
         radius:
           type: number
         sigma:
           type: number
         v_max:
           type: number
+        sigma_vertical:
+          type: number
+          description: Present in a 3D session; the resolved value, m.
+        v_max_vertical:
+          type: number
+          description: Present in a 3D session, m/s.
+        altitude_variance:
+          description: Present in a 3D session. The altitude filter's variance, m^2; null before the first fix.
+          type: [number, 'null']
+          minimum: 0
         state:
           type: string
           description: '`awaiting_first_fix` (the next step must include its fix), `flying`, or `arrived` (out of the plan until a new target).'
@@ -2831,7 +2886,7 @@ components:
         estimate:
           description: The filter's position, in the session's frame; null before the first fix.
           oneOf:
-            - $ref: '#/components/schemas/Point'
+            - $ref: '#/components/schemas/AnswerPoint'
             - type: 'null'
         covariance:
           description: The filter's position covariance, m^2; null before the first fix.
@@ -2839,8 +2894,8 @@ components:
             - $ref: '#/components/schemas/PositionCovariance'
             - type: 'null'
         last_velocity:
-          description: The last commanded velocity, m/s east-north in either frame ([0, 0] before the first step); a non-cooperative UAV's track velocity.
-          $ref: '#/components/schemas/Point'
+          description: The last commanded velocity, m/s east-north(-up) in either frame ([0, 0] before the first step); a non-cooperative UAV's track velocity.
+          $ref: '#/components/schemas/AnswerPoint'
         risk:
           type: number
           minimum: 0
@@ -2901,6 +2956,12 @@ components:
           $ref: '#/components/schemas/SessionFilter'
         frame:
           $ref: '#/components/schemas/GeoFrame'
+        dimensions:
+          type: integer
+          description: Present (3) in a 3D session.
+          const: 3
+        altitude:
+          $ref: '#/components/schemas/AltitudeBand'
         obstacle_epsilon:
           type: number
           description: Present when the session has obstacles or waypoints; the resolved value.
@@ -3002,13 +3063,19 @@ components:
           minimum: 0
           description: Its part of the session's risk ledger so far, this step included (docs/method.md, "Risk ledger").
         velocity:
-          description: Commanded velocity over the next tau, m/s east-north in either frame; always finite, within v_max.
-          $ref: '#/components/schemas/Point'
+          description: >-
+            Commanded velocity over the next tau, m/s east-north in either frame; always finite,
+            within v_max. In a 3D session [vx, vy, vz], the climb rate vz within v_max_vertical.
+          $ref: '#/components/schemas/AnswerPoint'
         estimate:
-          description: The filter's position after this step's fix (or prediction), in the session's frame.
-          $ref: '#/components/schemas/Point'
+          description: The filter's position after this step's fix (or prediction), in the session's frame; [x, y, z] in 3D.
+          $ref: '#/components/schemas/AnswerPoint'
         covariance:
           $ref: '#/components/schemas/PositionCovariance'
+        altitude_variance:
+          type: number
+          minimum: 0
+          description: Present in a 3D session. The altitude filter's variance after this step's fix (or prediction), m^2; `covariance` is the horizontal one's.
         fix:
           type: boolean
           description: False when the UAV had no fix this step and was predicted without an update.

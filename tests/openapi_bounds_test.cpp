@@ -121,7 +121,7 @@ class Spec {
 
 // Where a field is read, and how a probe value is put in a document the reader otherwise accepts.
 // The airspace entries hold an obstacle of each shape and a waypoint for their fields' probes.
-enum class Entry { kMission, kSessionCreate, kSessionPatch, kMissionAirspace, kSessionAirspace, kMission3d };
+enum class Entry { kMission, kSessionCreate, kSessionPatch, kMissionAirspace, kSessionAirspace, kMission3d, kSession3d, kSessionPatch3d };
 
 struct Probe {
   Entry entry;
@@ -140,6 +140,12 @@ Json Base(Entry entry) {
     case Entry::kMission3d:
       return Json::parse(R"({"planner": {"method": "none"}, "altitude": {"min": 0, "max": 100},
         "uavs": [{"id": "A", "start": [0, 0, 10], "target": [10, 0, 10], "sigma_vertical": 1, "v_max_vertical": 2}]})");
+    case Entry::kSession3d:
+      return Json::parse(R"({"planner": {"method": "none"}, "altitude": {"min": 0, "max": 100},
+        "uavs": [{"id": "A", "target": [10, 0, 10], "sigma_vertical": 1, "v_max_vertical": 2}]})");
+    case Entry::kSessionPatch3d:
+      return Json::parse(R"({"join": [{"id": "B", "target": [5, 5, 20], "sigma_vertical": 1, "v_max_vertical": 2}],
+        "targets": [{"id": "A", "target": [20, 0, 30]}]})");
     case Entry::kMissionAirspace:
     case Entry::kSessionAirspace:
       return Json::parse(R"({"obstacle_epsilon": 0.01,
@@ -153,8 +159,9 @@ Json Base(Entry entry) {
 std::vector<FieldError> ErrorsOf(Entry entry, const Json& document) {
   if (entry == Entry::kMission || entry == Entry::kMissionAirspace || entry == Entry::kMission3d)
     return json::ParseScenario(document).errors;
-  if (entry == Entry::kSessionAirspace) return live::ParseSessionSpec(document, 64).errors;
-  live::SessionSpecParse created = live::ParseSessionSpec(entry == Entry::kSessionCreate ? document : Base(Entry::kSessionCreate), 64);
+  if (entry == Entry::kSessionAirspace || entry == Entry::kSession3d) return live::ParseSessionSpec(document, 64).errors;
+  live::SessionSpecParse created = live::ParseSessionSpec(
+      entry == Entry::kSessionCreate ? document : Base(entry == Entry::kSessionPatch3d ? Entry::kSession3d : Entry::kSessionCreate), 64);
   if (entry == Entry::kSessionCreate || !created.spec) return created.errors;
   live::Session session("bounds", *created.spec, 64);
   return session.Patch(document).errors;
@@ -284,12 +291,20 @@ const Probe kAirspaceProbes[] = {
     {Entry::kSessionAirspace, "SessionCreate", "/obstacles/1/buffer", "obstacles[1].buffer"},
 };
 
-// A 3D scenario's own fields. (The band's and the altitudes' bounds also meet the band's order
-// and containment, so only the floor's lower bound is probed alone.)
+// A 3D scenario's own fields, in missions, session creates and joins. (The band's and the
+// altitudes' bounds also meet the band's order and containment, so only the floor's lower bound
+// is probed alone.)
 const Probe k3dProbes[] = {
     {Entry::kMission3d, "Scenario", "/uavs/0/sigma_vertical", "uavs[0].sigma_vertical"},
     {Entry::kMission3d, "Scenario", "/uavs/0/v_max_vertical", "uavs[0].v_max_vertical"},
     {Entry::kMission3d, "Scenario", "/dimensions", "dimensions", true},
+    {Entry::kSession3d, "SessionCreate", "/uavs/0/sigma_vertical", "uavs[0].sigma_vertical"},
+    {Entry::kSession3d, "SessionCreate", "/uavs/0/v_max_vertical", "uavs[0].v_max_vertical"},
+    {Entry::kSession3d, "SessionCreate", "/dimensions", "dimensions", true},
+    {Entry::kSessionPatch3d, "SessionPatch", "/join/0/sigma_vertical", "join[0].sigma_vertical"},
+    {Entry::kSessionPatch3d, "SessionPatch", "/join/0/v_max_vertical", "join[0].v_max_vertical"},
+    {Entry::kSessionPatch3d, "SessionPatch", "/join/0/target/1", "join[0].target[1]"},
+    {Entry::kSessionPatch3d, "SessionPatch", "/targets/0/target/0", "targets[0].target[0]"},
 };
 
 TEST(OpenApiBounds, ThreeDimensionalBoundsAreTheOnesEnforced) {

@@ -77,6 +77,24 @@ const geodeticFleet = {
 // The same crossing under a mission budget: each step's epsilon follows from what the steps
 // before it spent, so the rebuilt session must hold the budget's whole account.
 const budgetFleet = { ...metresFleet, session: { ...metresFleet.session, risk: { mission: 0.01 } } };
+// The same crossing in 3D: [x, y, z] fixes (altitude noise 1.5 times the horizontal), the four
+// UAVs at different heights, E joining and A re-targeted with altitudes. The step in which the
+// pairs first meet computes their ball (about 0.2 s of CPU), which a loaded machine can push past
+// the default deadline in one run and not the other: the largest deadline keeps the clock out.
+const threeDFleet = {
+  position: (p) => p,
+  session: {
+    tau: 1.0,
+    step_deadline: 3600,
+    altitude: { min: 10, max: 60 },
+    uavs: metresFleet.session.uavs.map((u, k) => ({ ...u, target: [...u.target, 25 + 5 * k] })),
+  },
+  starts: { A: [0, 0, 40], B: [40, 0, 25], C: [20, -20, 35], D: [20, 20, 30], E: [0, 12, 20] },
+  patches: {
+    4: { join: [{ id: 'E', target: [40, 12, 45], sigma: 0.3, v_max_vertical: 3 }] },
+    9: { targets: [{ id: 'A', target: [36, 6, 50] }] },
+  },
+};
 const steps = 24;
 
 // The wall-clock field is the only one that differs between runs.
@@ -117,18 +135,16 @@ async function uninterrupted(base, { session, starts, patches, position }) {
       actions.push({ patch: patches[step] });
       for (const u of patches[step].join ?? []) truth[u.id] = [...starts[u.id]];
     }
-    const fixes = Object.entries(truth).map(([uav, p]) => ({
-      id: uav,
-      position: position([p[0] + 0.3 * gaussian(next), p[1] + 0.3 * gaussian(next)]),
-    }));
+    const fixes = Object.entries(truth).map(([uav, p]) => {
+      const fix = [p[0] + 0.3 * gaussian(next), p[1] + 0.3 * gaussian(next)];
+      if (p.length === 3) fix.push(p[2] + 0.45 * gaussian(next));
+      return { id: uav, position: position(fix) };
+    });
     const body = { step, fixes };
     const text = await stepText(base, id, body);
     actions.push({ step: body });
     answers.push(text);
-    for (const u of JSON.parse(text).uavs) {
-      truth[u.id][0] += u.velocity[0] * session.tau;
-      truth[u.id][1] += u.velocity[1] * session.tau;
-    }
+    for (const u of JSON.parse(text).uavs) u.velocity.forEach((v, axis) => { truth[u.id][axis] += v * session.tau; });
   }
   const state = await (await request(base, 'GET', `/v1/sessions/${id}`)).text();
   return { actions, answers, state: state.replaceAll(id, 'ID') };
@@ -221,6 +237,14 @@ test('a session under a mission budget carries on after kill -9 and a restart, a
   assert.equal(budget.mission, 0.01);
   assert.ok(budget.remaining >= 0 && budget.remaining <= 0.01, JSON.stringify(budget));
   assert.equal(state.epsilon, undefined);
+});
+
+test('a 3D session carries on after kill -9 and a restart, answering as an uninterrupted run', async () => {
+  const state = await restartRun(threeDFleet);
+  assert.equal(state.dimensions, 3);
+  assert.deepEqual(state.uavs.map((u) => u.id), ['A', 'B', 'C', 'D', 'E']);
+  assert.deepEqual(state.uavs[0].target, [36, 6, 50]);
+  for (const u of state.uavs) assert.equal(u.last_velocity.length, 3);
 });
 
 // Steps cut by their deadline depend on the clock, so no second run can repeat them: the session
