@@ -2619,19 +2619,12 @@ components:
         targets and `altitude`) every position has three numbers, [x, y, z] or [lon, lat,
         altitude], the altitude in m passed through as given (a target's inside `altitude`); a
         position with the other count is a 422 naming it.
-      prefixItems:
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
-        - type: number
-          minimum: -10000000
-          maximum: 10000000
       minItems: 2
       maxItems: 3
-      items: false
+      items:
+        type: number
+        minimum: -10000000
+        maximum: 10000000
       examples:
         - [12.5, -3.0]
         - [12.5, -3.0, 40.0]

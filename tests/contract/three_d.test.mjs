@@ -7,7 +7,7 @@ import { createRequire } from 'node:module';
 
 import Ajv from 'ajv';
 
-import { checkResponse, loadSpec, post } from './helpers.mjs';
+import { baseUrl, checkResponse, loadSpec, post } from './helpers.mjs';
 
 const require = createRequire(import.meta.url);
 const featureCollection = JSON.parse(readFileSync(require.resolve('geojson-schema/FeatureCollection.json'), 'utf8'));
@@ -111,11 +111,13 @@ test('POST /v1/missions 422: each 3D problem names its field', async (t) => {
   }
 });
 
-test('POST /v1/sessions 422: live sessions are 2D for now, and say so', async () => {
+test('POST /v1/sessions 201: a 3D scenario\'s UAVs, starts included, open a 3D session', async () => {
   const spec = await loadSpec();
   const body = JSON.stringify({ planner: { method: 'none' }, altitude: { min: 10, max: 60 }, uavs: [uav('A', [0, 0, 20], [40, 0, 30])] });
   const response = await post('/v1/sessions', body);
-  assert.equal(response.status, 422);
-  const problem = await checkResponse(spec, '/v1/sessions', 'post', response);
-  assert.ok(errorPaths(problem).includes('dimensions'), JSON.stringify(problem.errors));
+  const state = await checkResponse(spec, '/v1/sessions', 'post', response);
+  assert.equal(response.status, 201, JSON.stringify(state));
+  assert.equal(state.dimensions, 3);
+  assert.deepEqual(state.uavs[0].target, [40, 0, 30]);
+  assert.equal((await fetch(`${baseUrl()}/v1/sessions/${state.id}`, { method: 'DELETE' })).status, 204);
 });
