@@ -1238,6 +1238,30 @@ components:
           maximum: 10000000
       examples:
         - {min: 10, max: 120}
+    SeparationMinima:
+      type: object
+      description: >-
+        3D scenarios only (a 422 naming `separation` in 2D): the cylinder separation volume, the
+        aviation form. A pair is in conflict only when its centres are closer than `horizontal` in
+        the plane and than `vertical` in altitude at one instant; the chance constraint, the planner's
+        rows, `collisions` and the risk ledger all use the cylinder, and the bodies' radii are then not
+        part of the conflict. Absent: the sphere of radius r_a + r_b. docs/method.md, "Cylinder
+        separation". Not to be confused with planner.separation, the 2D polygon form.
+      additionalProperties: false
+      required: [horizontal, vertical]
+      properties:
+        horizontal:
+          type: number
+          description: Horizontal minimum H, m, in (0, 1e6].
+          exclusiveMinimum: 0
+          maximum: 1000000
+        vertical:
+          type: number
+          description: Vertical minimum V, m, in (0, 1e6].
+          exclusiveMinimum: 0
+          maximum: 1000000
+      examples:
+        - {horizontal: 5, vertical: 3}
     Scenario:
       type: object
       description: A mission to fly. Every key but `uavs` has a default. Units are m, s and m/s.
@@ -1313,6 +1337,8 @@ components:
           maximum: 3
         altitude:
           $ref: '#/components/schemas/AltitudeBand'
+        separation:
+          $ref: '#/components/schemas/SeparationMinima'
         obstacle_epsilon:
           $ref: '#/components/schemas/ObstacleEpsilon'
         obstacles:

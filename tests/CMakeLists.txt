@@ -135,6 +135,8 @@ target_include_directories(qp_3d_test PRIVATE ${ECASO_ENGINE_SRC})
 # The 3D chance constraint's empirical contact rate under qp, counted in continuous time.
 ecaso_add_test(calibration_3d_test ecaso_engine)
 target_include_directories(calibration_3d_test PRIVATE ${ECASO_ENGINE_SRC})
+ecaso_add_test(cylinder_3d_test ecaso_json)
+target_include_directories(cylinder_3d_test PRIVATE ${ECASO_ENGINE_SRC})
 # qp in 3D: UAVs due at pads closer than their separation land one after the other.
 ecaso_add_test(qp_3d_landing_test ecaso_engine)
 

@@ -46,7 +46,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ExampleCase{"paper-8uav.json", PlannerMethod::kQp},
                       ExampleCase{"two-uav-head-on.json", PlannerMethod::kQp},
                       ExampleCase{"circle-16.json", PlannerMethod::kQp},
-                      ExampleCase{"paper-8uav-3d.json", PlannerMethod::kQp}),
+                      ExampleCase{"paper-8uav-3d.json", PlannerMethod::kQp},
+                      ExampleCase{"paper-8uav-3d-cylinder.json", PlannerMethod::kQp}),
     [](const auto& test_info) {
       std::string name = std::string(test_info.param.file).substr(0, std::string(test_info.param.file).find('.')) + "_" +
                          ecaso::AsString(test_info.param.method);

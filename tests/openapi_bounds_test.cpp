@@ -138,7 +138,7 @@ Json Base(Entry entry) {
     case Entry::kSessionPatch:
       return Json::parse(R"({"join": [{"id": "B", "target": [5, 5]}], "targets": [{"id": "A", "target": [20, 0]}]})");
     case Entry::kMission3d:
-      return Json::parse(R"({"planner": {"method": "none"}, "altitude": {"min": 0, "max": 100},
+      return Json::parse(R"({"planner": {"method": "none"}, "altitude": {"min": 0, "max": 100}, "separation": {"horizontal": 5, "vertical": 3},
         "uavs": [{"id": "A", "start": [0, 0, 10], "target": [10, 0, 10], "sigma_vertical": 1, "v_max_vertical": 2}]})");
     case Entry::kMissionAirspace:
     case Entry::kSessionAirspace:
@@ -290,6 +290,8 @@ const Probe k3dProbes[] = {
     {Entry::kMission3d, "Scenario", "/uavs/0/sigma_vertical", "uavs[0].sigma_vertical"},
     {Entry::kMission3d, "Scenario", "/uavs/0/v_max_vertical", "uavs[0].v_max_vertical"},
     {Entry::kMission3d, "Scenario", "/dimensions", "dimensions", true},
+    {Entry::kMission3d, "Scenario", "/separation/horizontal", "separation.horizontal"},
+    {Entry::kMission3d, "Scenario", "/separation/vertical", "separation.vertical"},
 };
 
 TEST(OpenApiBounds, ThreeDimensionalBoundsAreTheOnesEnforced) {

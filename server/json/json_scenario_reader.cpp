@@ -628,7 +628,7 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
   const bool read = scope == ValidationScope::kMission
                         ? r.Object(document, "", {"name", "epsilon", "tau", "seed", "max_steps", "arrival_tolerance", "stall_steps",
                                                   "arrival_priority", "area", "planner", "filter", "output", "uavs", "frame",
-                                                  "obstacles", "obstacle_epsilon", "zones", "dimensions", "altitude", "risk"})
+                                                  "obstacles", "obstacle_epsilon", "zones", "dimensions", "altitude", "separation", "risk"})
                         : r.Object(document, "", {"name", "epsilon", "tau", "arrival_tolerance", "stall_steps", "arrival_priority",
                                                   "planner", "filter", "uavs", "frame", "obstacles", "obstacle_epsilon", "zones",
                                                   "step_deadline", "dimensions", "altitude", "risk"});
@@ -704,6 +704,16 @@ ScenarioParse ParseScenario(const nlohmann::json& document, const ValidationLimi
       r.Number(*it, "min", "altitude", band.min);
       r.Number(*it, "max", "altitude", band.max);
       if (!r.HasFailed("altitude")) s.altitude = band;
+    }
+  }
+  if (const auto it = document.find("separation"); it != document.end() && !it->is_null()) {
+    if (r.Object(*it, "separation", {"horizontal", "vertical"})) {
+      SeparationMinima minima;
+      if (!it->contains("horizontal")) r.Fail("separation.horizontal", "is required");
+      if (!it->contains("vertical")) r.Fail("separation.vertical", "is required");
+      r.Number(*it, "horizontal", "separation", minima.horizontal);
+      r.Number(*it, "vertical", "separation", minima.vertical);
+      if (!r.HasFailed("separation")) s.separation = minima;
     }
   }
   const auto uavs = document.find("uavs");

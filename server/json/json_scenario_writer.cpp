@@ -92,6 +92,8 @@ Document ScenarioToJson(const Scenario& s) {
   if (three_d) {
     out["dimensions"] = 3;
     if (s.altitude) out["altitude"] = {{"min", Number(s.altitude->min)}, {"max", Number(s.altitude->max)}};
+    if (s.separation)
+      out["separation"] = {{"horizontal", Number(s.separation->horizontal)}, {"vertical", Number(s.separation->vertical)}};
   }
   // The airspace keys only when given, so that documents without them keep their bytes.
   if (s.obstacle_epsilon) out["obstacle_epsilon"] = Number(*s.obstacle_epsilon);

@@ -38,6 +38,7 @@ struct ControllerSettings {
   std::optional<double> step_deadline;
   int dimensions = 2;     ///< Scenario::dimensions
   AltitudeBand altitude{};  ///< the scenario's, when dimensions == 3
+  std::optional<SeparationMinima> separation{};  ///< Scenario::separation (3D only)
 
   /// The guard each step's solve gets: the explicit step_time_limit, else 10 tau times
   /// StepGuardScale() (1 but in a sanitizer build), s.
@@ -113,6 +114,11 @@ struct ConflictPair {
   double sigma = 0.0;             ///< relative per-axis sigma, m
   double planned_distance = 0.0;  ///< |mu| of the commanded velocities at t + tau, m
   RequirementSource source = RequirementSource::kLambda;  ///< what set `required`
+  /// The cylinder form (ControllerSettings::separation): `required` and `planned_distance` are
+  /// horizontal, these the vertical ones (0 under the sphere); the pair keeps its requirement when
+  /// it keeps either, m.
+  double required_vertical = 0.0;
+  double planned_vertical = 0.0;
 };
 
 /// What a step cut short by the wall clock answered with, mildest first.

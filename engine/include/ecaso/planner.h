@@ -32,6 +32,10 @@ struct PairConstraint {
   /// Unit separation normal, from b towards a: the current estimated direction, turned by the
   /// roundabout rule. Linearised half-planes use it; polygons align their first face with it.
   Vec2 normal = Vec2::UnitX();
+  /// 3D, the cylinder form (docs/method.md, "Cylinder separation"): the pair is safe while its
+  /// horizontal offset is at least `required` or its vertical offset at least `required_vertical`.
+  bool cylinder = false;
+  double required_vertical = 0.0;  ///< m, with `cylinder`
 };
 
 /// A UAV's keep-out half-plane this step, set by an obstacle near it: its planned end must keep
@@ -73,7 +77,8 @@ struct StepProblem {
   std::vector<ObstacleRow> obstacle_rows;
   std::vector<ObstacleFace> obstacle_faces;
   /// A 3D step: each UAV also has a vertical velocity (StepSolution::velocities_z), planned by
-  /// methods none and qp; `required` is then the radius of a ball about the pair's 3D offset.
+  /// methods none and qp; `required` is then the radius of a ball about the pair's 3D offset,
+  /// or of a cylinder's (PairConstraint::cylinder).
   bool three_d = false;
   AltitudeBand altitude{};  ///< the floor and ceiling, when three_d
 };

@@ -69,6 +69,14 @@ struct AltitudeBand {
   bool operator==(const AltitudeBand&) const = default;
 };
 
+/// The cylinder separation volume of a 3D scenario (the aviation form): a pair is in conflict only
+/// when closer than `horizontal` in the plane and than `vertical` in altitude, centre to centre, m.
+struct SeparationMinima {
+  double horizontal = 0.0;
+  double vertical = 0.0;
+  bool operator==(const SeparationMinima&) const = default;
+};
+
 /// A polygon ring: its vertices in order (either orientation), the first not repeated at the end.
 using Ring = std::vector<Vec2>;
 
@@ -246,6 +254,9 @@ struct Scenario {
   /// (docs/method.md, "Three dimensions"). Every 3D field is unread in 2D.
   int dimensions = 2;
   std::optional<AltitudeBand> altitude{};  ///< required in 3D
+  /// 3D only: the cylinder separation volume; absent, a pair conflicts inside the sphere of
+  /// radius r_a + r_b (docs/method.md, "Cylinder separation").
+  std::optional<SeparationMinima> separation{};
 
   double ObstacleEpsilon() const { return obstacle_epsilon.value_or(epsilon); }
   /// The explicit step_time_limit, else 10 tau, s: what the scenario asks for, as results report it

@@ -167,6 +167,28 @@ SafetyDistance3 SphereRoot(double epsilon, RelativeSigma3 sigma, double d_th, do
   return out;
 }
 
+// The largest at(k) over the error scales k in (0, 1], and that k. Each distance rises from its
+// minimum as k leaves 0 and, once epsilon nears the risk with the offset zero, drops to 0: one
+// hump, which a grid brackets and Brent's method polishes.
+template <class At>
+SphereScaleCover LargestOverScales(At at) {
+  constexpr int kGrid = 12;
+  std::array<double, kGrid + 1> value{};
+  int best = kGrid;
+  for (int i = kGrid; i >= 1; --i) {
+    value[i] = at(static_cast<double>(i) / kGrid);
+    if (value[i] > value[best]) best = i;
+  }
+  SphereScaleCover out{value[best], static_cast<double>(best) / kGrid};
+  std::uintmax_t iterations = 40;
+  const double lo = static_cast<double>(best - 1) / kGrid, hi = static_cast<double>(std::min(best + 1, kGrid)) / kGrid;
+  const auto [k, negated] =
+      boost::math::tools::brent_find_minima([&](double s) { return -at(s); }, std::max(lo, 1e-3), hi, 20, iterations);
+  // The grid's best stays where Brent's method finds no more (at k = 1 it is the value at sigma exactly).
+  if (-negated > out.distance) out = SphereScaleCover{-negated, k};
+  return out;
+}
+
 double NodeElevation(int j, int nodes) { return std::numbers::pi / 2.0 * j / (nodes - 1); }
 
 // The largest distance over the elevations: the interpolant's largest on a fine grid, then, where
@@ -259,26 +281,35 @@ SphereScaleCover SphereSafetyDistanceAllScales(double epsilon, RelativeSigma3 si
   CheckEpsilon(epsilon);
   CheckSigma(sigma);
   CheckRadius(d_th);
-  auto at = [&](double k) {
+  return LargestOverScales([&](double k) {
     return SphereSafetyTable(epsilon, RelativeSigma3{k * sigma.horizontal, k * sigma.vertical}, d_th).worst().safety.distance;
-  };
-  // The distance rises from d_th as k leaves 0 and, once epsilon nears the risk with the means
-  // together, drops to 0: one hump, which a grid brackets and Brent's method polishes.
-  constexpr int kGrid = 12;
-  std::array<double, kGrid + 1> value{};
-  int best = kGrid;
-  for (int i = kGrid; i >= 1; --i) {
-    value[i] = at(static_cast<double>(i) / kGrid);
-    if (value[i] > value[best]) best = i;
-  }
-  SphereScaleCover out{value[best], static_cast<double>(best) / kGrid};
-  std::uintmax_t iterations = 40;
-  const double lo = static_cast<double>(best - 1) / kGrid, hi = static_cast<double>(std::min(best + 1, kGrid)) / kGrid;
-  const auto [k, negated] =
-      boost::math::tools::brent_find_minima([&](double s) { return -at(s); }, std::max(lo, 1e-3), hi, 20, iterations);
-  // The grid's best stays where Brent's method finds no more (at k = 1 it is the ball at sigma exactly).
-  if (-negated > out.distance) out = SphereScaleCover{-negated, k};
-  return out;
+  });
+}
+
+CylinderBounds CylinderSafetyBoundsAllScales(double epsilon, RelativeSigma3 sigma, CylinderMinima minima) {
+  CheckEpsilon(epsilon);
+  CheckSigma(sigma);
+  CheckMinima(minima);
+  const double horizontal = LargestOverScales([&](double k) {
+    return ComputeSafetyDistance(epsilon, k * sigma.horizontal, minima.horizontal).lambda;
+  }).distance;
+  const double vertical = LargestOverScales([&](double k) {
+    const double s_v = k * sigma.vertical;
+    const double at_zero = VerticalProbability(0.0, s_v, minima.vertical);
+    if (!(epsilon < at_zero * (1.0 - kRootMargin))) return 0.0;
+    // P(|g + e_z| < V) < P(e_z > g - V): the gap V + s_v z_eps (upper quantile) holds epsilon.
+    const double hi = std::abs(minima.vertical + s_v * boost::math::quantile(complement(normal(), epsilon)));
+    return DecreasingRoot([&](double g) { return VerticalProbability(g, s_v, minima.vertical); }, epsilon, hi);
+  }).distance;
+  return {std::max(horizontal, minima.horizontal), std::max(vertical, minima.vertical)};
+}
+
+CylinderBounds CylinderLeanProofBounds(double epsilon, RelativeSigma3 sigma, CylinderMinima minima) {
+  CheckEpsilon(epsilon);
+  CheckSigma(sigma);
+  CheckMinima(minima);
+  return {minima.horizontal + sigma.horizontal * std::sqrt(2.0 * std::log(1.0 / epsilon)),
+          minima.vertical + sigma.vertical * boost::math::quantile(complement(normal(), epsilon / 2.0))};
 }
 
 double SphereLeanProofDistance(double epsilon, RelativeSigma3 sigma, double d_th) {
@@ -372,6 +403,13 @@ const SphereSafetyTable& SphereSafetyCache::Get(double epsilon, RelativeSigma3 s
   const auto key = std::make_tuple(epsilon, sigma.horizontal, sigma.vertical, d_th);
   auto it = cache_.find(key);
   if (it == cache_.end()) it = cache_.emplace(key, SphereSafetyTable(epsilon, sigma, d_th)).first;
+  return it->second;
+}
+
+const CylinderBounds& SphereSafetyCache::CylinderAllScales(double epsilon, RelativeSigma3 sigma, CylinderMinima minima) {
+  const auto key = std::make_tuple(epsilon, sigma.horizontal, sigma.vertical, minima.horizontal, minima.vertical);
+  auto it = cylinders_.find(key);
+  if (it == cylinders_.end()) it = cylinders_.emplace(key, CylinderSafetyBoundsAllScales(epsilon, sigma, minima)).first;
   return it->second;
 }
 

@@ -91,6 +91,23 @@ SafetyDistance3 CylinderHorizontalDistance(double epsilon, RelativeSigma3 sigma,
 /// root where the horizontal distance alone holds epsilon.
 SafetyDistance3 CylinderVerticalGap(double epsilon, RelativeSigma3 sigma, CylinderMinima minima, double d_h);
 
+/// Cylinder, whatever the other coordinate: the bounds of a cylinder about the origin that contains
+/// the unsafe set {P_h P_v > epsilon}. `horizontal` R_h solves P_h(R_h) = epsilon (the 2D lambda of
+/// H and s_h: the vertical factor at its largest, 1) and `vertical` R_v solves P_v(R_v) = epsilon,
+/// P_v(g) = P(|g + e_z| < V); P > epsilon needs both factors above epsilon, so every offset with
+/// |d_h| >= R_h or |d_v| >= R_v holds epsilon. Each is the largest over every error scale k sigma,
+/// k in (0, 1] (as SphereSafetyDistanceAllScales), and never below its minimum.
+struct CylinderBounds {
+  double horizontal = 0.0;  ///< m
+  double vertical = 0.0;    ///< m
+};
+CylinderBounds CylinderSafetyBoundsAllScales(double epsilon, RelativeSigma3 sigma, CylinderMinima minima);
+
+/// Cylinder, lean-proof: H + s_h sqrt(2 ln(1/eps)) and V + s_v Phi^-1(1 - eps/2). A conflict needs
+/// |e_h| >= |d_h| - H (a Rayleigh tail) and |e_z| >= |d_v| - V, so an offset beyond either bound
+/// holds epsilon whatever rule chose it from the estimate.
+CylinderBounds CylinderLeanProofBounds(double epsilon, RelativeSigma3 sigma, CylinderMinima minima);
+
 /// SphereSafetyDistance tabulated over the elevation for one (epsilon, sigma, d_th): exact roots at
 /// kNodes Chebyshev nodes in u = cos(2 elevation) (the distance is a smooth even function of it,
 /// and the nodes are uniform in elevation), interpolated by the barycentric formula. Within 1e-8
@@ -126,10 +143,13 @@ class SphereSafetyCache {
   const SphereSafetyTable& Get(double epsilon, RelativeSigma3 sigma, double d_th);
   /// SphereSafetyDistanceAllScales, memoised.
   const SphereScaleCover& AllScales(double epsilon, RelativeSigma3 sigma, double d_th);
+  /// CylinderSafetyBoundsAllScales, memoised.
+  const CylinderBounds& CylinderAllScales(double epsilon, RelativeSigma3 sigma, CylinderMinima minima);
 
  private:
   std::map<std::tuple<double, double, double, double>, SphereSafetyTable> cache_;
   std::map<std::tuple<double, double, double, double>, SphereScaleCover> scales_;
+  std::map<std::tuple<double, double, double, double, double>, CylinderBounds> cylinders_;
 };
 
 }  // namespace ecaso

@@ -74,6 +74,7 @@ ControllerSettings ControllerSettingsOf(const Scenario& scenario) {
   settings.obstacle_epsilon = scenario.ObstacleEpsilon();
   settings.dimensions = scenario.dimensions;
   if (scenario.altitude) settings.altitude = *scenario.altitude;
+  settings.separation = scenario.separation;
   settings.step_deadline = scenario.step_deadline;
   settings.mission_risk = scenario.risk.mission;
   return settings;
@@ -93,6 +94,7 @@ Scenario ScenarioOf(const ControllerSettings& settings) {
   else scenario.obstacle_epsilon = settings.obstacle_epsilon;
   scenario.dimensions = settings.dimensions;
   if (settings.dimensions == 3) scenario.altitude = settings.altitude;
+  scenario.separation = settings.separation;
   scenario.step_deadline = settings.step_deadline;
   return scenario;
 }
@@ -147,6 +149,7 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
       step_epsilon_(settings.epsilon),
       step_obstacle_epsilon_(settings.obstacle_epsilon) {
   if (settings.mission_risk) budget_.emplace(*settings.mission_risk);
+  if (settings.dimensions == 3) ledger_.SetCylinder(settings.separation);
   uavs_.reserve(uavs.size());
   for (const UavSpec& spec : uavs) Join(spec);
   if (!settings_.obstacles.empty()) SetObstacles(settings_.obstacles);
@@ -607,10 +610,19 @@ void ControllerCore::BuildPairs3() {
     fastest = std::max(fastest, uav.v_max);
     positions_.push_back(uav.position);
   }
-  double cull = 0.0;
-  for (int i = 0; i < n; ++i)
-    cull = std::max(cull, requirements_.Bound3(uncertainty_[static_cast<std::size_t>(slot_of_[i])], problem_.uavs[i].sigma_vertical,
-                                               largest_radius_, largest_sigma_, largest_sigma_vertical));
+  const bool cylinder = requirements_.cylinder();
+  double cull = 0.0, cull_vertical = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const UavUncertainty& u = uncertainty_[static_cast<std::size_t>(slot_of_[i])];
+    if (cylinder) {
+      const CylinderBounds bound = requirements_.BoundCylinder(u, problem_.uavs[i].sigma_vertical, largest_sigma_, largest_sigma_vertical);
+      cull = std::max(cull, bound.horizontal);
+      cull_vertical = std::max(cull_vertical, bound.vertical);
+    } else {
+      cull = std::max(cull, requirements_.Bound3(u, problem_.uavs[i].sigma_vertical, largest_radius_, largest_sigma_,
+                                                 largest_sigma_vertical));
+    }
+  }
   const double look_ahead = std::max(settings_.tau, guidance_.look_ahead);
   cull += 2.0 * fastest * look_ahead * (1.0 + 1e-9);
   grid_.Build(positions_, cull);
@@ -623,9 +635,17 @@ void ControllerCore::BuildPairs3() {
     const PairRequirement requirement =
         requirements_.Of3(uncertainty_[static_cast<std::size_t>(slot_of_[a])], uncertainty_[static_cast<std::size_t>(slot_of_[b])],
                           ua.sigma_vertical, ub.sigma_vertical);
-    const double reach = std::hypot(ua.v_max, ua.v_max_vertical) + std::hypot(ub.v_max, ub.v_max_vertical);
-    if (std::hypot(offset.norm(), ua.z - ub.z) > requirement.required + reach * look_ahead) continue;
-    problem_.pairs.push_back({a, b, requirement.required, requirement.lambda, requirement.sigma, UnturnedNormal(offset)});
+    if (cylinder) {
+      // Safe over the look-ahead when either coordinate cannot come within its bound.
+      if (offset.norm() > requirement.required + (ua.v_max + ub.v_max) * look_ahead ||
+          std::abs(ua.z - ub.z) > requirement.required_vertical + (ua.v_max_vertical + ub.v_max_vertical) * look_ahead)
+        continue;
+    } else {
+      const double reach = std::hypot(ua.v_max, ua.v_max_vertical) + std::hypot(ub.v_max, ub.v_max_vertical);
+      if (std::hypot(offset.norm(), ua.z - ub.z) > requirement.required + reach * look_ahead) continue;
+    }
+    problem_.pairs.push_back({a, b, requirement.required, requirement.lambda, requirement.sigma, UnturnedNormal(offset), cylinder,
+                              requirement.required_vertical});
     Fired(ControllerRule::kSingleFix, requirement.single_fix);
     Fired(ControllerRule::kYoungFilter, requirement.young_filter);
     pair_requirements_.push_back(requirement);
@@ -649,10 +669,14 @@ void ControllerCore::Command() {
   report_.pairs.clear();
   for (std::size_t p = 0; p < problem_.pairs.size(); ++p) {
     const PairConstraint& pair = problem_.pairs[p];
-    const double planned = three_d() && report_.solution.velocities_z.size() == velocities_.size()
-                               ? RelativeMean3At(problem_, pair, velocities_, report_.solution.velocities_z, 1.0).norm()
-                               : RelativeMean(problem_, pair, velocities_).norm();
-    report_.pairs.push_back({pair.a, pair.b, pair.lambda, pair.required, pair.sigma, planned, pair_requirements_[p].source});
+    const bool spatial = three_d() && report_.solution.velocities_z.size() == velocities_.size();
+    const Eigen::Vector3d end = spatial ? RelativeMean3At(problem_, pair, velocities_, report_.solution.velocities_z, 1.0)
+                                        : Eigen::Vector3d::Zero();
+    const double planned = !spatial ? RelativeMean(problem_, pair, velocities_).norm()
+                           : pair.cylinder ? std::hypot(end.x(), end.y())
+                                           : end.norm();
+    report_.pairs.push_back({pair.a, pair.b, pair.lambda, pair.required, pair.sigma, planned, pair_requirements_[p].source,
+                             pair.cylinder ? pair.required_vertical : 0.0, pair.cylinder ? std::abs(end.z()) : 0.0});
   }
   for (int i = 0; i < n; ++i) {
     UavCommand& command = report_.commands[i];

@@ -27,7 +27,10 @@ PairRequirements::PairRequirements(const ControllerSettings& settings, const Rul
       cache_(settings.planner.chance_formula),
       quantile_(boost::math::quantile(boost::math::normal(), 1.0 - settings.epsilon)),
       single_fix_rule_(On(rules, ControllerRule::kSingleFix)),
-      young_filter_rule_(On(rules, ControllerRule::kYoungFilter)) {}
+      young_filter_rule_(On(rules, ControllerRule::kYoungFilter)) {
+  if (settings.dimensions == 3 && settings.separation)
+    cylinder_ = CylinderMinima{settings.separation->horizontal, settings.separation->vertical};
+}
 
 void PairRequirements::SetEpsilon(double epsilon) {
   if (epsilon == epsilon_) return;
@@ -89,6 +92,7 @@ PairRequirement PairRequirements::Of3(const UavUncertainty& a, const UavUncertai
   PairRequirement out;
   const double d_th = a.radius + b.radius;
   const RelativeSigma3 sigma{std::hypot(a.sigma, b.sigma), std::hypot(sigma_vertical_a, sigma_vertical_b)};
+  if (cylinder_) return OfCylinder(a, b, sigma);
   // qp flies on the filter's estimate, whose error is far below sigma: R is the ball of the worst
   // error scale up to sigma (docs/method.md, "qp in 3D").
   out.lambda = sphere_cache_.AllScales(epsilon_, sigma, d_th).distance;
@@ -108,6 +112,41 @@ PairRequirement PairRequirements::Of3(const UavUncertainty& a, const UavUncertai
     if (out.young_filter) out.required = to, out.source = RequirementSource::kYoungFilter;
   }
   return out;
+}
+
+// The cylinder form of Of3: every bound is a pair (R_h, R_v), and a rule raises both, since the
+// planner may keep either.
+PairRequirement PairRequirements::OfCylinder(const UavUncertainty& a, const UavUncertainty& b, RelativeSigma3 sigma) {
+  PairRequirement out;
+  const CylinderBounds bounds = sphere_cache_.CylinderAllScales(epsilon_, sigma, *cylinder_);
+  out.lambda = bounds.horizontal;
+  out.sigma = sigma.horizontal;
+  out.required = bounds.horizontal;
+  out.required_vertical = bounds.vertical;
+  out.source = bounds.horizontal > cylinder_->horizontal || bounds.vertical > cylinder_->vertical ? RequirementSource::kLambda
+                                                                                                  : RequirementSource::kBodies;
+  const auto raise = [&](CylinderBounds to, RequirementSource source) {
+    const bool raised = to.horizontal > out.required || to.vertical > out.required_vertical;
+    out.required = std::max(out.required, to.horizontal);
+    out.required_vertical = std::max(out.required_vertical, to.vertical);
+    if (raised) out.source = source;
+    return raised;
+  };
+  if (single_fix_rule_ && (a.single_fix || b.single_fix))
+    out.single_fix = raise(CylinderLeanProofBounds(epsilon_, sigma, *cylinder_), RequirementSource::kSingleFix);
+  // Beyond a horizontal line at R_h (a level at R_v) the error along its normal must cover R_h - H
+  // (R_v - V) for the means' chord to enter the cylinder.
+  if (young_filter_rule_ && (a.young_filter || b.young_filter))
+    out.young_filter = raise({cylinder_->horizontal + quantile_ * sigma.horizontal, cylinder_->vertical + quantile_ * sigma.vertical},
+                             RequirementSource::kYoungFilter);
+  return out;
+}
+
+CylinderBounds PairRequirements::BoundCylinder(const UavUncertainty& a, double sigma_vertical, double largest_sigma,
+                                               double largest_sigma_vertical) const {
+  const RelativeSigma3 sigma{std::hypot(a.sigma, largest_sigma), std::hypot(sigma_vertical, largest_sigma_vertical)};
+  const CylinderBounds bounds = CylinderLeanProofBounds(epsilon_, sigma, *cylinder_);
+  return {bounds.horizontal * (1.0 + 1e-9) + 1e-9, bounds.vertical * (1.0 + 1e-9) + 1e-9};
 }
 
 double PairRequirements::Bound3(const UavUncertainty& a, double sigma_vertical, double largest_radius, double largest_sigma,

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <optional>
 #include <tuple>
 #include <utility>
 
@@ -39,6 +40,8 @@ struct PairRequirement {
   RequirementSource source = RequirementSource::kLambda;  ///< the last rule that raised `required`
   bool single_fix = false;    ///< the single-fix rule raised it
   bool young_filter = false;  ///< the young-filter rule raised it
+  /// The cylinder form (Of3 with ControllerSettings::separation): `required` is R_h, this R_v, m.
+  double required_vertical = 0.0;
 };
 
 class PairRequirements {
@@ -60,11 +63,21 @@ class PairRequirements {
   /// D_th + Phi^-1(1 - eps) max(s_h, s_v), which bounds a whole chord's risk beyond any plane
   /// (young_filter). `lambda` is the worst direction's distance, `sigma` the horizontal s_h.
   /// `sigma_vertical_*` are the UAVs' vertical sigmas, m.
+  /// Under the cylinder form (ControllerSettings::separation, docs/method.md, "Cylinder
+  /// separation") `required` and `required_vertical` are the bounds R_h, R_v of a cylinder that
+  /// contains the unsafe set (CylinderSafetyBoundsAllScales), raised by the same two rules in
+  /// their cylinder forms: CylinderLeanProofBounds (single_fix), and H + Phi^-1(1 - eps) s_h,
+  /// V + Phi^-1(1 - eps) s_v (young_filter).
   PairRequirement Of3(const UavUncertainty& a, const UavUncertainty& b, double sigma_vertical_a, double sigma_vertical_b);
   /// An upper bound of Of3(a, x, ...).required over every partner of radius <= largest_radius and
   /// sigmas <= the largest: the lean-proof ball of the largest sigmas (it bounds each of the above).
   double Bound3(const UavUncertainty& a, double sigma_vertical, double largest_radius, double largest_sigma,
                 double largest_sigma_vertical);
+  /// The cylinder form's: an upper bound of Of3(a, x, ...)'s `required` and `required_vertical`
+  /// over every partner of sigmas <= the largest (the lean-proof bounds of the largest sigmas).
+  CylinderBounds BoundCylinder(const UavUncertainty& a, double sigma_vertical, double largest_sigma,
+                               double largest_sigma_vertical) const;
+  bool cylinder() const { return cylinder_.has_value(); }
   /// lambda of a pair of relative sigma `sigma_rel` and bodies `d_th`, m.
   double Lambda(double sigma_rel, double d_th) { return cache_.Get(epsilon_, sigma_rel, d_th).lambda; }
   /// Phi^-1(1 - epsilon).
@@ -81,7 +94,9 @@ class PairRequirements {
   // (epsilon, s_h, s_v, d_th) -> SphereLeanProofDistance: a budget changes epsilon between steps.
   std::map<std::tuple<double, double, double, double>, double> lean_proof_;
   double LeanProof(RelativeSigma3 sigma, double d_th);
+  PairRequirement OfCylinder(const UavUncertainty& a, const UavUncertainty& b, RelativeSigma3 sigma);
   double quantile_ = 0.0;
+  std::optional<CylinderMinima> cylinder_;  // 3D, the cylinder form
   bool single_fix_rule_ = false;
   bool young_filter_rule_ = false;
 };

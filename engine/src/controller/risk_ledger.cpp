@@ -43,6 +43,19 @@ double ChordContactBound3(const Eigen::Vector3d& offset, const Eigen::Vector3d& 
   return s2 > 0.0 ? UpperTail(gap / std::sqrt(s2)) : 0.0;
 }
 
+double ChordContactBoundCylinder(const Eigen::Vector3d& offset, const Eigen::Vector3d& relative_velocity, double tau,
+                                 const Eigen::Matrix2d& horizontal, double variance_z, double minimum_h, double minimum_v) {
+  const Vec2 offset_h(offset.x(), offset.y()), velocity_h(relative_velocity.x(), relative_velocity.y());
+  const double gap_h = ClosestApproachOverStep(offset_h, velocity_h, Vec2::Zero(), Vec2::Zero(), tau).distance - minimum_h;
+  const double end_z = offset.z() + relative_velocity.z() * tau;
+  const double least_z = offset.z() * end_z <= 0.0 ? 0.0 : std::min(std::abs(offset.z()), std::abs(end_z));
+  const double gap_v = least_z - minimum_v;
+  const double s2 = LargestEigenvalue(horizontal);
+  const double bound_h = !(gap_h > 0.0) ? 1.0 : s2 > 0.0 ? UpperTail(gap_h / std::sqrt(s2)) : 0.0;
+  const double bound_v = !(gap_v > 0.0) ? 1.0 : variance_z > 0.0 ? UpperTail(gap_v / std::sqrt(variance_z)) : 0.0;
+  return std::min(bound_h, bound_v);
+}
+
 void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<LedgerTrack>& tracks,
                       const ObstacleMap& obstacles, double tau, double epsilon, double obstacle_epsilon, StepRisk& risk,
                       std::vector<double>& per_uav, bool three_d) {
@@ -67,7 +80,9 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
   }
   if (n >= 2) {
     const double s_max = std::sqrt(2.0 * largest);
-    const double range = 2.0 * widest + 2.0 * fastest * tau + kLedgerRangeSigmas * s_max;
+    // The cylinder's horizontal minimum replaces the bodies' sum.
+    const double reach = three_d && cylinder_ ? std::max(2.0 * widest, cylinder_->horizontal) : 2.0 * widest;
+    const double range = reach + 2.0 * fastest * tau + kLedgerRangeSigmas * s_max;
     std::int64_t within = 0;
     if (range > 0.0) {
       grid_.Build(points_, range);
@@ -77,8 +92,13 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
         const LedgerUav& a = uavs[static_cast<std::size_t>(p.first)];
         const LedgerUav& b = uavs[static_cast<std::size_t>(p.second)];
         if (a.flagged || b.flagged) continue;  // its track's events below
+        const Eigen::Vector3d offset3(a.position.x() - b.position.x(), a.position.y() - b.position.y(), a.z - b.z);
+        const Eigen::Vector3d velocity3(a.velocity.x() - b.velocity.x(), a.velocity.y() - b.velocity.y(), a.velocity_z - b.velocity_z);
         const double bound =
-            three_d ? ChordContactBound3(Eigen::Vector3d(a.position.x() - b.position.x(), a.position.y() - b.position.y(), a.z - b.z),
+            three_d && cylinder_
+                ? ChordContactBoundCylinder(offset3, velocity3, tau, a.covariance + b.covariance, a.variance_z + b.variance_z,
+                                            cylinder_->horizontal, cylinder_->vertical)
+            : three_d ? ChordContactBound3(Eigen::Vector3d(a.position.x() - b.position.x(), a.position.y() - b.position.y(), a.z - b.z),
                                          Eigen::Vector3d(a.velocity.x() - b.velocity.x(), a.velocity.y() - b.velocity.y(),
                                                          a.velocity_z - b.velocity_z),
                                          tau, a.covariance + b.covariance, a.variance_z + b.variance_z, a.radius + b.radius)

@@ -4,6 +4,8 @@
 // a mission, its mean over noise draws bounds the probability of any contact (Boole).
 #pragma once
 
+#include <optional>
+
 #include "airspace/obstacle_map.h"
 #include "ecaso/controller.h"
 #include "step/spatial_grid.h"
@@ -28,6 +30,12 @@ double ChordContactBound(const Vec2& offset, const Vec2& relative_velocity, doub
 /// max(lambda_max(horizontal), variance_z).
 double ChordContactBound3(const Eigen::Vector3d& offset, const Eigen::Vector3d& relative_velocity, double tau,
                           const Eigen::Matrix2d& horizontal, double variance_z, double d_th);
+/// The cylinder form (horizontal minimum H, vertical V): a conflict needs the horizontal offset
+/// inside H and the vertical inside V at one instant, so the smaller of the two one-subspace
+/// bounds holds: Q(g_h / sqrt(lambda_max(horizontal))) on the horizontal chord's least distance
+/// less H, and Q(g_v / sqrt(variance_z)) on the vertical chord's least |dz| less V.
+double ChordContactBoundCylinder(const Eigen::Vector3d& offset, const Eigen::Vector3d& relative_velocity, double tau,
+                                 const Eigen::Matrix2d& horizontal, double variance_z, double minimum_h, double minimum_v);
 
 /// A cooperative UAV as the ledger sees it: its estimate, the command it flies, the estimate's
 /// position covariance, its body radius.
@@ -64,8 +72,11 @@ class RiskLedger {
   void Step(const std::vector<LedgerUav>& uavs, const std::vector<LedgerTrack>& tracks, const ObstacleMap& obstacles,
             double tau, double epsilon, double obstacle_epsilon, StepRisk& risk, std::vector<double>& per_uav,
             bool three_d = false);
+  /// 3D pairs are then bounded by ChordContactBoundCylinder with these minima.
+  void SetCylinder(std::optional<SeparationMinima> minima) { cylinder_ = minima; }
 
  private:
+  std::optional<SeparationMinima> cylinder_;
   std::vector<Vec2> points_;
   UniformGrid grid_;
   std::vector<IndexPair> pairs_;

@@ -4,6 +4,8 @@
 #include "ecaso/scenario.h"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 
 namespace ecaso::internal {
 
@@ -29,6 +31,34 @@ inline Approach ClosestApproachOverStep3(const Eigen::Vector3d& a0, const Eigen:
   const double speed2 = closing.squaredNorm();
   const double time = speed2 > 0.0 ? std::clamp(-offset.dot(closing) / speed2, 0.0, tau) : 0.0;
   return {time, (offset + closing * time).norm()};
+}
+
+/// The cylinder form (horizontal minimum h_min, vertical v_min): the first instant in [0, tau] at
+/// which a relative position moving as offset + closing t is strictly inside both, if any. Each
+/// coordinate is inside on an open interval of t (a quadratic, a linear inequality), so the
+/// check is exact in continuous time.
+inline std::optional<double> CylinderEntryOverStep(const Eigen::Vector3d& offset, const Eigen::Vector3d& closing, double tau,
+                                                   double h_min, double v_min) {
+  double lo = -INFINITY, hi = INFINITY;
+  const double a = closing.x() * closing.x() + closing.y() * closing.y();
+  const double b = offset.x() * closing.x() + offset.y() * closing.y();
+  const double c = offset.x() * offset.x() + offset.y() * offset.y() - h_min * h_min;
+  if (a > 0.0) {
+    const double discriminant = b * b - a * c;
+    if (!(discriminant > 0.0)) return std::nullopt;
+    const double root = std::sqrt(discriminant);
+    lo = (-b - root) / a, hi = (-b + root) / a;
+  } else if (!(c < 0.0)) {
+    return std::nullopt;
+  }
+  if (closing.z() != 0.0) {
+    const double t1 = (-v_min - offset.z()) / closing.z(), t2 = (v_min - offset.z()) / closing.z();
+    lo = std::max(lo, std::min(t1, t2)), hi = std::min(hi, std::max(t1, t2));
+  } else if (!(std::abs(offset.z()) < v_min)) {
+    return std::nullopt;
+  }
+  if (!(lo < hi) || !(lo < tau) || !(hi > 0.0)) return std::nullopt;
+  return std::clamp(lo, 0.0, tau);
 }
 
 }  // namespace ecaso::internal

@@ -112,12 +112,40 @@ double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2
   return std::max({UavMotionViolation(problem, kNoGuidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
 }
 
+namespace {
+
+// The cylinder form: a pair that starts outside its cylinder keeps one coordinate over the whole
+// chord (its least horizontal distance at least R_h, or its least |dz| at least R_v); one inside it
+// ends and passes its midpoint beyond one bound without closing in that coordinate.
+double CylinderViolation(const StepProblem& problem, const PairConstraint& pair, const Eigen::Vector3d& d,
+                         const Eigen::Vector3d& drift) {
+  const Vec2 dh(d.x(), d.y()), wh(drift.x(), drift.y());
+  const double h = dh.norm(), z = std::abs(d.z());
+  if ((h > 0.0 && h >= pair.required) || (z > 0.0 && z >= pair.required_vertical)) {
+    const double speed2 = wh.squaredNorm();
+    const double t = speed2 > 0.0 ? std::clamp(-dh.dot(wh) / speed2, 0.0, 1.0) : 0.0;
+    const double end_z = d.z() + drift.z();
+    const double least_z = d.z() * end_z <= 0.0 ? 0.0 : std::min(z, std::abs(end_z));
+    return std::min(pair.required - (dh + wh * t).norm(), pair.required_vertical - least_z);
+  }
+  double horizontal = std::max(pair.required - (dh + wh).norm(), h > 0.0 ? -dh.dot(wh) / h : 0.0);
+  double vertical = std::max(pair.required_vertical - std::abs(d.z() + drift.z()), z > 0.0 ? -std::copysign(1.0, d.z()) * drift.z() : 0.0);
+  if (problem.midpoint_checks) {
+    horizontal = std::max(horizontal, pair.required - (dh + wh * 0.5).norm());
+    vertical = std::max(vertical, pair.required_vertical - std::abs(d.z() + drift.z() * 0.5));
+  }
+  return std::min(horizontal, vertical);
+}
+
+}  // namespace
+
 double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
                       const std::vector<double>& velocities_z) {
   const PairConstraint& pair = problem.pairs[i];
   const Eigen::Vector3d d = RelativeMean3At(problem, pair, velocities, velocities_z, 0.0);
   const Eigen::Vector3d end = RelativeMean3At(problem, pair, velocities, velocities_z, 1.0);
   const Eigen::Vector3d drift = end - d;
+  if (pair.cylinder) return CylinderViolation(problem, pair, d, drift);
   if (d.norm() >= pair.required) {
     const double speed2 = drift.squaredNorm();
     const double t = speed2 > 0.0 ? std::clamp(-d.dot(drift) / speed2, 0.0, 1.0) : 0.0;

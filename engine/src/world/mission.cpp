@@ -441,7 +441,10 @@ class MissionRun {
     const bool paper_l1 = PaperVariantsOf(s_.planner).l1_separation;
     for (const ConflictPair& pair : report.pairs) {
       const double planned = pair.planned_distance;
-      if (planned < pair.required * (1.0 - kViolationTolerance)) ++metrics.chance_violations;
+      // The cylinder form's pair keeps its requirement by either coordinate.
+      if (planned < pair.required * (1.0 - kViolationTolerance) &&
+          !(pair.required_vertical > 0.0 && pair.planned_vertical >= pair.required_vertical * (1.0 - kViolationTolerance)))
+        ++metrics.chance_violations;
       if (paper_l1) {
         const double shortfall = 1.0 - planned / pair.required;
         metrics.l1_worst_shortfall = std::max(metrics.l1_worst_shortfall.value_or(0.0), shortfall);
@@ -553,6 +556,10 @@ class MissionRun {
       // One contact, one collision: a pair already in contact when the step starts was counted
       // when the contact began (random-512 seed 3 counted one contact twice, once each side of
       // the instant between two steps).
+      if (three_d_ && s_.separation) {
+        CountCylinderConflict(t, ca, cb);
+        continue;
+      }
       const bool in_contact_already = t > 0.0 && StartDistance(ka, kb) < d_th;
       if (approach.distance < d_th && !in_contact_already) {
         ++metrics.collisions;
@@ -566,6 +573,23 @@ class MissionRun {
         }
       }
     }
+  }
+
+  // The cylinder form: a collision is a pair inside both minima at some instant of the step
+  // (counted once per entry, as a contact is), its event at the entry.
+  void CountCylinderConflict(double t, const UavCommand& ca, const UavCommand& cb) {
+    const std::size_t ka = static_cast<std::size_t>(ca.slot), kb = static_cast<std::size_t>(cb.slot);
+    const Vec3 offset = Truth3(ka) - Truth3(kb), closing = Flown3(ca) - Flown3(cb);
+    const double h_min = s_.separation->horizontal, v_min = s_.separation->vertical;
+    const bool inside_already = t > 0.0 && std::hypot(offset.x(), offset.y()) < h_min && std::abs(offset.z()) < v_min;
+    const std::optional<double> entry = internal::CylinderEntryOverStep(offset, closing, s_.tau, h_min, v_min);
+    if (!entry || inside_already) return;
+    ++result_.metrics.collisions;
+    if (result_.collision_events.size() >= static_cast<std::size_t>(kMaxCollisionEvents)) return;
+    const Vec3 at_a = Truth3(ka) + Flown3(ca) * *entry, at_b = Truth3(kb) + Flown3(cb) * *entry;
+    const Vec3 middle = 0.5 * (at_a + at_b);
+    result_.collision_events.push_back({t + *entry, s_.uavs[ka].id, s_.uavs[kb].id, Vec2(middle.x(), middle.y()), (at_a - at_b).norm()});
+    result_.collision_events.back().z = middle.z();
   }
 
   // Each UAV's shortest route from its start through its waypoints to its target, around the

@@ -358,6 +358,10 @@ bool CheckThreeDimensional(Checker& check, const Scenario& s) {
     if (check.Finite(at + ".wind[2]", u.wind_z) && std::abs(u.wind_z) > kMaxSpeed)
       check.Fail(at + ".wind[2]", "must be at most 1000 m/s in magnitude");
   }
+  if (s.separation) {
+    check.PositiveAtMost("separation.horizontal", s.separation->horizontal, 0.0, kMaxLength, "m");
+    check.PositiveAtMost("separation.vertical", s.separation->vertical, 0.0, kMaxLength, "m");
+  }
   return band;
 }
 
@@ -696,6 +700,9 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     if (scope == ValidationScope::kSession) check.Fail("dimensions", "3 is not available in live sessions yet: their fixes are 2D");
   } else {
     if (s.altitude) check.Fail("altitude", "is for 3D scenarios only (give starts and targets 3 coordinates)");
+    if (s.separation)
+      check.Fail("separation", "is for 3D scenarios only (the cylinder's vertical minimum needs altitudes; give starts and "
+                               "targets 3 coordinates)");
     for (std::size_t i = 0; i < s.uavs.size(); ++i)
       if (s.uavs[i].sigma_vertical)
         check.Fail("uavs[" + std::to_string(i) + "].sigma_vertical", "is for 3D scenarios only (give starts and targets 3 coordinates)");

@@ -13,6 +13,11 @@
 //    to the ball, hence outside it: no instant of the step comes closer than R;
 //  - a pair inside it: end and midpoint rows on the normals of mu(1) and mu(1/2), and the
 //    no-closing row d . (v_a - v_b) >= 0.
+// Under the cylinder form (PairConstraint::cylinder, bounds R_h and R_v) a pair outside its
+// cylinder keeps one coordinate over the whole chord instead, chosen per pair and step: a
+// horizontal line n_h . (d_h + (v_a - v_b)_h h) >= R_h with n_h . d_h >= R_h, or a level gap
+// s (d_z + (vz_a - vz_b) h) >= R_v, s the sign of d_z; both linear in t. Inside it, end and
+// midpoint rows and the no-closing row on one coordinate.
 // The first solve prefers passing over or under: a pair whose straight chords meet inside R takes
 // the cap's normal nearest to vertical (the higher one climbs); later solves re-linearise on the
 // normal through the closest point of the last answer's chord, which that answer keeps, so the
@@ -87,6 +92,23 @@ Vec3 NearestWithinCap(const Vec3& d, double needed, const Vec3& wanted) {
   const double sin_cap = std::sqrt(std::max(0.0, 1.0 - cos_cap * cos_cap));
   return cos_cap * axis + sin_cap * across;
 }
+
+// NearestWithinCap in the plane: of the unit vectors n with n . d >= needed, the one nearest in
+// angle to `wanted`; zero `wanted`: d's direction.
+Vec2 NearestWithinCap2(const Vec2& d, double needed, const Vec2& wanted) {
+  const Vec2 axis = d / d.norm();
+  const double cos_cap = std::min(1.0, needed / d.norm());
+  const double length = wanted.norm();
+  if (!(length > 0.0)) return axis;
+  const Vec2 w = wanted / length;
+  if (axis.dot(w) >= cos_cap) return w;
+  const double side = axis.x() * w.y() - axis.y() * w.x() < 0.0 ? -1.0 : 1.0;
+  const double sin_cap = side * std::sqrt(std::max(0.0, 1.0 - cos_cap * cos_cap));
+  return {cos_cap * axis.x() - sin_cap * axis.y(), sin_cap * axis.x() + cos_cap * axis.y()};
+}
+
+Vec3 Level(const Vec2& n) { return {n.x(), n.y(), 0.0}; }
+Vec2 Horizontal(const Vec3& v) { return {v.x(), v.y()}; }
 
 // The point of the chord d + w t, t in [0, h], nearest the origin.
 Vec3 ClosestOnChord(const Vec3& d, const Vec3& w, double h) {
@@ -220,6 +242,10 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     };
     held_by_.clear();
     for (const PairConstraint& pair : problem.pairs) {
+      if (pair.cylinder) {
+        HoldOverPadCylinder(problem, pair, due, pad);
+        continue;
+      }
       const double hold = pair.required + kHoldMargin;
       if (!((pad(pair.a) - pad(pair.b)).norm() < hold)) continue;
       const bool a_first = std::make_pair(due(pair.a), pair.a) < std::make_pair(due(pair.b), pair.b);
@@ -237,8 +263,12 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const PlanningUav& u = problem.uavs[static_cast<std::size_t>(k)];
       const auto clear = [&](double z) {
         if (z < problem.altitude.min || z > problem.altitude.max) return false;
-        for (std::size_t j = i; j < end; ++j)
-          if ((Vec3(u.target.x(), u.target.y(), z) - pad(held_by_[j].first)).norm() < held_by_[j].hold) return false;
+        for (std::size_t j = i; j < end; ++j) {
+          const Vec3 offset = Vec3(u.target.x(), u.target.y(), z) - pad(held_by_[j].first);
+          if (held_by_[j].hold_vertical > 0.0 ? Horizontal(offset).norm() < held_by_[j].hold && std::abs(offset.z()) < held_by_[j].hold_vertical
+                                              : offset.norm() < held_by_[j].hold)
+            return false;
+        }
         return true;
       };
       // The altitudes nearest the pad's that clear one sooner pad exactly, the first clear of all.
@@ -246,7 +276,9 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       for (std::size_t j = i; j < end && !clear(u.target_z); ++j) {
         const Vec3 other = pad(held_by_[j].first);
         const double across = (u.target - Vec2(other.x(), other.y())).norm();
-        const double rise = std::sqrt(std::max(0.0, held_by_[j].hold * held_by_[j].hold - across * across)) * (1.0 + 1e-9);
+        const double rise = held_by_[j].hold_vertical > 0.0
+                                ? held_by_[j].hold_vertical * (1.0 + 1e-9)
+                                : std::sqrt(std::max(0.0, held_by_[j].hold * held_by_[j].hold - across * across)) * (1.0 + 1e-9);
         for (const double z : {other.z() + rise, other.z() - rise})
           if (std::abs(z - u.target_z) < nearest && clear(z)) nearest = std::abs(z - u.target_z), best = z;
       }
@@ -260,11 +292,36 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     }
   }
 
+  // HoldOverPads for a pair under the cylinder form: pads within both bounds plus the margin.
+  template <class Due, class Pad>
+  void HoldOverPadCylinder(const StepProblem& problem, const PairConstraint& pair, const Due& due, const Pad& pad) {
+    const double hold = pair.required + kHoldMargin, hold_vertical = pair.required_vertical + kHoldMargin;
+    const Vec3 pads = pad(pair.a) - pad(pair.b);
+    if (!(Horizontal(pads).norm() < hold && std::abs(pads.z()) < hold_vertical)) return;
+    const bool a_first = std::make_pair(due(pair.a), pair.a) < std::make_pair(due(pair.b), pair.b);
+    const int first = a_first ? pair.a : pair.b, second = a_first ? pair.b : pair.a;
+    const PlanningUav& u = problem.uavs[static_cast<std::size_t>(second)];
+    const Vec3 to = Vec3(u.position.x(), u.position.y(), u.z) - pad(first);
+    const double reach = std::max(std::max(0.0, Horizontal(to).norm() - hold) / u.v_max,
+                                  std::max(0.0, std::abs(to.z()) - hold_vertical) / u.v_max_vertical);
+    if (reach > due(first) + problem.tau) return;
+    held_by_.push_back({second, first, hold, hold_vertical});
+  }
+
   // Pairs inside their ball asked only to stay where they are; false when there is none.
   static bool HoldInsidePairs(const StepProblem& problem, StepProblem& held) {
     held = problem;
     bool any = false;
     for (PairConstraint& pair : held.pairs) {
+      if (pair.cylinder) {
+        const Vec3 d = Offset(problem, pair);
+        const double h = Horizontal(d).norm(), z = std::abs(d.z());
+        if (h >= pair.required || z >= pair.required_vertical) continue;
+        pair.required = std::max(0.0, h - kStayWhereItIs);
+        pair.required_vertical = std::max(0.0, z - kStayWhereItIs);
+        any = true;
+        continue;
+      }
       const double distance = Offset(problem, pair).norm();
       if (distance >= pair.required) continue;
       pair.required = std::max(0.0, distance - kStayWhereItIs);
@@ -285,7 +342,10 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   // How far ahead an outside pair's row looks, s: as the 2D qp, never past the sooner of the two
   // arrivals, never less than the step.
   double HorizonOf(const StepProblem& problem, const PairConstraint& pair, double separation) const {
-    if (look_ahead_ <= problem.tau || separation < pair.required + kClearOfTheBall) return problem.tau;
+    return HorizonNear(problem, pair, separation < pair.required + kClearOfTheBall);
+  }
+  double HorizonNear(const StepProblem& problem, const PairConstraint& pair, bool near) const {
+    if (look_ahead_ <= problem.tau || near) return problem.tau;
     auto arrival = [](const PlanningUav& u) {
       return std::max((u.target - u.position).norm() / u.v_max, std::abs(u.target_z - u.z) / u.v_max_vertical);
     };
@@ -307,9 +367,14 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     mid_.resize(m);
     horizon_.resize(m);
     outside_.resize(m);
+    kind_.assign(m, Kind::kBall);
     for (std::size_t i = 0; i < m; ++i) {
       const PairConstraint& pair = problem.pairs[i];
       const Vec3 d = Offset(problem, pair);
+      if (pair.cylinder) {
+        SetCylinderNormals(problem, stage, i, d);
+        continue;
+      }
       const double separation = d.norm();
       const double required = pair.required;
       outside_[i] = separation >= required && separation > 0.0;
@@ -337,6 +402,84 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     }
   }
 
+  // A cylinder pair's row and normals (see the top of the file). Outside: of the coordinates it
+  // keeps now, the one whose straight velocities fall shorter of its row per second of horizon
+  // (the vertical on a tie; the level stage the horizontal). Inside: the coordinate that clears
+  // its bound sooner at both UAVs' limits (the level stage the horizontal).
+  void SetCylinderNormals(const StepProblem& problem, const Stage& stage, std::size_t i, const Vec3& d) {
+    const PairConstraint& pair = problem.pairs[i];
+    const PlanningUav& a = problem.uavs[static_cast<std::size_t>(pair.a)];
+    const PlanningUav& b = problem.uavs[static_cast<std::size_t>(pair.b)];
+    const Vec2 dh = Horizontal(d);
+    const double h = dh.norm(), z = std::abs(d.z());
+    const double side_z = d.z() < 0.0 ? -1.0 : 1.0;
+    const bool out_h = h > 0.0 && h >= pair.required, out_v = z > 0.0 && z >= pair.required_vertical;
+    outside_[i] = out_h || out_v;
+    if (!outside_[i]) {
+      horizon_[i] = problem.tau;
+      const double to_h = (pair.required - h) / (a.v_max + b.v_max);
+      const double to_v = (pair.required_vertical - z) / (a.v_max_vertical + b.v_max_vertical);
+      const bool level = h > 0.0 && (stage.lean == Lean::kLevel || to_h < to_v);
+      kind_[i] = level ? Kind::kHorizontal : Kind::kVertical;
+      end_[i] = mid_[i] = level ? Level(dh / h) : Vec3(0.0, 0.0, side_z);
+      return;
+    }
+    const Vec3 w = Velocity(straight_, straight_z_, pair.a) - Velocity(straight_, straight_z_, pair.b);
+    const Vec2 wh = Horizontal(w);
+    double short_h = INFINITY, short_v = INFINITY, horizon_h = problem.tau, horizon_v = problem.tau;
+    Vec2 n_h = Vec2::UnitX();
+    if (out_h) {
+      if (!stage.step_horizon) horizon_h = HorizonNear(problem, pair, h < pair.required + kClearOfTheBall);
+      const double needed = pair.required + kSeparationBackoff;
+      const double closing = dh.dot(wh);
+      const Vec2 passing = closing < 0.0 ? Vec2(dh - wh * (closing / wh.squaredNorm())) : dh;
+      Vec2 wanted = passing;
+      if (passing.norm() < pair.required + kClearOfTheBall && wh.norm() > 0.0) {
+        // The straight lines meet in the plane: lean the pass across the relative motion.
+        const Vec2 across = Vec2(-wh.y(), wh.x()) / wh.norm();
+        const double side = passing.dot(across) != 0.0 ? std::copysign(1.0, passing.dot(across)) : (dh.dot(across) < 0.0 ? -1.0 : 1.0);
+        wanted = passing + side * pair.required * across;
+      }
+      n_h = NearestWithinCap2(dh, needed, wanted);
+      short_h = std::max(0.0, needed - n_h.dot(dh + wh * horizon_h)) / horizon_h;
+    }
+    if (out_v) {
+      if (!stage.step_horizon) horizon_v = HorizonNear(problem, pair, z < pair.required_vertical + kClearOfTheBall);
+      short_v = std::max(0.0, pair.required_vertical + kSeparationBackoff - side_z * (d.z() + w.z() * horizon_v)) / horizon_v;
+    }
+    const bool vertical = !out_h || (out_v && stage.lean == Lean::kVertical && short_v <= short_h);
+    kind_[i] = vertical ? Kind::kVertical : Kind::kHorizontal;
+    horizon_[i] = vertical ? horizon_v : horizon_h;
+    end_[i] = mid_[i] = vertical ? Vec3(0.0, 0.0, side_z) : Level(n_h);
+  }
+
+  // UpdateNormals for a cylinder pair: its coordinate stays; a horizontal row's normal moves as
+  // the ball's does, in the plane; a level gap has no normal to move.
+  void UpdateCylinderNormals(const StepProblem& problem, std::size_t i, const Vec3& d, const Vec3& w) {
+    if (kind_[i] != Kind::kHorizontal) return;
+    const PairConstraint& pair = problem.pairs[i];
+    const Vec2 dh = Horizontal(d), wh = Horizontal(w);
+    if (!outside_[i]) {
+      const Vec2 end = dh + wh * problem.tau, mid = dh + wh * (problem.tau / 2.0);
+      if (end.norm() > 0.0) end_[i] = Level(end / end.norm());
+      if (mid.norm() > 0.0) mid_[i] = Level(mid / mid.norm());
+      return;
+    }
+    const double needed = pair.required + kSeparationBackoff;
+    const Vec2 ahead = dh + wh * horizon_[i];
+    const double closing = dh.dot(wh);
+    const Vec2 passing = closing < 0.0 ? Vec2(dh - wh * (closing / wh.squaredNorm())) : dh;
+    const double speed2 = wh.squaredNorm();
+    const Vec2 nearest = dh + wh * (speed2 > 0.0 ? std::clamp(-closing / speed2, 0.0, horizon_[i]) : 0.0);
+    const auto keeps = [&](const Vec2& n) { return n.dot(ahead) >= needed && n.dot(dh) >= needed * (1.0 - 1e-12); };
+    for (const Vec2& candidate : {Vec2(passing / std::max(passing.norm(), 1e-300)), NearestWithinCap2(dh, needed, passing),
+                                  NearestWithinCap2(dh, needed, nearest)}) {
+      if (!keeps(candidate)) continue;
+      end_[i] = mid_[i] = Level(candidate);
+      break;
+    }
+  }
+
   // New normals at an accepted answer, each kept by it (so the objective cannot rise): an
   // outside pair's first of the plane through the answer's passing offset, the cap's normal
   // nearest it, and the cap's normal nearest the closest point of its chord over [0, h], that
@@ -346,6 +489,10 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const PairConstraint& pair = problem.pairs[i];
       const Vec3 d = Offset(problem, pair);
       const Vec3 w = Velocity(v, vz, pair.a) - Velocity(v, vz, pair.b);
+      if (pair.cylinder) {
+        UpdateCylinderNormals(problem, i, d, w);
+        continue;
+      }
       if (!outside_[i]) {
         const Vec3 end = d + w * problem.tau, mid = d + w * (problem.tau / 2.0);
         if (end.norm() > 0.0) end_[i] = end / end.norm();
@@ -434,6 +581,10 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       const PairConstraint& pair = problem.pairs[i];
       const Vec3 d = Offset(problem, pair);
+      if (pair.cylinder) {
+        PushCylinderRows(problem, i, d);
+        continue;
+      }
       const double needed = pair.required + kSeparationBackoff;
       if (outside_[i]) {
         PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / horizon_[i]);
@@ -443,6 +594,23 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       if (problem.midpoint_checks) PushPairRow(pair, mid_[i], (needed - mid_[i].dot(d)) / (tau / 2.0));
       if (d.norm() > 0.0) PushPairRow(pair, d / d.norm(), 0.0);
     }
+  }
+
+  // A cylinder pair's rows on its coordinate: n is (n_h, 0) or (0, 0, s), so n . d is that
+  // coordinate's offset along it.
+  void PushCylinderRows(const StepProblem& problem, std::size_t i, const Vec3& d) {
+    const PairConstraint& pair = problem.pairs[i];
+    const bool vertical = kind_[i] == Kind::kVertical;
+    const double needed = (vertical ? pair.required_vertical : pair.required) + kSeparationBackoff;
+    if (outside_[i]) {
+      PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / horizon_[i]);
+      return;
+    }
+    const double tau = problem.tau;
+    PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / tau);
+    if (problem.midpoint_checks) PushPairRow(pair, mid_[i], (needed - mid_[i].dot(d)) / (tau / 2.0));
+    const Vec3 along = vertical ? Vec3(0.0, 0.0, d.z()) : Level(Horizontal(d));
+    if (along.norm() > 0.0) PushPairRow(pair, along / along.norm(), 0.0);
   }
 
   QpStatus Solve(const StepProblem& problem, SteadyClock::time_point deadline, int& iterations) {
@@ -509,10 +677,13 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   std::vector<Vec3> mid_;
   std::vector<double> horizon_;
   std::vector<char> outside_;
+  enum class Kind { kBall, kHorizontal, kVertical };
+  std::vector<Kind> kind_;  // per pair: the ball's rows, or the cylinder coordinate it keeps
   struct Holder {
     int held = 0;   // the UAV due later
     int first = 0;  // the UAV due sooner, whose pad it keeps clear of
-    double hold = 0.0;
+    double hold = 0.0;           // the ball's radius, or the cylinder's horizontal bound, plus the margin
+    double hold_vertical = 0.0;  // the cylinder's vertical bound plus the margin; 0: a ball
   };
   std::vector<Holder> held_by_;
   std::vector<Vec2> velocities_;  // the last solve's answer
