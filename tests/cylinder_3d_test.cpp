@@ -250,16 +250,18 @@ bool EntersCylinder(const Vec3& p, const Vec3& w, double span, CylinderMinima c)
   return lo < hi;
 }
 
-// Least over t in [0, span] of a coordinate's distance: horizontal or |z|.
-double LeastHorizontal(const Vec3& p, const Vec3& w, double span) {
-  const Vec2 ph(p.x(), p.y()), wh(w.x(), w.y());
-  const double speed2 = wh.squaredNorm();
-  const double t = speed2 > 0.0 ? std::clamp(-ph.dot(wh) / speed2, 0.0, span) : 0.0;
-  return (ph + wh * t).norm();
-}
-double LeastVertical(const Vec3& p, const Vec3& w, double span) {
-  const double end = p.z() + w.z() * span;
-  return p.z() * end <= 0.0 ? 0.0 : std::min(std::abs(p.z()), std::abs(end));
+// The chord's least scaled distance from the cylinder of radius R_h and half-height R_v: the
+// least over t in [0, span] of max(|h(t)| / R_h, |z(t)| / R_v), convex in t, sampled densely.
+// 1 where the chord touches the cylinder's surface, below 1 inside it.
+double LeastScaled(const Vec3& p, const Vec3& w, double span, double r_h, double r_v, bool& vertical) {
+  double least = INFINITY;
+  constexpr int kSamples = 1000;
+  for (int i = 0; i <= kSamples; ++i) {
+    const Vec3 x = p + w * (span * i / kSamples);
+    const double by_h = std::hypot(x.x(), x.y()) / r_h, by_v = std::abs(x.z()) / r_v;
+    if (std::max(by_h, by_v) < least) least = std::max(by_h, by_v), vertical = by_v > by_h;
+  }
+  return least;
 }
 
 struct Tally {
@@ -299,14 +301,13 @@ Tally Fly(double epsilon, ecaso::PlannerMethod method, int seeds, int lanes) {
         const Vec3 truth = at(ta.true_pos, ta.true_z, i) - at(tb.true_pos, tb.true_z, i);
         const bool conflict = EntersCylinder(truth, w, s.tau, kMinima);
         tally.all_conflicts += conflict;
-        // Binding: the planned chord keeps one bound, within 1 % of it.
-        const double by_h = LeastHorizontal(planned, w, s.tau) / bounds.horizontal;
-        const double by_v = LeastVertical(planned, w, s.tau) / bounds.vertical;
-        const double kept = std::max(by_h, by_v);
-        if (kept < 1.0 - 1e-9 || kept > 1.01) continue;
+        // Binding: the planned chord comes within 1 % of the cylinder of the bounds, outside it.
+        bool vertical = false;
+        const double kept = LeastScaled(planned, w, s.tau, bounds.horizontal, bounds.vertical, vertical);
+        if (kept < 1.0 - 1e-3 || kept > 1.01) continue;
         ++tally.binding;
         tally.conflicts += conflict;
-        tally.vertical += by_v > by_h;
+        tally.vertical += vertical;
       }
     }
   }
@@ -315,7 +316,7 @@ Tally Fly(double epsilon, ecaso::PlannerMethod method, int seeds, int lanes) {
 
 std::string Describe(const Tally& t) {
   return std::to_string(t.conflicts) + " conflicts in " + std::to_string(t.binding) + " binding pair-steps (" +
-         std::to_string(t.vertical) + " kept vertically) of " + std::to_string(t.pair_steps) + "; " +
+         std::to_string(t.vertical) + " at the top or bottom) of " + std::to_string(t.pair_steps) + "; " +
          std::to_string(t.all_conflicts) + " conflicts in all";
 }
 
@@ -324,7 +325,7 @@ void ExpectAtMostEpsilon(double epsilon, int binding_per_seed, int seeds) {
   const auto [low, high] = Wilson(t.conflicts, t.binding);
   std::printf("eps %g: %s; Wilson 95 %% [%.4f, %.4f]\n", epsilon, Describe(t).c_str(), low, high);
   ASSERT_GE(t.binding, binding_per_seed * seeds) << Describe(t);
-  // Both rows bind: the level gap and the horizontal line.
+  // Both faces bind: the top or bottom and the side.
   EXPECT_GE(t.vertical, t.binding / 10) << Describe(t);
   EXPECT_GE(t.binding - t.vertical, t.binding / 10) << Describe(t);
   EXPECT_LE(high, epsilon) << Describe(t);
