@@ -4,6 +4,7 @@
 // calibration: over the binding pair-steps the share whose true motion entered the cylinder (an
 // exact continuous-time check written here) stays at or under epsilon.
 #include "chance/chance3d.h"
+#include "controller/risk_ledger.h"
 #include "ecaso/mission.h"
 #include "ecaso/validation.h"
 #include "json_codec.h"
@@ -334,16 +335,43 @@ void ExpectAtMostEpsilon(double epsilon, int binding_per_seed, int seeds) {
 TEST(CylinderCalibration, AtEpsilon001BindingPairStepsConflictAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.01, 100, 4); }
 TEST(CylinderCalibration, AtEpsilon01BindingPairStepsConflictAtMostEpsilonOfTheTime) { ExpectAtMostEpsilon(0.1, 50, 4); }
 
+// The ledger's bound of a chord's conflict covers the sampled rate: the relative error, constant
+// over the step, shifts the whole chord; a conflict is the shifted chord entering the minima.
+TEST(CylinderLedger, TheChordBoundCoversTheSampledConflictRate) {
+  struct Case {
+    Vec3 offset, w;
+    double s_h, s_z;
+  };
+  const CylinderMinima c{1.0, 1.0};
+  constexpr int kSamples = 200'000;
+  std::uint64_t seed = 77;
+  for (const Case& k : {Case{Vec3(3.0, 0.0, 0.2), Vec3(-1.0, 0.5, 0.0), 0.8, 1.2}, Case{Vec3(0.5, 0.2, 3.5), Vec3(-1.0, 0.0, -0.5), 0.8, 1.2},
+                        Case{Vec3(2.5, 1.0, 2.5), Vec3(-0.5, -0.5, -0.5), 0.6, 0.9}, Case{Vec3(6.0, 0.0, 0.0), Vec3(-2.0, 0.0, 0.0), 1.0, 1.5}}) {
+    Eigen::Matrix2d horizontal = Eigen::Matrix2d::Identity() * k.s_h * k.s_h;
+    const double bound = ecaso::internal::ChordContactBoundCylinder(k.offset, k.w, 1.0, horizontal, k.s_z * k.s_z, c.horizontal, c.vertical);
+    std::mt19937_64 rng(seed++);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    int hits = 0;
+    for (int i = 0; i < kSamples; ++i) {
+      const Vec3 e(k.s_h * normal(rng), k.s_h * normal(rng), k.s_z * normal(rng));
+      hits += EntersCylinder(k.offset + e, k.w, 1.0, c);
+    }
+    const double rate = static_cast<double>(hits) / kSamples;
+    EXPECT_LE(rate, bound + Binomial4(bound, kSamples)) << "offset " << k.offset.transpose();
+    EXPECT_GT(rate, 0.0) << "offset " << k.offset.transpose();  // each case can conflict
+  }
+}
+
 // The count sees conflicts: the same workload flown straight enters the cylinder often.
 TEST(CylinderCalibration, StraightFlightsOfTheWorkloadConflict) {
   const Tally t = Fly(0.01, ecaso::PlannerMethod::kNone, 1, 8);
   EXPECT_GE(t.all_conflicts, t.pair_steps / 20) << Describe(t);
 }
 
-// A flat cylinder (H 3 m, V 1 m) lets a head-on level pair pass about V over and under: no
-// conflict, by the mission's count and by the check here, and a least 3D distance well below H
-// (a ball about the cylinder would keep more than H).
-TEST(CylinderQp, AHeadOnLevelPairPassesByTheVerticalGapWithoutConflict) {
+// A flat cylinder (H 3 m, V 1 m): a head-on pair 1.5 m apart in altitude, beyond R_v, keeps the
+// level gap and flies straight through: no conflict, by the mission's count and by the check here,
+// and a least 3D distance well below H (a ball about the cylinder would keep more than H).
+TEST(CylinderQp, AStackedHeadOnPairPassesByTheVerticalGapWithoutConflict) {
   const CylinderMinima flat{3.0, 1.0};
   int conflicts = 0;
   double closest = INFINITY;
@@ -355,7 +383,7 @@ TEST(CylinderQp, AHeadOnLevelPairPassesByTheVerticalGapWithoutConflict) {
     s.seed = seed;
     s.max_steps = 60;
     s.output.trajectories = true;
-    for (UavSpec u : {Uav("A", Vec3(0, 0, 50), Vec3(60, 0, 50)), Uav("B", Vec3(60, 0.1, 50), Vec3(0, 0.1, 50))}) {
+    for (UavSpec u : {Uav("A", Vec3(0, 0, 50), Vec3(60, 0, 50)), Uav("B", Vec3(60, 0.1, 51.5), Vec3(0, 0.1, 51.5))}) {
       u.sigma = 0.05;
       u.sigma_vertical = 0.075;
       s.uavs.push_back(u);

@@ -1,7 +1,5 @@
 #include "step/planners_internal.h"
 
-#include <boost/math/tools/minima.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -116,21 +114,19 @@ double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2
 
 namespace {
 
-// The cylinder form: a pair that starts outside its cylinder stays outside at every instant of
-// the step: its depth min(R_h - |h(t)|, R_v - |z(t)|), concave in t (each term is), has its
-// largest over [0, 1] at most 0, found by Brent's method beside the ends. One inside it ends and
-// passes its midpoint beyond one bound without closing in that coordinate.
+// The cylinder form: a pair that starts outside its cylinder keeps one coordinate over the whole
+// chord (its least horizontal distance at least R_h, or its least |dz| at least R_v); one inside it
+// ends and passes its midpoint beyond one bound without closing in that coordinate.
 double CylinderViolation(const StepProblem& problem, const PairConstraint& pair, const Eigen::Vector3d& d,
                          const Eigen::Vector3d& drift) {
   const Vec2 dh(d.x(), d.y()), wh(drift.x(), drift.y());
   const double h = dh.norm(), z = std::abs(d.z());
   if ((h > 0.0 && h >= pair.required) || (z > 0.0 && z >= pair.required_vertical)) {
-    const auto depth = [&](double t) {
-      return std::min(pair.required - (dh + wh * t).norm(), pair.required_vertical - std::abs(d.z() + drift.z() * t));
-    };
-    std::uintmax_t iterations = 100;
-    const auto deepest = boost::math::tools::brent_find_minima([&](double t) { return -depth(t); }, 0.0, 1.0, 40, iterations);
-    return std::max({depth(0.0), depth(1.0), -deepest.second});
+    const double speed2 = wh.squaredNorm();
+    const double t = speed2 > 0.0 ? std::clamp(-dh.dot(wh) / speed2, 0.0, 1.0) : 0.0;
+    const double end_z = d.z() + drift.z();
+    const double least_z = d.z() * end_z <= 0.0 ? 0.0 : std::min(z, std::abs(end_z));
+    return std::min(pair.required - (dh + wh * t).norm(), pair.required_vertical - least_z);
   }
   double horizontal = std::max(pair.required - (dh + wh).norm(), h > 0.0 ? -dh.dot(wh) / h : 0.0);
   double vertical = std::max(pair.required_vertical - std::abs(d.z() + drift.z()), z > 0.0 ? -std::copysign(1.0, d.z()) * drift.z() : 0.0);

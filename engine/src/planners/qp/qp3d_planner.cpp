@@ -14,11 +14,10 @@
 //  - a pair inside it: end and midpoint rows on the normals of mu(1) and mu(1/2), and the
 //    no-closing row d . (v_a - v_b) >= 0.
 // Under the cylinder form (PairConstraint::cylinder, bounds R_h and R_v) a pair outside its
-// cylinder gets one plane that supports the cylinder instead, n . (d + (v_a - v_b) h) >=
-// R_h |n_h| + R_v |n_z| with n . d at least that: from the horizontal line (n_z = 0) through
-// tilted planes to the level gap (n_h = 0), chosen per pair and step; linear in t, so the whole
-// chord stays outside the cylinder. Inside it, end and midpoint rows and the no-closing row on one
-// coordinate.
+// cylinder keeps one coordinate over the whole chord instead, chosen per pair and step: a
+// horizontal line n_h . (d_h + (v_a - v_b)_h h) >= R_h with n_h . d_h >= R_h, or a level gap
+// s (d_z + (vz_a - vz_b) h) >= R_v, s the sign of d_z; both linear in t. Inside it, end and
+// midpoint rows and the no-closing row on one coordinate.
 // The first solve prefers passing over or under: a pair whose straight chords meet inside R takes
 // the cap's normal nearest to vertical (the higher one climbs); later solves re-linearise on the
 // normal through the closest point of the last answer's chord, which that answer keeps, so the
@@ -109,14 +108,6 @@ Vec2 NearestWithinCap2(const Vec2& d, double needed, const Vec2& wanted) {
 }
 
 Vec3 Level(const Vec2& n) { return {n.x(), n.y(), 0.0}; }
-
-// The cylinder's support function: every point x with n . x >= R_h |n_h| + R_v |n_z| (n unit) is
-// outside it, so the plane at that offset keeps the pair safe.
-double SupportOf(const PairConstraint& pair, const Vec3& n) {
-  return pair.required * std::hypot(n.x(), n.y()) + pair.required_vertical * std::abs(n.z());
-}
-// Tilts tried between the level plane and the level gap, besides the steepest the start keeps.
-constexpr int kTilts = 8;
 Vec2 Horizontal(const Vec3& v) { return {v.x(), v.y()}; }
 
 // The point of the chord d + w t, t in [0, h], nearest the origin.
@@ -411,12 +402,10 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     }
   }
 
-  // A cylinder pair's row and normals (see the top of the file). Outside: of the supporting
-  // planes the start keeps, tilted from the horizontal direction of the leant pass towards the
-  // vertical (the higher one climbs), the one whose straight velocities fall least short of it per
-  // second of horizon, ties to the steeper; a straight pass that keeps the least tilt keeps it;
-  // the level stage takes the least tilt. Inside: the coordinate that clears its bound sooner at
-  // both UAVs' limits (the level stage the horizontal).
+  // A cylinder pair's row and normals (see the top of the file). Outside: of the coordinates it
+  // keeps now, the one whose straight velocities fall shorter of its row per second of horizon
+  // (the vertical on a tie; the level stage the horizontal). Inside: the coordinate that clears
+  // its bound sooner at both UAVs' limits (the level stage the horizontal).
   void SetCylinderNormals(const StepProblem& problem, const Stage& stage, std::size_t i, const Vec3& d) {
     const PairConstraint& pair = problem.pairs[i];
     const PlanningUav& a = problem.uavs[static_cast<std::size_t>(pair.a)];
@@ -437,62 +426,37 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     }
     const Vec3 w = Velocity(straight_, straight_z_, pair.a) - Velocity(straight_, straight_z_, pair.b);
     const Vec2 wh = Horizontal(w);
-    // The level plane's horizontal direction u: the pass leant across the relative motion where
-    // the straight lines meet in the plane, as the 2D qp's half-plane. Tilted planes lean on the
-    // offset's own direction, which leaves the start the most room to tilt.
-    const Vec2 axis = h > 0.0 ? Vec2(dh / h) : Vec2::UnitX();
-    Vec2 u = axis;
-    if (h > 0.0) {
+    double short_h = INFINITY, short_v = INFINITY, horizon_h = problem.tau, horizon_v = problem.tau;
+    Vec2 n_h = Vec2::UnitX();
+    if (out_h) {
+      if (!stage.step_horizon) horizon_h = HorizonNear(problem, pair, h < pair.required + kClearOfTheBall);
+      const double needed = pair.required + kSeparationBackoff;
       const double closing = dh.dot(wh);
       const Vec2 passing = closing < 0.0 ? Vec2(dh - wh * (closing / wh.squaredNorm())) : dh;
       Vec2 wanted = passing;
       if (passing.norm() < pair.required + kClearOfTheBall && wh.norm() > 0.0) {
+        // The straight lines meet in the plane: lean the pass across the relative motion.
         const Vec2 across = Vec2(-wh.y(), wh.x()) / wh.norm();
         const double side = passing.dot(across) != 0.0 ? std::copysign(1.0, passing.dot(across)) : (dh.dot(across) < 0.0 ? -1.0 : 1.0);
         wanted = passing + side * pair.required * across;
       }
-      if (out_h) u = NearestWithinCap2(dh, pair.required + kSeparationBackoff, wanted);
+      n_h = NearestWithinCap2(dh, needed, wanted);
+      short_h = std::max(0.0, needed - n_h.dot(dh + wh * horizon_h)) / horizon_h;
     }
-    // Planes n = (cos a axis, s sin a) supporting the cylinder, n . x >= R_h cos a + R_v sin a,
-    // that the start keeps: A cos a + B sin a >= 0.
-    const double lean_h = axis.dot(dh) - pair.required, lean_v = z - pair.required_vertical;
-    double lowest = 0.0, highest = M_PI / 2.0;
-    if (lean_v < 0.0) highest = std::atan2(std::max(0.0, lean_h), -lean_v);
-    if (lean_h < 0.0) lowest = std::atan2(-lean_h, std::max(0.0, lean_v));
-    std::array<double, kTilts + 2> tilts{};
-    int count = 0;
-    tilts[static_cast<std::size_t>(count++)] = lowest;
-    for (int j = 1; j <= kTilts; ++j) {
-      const double tilt = M_PI / 2.0 * j / kTilts;
-      if (tilt > lowest && tilt < highest) tilts[static_cast<std::size_t>(count++)] = tilt;
+    if (out_v) {
+      if (!stage.step_horizon) horizon_v = HorizonNear(problem, pair, z < pair.required_vertical + kClearOfTheBall);
+      short_v = std::max(0.0, pair.required_vertical + kSeparationBackoff - side_z * (d.z() + w.z() * horizon_v)) / horizon_v;
     }
-    if (highest > lowest) tilts[static_cast<std::size_t>(count++)] = highest;
-    double best_short = INFINITY, first_short = INFINITY, best_horizon = problem.tau;
-    Vec3 best = Level(u);
-    for (int j = 0; j < count; ++j) {
-      const double tilt = tilts[static_cast<std::size_t>(j)];
-      const Vec2 along = tilt == 0.0 ? u : axis;
-      const Vec3 n(std::cos(tilt) * along.x(), std::cos(tilt) * along.y(), side_z * std::sin(tilt));
-      const double needed = SupportOf(pair, n) + kSeparationBackoff;
-      const double horizon = stage.step_horizon ? problem.tau : HorizonNear(problem, pair, n.dot(d) < needed + kClearOfTheBall);
-      const double shortfall = std::max(0.0, needed - n.dot(d + w * horizon)) / horizon;
-      // The level stage: the least tilt the start keeps. Otherwise the least shortfall, a straight
-      // pass that keeps the level plane staying level, ties to the steeper plane.
-      if (j == 0) first_short = shortfall;
-      const bool take = j == 0 || (stage.lean != Lean::kLevel && !(tilts[0] == 0.0 && first_short == 0.0) && shortfall <= best_short);
-      if (!take) continue;
-      best_short = shortfall, best_horizon = horizon, best = n;
-    }
-    kind_[i] = Kind::kPlane;
-    horizon_[i] = best_horizon;
-    end_[i] = mid_[i] = best;
+    const bool vertical = !out_h || (out_v && stage.lean == Lean::kVertical && short_v <= short_h);
+    kind_[i] = vertical ? Kind::kVertical : Kind::kHorizontal;
+    horizon_[i] = vertical ? horizon_v : horizon_h;
+    end_[i] = mid_[i] = vertical ? Vec3(0.0, 0.0, side_z) : Level(n_h);
   }
 
   // UpdateNormals for a cylinder pair: its coordinate stays; a horizontal row's normal moves as
   // the ball's does, in the plane; a level gap has no normal to move.
   void UpdateCylinderNormals(const StepProblem& problem, std::size_t i, const Vec3& d, const Vec3& w) {
-    // A tilted plane stays; the answer keeps it.
-    if (kind_[i] == Kind::kVertical || (kind_[i] == Kind::kPlane && end_[i].z() != 0.0)) return;
+    if (kind_[i] != Kind::kHorizontal) return;
     const PairConstraint& pair = problem.pairs[i];
     const Vec2 dh = Horizontal(d), wh = Horizontal(w);
     if (!outside_[i]) {
@@ -637,11 +601,11 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   void PushCylinderRows(const StepProblem& problem, std::size_t i, const Vec3& d) {
     const PairConstraint& pair = problem.pairs[i];
     const bool vertical = kind_[i] == Kind::kVertical;
+    const double needed = (vertical ? pair.required_vertical : pair.required) + kSeparationBackoff;
     if (outside_[i]) {
-      PushPairRow(pair, end_[i], (SupportOf(pair, end_[i]) + kSeparationBackoff - end_[i].dot(d)) / horizon_[i]);
+      PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / horizon_[i]);
       return;
     }
-    const double needed = (vertical ? pair.required_vertical : pair.required) + kSeparationBackoff;
     const double tau = problem.tau;
     PushPairRow(pair, end_[i], (needed - end_[i].dot(d)) / tau);
     if (problem.midpoint_checks) PushPairRow(pair, mid_[i], (needed - mid_[i].dot(d)) / (tau / 2.0));
@@ -713,9 +677,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   std::vector<Vec3> mid_;
   std::vector<double> horizon_;
   std::vector<char> outside_;
-  // kPlane: a pair outside its cylinder, on a plane that supports it; kHorizontal, kVertical: one
-  // inside it, on that coordinate's rows.
-  enum class Kind { kBall, kPlane, kHorizontal, kVertical };
+  enum class Kind { kBall, kHorizontal, kVertical };
   std::vector<Kind> kind_;  // per pair: the ball's rows, or the cylinder coordinate it keeps
   struct Holder {
     int held = 0;   // the UAV due later
