@@ -264,10 +264,12 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const auto clear = [&](double z) {
         if (z < problem.altitude.min || z > problem.altitude.max) return false;
         for (std::size_t j = i; j < end; ++j) {
-          const Vec3 offset = Vec3(u.target.x(), u.target.y(), z) - pad(held_by_[j].first);
-          if (held_by_[j].hold_vertical > 0.0 ? Horizontal(offset).norm() < held_by_[j].hold && std::abs(offset.z()) < held_by_[j].hold_vertical
-                                              : offset.norm() < held_by_[j].hold)
-            return false;
+          const Holder& other = held_by_[j];
+          const Vec3 offset = Vec3(u.target.x(), u.target.y(), z) - pad(other.first);
+          const bool near = other.hold_vertical > 0.0
+                                ? Horizontal(offset).norm() < other.hold && std::abs(offset.z()) < other.hold_vertical
+                                : offset.norm() < other.hold;
+          if (near) return false;
         }
         return true;
       };
