@@ -365,6 +365,10 @@ bool CheckThreeDimensional(Checker& check, const Scenario& s, ValidationScope sc
   }
   for (std::size_t i = 0; i < s.uavs.size(); ++i)
     CheckUavThreeDimensional(check, band ? &*s.altitude : nullptr, s.uavs[i], "uavs[" + std::to_string(i) + "]", scope);
+  if (s.separation) {
+    check.PositiveAtMost("separation.horizontal", s.separation->horizontal, 0.0, kMaxLength, "m");
+    check.PositiveAtMost("separation.vertical", s.separation->vertical, 0.0, kMaxLength, "m");
+  }
   return band;
 }
 
@@ -702,6 +706,9 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     CheckTwoDimensionalOnly(check, s);
   } else {
     if (s.altitude) check.Fail("altitude", "is for 3D scenarios only (give starts and targets 3 coordinates)");
+    if (s.separation)
+      check.Fail("separation", "is for 3D scenarios only (the cylinder's vertical minimum needs altitudes; give starts and "
+                               "targets 3 coordinates)");
     for (std::size_t i = 0; i < s.uavs.size(); ++i)
       if (s.uavs[i].sigma_vertical)
         check.Fail("uavs[" + std::to_string(i) + "].sigma_vertical", "is for 3D scenarios only (give starts and targets 3 coordinates)");
