@@ -1306,9 +1306,10 @@ components:
             Optional: the count of the first UAV position sets it. A 3D scenario needs `altitude`, and
             flies under planner.method "qp" (the default) and "none"; any other method, planner.uncertainty
             "filter", chance_formula "paper-q2", separation "paper-l1", miqp_solver "bonmin",
-            filter.fix_monitor, planner.rules.opposed_flows, obstacles or zones, non-cooperative UAVs,
+            filter.fix_monitor, planner.rules.opposed_flows, non-cooperative UAVs,
             lost_link, live sessions, and under qp waypoints and planner.rules.no_closing_rows false
-            are a 422 naming the field ("is not available in 3D yet").
+            are a 422 naming the field ("is not available in 3D yet"). In 3D obstacles and zones are
+            prisms between their lower and upper limits (docs/method.md, "Prisms in 3D").
           minimum: 2
           maximum: 3
         altitude:
@@ -1775,10 +1776,10 @@ components:
           default: 0
         lower:
           type: number
-          description: Lower vertical limit, m; carried, unused in the plane.
+          description: Lower vertical limit, m; unused in the plane. In 3D the prism's bottom (absent, from the ground).
         upper:
           type: number
-          description: Upper vertical limit, m; carried, unused in the plane.
+          description: Upper vertical limit, m; unused in the plane. In 3D the prism's top, a building's height (absent, unbounded).
     Zones:
       description: >-
         Only with `frame` (else 422 naming `zones`): no-fly zones in [lon, lat], either an RFC 7946

@@ -132,6 +132,9 @@ ecaso_add_test(three_d_test ecaso_json ecaso_test_support)
 target_include_directories(three_d_test PRIVATE ${ECASO_ENGINE_SRC})
 ecaso_add_test(qp_3d_test ecaso_json ecaso_test_support)
 target_include_directories(qp_3d_test PRIVATE ${ECASO_ENGINE_SRC})
+# Obstacles and zones in 3D as prisms: over, under and round, the vertical row, the clearance.
+ecaso_add_test(prism_3d_test ecaso_engine)
+target_include_directories(prism_3d_test PRIVATE ${ECASO_ENGINE_SRC})
 # The 3D chance constraint's empirical contact rate under qp, counted in continuous time.
 ecaso_add_test(calibration_3d_test ecaso_engine)
 target_include_directories(calibration_3d_test PRIVATE ${ECASO_ENGINE_SRC})

@@ -349,9 +349,21 @@ TEST(Generator, ThreeDimensionSettingsAreChecked) {
   settings.dimensions = 4;
   EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("dims ", 0), 0u);
   settings.dimensions = 3;
-  settings.obstacles = 5;
-  EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("obstacles ", 0), 0u);
-  settings.obstacles = 0;
+  {
+    // Blocks in 3D are buildings from the ground, their heights inside the generator's range.
+    GeneratorSettings built = settings;
+    built.obstacles = 5;
+    const ecaso::GeneratedScenario outcome = ecaso::GenerateScenario(built);
+    ASSERT_TRUE(outcome.scenario.has_value()) << outcome.error;
+    ASSERT_EQ(outcome.scenario->obstacles.size(), 5u);
+    for (const ecaso::Obstacle& o : outcome.scenario->obstacles) {
+      EXPECT_FALSE(o.lower.has_value());
+      ASSERT_TRUE(o.upper.has_value());
+      EXPECT_GE(*o.upper, ecaso::kGeneratedBuildingLow);
+      EXPECT_LE(*o.upper, ecaso::kGeneratedBuildingHigh);
+    }
+    EXPECT_TRUE(ecaso::Validate(*outcome.scenario).empty());
+  }
   for (const double level : {5.0, 95.0, std::nan("")}) {
     settings.level = level;
     EXPECT_EQ(ecaso::GenerateScenario(settings).error.rfind("level ", 0), 0u) << level;

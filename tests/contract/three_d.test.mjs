@@ -96,7 +96,6 @@ test('POST /v1/missions 422: each 3D problem names its field', async (t) => {
     ['fix monitor in 3D', scenario({ filter: { fix_monitor: true } }), ['filter.fix_monitor']],
     ['an intruder in 3D', scenario({}, [uav('A', [0, 0, 20], [40, 0, 30]), uav('B', [40, 10, 30], [0, 10, 20], { cooperative: false })]),
       ['uavs[1].cooperative']],
-    ['obstacles in 3D', scenario({ obstacles: [{ name: 'mast', circle: { center: [20, 30], radius: 1 } }] }), ['obstacles']],
     ['a lost link in 3D', scenario({}, [uav('A', [0, 0, 20], [40, 0, 30]), uav('B', [40, 10, 30], [0, 10, 20], { lost_link: true })]),
       ['uavs[1].lost_link']],
     ['opposed flows in 3D', scenario({ planner: { method: 'none', rules: { opposed_flows: true } } }), ['planner.rules.opposed_flows']],

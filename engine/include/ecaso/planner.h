@@ -42,6 +42,10 @@ struct ObstacleRow {
   int obstacle = 0;  ///< index into the scenario's obstacles; -1: a row against a non-cooperative UAV
   Vec2 normal = Vec2::UnitX();  ///< unit, pointing away from the obstacle
   double offset = 0.0;          ///< m
+  /// 3D (StepProblem::three_d): the row's vertical part, normal . (p + v tau) + normal_z (z + vz
+  /// tau) >= offset. A prism's row is horizontal (normal_z 0) or vertical (normal 0, normal_z +-1:
+  /// over its top or under its bottom); docs/method.md, "Prisms in 3D".
+  double normal_z = 0.0;
   /// miqp: the faces of a convex obstacle's keep-out polygon (StepProblem::obstacle_faces), of
   /// which the UAV may keep any one at both ends of the step in place of this row; 0: none.
   int first_face = 0;
@@ -152,7 +156,8 @@ double StepObjective(const StepProblem& problem, const std::vector<Vec2>& veloci
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities);
 /// The same for a 3D step (StepProblem::three_d): horizontal speed and (5) as in 2D, each climb
 /// rate within v_max_vertical and its planned end within the floor and ceiling, and every pair's
-/// least 3D distance over the whole step at least `required` (docs/method.md, "qp in 3D").
+/// least 3D distance over the whole step at least `required`, and the keep-out rows in 3D
+/// (docs/method.md, "qp in 3D").
 double MaxViolation(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 
 }  // namespace ecaso

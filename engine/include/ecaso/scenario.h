@@ -84,7 +84,8 @@ struct Obstacle {
   Vec2 center = Vec2::Zero();  ///< kCircle, m
   double radius = 0.0;         ///< kCircle, m (> 0)
   double buffer = 0.0;         ///< keep-out margin around it, m (>= 0)
-  /// Vertical limits (ED-269's lower and upper), m: carried for altitude, unused in the plane.
+  /// Vertical limits (ED-269's lower and upper), m: unused in the plane; in 3D the prism's bottom
+  /// and top (absent: from the ground, unbounded above; docs/method.md, "Prisms in 3D").
   std::optional<double> lower;
   std::optional<double> upper;
 };

@@ -51,7 +51,10 @@ struct GeneratorSettings {
   /// 2, or 3: the same horizontal layout bit for bit, each UAV given a start and a target
   /// altitude in an airspace of [0, kGeneratedAltitudeBand] m, drawn uniform in
   /// [kGeneratedAltitudeClearance, band - clearance] from a stream of their own (random), or all
-  /// at `level` (circle: `level`, default half the band). 3D takes no obstacles yet.
+  /// at `level` (circle: `level`, default half the band). In 3D the blocks are buildings from
+  /// the ground, heights uniform in [kGeneratedBuildingLow, kGeneratedBuildingHigh] m from a
+  /// stream of their own: the taller reach above the ceiling and are routed round, the others
+  /// flown over.
   int dimensions = 2;
   /// 3D only: every start and target at this altitude, m, in [clearance, band - clearance].
   std::optional<double> level;
@@ -62,6 +65,8 @@ struct GeneratorSettings {
 
 inline constexpr double kGeneratedAltitudeBand = 100.0;      ///< m: the 3D airspace's ceiling (floor 0)
 inline constexpr double kGeneratedAltitudeClearance = 10.0;  ///< m: generated altitudes keep this from floor and ceiling
+inline constexpr double kGeneratedBuildingLow = 20.0;    ///< m: the lowest generated building in 3D
+inline constexpr double kGeneratedBuildingHigh = 140.0;  ///< m: the tallest
 
 inline constexpr int kMaxGeneratedObstacles = 10000;
 inline constexpr double kGeneratedObstacleGap = 6.0;  ///< m: the narrowest street between blocks

@@ -70,6 +70,17 @@ struct Feature {
 
 }  // namespace
 
+std::vector<Obstacle> RoutedPrisms(const std::vector<Obstacle>& obstacles, const AltitudeBand& band, double vertical_margin) {
+  std::vector<Obstacle> routed;
+  for (const Obstacle& o : obstacles) {
+    const double margin = o.buffer + vertical_margin;
+    const bool over = PrismHigh(o) + margin <= band.max;
+    const bool under = PrismLow(o) - margin >= band.min;
+    if (!over && !under) routed.push_back(o);
+  }
+  return routed;
+}
+
 struct ObstacleMap::Impl {
   std::vector<Obstacle> obstacles;
   std::vector<Feature> features;   // by obstacle, then feature: global id order is (obstacle, feature) order
@@ -275,6 +286,46 @@ double ObstacleMap::SegmentClearance(int k, const Vec2& a, const Vec2& b) const 
   };
   search(search, 0.0, fa, 1.0, fb, 0);
   return best;
+}
+
+double ObstacleMap::PrismClearance(int k, const Vec2& a, double za, const Vec2& b, double zb, double low, double high,
+                                   double grow) const {
+  if (!std::isfinite(low) && !std::isfinite(high)) return SegmentClearance(k, a, b) - grow;
+  const Impl& m = *impl_;
+  const double dz = zb - za;
+  const auto v = [&](double t) {
+    const double z = za + t * dz;
+    return std::max(low - grow - z, z - high - grow);
+  };
+  const auto f = [&](double t) { return std::max(m.Signed(k, a + t * (b - a)) - grow, v(t)); };
+  // The least of max(h, v) is at most c exactly when some t has both h(t) <= c and v(t) <= c.
+  // v is convex (the larger of two linear functions), so {v <= c} is one interval of t, and the
+  // least h over it is the 2D clearance of that piece of the chord: bisect on c.
+  const auto at_most = [&](double c) {
+    const double z_low = low - grow - c, z_high = high + grow + c;
+    if (!(z_low <= z_high)) return false;
+    double t0 = 0.0, t1 = 1.0;
+    if (dz == 0.0) {
+      if (za < z_low || za > z_high) return false;
+    } else {
+      const double ta = (z_low - za) / dz, tb = (z_high - za) / dz;
+      t0 = std::max(0.0, std::min(ta, tb));
+      t1 = std::min(1.0, std::max(ta, tb));
+      if (!(t0 <= t1)) return false;
+    }
+    return SegmentClearance(k, a + t0 * (b - a), a + t1 * (b - a)) - grow <= c;
+  };
+  double least_v = std::min(v(0.0), v(1.0));
+  if (std::isfinite(low) && std::isfinite(high) && dz != 0.0)
+    least_v = std::min(least_v, v(std::clamp((0.5 * (low + high) - za) / dz, 0.0, 1.0)));
+  double lo = std::max(SegmentClearance(k, a, b) - grow, least_v);
+  double hi = std::min(f(0.0), f(1.0));
+  const double tol = 1e-9 * (1.0 + std::max((b - a).norm(), std::abs(dz)));
+  for (int i = 0; i < 200 && hi - lo > tol; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (at_most(mid) ? hi : lo) = mid;
+  }
+  return hi;
 }
 
 void ObstacleMap::Candidates(const Vec2& a, const Vec2& b, double grow, std::vector<int>& out) const {

@@ -10,6 +10,8 @@
 #include "ecaso/validation.h"
 #include "step/planners_internal.h"
 
+#include <boost/math/distributions/normal.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -155,8 +157,17 @@ ControllerCore::ControllerCore(const ControllerSettings& settings, const std::ve
 void ControllerCore::SetObstacles(const std::vector<Obstacle>& obstacles) {
   swap_plan_.Drop();
   settings_.obstacles = obstacles;
-  routes_.SetObstacles(obstacles);
-  keep_out_.Reset(routes_.map());
+  if (three_d()) {
+    // Routes go round the prisms no UAV of the fleet can pass over or under inside the band.
+    const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), settings_.obstacle_epsilon));
+    double margin = 0.0;
+    for (const ControlledUav& uav : uavs_) margin = std::max(margin, uav.spec.radius + z * uav.spec.SigmaVertical());
+    routes_.SetObstacles(RoutedPrisms(obstacles, settings_.altitude, margin));
+    prisms_ = ObstacleMap(obstacles);
+  } else {
+    routes_.SetObstacles(obstacles);
+  }
+  keep_out_.Reset(KeepOutMap());
   UpdateAirspace();
 }
 
@@ -435,6 +446,7 @@ void ControllerCore::BuildProblem() {
   if (planner.method == PlannerMethod::kNone) return;
   if (problem_.three_d) {
     guidance_.greedy.clear();  // the 3D planner flies GreedyVelocity3's straight lines
+    if (airspace_) ApplyAirspaceRules3();
     BuildPairs3();
     return;
   }
@@ -541,6 +553,40 @@ void ControllerCore::ApplyAirspaceRules() {
     if (outcome.pushed) guidance_.uavs[i].may_retreat = true;
     if (outcome.escaping && On(rules_, ControllerRule::kEscape)) {
       uav.target = uav.position + outcome.escape_direction * (uav.v_max * settings_.tau);
+      escaping_[i] = 1;
+      Fired(ControllerRule::kEscape, 1);
+    }
+  }
+}
+
+// The airspace rules in 3D: the route round the routed prisms sets the goal, then each prism
+// near a UAV adds its horizontal or vertical keep-out rows (KeepOutRule::Apply3); a prism across
+// its way that it can pass over or under sets the altitude its climb aims at.
+void ControllerCore::ApplyAirspaceRules3() {
+  if (On(rules_, ControllerRule::kRoute)) Fired(ControllerRule::kRoute, routes_.Apply(problem_, slot_of_, uavs_, settings_.tau));
+  if (!On(rules_, ControllerRule::kKeepOut) || prisms_.empty()) return;
+  const double tau = settings_.tau;
+  for (std::size_t i = 0; i < problem_.uavs.size(); ++i) {
+    PlanningUav& uav = problem_.uavs[i];
+    const std::size_t slot = static_cast<std::size_t>(slot_of_[i]);
+    KeepOut3Uav keep_out;
+    keep_out.plane = {uav.position, uncertainty_[slot].sigma, uavs_[slot].spec.radius, uav.v_max};
+    keep_out.z = uav.z;
+    keep_out.sigma_vertical = uav.sigma_vertical;
+    keep_out.goal = uav.target;
+    double straight_z = 0.0;
+    keep_out.straight_end = uav.position + GreedyVelocity3(uav, tau, straight_z) * tau;
+    keep_out.straight_end_z = uav.z + straight_z * tau;
+    const VerticalLimits limits = VerticalLimitsOf(problem_, i);
+    keep_out.climb_low = limits.low;
+    keep_out.climb_high = limits.high;
+    keep_out.band = settings_.altitude;
+    const KeepOutOutcome outcome = keep_out_.Apply3(prisms_, static_cast<int>(i), keep_out, tau, problem_);
+    Fired(ControllerRule::kKeepOut, outcome.rows > 0);
+    if (outcome.pushed) guidance_.uavs[i].may_retreat = true;
+    guidance_.uavs[i].climb_to = outcome.climb_to;
+    if (outcome.escaping && On(rules_, ControllerRule::kEscape)) {
+      uav.target = uav.position + outcome.escape_direction * (uav.v_max * tau);
       escaping_[i] = 1;
       Fired(ControllerRule::kEscape, 1);
     }
@@ -708,7 +754,7 @@ void ControllerCore::Account() {
     ledger_tracks_.push_back({track.estimate, track.velocity, track.covariance,
                               uav.filter.PredictedPositionCovariance(tau), uav.spec.radius, -1});
   }
-  ledger_.Step(ledger_uavs_, ledger_tracks_, routes_.map(), tau, step_epsilon_, step_obstacle_epsilon_,
+  ledger_.Step(ledger_uavs_, ledger_tracks_, KeepOutMap(), tau, step_epsilon_, step_obstacle_epsilon_,
                report_.risk, ledger_shares_, three_d());
   for (std::size_t i = 0; i < report_.commands.size(); ++i) report_.commands[i].risk = ledger_shares_[i];
 }

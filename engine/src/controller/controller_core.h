@@ -55,6 +55,10 @@ class ControllerCore {
   void UpdateAirspace();
   void BuildPairs();
   void BuildPairs3();
+  void ApplyAirspaceRules3();
+  /// The obstacles the keep-out rows and the ledger see: in 3D every prism (routes_ then holds
+  /// only the routed ones), in 2D the route rule's map.
+  const ObstacleMap& KeepOutMap() const { return three_d() ? prisms_ : routes_.map(); }
   void Command();
   void GuardVelocities(const StepSolution& solution);
   void Account();
@@ -84,6 +88,7 @@ class ControllerCore {
   SwapPlanRule swap_plan_;
   RouteRule routes_;
   KeepOutRule keep_out_;
+  ObstacleMap prisms_;  // 3D: every obstacle, as a prism
   bool airspace_ = false;  // obstacles, or a UAV with waypoints: the airspace's rules run
   int steps_taken_ = 0;
   double swap_plan_search_ms_ = 0.0;  // wall clock of this step's search, ms (0 on other steps)

@@ -13,11 +13,15 @@
 // A UAV that starts closer than its margin already moves away at kEscapeShare of its top speed
 // until the margin holds; one whose estimate is inside a keep-out region leaves it by the
 // shortest way (the escape rule).
+// In 3D each obstacle is a prism (Apply3): a UAV keeps its horizontal rows, or one vertical row
+// over the top (or under the bottom) by r + buffer + Phi^-1(1 - eps) sigma_vertical once its start
+// is beyond it; either set is convex, so the whole linear step keeps it.
 #pragma once
 
 #include "airspace/obstacle_map.h"
 #include "ecaso/planner.h"
 
+#include <limits>
 #include <vector>
 
 namespace ecaso::internal {
@@ -37,11 +41,27 @@ struct KeepOutUav {
   double v_max = 0.0;            ///< m/s
 };
 
+/// A UAV of a 3D step (Apply3).
+struct KeepOut3Uav {
+  KeepOutUav plane;              ///< its horizontal part, as in 2D
+  double z = 0.0;                ///< estimated altitude, m
+  double sigma_vertical = 0.0;   ///< the plan's altitude sigma, m
+  Vec2 goal = Vec2::Zero();      ///< the step's horizontal goal (target or route vertex), m
+  Vec2 straight_end = Vec2::Zero();  ///< where its straight velocity ends the step, m
+  double straight_end_z = 0.0;       ///< m
+  double climb_low = 0.0;        ///< its climb rates this step (VerticalLimitsOf), m/s
+  double climb_high = 0.0;
+  AltitudeBand band{};           ///< the floor and ceiling
+};
+
 struct KeepOutOutcome {
   int rows = 0;           ///< rows appended
   bool pushed = false;    ///< a row asks it to move away (its start is inside a margin)
   bool escaping = false;  ///< its estimate is inside an obstacle's keep-out region
   Vec2 escape_direction = Vec2::Zero();  ///< unit, the shortest way out, when escaping
+  /// 3D: the altitude it should climb or descend to, over or under a prism across its way that
+  /// the band leaves room to pass (or out of one it is inside); NaN: none.
+  double climb_to = std::numeric_limits<double>::quiet_NaN();
 };
 
 class KeepOutRule {
@@ -56,6 +76,13 @@ class KeepOutRule {
   KeepOutOutcome Apply(const ObstacleMap& map, int index, const KeepOutUav& uav, double tau, bool faces,
                        StepProblem& problem);
 
+  /// The same against prisms in 3D (docs/method.md, "Prisms in 3D"): per prism near it, its
+  /// horizontal rows as Apply's, or a vertical row (normal_z +-1) when its start is over the top
+  /// or under the bottom by the vertical margin and that row asks less change of its straight
+  /// step; a prism across its way to `goal` that the band leaves room over or under sets
+  /// climb_to.
+  KeepOutOutcome Apply3(const ObstacleMap& map, int index, const KeepOut3Uav& uav, double tau, StepProblem& problem);
+
   /// A mission budget's step epsilon: the quantiles follow it.
   void SetEpsilon(double epsilon) {
     if (epsilon != epsilon_) quantiles_.clear();
@@ -68,6 +95,9 @@ class KeepOutRule {
  private:
   void AddRow(int index, int obstacle, const Vec2& normal, double offset, const KeepOutUav& uav, double tau,
               StepProblem& problem, KeepOutOutcome& outcome) const;
+  /// Obstacle k's horizontal rows (nearby_[first, last) its features), as Apply's without faces.
+  void HorizontalRows(const ObstacleMap& map, int index, int k, std::size_t first, std::size_t last, const KeepOutUav& uav,
+                      double tau, StepProblem& problem, KeepOutOutcome& outcome);
   Vec2 OutwardNormal(const ObstacleMap& map, int obstacle, const Vec2& p, const Vec2& nearest) const;
 
   double epsilon_;
@@ -75,6 +105,7 @@ class KeepOutRule {
   std::vector<double> quantiles_;  // [m - 1], filled on demand
   std::vector<ObstacleMap::Nearby> nearby_;
   std::vector<Vec2> distinct_;
+  StepProblem horizontal_;  // Apply3's scratch: one prism's horizontal rows
 };
 
 }  // namespace ecaso::internal

@@ -22,6 +22,14 @@ double UpperTail(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
 // region at distance gap that need not be convex.
 double RayleighTail(double gap, double s2) { return s2 > 0.0 ? std::exp(-gap * gap / (2.0 * s2)) : 0.0; }
 
+// The same in 3D: P(|e| >= gap) is at most the 3-dof chi tail at gap / s,
+// 2 Q(x) + sqrt(2 / pi) x exp(-x^2 / 2).
+double ChiTail3(double gap, double s2) {
+  if (!(s2 > 0.0)) return 0.0;
+  const double x = gap / std::sqrt(s2);
+  return std::min(1.0, 2.0 * UpperTail(x) + std::sqrt(2.0 / M_PI) * x * std::exp(-0.5 * x * x));
+}
+
 }  // namespace
 
 double ChordContactBound(const Vec2& offset, const Vec2& relative_velocity, double tau,
@@ -120,6 +128,28 @@ void RiskLedger::Step(const std::vector<LedgerUav>& uavs, const std::vector<Ledg
   for (int i = 0; i < n; ++i) {
     const LedgerUav& a = uavs[static_cast<std::size_t>(i)];
     if (a.flagged) continue;
+    if (three_d) {
+      // A prism: the chord's least distance to it, over and beside (ObstacleMap::PrismClearance),
+      // against the 3D error of sigma^2 = max(lambda_max(P), s_z^2).
+      const double s2 = std::max(LargestEigenvalue(a.covariance), a.variance_z);
+      const Vec2 end = a.position + a.velocity * tau;
+      const double end_z = a.z + a.velocity_z * tau;
+      obstacles.Candidates(a.position, end, a.radius + kLedgerRangeSigmas * std::sqrt(s2), candidates_);
+      for (const int k : candidates_) {
+        const Obstacle& o = obstacles.obstacle(k);
+        const double gap = obstacles.PrismClearance(k, a.position, a.z, end, end_z, PrismLow(o), PrismHigh(o), o.buffer + a.radius);
+        const double bound = !(gap > 0.0)          ? 1.0
+                             : s2 <= 0.0           ? 0.0
+                             : obstacles.Convex(k) ? UpperTail(gap / std::sqrt(s2))
+                                                   : ChiTail3(gap, s2);
+        risk.obstacles += bound;
+        per_uav[static_cast<std::size_t>(i)] += bound;
+        count(bound, obstacle_epsilon);
+      }
+      risk.beyond_range += static_cast<double>(obstacles.size() - static_cast<int>(candidates_.size())) *
+                           ChiTail3(kLedgerRangeSigmas, 1.0);
+      continue;
+    }
     const double s2 = LargestEigenvalue(a.covariance);
     const Vec2 end = a.position + a.velocity * tau;
     obstacles.Candidates(a.position, end, a.radius + kLedgerRangeSigmas * std::sqrt(s2), candidates_);

@@ -29,12 +29,12 @@ RuleSet ActiveRules(const ControllerSettings& settings) {
   // No switch: a track without fixes is not kept for ever (without planning nothing avoids it).
   set(ControllerRule::kLostTrack, planning);
   // 3D (docs/method.md, "qp in 3D"): the rules that plan in the plane are off; those the
-  // validation refuses in 3D (obstacles, waypoints, non-cooperative UAVs) never meet one.
+  // validation refuses in 3D (waypoints under qp, non-cooperative UAVs) never meet one. The
+  // airspace's rules act on prisms (docs/method.md, "Prisms in 3D").
   if (settings.dimensions == 3)
     for (const ControllerRule rule : {ControllerRule::kLandingOrder, ControllerRule::kCriticalPath, ControllerRule::kSwapLookAhead,
                                       ControllerRule::kSwapPlan, ControllerRule::kStallRule, ControllerRule::kSidesUnknown,
-                                      ControllerRule::kRoundabout, ControllerRule::kRoute, ControllerRule::kKeepOut,
-                                      ControllerRule::kEscape, ControllerRule::kIntruder, ControllerRule::kLostTrack})
+                                      ControllerRule::kRoundabout, ControllerRule::kIntruder, ControllerRule::kLostTrack})
       set(rule, false);
   return on;
 }

@@ -107,9 +107,16 @@ Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint
   return {h.x(), h.y(), (a.z - b.z) + (velocities_z[pair.a] - velocities_z[pair.b]) * t};
 }
 
-double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2& velocity, double velocity_z) {
+double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t k, const Vec2& velocity,
+                           double velocity_z) {
   const VerticalLimits limits = VerticalLimitsOf(problem, k);
-  return std::max({UavMotionViolation(problem, kNoGuidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
+  return std::max({UavMotionViolation(problem, guidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
+}
+
+double ObstacleRowViolation3(const StepProblem& problem, std::size_t i, const Vec2& velocity, double velocity_z) {
+  const ObstacleRow& row = problem.obstacle_rows[i];
+  const PlanningUav& u = problem.uavs[static_cast<std::size_t>(row.uav)];
+  return row.offset - row.normal.dot(u.position + velocity * problem.tau) - row.normal_z * (u.z + velocity_z * problem.tau);
 }
 
 double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
@@ -130,13 +137,22 @@ double PairViolation3(const StepProblem& problem, std::size_t i, const std::vect
 }
 
 double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z) {
+  return MaxViolation3(problem, kNoGuidance, velocities, velocities_z);
+}
+
+double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities,
+                     const std::vector<double>& velocities_z) {
   if (velocities.size() != problem.uavs.size() || velocities_z.size() != problem.uavs.size()) return INFINITY;
   double worst = -INFINITY;
   for (std::size_t k = 0; k < problem.uavs.size(); ++k) {
     if (!velocities[k].allFinite() || !std::isfinite(velocities_z[k])) return INFINITY;
-    worst = std::max(worst, UavMotionViolation3(problem, k, velocities[k], velocities_z[k]));
+    worst = std::max(worst, UavMotionViolation3(problem, guidance, k, velocities[k], velocities_z[k]));
   }
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) worst = std::max(worst, PairViolation3(problem, i, velocities, velocities_z));
+  for (std::size_t i = 0; i < problem.obstacle_rows.size(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(problem.obstacle_rows[i].uav);
+    worst = std::max(worst, ObstacleRowViolation3(problem, i, velocities[k], velocities_z[k]));
+  }
   return worst;
 }
 

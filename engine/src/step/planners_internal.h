@@ -133,15 +133,21 @@ Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint
                                 const std::vector<double>& velocities_z, double fraction);
 /// UAV k's share of MaxViolation3: horizontal speed and (5) as in 2D (UavMotionViolation), and
 /// its climb rate's distance outside VerticalLimitsOf, m/s.
-double UavMotionViolation3(const StepProblem& problem, std::size_t k, const Vec2& velocity, double velocity_z);
+double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t k, const Vec2& velocity,
+                           double velocity_z);
+/// Keep-out row i's share of MaxViolation3, m: how far the planned 3D end comes inside its row.
+double ObstacleRowViolation3(const StepProblem& problem, std::size_t i, const Vec2& velocity, double velocity_z);
 /// Pair i's share of MaxViolation3, m: a pair that starts at least `required` apart in 3D must
 /// keep its least 3D distance over [0, tau] at least `required` (the whole step, not sampled);
 /// one inside it must end (and, with midpoint_checks, pass its midpoint) at least `required`
 /// apart and not close, d . (v_a - v_b) >= 0 (the means then never come closer than they start).
 double PairViolation3(const StepProblem& problem, std::size_t i, const std::vector<Vec2>& velocities,
                       const std::vector<double>& velocities_z);
-/// The 3D exact check: the worst of UavMotionViolation3 and PairViolation3; <= 0 means feasible.
+/// The 3D exact check: the worst of UavMotionViolation3, PairViolation3 and ObstacleRowViolation3;
+/// <= 0 means feasible. (5) is lifted for a UAV the guidance lets retreat.
 double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
+double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities,
+                     const std::vector<double>& velocities_z);
 /// Sum over UAVs of |(p, z) + (v, vz) tau - (T, T_z)|^2, m^2.
 double StepObjective3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 /// The 3D qp (docs/method.md, "qp in 3D"): one vertical column per UAV beside its horizontal ones,

@@ -6,6 +6,7 @@
 #include "ecaso/planner.h"
 
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace ecaso::internal {
@@ -21,6 +22,9 @@ struct UavGuidance {
   /// The weight of slowing down against turning in qp's velocity change (1 = isotropic), raised
   /// for UAVs on the mission's critical path (docs/method.md, "Critical path").
   double along_track_weight = 1.0;
+  /// 3D, the keep-out rule: a prism it may pass over or under blocks its way at its altitude, so
+  /// its straight climb rate aims here at full rate (qp in 3D), m; NaN: its own straight line.
+  double climb_to = std::numeric_limits<double>::quiet_NaN();
 };
 
 inline constexpr UavGuidance kNoUavGuidance{};

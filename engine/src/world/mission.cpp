@@ -582,12 +582,25 @@ class MissionRun {
       points.push_back(u.target);
       double length = 0.0;
       if (three_d_) {
-        // No obstacles in 3D yet: the legs through the waypoints in space.
+        // The legs through the waypoints in space; round the prisms that leave the body no room
+        // over or under inside the band, each leg's climb spread along its route in the plane.
         std::vector<double> heights{u.start_z};
         for (const Waypoint& w : u.waypoints) heights.push_back(w.z);
         heights.push_back(u.target_z);
-        for (std::size_t i = 0; i + 1 < points.size(); ++i)
-          length += std::hypot((points[i + 1] - points[i]).norm(), heights[i + 1] - heights[i]);
+        std::unique_ptr<internal::RouteMap>& map = maps[u.radius];
+        if (!map && !s_.obstacles.empty() && s_.altitude) {
+          const std::vector<Obstacle> routed = internal::RoutedPrisms(s_.obstacles, *s_.altitude, u.radius);
+          if (!routed.empty()) map = std::make_unique<internal::RouteMap>(routed, u.radius);
+        }
+        for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+          double across = (points[i + 1] - points[i]).norm();
+          if (map)
+            if (const std::optional<std::vector<Vec2>> route = map->Route(points[i], points[i + 1])) {
+              across = 0.0;
+              for (std::size_t j = 0; j + 1 < route->size(); ++j) across += ((*route)[j + 1] - (*route)[j]).norm();
+            }
+          length += std::hypot(across, heights[i + 1] - heights[i]);
+        }
         result_.uavs[k].route_distance = length;
         total += length;
         continue;
@@ -620,13 +633,22 @@ class MissionRun {
       const UavSpec& u = s_.uavs[static_cast<std::size_t>(k)];
       const Vec2 a = truth_[k];
       const Vec2 b = a + Flown(command) * s_.tau;
+      // 3D: the body against the prism, over the whole straight step in space.
+      const double za = three_d_ ? truth_z_[k] : 0.0;
+      const double zb = three_d_ ? za + (command.velocity_z + u.wind_z) * s_.tau : 0.0;
       obstacle_map_.Candidates(a, b, u.radius + kClearanceHorizon, obstacle_candidates_);
       for (const int o : obstacle_candidates_) {
-        const double keep_out = obstacle_map_.obstacle(o).buffer + u.radius;
-        const double clearance = obstacle_map_.SegmentClearance(o, a, b) - keep_out;
+        const Obstacle& obstacle = obstacle_map_.obstacle(o);
+        const double keep_out = obstacle.buffer + u.radius;
+        const double clearance =
+            three_d_ ? obstacle_map_.PrismClearance(o, a, za, b, zb, internal::PrismLow(obstacle), internal::PrismHigh(obstacle), keep_out)
+                     : obstacle_map_.SegmentClearance(o, a, b) - keep_out;
         metrics.min_obstacle_clearance = std::min(*metrics.min_obstacle_clearance, clearance);
         if (clearance >= 0.0) continue;
-        const bool inside_already = t > 0.0 && obstacle_map_.SignedDistance(o, a) - keep_out < 0.0;
+        const bool inside_already =
+            t > 0.0 && (three_d_ ? obstacle_map_.PrismClearance(o, a, za, a, za, internal::PrismLow(obstacle),
+                                                                internal::PrismHigh(obstacle), keep_out) < 0.0
+                                 : obstacle_map_.SignedDistance(o, a) - keep_out < 0.0);
         if (inside_already) continue;
         ++metrics.incursions;
         if (result_.incursion_events.size() >= static_cast<std::size_t>(kMaxCollisionEvents)) continue;

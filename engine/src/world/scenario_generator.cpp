@@ -136,6 +136,10 @@ void Lift(const GeneratorSettings& settings, Scenario& s) {
   };
   for (UavSpec& u : s.uavs) u.start_z = altitude();
   for (UavSpec& u : s.uavs) u.target_z = altitude();
+  // Blocks become buildings from the ground, their heights from a stream of their own.
+  std::mt19937_64 heights(settings.seed ^ 0x94d049bb133111ebULL);
+  for (Obstacle& o : s.obstacles)
+    o.upper = kGeneratedBuildingLow + (kGeneratedBuildingHigh - kGeneratedBuildingLow) * Uniform01(heights);
 }
 
 // kRandom's draws in a square of the given side: random-K and dense-K differ only in it.
@@ -465,10 +469,6 @@ GeneratedScenario GenerateScenario(const GeneratorSettings& settings) {
   if (crowded && settings.dimensions != 2) {
     out.error = std::string("dims must be 2 in the ") + AsString(settings.layout) + " layout (got " +
                 std::to_string(settings.dimensions) + ")";
-    return out;
-  }
-  if (settings.dimensions == 3 && settings.obstacles > 0) {
-    out.error = "obstacles are not available in 3D yet (got " + std::to_string(settings.obstacles) + " with dims 3)";
     return out;
   }
   if (settings.level) {

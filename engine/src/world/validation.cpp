@@ -15,6 +15,7 @@
 #include <boost/geometry/geometries/point.hpp>
 #include <boost/geometry/geometries/polygon.hpp>
 #include <boost/geometry/index/rtree.hpp>
+#include <boost/math/distributions/normal.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -314,7 +315,6 @@ void CheckTwoDimensionalOnly(Checker& check, const Scenario& s) {
   if (s.filter.fix_monitor) check.Fail("filter.fix_monitor", "true" + later);
   // The budget re-plans through the 2D rows' epsilon; the 3D balls are sized once per step.
   if (s.risk.mission) check.Fail("risk.mission", "(a mission budget)" + later);
-  if (!s.obstacles.empty()) check.Fail("obstacles", "(and zones)" + later);
   // Routes' legs are matched in the plane.
   if (p.rules.opposed_flows) check.Fail("planner.rules.opposed_flows", "true" + later);
   for (std::size_t i = 0; i < s.uavs.size(); ++i) {
@@ -508,6 +508,22 @@ std::string Quoted(const std::string& name) {
 // The UAV points (start, target, waypoints) inside an obstacle grown by its buffer plus the UAV's
 // radius: one error per point and obstacle. The map of the sound obstacles makes each point
 // O(log n) plus the obstacles whose boxes hold it.
+// 3D: the vertical margin a UAV of the fleet keeps over or under a prism (r + Phi^-1(1 - eps)
+// sigma_vertical, the largest), which sets the prisms routes go round (RoutedPrisms); NaN when
+// the fields it needs are unsound (their own checks name them).
+double PrismRouteMargin(const Scenario& s) {
+  const double eps = s.ObstacleEpsilon();
+  if (!(eps > 0.0 && eps < 1.0)) return NAN;
+  const double z = boost::math::quantile(boost::math::complement(boost::math::normal(), eps));
+  double margin = 0.0;
+  for (const UavSpec& u : s.uavs) {
+    const double m = u.radius + z * u.SigmaVertical();
+    if (!std::isfinite(m)) return NAN;
+    margin = std::max(margin, m);
+  }
+  return margin;
+}
+
 class ObstacleClearance {
  public:
   ObstacleClearance(const Scenario& s, const std::vector<bool>& sound) {
@@ -517,12 +533,16 @@ class ObstacleClearance {
     if (!kept.empty()) map_ = internal::ObstacleMap(kept);
   }
 
-  void Check(Checker& check, const Scenario& s, const UavSpec& u, const std::string& path, const Vec2& p) {
+  /// `z`: the point's altitude in 3D, where a UAV over or under a prism is clear of it.
+  void Check(Checker& check, const Scenario& s, const UavSpec& u, const std::string& path, const Vec2& p,
+             std::optional<double> z = std::nullopt) {
     if (map_.empty()) return;
     map_.Candidates(p, p, u.radius, candidates_);
     for (int k : candidates_) {
       const Obstacle& o = map_.obstacle(k);
       if (!(map_.SignedDistance(k, p) < o.buffer + u.radius)) continue;
+      if (z && !(*z > internal::PrismLow(o) - o.buffer - u.radius && *z < internal::PrismHigh(o) + o.buffer + u.radius))
+        continue;
       check.Fail(path, "(" + Format(p.x()) + ", " + Format(p.y()) + ") of UAV " + Quoted(u.id) + " is inside obstacle " +
                            Quoted(s.obstacles[static_cast<std::size_t>(index_[static_cast<std::size_t>(k)])].name) +
                            " (grown by its " + Format(o.buffer) + " m buffer and the UAV's " + Format(u.radius) +
@@ -555,6 +575,15 @@ bool RoutableObstacles(const std::vector<Obstacle>& obstacles) {
 void CheckReachability(const Scenario& s, ValidationScope scope, const std::vector<FieldError>& reported,
                        const std::function<bool(const std::string&)>& already_reported, Checker& check) {
   if (s.obstacles.empty() || !RoutableObstacles(s.obstacles)) return;
+  // 3D: routes go round the prisms the fleet cannot pass over or under, as the controller's.
+  std::vector<Obstacle> routed_prisms;
+  if (s.dimensions == 3) {
+    const double margin = PrismRouteMargin(s);
+    if (!s.altitude || !std::isfinite(margin)) return;
+    routed_prisms = internal::RoutedPrisms(s.obstacles, *s.altitude, margin);
+    if (routed_prisms.empty()) return;
+  }
+  const std::vector<Obstacle>& obstacles = s.dimensions == 3 ? routed_prisms : s.obstacles;
   std::set<std::string> skip;
   for (const FieldError& e : reported) {
     if (e.path.rfind("obstacles", 0) == 0) return;
@@ -566,7 +595,7 @@ void CheckReachability(const Scenario& s, ValidationScope scope, const std::vect
   };
   // A point beyond every obstacle: what cannot reach it is enclosed.
   Vec2 far = Vec2::Constant(-kMaxCoordinate);
-  for (const Obstacle& o : s.obstacles) {  // miter joins reach at most 3 times the growth out
+  for (const Obstacle& o : obstacles) {  // miter joins reach at most 3 times the growth out
     if (o.shape == ObstacleShape::kCircle) far = far.cwiseMax(o.center + Vec2::Constant(2.0 * (o.radius + o.buffer)));
     for (const Vec2& v : o.outer) far = far.cwiseMax(v + Vec2::Constant(4.0 * o.buffer));
   }
@@ -585,7 +614,7 @@ void CheckReachability(const Scenario& s, ValidationScope scope, const std::vect
     auto map = maps.find(u.radius);
     if (map == maps.end()) {
       try {
-        map = maps.emplace(u.radius, internal::RouteMap(s.obstacles, u.radius)).first;
+        map = maps.emplace(u.radius, internal::RouteMap(obstacles, u.radius)).first;
       } catch (const std::exception&) {
         return;  // geometry Boost refuses (a self-intersecting ring): the obstacle checks name it
       }
@@ -598,7 +627,7 @@ void CheckReachability(const Scenario& s, ValidationScope scope, const std::vect
       const bool to_enclosed = !map->second.Route(to, outside);
       const Vec2& enclosed = to_enclosed ? to : from;
       const int nearest = map->second.NearestObstacle(enclosed);
-      const std::string name = nearest < 0 ? "?" : QuotedId(s.obstacles[static_cast<std::size_t>(nearest)].name);
+      const std::string name = nearest < 0 ? "?" : QuotedId(obstacles[static_cast<std::size_t>(nearest)].name);
       check.Fail(to_path, "of UAV " + QuotedId(u.id) + " cannot be reached" +
                               (to_enclosed ? ": obstacle " + name + " encloses it"
                                            : " from " + from_path + ": obstacle " + name + " encloses " + from_path));
@@ -711,11 +740,13 @@ std::vector<FieldError> Validate(const Scenario& s, const ValidationLimits& limi
     const UavChecked checked = CheckUav(check, u, at, &ids);
     const bool start_ok = checked.start, target_ok = checked.target, speed_ok = checked.speed;
     if (checked.radius) {
-      if (scope == ValidationScope::kMission && start_ok) clearance.Check(check, s, u, at + ".start", u.start);
-      if (target_ok) clearance.Check(check, s, u, at + ".target", u.target);
+      const auto height = [&](double z) { return three_d ? std::optional<double>(z) : std::nullopt; };
+      if (scope == ValidationScope::kMission && start_ok) clearance.Check(check, s, u, at + ".start", u.start, height(u.start_z));
+      if (target_ok) clearance.Check(check, s, u, at + ".target", u.target, height(u.target_z));
       for (std::size_t j = 0; j < checked.waypoints.size(); ++j)
         if (checked.waypoints[j])
-          clearance.Check(check, s, u, at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position);
+          clearance.Check(check, s, u, at + ".waypoints[" + std::to_string(j) + "].position", u.waypoints[j].position,
+                          height(u.waypoints[j].z));
     }
     if (scope == ValidationScope::kSession) continue;
     if (!u.has_target && !u.cooperative && u.waypoints.empty())

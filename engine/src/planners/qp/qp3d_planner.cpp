@@ -20,6 +20,9 @@
 // Pads closer than a pair's R cannot both be reached: the UAV due later aims over or under its
 // own pad, clear of the other's, until that one has landed (HoldOverPads). Only the objective
 // changes; every row is the same.
+// Keep-out rows (a prism's horizontal or vertical row, docs/method.md, "Prisms in 3D") are linear
+// in (v, vz) and enter as they are; a UAV they push may retreat (Eq. 5 lifted), and one whose way
+// a prism blocks at its altitude aims its climb at the guidance's climb_to.
 #include "solvers/dual_active_set_qp.h"
 #include "step/planners_internal.h"
 #include "step/step_decomposition.h"
@@ -113,8 +116,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     solution.largest_cluster = decomposition_.LargestClusterSize();
     bool first = true;
     for (int c = 0; c < decomposition_.cluster_count(); ++c) {
-      if (decomposition_.ClusterPairsBegin(c) == decomposition_.ClusterPairsEnd(c)) continue;
-      decomposition_.Extract(problem, c, cluster_);
+      decomposition_.Extract(problem, guidance, c, cluster_, cluster_guidance_);
       cluster_.three_d = true;
       cluster_.altitude = problem.altitude;
       StepSolution part = SecondsUntil(deadline) > 0.0 ? SolveCluster(cluster_, deadline) : Hover(cluster_, true, 0);
@@ -169,7 +171,8 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       SetNormals(*rows, stage);
       const QpStatus status = Solve(*rows, deadline, iterations);
       if (status == QpStatus::kDeadline) return Hover(problem, true, iterations);
-      if (status != QpStatus::kOptimal || MaxViolation3(*rows, velocities_, velocities_z_) > kAcceptTolerance) continue;
+      if (status != QpStatus::kOptimal || MaxViolation3(*rows, cluster_guidance_, velocities_, velocities_z_) > kAcceptTolerance)
+        continue;
       StepSolution solution;
       solution.status = SolveStatus::kOptimal;
       solution.detail = {static_cast<int>(status), std::string("qp: ") + AsString(status), stage.name};
@@ -197,6 +200,12 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       column_z_[k] = columns_++;
     }
     HoldOverPads(problem);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double climb_to = cluster_guidance_.Uav(k).climb_to;
+      if (!std::isfinite(climb_to)) continue;
+      const VerticalLimits limits = VerticalLimitsOf(problem, k);
+      straight_z_[k] = std::clamp((climb_to - problem.uavs[k].z) / problem.tau, limits.low, limits.high);
+    }
     goal_.resize(columns_);
     for (std::size_t k = 0; k < n; ++k) {
       if (column_[k] >= 0) goal_.segment<2>(column_[k]) = straight_[k];
@@ -402,25 +411,28 @@ class Qp3dPlanner final : public GuidedStepPlanner {
           rows_.push_back(row);
         }
         groups_.push_back(speed);
-        // Progress (Eq. 5): inscribed in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0.
-        const Vec2 centre = (u.target - u.position) / tau;
-        QpRowGroup progress;
-        progress.first = static_cast<int>(rows_.size());
-        progress.count = kFaces;
-        progress.column = column_[k];
-        progress.centre = centre;
-        progress.inner_radius = centre.norm() * apothem;
-        progress.faces = kFaces;
-        progress.frame = -heading;
-        for (const Vec2& face : kFaceNormals) {
-          const Vec2 normal = Rotated(face, -heading);
-          QpRow row;
-          row.Add(column_[k], -normal.x());
-          row.Add(column_[k] + 1, -normal.y());
-          row.rhs = -progress.inner_radius - normal.dot(centre);
-          rows_.push_back(row);
+        // Progress (Eq. 5): inscribed in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0;
+        // lifted for a UAV its keep-out rows push away.
+        if (!cluster_guidance_.Uav(k).may_retreat) {
+          const Vec2 centre = (u.target - u.position) / tau;
+          QpRowGroup progress;
+          progress.first = static_cast<int>(rows_.size());
+          progress.count = kFaces;
+          progress.column = column_[k];
+          progress.centre = centre;
+          progress.inner_radius = centre.norm() * apothem;
+          progress.faces = kFaces;
+          progress.frame = -heading;
+          for (const Vec2& face : kFaceNormals) {
+            const Vec2 normal = Rotated(face, -heading);
+            QpRow row;
+            row.Add(column_[k], -normal.x());
+            row.Add(column_[k] + 1, -normal.y());
+            row.rhs = -progress.inner_radius - normal.dot(centre);
+            rows_.push_back(row);
+          }
+          groups_.push_back(progress);
         }
-        groups_.push_back(progress);
       }
       const VerticalLimits limits = VerticalLimitsOf(problem, k);
       QpRow low, high;
@@ -430,6 +442,19 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       high.rhs = -limits.high;
       rows_.push_back(low);
       rows_.push_back(high);
+    }
+    // Keep-out rows: normal . (p + v tau) + normal_z (z + vz tau) >= offset.
+    for (const ObstacleRow& keep_out : problem.obstacle_rows) {
+      const std::size_t k = static_cast<std::size_t>(keep_out.uav);
+      const PlanningUav& u = problem.uavs[k];
+      QpRow row;
+      if (column_[k] >= 0 && keep_out.normal != Vec2::Zero())
+        row.Add(column_[k], keep_out.normal.x() * tau), row.Add(column_[k] + 1, keep_out.normal.y() * tau);
+      if (keep_out.normal_z != 0.0) row.Add(column_z_[k], keep_out.normal_z * tau);
+      row.rhs = keep_out.offset - keep_out.normal.dot(u.position) - keep_out.normal_z * u.z;
+      // A horizontal row of a UAV without horizontal columns binds nothing it can choose; the
+      // exact check still sees it.
+      if (row.count > 0) rows_.push_back(row);
     }
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       const PairConstraint& pair = problem.pairs[i];
@@ -479,7 +504,8 @@ class Qp3dPlanner final : public GuidedStepPlanner {
         solution.wall_clock_hit = true;
         break;
       }
-      if (status != QpStatus::kOptimal || MaxViolation3(problem, velocities_, velocities_z_) > kAcceptTolerance) break;
+      if (status != QpStatus::kOptimal || MaxViolation3(problem, cluster_guidance_, velocities_, velocities_z_) > kAcceptTolerance)
+        break;
       const double objective = VelocityChange(velocities_, velocities_z_);
       if (!(objective < accepted)) break;
       const double improvement = accepted - objective;
@@ -494,6 +520,7 @@ class Qp3dPlanner final : public GuidedStepPlanner {
   double look_ahead_ = 0.0;
   StepDecomposition decomposition_;
   StepProblem cluster_;
+  StepGuidance cluster_guidance_;
   StepProblem held_;
   DualActiveSetQp qp_;
   std::vector<QpRow> rows_;
