@@ -206,6 +206,18 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       const VerticalLimits limits = VerticalLimitsOf(problem, k);
       straight_z_[k] = std::clamp((climb_to - problem.uavs[k].z) / problem.tau, limits.low, limits.high);
     }
+    // A vertical keep-out row that stops the straight climb or descent: the 3D straight line would
+    // slow the horizontal part to arrive with it, so the UAV aims at full horizontal speed while
+    // it holds its altitude at the row.
+    for (const ObstacleRow& row : problem.obstacle_rows) {
+      if (row.normal_z == 0.0) continue;
+      const std::size_t k = static_cast<std::size_t>(row.uav);
+      const PlanningUav& u = problem.uavs[k];
+      const double held = row.offset * row.normal_z;  // the altitude the row holds the end at
+      if (!(row.normal_z * (u.z + straight_z_[k] * problem.tau) < row.offset)) continue;
+      straight_z_[k] = (held - u.z) / problem.tau;
+      if (column_[k] >= 0) straight_[k] = GreedyVelocity(u, 0.0, problem.tau);
+    }
     goal_.resize(columns_);
     for (std::size_t k = 0; k < n; ++k) {
       if (column_[k] >= 0) goal_.segment<2>(column_[k]) = straight_[k];
