@@ -352,6 +352,7 @@ TEST(Generator, ThreeDimensionSettingsAreChecked) {
   {
     // Blocks in 3D are buildings from the ground, their heights inside the generator's range.
     GeneratorSettings built = settings;
+    built.uavs = 32;  // room for the blocks in its square
     built.obstacles = 5;
     const ecaso::GeneratedScenario outcome = ecaso::GenerateScenario(built);
     ASSERT_TRUE(outcome.scenario.has_value()) << outcome.error;
