@@ -115,6 +115,12 @@ double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guida
   return std::max({UavMotionViolation(problem, guidance, k, velocity), limits.low - velocity_z, velocity_z - limits.high});
 }
 
+double ObstacleRowViolation3(const StepProblem& problem, std::size_t i, const Vec2& velocity, double velocity_z) {
+  const ObstacleRow& row = problem.obstacle_rows[i];
+  const PlanningUav& u = problem.uavs[static_cast<std::size_t>(row.uav)];
+  return row.offset - row.normal.dot(u.position + velocity * problem.tau) - row.normal_z * (u.z + velocity_z * problem.tau);
+}
+
 namespace {
 
 // The cylinder form: a pair that starts outside its cylinder keeps one coordinate over the whole
@@ -175,6 +181,10 @@ double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, c
     worst = std::max(worst, UavMotionViolation3(problem, guidance, k, velocities[k], velocities_z[k]));
   }
   for (std::size_t i = 0; i < problem.pairs.size(); ++i) worst = std::max(worst, PairViolation3(problem, guidance, i, velocities, velocities_z));
+  for (std::size_t i = 0; i < problem.obstacle_rows.size(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(problem.obstacle_rows[i].uav);
+    worst = std::max(worst, ObstacleRowViolation3(problem, i, velocities[k], velocities_z[k]));
+  }
   return worst;
 }
 

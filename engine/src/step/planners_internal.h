@@ -135,6 +135,8 @@ Eigen::Vector3d RelativeMean3At(const StepProblem& problem, const PairConstraint
 /// its climb rate's distance outside VerticalLimitsOf, m/s.
 double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t k, const Vec2& velocity,
                            double velocity_z);
+/// Keep-out row i's share of MaxViolation3, m: how far the planned 3D end comes inside its row.
+double ObstacleRowViolation3(const StepProblem& problem, std::size_t i, const Vec2& velocity, double velocity_z);
 /// Pair i's share of MaxViolation3, m: a pair that starts at least `required` apart in 3D must
 /// keep its least 3D distance over [0, tau] at least `required` (the whole step, not sampled);
 /// one inside it must end (and, with midpoint_checks, pass its midpoint) at least `required`
@@ -142,7 +144,8 @@ double UavMotionViolation3(const StepProblem& problem, const StepGuidance& guida
 /// A pair that moves as one (guidance) must drift at most kAsOneDrift per axis and not close.
 double PairViolation3(const StepProblem& problem, const StepGuidance& guidance, std::size_t i,
                       const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
-/// The 3D exact check: the worst of UavMotionViolation3 and PairViolation3; <= 0 means feasible.
+/// The 3D exact check: the worst of UavMotionViolation3, PairViolation3 and ObstacleRowViolation3;
+/// <= 0 means feasible. (5) is lifted for a UAV the guidance lets retreat.
 double MaxViolation3(const StepProblem& problem, const std::vector<Vec2>& velocities, const std::vector<double>& velocities_z);
 double MaxViolation3(const StepProblem& problem, const StepGuidance& guidance, const std::vector<Vec2>& velocities,
                      const std::vector<double>& velocities_z);

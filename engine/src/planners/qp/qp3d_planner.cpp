@@ -27,6 +27,9 @@
 // Pads closer than a pair's R cannot both be reached: the UAV due later aims over or under its
 // own pad, clear of the other's, until that one has landed (HoldOverPads). Only the objective
 // changes; every row is the same.
+// Keep-out rows (a prism's horizontal or vertical row, docs/method.md, "Prisms in 3D") are linear
+// in (v, vz) and enter as they are; a UAV they push may retreat (Eq. 5 lifted), and one whose way
+// a prism blocks at its altitude aims its climb at the guidance's climb_to.
 #include "solvers/dual_active_set_qp.h"
 #include "step/planners_internal.h"
 #include "step/step_decomposition.h"
@@ -137,7 +140,6 @@ class Qp3dPlanner final : public GuidedStepPlanner {
     solution.largest_cluster = decomposition_.LargestClusterSize();
     bool first = true;
     for (int c = 0; c < decomposition_.cluster_count(); ++c) {
-      if (decomposition_.ClusterPairsBegin(c) == decomposition_.ClusterPairsEnd(c)) continue;
       decomposition_.Extract(problem, guidance, c, cluster_, cluster_guidance_);
       cluster_.three_d = true;
       cluster_.altitude = problem.altitude;
@@ -225,6 +227,24 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       column_z_[k] = columns_++;
     }
     HoldOverPads(problem);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double climb_to = cluster_guidance_.Uav(k).climb_to;
+      if (!std::isfinite(climb_to)) continue;
+      const VerticalLimits limits = VerticalLimitsOf(problem, k);
+      straight_z_[k] = std::clamp((climb_to - problem.uavs[k].z) / problem.tau, limits.low, limits.high);
+    }
+    // A vertical keep-out row that stops the straight climb or descent: the 3D straight line would
+    // slow the horizontal part to arrive with it, so the UAV aims at full horizontal speed while
+    // it holds its altitude at the row.
+    for (const ObstacleRow& row : problem.obstacle_rows) {
+      if (row.normal_z == 0.0) continue;
+      const std::size_t k = static_cast<std::size_t>(row.uav);
+      const PlanningUav& u = problem.uavs[k];
+      const double held = row.offset * row.normal_z;  // the altitude the row holds the end at
+      if (!(row.normal_z * (u.z + straight_z_[k] * problem.tau) < row.offset)) continue;
+      straight_z_[k] = (held - u.z) / problem.tau;
+      if (column_[k] >= 0) straight_[k] = GreedyVelocity(u, 0.0, problem.tau);
+    }
     goal_.resize(columns_);
     for (std::size_t k = 0; k < n; ++k) {
       if (column_[k] >= 0) goal_.segment<2>(column_[k]) = straight_[k];
@@ -561,9 +581,9 @@ class Qp3dPlanner final : public GuidedStepPlanner {
           rows_.push_back(row);
         }
         groups_.push_back(speed);
-        // Progress (Eq. 5), lifted for a stalled UAV (the stall rule): inscribed
+        // Progress (Eq. 5): inscribed in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0;
+        // lifted for a stalled UAV (the stall rule) and for one its keep-out rows push away.
         if (!cluster_guidance_.Uav(k).may_retreat) {
-          // in |v - g| <= |g|, g = (T - p) / tau, with a vertex at 0.
           const Vec2 centre = (u.target - u.position) / tau;
           QpRowGroup progress;
           progress.first = static_cast<int>(rows_.size());
@@ -592,6 +612,19 @@ class Qp3dPlanner final : public GuidedStepPlanner {
       high.rhs = -limits.high;
       rows_.push_back(low);
       rows_.push_back(high);
+    }
+    // Keep-out rows: normal . (p + v tau) + normal_z (z + vz tau) >= offset.
+    for (const ObstacleRow& keep_out : problem.obstacle_rows) {
+      const std::size_t k = static_cast<std::size_t>(keep_out.uav);
+      const PlanningUav& u = problem.uavs[k];
+      QpRow row;
+      if (column_[k] >= 0 && keep_out.normal != Vec2::Zero())
+        row.Add(column_[k], keep_out.normal.x() * tau), row.Add(column_[k] + 1, keep_out.normal.y() * tau);
+      if (keep_out.normal_z != 0.0) row.Add(column_z_[k], keep_out.normal_z * tau);
+      row.rhs = keep_out.offset - keep_out.normal.dot(u.position) - keep_out.normal_z * u.z;
+      // A horizontal row of a UAV without horizontal columns binds nothing it can choose; the
+      // exact check still sees it.
+      if (row.count > 0) rows_.push_back(row);
     }
     for (std::size_t i = 0; i < problem.pairs.size(); ++i) {
       const PairConstraint& pair = problem.pairs[i];
