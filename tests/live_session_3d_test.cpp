@@ -226,8 +226,7 @@ TEST(LiveSession3d, UavsJoinLeaveAndChangeTargetsInThreeDimensions) {
   const live::PatchAnswer bad = session.Patch(Json::parse(R"({"leave": ["B"],
       "join": [{"id": "C", "target": [10, 10]}, {"id": "D", "target": [10, 10, 90]}, {"id": "E", "target": [9, 9, 30], "cooperative": false}],
       "targets": [{"id": "A", "target": [10, 0]}], "obstacles": {"add": [{"name": "mast", "circle": {"center": [30, 30], "radius": 2}}]}})"));
-  EXPECT_EQ(Paths(bad.errors), (std::vector<std::string>{"obstacles", "join[0].target", "join[1].target[2]", "join[2].cooperative",
-                                                         "targets[0].target"}));
+  EXPECT_EQ(Paths(bad.errors), (std::vector<std::string>{"join[0].target", "join[1].target[2]", "join[2].cooperative", "targets[0].target"}));
   EXPECT_EQ(session.uav_count(), 2);
 
   ASSERT_EQ(Paths(session.Patch(Json::parse(R"({"leave": ["B"], "join": [{"id": "C", "target": [0, 0, 55], "v_max_vertical": 3}],

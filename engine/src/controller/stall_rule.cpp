@@ -59,7 +59,10 @@ int StallRule::Apply3(const StepProblem& problem, StepGuidance& guidance, const 
       progress.mark = std::numeric_limits<double>::infinity();
       progress.steps_without = 0;
     }
-    if (distance < progress.mark - threshold) {
+    // A climb or descent to pass a prism (the keep-out rule's climb_to) is progress on the way,
+    // though it may take the UAV away from its target's altitude.
+    const bool passing = !std::isnan(guidance.uavs[i].climb_to);
+    if (passing || distance < progress.mark - threshold) {
       progress.mark = distance;
       progress.steps_without = 0;
     } else {
