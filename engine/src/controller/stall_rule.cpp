@@ -7,6 +7,23 @@
 
 namespace ecaso::internal {
 
+namespace {
+
+// Counts the steps since the UAV last gained `threshold` on its plan target (`gaining` counts as
+// a gain); true once they reach kDetourAfterSteps.
+template <class Progress>
+bool Stalled(Progress& progress, double distance, double threshold, bool gaining) {
+  if (gaining || distance < progress.mark - threshold) {
+    progress.mark = distance;
+    progress.steps_without = 0;
+  } else {
+    ++progress.steps_without;
+  }
+  return progress.steps_without >= StallRule::kDetourAfterSteps;
+}
+
+}  // namespace
+
 int StallRule::Apply(const StepProblem& problem, StepGuidance& guidance, const std::vector<int>& slot_of,
                      const std::vector<Eigen::Matrix2d>& covariance, const std::vector<double>& waits_within) {
   int marked = 0;
@@ -20,13 +37,7 @@ int StallRule::Apply(const StepProblem& problem, StepGuidance& guidance, const s
       progress.mark = std::numeric_limits<double>::infinity();
       progress.steps_without = 0;
     }
-    if (distance < progress.mark - threshold) {
-      progress.mark = distance;
-      progress.steps_without = 0;
-    } else {
-      ++progress.steps_without;
-    }
-    if (progress.steps_without < kDetourAfterSteps) continue;
+    if (!Stalled(progress, distance, threshold, false)) continue;
     // Stalled: it may step back, so that the joint step can make room. A UAV within its own
     // required separation of the plan target waits there for whoever is on its pad to leave; a
     // passer farther out also turns, so that it slides round what blocks it, as only one side may
@@ -61,14 +72,7 @@ int StallRule::Apply3(const StepProblem& problem, StepGuidance& guidance, const 
     }
     // A climb or descent to pass a prism (the keep-out rule's climb_to) is progress on the way,
     // though it may take the UAV away from its target's altitude.
-    const bool passing = !std::isnan(guidance.uavs[i].climb_to);
-    if (passing || distance < progress.mark - threshold) {
-      progress.mark = distance;
-      progress.steps_without = 0;
-    } else {
-      ++progress.steps_without;
-    }
-    if (progress.steps_without < kDetourAfterSteps) continue;
+    if (!Stalled(progress, distance, threshold, !std::isnan(guidance.uavs[i].climb_to))) continue;
     UavGuidance& guided = guidance.uavs[i];
     guided.may_retreat = true;
     ++marked;
