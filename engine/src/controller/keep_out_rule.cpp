@@ -14,6 +14,22 @@ namespace {
 // of its edges.
 constexpr double kSamePoint = 1e-9;
 
+// The row of a UAV inside an obstacle's keep-out region: out along `out` by kEscapeShare of its
+// speed this step, and the escape's direction.
+void PushEscapeRow(StepProblem& problem, KeepOutOutcome& outcome, int index, int obstacle, const Vec2& out, const Vec2& p,
+                   double v_max, double tau) {
+  ObstacleRow row;
+  row.uav = index;
+  row.obstacle = obstacle;
+  row.normal = out;
+  row.offset = out.dot(p) + kEscapeShare * v_max * tau;
+  problem.obstacle_rows.push_back(row);
+  ++outcome.rows;
+  outcome.pushed = true;
+  if (!outcome.escaping) outcome.escape_direction = out;
+  outcome.escaping = true;
+}
+
 }  // namespace
 
 void KeepOutRule::Reset(const ObstacleMap& map) {
@@ -81,17 +97,7 @@ KeepOutOutcome KeepOutRule::Apply(const ObstacleMap& map, int index, const KeepO
     const double signed_distance = map.SignedDistance(k, p);
     if (signed_distance < obstacle.buffer) {
       // Inside the keep-out region: leave it by the shortest way.
-      const Vec2 out = OutwardNormal(map, k, p, nearby_[nearest].nearest);
-      ObstacleRow row;
-      row.uav = index;
-      row.obstacle = k;
-      row.normal = out;
-      row.offset = out.dot(p) + kEscapeShare * uav.v_max * tau;
-      problem.obstacle_rows.push_back(row);
-      ++outcome.rows;
-      outcome.pushed = true;
-      if (!outcome.escaping) outcome.escape_direction = out;
-      outcome.escaping = true;
+      PushEscapeRow(problem, outcome, index, k, OutwardNormal(map, k, p, nearby_[nearest].nearest), p, uav.v_max, tau);
       first = last;
       continue;
     }
@@ -213,17 +219,7 @@ KeepOutOutcome KeepOutRule::Apply3(const ObstacleMap& map, int index, const Keep
         const double across = obstacle.buffer - map.SignedDistance(k, p);
         const double up = room_over ? high + body - uav.z : INFINITY, down = room_under ? uav.z - (low - body) : INFINITY;
         if (across <= std::min(up, down)) {
-          const Vec2 out = OutwardNormal(map, k, p, nearby_[nearest].nearest);
-          ObstacleRow row;
-          row.uav = index;
-          row.obstacle = k;
-          row.normal = out;
-          row.offset = out.dot(p) + kEscapeShare * plane.v_max * tau;
-          problem.obstacle_rows.push_back(row);
-          ++outcome.rows;
-          outcome.pushed = true;
-          if (!outcome.escaping) outcome.escape_direction = out;
-          outcome.escaping = true;
+          PushEscapeRow(problem, outcome, index, k, OutwardNormal(map, k, p, nearby_[nearest].nearest), p, plane.v_max, tau);
         } else if (up <= down) {
           vertical_row(k, 1.0, uav.z + kEscapeShare * reach_up);
           if (std::isnan(outcome.climb_to)) outcome.climb_to = over;
