@@ -101,7 +101,7 @@ std::vector<FieldError> ValidateUav(const UavSpec& uav, const std::string& path,
                                     const std::function<bool(const std::string& path)>& already_reported = {});
 /// A UAV of a live session (a joining one, or one with a new target), checked as Validate checks
 /// each UAV of the session's scenario `session` (its settings; its UAVs are not read): ValidateUav,
-/// and in 3D its altitudes inside the band, its vertical limits and what 3D does not fly yet.
+/// and in 3D its altitudes inside the band, its vertical limits and what 3D does not fly.
 std::vector<FieldError> ValidateSessionUav(const UavSpec& uav, const std::string& path, const Scenario& session,
                                            const std::function<bool(const std::string& path)>& already_reported = {});
 

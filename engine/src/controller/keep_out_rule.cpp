@@ -122,17 +122,7 @@ KeepOutOutcome KeepOutRule::Apply(const ObstacleMap& map, int index, const KeepO
         row.face_count = static_cast<int>(problem.obstacle_faces.size()) - row.first_face;
       }
     } else {
-      distinct_.clear();
-      for (std::size_t j = first; j < last; ++j) {
-        const Vec2& q = nearby_[j].nearest;
-        if (std::none_of(distinct_.begin(), distinct_.end(), [&](const Vec2& seen) { return (seen - q).norm() <= kSamePoint; }))
-          distinct_.push_back(q);
-      }
-      const double z = Quantile(static_cast<int>(distinct_.size()));
-      for (const Vec2& q : distinct_) {
-        const Vec2 n = OutwardNormal(map, k, p, q);
-        AddRow(index, k, n, n.dot(q) + margin + z * uav.sigma, uav, tau, problem, outcome);
-      }
+      HorizontalRows(map, index, k, first, last, uav, tau, problem, outcome);
     }
     first = last;
   }

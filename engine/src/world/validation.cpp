@@ -299,7 +299,7 @@ void CheckStartOverlaps3(const std::vector<UavSpec>& uavs, std::vector<FieldErro
   errors.push_back({"uavs", message + ")"});
 }
 
-// What a UAV of a 3D scenario may not use yet, at `at` ("uavs[3]", "join[0]").
+// What a UAV of a 3D scenario may not use, at `at` ("uavs[3]", "join[0]").
 void CheckUavTwoDimensionalOnly(Checker& check, const PlannerSettings& p, const UavSpec& u, const std::string& at) {
   const std::string later = " is not available in 3D yet";
   if (!u.cooperative) check.Fail(at + ".cooperative", "false (non-cooperative UAVs)" + later);
