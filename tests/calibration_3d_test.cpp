@@ -31,68 +31,16 @@ using ecaso::UavSpec;
 using ecaso::Vec2;
 using Vec3 = Eigen::Vector3d;
 
-constexpr double kRadius = 0.5, kSigma = 1.0, kSigmaVertical = 1.5;
-constexpr double kLength = 150.0;  // m flown along x
-constexpr double kLane = 40.0;  // m between pairs: no two pairs ever share a cluster
-// The crossing pairs start 6 m apart across their lane (outside the ball once the filter has a few
-// fixes) and aim 3 m beyond each other: the whole flight presses them together.
-constexpr double kStart = 3.0, kEnd = 3.0;
 // A sanitizer build (StepGuardScale() > 1) runs 10 to 20 times slower and flies 4 seeds of 6:
 // about 670 binding pair-steps, whose Wilson upper end without a contact is 0.0057.
 const int kSeeds = ecaso::StepGuardScale() > 1.0 ? 4 : 6;
 constexpr int kLanes = 8;  // copies of the five kinds
 
-enum class Press { kLevel, kVertical, kDiagonal, kHeadOnOffset, kHeadOnLevel };
+using ecaso::test::kRadius;
+using ecaso::test::kSigma;
+using ecaso::test::kSigmaVertical;
 
-UavSpec Uav(const std::string& id, Vec3 start, Vec3 target) {
-  UavSpec u = ecaso::test::Uav3(id, Vec2(start.x(), start.y()), start.z(), Vec2(target.x(), target.y()), target.z(),
-                                kSigmaVertical);
-  u.radius = kRadius;
-  u.sigma = kSigma;
-  u.v_max = 5.0;
-  u.v_max_vertical = 2.0;
-  return u;
-}
-
-// One pair of each kind per lane, lanes kLane apart.
-Scenario Workload(double epsilon, std::uint64_t seed, int lanes) {
-  Scenario s;
-  s.name = "calibration-3d";
-  s.dimensions = 3;
-  s.altitude = ecaso::AltitudeBand{0.0, 100.0};
-  s.epsilon = epsilon;
-  s.seed = seed;
-  s.tau = 1.0;
-  s.max_steps = 32;
-  s.stall_steps = 1000;
-  s.output.trajectories = true;
-  const double z = 50.0;
-  int lane = 0;
-  for (int copy = 0; copy < lanes; ++copy) {
-    for (const Press press : {Press::kLevel, Press::kVertical, Press::kDiagonal, Press::kHeadOnOffset, Press::kHeadOnLevel}) {
-      const double y = kLane * lane++;
-      const std::string id = "L" + std::to_string(lane);
-      const auto crossed = [&](const Vec3& across) {
-        s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z) - kStart * across, Vec3(kLength, y, z) + kEnd * across));
-        s.uavs.push_back(Uav(id + "b", Vec3(0.0, y, z) + kStart * across, Vec3(kLength, y, z) - kEnd * across));
-      };
-      switch (press) {
-        case Press::kLevel: crossed(Vec3::UnitY()); break;
-        case Press::kVertical: crossed(Vec3::UnitZ()); break;
-        case Press::kDiagonal: crossed(Vec3(0.0, 1.0, 1.0).normalized()); break;
-        case Press::kHeadOnOffset:
-          s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z), Vec3(kLength, y, z)));
-          s.uavs.push_back(Uav(id + "b", Vec3(kLength, y, z + 2.0), Vec3(0.0, y, z + 2.0)));
-          break;
-        case Press::kHeadOnLevel:
-          s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z), Vec3(kLength, y, z)));
-          s.uavs.push_back(Uav(id + "b", Vec3(kLength, y + 0.2, z), Vec3(0.0, y + 0.2, z)));
-          break;
-      }
-    }
-  }
-  return s;
-}
+Scenario Workload(double epsilon, std::uint64_t seed, int lanes) { return ecaso::test::PressingPairs3d(epsilon, seed, lanes); }
 
 // Least distance from the origin of p + w t over t in [0, span].
 double LeastOverSpan(const Vec3& p, const Vec3& w, double span) {

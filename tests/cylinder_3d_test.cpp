@@ -175,55 +175,18 @@ TEST(CylinderField, IsReadWrittenBackAndValidatedNamingItsField) {
 
 // --- Flying it --------------------------------------------------------------------------------
 
-constexpr double kRadius = 0.5, kSigma = 1.0, kSigmaVertical = 1.5;
+using ecaso::test::kRadius;
+using ecaso::test::kSigma;
+using ecaso::test::kSigmaVertical;
 const CylinderMinima kMinima{1.0, 1.0};
 
-UavSpec Uav(const std::string& id, Vec3 start, Vec3 target) {
-  UavSpec u = ecaso::test::Uav3(id, Vec2(start.x(), start.y()), start.z(), Vec2(target.x(), target.y()), target.z(),
-                                kSigmaVertical);
-  u.radius = kRadius;
-  u.sigma = kSigma;
-  u.v_max = 5.0;
-  u.v_max_vertical = 2.0;
-  return u;
-}
+UavSpec Uav(const std::string& id, Vec3 start, Vec3 target) { return ecaso::test::PressingUav3(id, start, target); }
 
-// The 3D calibration's pressing pairs (tests/calibration_3d_test.cpp), lanes 40 m apart: side by
-// side, stacked, diagonal, head-on 2 m apart in altitude and head-on level.
+// The 3D calibration's pressing pairs (ecaso::test::PressingPairs3d) under the cylinder.
 Scenario Workload(double epsilon, std::uint64_t seed, int lanes) {
-  Scenario s;
+  Scenario s = ecaso::test::PressingPairs3d(epsilon, seed, lanes);
   s.name = "calibration-cylinder";
-  s.dimensions = 3;
-  s.altitude = ecaso::AltitudeBand{0.0, 100.0};
   s.separation = ecaso::SeparationMinima{kMinima.horizontal, kMinima.vertical};
-  s.epsilon = epsilon;
-  s.seed = seed;
-  s.max_steps = 32;
-  s.stall_steps = 1000;
-  s.output.trajectories = true;
-  const double z = 50.0, length = 150.0;
-  int lane = 0;
-  for (int copy = 0; copy < lanes; ++copy) {
-    for (int kind = 0; kind < 5; ++kind) {
-      const double y = 40.0 * lane++;
-      const std::string id = "L" + std::to_string(lane);
-      const auto crossed = [&](const Vec3& across) {
-        s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z) - 3.0 * across, Vec3(length, y, z) + 3.0 * across));
-        s.uavs.push_back(Uav(id + "b", Vec3(0.0, y, z) + 3.0 * across, Vec3(length, y, z) - 3.0 * across));
-      };
-      if (kind == 0) crossed(Vec3::UnitY());
-      if (kind == 1) crossed(Vec3::UnitZ());
-      if (kind == 2) crossed(Vec3(0.0, 1.0, 1.0).normalized());
-      if (kind == 3) {
-        s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z), Vec3(length, y, z)));
-        s.uavs.push_back(Uav(id + "b", Vec3(length, y, z + 2.0), Vec3(0.0, y, z + 2.0)));
-      }
-      if (kind == 4) {
-        s.uavs.push_back(Uav(id + "a", Vec3(0.0, y, z), Vec3(length, y, z)));
-        s.uavs.push_back(Uav(id + "b", Vec3(length, y + 0.2, z), Vec3(0.0, y + 0.2, z)));
-      }
-    }
-  }
   return s;
 }
 

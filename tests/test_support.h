@@ -4,8 +4,11 @@
 #include "ecaso/result.h"
 #include "ecaso/scenario.h"
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,6 +64,59 @@ inline UavSpec Uav3(const std::string& id, const Vec2& start, double start_z, co
   u.target_z = target_z;
   u.sigma_vertical = sigma_vertical;
   return u;
+}
+
+/// The 3D calibration's pressing pairs, one of each kind per lane (lanes 40 m apart at 50 m, each
+/// flown 150 m along x): side by side, stacked, diagonal (each starting 6 m apart across the lane
+/// and aiming 3 m beyond each other, so that the whole flight presses them together), head-on
+/// 2 m apart in altitude, and head-on level. Bodies 0.5 m, sigma 1 m, 1.5 m vertically.
+inline constexpr double kRadius = 0.5, kSigma = 1.0, kSigmaVertical = 1.5;
+
+inline UavSpec PressingUav3(const std::string& id, const Eigen::Vector3d& start, const Eigen::Vector3d& target) {
+  UavSpec u = Uav3(id, Vec2(start.x(), start.y()), start.z(), Vec2(target.x(), target.y()), target.z(), kSigmaVertical);
+  u.radius = kRadius;
+  u.sigma = kSigma;
+  u.v_max = 5.0;
+  u.v_max_vertical = 2.0;
+  return u;
+}
+
+inline Scenario PressingPairs3d(double epsilon, std::uint64_t seed, int lanes) {
+  using Vec3 = Eigen::Vector3d;
+  constexpr double kLength = 150.0, kLane = 40.0, kStart = 3.0, kEnd = 3.0, z = 50.0;
+  Scenario s;
+  s.name = "calibration-3d";
+  s.dimensions = 3;
+  s.altitude = AltitudeBand{0.0, 100.0};
+  s.epsilon = epsilon;
+  s.seed = seed;
+  s.tau = 1.0;
+  s.max_steps = 32;
+  s.stall_steps = 1000;
+  s.output.trajectories = true;
+  int lane = 0;
+  for (int copy = 0; copy < lanes; ++copy) {
+    for (int kind = 0; kind < 5; ++kind) {
+      const double y = kLane * lane++;
+      const std::string id = "L" + std::to_string(lane);
+      const auto crossed = [&](const Vec3& across) {
+        s.uavs.push_back(PressingUav3(id + "a", Vec3(0.0, y, z) - kStart * across, Vec3(kLength, y, z) + kEnd * across));
+        s.uavs.push_back(PressingUav3(id + "b", Vec3(0.0, y, z) + kStart * across, Vec3(kLength, y, z) - kEnd * across));
+      };
+      if (kind == 0) crossed(Vec3::UnitY());
+      if (kind == 1) crossed(Vec3::UnitZ());
+      if (kind == 2) crossed(Vec3(0.0, 1.0, 1.0).normalized());
+      if (kind == 3) {
+        s.uavs.push_back(PressingUav3(id + "a", Vec3(0.0, y, z), Vec3(kLength, y, z)));
+        s.uavs.push_back(PressingUav3(id + "b", Vec3(kLength, y, z + 2.0), Vec3(0.0, y, z + 2.0)));
+      }
+      if (kind == 4) {
+        s.uavs.push_back(PressingUav3(id + "a", Vec3(0.0, y, z), Vec3(kLength, y, z)));
+        s.uavs.push_back(PressingUav3(id + "b", Vec3(kLength, y + 0.2, z), Vec3(0.0, y + 0.2, z)));
+      }
+    }
+  }
+  return s;
 }
 
 }  // namespace ecaso::test
